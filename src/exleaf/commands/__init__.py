@@ -1,0 +1,1 @@
+"""Sub-commands of the exleaf command line, one module each."""

@@ -1,0 +1,9 @@
+"""The one exception type that the command line turns into a one-line message."""
+
+
+class ExleafError(ValueError):
+    """A user mistake: bad input, invalid parameters, a record that cannot be used.
+
+    The command line prints ``exleaf: error: <message>`` on stderr and exits with status 2;
+    library callers catch it like any ``ValueError``.
+    """

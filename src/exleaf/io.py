@@ -1,0 +1,106 @@
+"""Records in and out: CSV reading with clear errors, atomic writes.
+
+A record is a CSV with a header row; the columns exleaf reads are ``time`` [s],
+``displacement`` [m] and ``force`` [N] (SI, compression negative).  Every output file is
+written to a temporary file in the target folder and renamed over the target, so a failed
+run never leaves a half-written file nor clobbers an existing one.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .errors import ExleafError
+
+
+def read_record(path, columns=("time", "displacement", "force")) -> pd.DataFrame:
+    """Read a CSV record and check the named columns.
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file with a header row.
+    columns : sequence of str
+        Columns that must be present, numeric and finite.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The whole file; the checked columns are float.
+
+    Raises
+    ------
+    ExleafError
+        Missing or empty file, missing column, non-numeric or NaN value, time not increasing.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ExleafError(f"record not found: {path}")
+    try:
+        df = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        raise ExleafError(f"record is empty: {path}") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as e:
+        raise ExleafError(f"cannot parse record {path}: {str(e).splitlines()[0]}") from None
+    df.columns = [str(c).strip() for c in df.columns]
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ExleafError(f"record {path} misses column(s) {', '.join(missing)} "
+                          f"(has {', '.join(df.columns)})")
+    if len(df) == 0:
+        raise ExleafError(f"record {path} has a header but no rows")
+    for c in columns:
+        values = pd.to_numeric(df[c], errors="coerce")
+        bad = ~np.isfinite(values.to_numpy(dtype=float))
+        if bad.any():
+            row = int(np.argmax(bad)) + 2  # header is line 1
+            raise ExleafError(f"record {path}: column {c!r} has a missing, NaN or non-numeric "
+                              f"value at line {row}")
+        df[c] = values.astype(float)
+    if "time" in columns and len(df) > 1 and np.any(np.diff(df["time"].to_numpy()) <= 0):
+        raise ExleafError(f"record {path}: time must increase strictly")
+    return df
+
+
+def atomic_write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise ExleafError(f"output folder does not exist: {folder}")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def frame_to_csv_text(df: pd.DataFrame) -> str:
+    buf = _io.StringIO()
+    df.to_csv(buf, index=False, float_format="%.10g")
+    return buf.getvalue()
+
+
+def write_output(text: str, path=None) -> None:
+    """Write to ``path`` atomically, or to standard output when ``path`` is None or ``-``."""
+    if path is None or str(path) == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        atomic_write_text(path, text)
+
+
+def write_csv(df: pd.DataFrame, path=None) -> None:
+    """CSV of a frame, atomically (or to standard output)."""
+    write_output(frame_to_csv_text(df), path)

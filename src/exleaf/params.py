@@ -1,0 +1,247 @@
+"""Parameter objects: validated on construction, JSON in and out.
+
+A parameter set that reaches a force law is always valid: every check happens here, where
+the numbers enter, and a failed check raises :class:`~exleaf.errors.ExleafError` with a
+one-line message naming the parameter.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from .errors import ExleafError
+
+EPLS_MODELS = ("elastic-linear", "elastic-nonlinear")
+MODELS = EPLS_MODELS + ("linear",)
+
+
+def _finite(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ExleafError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ExleafError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Hanger layout of a simply supported spring (seed Fig. 3.25, Table 3.4).
+
+    Attributes
+    ----------
+    a : float
+        Front spacing, axle seat to front hanger [m].
+    b : float
+        Rear spacing, axle seat to rear hanger [m].
+    """
+
+    a: float
+    b: float
+
+    def __post_init__(self):
+        for name in ("a", "b"):
+            v = _finite(f"layout {name}", getattr(self, name))
+            if v <= 0:
+                raise ExleafError(f"layout spacing {name} must be positive, got {v} m")
+            object.__setattr__(self, name, v)
+
+    @property
+    def loaded_length(self) -> float:
+        """Loaded length L = a + b [m]."""
+        return self.a + self.b
+
+    @classmethod
+    def parse(cls, text: str) -> "Layout":
+        """Read ``"A,B"`` (metres), as the command line's ``--layout`` takes it."""
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise ExleafError(f"--layout takes two spacings 'A,B' in metres, got {text!r}")
+        return cls(*(_finite("layout spacing", p) for p in parts))
+
+
+#: The seed's Table 3.4 layouts [m] (front a, rear b); the normal layout is the reference.
+TABLE_3_4 = {
+    "normal": Layout(0.510, 0.478),
+    "min": Layout(0.430, 0.398),
+    "pos3": Layout(0.490, 0.458),
+    "pos5": Layout(0.530, 0.518),
+}
+
+
+@dataclass(frozen=True)
+class EPLSParams:
+    """Mechanical properties of the elasto-plastic leaf spring model (seed §2.2).
+
+    Attributes
+    ----------
+    model : {"elastic-linear", "elastic-nonlinear"}
+        Formulation (Table 3.1 or Table 3.3).
+    k : float
+        Solid-beam stiffness [N/m].
+    k_L : float
+        Layered-beam stiffness while loading [N/m].
+    k_UL : float
+        Layered-beam stiffness while unloading [N/m]; ``k > k_L >= k_UL > 0``.
+    yield_fraction : float or None
+        Unloading yield fraction f_y of Eq. 3.4, ``0 < f_y < 1``; required by the
+        elastic-nonlinear formulation, ignored (and stored as ``None``) by the elastic-linear.
+    layout : Layout
+        Hanger layout at which the properties hold.
+    source : str
+        Where the numbers come from.
+    """
+
+    model: str
+    k: float
+    k_L: float
+    k_UL: float
+    yield_fraction: float | None = None
+    layout: Layout = field(default_factory=lambda: TABLE_3_4["normal"])
+    source: str = ""
+
+    def __post_init__(self):
+        if self.model not in EPLS_MODELS:
+            raise ExleafError(f"unknown model {self.model!r}; known: {', '.join(EPLS_MODELS)}")
+        for name in ("k", "k_L", "k_UL"):
+            v = _finite(name, getattr(self, name))
+            if v <= 0:
+                raise ExleafError(f"{name} must be a positive stiffness, got {v} N/m")
+            object.__setattr__(self, name, v)
+        if not self.k > self.k_L:
+            raise ExleafError(f"need k > k_L (solid stiffer than layered), got k={self.k:g}, k_L={self.k_L:g}")
+        if self.k_UL > self.k_L:
+            raise ExleafError(f"need k_L >= k_UL, got k_L={self.k_L:g}, k_UL={self.k_UL:g}")
+        if self.model == "elastic-nonlinear":
+            if self.yield_fraction is None:
+                raise ExleafError("elastic-nonlinear needs yield_fraction")
+            fy = _finite("yield_fraction", self.yield_fraction)
+            if not 0.0 < fy < 1.0:
+                raise ExleafError(f"yield_fraction must lie in (0, 1), got {fy}")
+            object.__setattr__(self, "yield_fraction", fy)
+        else:
+            object.__setattr__(self, "yield_fraction", None)
+        if not isinstance(self.layout, Layout):
+            raise ExleafError("layout must be a Layout")
+
+    def with_layout(self, layout: Layout) -> "EPLSParams":
+        """The same spring at another hanger layout, stiffnesses carried by Eq. 3.8."""
+        from .loaded_length import scale_stiffness
+
+        s = scale_stiffness(1.0, self.layout, layout)
+        return replace(self, k=self.k * s, k_L=self.k_L * s, k_UL=self.k_UL * s, layout=layout,
+                       source=f"{self.source} (Eq. 3.8 from a={self.layout.a}, b={self.layout.b})".strip())
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        if d["yield_fraction"] is None:
+            del d["yield_fraction"]
+        return d
+
+
+@dataclass(frozen=True)
+class LinearParams:
+    """A linear spring-damper baseline: F = k·x + c·v.
+
+    Attributes
+    ----------
+    k : float
+        Stiffness [N/m], positive.
+    c : float
+        Viscous damping [N·s/m], non-negative.
+    layout : Layout
+        Hanger layout at which the stiffness holds.
+    source : str
+        Where the numbers come from.
+    """
+
+    k: float
+    c: float = 0.0
+    layout: Layout = field(default_factory=lambda: TABLE_3_4["normal"])
+    source: str = ""
+    model: str = "linear"
+
+    def __post_init__(self):
+        k = _finite("k", self.k)
+        c = _finite("c", self.c)
+        if k <= 0:
+            raise ExleafError(f"k must be a positive stiffness, got {k} N/m")
+        if c < 0:
+            raise ExleafError(f"damping c must be non-negative, got {c} N*s/m")
+        object.__setattr__(self, "k", k)
+        object.__setattr__(self, "c", c)
+        if self.model != "linear":
+            raise ExleafError(f"LinearParams model must be 'linear', got {self.model!r}")
+
+    def with_layout(self, layout: Layout) -> "LinearParams":
+        """The same spring at another hanger layout (Eq. 3.8 on k)."""
+        from .loaded_length import scale_stiffness
+
+        return replace(self, k=scale_stiffness(self.k, self.layout, layout), layout=layout)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def params_from_dict(d: dict):
+    """Build parameters from a JSON-like dict; unknown keys are refused.
+
+    Parameters
+    ----------
+    d : dict
+        Keys as written by :func:`save_params`.
+
+    Returns
+    -------
+    EPLSParams or LinearParams
+    """
+    if not isinstance(d, dict):
+        raise ExleafError("parameter file must hold a JSON object")
+    d = dict(d)
+    model = d.get("model")
+    if model is None:
+        raise ExleafError("parameter file has no 'model' key")
+    layout = d.pop("layout", None)
+    if layout is not None:
+        if not isinstance(layout, dict) or set(layout) - {"a", "b"} or len(layout) != 2:
+            raise ExleafError("layout must be an object {\"a\": m, \"b\": m}")
+        d["layout"] = Layout(layout["a"], layout["b"])
+    d.pop("fit", None)  # identification report, informative only
+    cls = LinearParams if model == "linear" else EPLSParams
+    allowed = set(cls.__dataclass_fields__)
+    unknown = sorted(set(d) - allowed)
+    if unknown:
+        raise ExleafError(f"unknown parameter key(s) for model {model!r}: {', '.join(unknown)}")
+    missing = [n for n in ("k", "k_L", "k_UL") if n not in d] if cls is EPLSParams else \
+        ([] if "k" in d else ["k"])
+    if missing:
+        raise ExleafError(f"parameter file misses {', '.join(missing)}")
+    return cls(**d)
+
+
+def load_params(path) -> EPLSParams | LinearParams:
+    """Read a parameter JSON file; a clear :class:`ExleafError` on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ExleafError(f"parameter file not found: {path}") from None
+    except OSError as e:
+        raise ExleafError(f"cannot read parameter file {path}: {e.strerror}") from None
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
+    return params_from_dict(d)
+
+
+def params_to_json(params, extra: dict | None = None) -> str:
+    """JSON text of a parameter set, with optional extra keys (e.g. a fit report)."""
+    d = params.to_dict()
+    if extra:
+        d.update(extra)
+    return json.dumps(d, indent=2) + "\n"
