@@ -1,0 +1,114 @@
+"""What every study script needs: its output folder, figures, CSV, metrics, records.
+
+A study writes ``results/<study>/`` only through :class:`StudyOutput`, so every file is
+written atomically and a failed study leaves the previous results in place.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io as _io
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io import atomic_write_text, frame_to_csv_text, read_record  # noqa: E402
+from .paths import data_dir, results_dir  # noqa: E402
+
+
+def study_args(description: str, argv=None) -> argparse.Namespace:
+    """Common command line of a study: ``--data DIR`` (user records) and ``--out DIR``."""
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--data", help="folder with your own records, named as in data/rig/")
+    p.add_argument("--out", help="results folder (default: results/<study>)")
+    return p.parse_args(argv)
+
+
+class StudyOutput:
+    """The output folder of one study.
+
+    Parameters
+    ----------
+    name : str
+        Study name, the folder under ``results/``.
+    out : str or Path, optional
+        Another folder to write to.
+    """
+
+    def __init__(self, name: str, out=None):
+        self.name = name
+        self.folder = Path(out) if out else results_dir() / name
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def path(self, filename: str) -> Path:
+        return self.folder / filename
+
+    def save_figure(self, fig, filename: str, dpi: int = 110) -> Path:
+        """Save a matplotlib figure as PNG atomically and close it."""
+        target = self.path(filename)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".png", dir=self.folder)
+        os.close(fd)
+        try:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+            os.replace(tmp, target)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            plt.close(fig)
+        return target
+
+    def write_csv(self, df, filename: str) -> Path:
+        target = self.path(filename)
+        atomic_write_text(target, frame_to_csv_text(df))
+        return target
+
+    def write_metrics(self, metrics: dict) -> Path:
+        target = self.path("metrics.json")
+        atomic_write_text(target, json.dumps(_jsonable(metrics), indent=2, sort_keys=False) + "\n")
+        return target
+
+    def write_page(self, markdown: str) -> Path:
+        target = self.path("README.md")
+        atomic_write_text(target, markdown)
+        return target
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if np.isfinite(v) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def record_path(name: str, user_data=None) -> Path:
+    """``<name>.csv`` from the user's folder when given, else from ``data/rig``."""
+    folder = Path(user_data) if user_data else data_dir() / "rig"
+    return folder / f"{name}.csv"
+
+
+def load_record(name: str, user_data=None, columns=("time", "displacement", "force")):
+    """Read a reference record by name (see :func:`record_path`)."""
+    return read_record(record_path(name, user_data), columns=columns)
+
+
+def loop_axes(ax, title: str = ""):
+    """Label a force–displacement axes in mm and kN."""
+    ax.set_xlabel("displacement [mm]")
+    ax.set_ylabel("force [kN]")
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    return ax
