@@ -1,0 +1,159 @@
+r"""EPLS with a loaded length that changes continuously as the spring deflects.
+
+The proposal of ``DESIGN.md`` ("Loaded length"), to be tested against the high-fidelity
+leaf-stack rig, not a fact.  On curved hangers the spans ``a(x)``, ``b(x)`` follow the seat
+deflection ``x`` (:mod:`exleaf.hanger`).  For a beam whose spans depend on its deflection the
+secant relation ``F = k(a, b)·x`` holds at each configuration, so with the stiffness ratio of
+Eq. 3.8::
+
+    s(x) = k(a(x), b(x)) / k(layout_ref)
+
+(``layout_ref`` the layout at which the EPLS parameters hold) the layered-beam envelopes become::
+
+    F = s(x)·k_L·x   (loading)        F = s(x)·k_UL·x   (unloading)
+
+and the solid-beam branch after a turning point moves as ``ΔF = k·Δ(s·x)``.  Every line of EPLS
+is thus the same line in the variable
+
+    ξ(x) = s(x)·x
+
+and the law is exactly :class:`exleaf.laws.epls.EPLS` applied to ``ξ``: the same envelopes,
+turning points, frictional yield (``F_y = f_y·F_tp`` unloading, ``F_tp/f_y`` loading) and the
+same transition, for both formulations.  Since ``ξ`` is a function of ``x`` alone, the law is
+rate independent like EPLS.  With fixed spans ``s ≡ 1`` and it *is* EPLS.
+
+The mapping must keep the order of displacements (``dξ/dx = s + x·s' > 0``): a turning point in
+``x`` must be one in ``ξ``.  It always does for a spring that stiffens as it is compressed on
+convex hangers; a geometry for which it fails is refused with an :class:`ExleafError` as soon
+as a step reverses ``ξ`` against ``x``.
+
+State vector (6 floats): EPLS's five in the variable ``ξ``, ``[ξ_prev, F_prev, ξ_tp, F_tp, d]``,
+followed by ``x_prev`` [m] for the order check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ExleafError
+from ..loaded_length import stiffness_ratio as _stiffness_ratio_scalar
+from ..params import EPLSParams, Layout
+from .base import ForceLaw, check_history
+from .epls import EPLS
+
+STATE_SIZE = 6
+
+
+def _ratio_array(a, b, layout_ref: Layout) -> np.ndarray:
+    """Eq. 3.8 on arrays: ``(L/L_ref)·(a_ref·b_ref)²/(a·b)²`` (== loaded_length.stiffness_ratio)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if np.any(~(a > 0)) or np.any(~(b > 0)):
+        raise ExleafError("loaded length: a span became zero or negative (contact crossed the seat)")
+    ar, br = layout_ref.a, layout_ref.b
+    return ((a + b) / (ar + br)) * (ar * br) ** 2 / (a * b) ** 2
+
+
+class EPLSVariable(ForceLaw):
+    """EPLS in the variable ``ξ = s(x)·x``: continuous loaded length (either formulation).
+
+    Parameters
+    ----------
+    params : EPLSParams
+        Stiffnesses [N/m] and yield fraction identified at ``params.layout``.
+    spans : object with ``spans(x) -> (a, b)``, or callable ``x -> (a, b)``
+        Spans [m] as functions of the seat deflection [m], vectorised over numpy arrays
+        (e.g. :class:`exleaf.hanger.HangerGeometry`).
+    layout_ref : Layout, optional
+        Layout of the reference stiffness; default ``params.layout``.
+
+    Examples
+    --------
+    Spans that do not change give plain EPLS:
+
+    >>> from exleaf.params import EPLSParams, Layout
+    >>> p = EPLSParams("elastic-linear", k=3e6, k_L=1e6, k_UL=0.8e6, layout=Layout(0.5, 0.5))
+    >>> law = EPLSVariable(p, lambda x: (0.5 + 0 * x, 0.5 + 0 * x))
+    >>> s = law.initial_state(0.0)
+    >>> F, s = law.force(-0.010, s)
+    >>> round(F)
+    -10000
+
+    Spans that shrink by 1 % per 10 mm of compression stiffen the envelope:
+
+    >>> law = EPLSVariable(p, lambda x: (0.5 * (1 + x), 0.5 * (1 + x)))
+    >>> F, s = law.force(-0.010, law.initial_state(0.0))
+    >>> round(F)                 # k_L·x·(L/L_ref)·(ab_ref/ab)² = -10000 / 0.99**3
+    -10306
+    """
+
+    state_size = STATE_SIZE
+
+    def __init__(self, params: EPLSParams, spans, layout_ref: Layout | None = None):
+        if not isinstance(params, EPLSParams):
+            raise ExleafError("EPLSVariable needs EPLSParams")
+        fn = getattr(spans, "spans", spans)
+        if not callable(fn):
+            raise ExleafError("spans must be a HangerGeometry-like object or a callable x -> (a, b)")
+        self.params = params
+        self.layout_ref = params.layout if layout_ref is None else layout_ref
+        if not isinstance(self.layout_ref, Layout):
+            raise ExleafError("layout_ref must be a Layout")
+        self._spans = fn
+        self._epls = EPLS(params)
+        self.name = f"{params.model} (continuous loaded length)"
+
+    # mapping -------------------------------------------------------------------------------
+    def ratio(self, x):
+        """``s(x)``, Eq. 3.8 at the spans of deflection ``x`` [m] (scalar or array)."""
+        x = np.asarray(x, dtype=float)
+        a, b = self._spans(x)
+        if x.ndim == 0:
+            a, b = float(a), float(b)
+            if not (a > 0 and b > 0):
+                raise ExleafError("loaded length: a span became zero or negative "
+                                  "(contact crossed the seat)")
+            return _stiffness_ratio_scalar(a, b, self.layout_ref)
+        return _ratio_array(a, b, self.layout_ref)
+
+    def xi(self, x):
+        """The EPLS variable ``ξ = s(x)·x`` [m]."""
+        return self.ratio(x) * np.asarray(x, dtype=float)
+
+    def envelopes(self, x):
+        """Loading and unloading envelopes ``(s·k_L·x, s·k_UL·x)`` [N]."""
+        xi = self.xi(x)
+        return self.params.k_L * xi, self.params.k_UL * xi
+
+    # state interface ------------------------------------------------------------------------
+    def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
+        x0 = float(x0)
+        return np.append(self._epls.initial_state(float(self.xi(x0))), x0)
+
+    def force(self, x: float, state, t: float = 0.0):
+        x = float(x)
+        state = np.asarray(state, dtype=float)
+        xi = float(self.xi(x))
+        if (xi - state[0]) * (x - state[5]) < 0.0:
+            raise ExleafError(f"loaded length changes too fast at x = {x:.6g} m: "
+                              "s(x)·x no longer follows x")
+        F, new = self._epls.force(xi, state[:5])
+        return F, np.append(new, x)
+
+    def simulate(self, x, t=None, state=None) -> np.ndarray:
+        """Force history [N] for displacements ``x`` [m]; compiled EPLS loop on ``ξ(x)``."""
+        x, _ = check_history(x, t)
+        xi = self.xi(x)
+        if state is None:
+            s0 = self.initial_state(x[0])
+        else:
+            s0 = np.asarray(state, dtype=float)
+            if s0.shape != (STATE_SIZE,):
+                raise ExleafError(f"state must have {STATE_SIZE} entries")
+        xi_all = np.concatenate(([s0[0]], xi))
+        x_all = np.concatenate(([s0[5]], x))
+        if np.any(np.diff(xi_all) * np.diff(x_all) < 0.0):
+            i = int(np.argmax(np.diff(xi_all) * np.diff(x_all) < 0.0))
+            raise ExleafError(f"loaded length changes too fast at x = {x[i]:.6g} m: "
+                              "s(x)·x no longer follows x")
+        return self._epls.simulate(xi, state=s0[:5])

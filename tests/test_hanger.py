@@ -1,0 +1,267 @@
+"""Hanger geometry (exleaf.hanger): beam-theory end slopes, contact motion, forces, data files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import cumulative_trapezoid
+
+from exleaf.errors import ExleafError
+from exleaf.hanger import (HangerGeometry, HangerProfile, Hangers, hangers_from_dict, load_geometry,
+                           load_hangers, stiffness_ratio)
+from exleaf.loaded_length import stiffness_ratio as stiffness_ratio_scalar
+from exleaf.params import TABLE_3_4, Layout
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "hangers"
+NORMAL = TABLE_3_4["normal"]
+FLAT = HangerProfile("flat")
+
+
+def arc(r):
+    return HangerProfile("arc", r)
+
+
+def geometry(front, rear=None, layout=NORMAL, camber=0.0):
+    return HangerGeometry(Hangers(layout, front, rear or front, source="test"), camber)
+
+
+def simply_supported_beam(a, b, EI, P=1000.0, n=20001):
+    """Deflection of a simply supported beam under a point load, by integrating M/EI twice.
+
+    Independent of the closed forms: x from the front support, moment diagram from statics,
+    ``v'' = M/EI`` integrated numerically, the integration constant from ``v(L) = 0``.
+    Returns x [m], v [m], v' [-] (load ``P`` downward, so ``v < 0``).
+    """
+    L = a + b
+    x = np.linspace(0.0, L, n)
+    M = P * b / L * x - P * np.clip(x - a, 0.0, None)  # sagging moment
+    kappa = M / EI
+    slope_rel = cumulative_trapezoid(kappa, x, initial=0.0)
+    v_rel = cumulative_trapezoid(slope_rel, x, initial=0.0)
+    slope0 = -v_rel[-1] / L
+    return x, v_rel + slope0 * x, slope_rel + slope0
+
+
+# --- end slopes ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("a,b", [(0.510, 0.478), (0.430, 0.398), (2.0, 1.0), (0.3, 0.7)])
+@pytest.mark.parametrize("EI", [1.0e3, 7.5e4])
+def test_end_slope_gains_match_numerical_beam(a, b, EI):
+    x, v, dv = simply_supported_beam(a, b, EI)
+    delta = np.interp(a, x, v)
+    assert delta < 0  # compression negative
+    rise_front = dv[0]      # rise from the front support towards the seat
+    rise_rear = -dv[-1]     # rise from the rear support towards the seat (X decreasing)
+    g = geometry(FLAT, layout=Layout(a, b))
+    gf, gr = g.slope_gains
+    assert rise_front / delta == pytest.approx(gf, rel=1e-6)
+    assert rise_rear / delta == pytest.approx(gr, rel=1e-6)
+    tf, tr = g.end_slopes(delta)
+    assert float(tf) == pytest.approx(rise_front, rel=1e-6)
+    assert float(tr) == pytest.approx(rise_rear, rel=1e-6)
+
+
+def test_compression_lowers_both_end_slopes_from_the_free_camber():
+    g = geometry(arc(0.1), camber=0.08)
+    assert g.free_slope == pytest.approx(np.arctan(0.08 * NORMAL.loaded_length / (NORMAL.a * NORMAL.b)))
+    d = np.linspace(0.0, -0.1, 11)
+    tf, tr = g.end_slopes(d)
+    assert tf[0] == tr[0] == pytest.approx(g.free_slope)
+    assert np.all(np.diff(tf) < 0) and np.all(np.diff(tr) < 0)
+    # the shorter (rear) span turns faster: (b + 2a)/(2ab) > (a + 2b)/(2ab) when a > b
+    assert np.all(tr[1:] < tf[1:])
+
+
+# --- flat hangers ------------------------------------------------------------------------------
+
+def test_flat_hangers_without_camber_keep_the_loaded_length():
+    g = geometry(FLAT)
+    d = np.linspace(-0.15, 0.05, 41)
+    a, b = g.spans(d)
+    assert np.array_equal(a, np.full_like(d, NORMAL.a))
+    assert np.array_equal(b, np.full_like(d, NORMAL.b))
+    assert np.array_equal(g.stiffness_ratio(d), np.ones_like(d))
+
+
+@pytest.mark.parametrize("a,b", [(0.510, 0.478), (0.3, 0.7)])
+def test_flat_hanger_end_motion_matches_numerical_shallow_arch(a, b):
+    """Camber flattening moves the ends outward by −∫ z0'·w' dX (integrated numerically here)."""
+    h = 0.06
+    g = geometry(FLAT, layout=Layout(a, b), camber=h)
+    x, v, dv = simply_supported_beam(a, b, 2.0e4)
+    delta = np.interp(a, x, v)
+    X = x - a                                   # seat at X = 0, front support at X = -a
+    kappa0 = 2.0 * h / (a * b)
+    dz0 = 0.5 * kappa0 * (b - a - 2.0 * X)      # slope of the free shallow arc
+    front, rear = X <= 0, X >= 0
+    da_num = -np.trapezoid(dz0[front] * dv[front], X[front])
+    db_num = -np.trapezoid(dz0[rear] * dv[rear], X[rear])
+    a_d, b_d = g.spans(delta)
+    assert da_num > 0 and db_num > 0            # outward
+    assert float(a_d) - a == pytest.approx(da_num, rel=1e-5)
+    assert float(b_d) - b == pytest.approx(db_num, rel=1e-5)
+
+
+# --- arc hangers --------------------------------------------------------------------------------
+
+def test_arc_contact_is_the_tangent_point_of_the_circle():
+    R = 0.08
+    g = geometry(arc(R), camber=0.07)
+    d = np.linspace(0.0, -0.12, 13)
+    st = g.state(d)
+    assert st.front_contact[0][0] == pytest.approx(-NORMAL.a)
+    assert st.rear_contact[0][0] == pytest.approx(NORMAL.b)
+    for contact, normal, theta, sign in ((st.front_contact, st.front_normal, st.theta_front, 1.0),
+                                         (st.rear_contact, st.rear_normal, st.theta_rear, -1.0)):
+        # circle centre from the free contact, fixed to the chassis
+        cx = contact[0][0] - R * normal[0][0]
+        cz = contact[1][0] - R * normal[1][0]
+        rx, rz = contact[0] - cx, contact[1] - cz
+        np.testing.assert_allclose(np.hypot(rx, rz), R, rtol=1e-12)
+        # the spring's tangent at the contact (rising towards the seat) is normal to the radius
+        tx, tz = sign * np.cos(theta), np.sin(theta)
+        np.testing.assert_allclose(rx * tx + rz * tz, 0.0, atol=1e-15)
+        np.testing.assert_allclose(np.hypot(*normal), 1.0, rtol=1e-12)
+
+
+def test_arc_contact_motion_is_proportional_to_the_radius_and_inward_under_compression():
+    d = np.linspace(0.0, -0.12, 25)
+    moves = []
+    for R in (0.025, 0.05, 0.1, 0.2):
+        a, b = geometry(arc(R), camber=0.08).spans(d)
+        moves.append((a - NORMAL.a, b - NORMAL.b))
+        assert np.all(np.diff(a) < 0) and np.all(np.diff(b) < 0)  # contacts roll inwards
+    for (da, db), R in zip(moves, (0.025, 0.05, 0.1, 0.2)):
+        np.testing.assert_allclose(da, moves[0][0] * R / 0.025, rtol=1e-12, atol=1e-16)
+        np.testing.assert_allclose(db, moves[0][1] * R / 0.025, rtol=1e-12, atol=1e-16)
+    # small-slope limit: a(δ) − a ≈ R·Δθ
+    g = geometry(arc(0.1), camber=0.0)
+    a, _ = g.spans(-1e-4)
+    assert float(a) - NORMAL.a == pytest.approx(0.1 * -1e-4 * g.slope_gains[0], rel=1e-6)
+
+
+def test_stiffer_when_loaded_length_shrinks():
+    g = geometry(arc(0.1), camber=0.08)
+    d = np.linspace(0.0, -0.12, 25)
+    s = g.stiffness_ratio(d)
+    assert s[0] == pytest.approx(1.0)
+    assert np.all(np.diff(s) > 0)
+
+
+def test_symmetric_layout_mirrors():
+    g = geometry(arc(0.06), layout=Layout(0.5, 0.5), camber=0.05)
+    d = np.linspace(0.02, -0.1, 13)
+    st = g.state(d)
+    np.testing.assert_allclose(st.a, st.b, rtol=1e-14)
+    np.testing.assert_allclose(st.front_contact[0], -st.rear_contact[0], rtol=1e-14)
+    np.testing.assert_allclose(st.front_contact[1], st.rear_contact[1], rtol=1e-14)
+    np.testing.assert_allclose(st.front_normal[0], -st.rear_normal[0], rtol=1e-14)
+    f = g.hanger_forces(d, -5000.0)
+    np.testing.assert_allclose(f["N_front"], f["N_rear"], rtol=1e-12)
+    np.testing.assert_allclose(f["seat_x"], 0.0, atol=1e-9)
+
+
+# --- hanger forces -------------------------------------------------------------------------------
+
+def test_flat_hanger_forces_are_the_lever_rule():
+    g = geometry(FLAT)
+    f = g.hanger_forces(np.array([-0.05, -0.1]), np.array([-4000.0, -8000.0]))
+    L = NORMAL.loaded_length
+    np.testing.assert_allclose(f["front"][1], [4000 * NORMAL.b / L, 8000 * NORMAL.b / L], rtol=1e-12)
+    np.testing.assert_allclose(f["rear"][1], [4000 * NORMAL.a / L, 8000 * NORMAL.a / L], rtol=1e-12)
+    np.testing.assert_allclose(f["front"][0], 0.0, atol=0)
+
+
+def test_arc_hanger_forces_balance_the_seat_force():
+    g = geometry(arc(0.1), rear=arc(0.05), camber=0.08)
+    d = np.linspace(-0.01, -0.12, 12)
+    F = 9.0e4 * d
+    f = g.hanger_forces(d, F)
+    st = g.state(d)
+    h = g.free_camber + d
+    np.testing.assert_allclose(f["front"][1] + f["rear"][1] + F, 0.0, atol=1e-9)
+    np.testing.assert_allclose(f["front"][0] + f["rear"][0] + f["seat_x"], 0.0, atol=1e-9)
+    moment = ((st.front_contact[0]) * f["front"][1] - (st.front_contact[1] - h) * f["front"][0]
+              + (st.rear_contact[0]) * f["rear"][1] - (st.rear_contact[1] - h) * f["rear"][0])
+    np.testing.assert_allclose(moment, 0.0, atol=1e-9)
+    assert np.all(f["N_front"] > 0) and np.all(f["N_rear"] > 0)
+    # ends that still rise towards the seat are pushed outward, sagging ends inward
+    np.testing.assert_array_equal(np.sign(f["front"][0]), -np.sign(st.theta_front))
+    np.testing.assert_array_equal(np.sign(f["rear"][0]), np.sign(st.theta_rear))
+    assert st.theta_front[0] > 0 > st.theta_front[-1]
+
+
+# --- Eq. 3.8 on arrays ----------------------------------------------------------------------------
+
+def test_vectorised_ratio_is_eq_3_8():
+    ref = TABLE_3_4["normal"]
+    for lay in TABLE_3_4.values():
+        assert float(stiffness_ratio(lay.a, lay.b, ref)) == pytest.approx(
+            stiffness_ratio_scalar(lay.a, lay.b, ref), rel=1e-13)
+    # the seed's worked example: (2, 1) -> (4, 2) takes k from -2.25 EI to -0.28125 EI
+    assert float(stiffness_ratio(4.0, 2.0, Layout(2.0, 1.0))) == pytest.approx(0.28125 / 2.25)
+
+
+# --- data files and validation ---------------------------------------------------------------------
+
+def test_data_files_load_with_sources():
+    files = sorted(DATA.glob("*.json"))
+    assert {"flat_normal", "arc_R100_normal", "arc_R50_normal"} <= {p.stem for p in files}
+    for p in files:
+        h = load_hangers(p)
+        assert h.source.strip()
+        assert h.name == p.stem
+        assert h.layout == NORMAL
+        assert load_hangers(p) == hangers_from_dict(h.to_dict(), name=p.stem)
+    assert load_hangers(DATA / "arc_R50_normal.json").front == arc(0.05)
+    assert load_hangers(DATA / "arc_R100_normal.json").label == "R=100"
+    assert load_geometry(DATA / "flat_normal.json", 0.05).free_camber == 0.05
+
+
+@pytest.mark.parametrize("bad,msg", [
+    ({"kind": "arc"}, "needs a radius"),
+    ({"kind": "arc", "radius": -0.1}, "positive"),
+    ({"kind": "arc", "radius": "x"}, "number"),
+    ({"kind": "flat", "radius": 0.1}, "no radius"),
+    ({"kind": "elliptic"}, "unknown hanger profile"),
+    ({"kind": "arc", "radius": 0.1, "colour": 1}, "unknown key"),
+])
+def test_bad_profiles_are_refused(bad, msg):
+    d = {"source": "t", "layout": {"a": 0.5, "b": 0.5}, "hangers": bad}
+    with pytest.raises(ExleafError, match=msg):
+        hangers_from_dict(d)
+
+
+def test_bad_files_are_refused(tmp_path):
+    good = {"source": "t", "layout": {"a": 0.5, "b": 0.5}, "hangers": {"kind": "flat"}}
+    for change, msg in [({"source": ""}, "source"), ({"layout": {"a": 0.5}}, "layout"),
+                        ({"layout": {"a": -0.5, "b": 0.5}}, "positive"), ({"extra": 1}, "unknown key"),
+                        ({"front": {"kind": "flat"}}, "either")]:
+        with pytest.raises(ExleafError, match=msg):
+            hangers_from_dict({**good, **change})
+    p = tmp_path / "broken.json"
+    p.write_text("{\"source\": ")
+    with pytest.raises(ExleafError, match="broken JSON"):
+        load_hangers(p)
+    with pytest.raises(ExleafError, match="not found"):
+        load_hangers(tmp_path / "missing.json")
+    with pytest.raises(ExleafError, match="shallow-arch"):
+        geometry(FLAT, camber=0.3)
+    with pytest.raises(ExleafError, match="finite"):
+        geometry(FLAT, camber=float("nan"))
+
+
+def test_modules_do_not_import_exudyn():
+    code = ("import sys, exleaf.hanger, exleaf.laws.epls_variable; "
+            "sys.exit(1 if 'exudyn' in sys.modules else 0)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_json_round_trip_is_plain_json():
+    h = load_hangers(DATA / "arc_R100_normal.json")
+    assert json.loads(json.dumps(h.to_dict()))["front"] == {"kind": "arc", "radius": 0.1}
