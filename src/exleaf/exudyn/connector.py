@@ -1,0 +1,531 @@
+"""Leaf-spring connectors for Exudyn: any exleaf force law between two markers or bodies.
+
+How history is kept (``EXUDYN_NOTES.md`` §2)
+---------------------------------------------
+Each spring owns a ``NodeGenericData`` holding its law state.  Exudyn copies the whole system
+state, data coordinates included, to ``StartOfStep`` when a step begins and resets it when a
+step is rejected.  The force user function evaluates ``law.force(x, state_StartOfStep, t)`` and
+never writes anything; it may be called any number of times per step (Newton iterations,
+numerical Jacobian, sensors).  One post-Newton function per ``mbs`` (:func:`post_newton`)
+evaluates every spring's law once more at the converged deflection and writes the new states to
+``Current``.  Extra discontinuous iterations recompute the same new state from the same
+``StartOfStep`` state; a rejected step resets it.  So the history is that of the law applied to
+the sequence of accepted step-end deflections, whatever the solver does in between, and a
+rate-dependent law (one that uses ``t`` and keeps past displacements in its state) is served in
+the same way as a rate-independent one.
+
+The compiled EPLS path
+----------------------
+For :class:`~exleaf.laws.EPLS` laws ``compiled=True`` replaces the Python force function by a
+symbolic (C++) expression of the same law.  A symbolic function cannot read a data node, so
+the committed state is also published in a named ``exudyn.symbolic.Vector`` that the
+expression reads.  The vector holds two states, the one before and the one after the last
+post-Newton call, tagged with that call's time ``t_pn``; the expression uses the newer one only
+for ``t > t_pn`` (a new step).  A repeated discontinuous iteration (``t == t_pn``) or a step
+redone after a rejection (``t < t_pn``) therefore still sees the state at the start of the
+step, as the data-node path does.  The post-Newton function keeps the data node in step, so
+both paths leave the same state in the system.  EPLS needs no force evaluation in the
+post-Newton update except at a reversal: the force at the last deflection is a function of the
+branch ``(x_tp, F_tp, d)``, which changes only at turning points.
+
+Exudyn allows one post-Newton function per ``mbs``; :func:`add_leaf_spring` installs
+:func:`post_newton`.  A model that needs its own must call :func:`post_newton` from it and
+combine the returned ``[error, recommended_step]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+from exudyn import itemInterface as ii
+
+from ..errors import ExleafError
+from ..laws.base import is_force_law
+from ..laws.epls import EPLS, branch_force
+
+#: Marker types that give one scalar coordinate (1-D connection).
+COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelativeTranslationCoordinate"})
+#: Marker types that give a point position (2-D/3-D connection between body points).
+POSITION_MARKERS = frozenset({"BodyPosition", "NodePosition", "BodyRigid", "NodeRigid", "BodyMass"})
+
+_REGISTRY_KEY = "exleaf.leaf_springs"
+_SOS = exu.ConfigurationType.StartOfStep
+_CURRENT = exu.ConfigurationType.Current
+
+
+@dataclass(frozen=True)
+class LeafSpring:
+    """What :func:`add_leaf_spring` returns: the Exudyn items of one leaf spring.
+
+    Attributes
+    ----------
+    object : exudyn.ObjectIndex
+        The connector (``ObjectConnectorCoordinateSpringDamper`` for 1-D connections,
+        ``ObjectConnectorSpringDamper`` for point-to-point ones).
+    data_node : exudyn.NodeIndex
+        The ``NodeGenericData`` with the law state.
+    markers : tuple of exudyn.MarkerIndex
+        The two markers the connector acts on.
+    kind : {"coordinate", "distance"}
+        Deflection is the relative coordinate minus ``free_length``, or the point distance minus
+        ``free_length``.
+    free_length : float
+        Relative coordinate or distance [m] at which the spring is free (deflection 0).
+    compiled : bool
+        True if the force is a symbolic (C++) expression (EPLS only).
+    law : object
+        The exleaf force law.
+    """
+
+    object: object
+    data_node: object
+    markers: tuple
+    kind: str
+    free_length: float
+    compiled: bool
+    law: object = field(repr=False, compare=False)
+
+    def deflection(self, mbs, configuration=_CURRENT) -> float:
+        """Spring deflection [m] (compression negative) in the given configuration."""
+        return _deflection(mbs, self, configuration)
+
+    def state(self, mbs, configuration=_CURRENT) -> np.ndarray:
+        """The committed law state in the data node."""
+        ltg = mbs.systemData.GetNodeLTGData(self.data_node)
+        return np.asarray(mbs.systemData.GetDataCoordinates(configuration))[ltg]
+
+    def force(self, mbs) -> float:
+        """Spring force [N] (tension positive, so negative when compressed) right now."""
+        value = mbs.GetObjectOutput(self.object, exu.OutputVariableType.Force)
+        return float(np.ravel(value)[0])
+
+
+def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, axis=None,
+                    free_length=0.0, x0=0.0, compiled=False, recommend_step=False,
+                    name="leafSpring") -> LeafSpring:
+    """Add a leaf spring with an exleaf force law to ``mbs``.
+
+    Give either ``markers`` (two existing markers) or ``bodies`` (two bodies, markers are made).
+
+    - Two coordinate markers (``MarkerNodeCoordinate``, ``MarkerBodyCoordinate``,
+      ``MarkerBodiesRelativeTranslationCoordinate``): a 1-D spring on ``q1 - q0``.
+    - Two position markers (``MarkerBodyPosition``, ``MarkerNodePosition``, rigid markers):
+      a point-to-point spring on the distance, 2-D or 3-D.
+    - ``bodies=[b0, b1]`` with ``axis``: a 1-D spring on the relative translation of the points
+      ``local_positions`` along ``axis`` (fixed in body 0); without ``axis``: point to point.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    law : force law
+        Any object with ``state_size``, ``initial_state(x0, t0)`` and ``force(x, state, t)``.
+    markers : sequence of two marker indices, optional
+    bodies : sequence of two body (object) indices, optional
+    local_positions : pair of 3-vectors, optional
+        Body-fixed points [m] for ``bodies`` (default: the body reference points).
+    axis : 3-vector, optional
+        Direction in body 0 along which the relative translation is measured (``bodies`` only).
+    free_length : float
+        Relative coordinate or distance [m] at which the spring is unloaded.
+    x0 : float
+        Deflection [m] at the start; the law starts at rest there (``law.initial_state(x0)``).
+    compiled : bool
+        Use the symbolic C++ force expression (EPLS laws only; same results, less Python).
+    recommend_step : bool
+        Let the post-Newton function ask for a smaller step so that the solver lands on a
+        turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
+        Needs an adaptive-step solver.
+    name : str
+        Name of the connector object.
+
+    Returns
+    -------
+    LeafSpring
+        Indices of the connector and data node, and accessors for deflection, state and force.
+
+    Raises
+    ------
+    TypeError
+        ``law`` lacks the state interface.
+    ExleafError
+        Wrong or mixed marker kinds, both or neither of ``markers`` and ``bodies``, a
+        ``compiled`` request for a law that is not EPLS, or non-finite numbers.
+    """
+    if not is_force_law(law):
+        raise TypeError(f"{type(law).__name__} is not an exleaf force law: it needs state_size, "
+                        "initial_state(x0, t0) and force(x, state, t)")
+    if (markers is None) == (bodies is None):
+        raise ExleafError("give either markers=[m0, m1] or bodies=[b0, b1], not both or neither")
+    if compiled and not isinstance(law, EPLS):
+        raise ExleafError(f"compiled=True needs an EPLS law, got {type(law).__name__}")
+    free_length = _finite("free_length", free_length)
+    x0 = _finite("x0", x0)
+    if bodies is not None:
+        markers, kind = _markers_for_bodies(mbs, bodies, local_positions, axis)
+    else:
+        kind = _connection_kind(mbs, markers)
+    markers = tuple(markers)
+
+    s0 = np.asarray(law.initial_state(x0, 0.0), dtype=float)
+    if s0.shape != (law.state_size,):
+        raise ExleafError(f"law.initial_state returned shape {s0.shape}, expected ({law.state_size},)")
+    data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=law.state_size,
+                                               initialCoordinates=s0.tolist(),
+                                               name=f"{name}State"))
+    registry = _registry(mbs)
+    spring_id = len(registry.springs)
+    if kind == "coordinate":
+        item = ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=list(markers), offset=free_length,
+                                                        stiffness=0.0, damping=0.0, name=name)
+    else:
+        item = ii.ObjectConnectorSpringDamper(markerNumbers=list(markers), referenceLength=free_length,
+                                              stiffness=0.0, damping=0.0, name=name)
+    obj = mbs.AddObject(item)
+    spring = LeafSpring(obj, data_node, markers, kind, free_length, bool(compiled), law)
+    entry = _Entry(spring, spring_id, recommend_step, s0)
+    if compiled:
+        entry.attach_symbolic(mbs, x0)
+    else:
+        mbs.SetObjectParameter(obj, "springForceUserFunction", entry.python_force_function(registry))
+    registry.springs.append(entry)
+    mbs.SetPostNewtonUserFunction(post_newton)
+    return spring
+
+
+def leaf_springs(mbs) -> list:
+    """The :class:`LeafSpring` items added to ``mbs``, in the order they were added."""
+    return [e.spring for e in _registry(mbs).springs]
+
+
+def post_newton(mbs, t):
+    """Commit the new state of every leaf spring of ``mbs`` from its converged deflection.
+
+    Installed by :func:`add_leaf_spring` as ``mbs``'s post-Newton user function.
+
+    Returns
+    -------
+    list
+        ``[discontinuous_error, recommended_step]``; the error is 0 (the force never depends
+        on data written here), the step is -1 unless a spring asks for a smaller one.
+    """
+    return _registry(mbs).post_newton(mbs, t)
+
+
+def sync_leaf_springs(mbs) -> None:
+    """Publish the data-node states to the compiled springs' symbolic variables.
+
+    Call before a solve that continues from another one (the first solve after
+    :func:`add_leaf_spring` needs nothing).  The post-Newton function detects a missed sync
+    and repeats the step's Newton iteration, so this only keeps the very first force
+    evaluation right.
+    """
+    reg = _registry(mbs)
+    data = np.asarray(mbs.systemData.GetDataCoordinates(_CURRENT))
+    for e in reg.springs:
+        if e.spring.compiled:
+            e.publish_from_state(data[e.ltg(mbs)], t_pn=-np.inf)
+    reg.last_t = -np.inf
+
+
+# -- internals ---------------------------------------------------------------------------------
+
+def _finite(name, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ExleafError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(v):
+        raise ExleafError(f"{name} must be finite, got {v}")
+    return v
+
+
+def _marker_type(mbs, m) -> str:
+    try:
+        return mbs.GetMarker(m)["markerType"]
+    except Exception:
+        raise ExleafError(f"marker {m!r} does not exist in this system") from None
+
+
+def _connection_kind(mbs, markers) -> str:
+    try:
+        markers = list(markers)
+    except TypeError:
+        raise ExleafError("markers must be a pair [m0, m1]") from None
+    if len(markers) != 2:
+        raise ExleafError(f"a leaf spring needs exactly two markers, got {len(markers)}")
+    types = [_marker_type(mbs, m) for m in markers]
+    if all(t in COORDINATE_MARKERS for t in types):
+        return "coordinate"
+    if all(t in POSITION_MARKERS for t in types):
+        return "distance"
+    raise ExleafError(
+        f"markers of kind {types[0]} and {types[1]} cannot carry a leaf spring: use two coordinate "
+        f"markers ({', '.join(sorted(COORDINATE_MARKERS))}) or two position markers "
+        f"({', '.join(sorted(POSITION_MARKERS))})")
+
+
+def _markers_for_bodies(mbs, bodies, local_positions, axis):
+    try:
+        b0, b1 = bodies
+    except (TypeError, ValueError):
+        raise ExleafError("bodies must be a pair [b0, b1]") from None
+    p0, p1 = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]) if local_positions is None else local_positions
+    p0 = [float(v) for v in p0]
+    p1 = [float(v) for v in p1]
+    if axis is None:
+        m0 = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=b0, localPosition=p0))
+        m1 = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=b1, localPosition=p1))
+        return (m0, m1), "distance"
+    axis = np.asarray(axis, dtype=float)
+    if axis.shape != (3,) or not np.all(np.isfinite(axis)) or np.linalg.norm(axis) == 0.0:
+        raise ExleafError(f"axis must be a non-zero 3-vector, got {axis.tolist()}")
+    m_rel = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
+        bodyNumbers=[b0, b1], localPosition0=p0, localPosition1=p1,
+        axis0=(axis / np.linalg.norm(axis)).tolist()))
+    return (_registry(mbs).ground_coordinate(mbs), m_rel), "coordinate"
+
+
+def _deflection(mbs, spring: LeafSpring, configuration=_CURRENT) -> float:
+    if spring.kind == "coordinate":
+        u = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Displacement, configuration)
+    else:
+        u = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Distance, configuration)
+    return float(u) - spring.free_length
+
+
+def _velocity(mbs, spring: LeafSpring, configuration) -> float:
+    if spring.kind == "coordinate":
+        v = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Velocity, configuration)
+        return float(v)
+    p = [np.asarray(mbs.GetMarkerOutput(m, exu.OutputVariableType.Position, configuration)) for m in spring.markers]
+    v = [np.asarray(mbs.GetMarkerOutput(m, exu.OutputVariableType.Velocity, configuration)) for m in spring.markers]
+    d = p[1] - p[0]
+    n = np.linalg.norm(d)
+    return float(np.dot(d, v[1] - v[0]) / n) if n > 0 else 0.0
+
+
+class _Entry:
+    """One spring inside the registry: its force function and its share of the update."""
+
+    def __init__(self, spring: LeafSpring, spring_id: int, recommend_step: bool, s0: np.ndarray):
+        self.spring = spring
+        self.id = spring_id
+        self.recommend_step = bool(recommend_step)
+        self._ltg = None
+        self._s0 = s0
+        self.symbolic = None
+
+    def ltg(self, mbs):
+        if self._ltg is None:
+            self._ltg = np.asarray(mbs.systemData.GetNodeLTGData(self.spring.data_node), dtype=int)
+        return self._ltg
+
+    # -- Python force function: law(x, state at start of step) ---------------------------------
+    def python_force_function(self, registry):
+        law = self.spring.law
+        force = law.force
+        entry = self
+        if self.spring.kind == "coordinate":
+            def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+                return force(displacement - offset, registry.start_state(mbs, entry, t), t)[0]
+        else:
+            def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
+                return force(deltaL, registry.start_state(mbs, entry, t), t)[0]
+        return leaf_spring_force
+
+    # -- compiled EPLS: symbolic expression reading a published state --------------------------
+    def attach_symbolic(self, mbs, x0):
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+        law = self.spring.law
+        esym = exu.symbolic
+        # Two vectors: Exudyn 1.13.6 aborts when a named symbolic Vector of more than 7
+        # entries is indexed.  [t_pn, x_prev, x_tp, F_tp, d] before t_pn, [x_prev, x_tp, F_tp, d]
+        # after it.
+        self.published = (esym.Vector(f"exleafLeafSpringOld{self.id}x{id(self)}", [0.0] * 5),
+                          esym.Vector(f"exleafLeafSpringNew{self.id}x{id(self)}", [0.0] * 4))
+        self.publish_from_state(self._s0, t_pn=-np.inf)
+        expr_force = _symbolic_epls(law, *self.published)
+        if self.spring.kind == "coordinate":
+            def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+                return expr_force(displacement - offset, t)
+        else:
+            def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
+                return expr_force(deltaL, t)
+        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
+                                                   self.spring.object)
+        mbs.SetObjectParameter(self.spring.object, "springForceUserFunction", self.symbolic)
+        self.t_old = -np.inf
+
+    def publish_from_state(self, state, t_pn=-np.inf):
+        """Publish the EPLS state vector ``[x, F, x_tp, F_tp, d]`` as both old and new state."""
+        b = [float(state[0]), float(state[2]), float(state[3]), float(state[4])]
+        self.old = b
+        self.new = list(b)
+        self.t_pn = t_pn
+        self.t_old = -np.inf
+        self.published[0].SetVector([max(t_pn, -1e300)] + b)
+        self.published[1].SetVector(b)
+
+    def compiled_update(self, mbs, x, t):
+        """Advance the compiled spring to deflection ``x`` at ``t``; returns the EPLS state."""
+        if t > self.t_pn:             # a new step: the last committed state is the start state
+            self.old = self.new
+            self.t_old = self.t_pn
+        xp, xtp, Ftp, d = self.old
+        dx = x - xp
+        if dx != 0.0:
+            dn = 1.0 if dx > 0.0 else -1.0
+            if dn != d:
+                Ftp = branch_force(xp, xtp, Ftp, d, *self.spring.law._args)
+                xtp, d = xp, dn
+        self.new = [x, xtp, Ftp, d]
+        self.t_pn = t
+        self.published[0].SetVector([t] + self.old)
+        self.published[1].SetVector(self.new)
+        return self.new
+
+
+def _symbolic_epls(law: EPLS, old, new):
+    """A function of symbolic ``(x, t)`` that records EPLS's ``step``/``branch_force``."""
+    esym = exu.symbolic
+    R = esym.Real
+    ite = esym.IfThenElse
+    k, k_L, k_UL, fy, nonlinear = law._args
+
+    def branch(x, x_tp, F_tp, d):
+        e1 = k_L * x
+        e2 = k_UL * x
+        lo = esym.min(e1, e2)
+        hi = esym.max(e1, e2)
+        F = F_tp + k * (x - x_tp)
+        if nonlinear:
+            loading = ite(d * x_tp > 0.0, R(1.0), ite(x_tp == 0.0, R(1.0), R(0.0)))
+            k_e = ite(loading > 0.5, R(k_L), R(k_UL))
+            F_y = ite(loading > 0.5, F_tp / fy, F_tp * fy)
+            x_y = x_tp + (F_y - F_tp) / k
+            gap = d * (k_e * x_y - F_y)
+            u = d * (x - x_y)
+            w = 2.0 * gap / (k - k_e)
+            F_tr = ite(u >= w, k_e * x, F_y + d * (k * u - (k - k_e) * u * u / (2.0 * w)))
+            F = ite(gap > 0.0, ite(u > 0.0, F_tr, F), F)
+        return esym.min(esym.max(F, lo), hi)
+
+    def force(x, t):
+        newer = t > old[0]
+        xp = ite(newer, new[0], old[1])
+        xtp0 = ite(newer, new[1], old[2])
+        Ftp0 = ite(newer, new[2], old[3])
+        d0 = ite(newer, new[3], old[4])
+        dn = esym.sign(x - xp)
+        reversal = dn * d0 < 0.0
+        xtp = ite(reversal, xp, xtp0)
+        Ftp = ite(reversal, branch(xp, xtp0, Ftp0, d0), Ftp0)
+        d = ite(reversal, dn, d0)
+        return branch(x, xtp, Ftp, d)
+
+    return force
+
+
+class _Registry:
+    """All leaf springs of one ``mbs`` and the one post-Newton function that serves them."""
+
+    def __init__(self):
+        self.springs: list[_Entry] = []
+        self._cache_t = None
+        self._cache = None
+        self._ground_marker = None
+        self.last_t = -np.inf
+
+    def ground_coordinate(self, mbs):
+        if self._ground_marker is None:
+            n = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+            self._ground_marker = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
+        return self._ground_marker
+
+    def start_state(self, mbs, entry: _Entry, t):
+        # StartOfStep is constant during a step attempt: read it once per attempt.  The
+        # post-Newton function clears the cache, so a repeated iteration or the next step reads
+        # it again.
+        if self._cache is None or self._cache_t != t:
+            self._cache = np.asarray(mbs.systemData.GetDataCoordinates(_SOS))
+            self._cache_t = t
+        return self._cache[entry.ltg(mbs)]
+
+    def post_newton(self, mbs, t):
+        sd = mbs.systemData
+        self._cache = None
+        start = np.asarray(sd.GetDataCoordinates(_SOS))
+        current = start.copy()
+        error = 0.0
+        if t <= self.last_t_old():          # a new solve: compiled springs restart from the data node
+            for e in self.springs:
+                if e.spring.compiled:
+                    e.publish_from_state(start[e.ltg(mbs)], t_pn=-np.inf)
+                    error = 1e30                # repeat Newton with the state just published
+        recommended = -1.0
+        for e in self.springs:
+            x = _deflection(mbs, e.spring)
+            ltg = e.ltg(mbs)
+            if e.spring.compiled:
+                xp, xtp, Ftp, d = e.compiled_update(mbs, x, t)
+                current[ltg] = (xp, branch_force(xp, xtp, Ftp, d, *e.spring.law._args), xtp, Ftp, d)
+            else:
+                _, new = e.spring.law.force(x, start[ltg], t)
+                current[ltg] = new
+            if e.recommend_step:
+                h = _recommended_step(mbs, e, start[ltg], x, t)
+                if h > 0 and (recommended < 0 or h < recommended):
+                    recommended = h
+        sd.SetDataCoordinates(current, _CURRENT)
+        self.last_t = t
+        return [error, recommended]
+
+    def last_t_old(self):
+        olds = [e.t_old for e in self.springs if e.spring.compiled]
+        return max(olds) if olds else -np.inf
+
+
+def _recommended_step(mbs, e: _Entry, start_state, x_end, t):
+    """A step [s] that ends on the first event inside the step, or -1 for none.
+
+    Events: a reversal of the deflection velocity (a turning point), and for elastic-linear
+    EPLS the point where the solid line meets the envelope (a kink).  The event time is found
+    by linear interpolation and only requested if it lies well inside the step.
+    """
+    t0 = mbs.systemData.GetTime(_SOS)
+    h = t - t0
+    if h <= 0:
+        return -1.0
+    fractions = []
+    v0 = _velocity(mbs, e.spring, _SOS)
+    v1 = _velocity(mbs, e.spring, _CURRENT)
+    if v0 * v1 < 0.0:
+        fractions.append(v0 / (v0 - v1))
+    law = e.spring.law
+    if isinstance(law, EPLS) and not law._nonlinear and law.state_size == 5:
+        x_start = float(start_state[0])
+        _, x_tp, F_tp, d = start_state[1], start_state[2], start_state[3], start_state[4]
+        dx = x_end - x_start
+        if dx != 0.0:
+            dn = 1.0 if dx > 0 else -1.0
+            if dn != d:
+                x_tp, F_tp = x_start, float(start_state[1])
+            k, k_L, k_UL = law.params.k, law.params.k_L, law.params.k_UL
+            for k_e in (k_L, k_UL):
+                xk = (F_tp - k * x_tp) / (k_e - k)
+                frac = (xk - x_start) / dx
+                if 0.0 < frac < 1.0:
+                    fractions.append(frac)
+    fractions = [f for f in fractions if 0.02 < f < 0.98]
+    return min(fractions) * h if fractions else -1.0
+
+
+def _registry(mbs) -> _Registry:
+    reg = mbs.variables.get(_REGISTRY_KEY)
+    if reg is None:
+        reg = _Registry()
+        mbs.variables[_REGISTRY_KEY] = reg
+    return reg
