@@ -65,6 +65,8 @@ class Layout:
 
 
 #: The seed's Table 3.4 layouts [m] (front a, rear b); the normal layout is the reference.
+#: The table prints L = 908 mm for Pos3, but its a + b = 490 + 458 = 948 mm; exleaf keeps the
+#: printed spacings (Eq. 3.8 needs a and b) and so uses L = 948 mm.
 TABLE_3_4 = {
     "normal": Layout(0.510, 0.478),
     "min": Layout(0.430, 0.398),

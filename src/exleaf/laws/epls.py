@@ -147,9 +147,9 @@ class EPLS(ForceLaw):
     >>> F1, s = law.force(-0.010, s)
     >>> round(F1)                       # k_L * x
     -10000
-    >>> F2, s = law.force(-0.009, s)    # reversal: solid beam, slope k
+    >>> F2, s = law.force(-0.0099, s)   # reversal: solid beam, slope k
     >>> round(F2)
-    -7000
+    -9700
     >>> F3, s = law.force(-0.005, s)    # reached the unloading envelope k_UL * x
     >>> round(F3)
     -4000

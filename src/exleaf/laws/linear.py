@@ -24,7 +24,7 @@ class LinearSpring(ForceLaw):
     >>> law = LinearSpring(LinearParams(k=1000.0))
     >>> s = law.initial_state(0.0)
     >>> F, s = law.force(-0.01, s, t=1.0)
-    >>> round(F, 9)
+    >>> float(round(F, 9))
     -10.0
     """
 
