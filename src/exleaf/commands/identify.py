@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import sys
 
-from ..identify import identify
-from ..io import read_record, write_output
 from ..params import EPLS_MODELS, Layout, params_to_json
 
 
@@ -23,6 +21,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..identify import identify
+    from ..io import read_record, write_output
+
     layout = Layout.parse(args.layout) if args.layout else None
     df = read_record(args.record)
     params, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),

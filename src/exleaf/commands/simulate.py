@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ..io import read_record, write_csv
-from ..models import load_law
 from ..params import Layout
 
 ENGINES = ("core", "exudyn")
@@ -24,6 +22,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..io import read_record, write_csv
+    from ..models import load_law
+
     layout = Layout.parse(args.layout) if args.layout else None
     law = load_law(args.model, layout=layout)
     df = read_record(args.input, columns=("time", "displacement"))
