@@ -26,25 +26,42 @@ def arc(r):
     return HangerProfile("arc", r)
 
 
-def geometry(front, rear=None, layout=NORMAL, camber=0.0):
-    return HangerGeometry(Hangers(layout, front, rear or front, source="test"), camber)
+def geometry(front, rear=None, layout=NORMAL, rho=None, seat="pinned", c=0.0):
+    return HangerGeometry(Hangers(layout, front, rear or front, source="test"), rho, seat, c)
 
 
 def simply_supported_beam(a, b, EI, P=1000.0, n=20001):
     """Deflection of a simply supported beam under a point load, by integrating M/EI twice.
 
-    Independent of the closed forms: x from the front support, moment diagram from statics,
+    Independent of the closed forms: ``u`` from the front support, moment diagram from statics,
     ``v'' = M/EI`` integrated numerically, the integration constant from ``v(L) = 0``.
-    Returns x [m], v [m], v' [-] (load ``P`` downward, so ``v < 0``).
+    Returns u [m], v [m], v' [-] (load ``P`` downward, so ``v < 0``).
     """
     L = a + b
-    x = np.linspace(0.0, L, n)
-    M = P * b / L * x - P * np.clip(x - a, 0.0, None)  # sagging moment
-    kappa = M / EI
-    slope_rel = cumulative_trapezoid(kappa, x, initial=0.0)
-    v_rel = cumulative_trapezoid(slope_rel, x, initial=0.0)
+    u = np.linspace(0.0, L, n)
+    M = P * b / L * u - P * np.clip(u - a, 0.0, None)  # sagging moment
+    slope_rel = cumulative_trapezoid(M / EI, u, initial=0.0)
+    v_rel = cumulative_trapezoid(slope_rel, u, initial=0.0)
     slope0 = -v_rel[-1] / L
-    return x, v_rel + slope0 * x, slope_rel + slope0
+    return u, v_rel + slope0 * u, slope_rel + slope0
+
+
+def clamped_seat_beam(span, c, EI, delta, n=20001):
+    """One side of a clamped seat: root (|x| <= c) held level at height ``delta``, support at
+    ``span`` at height 0.  Shooting on the tip force with the moment–curvature relation
+    integrated numerically.  Returns s (distance from the seat) [m], w [m], w' [-] (d/ds)."""
+    s = np.linspace(0.0, span, n)
+
+    def shape(P):
+        M = -P * np.clip(span - s, 0.0, None) * (s >= c)   # hogging towards the clamp
+        slope = cumulative_trapezoid(M / EI, s, initial=0.0)
+        return delta + cumulative_trapezoid(slope, s, initial=0.0), slope
+
+    w1, _ = shape(1.0)
+    w0, _ = shape(0.0)
+    P = -w0[-1] / (w1[-1] - w0[-1])       # w is affine in P: make w(span) = 0
+    w, slope = shape(P)
+    return s, w, slope
 
 
 # --- end slopes ------------------------------------------------------------------------------
@@ -52,11 +69,11 @@ def simply_supported_beam(a, b, EI, P=1000.0, n=20001):
 @pytest.mark.parametrize("a,b", [(0.510, 0.478), (0.430, 0.398), (2.0, 1.0), (0.3, 0.7)])
 @pytest.mark.parametrize("EI", [1.0e3, 7.5e4])
 def test_end_slope_gains_match_numerical_beam(a, b, EI):
-    x, v, dv = simply_supported_beam(a, b, EI)
-    delta = np.interp(a, x, v)
+    u, v, dv = simply_supported_beam(a, b, EI)
+    delta = np.interp(a, u, v)
     assert delta < 0  # compression negative
     rise_front = dv[0]      # rise from the front support towards the seat
-    rise_rear = -dv[-1]     # rise from the rear support towards the seat (X decreasing)
+    rise_rear = -dv[-1]     # rise from the rear support towards the seat
     g = geometry(FLAT, layout=Layout(a, b))
     gf, gr = g.slope_gains
     assert rise_front / delta == pytest.approx(gf, rel=1e-6)
@@ -66,21 +83,41 @@ def test_end_slope_gains_match_numerical_beam(a, b, EI):
     assert float(tr) == pytest.approx(rise_rear, rel=1e-6)
 
 
+@pytest.mark.parametrize("a,b,c", [(0.510, 0.478, 0.05), (0.510, 0.478, 0.0), (0.3, 0.7, 0.1)])
+def test_clamped_seat_gains_match_numerical_cantilevers(a, b, c):
+    g = geometry(FLAT, layout=Layout(a, b), seat="clamped", c=c)
+    delta = -0.03
+    for span, gain in zip((a, b), g.slope_gains):
+        s, w, dw = clamped_seat_beam(span, c, 2.0e4, delta)
+        assert abs(w[-1]) < 1e-12 and np.all(dw[s <= c] == 0)
+        assert -dw[-1] == pytest.approx(gain * delta, rel=1e-4)  # rise towards the seat
+
+
+def test_seat_models_agree_for_a_symmetric_point_load():
+    p = geometry(FLAT, layout=Layout(0.5, 0.5))
+    c = geometry(FLAT, layout=Layout(0.5, 0.5), seat="clamped")
+    assert p.slope_gains == pytest.approx(c.slope_gains)
+    assert p._deflection_areas() == pytest.approx(c._deflection_areas())
+
+
 def test_compression_lowers_both_end_slopes_from_the_free_camber():
-    g = geometry(arc(0.1), camber=0.08)
-    assert g.free_slope == pytest.approx(np.arctan(0.08 * NORMAL.loaded_length / (NORMAL.a * NORMAL.b)))
+    g = geometry(arc(0.1), rho=1.2)
+    assert g.free_slopes == pytest.approx((np.arcsin(NORMAL.a / 1.2), np.arcsin(NORMAL.b / 1.2)))
+    assert float(g.free_height(NORMAL.a)) == pytest.approx(-(1.2 - np.sqrt(1.2 ** 2 - NORMAL.a ** 2)))
     d = np.linspace(0.0, -0.1, 11)
     tf, tr = g.end_slopes(d)
-    assert tf[0] == tr[0] == pytest.approx(g.free_slope)
+    assert (tf[0], tr[0]) == pytest.approx(g.free_slopes)
     assert np.all(np.diff(tf) < 0) and np.all(np.diff(tr) < 0)
     # the shorter (rear) span turns faster: (b + 2a)/(2ab) > (a + 2b)/(2ab) when a > b
-    assert np.all(tr[1:] < tf[1:])
+    assert np.all(np.diff(tr) < np.diff(tf))
 
 
-# --- flat hangers ------------------------------------------------------------------------------
+# --- flat hangers and knife edges --------------------------------------------------------------
 
-def test_flat_hangers_without_camber_keep_the_loaded_length():
-    g = geometry(FLAT)
+@pytest.mark.parametrize("profile,rho", [(FLAT, None), (HangerProfile("arc", 0.0), None),
+                                         (HangerProfile("arc", 0.0), 1.2)])
+def test_fixed_loaded_length_without_camber_or_on_knife_edges(profile, rho):
+    g = geometry(profile, rho=rho)
     d = np.linspace(-0.15, 0.05, 41)
     a, b = g.spans(d)
     assert np.array_equal(a, np.full_like(d, NORMAL.a))
@@ -90,17 +127,19 @@ def test_flat_hangers_without_camber_keep_the_loaded_length():
 
 @pytest.mark.parametrize("a,b", [(0.510, 0.478), (0.3, 0.7)])
 def test_flat_hanger_end_motion_matches_numerical_shallow_arch(a, b):
-    """Camber flattening moves the ends outward by −∫ z0'·w' dX (integrated numerically here)."""
-    h = 0.06
-    g = geometry(FLAT, layout=Layout(a, b), camber=h)
-    x, v, dv = simply_supported_beam(a, b, 2.0e4)
-    delta = np.interp(a, x, v)
-    X = x - a                                   # seat at X = 0, front support at X = -a
-    kappa0 = 2.0 * h / (a * b)
-    dz0 = 0.5 * kappa0 * (b - a - 2.0 * X)      # slope of the free shallow arc
-    front, rear = X <= 0, X >= 0
-    da_num = -np.trapezoid(dz0[front] * dv[front], X[front])
-    db_num = -np.trapezoid(dz0[rear] * dv[rear], X[rear])
+    """Camber flattening moves the ends outward by −∫ z0'·w' dx (integrated numerically here)."""
+    rho = 1.5
+    g = geometry(FLAT, layout=Layout(a, b), rho=rho)
+    u, v, dv = simply_supported_beam(a, b, 2.0e4)
+    delta = np.interp(a, u, v)
+    x = a - u                                   # front support at x = +a, seat at x = 0
+    dz0_dx = -x / rho                           # shallow free arc, apex at the seat
+    dw_dx = -dv
+    order = np.argsort(x)                       # integrate over increasing x
+    x, product = x[order], (dz0_dx * dw_dx)[order]
+    front, rear = x >= 0, x <= 0
+    da_num = -np.trapezoid(product[front], x[front])
+    db_num = -np.trapezoid(product[rear], x[rear])
     a_d, b_d = g.spans(delta)
     assert da_num > 0 and db_num > 0            # outward
     assert float(a_d) - a == pytest.approx(da_num, rel=1e-5)
@@ -111,50 +150,53 @@ def test_flat_hanger_end_motion_matches_numerical_shallow_arch(a, b):
 
 def test_arc_contact_is_the_tangent_point_of_the_circle():
     R = 0.08
-    g = geometry(arc(R), camber=0.07)
+    g = geometry(arc(R), rho=1.3)
     d = np.linspace(0.0, -0.12, 13)
     st = g.state(d)
-    assert st.front_contact[0][0] == pytest.approx(-NORMAL.a)
-    assert st.rear_contact[0][0] == pytest.approx(NORMAL.b)
-    for contact, normal, theta, sign in ((st.front_contact, st.front_normal, st.theta_front, 1.0),
-                                         (st.rear_contact, st.rear_normal, st.theta_rear, -1.0)):
+    assert st.front_contact[0][0] == pytest.approx(NORMAL.a)
+    assert st.rear_contact[0][0] == pytest.approx(-NORMAL.b)
+    assert st.front_contact[1][0] == pytest.approx(float(g.free_height(NORMAL.a)))
+    for contact, normal, theta, towards_seat in ((st.front_contact, st.front_normal, st.theta_front, -1.0),
+                                                 (st.rear_contact, st.rear_normal, st.theta_rear, 1.0)):
         # circle centre from the free contact, fixed to the chassis
         cx = contact[0][0] - R * normal[0][0]
         cz = contact[1][0] - R * normal[1][0]
         rx, rz = contact[0] - cx, contact[1] - cz
         np.testing.assert_allclose(np.hypot(rx, rz), R, rtol=1e-12)
         # the spring's tangent at the contact (rising towards the seat) is normal to the radius
-        tx, tz = sign * np.cos(theta), np.sin(theta)
+        tx, tz = towards_seat * np.cos(theta), np.sin(theta)
         np.testing.assert_allclose(rx * tx + rz * tz, 0.0, atol=1e-15)
         np.testing.assert_allclose(np.hypot(*normal), 1.0, rtol=1e-12)
 
 
 def test_arc_contact_motion_is_proportional_to_the_radius_and_inward_under_compression():
     d = np.linspace(0.0, -0.12, 25)
+    radii = (0.025, 0.05, 0.1, 0.2)
     moves = []
-    for R in (0.025, 0.05, 0.1, 0.2):
-        a, b = geometry(arc(R), camber=0.08).spans(d)
+    for R in radii:
+        a, b = geometry(arc(R), rho=1.2).spans(d)
         moves.append((a - NORMAL.a, b - NORMAL.b))
         assert np.all(np.diff(a) < 0) and np.all(np.diff(b) < 0)  # contacts roll inwards
-    for (da, db), R in zip(moves, (0.025, 0.05, 0.1, 0.2)):
-        np.testing.assert_allclose(da, moves[0][0] * R / 0.025, rtol=1e-12, atol=1e-16)
-        np.testing.assert_allclose(db, moves[0][1] * R / 0.025, rtol=1e-12, atol=1e-16)
+    for (da, db), R in zip(moves, radii):
+        np.testing.assert_allclose(da, moves[0][0] * R / radii[0], rtol=1e-12, atol=1e-16)
+        np.testing.assert_allclose(db, moves[0][1] * R / radii[0], rtol=1e-12, atol=1e-16)
     # small-slope limit: a(δ) − a ≈ R·Δθ
-    g = geometry(arc(0.1), camber=0.0)
+    g = geometry(arc(0.1))
     a, _ = g.spans(-1e-4)
     assert float(a) - NORMAL.a == pytest.approx(0.1 * -1e-4 * g.slope_gains[0], rel=1e-6)
 
 
 def test_stiffer_when_loaded_length_shrinks():
-    g = geometry(arc(0.1), camber=0.08)
+    g = geometry(arc(0.1), rho=1.2)
     d = np.linspace(0.0, -0.12, 25)
     s = g.stiffness_ratio(d)
     assert s[0] == pytest.approx(1.0)
     assert np.all(np.diff(s) > 0)
 
 
-def test_symmetric_layout_mirrors():
-    g = geometry(arc(0.06), layout=Layout(0.5, 0.5), camber=0.05)
+@pytest.mark.parametrize("seat,c", [("pinned", 0.0), ("clamped", 0.05)])
+def test_symmetric_layout_mirrors(seat, c):
+    g = geometry(arc(0.06), layout=Layout(0.5, 0.5), rho=1.4, seat=seat, c=c)
     d = np.linspace(0.02, -0.1, 13)
     st = g.state(d)
     np.testing.assert_allclose(st.a, st.b, rtol=1e-14)
@@ -177,22 +219,29 @@ def test_flat_hanger_forces_are_the_lever_rule():
     np.testing.assert_allclose(f["front"][0], 0.0, atol=0)
 
 
+def test_clamped_seat_shares_by_cantilever_stiffness():
+    g = geometry(FLAT, seat="clamped", c=0.05)
+    f = g.hanger_forces(-0.05, -4000.0)
+    lf, lr = NORMAL.a - 0.05, NORMAL.b - 0.05
+    assert float(f["front"][1] / f["rear"][1]) == pytest.approx((lr / lf) ** 3)
+    assert float(f["front"][1] + f["rear"][1]) == pytest.approx(4000.0)
+
+
 def test_arc_hanger_forces_balance_the_seat_force():
-    g = geometry(arc(0.1), rear=arc(0.05), camber=0.08)
-    d = np.linspace(-0.01, -0.12, 12)
+    g = geometry(arc(0.1), rear=arc(0.05), rho=1.2)
+    d = np.linspace(-0.01, -0.16, 16)
     F = 9.0e4 * d
     f = g.hanger_forces(d, F)
     st = g.state(d)
-    h = g.free_camber + d
     np.testing.assert_allclose(f["front"][1] + f["rear"][1] + F, 0.0, atol=1e-9)
     np.testing.assert_allclose(f["front"][0] + f["rear"][0] + f["seat_x"], 0.0, atol=1e-9)
-    moment = ((st.front_contact[0]) * f["front"][1] - (st.front_contact[1] - h) * f["front"][0]
-              + (st.rear_contact[0]) * f["rear"][1] - (st.rear_contact[1] - h) * f["rear"][0])
+    moment = (st.front_contact[0] * f["front"][1] - (st.front_contact[1] - d) * f["front"][0]
+              + st.rear_contact[0] * f["rear"][1] - (st.rear_contact[1] - d) * f["rear"][0])
     np.testing.assert_allclose(moment, 0.0, atol=1e-9)
     assert np.all(f["N_front"] > 0) and np.all(f["N_rear"] > 0)
     # ends that still rise towards the seat are pushed outward, sagging ends inward
-    np.testing.assert_array_equal(np.sign(f["front"][0]), -np.sign(st.theta_front))
-    np.testing.assert_array_equal(np.sign(f["rear"][0]), np.sign(st.theta_rear))
+    np.testing.assert_array_equal(np.sign(f["front"][0]), np.sign(st.theta_front))
+    np.testing.assert_array_equal(np.sign(f["rear"][0]), -np.sign(st.theta_rear))
     assert st.theta_front[0] > 0 > st.theta_front[-1]
 
 
@@ -220,12 +269,12 @@ def test_data_files_load_with_sources():
         assert load_hangers(p) == hangers_from_dict(h.to_dict(), name=p.stem)
     assert load_hangers(DATA / "arc_R50_normal.json").front == arc(0.05)
     assert load_hangers(DATA / "arc_R100_normal.json").label == "R=100"
-    assert load_geometry(DATA / "flat_normal.json", 0.05).free_camber == 0.05
+    assert load_geometry(DATA / "flat_normal.json", 1.2).camber_radius == 1.2
 
 
 @pytest.mark.parametrize("bad,msg", [
     ({"kind": "arc"}, "needs a radius"),
-    ({"kind": "arc", "radius": -0.1}, "positive"),
+    ({"kind": "arc", "radius": -0.1}, ">= 0"),
     ({"kind": "arc", "radius": "x"}, "number"),
     ({"kind": "flat", "radius": 0.1}, "no radius"),
     ({"kind": "elliptic"}, "unknown hanger profile"),
@@ -251,9 +300,15 @@ def test_bad_files_are_refused(tmp_path):
     with pytest.raises(ExleafError, match="not found"):
         load_hangers(tmp_path / "missing.json")
     with pytest.raises(ExleafError, match="shallow-arch"):
-        geometry(FLAT, camber=0.3)
+        geometry(FLAT, rho=0.6)
     with pytest.raises(ExleafError, match="finite"):
-        geometry(FLAT, camber=float("nan"))
+        geometry(FLAT, rho=float("nan"))
+    with pytest.raises(ExleafError, match="seat must be"):
+        geometry(FLAT, seat="welded")
+    with pytest.raises(ExleafError, match="clamp"):
+        geometry(FLAT, c=0.05)
+    with pytest.raises(ExleafError, match="clamp_half_length"):
+        geometry(FLAT, seat="clamped", c=0.6)
 
 
 def test_modules_do_not_import_exudyn():

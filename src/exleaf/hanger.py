@@ -9,32 +9,31 @@ points and the directions of the hanger forces.  Nothing here imports Exudyn.
 
 Frame and signs
 ---------------
-Rig frame, in metres: ``X`` along the spring, seat at ``X = 0``, front hanger at ``X = −a``,
-rear hanger at ``X = +b``; ``Z`` up, ``Z = 0`` at the level of the free-state contact points.
-The seat is pushed down: compression is negative (``δ < 0``, force ``F < 0``), the exleaf
-convention.  A vehicle (chassis above, hangers above the spring's ends, axle pushing the seat up)
-is the mirror image in ``Z``; spans and loaded length are the same.
+The leaf-stack rig's frame (:mod:`exleaf.exudyn.leafstack`), in metres: ``x`` along the spring
+from the rear hanger towards the front hanger, seat at ``x = 0``, front contact at ``x = +a``,
+rear contact at ``x = −b``; ``z`` up, the free spring's seat at ``z = 0``.  The seat is pushed
+down: compression is negative (``δ < 0``, force ``F < 0``), the exleaf convention.  A vehicle
+(chassis above, hangers above the spring's ends, axle pushing the seat up) is the mirror image in
+``z``; spans and loaded length are the same.
 
 The *end slope* ``θ`` [rad] at either end is the angle by which the spring rises from its contact
-point towards the seat, so a cambered (arched) free spring has ``θ_front,0 > 0`` and
-``θ_rear,0 > 0`` and compression lowers both.
-
-The layout ``(a, b)`` of a :class:`Hangers` set is where the free spring (``δ = 0``) touches:
-the free-state spans, for every profile.
+point towards the seat: an arched free spring has ``θ_front,0 > 0`` and ``θ_rear,0 > 0``, and
+compression lowers both.  The layout ``(a, b)`` of a :class:`Hangers` set is where the free
+spring (``δ = 0``) touches, for every profile (the rig places its hangers so).
 
 Free camber
 -----------
-``free_camber`` ``h`` [m] is the height of the free spring's seat above the chord through the
-free contact points.  The free shape is taken as a shallow arc of constant curvature through the
-contact points, ``z0(X) = (κ0/2)·(X + a)·(b − X)`` with ``κ0 = 2h/(a·b)``, so both free end slopes
-are ``tan θ_0 = h·L/(a·b)`` (``2h/a`` for a symmetric spring).
+The free spring's main leaf is a circular arc of radius ``camber_radius`` ``ρ`` with its apex at
+the seat (the leaf-stack rig's shape; ``None``: a straight free spring), so the free end slopes
+are ``sin θ_front,0 = a/ρ`` and ``sin θ_rear,0 = b/ρ``, and the free curvature is ``κ0 = 1/ρ``.
 
 End slopes (beam theory)
 ------------------------
-A simply supported beam of span ``L = a + b``, load ``P`` at ``a`` from the front support, has
-(Gere, the seed's Eq. 3.5 with ``x`` from the front support)::
+``seat="pinned"`` (the beam of Eq. 3.6: point load, the seat free to rotate).  A simply
+supported beam of span ``L = a + b``, load ``P`` at ``a`` from the front support, has (Gere, the
+seed's Eq. 3.5, ``u`` measured from the front support)::
 
-    v(x) = −P·b·x·(L² − b² − x²) / (6·L·EI)                      (0 ≤ x ≤ a)
+    v(u) = −P·b·u·(L² − b² − u²) / (6·L·EI)                      (0 ≤ u ≤ a)
 
 so the seat deflection is ``δ = v(a) = −P·a²·b²/(3·L·EI)`` (using ``L² − a² − b² = 2ab``) and
 the slope at the front support is ``v'(0) = −P·b·(L² − b²)/(6·L·EI) = −P·a·b·(a + 2b)/(6·L·EI)``
@@ -42,58 +41,63 @@ the slope at the front support is ``v'(0) = −P·b·(L² − b²)/(6·L·EI) = 
 
     v'(0) / δ = (a + 2b) / (2·a·b)
 
-The beam descends from the front support towards the load when ``δ < 0``, i.e. the rise ``θ``
-towards the seat changes by ``δ·(a + 2b)/(2ab)``.  By mirror symmetry (swap ``a`` and ``b``) the
-rear end's rise changes by ``δ·(b + 2a)/(2ab)``.  With the free slopes superposed (linear theory,
-the deflection adds to the free shape)::
+``v'(0)`` is the change of the rise from the front support towards the load, so
+``Δθ_front = δ·(a + 2b)/(2ab)``; swapping ``a`` and ``b`` gives the rear.  With the free slopes
+superposed (linear theory: the deflection adds to the free shape, the supports stay put)::
 
     θ_front(δ) = θ_front,0 + δ·(a + 2b)/(2ab)
     θ_rear(δ)  = θ_rear,0  + δ·(b + 2a)/(2ab)
 
 with ``a``, ``b`` the free-state spans.  For ``a = b`` both gains are ``3/(2a)``, the tip slope
-of a cantilever of length ``a``, as symmetry demands.  ``tests/test_hanger.py`` checks these
-gains against a numerical integration of the moment–curvature relation.
+of a cantilever of length ``a``, as symmetry demands.
+
+``seat="clamped"`` (the leaf-stack rig: the centre clamp, half-length ``c``, holds the leaves'
+slope at the seat).  Each side is a cantilever of free length ``l = a − c`` (``b − c``) from the
+clamp to the hanger; a cantilever whose tip moves by ``Δ`` relative to its root turns its tip by
+``3Δ/(2l)``, so ``Δθ_front = 3δ/(2(a − c))`` and ``Δθ_rear = 3δ/(2(b − c))``.  The two seat
+models agree for ``a = b``, ``c = 0``.  ``tests/test_hanger.py`` checks both against a
+numerical integration of the moment–curvature relation.  Both assume a uniform ``EI``; a leaf
+stack is stiffer near the seat, which turns the ends faster (a beam of uniform strength,
+``EI ∝`` distance from the tip, turns them by ``2Δ/l``).
 
 Profiles and contact points
 ---------------------------
-``arc`` (radius ``R``): the hanger's face is a circle, convex towards the spring; the spring's end
-is tangent to it, so the contact is the point of the circle whose tangent has the spring's slope.
-A line with slope angle ``α`` touches the circle of centre ``C`` at ``C + R·(−sin α, cos α)``.
-At the front ``α = θ_front``, at the rear ``α = −θ_rear``; the circles are placed so that the
-free spring touches at the layout points, hence::
+``arc`` (radius ``R >= 0``, ``0``: a knife edge): the hanger's face is a circle, convex towards
+the spring; the spring's lower surface is tangent to it.  A line of slope angle ``α`` touches
+the circle of centre ``C`` at ``C + R·(−sin α, cos α)``; at the front ``α = −θ_front``, at the
+rear ``α = θ_rear``; the circles are placed so that the free spring touches at the layout
+points, hence::
 
     a(δ) = a + R·(sin θ_front(δ) − sin θ_front,0)
     b(δ) = b + R·(sin θ_rear(δ)  − sin θ_rear,0)
-    Z_contact(δ) = R·(cos θ(δ) − cos θ_0)
+    z_contact(δ) = z_contact(0) + R·(cos θ(δ) − cos θ_0)
 
-As the spring is compressed and flattens, the contacts roll inwards, the loaded length falls and
-the spring stiffens (a progressive spring); ``a(δ) − a`` is proportional to ``R``.
+As the spring is compressed and flattens, the contacts roll inwards, the loaded length falls
+and the spring stiffens (a progressive spring); ``a(δ) − a`` is proportional to ``R``, zero on
+a knife edge.
 
 ``flat``: the spring's end slides on a flat, level face.  The contact is the spring's end, which
-moves outward as the camber flattens (the main leaf's length is fixed while its arch flattens).
-For an inextensible shallow arch, linear in the deflection ``w`` (shallow-arch theory)::
+moves outward as the camber flattens (the leaf's length is fixed while its arch flattens).  For
+an inextensible shallow arch, linear in the deflection ``w`` (shallow-arch theory)::
 
-    Δa = −∫_{−a}^{0} z0'·w' dX,      Δb = −∫_{0}^{b} z0'·w' dX
+    Δa = −∫_{0}^{a} z0'·w' dx,     z0' = −κ0·x
 
-Integrating by parts with ``w`` the simply supported beam's deflection above (``w = 0`` at the
-supports, ``w(0) = δ``, ``∫_{−a}^{0} w dX = δ·a·(a + 4b)/(8b)``, ``z0'' = −κ0``,
-``z0'(0) = κ0·(b − a)/2``)::
-
-    a(δ) = a − κ0·δ·[(b − a)/2 + a·(a + 4b)/(8b)]
-    b(δ) = b − κ0·δ·[(a − b)/2 + b·(b + 4a)/(8a)]
-
-so with no camber the spans do not change at all.  The quadratic sag term ``−∫ w'²/2`` (the
-ends pulled in by the deflection itself) is of the order neglected by linear beam theory and is
-left out, as the end-slope formulas leave it out.
+Integrating by parts (``w = 0`` at the support, ``w = δ`` and ``z0' = 0`` at the seat,
+``z0'' = −κ0``) gives ``Δa = −κ0·∫_{0}^{a} w dx``, with ``∫ w dx = δ·a·(a + 4b)/(8b)`` for
+the pinned seat and ``δ·(c + 5(a − c)/8)`` for the clamped one; the rear by symmetry.  With no
+camber the spans do not change.  The quadratic sag term ``−∫ w'²/2`` (the ends pulled in by the
+deflection itself) is of the order linear beam theory neglects, and is left out as the end-slope
+formulas leave it out.
 
 Hanger forces
 -------------
-The hangers are frictionless: the force on the spring acts along the contact normal, pointing
-from the hanger into the spring: ``(−sin θ_front, cos θ_front)`` at the front and
-``(sin θ_rear, cos θ_rear)`` at the rear on an arc, ``(0, 1)`` on a flat face.  The seat carries
-the vertical force ``F`` and whatever horizontal force balances the hangers' (the rig's seat is
-guided horizontally); it transmits no moment.  :meth:`HangerGeometry.hanger_forces` solves the
-vertical and moment balance for the two normal forces.
+Frictionless hangers: the force on the spring acts along the contact normal, from the hanger
+into the spring: ``(sin θ_front, cos θ_front)`` at the front and ``(−sin θ_rear, cos θ_rear)``
+at the rear on an arc, ``(0, 1)`` on a flat face.  The seat carries the vertical force ``F``
+and whatever horizontal force balances the hangers'.  With a pinned seat it transmits no moment
+(vertical and moment balance fix the two normal forces); with a clamped seat the vertical
+forces share as the two cantilevers' stiffnesses, ``1/(a − c)³ : 1/(b − c)³``, and the seat
+takes the moment.
 """
 
 from __future__ import annotations
@@ -110,8 +114,10 @@ from .params import Layout
 
 HANGER_KINDS = ("flat", "arc")
 
+SEAT_KINDS = ("pinned", "clamped")
+
 #: Largest free end slope accepted [rad]: beyond it the shallow-arch formulas mean nothing.
-MAX_FREE_SLOPE = 0.6
+MAX_FREE_SLOPE = 0.7
 
 
 def _finite(name: str, value) -> float:
@@ -134,7 +140,8 @@ class HangerProfile:
         ``flat``: level face, the spring's end slides on it; ``arc``: circular arc, convex
         towards the spring, the spring's end rolls and slides on it.
     radius : float or None
-        Arc radius R [m], positive; ``None`` for a flat face.
+        Arc radius R [m], ``>= 0`` (0: knife edge, a fixed contact point); ``None`` for a flat
+        face.
     """
 
     kind: str
@@ -150,8 +157,8 @@ class HangerProfile:
             if self.radius is None:
                 raise ExleafError("an arc hanger needs a radius [m]")
             r = _finite("hanger radius", self.radius)
-            if r <= 0:
-                raise ExleafError(f"hanger radius must be positive, got {r} m")
+            if r < 0:
+                raise ExleafError(f"hanger radius must be >= 0 (0: knife edge), got {r} m")
             object.__setattr__(self, "radius", r)
 
     @classmethod
@@ -289,9 +296,9 @@ class HangerState:
     theta_front, theta_rear : ndarray
         End slopes [rad], rise from the contact towards the seat.
     front_contact, rear_contact : tuple of ndarray
-        Contact points ``(X, Z)`` [m] in the rig frame (front ``X = −a``, rear ``X = +b``).
+        Contact points ``(x, z)`` [m] in the rig frame (front ``x = +a``, rear ``x = −b``).
     front_normal, rear_normal : tuple of ndarray
-        Unit directions ``(X, Z)`` of the hanger forces on the spring.
+        Unit directions ``(x, z)`` of the (frictionless) hanger forces on the spring.
     """
 
     delta: np.ndarray
@@ -314,33 +321,51 @@ class HangerGeometry:
     ----------
     hangers : Hangers
         Profiles and free-state spans.
-    free_camber : float
-        Height h [m] of the free spring's seat above the chord through the free contact points
-        (0: flat free spring; the free end slopes are ``arctan(h·L/(a·b))``).
+    camber_radius : float or None
+        Radius ρ [m] of the free main leaf's arc, apex at the seat; ``None``: straight.
+    seat : {"pinned", "clamped"}
+        Seat boundary condition of the beam model (module notes): ``pinned`` is the beam of
+        Eq. 3.6 and DESIGN.md's end-slope formulas; ``clamped`` holds the slope over the clamp.
+    clamp_half_length : float
+        Half the clamped length c [m] (``clamped`` seat only), ``0 <= c < min(a, b)``.
 
     Examples
     --------
-    A symmetric spring (a = b = 0.5 m, 50 mm camber) on 100 mm arcs, pressed down 40 mm:
+    A symmetric spring (a = b = 0.5 m, camber radius 2.5 m) on 100 mm arcs, pressed down 40 mm:
 
     >>> from exleaf.params import Layout
     >>> arc = HangerProfile("arc", 0.100)
-    >>> g = HangerGeometry(Hangers(Layout(0.5, 0.5), arc, arc, source="example"), 0.050)
+    >>> g = HangerGeometry(Hangers(Layout(0.5, 0.5), arc, arc, source="example"), 2.5)
     >>> a, b = g.spans(-0.040)
     >>> round(float(a), 4), round(float(b), 4)           # contacts rolled 11.9 mm inwards
     (0.4881, 0.4881)
     """
 
     hangers: Hangers
-    free_camber: float = 0.0
+    camber_radius: float | None = None
+    seat: str = "pinned"
+    clamp_half_length: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.hangers, Hangers):
             raise ExleafError("HangerGeometry needs a Hangers object")
-        h = _finite("free_camber", self.free_camber)
-        object.__setattr__(self, "free_camber", h)
-        if abs(self.free_slope) > MAX_FREE_SLOPE:
-            raise ExleafError(f"free camber {h} m gives end slopes of {self.free_slope:.2f} rad, "
-                              f"beyond the shallow-arch range (|θ0| <= {MAX_FREE_SLOPE} rad)")
+        a, b = self.layout.a, self.layout.b
+        if self.camber_radius is not None:
+            rho = _finite("camber_radius", self.camber_radius)
+            if rho <= 0:
+                raise ExleafError(f"camber_radius must be positive (None: straight), got {rho} m")
+            object.__setattr__(self, "camber_radius", rho)
+            if max(a, b) / rho > math.sin(MAX_FREE_SLOPE):
+                raise ExleafError(f"camber radius {rho} m gives free end slopes beyond the "
+                                  f"shallow-arch range (|θ0| <= {MAX_FREE_SLOPE} rad)")
+        if self.seat not in SEAT_KINDS:
+            raise ExleafError(f"seat must be one of {', '.join(SEAT_KINDS)}, got {self.seat!r}")
+        c = _finite("clamp_half_length", self.clamp_half_length)
+        if self.seat == "pinned" and c != 0.0:
+            raise ExleafError("a pinned seat has no clamp length")
+        if not 0.0 <= c < min(a, b):
+            raise ExleafError(f"clamp_half_length must lie in [0, min(a, b)), got {c} m")
+        object.__setattr__(self, "clamp_half_length", c)
 
     # free shape ------------------------------------------------------------------------------
     @property
@@ -349,39 +374,55 @@ class HangerGeometry:
 
     @property
     def free_curvature(self) -> float:
-        """κ0 = 2h/(ab) [1/m] of the free shallow arc (positive for an arched spring)."""
-        a, b = self.layout.a, self.layout.b
-        return 2.0 * self.free_camber / (a * b)
+        """κ0 = 1/ρ [1/m] of the free arc (0 for a straight spring)."""
+        return 0.0 if self.camber_radius is None else 1.0 / self.camber_radius
 
     @property
-    def free_slope(self) -> float:
-        """Free end slope θ0 [rad], the same at both ends: ``arctan(h·L/(a·b))``."""
-        a, b = self.layout.a, self.layout.b
-        return math.atan(self.free_camber * (a + b) / (a * b))
+    def free_slopes(self) -> tuple[float, float]:
+        """Free end slopes ``(θ_front,0, θ_rear,0)`` [rad]: ``arcsin(a/ρ)``, ``arcsin(b/ρ)``."""
+        k = self.free_curvature
+        return math.asin(self.layout.a * k), math.asin(self.layout.b * k)
+
+    def free_height(self, x):
+        """Height [m] of the free main leaf's arc at ``x`` [m] below the seat (``<= 0``)."""
+        x = np.asarray(x, dtype=float)
+        if self.camber_radius is None:
+            return np.zeros_like(x)
+        rho = self.camber_radius
+        return -(rho - np.sqrt(rho * rho - x * x))
 
     @property
     def slope_gains(self) -> tuple[float, float]:
-        """``(∂θ_front/∂δ, ∂θ_rear/∂δ) = ((a + 2b)/(2ab), (b + 2a)/(2ab))`` [rad/m]."""
+        """``(∂θ_front/∂δ, ∂θ_rear/∂δ)`` [rad/m] of the seat model (module notes)."""
         a, b = self.layout.a, self.layout.b
-        return (a + 2.0 * b) / (2.0 * a * b), (b + 2.0 * a) / (2.0 * a * b)
+        if self.seat == "pinned":
+            return (a + 2.0 * b) / (2.0 * a * b), (b + 2.0 * a) / (2.0 * a * b)
+        c = self.clamp_half_length
+        return 1.5 / (a - c), 1.5 / (b - c)
+
+    def _deflection_areas(self) -> tuple[float, float]:
+        """``∫ w dx / δ`` [m] over the front and the rear part of the beam."""
+        a, b = self.layout.a, self.layout.b
+        if self.seat == "pinned":
+            return a * (a + 4.0 * b) / (8.0 * b), b * (b + 4.0 * a) / (8.0 * a)
+        c = self.clamp_half_length
+        return c + 5.0 * (a - c) / 8.0, c + 5.0 * (b - c) / 8.0
 
     # geometry at a deflection ---------------------------------------------------------------
     def end_slopes(self, delta):
         """End slopes ``(θ_front, θ_rear)`` [rad] at seat deflection ``delta`` [m]."""
         d = np.asarray(delta, dtype=float)
-        gf, gr = self.slope_gains
-        return self.free_slope + d * gf, self.free_slope + d * gr
+        (tf0, tr0), (gf, gr) = self.free_slopes, self.slope_gains
+        return tf0 + d * gf, tr0 + d * gr
 
     def _span_changes(self, d, theta_f, theta_r):
-        a, b = self.layout.a, self.layout.b
         out = []
-        for prof, theta, flat_gain in (
-                (self.hangers.front, theta_f, (b - a) / 2.0 + a * (a + 4.0 * b) / (8.0 * b)),
-                (self.hangers.rear, theta_r, (a - b) / 2.0 + b * (b + 4.0 * a) / (8.0 * a))):
+        for prof, theta, theta0, area in zip((self.hangers.front, self.hangers.rear), (theta_f, theta_r),
+                                             self.free_slopes, self._deflection_areas()):
             if prof.kind == "arc":
-                out.append(prof.radius * (np.sin(theta) - math.sin(self.free_slope)))
+                out.append(prof.radius * (np.sin(theta) - math.sin(theta0)))
             else:
-                out.append(-self.free_curvature * d * flat_gain)
+                out.append(-self.free_curvature * area * d)
         return out
 
     def spans(self, delta):
@@ -407,24 +448,26 @@ class HangerGeometry:
         theta_f, theta_r = self.end_slopes(d)
         da, db = self._span_changes(d, theta_f, theta_r)
         a, b = self.layout.a + da, self.layout.b + db
-        zf, nf = self._contact_z_and_normal(self.hangers.front, theta_f, -1.0)
-        zr, nr = self._contact_z_and_normal(self.hangers.rear, theta_r, +1.0)
+        tf0, tr0 = self.free_slopes
+        zf, nf = self._contact_z_and_normal(self.hangers.front, theta_f, tf0, self.layout.a, +1.0)
+        zr, nr = self._contact_z_and_normal(self.hangers.rear, theta_r, tr0, self.layout.b, -1.0)
         return HangerState(delta=d, a=a, b=b, L=a + b, theta_front=theta_f, theta_rear=theta_r,
-                           front_contact=(-a, zf), rear_contact=(b, zr),
+                           front_contact=(a, zf), rear_contact=(-b, zr),
                            front_normal=nf, rear_normal=nr)
 
-    def _contact_z_and_normal(self, prof: HangerProfile, theta, side: float):
+    def _contact_z_and_normal(self, prof: HangerProfile, theta, theta0, span0, side: float):
+        z0 = float(self.free_height(span0))
         if prof.kind == "arc":
-            z = prof.radius * (np.cos(theta) - math.cos(self.free_slope))
+            z = z0 + prof.radius * (np.cos(theta) - math.cos(theta0))
             return z, (side * np.sin(theta), np.cos(theta))
-        zero = np.zeros_like(theta)
-        return zero, (zero, np.ones_like(theta))
+        return np.full_like(theta, z0), (np.zeros_like(theta), np.ones_like(theta))
 
     def hanger_forces(self, delta, force):
         """Normal forces of the hangers on the spring for a seat force ``force`` [N].
 
-        Vertical balance and moment balance about the seat (which transmits no moment); the
-        seat's horizontal reaction takes the rest.
+        Pinned seat: vertical balance and moment balance about the seat.  Clamped seat: the
+        vertical forces share as the cantilevers' stiffnesses.  The seat's horizontal reaction
+        takes the rest.
 
         Parameters
         ----------
@@ -436,27 +479,33 @@ class HangerGeometry:
         Returns
         -------
         dict
-            ``front``, ``rear``: force vectors ``(X, Z)`` [N] on the spring; ``N_front``,
+            ``front``, ``rear``: force vectors ``(x, z)`` [N] on the spring; ``N_front``,
             ``N_rear``: their magnitudes (>= 0 in compression); ``seat_x``: the seat's
             horizontal force on the spring [N].
         """
         st = self.state(delta)
         F = np.asarray(force, dtype=float)
-        h = self.free_camber + st.delta  # seat height above the free contact level
-        rfx, rfz = st.front_contact[0], st.front_contact[1] - h
-        rrx, rrz = st.rear_contact[0], st.rear_contact[1] - h
         nfx, nfz = st.front_normal
         nrx, nrz = st.rear_normal
-        mf = rfx * nfz - rfz * nfx  # moment about the seat of a unit front force
-        mr = rrx * nrz - rrz * nrx
-        # nfz·Nf + nrz·Nr = −F ;  mf·Nf + mr·Nr = 0
-        det = nfz * mr - nrz * mf
-        Nf = -F * mr / det
-        Nr = F * mf / det
+        if self.seat == "pinned":
+            rfx, rfz = st.front_contact[0], st.front_contact[1] - st.delta
+            rrx, rrz = st.rear_contact[0], st.rear_contact[1] - st.delta
+            mf = rfx * nfz - rfz * nfx  # moment about the seat of a unit front force
+            mr = rrx * nrz - rrz * nrx
+            # nfz·Nf + nrz·Nr = −F ;  mf·Nf + mr·Nr = 0
+            det = nfz * mr - nrz * mf
+            Nf = -F * mr / det
+            Nr = F * mf / det
+        else:
+            c = self.clamp_half_length
+            kf, kr = (self.layout.a - c) ** -3, (self.layout.b - c) ** -3
+            Nf = -F * kf / (kf + kr) / nfz
+            Nr = -F * kr / (kf + kr) / nrz
         return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz),
                 "N_front": Nf, "N_rear": Nr, "seat_x": -(Nf * nfx + Nr * nrx)}
 
 
-def load_geometry(path, free_camber: float = 0.0) -> HangerGeometry:
-    """A hanger file and a free camber [m] as a :class:`HangerGeometry`."""
-    return HangerGeometry(load_hangers(path), free_camber)
+def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",
+                  clamp_half_length: float = 0.0) -> HangerGeometry:
+    """A hanger file and the spring's camber radius [m] as a :class:`HangerGeometry`."""
+    return HangerGeometry(load_hangers(path), camber_radius, seat, clamp_half_length)
