@@ -1,0 +1,64 @@
+"""``exleaf train RECORD.csv [RECORD2.csv ...] [--kind K] [--arch 2-15-1] -o NET.json``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import ExleafError
+from ..io import read_record
+from ..training import KINDS, Record, TrainingOptions, train_network
+
+
+def register(sub) -> None:
+    p = sub.add_parser("train", help="train a neural-network spring model on measured records",
+                       description="Train a network leaf-spring model (seed §5) by Levenberg-Marquardt "
+                                   "with a validation split and early stopping, on one or more records "
+                                   "(CSV columns time, displacement, force; SI, compression negative; "
+                                   "each record starting at rest). The model file can be given to "
+                                   "`exleaf simulate` in place of EPLS parameters.")
+    p.add_argument("records", nargs="+", metavar="RECORD.csv", help="training records")
+    p.add_argument("-o", "--output", required=True,
+                   help="model file to write: NET.json (weights as lists) or NET.npz (arrays)")
+    p.add_argument("--kind", choices=tuple(KINDS), default="velocity",
+                   help="velocity: inputs x and smoothed velocity (seed 2-35-1/2-15-1); "
+                        "rate-independent: x, x - x_tp, F_tp; recurrent: the loading/unloading pair "
+                        "of Ghazi Zadeh et al. (default: velocity)")
+    p.add_argument("--arch", help="layer sizes, e.g. 2-15-1 (default: 2-15-1, 3-15-1 or 3-10-20-1 by kind)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first initialisation and of the split (default 0)")
+    p.add_argument("--restarts", type=int, default=3, help="independent initialisations; best validation error wins (default 3)")
+    p.add_argument("--validation-fraction", type=float, default=0.15,
+                   help="share of samples held out for early stopping (default 0.15; 0: none)")
+    p.add_argument("--max-epochs", type=int, default=200, help="LM iterations per restart (default 200)")
+    p.add_argument("--velocity-window", type=int, default=4,
+                   help="points of the moving average on the velocity input (default 4, §5.1.1)")
+    p.add_argument("--reversal-tolerance", type=float, default=0.0,
+                   help="turning-point dead band in m for the rate-independent kind (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    out = Path(args.output)
+    if out.suffix.lower() not in (".json", ".npz"):
+        raise ExleafError(f"output must end in .json or .npz, got {out.name!r}")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise ExleafError(f"output folder does not exist: {out.parent}")
+    options = TrainingOptions(seed=args.seed, restarts=args.restarts,
+                              validation_fraction=args.validation_fraction, max_epochs=args.max_epochs)
+    records = []
+    for path in args.records:
+        df = read_record(path)
+        records.append(Record(df["time"].to_numpy(), df["displacement"].to_numpy(),
+                              df["force"].to_numpy(), Path(path).name))
+    from ..laws.network import save_network
+
+    law, report = train_network(records, kind=args.kind, architecture=args.arch, options=options,
+                                velocity_window=args.velocity_window,
+                                reversal_tolerance=args.reversal_tolerance,
+                                source=f"exleaf train on {', '.join(r.name for r in records)}")
+    save_network(law, out)
+    arch = report["architecture"]
+    print(f"{law.model} {arch} (seed {args.seed}, {args.restarts} restart(s)) -> {out}", file=sys.stderr)
+    for name, e in report["fit_nrmse"].items():
+        print(f"  {name}: NRMSE {100 * e:.2f} %", file=sys.stderr)
+    return 0

@@ -1,0 +1,331 @@
+r"""Training the network leaf-spring models: Levenberg–Marquardt with early stopping.
+
+The algorithm is the classic ``trainlm`` recipe (seed §5.1, Hagan et al. 1996):
+
+- inputs and target scaled to ``[-1, 1]`` over the whole data set (``mapminmax``);
+- a random split into training and validation samples (``validation_fraction``);
+- Nguyen–Widrow initial weights from a seeded generator;
+- Levenberg–Marquardt on the training residuals in scaled units,
+  :func:`scipy.optimize.least_squares` with ``method='lm'`` (MINPACK) and the analytic
+  Jacobian of :func:`exleaf.laws.network.forward_and_jacobian`.  An epoch is one LM
+  iteration; MINPACK offers no callback but evaluates the Jacobian once per accepted iterate,
+  so the validation error is checked there, and training stops after ``max_fail`` epochs
+  without improvement (MATLAB's ``max_fail = 6``), after ``max_epochs``, or when LM
+  converges.  The weights with the lowest validation error are kept;
+- ``restarts`` independent initialisations with seeds ``seed, seed + 1, ...``; the one with
+  the lowest validation error wins.  All seeds and errors are recorded in the report, so a run
+  can be repeated exactly: the same seed gives the same weights.
+
+MINPACK needs at least as many residuals as weights.  A network with more weights than
+training samples (the 1-9-1 of the seed's Fig. 3.36) gets zero residuals appended, which does
+not change the objective.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .errors import ExleafError
+from .laws.network import (MLP, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
+                           RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork,
+                           forward_and_jacobian, forward_scaled, n_parameters, parse_architecture,
+                           recurrent_inputs, smoothed_velocity, turning_point_inputs)
+
+#: ``--kind`` value -> (model name, default architecture)
+KINDS = {
+    "velocity": (MODEL_VELOCITY, "2-15-1"),
+    "rate-independent": (MODEL_RATE_INDEPENDENT, "3-15-1"),
+    "recurrent": (MODEL_RECURRENT, "3-10-20-1"),
+}
+
+
+class Record(NamedTuple):
+    """A measured record: time [s], displacement [m], force [N] (compression negative)."""
+
+    time: np.ndarray
+    displacement: np.ndarray
+    force: np.ndarray
+    name: str = "record"
+
+
+@dataclass(frozen=True)
+class TrainingOptions:
+    """Settings of :func:`fit_mlp`, validated on construction.
+
+    Attributes
+    ----------
+    seed : int
+        Seed of the first initialisation and of the validation split.
+    restarts : int
+        Independent initialisations (seeds ``seed .. seed + restarts - 1``).
+    validation_fraction : float
+        Share of samples held out for early stopping, ``0 <= f < 0.9``; 0 trains to
+        convergence (no early stopping).
+    max_epochs : int
+        Upper bound on LM iterations (epochs) per restart.
+    max_fail : int
+        Epochs without validation improvement before stopping.
+    max_nfev : int
+        Upper bound on residual evaluations per restart (MINPACK's own limit).
+    """
+
+    seed: int = 0
+    restarts: int = 3
+    validation_fraction: float = 0.15
+    max_epochs: int = 200
+    max_fail: int = 6
+    max_nfev: int = 2000
+
+    def __post_init__(self):
+        for name, low in (("seed", 0), ("restarts", 1), ("max_epochs", 1), ("max_fail", 1),
+                          ("max_nfev", 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+                raise ExleafError(f"{name} must be an integer >= {low}, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        f = float(self.validation_fraction)
+        if not 0.0 <= f < 0.9:
+            raise ExleafError(f"validation_fraction must lie in [0, 0.9), got {f}")
+        object.__setattr__(self, "validation_fraction", f)
+
+
+def nguyen_widrow(sizes, rng: np.random.Generator) -> np.ndarray:
+    """Initial weights: Nguyen–Widrow for tansig layers, small uniform for the output layer."""
+    parts = []
+    n_layers = len(sizes) - 1
+    for layer, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+        if layer < n_layers - 1:
+            beta = 0.7 * n_out ** (1.0 / n_in)
+            W = rng.uniform(-1.0, 1.0, (n_out, n_in))
+            W *= beta / np.linalg.norm(W, axis=1, keepdims=True)
+            b = beta * np.linspace(-1.0, 1.0, n_out) * np.sign(W[:, 0]) if n_out > 1 else \
+                rng.uniform(-beta, beta, 1)
+        else:
+            W = rng.uniform(-0.5, 0.5, (n_out, n_in))
+            b = rng.uniform(-0.5, 0.5, n_out)
+        parts += [W.ravel(), b]
+    return np.concatenate(parts)
+
+
+def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
+    """Train a feed-forward network ``sizes`` on inputs ``U`` and target ``F``.
+
+    Parameters
+    ----------
+    U : array_like
+        ``n x n_in`` inputs (physical units).
+    F : array_like
+        ``n`` targets [N].
+    sizes : tuple of int or str
+        Layer sizes, e.g. ``(2, 15, 1)`` or ``"2-15-1"``.
+    options : TrainingOptions
+
+    Returns
+    -------
+    net : MLP
+    report : dict
+        Seeds, epochs, errors (scaled mean squared error) of every restart, and the winner.
+    """
+    sizes = parse_architecture(sizes) if isinstance(sizes, str) else tuple(int(s) for s in sizes)
+    U = np.asarray(U, dtype=float)
+    if U.ndim == 1:
+        U = U[:, None]
+    F = np.asarray(F, dtype=float).reshape(-1)
+    if U.ndim != 2 or U.shape[1] != sizes[0] or U.shape[0] != F.size:
+        raise ExleafError(f"training data need {sizes[0]} input column(s) and one target per row")
+    if F.size < 2 or not (np.all(np.isfinite(U)) and np.all(np.isfinite(F))):
+        raise ExleafError("training data need at least 2 finite samples")
+    template = MLP(sizes, np.zeros(n_parameters(sizes)), U.min(axis=0), U.max(axis=0),
+                   float(F.min()), float(F.max()))
+    A = template.scale_inputs(U)
+    y = template.scale_output(F)
+    split = np.random.default_rng(options.seed).permutation(F.size)
+    n_val = int(round(options.validation_fraction * F.size))
+    val, trn = np.sort(split[:n_val]), np.sort(split[n_val:])
+    runs = []
+    best = None
+    for r in range(options.restarts):
+        seed = options.seed + r
+        theta, run = _lm_run(sizes, A[trn], y[trn], A[val], y[val], seed, options)
+        runs.append(run)
+        score = run["validation_mse"] if n_val else run["training_mse"]
+        if best is None or score < best[0]:
+            best = (score, theta, seed)
+    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(F.size),
+              "n_training": int(trn.size), "n_validation": int(n_val), "options": asdict(options),
+              "restarts": runs, "chosen_seed": best[2]}
+    return template.with_theta(best[1]), report
+
+
+class _EarlyStop(Exception):
+    """Raised inside MINPACK's Jacobian call to end a run (MINPACK has no callback)."""
+
+
+def _lm_run(sizes, A, y, A_val, y_val, seed, options):
+    """One initialisation: one LM run, stopped early on the validation set.
+
+    MINPACK evaluates the Jacobian once per accepted iterate, so the Jacobian call is where
+    an epoch ends: the validation error is checked there and the run is ended by an
+    exception after ``max_fail`` epochs without improvement.
+    """
+    theta0 = nguyen_widrow(sizes, np.random.default_rng(seed))
+    n_pad = max(0, theta0.size - y.size)
+    track = {"best_theta": theta0, "best_val": np.inf, "fails": 0, "epochs": 0}
+
+    def val_mse(th):
+        return float(np.mean((forward_scaled(sizes, th, A_val) - y_val) ** 2))
+
+    def residuals(th):
+        r = forward_scaled(sizes, th, A) - y
+        return np.concatenate([r, np.zeros(n_pad)]) if n_pad else r
+
+    def jacobian(th):
+        track["epochs"] += 1
+        track["last"] = th.copy()
+        if y_val.size:
+            v = val_mse(th)
+            if v < track["best_val"]:
+                track.update(best_theta=th.copy(), best_val=v, fails=0)
+            else:
+                track["fails"] += 1
+                if track["fails"] >= options.max_fail:
+                    raise _EarlyStop
+        if track["epochs"] > options.max_epochs:
+            raise _EarlyStop
+        J = forward_and_jacobian(sizes, th, A)[1]
+        return np.vstack([J, np.zeros((n_pad, th.size))]) if n_pad else J
+
+    stop = "converged"
+    try:
+        res = least_squares(residuals, theta0, jac=jacobian, method="lm", x_scale="jac",
+                            max_nfev=options.max_nfev)
+        theta = res.x
+        if res.status == 0:
+            stop = "max_nfev"
+    except _EarlyStop:
+        theta = None
+        stop = "validation" if track["fails"] >= options.max_fail else "max_epochs"
+    if y_val.size:
+        if theta is not None and val_mse(theta) < track["best_val"]:
+            track.update(best_theta=theta, best_val=val_mse(theta))
+        theta = track["best_theta"]
+    elif theta is None:
+        theta = track.get("last", theta0)
+    train = float(np.mean((forward_scaled(sizes, theta, A) - y) ** 2))
+    return theta, {"seed": int(seed), "epochs": track["epochs"], "stop": stop, "training_mse": train,
+                   "validation_mse": track["best_val"] if y_val.size else None}
+
+
+# --------------------------------------------------------------------------------------------
+# Leaf-spring networks from records
+# --------------------------------------------------------------------------------------------
+
+def as_records(records) -> list:
+    """Records from :class:`Record` objects or ``(t, x, F[, name])`` tuples, checked."""
+    out = []
+    for i, r in enumerate(records):
+        if not isinstance(r, Record):
+            r = Record(*r) if len(r) == 4 else Record(*r, name=f"record{i + 1}")
+        t, x, F = (np.ascontiguousarray(a, dtype=float) for a in r[:3])
+        if not (t.shape == x.shape == F.shape) or t.ndim != 1 or t.size < 5:
+            raise ExleafError(f"record {r.name}: time, displacement and force need the same length (>= 5)")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x)) and np.all(np.isfinite(F))):
+            raise ExleafError(f"record {r.name} contains NaN or infinite values")
+        if np.any(np.diff(t) <= 0):
+            raise ExleafError(f"record {r.name}: time must increase strictly")
+        out.append(Record(t, x, F, str(r.name)))
+    if not out:
+        raise ExleafError("training needs at least one record")
+    return out
+
+
+def nrmse(F_model, F_ref) -> float:
+    """RMS error divided by the range of the reference force (dimensionless)."""
+    F_model, F_ref = np.asarray(F_model, dtype=float), np.asarray(F_ref, dtype=float)
+    span = float(np.ptp(F_ref))
+    return float(np.sqrt(np.mean((F_model - F_ref) ** 2)) / span) if span > 0 else float("nan")
+
+
+def train_network(records, kind: str = "velocity", architecture: str | None = None,
+                  options: TrainingOptions = TrainingOptions(), velocity_window: int = 4,
+                  reversal_tolerance: float = 0.0, source: str = ""):
+    """Train a network leaf-spring law on measured records.
+
+    Parameters
+    ----------
+    records : sequence of Record or (t, x, F[, name])
+        Time [s], displacement [m], force [N]; each record starts at rest.
+    kind : {"velocity", "rate-independent", "recurrent"}
+        Model kind (see :mod:`exleaf.laws.network`).
+    architecture : str, optional
+        Layer sizes, e.g. ``"2-15-1"``; default per kind (2-15-1, 3-15-1, 3-10-20-1).
+    options : TrainingOptions
+    velocity_window : int
+        Moving-average length of the velocity input (kind ``velocity``).
+    reversal_tolerance : float
+        Turning-point dead band [m] (kind ``rate-independent``).
+    source : str
+        Provenance, stored in the model file.
+
+    Returns
+    -------
+    law : VelocityNetwork, TurningPointNetwork or RecurrentNetworkPair
+    report : dict
+        Training report plus the simulated NRMSE on every training record (free run: the
+        recurrent laws feed back their own force).
+    """
+    if kind not in KINDS:
+        raise ExleafError(f"unknown network kind {kind!r}; known: {', '.join(KINDS)}")
+    records = as_records(records)
+    arch = parse_architecture(architecture or KINDS[kind][1])
+    n_in = 2 if kind == "velocity" else 3
+    if arch[0] != n_in:
+        raise ExleafError(f"kind {kind!r} has {n_in} inputs; architecture {'-'.join(map(str, arch))} "
+                          f"must start with {n_in}")
+    meta = {"source": source}
+    if kind == "velocity":
+        U = np.vstack([np.column_stack([r.displacement, smoothed_velocity(r.displacement, r.time, velocity_window)])
+                       for r in records])
+        F = np.concatenate([r.force for r in records])
+        net, rep = fit_mlp(U, F, arch, options)
+        law = VelocityNetwork(net, velocity_window, **meta)
+    elif kind == "rate-independent":
+        rows = []
+        for r in records:
+            x_tp, F_tp = turning_point_inputs(r.displacement, r.force, reversal_tolerance)
+            rows.append(np.column_stack([r.displacement, r.displacement - x_tp, F_tp]))
+        net, rep = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options)
+        law = TurningPointNetwork(net, reversal_tolerance, **meta)
+    else:
+        law, rep = _train_recurrent(records, arch, options, meta)
+    rep = {"kind": kind, "model": law.model, "records": [r.name for r in records], **rep,
+           "fit_nrmse": {r.name: nrmse(law.simulate(r.displacement, r.time), r.force) for r in records}}
+    law.training = rep
+    return law, rep
+
+
+def _train_recurrent(records, arch, options, meta):
+    x0 = np.array([r.displacement[0] for r in records])
+    F0 = np.array([r.force[0] for r in records])
+    k0 = float(np.dot(F0, x0) / np.dot(x0, x0)) if np.any(x0 != 0) else 0.0
+    U_all, F_all, L_all = [], [], []
+    for r in records:
+        U, loading = recurrent_inputs(r.displacement, r.force, k0)
+        moved = np.concatenate([[False], np.diff(r.displacement) != 0])  # the law holds F when x stays
+        U_all.append(U[moved])
+        F_all.append(r.force[moved])
+        L_all.append(loading[moved])
+    U, F, L = np.vstack(U_all), np.concatenate(F_all), np.concatenate(L_all)
+    nets, reports = {}, {}
+    for name, mask, offset in (("loading", L, 0), ("unloading", ~L, 1000)):
+        if mask.sum() < 10:
+            raise ExleafError(f"the records hold fewer than 10 {name} samples; the recurrent pair needs both")
+        opts = TrainingOptions(**{**asdict(options), "seed": options.seed + offset})
+        nets[name], reports[name] = fit_mlp(U[mask], F[mask], arch, opts)
+    dt = float(np.median(np.concatenate([np.diff(r.time) for r in records])))
+    law = RecurrentNetworkPair(nets["loading"], nets["unloading"], k0, dt, **meta)
+    return law, {"architecture": "-".join(map(str, arch)), "networks": reports, "k0": k0}
