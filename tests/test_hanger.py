@@ -320,3 +320,25 @@ def test_modules_do_not_import_exudyn():
 def test_json_round_trip_is_plain_json():
     h = load_hangers(DATA / "arc_R100_normal.json")
     assert json.loads(json.dumps(h.to_dict()))["front"] == {"kind": "arc", "radius": 0.1}
+
+
+# --- varying bending stiffness ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("seat,c", [("pinned", 0.0), ("clamped", 0.05), ("clamped", 0.0)])
+def test_numerical_beam_with_uniform_EI_reproduces_the_closed_forms(seat, c):
+    closed = geometry(FLAT, rho=1.5, seat=seat, c=c)
+    numeric = HangerGeometry(closed.hangers, 1.5, seat, c, bending_stiffness=lambda s: 3.0e4 + 0 * s)
+    assert numeric.slope_gains == pytest.approx(closed.slope_gains, rel=1e-6)
+    assert numeric._deflection_areas() == pytest.approx(closed._deflection_areas(), rel=1e-6)
+    d = np.linspace(0, -0.08, 9)
+    np.testing.assert_allclose(numeric.spans(d), closed.spans(d), rtol=1e-7)
+
+
+def test_stiffer_centre_turns_the_ends_faster():
+    """A beam of uniform strength (EI ∝ distance from the tip) turns its tip by 2Δ/l, not 1.5Δ/l."""
+    span, c = 0.5, 0.0
+    g = HangerGeometry(Hangers(Layout(span, span), FLAT, FLAT, source="t"), None, "clamped", c,
+                       bending_stiffness=lambda s: 1.0e4 * (span - s) + 1e-9)
+    assert g.slope_gains[0] == pytest.approx(2.0 / span, rel=1e-3)
+    with pytest.raises(ExleafError, match="positive"):
+        HangerGeometry(g.hangers, None, "clamped", 0.0, bending_stiffness=lambda s: -1.0 + 0 * s)

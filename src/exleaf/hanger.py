@@ -328,6 +328,10 @@ class HangerGeometry:
         Eq. 3.6 and DESIGN.md's end-slope formulas; ``clamped`` holds the slope over the clamp.
     clamp_half_length : float
         Half the clamped length c [m] (``clamped`` seat only), ``0 <= c < min(a, b)``.
+    bending_stiffness : callable, optional
+        ``EI(s)`` [N·m²] at distance ``s`` [m] from the seat, vectorised (a leaf stack: larger
+        near the seat).  ``None``: uniform, and the closed forms of the module notes hold;
+        otherwise the same beam is integrated numerically (:func:`beam_gains`).
 
     Examples
     --------
@@ -345,6 +349,7 @@ class HangerGeometry:
     camber_radius: float | None = None
     seat: str = "pinned"
     clamp_half_length: float = 0.0
+    bending_stiffness: object = None
 
     def __post_init__(self):
         if not isinstance(self.hangers, Hangers):
@@ -366,6 +371,10 @@ class HangerGeometry:
         if not 0.0 <= c < min(a, b):
             raise ExleafError(f"clamp_half_length must lie in [0, min(a, b)), got {c} m")
         object.__setattr__(self, "clamp_half_length", c)
+        if self.bending_stiffness is not None:
+            if not callable(self.bending_stiffness):
+                raise ExleafError("bending_stiffness must be a callable EI(s) [N*m^2]")
+            object.__setattr__(self, "_numeric", beam_gains(a, b, self.seat, c, self.bending_stiffness))
 
     # free shape ------------------------------------------------------------------------------
     @property
@@ -394,6 +403,8 @@ class HangerGeometry:
     @property
     def slope_gains(self) -> tuple[float, float]:
         """``(∂θ_front/∂δ, ∂θ_rear/∂δ)`` [rad/m] of the seat model (module notes)."""
+        if self.bending_stiffness is not None:
+            return self._numeric[0]
         a, b = self.layout.a, self.layout.b
         if self.seat == "pinned":
             return (a + 2.0 * b) / (2.0 * a * b), (b + 2.0 * a) / (2.0 * a * b)
@@ -402,6 +413,8 @@ class HangerGeometry:
 
     def _deflection_areas(self) -> tuple[float, float]:
         """``∫ w dx / δ`` [m] over the front and the rear part of the beam."""
+        if self.bending_stiffness is not None:
+            return self._numeric[1]
         a, b = self.layout.a, self.layout.b
         if self.seat == "pinned":
             return a * (a + 4.0 * b) / (8.0 * b), b * (b + 4.0 * a) / (8.0 * a)
@@ -503,6 +516,63 @@ class HangerGeometry:
             Nr = -F * kr / (kf + kr) / nrz
         return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz),
                 "N_front": Nf, "N_rear": Nr, "seat_x": -(Nf * nfx + Nr * nrx)}
+
+
+def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_stiffness,
+               n: int = 4001):
+    """End-slope gains and deflection areas of the seat-loaded beam with a varying ``EI``.
+
+    The moment–curvature relation ``w'' = M/EI`` integrated numerically (trapezoidal rule) for
+    the same two beams as the closed forms: ``pinned`` (simply supported, point load at the
+    seat) and ``clamped`` (two cantilevers from the clamp's ends, ``c``, to the hangers).
+
+    Parameters
+    ----------
+    a, b : float
+        Front and rear spans [m].
+    seat : {"pinned", "clamped"}
+    clamp_half_length : float
+        c [m] (clamped only).
+    bending_stiffness : callable
+        ``EI(s)`` [N·m²], ``s`` the distance from the seat [m], vectorised, positive.
+    n : int
+        Grid points per side.
+
+    Returns
+    -------
+    ((gain_front, gain_rear), (area_front, area_rear))
+        ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] of each side.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    def EI_on(s):
+        EI = np.asarray(bending_stiffness(s), dtype=float) * np.ones_like(s)
+        if not np.all(np.isfinite(EI)) or np.any(EI <= 0):
+            raise ExleafError("bending_stiffness must be positive and finite over the spans")
+        return EI
+
+    if seat == "clamped":
+        c = clamp_half_length
+        gains, areas = [], []
+        for span in (a, b):
+            s = np.linspace(c, span, n)
+            m = (span - s) / EI_on(s)              # curvature per unit tip force
+            slope = cumulative_trapezoid(m, s, initial=0.0)
+            D = cumulative_trapezoid(slope, s, initial=0.0)   # deflection relative to the root
+            gains.append(slope[-1] / D[-1])
+            areas.append(c + np.trapezoid(1.0 - D / D[-1], s))
+        return tuple(gains), tuple(areas)
+    L = a + b
+    u = np.concatenate([np.linspace(0.0, a, n), np.linspace(a, L, n)[1:]])  # from the front support
+    kappa = (b / L * u - np.clip(u - a, 0.0, None)) / EI_on(np.abs(a - u))
+    slope = cumulative_trapezoid(kappa, u, initial=0.0)
+    v = cumulative_trapezoid(slope, u, initial=0.0)
+    slope0 = -v[-1] / L
+    v, slope = v + slope0 * u, slope + slope0
+    delta = v[n - 1]
+    front, rear = u <= a, u >= a
+    return ((slope[0] / delta, -slope[-1] / delta),
+            (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
 
 
 def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",
