@@ -1,0 +1,153 @@
+"""Levenberg–Marquardt training: fit, reproducibility, early stopping, leaf-spring networks, CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from exleaf.errors import ExleafError
+from exleaf.laws import EPLS
+from exleaf.laws.network import TurningPointNetwork, VelocityNetwork, forward_scaled, load_network
+from exleaf.metrics import nrmse
+from exleaf.params import EPLSParams
+from exleaf.signals import outer_loop, signal1, with_period_scaled
+from exleaf.training import Record, TrainingOptions, fit_mlp, train_network
+
+SPRING = EPLS(EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88))
+FAST = TrainingOptions(seed=0, restarts=1, max_epochs=60)
+
+
+def small_signal1(fs=10.0):
+    return signal1([-0.07, -0.05], [0.005, 0.015], period=10.0, cycles=1, fs=fs)
+
+
+def record_of(sig, name="rec"):
+    return Record(sig.time, sig.displacement, SPRING.simulate(sig.displacement), name)
+
+
+def test_lm_fits_a_smooth_function():
+    p = np.linspace(-2, 2, 41)
+    g = 1 + np.sin(np.pi * p / 4)
+    net, report = fit_mlp(p, g, "1-3-1", TrainingOptions(seed=1, restarts=2, validation_fraction=0.0))
+    assert np.sqrt(np.mean((net(p[:, None]) - g) ** 2)) < 5e-3
+    runs = report["restarts"]
+    assert [r["seed"] for r in runs] == [1, 2]
+    # two initialisations, one minimum: LM converges rather than stalls
+    assert runs[0]["training_mse"] == pytest.approx(runs[1]["training_mse"], rel=1e-6)
+
+
+def test_same_seed_same_weights_other_seed_other_weights():
+    p = np.linspace(-2, 2, 30)
+    g = np.tanh(2 * p) + 0.1 * p ** 2
+    a, _ = fit_mlp(p, g, "1-4-1", TrainingOptions(seed=7, restarts=2))
+    b, _ = fit_mlp(p, g, "1-4-1", TrainingOptions(seed=7, restarts=2))
+    c, _ = fit_mlp(p, g, "1-4-1", TrainingOptions(seed=8, restarts=2))
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert not np.array_equal(a.theta, c.theta)
+
+
+def test_best_restart_is_kept_and_reported_validation_error_is_real():
+    rng = np.random.default_rng(0)
+    p = np.linspace(-2, 2, 80)
+    g = np.sin(2 * p) + rng.normal(0, 0.05, p.size)
+    opts = TrainingOptions(seed=3, restarts=3, validation_fraction=0.25)
+    net, report = fit_mlp(p, g, "1-6-1", opts)
+    runs = report["restarts"]
+    best = min(runs, key=lambda r: r["validation_mse"])
+    assert report["chosen_seed"] == best["seed"]
+    # recompute the validation error on the split the trainer used
+    val = np.sort(np.random.default_rng(3).permutation(p.size)[:report["n_validation"]])
+    A = net.scale_inputs(p[val, None])
+    v = np.mean((forward_scaled(net.sizes, net.theta, A) - net.scale_output(g[val])) ** 2)
+    assert v == pytest.approx(best["validation_mse"], rel=1e-12)
+    assert all(r["stop"] in ("validation", "converged", "max_epochs", "max_nfev") for r in runs)
+
+
+def test_more_weights_than_samples_still_trains():
+    # the seed's 1-9-1 (28 weights) on 11 points: MINPACK needs padding; the fit interpolates
+    p = np.linspace(-2, 2, 11)
+    g = 1 + np.sin(np.pi * p / 4)
+    net, report = fit_mlp(p, g, "1-9-1", TrainingOptions(seed=0, restarts=1, validation_fraction=0.0,
+                                                          max_epochs=300))
+    assert report["restarts"][0]["training_mse"] < 1e-8
+    assert np.max(np.abs(net(p[:, None]) - g)) < 1e-3
+
+
+def test_velocity_network_learns_inner_loops():
+    rec = record_of(small_signal1())
+    law, report = train_network([rec], "velocity", "2-8-1", FAST)
+    assert isinstance(law, VelocityNetwork)
+    assert report["fit_nrmse"]["rec"] < 0.05
+    assert report["fit_nrmse"]["rec"] == pytest.approx(nrmse(rec.force, law.simulate(rec.displacement, rec.time)))
+
+
+def test_rate_independent_network_is_frequency_independent_and_accurate():
+    sig = small_signal1()
+    law, report = train_network([record_of(sig)], "rate-independent", "3-8-1", FAST)
+    assert isinstance(law, TurningPointNetwork)
+    assert report["fit_nrmse"]["rec"] < 0.02
+    fast = with_period_scaled(sig, 8.0)
+    np.testing.assert_array_equal(law.simulate(fast.displacement, fast.time),
+                                  law.simulate(sig.displacement, sig.time))
+
+
+def test_recurrent_pair_trains_both_branches():
+    rec = record_of(small_signal1())
+    law, report = train_network([rec], "recurrent", "3-4-4-1", FAST)
+    assert set(report["networks"]) == {"loading", "unloading"}
+    assert report["networks"]["unloading"]["restarts"][0]["seed"] == 1000
+    assert report["k0"] == pytest.approx(1.0e6)   # starts on the loading envelope
+    assert report["fit_nrmse"]["rec"] < 0.1
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(kind="banana"), "unknown network kind"),
+    (dict(kind="velocity", architecture="3-15-1"), "must start with 2"),
+    (dict(kind="recurrent", architecture="2-15-1"), "must start with 3"),
+])
+def test_bad_training_requests(kwargs, message):
+    with pytest.raises(ExleafError, match=message):
+        train_network([record_of(small_signal1())], **kwargs)
+
+
+@pytest.mark.parametrize("kwargs", [dict(restarts=0), dict(validation_fraction=0.95), dict(seed=-1),
+                                    dict(max_epochs=1.5)])
+def test_bad_options_are_refused(kwargs):
+    with pytest.raises(ExleafError):
+        TrainingOptions(**kwargs)
+
+
+def exleaf(*args):
+    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)], capture_output=True, text=True)
+
+
+def test_cli_train_then_simulate(tmp_path):
+    sig = outer_loop(-0.1, -0.02, period=20.0, cycles=1, fs=10)
+    rec = record_of(sig)
+    csv = tmp_path / "outer.csv"
+    pd.DataFrame({"time": rec.time, "displacement": rec.displacement, "force": rec.force}).to_csv(csv, index=False)
+    net = tmp_path / "net.json"
+    r = exleaf("train", csv, "--arch", "2-5-1", "--seed", 4, "--restarts", 1, "-o", net)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(net.read_text())
+    assert d["model"] == "nn-velocity" and d["training"]["chosen_seed"] == 4
+    out = tmp_path / "sim.csv"
+    r = exleaf("simulate", net, csv, "-o", out)
+    assert r.returncode == 0, r.stderr
+    F = pd.read_csv(out)["force"].to_numpy()
+    np.testing.assert_allclose(F, load_network(net).simulate(rec.displacement, rec.time), rtol=1e-9)
+    assert nrmse(rec.force, F) < 0.05
+
+
+def test_cli_bad_input_one_line_and_no_file(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,displacement\n0,0\n1,-0.01\n")
+    net = tmp_path / "net.json"
+    r = exleaf("train", bad, "-o", net)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "force" in r.stderr
+    assert not net.exists()
+    r = exleaf("train", bad, "-o", tmp_path / "net.pkl")
+    assert r.returncode == 2 and ".json or .npz" in r.stderr
