@@ -260,7 +260,8 @@ def test_vectorised_ratio_is_eq_3_8():
 
 def test_data_files_load_with_sources():
     files = sorted(DATA.glob("*.json"))
-    assert {"flat_normal", "arc_R100_normal", "arc_R50_normal"} <= {p.stem for p in files}
+    assert {"flat_normal", "knife_normal", "arc_R50_normal", "arc_R100_normal", "arc_R200_normal"} <= \
+        {p.stem for p in files}
     for p in files:
         h = load_hangers(p)
         assert h.source.strip()
@@ -342,3 +343,29 @@ def test_stiffer_centre_turns_the_ends_faster():
     assert g.slope_gains[0] == pytest.approx(2.0 / span, rel=1e-3)
     with pytest.raises(ExleafError, match="positive"):
         HangerGeometry(g.hangers, None, "clamped", 0.0, bending_stiffness=lambda s: -1.0 + 0 * s)
+
+
+def test_layered_stack_and_spring_geometry():
+    from types import SimpleNamespace as NS
+
+    from exleaf.hanger import geometry_for_spring, layered_bending_stiffness
+
+    def leaf(half_length, t=0.01):
+        return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t)
+
+    E = 2.0e11
+    one = E * 0.08 * 0.01 ** 3 / 12.0
+    EI = layered_bending_stiffness([leaf(0.6), leaf(0.6), leaf(0.4), leaf(0.2)], E)
+    np.testing.assert_allclose(EI(np.array([0.1, 0.3, 0.5, -0.5])), [4 * one, 3 * one, 2 * one, 2 * one])
+    spring = NS(camber_radius=1.5, clamp=NS(half_length=0.05), material=NS(E=E),
+                leaves=[leaf(0.6), leaf(0.6), leaf(0.4), leaf(0.2)])
+    hangers = load_hangers(DATA / "arc_R100_normal.json")
+    design = geometry_for_spring(spring, hangers, "design")
+    stack = geometry_for_spring(spring, hangers)
+    assert design.seat == "pinned" and design.bending_stiffness is None
+    assert stack.seat == "clamped" and stack.clamp_half_length == 0.05
+    uniform_clamped = geometry(arc(0.1), rho=1.5, seat="clamped", c=0.05)
+    # a stack stiffer near the seat turns its ends faster than a uniform beam
+    assert all(s > u for s, u in zip(stack.slope_gains, uniform_clamped.slope_gains))
+    with pytest.raises(ExleafError, match="beam"):
+        geometry_for_spring(spring, hangers, "exact")

@@ -575,6 +575,61 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
             (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
 
 
+def layered_bending_stiffness(leaves, E: float):
+    """``EI(s)`` of a leaf stack whose leaves slide freely on each other (the layered beam).
+
+    The sum of the leaves' own ``E·w·t(s)³/12`` over the leaves that reach ``s``.
+
+    Parameters
+    ----------
+    leaves : sequence
+        Objects with ``half_length`` [m], ``width`` [m] and ``thickness_at(s)`` [m]
+        (:class:`exleaf.stack.Leaf`).
+    E : float
+        Young's modulus [Pa].
+
+    Returns
+    -------
+    callable
+        Vectorised ``EI(s)`` [N·m²], ``s`` the distance from the seat [m].
+    """
+    leaves = tuple(leaves)
+
+    def EI(s):
+        s = np.abs(np.asarray(s, dtype=float))
+        total = np.zeros_like(s)
+        for lf in leaves:
+            t = np.array([lf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
+            total += np.where(s <= lf.half_length, E * lf.width * t ** 3 / 12.0, 0.0)
+        return total
+
+    return EI
+
+
+def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack") -> HangerGeometry:
+    """The hanger geometry of a leaf-stack spring description on a pair of hangers.
+
+    Parameters
+    ----------
+    spring : object
+        With ``camber_radius`` [m], ``clamp.half_length`` [m], ``leaves`` and ``material.E``
+        (:class:`exleaf.stack.SpringStack`).
+    hangers : Hangers
+    beam : {"stack", "design"}
+        ``stack``: the beam as the spring is built, a clamped seat (pinned if the clamp has no
+        length) and the layered stack's ``EI(s)``; ``design``: DESIGN.md's formulas as written,
+        a pinned seat and uniform ``EI``.
+    """
+    if beam == "design":
+        return HangerGeometry(hangers, spring.camber_radius, "pinned")
+    if beam != "stack":
+        raise ExleafError(f"beam must be 'stack' or 'design', got {beam!r}")
+    c = float(spring.clamp.half_length)
+    seat = "clamped" if c > 0 else "pinned"
+    return HangerGeometry(hangers, spring.camber_radius, seat, c,
+                          bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E))
+
+
 def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",
                   clamp_half_length: float = 0.0) -> HangerGeometry:
     """A hanger file and the spring's camber radius [m] as a :class:`HangerGeometry`."""
