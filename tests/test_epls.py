@@ -136,16 +136,17 @@ def test_elastic_linear_loop_area_is_analytic(multileaf_linear):
 
 
 @pytest.mark.parametrize("model", BOTH)
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(stiff=stiffness, x1=st.floats(-0.15, -0.05), frac=st.floats(0.05, 0.9), fy=st.floats(0.3, 0.98))
 def test_closed_cycle_energy_equals_loop_area_and_is_positive(model, stiff, x1, frac, fy):
-    """Cycles x1 <-> x2 settle to a closed loop (small elastic-nonlinear cycles shake down over
-    several cycles, the seed's compounding); on it ∮F dx equals the enclosed area and is >= 0."""
+    """Cycles x1 <-> x2 settle to a closed loop (small elastic-nonlinear cycles shake down, over
+    thousands of cycles when they are small: the seed's compounding); on it ∮F dx equals the
+    enclosed area and is >= 0."""
     k, k_L, k_UL = stiff
     law = law_of(model, k, k_L, k_UL, fy)
     x2 = x1 * (1 - frac)
-    cycle = np.concatenate([np.linspace(x1, x2, 400), np.linspace(x2, x1, 400)[1:]])
-    x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * 150)
+    cycle = np.concatenate([np.linspace(x1, x2, 60), np.linspace(x2, x1, 60)[1:]])
+    x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * 30000)
     F = law.simulate(x)
     n = len(cycle)
     xc, Fc = x[-n:], F[-n:]
