@@ -71,6 +71,9 @@ class TrainingOptions:
         Epochs without validation improvement before stopping.
     max_nfev : int
         Upper bound on residual evaluations per restart (MINPACK's own limit).
+    max_samples : int or None
+        Train on a seeded random subset of at most this many samples (the input and output
+        ranges still come from all samples); None uses all.
     """
 
     seed: int = 0
@@ -79,6 +82,7 @@ class TrainingOptions:
     max_epochs: int = 200
     max_fail: int = 6
     max_nfev: int = 2000
+    max_samples: int | None = None
 
     def __post_init__(self):
         for name, low in (("seed", 0), ("restarts", 1), ("max_epochs", 1), ("max_fail", 1),
@@ -87,6 +91,11 @@ class TrainingOptions:
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ExleafError(f"{name} must be an integer >= {low}, got {v!r}")
             object.__setattr__(self, name, int(v))
+        if self.max_samples is not None:
+            m = self.max_samples
+            if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 10:
+                raise ExleafError(f"max_samples must be an integer >= 10 or None, got {m!r}")
+            object.__setattr__(self, "max_samples", int(m))
         f = float(self.validation_fraction)
         if not 0.0 <= f < 0.9:
             raise ExleafError(f"validation_fraction must lie in [0, 0.9), got {f}")
@@ -143,6 +152,10 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
                    float(F.min()), float(F.max()))
     A = template.scale_inputs(U)
     y = template.scale_output(F)
+    n_total = F.size
+    if options.max_samples is not None and F.size > options.max_samples:
+        keep = np.sort(np.random.default_rng(options.seed + 7919).choice(F.size, options.max_samples, replace=False))
+        A, y, F = A[keep], y[keep], F[keep]
     split = np.random.default_rng(options.seed).permutation(F.size)
     n_val = int(round(options.validation_fraction * F.size))
     val, trn = np.sort(split[:n_val]), np.sort(split[n_val:])
@@ -155,7 +168,7 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
         score = run["validation_mse"] if n_val else run["training_mse"]
         if best is None or score < best[0]:
             best = (score, theta, seed)
-    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(F.size),
+    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(n_total), "n_used": int(F.size),
               "n_training": int(trn.size), "n_validation": int(n_val), "options": asdict(options),
               "restarts": runs, "chosen_seed": best[2]}
     return template.with_theta(best[1]), report

@@ -30,6 +30,8 @@ def register(sub) -> None:
     p.add_argument("--validation-fraction", type=float, default=0.15,
                    help="share of samples held out for early stopping (default 0.15; 0: none)")
     p.add_argument("--max-epochs", type=int, default=200, help="LM iterations per restart (default 200)")
+    p.add_argument("--max-samples", type=int,
+                   help="train on a seeded random subset of at most this many samples (default: all)")
     p.add_argument("--velocity-window", type=int, default=4,
                    help="points of the moving average on the velocity input (default 4, §5.1.1)")
     p.add_argument("--reversal-tolerance", type=float, default=0.0,
@@ -44,7 +46,8 @@ def run(args) -> int:
     if not (out.parent if str(out.parent) else Path(".")).is_dir():
         raise ExleafError(f"output folder does not exist: {out.parent}")
     options = TrainingOptions(seed=args.seed, restarts=args.restarts,
-                              validation_fraction=args.validation_fraction, max_epochs=args.max_epochs)
+                              validation_fraction=args.validation_fraction, max_epochs=args.max_epochs,
+                              max_samples=args.max_samples)
     records = []
     for path in args.records:
         df = read_record(path)
