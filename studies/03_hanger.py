@@ -1,0 +1,268 @@
+"""Study 03: a leaf spring on curved hangers, where the loaded length changes as it deflects.
+
+Question
+    The seed (§4.3) shows that Eq. 3.8 carries EPLS from one hanger layout to another, and leaves
+    open whether the combined model also predicts a *continuous* change of the loaded length
+    ("It should be confirmed..."). On curved hangers the contact points roll inwards as the spring
+    flattens, so the loaded length falls with deflection. Does EPLS with a continuously changing
+    loaded length (``exleaf.laws.epls_variable``: EPLS in ``ξ = s(x)·x``, with
+    ``s = k(a(x), b(x))/k_ref`` by Eq. 3.8 and ``a(x)``, ``b(x)`` from ``exleaf.hanger``) predict
+    the spring on curved hangers better than EPLS with a fixed length, and does the hanger module
+    predict where the spring touches?
+
+Source
+    Seed §4 (Eqs. 3.6–3.8, Figs 3.24–3.27) and the open question at the end of §4.3; DESIGN.md,
+    "Loaded length" and "Hanger geometry".
+
+Method
+    1. The high-fidelity leaf-stack rig (``exleaf.exudyn.leafstack``) drives each spring through
+       its outer loop at the seed's normal layout (a = 510 mm, b = 478 mm) on knife-edge hangers
+       (R = 0: the contact points stay put, the rig's fixed-length reference), and on circular
+       hangers of R = 50, 100 and 200 mm. The records come from ``data/rig`` (or ``--data``)
+       when a file ``<spring>_normal_outer_R<mm>.csv`` is there; otherwise the study runs the rig
+       and writes the record it used to ``results/hanger/rig_<spring>_R<mm>.csv``.
+    2. Both EPLS formulations are identified (``exleaf.identify``) from the knife-edge record only.
+    3. On every curved hanger, with the same parameters, four predictions: ``fixed`` (plain EPLS,
+       the free-state spans); ``continuous`` (EPLS in ξ, spans from the hanger module with the
+       beam as the spring is built: the rig's clamped seat and the layered stack's EI(s) from the
+       spring file; chosen before any comparison, from the rig's construction); ``continuous-
+       design`` (the same with DESIGN.md's formulas as written: pinned seat, uniform EI);
+       ``continuous-rigL`` (EPLS in ξ with the spans the rig itself reports: it separates the
+       force law's proposal from the geometry's prediction).
+    4. Metrics against the rig's force (``exleaf.metrics``), the loaded-length change seen by the
+       rig, and the target: where the loaded length changes by more than 2 % over the record,
+       ``continuous`` should at least halve the NRMSE of ``fixed``.
+
+Outputs (``results/hanger/``)
+    ``loops_<spring>.png`` (rig vs fixed vs continuous loops), ``loaded_length_<spring>.png``
+    (contact points and loaded length vs deflection, hanger module vs rig),
+    ``error_vs_radius_<spring>.png``, ``curves_<spring>_R<mm>.csv``, ``params_<spring>_<model>.json``,
+    ``metrics.json`` shaped ``{spring: {formulation: {"R=<mm>": {metric: value}}}}`` with
+    formulation ``<model>/<length model>``, and ``README.md`` (this text, the table, the verdict).
+"""
+
+import sys
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from exleaf.errors import ExleafError
+from exleaf.hanger import geometry_for_spring, load_hangers
+from exleaf.identify import identify
+from exleaf.io import atomic_write_text, read_record
+from exleaf.laws import EPLS
+from exleaf.laws.epls_variable import EPLSVariable
+from exleaf.metrics import all_metrics
+from exleaf.params import TABLE_3_4, params_to_json
+from exleaf.paths import data_dir
+from exleaf.signals import outer_loop
+from exleaf.studykit import StudyOutput, loop_axes, record_path, study_args
+
+SPRINGS = ("multileaf", "parabolic")
+MODELS = ("elastic-linear", "elastic-nonlinear")
+HANGER_FILES = {0: "knife_normal", 50: "arc_R50_normal", 100: "arc_R100_normal", 200: "arc_R200_normal"}
+CURVED = tuple(r for r in HANGER_FILES if r > 0)
+LENGTH_MODELS = ("fixed", "continuous", "continuous-design", "continuous-rigL")
+TARGET_CHANGE = 0.02      # loaded-length change above which the target applies
+TARGET_REDUCTION = 0.5    # continuous must remove at least this fraction of fixed's NRMSE
+OUTER = dict(period=20.0, cycles=2, fs=5.0)   # 200 samples: one rig load step each
+RIG_COLUMNS = ("time", "displacement", "force", "front_contact_x", "rear_contact_x")
+
+
+def record_name(spring: str, radius_mm: int) -> str:
+    return f"{spring}_normal_outer_R{radius_mm}"
+
+
+def get_record(spring, spec, radius_mm, user_data, out):
+    """The rig record (DataFrame) of ``spring`` on hangers of radius ``radius_mm``, and its origin."""
+    name = record_name(spring, radius_mm)
+    path = record_path(name, user_data)
+    if path.is_file():
+        return read_record(path, RIG_COLUMNS), f"record {path.name}"
+    if user_data:
+        raise ExleafError(f"--data {user_data} has no {path.name}")
+    from exleaf.exudyn.leafstack import run_rig
+
+    sig = outer_loop(*spec.working_range, **OUTER)
+    t0 = time.perf_counter()
+    df = run_rig(spec, TABLE_3_4["normal"], sig.time, sig.displacement, hanger_radius=radius_mm / 1e3)
+    print(f"   rig {spring} R={radius_mm} mm: {len(df)} steps in {time.perf_counter() - t0:.0f} s", flush=True)
+    out.write_csv(df, f"rig_{spring}_R{radius_mm}.csv")
+    return df, "leaf-stack rig run by this study"
+
+
+def rig_spans(df, n_bins: int = 40):
+    """Spans as functions of the seat deflection, from the rig's contact points: the mean of
+    the loading and unloading branches in bins of displacement, linearly interpolated."""
+    x = df["displacement"].to_numpy()
+    a = df["front_contact_x"].to_numpy()
+    b = -df["rear_contact_x"].to_numpy()
+    edges = np.linspace(x.min(), x.max(), n_bins + 1)
+    idx = np.clip(np.digitize(x, edges) - 1, 0, n_bins - 1)
+    centres, a_m, b_m = [], [], []
+    for k in range(n_bins):
+        sel = idx == k
+        if sel.any():
+            centres.append(x[sel].mean())
+            a_m.append(a[sel].mean())
+            b_m.append(b[sel].mean())
+
+    def spans(xq):
+        xq = np.asarray(xq, dtype=float)
+        return np.interp(xq, centres, a_m), np.interp(xq, centres, b_m)
+
+    return spans
+
+
+def available_springs():
+    for spring in SPRINGS:
+        if (data_dir() / "springs" / f"{spring}.json").is_file():
+            yield spring
+
+
+def main(argv=None) -> int:
+    args = study_args(__doc__.splitlines()[0], argv)
+    out = StudyOutput("hanger", args.out)
+    from exleaf.stack import load_spring
+
+    metrics, rows, verdicts = {}, [], []
+    rows.append("| spring | model | R [mm] | L change | NRMSE fixed | NRMSE continuous | reduction | "
+                "NRMSE cont.-design | NRMSE cont.-rigL | target |")
+    rows.append("|---|---|---|---|---|---|---|---|---|---|")
+    for spring in available_springs():
+        spec = load_spring(spring)
+        hangers = {r: load_hangers(data_dir() / "hangers" / f"{f}.json") for r, f in HANGER_FILES.items()}
+        records = {}
+        for r in HANGER_FILES:
+            records[r] = get_record(spring, spec, r, args.data, out)
+        df0, origin0 = records[0]
+        t0, x0, F0 = (df0[c].to_numpy() for c in ("time", "displacement", "force"))
+        params = {}
+        m_spring = metrics.setdefault(spring, {})
+        for model in MODELS:
+            p, report = identify(t0, x0, F0, model, layout=TABLE_3_4["normal"],
+                                 source=f"exleaf study 03 from the {spring} knife-edge outer loop ({origin0})")
+            params[model] = p
+            atomic_write_text(out.path(f"params_{spring}_{model}.json"), params_to_json(p, {"fit": report.to_dict()}))
+            m_spring.setdefault(f"{model}/fixed", {})["R=0"] = dict(
+                all_metrics(F0, EPLS(p).simulate(x0), x0),
+                loaded_length_change=float(np.ptp(df0["front_contact_x"] - df0["rear_contact_x"])
+                                           / TABLE_3_4["normal"].loaded_length))
+
+        fig_loops, ax_loops = plt.subplots(len(MODELS), len(CURVED), figsize=(4.6 * len(CURVED), 7.6),
+                                           squeeze=False)
+        fig_len, ax_len = plt.subplots(1, 3, figsize=(15, 4.3))
+        for j, r in enumerate(CURVED):
+            df, origin = records[r]
+            x, F = df["displacement"].to_numpy(), df["force"].to_numpy()
+            L_rig = (df["front_contact_x"] - df["rear_contact_x"]).to_numpy()
+            L_free = hangers[r].layout.loaded_length
+            change = float(np.ptp(L_rig) / L_free)
+            geo = {"continuous": geometry_for_spring(spec, hangers[r], "stack"),
+                   "continuous-design": geometry_for_spring(spec, hangers[r], "design"),
+                   "continuous-rigL": rig_spans(df)}
+            curves = {"displacement": x, "force_rig": F, "loaded_length_rig": L_rig,
+                      "front_contact_x_rig": df["front_contact_x"].to_numpy(),
+                      "rear_contact_x_rig": df["rear_contact_x"].to_numpy()}
+            for name in ("continuous", "continuous-design"):
+                a_m, b_m = geo[name].spans(x)
+                curves[f"loaded_length_{name}"] = a_m + b_m
+            for i, model in enumerate(MODELS):
+                p = params[model]
+                pred = {"fixed": EPLS(p).simulate(x)}
+                for name, g in geo.items():
+                    pred[name] = EPLSVariable(p, g).simulate(x)
+                m = {}
+                for name, Fp in pred.items():
+                    m[name] = dict(all_metrics(F, Fp, x), loaded_length_change=change)
+                    curves[f"force_{model}_{name}"] = Fp
+                red = 1.0 - m["continuous"]["nrmse"] / m["fixed"]["nrmse"]
+                m["continuous"]["error_reduction"] = red
+                m["continuous-design"]["error_reduction"] = 1.0 - m["continuous-design"]["nrmse"] / m["fixed"]["nrmse"]
+                m["continuous-rigL"]["error_reduction"] = 1.0 - m["continuous-rigL"]["nrmse"] / m["fixed"]["nrmse"]
+                applies = change > TARGET_CHANGE
+                met = red >= TARGET_REDUCTION
+                m["continuous"]["target_applies"] = applies
+                m["continuous"]["target_met"] = bool(met) if applies else None
+                for name in LENGTH_MODELS:
+                    m_spring.setdefault(f"{model}/{name}", {})[f"R={r}"] = m[name]
+                target = ("met" if met else "**missed**") if applies else f"n/a (L change <= {TARGET_CHANGE:.0%})"
+                rows.append(f"| {spring} | {model} | {r} | {100 * change:.1f} % | {100 * m['fixed']['nrmse']:.2f} % | "
+                            f"{100 * m['continuous']['nrmse']:.2f} % | {100 * red:.0f} % | "
+                            f"{100 * m['continuous-design']['nrmse']:.2f} % | {100 * m['continuous-rigL']['nrmse']:.2f} % | "
+                            f"{target} |")
+                if applies and not met:
+                    verdicts.append(f"{spring}, {model}, R = {r} mm: the loaded length changes by "
+                                    f"{100 * change:.1f} % but the continuous model removes only {100 * red:.0f} % "
+                                    f"of the fixed-length NRMSE ({100 * m['fixed']['nrmse']:.2f} % -> "
+                                    f"{100 * m['continuous']['nrmse']:.2f} %).")
+                ax = ax_loops[i][j]
+                ax.plot(x * 1e3, F / 1e3, "k", lw=1.2, label="leaf-stack rig")
+                ax.plot(x * 1e3, pred["fixed"] / 1e3, "C0--", lw=1.0, label="EPLS, fixed length")
+                ax.plot(x * 1e3, pred["continuous"] / 1e3, "C3-", lw=1.0, label="EPLS, continuous length")
+                loop_axes(ax, f"{model}, R = {r} mm")
+                ax.legend(fontsize=7)
+            pd_curves = pd.DataFrame(curves)
+            out.write_csv(pd_curves, f"curves_{spring}_R{r}.csv")
+            # geometry figure: the hanger module against the rig's contact points
+            xs = np.linspace(x.min(), 0.0, 100)
+            for name, style in (("continuous", "-"), ("continuous-design", ":")):
+                st = geo[name].state(xs)
+                label = "module, stack beam" if name == "continuous" else "module, DESIGN formulas"
+                ax_len[0].plot(xs * 1e3, (st.a - hangers[r].layout.a) * 1e3, f"C{j}{style}", lw=1.0,
+                               label=f"R={r} mm, {label}")
+                ax_len[1].plot(xs * 1e3, (st.b - hangers[r].layout.b) * 1e3, f"C{j}{style}", lw=1.0)
+                ax_len[2].plot(xs * 1e3, st.L * 1e3, f"C{j}{style}", lw=1.0)
+            ax_len[0].plot(x * 1e3, (df["front_contact_x"] - hangers[r].layout.a) * 1e3, f"C{j}.", ms=2.5,
+                           label=f"R={r} mm, rig")
+            ax_len[1].plot(x * 1e3, (-df["rear_contact_x"] - hangers[r].layout.b) * 1e3, f"C{j}.", ms=2.5)
+            ax_len[2].plot(x * 1e3, L_rig * 1e3, f"C{j}.", ms=2.5)
+        for ax, title, ylabel in zip(ax_len, ("front contact: a(δ) − a", "rear contact: b(δ) − b",
+                                              "loaded length L(δ)"),
+                                     ("contact shift [mm]", "contact shift [mm]", "loaded length [mm]")):
+            ax.set_xlabel("seat displacement δ [mm]")
+            ax.set_ylabel(ylabel)
+            ax.set_title(f"{spring}: {title}")
+            ax.grid(True, alpha=0.3)
+        ax_len[0].legend(fontsize=6.5)
+        out.save_figure(fig_loops, f"loops_{spring}.png")
+        out.save_figure(fig_len, f"loaded_length_{spring}.png")
+
+        fig_e, ax_e = plt.subplots(1, len(MODELS), figsize=(11, 4), squeeze=False)
+        for i, model in enumerate(MODELS):
+            ax = ax_e[0][i]
+            for name, style in zip(LENGTH_MODELS, ("C0o--", "C3s-", "C2^:", "C7d-.")):
+                vals = [100 * m_spring[f"{model}/{name}"][f"R={r}"]["nrmse"] for r in CURVED]
+                ax.plot(CURVED, vals, style, label=f"EPLS, {name}")
+            ax.set_xlabel("hanger radius R [mm]")
+            ax.set_ylabel("NRMSE against the rig [%]")
+            ax.set_title(f"{spring}, {model}")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7)
+        out.save_figure(fig_e, f"error_vs_radius_{spring}.png")
+
+    if not metrics:
+        raise ExleafError("no spring description found in data/springs")
+    out.write_metrics(metrics)
+    if verdicts:
+        verdict = "**Target missed** where stated:\n\n" + "\n".join(f"- {v}" for v in verdicts)
+    else:
+        verdict = ("Target met: wherever the loaded length changed by more than "
+                   f"{TARGET_CHANGE:.0%}, the continuous model removed at least {TARGET_REDUCTION:.0%} "
+                   "of the fixed-length model's NRMSE.")
+    page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + __doc__ +
+            "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n")
+    out.write_page(page)
+    print("\n".join(rows))
+    print(verdict)
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except ExleafError as e:
+        print(f"exleaf: error: {e}", file=sys.stderr)
+        sys.exit(2)
