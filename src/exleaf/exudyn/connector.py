@@ -36,14 +36,16 @@ combine the returned ``[error, recommended_step]``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 
 import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ii
+from numba import njit
 
 from ..errors import ExleafError
 from ..laws.base import is_force_law
-from ..laws.epls import EPLS, branch_force
+from ..laws.epls import EPLS, step
 
 #: Marker types that give one scalar coordinate (1-D connection).
 COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelativeTranslationCoordinate"})
@@ -104,7 +106,7 @@ class LeafSpring:
 
 def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, axis=None,
                     free_length=0.0, x0=0.0, compiled=False, recommend_step=False,
-                    name="leafSpring") -> LeafSpring:
+                    mirror_state=True, name="leafSpring") -> LeafSpring:
     """Add a leaf spring with an exleaf force law to ``mbs``.
 
     Give either ``markers`` (two existing markers) or ``bodies`` (two bodies, markers are made).
@@ -137,6 +139,10 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         Let the post-Newton function ask for a smaller step so that the solver lands on a
         turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
         Needs an adaptive-step solver.
+    mirror_state : bool
+        Compiled springs only: also write each committed state to the data node (default).
+        Without it the data node keeps the initial state and the history lives only in the
+        published symbolic slots (saves two data-vector copies per step).
     name : str
         Name of the connector object.
 
@@ -184,13 +190,16 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
                                               stiffness=0.0, damping=0.0, name=name)
     obj = mbs.AddObject(item)
     spring = LeafSpring(obj, data_node, markers, kind, free_length, bool(compiled), law)
-    entry = _Entry(spring, spring_id, recommend_step, s0)
+    entry = _Entry(mbs, spring, spring_id, recommend_step, s0, mirror=mirror_state)
     if compiled:
-        entry.attach_symbolic(mbs, x0)
+        entry.attach_symbolic(mbs)
     else:
         mbs.SetObjectParameter(obj, "springForceUserFunction", entry.python_force_function(registry))
-    registry.springs.append(entry)
-    mbs.SetPostNewtonUserFunction(post_newton)
+    registry.add(entry)
+    if registry.needs_post_newton:
+        mbs.SetPostNewtonUserFunction(post_newton)
+    if registry.compiled:
+        mbs.SetPostStepUserFunction(post_step)
     return spring
 
 
@@ -213,20 +222,23 @@ def post_newton(mbs, t):
     return _registry(mbs).post_newton(mbs, t)
 
 
+def post_step(mbs, t) -> bool:
+    """Commit the compiled springs' states after an accepted step (installed when needed)."""
+    return _registry(mbs).post_step(mbs, t)
+
+
 def sync_leaf_springs(mbs) -> None:
-    """Publish the data-node states to the compiled springs' symbolic variables.
+    """Publish the data-node states to the compiled springs' symbolic slots.
 
     Call before a solve that continues from another one (the first solve after
     :func:`add_leaf_spring` needs nothing).  The post-Newton function detects a missed sync
-    and repeats the step's Newton iteration, so this only keeps the very first force
-    evaluation right.
+    (time going back) and repeats the step's Newton iteration, so this only keeps the very
+    first force evaluation right.
     """
     reg = _registry(mbs)
     data = np.asarray(mbs.systemData.GetDataCoordinates(_CURRENT))
-    for e in reg.springs:
-        if e.spring.compiled:
-            e.publish_from_state(data[e.ltg(mbs)], t_pn=-np.inf)
-    reg.last_t = -np.inf
+    for e in reg.compiled:
+        e.publish_from_state(data[e.ltg(mbs)])
 
 
 # -- internals ---------------------------------------------------------------------------------
@@ -309,13 +321,21 @@ def _velocity(mbs, spring: LeafSpring, configuration) -> float:
 class _Entry:
     """One spring inside the registry: its force function and its share of the update."""
 
-    def __init__(self, spring: LeafSpring, spring_id: int, recommend_step: bool, s0: np.ndarray):
+    def __init__(self, mbs, spring: LeafSpring, spring_id: int, recommend_step: bool, s0: np.ndarray,
+                 mirror: bool = True):
         self.spring = spring
         self.id = spring_id
         self.recommend_step = bool(recommend_step)
+        self.mirror = bool(mirror)
         self._ltg = None
         self._s0 = s0
         self.symbolic = None
+        variable = (exu.OutputVariableType.Displacement if spring.kind == "coordinate"
+                    else exu.OutputVariableType.Distance)
+        self.read_deflection = partial(mbs.GetObjectOutput, spring.object, variable)
+        self.free_length = spring.free_length
+        if spring.compiled:
+            self.args = spring.law._args
 
     def ltg(self, mbs):
         if self._ltg is None:
@@ -335,96 +355,100 @@ class _Entry:
                 return force(deltaL, registry.start_state(mbs, entry, t), t)[0]
         return leaf_spring_force
 
-    # -- compiled EPLS: symbolic expression reading a published state --------------------------
-    def attach_symbolic(self, mbs, x0):
+    # -- compiled EPLS: symbolic expression reading published branches ------------------------
+    def attach_symbolic(self, mbs):
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-        law = self.spring.law
         esym = exu.symbolic
-        # Two vectors: Exudyn 1.13.6 aborts when a named symbolic Vector of more than 7
-        # entries is indexed.  [t_pn, x_prev, x_tp, F_tp, d] before t_pn, [x_prev, x_tp, F_tp, d]
-        # after it.
-        self.published = (esym.Vector(f"exleafLeafSpringOld{self.id}x{id(self)}", [0.0] * 5),
-                          esym.Vector(f"exleafLeafSpringNew{self.id}x{id(self)}", [0.0] * 4))
-        self.publish_from_state(self._s0, t_pn=-np.inf)
-        expr_force = _symbolic_epls(law, *self.published)
+        # [b, d, x_y, F_y, c, w, k_e] of the current branch, and [x_prev, b, x_y, F_y, c, w, k_e]
+        # of the branch that a reversal at x_prev would start (direction -d); see
+        # _branch_params.  Two short vectors also because Exudyn 1.13.6 aborts when a named
+        # symbolic Vector of more than 7 entries is indexed.
+        self.vectors = (esym.Vector(f"exleafLeafSpring{self.id}cont{id(self)}", [0.0] * 7),
+                        esym.Vector(f"exleafLeafSpring{self.id}rev{id(self)}", [0.0] * 7))
+        self.publish_from_state(self._s0)
+        expr_force = _symbolic_epls(self.spring.law, *self.vectors)
         if self.spring.kind == "coordinate":
             def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-                return expr_force(displacement - offset, t)
+                return expr_force(displacement - offset)
         else:
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
-                return expr_force(deltaL, t)
+                return expr_force(deltaL)
         self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
                                                    self.spring.object)
         mbs.SetObjectParameter(self.spring.object, "springForceUserFunction", self.symbolic)
-        self.t_old = -np.inf
 
-    def publish_from_state(self, state, t_pn=-np.inf):
-        """Publish the EPLS state vector ``[x, F, x_tp, F_tp, d]`` as both old and new state."""
-        b = [float(state[0]), float(state[2]), float(state[3]), float(state[4])]
-        self.old = b
-        self.new = list(b)
-        self.t_pn = t_pn
-        self.t_old = -np.inf
-        self.published[0].SetVector([max(t_pn, -1e300)] + b)
-        self.published[1].SetVector(b)
+    def publish_from_state(self, state):
+        """Publish the branches of the EPLS state ``[x, F, x_tp, F_tp, d]``."""
+        self.state = [float(v) for v in state]
+        x, F, x_tp, F_tp, d = self.state
+        self.vectors[0].SetVector([_branch_params(x_tp, F_tp, d, *self.args)[0], d]
+                                  + list(_branch_params(x_tp, F_tp, d, *self.args)[1:]))
+        self.vectors[1].SetVector([x] + list(_branch_params(x, F, -d, *self.args)))
 
-    def compiled_update(self, mbs, x, t):
-        """Advance the compiled spring to deflection ``x`` at ``t``; returns the EPLS state."""
-        if t > self.t_pn:             # a new step: the last committed state is the start state
-            self.old = self.new
-            self.t_old = self.t_pn
-        xp, xtp, Ftp, d = self.old
-        dx = x - xp
-        if dx != 0.0:
-            dn = 1.0 if dx > 0.0 else -1.0
-            if dn != d:
-                Ftp = branch_force(xp, xtp, Ftp, d, *self.spring.law._args)
-                xtp, d = xp, dn
-        self.new = [x, xtp, Ftp, d]
-        self.t_pn = t
-        self.published[0].SetVector([t] + self.old)
-        self.published[1].SetVector(self.new)
-        return self.new
+    def commit(self, x):
+        """Commit the converged deflection ``x`` of an accepted step; returns the new state."""
+        xp, Fp, xtp, Ftp, d = self.state
+        F, xtp1, Ftp1, d1, b, x_y, F_y, c, w, k_e = _advance(x, xp, Fp, xtp, Ftp, d, *self.args)
+        self.state = [x, F, xtp1, Ftp1, d1]
+        if d1 != d or xtp1 != xtp:     # a reversal: a new current branch
+            p = _branch_params(xtp1, Ftp1, d1, *self.args)
+            self.vectors[0].SetVector([p[0], d1, p[1], p[2], p[3], p[4], p[5]])
+        self.vectors[1].SetVector([x, b, x_y, F_y, c, w, k_e])
+        return self.state
 
 
-def _symbolic_epls(law: EPLS, old, new):
-    """A function of symbolic ``(x, t)`` that records EPLS's ``step``/``branch_force``."""
+_NO_TRANSITION = 1e30
+
+
+@njit(cache=True)
+def _branch_params(x_tp, F_tp, d, k, k_L, k_UL, fy, nonlinear):
+    """``(b, x_y, F_y, c, w, k_e)`` of the EPLS branch leaving ``(x_tp, F_tp)`` in direction ``d``.
+
+    On it ``F = k·x + b`` (solid) until ``u = d·(x − x_y) > 0``, then
+    ``F = F_y + d·(k·u − c·u²)`` until ``u ≥ w``, then ``k_e·x``; finally clipped to the band.
+    This is :func:`exleaf.laws.epls.branch_force` with the turning-point arithmetic done once
+    per branch; without a transition ``x_y`` lies out of reach.
+    """
+    loading = d * x_tp > 0.0 or x_tp == 0.0
+    k_e = k_L if loading else k_UL
+    b = F_tp - k * x_tp
+    if nonlinear:
+        F_y = F_tp / fy if loading else F_tp * fy
+        x_y = x_tp + (F_y - F_tp) / k
+        gap = d * (k_e * x_y - F_y)
+        if gap > 0.0:
+            w = 2.0 * gap / (k - k_e)
+            return b, x_y, F_y, (k - k_e) / (2.0 * w), w, k_e
+    return b, x_tp + d * _NO_TRANSITION, 0.0, 0.0, 1.0, k_e
+
+
+@njit(cache=True)
+def _advance(x, xp, Fp, xtp, Ftp, d, k, k_L, k_UL, fy, nonlinear):
+    """One EPLS step to ``x`` and the parameters of the branch a reversal at ``x`` would start."""
+    F, xtp, Ftp, d = step(x, xp, Fp, xtp, Ftp, d, k, k_L, k_UL, fy, nonlinear)
+    b, x_y, F_y, c, w, k_e = _branch_params(x, F, -d, k, k_L, k_UL, fy, nonlinear)
+    return F, xtp, Ftp, d, b, x_y, F_y, c, w, k_e
+
+
+def _symbolic_epls(law: EPLS, cont, rev):
+    """A function of symbolic ``x`` recording EPLS's ``step`` from the published branches."""
     esym = exu.symbolic
-    R = esym.Real
     ite = esym.IfThenElse
-    k, k_L, k_UL, fy, nonlinear = law._args
+    k, k_L, k_UL = law._args[:3]
 
-    def branch(x, x_tp, F_tp, d):
+    def along(x, b, d, x_y, F_y, c, w, k_e):
+        u = d * (x - x_y)
+        return ite(u > 0.0, ite(u >= w, k_e * x, F_y + d * (k * u - c * u * u)), k * x + b)
+
+    def force(x):
+        d = cont[1]
+        reversal = esym.sign(x - rev[0]) * d < 0.0
+        F = ite(reversal, along(x, rev[1], -d, rev[2], rev[3], rev[4], rev[5], rev[6]),
+                along(x, cont[0], d, cont[2], cont[3], cont[4], cont[5], cont[6]))
         e1 = k_L * x
         e2 = k_UL * x
-        lo = esym.min(e1, e2)
-        hi = esym.max(e1, e2)
-        F = F_tp + k * (x - x_tp)
-        if nonlinear:
-            loading = ite(d * x_tp > 0.0, R(1.0), ite(x_tp == 0.0, R(1.0), R(0.0)))
-            k_e = ite(loading > 0.5, R(k_L), R(k_UL))
-            F_y = ite(loading > 0.5, F_tp / fy, F_tp * fy)
-            x_y = x_tp + (F_y - F_tp) / k
-            gap = d * (k_e * x_y - F_y)
-            u = d * (x - x_y)
-            w = 2.0 * gap / (k - k_e)
-            F_tr = ite(u >= w, k_e * x, F_y + d * (k * u - (k - k_e) * u * u / (2.0 * w)))
-            F = ite(gap > 0.0, ite(u > 0.0, F_tr, F), F)
-        return esym.min(esym.max(F, lo), hi)
-
-    def force(x, t):
-        newer = t > old[0]
-        xp = ite(newer, new[0], old[1])
-        xtp0 = ite(newer, new[1], old[2])
-        Ftp0 = ite(newer, new[2], old[3])
-        d0 = ite(newer, new[3], old[4])
-        dn = esym.sign(x - xp)
-        reversal = dn * d0 < 0.0
-        xtp = ite(reversal, xp, xtp0)
-        Ftp = ite(reversal, branch(xp, xtp0, Ftp0, d0), Ftp0)
-        d = ite(reversal, dn, d0)
-        return branch(x, xtp, Ftp, d)
+        return esym.min(esym.max(F, esym.min(e1, e2)), esym.max(e1, e2))
 
     return force
 
@@ -437,13 +461,24 @@ class _Registry:
         self._cache_t = None
         self._cache = None
         self._ground_marker = None
-        self.last_t = -np.inf
+        self._sd = None
+        self._owns_all_data = False
 
     def ground_coordinate(self, mbs):
         if self._ground_marker is None:
             n = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
             self._ground_marker = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
         return self._ground_marker
+
+    def add(self, entry: _Entry):
+        self.springs.append(entry)
+        self.python = [e for e in self.springs if not e.spring.compiled]
+        self.compiled = [e for e in self.springs if e.spring.compiled]
+        self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
+        self.write_data = bool(self.python)
+        self.mirrored = [e for e in self.compiled if e.mirror]
+        self.needs_post_newton = self.need_start
+        self._sd = None
 
     def start_state(self, mbs, entry: _Entry, t):
         # StartOfStep is constant during a step attempt: read it once per attempt.  The
@@ -457,35 +492,47 @@ class _Registry:
     def post_newton(self, mbs, t):
         sd = mbs.systemData
         self._cache = None
-        start = np.asarray(sd.GetDataCoordinates(_SOS))
-        current = start.copy()
         error = 0.0
-        if t <= self.last_t_old():          # a new solve: compiled springs restart from the data node
-            for e in self.springs:
-                if e.spring.compiled:
-                    e.publish_from_state(start[e.ltg(mbs)], t_pn=-np.inf)
-                    error = 1e30                # repeat Newton with the state just published
         recommended = -1.0
+        start = np.asarray(sd.GetDataCoordinates(_SOS)) if self.need_start else None
+        # Current, not StartOfStep, as the base: other objects' data nodes keep their own updates.
+        current = np.asarray(sd.GetDataCoordinates(_CURRENT)) if self.write_data else None
+        for e in self.python:
+            x = e.read_deflection() - e.spring.free_length
+            current[e.ltg(mbs)] = e.spring.law.force(x, start[e.ltg(mbs)], t)[1]
+        if current is not None:
+            sd.SetDataCoordinates(current, _CURRENT)
         for e in self.springs:
-            x = _deflection(mbs, e.spring)
-            ltg = e.ltg(mbs)
-            if e.spring.compiled:
-                xp, xtp, Ftp, d = e.compiled_update(mbs, x, t)
-                current[ltg] = (xp, branch_force(xp, xtp, Ftp, d, *e.spring.law._args), xtp, Ftp, d)
-            else:
-                _, new = e.spring.law.force(x, start[ltg], t)
-                current[ltg] = new
             if e.recommend_step:
-                h = _recommended_step(mbs, e, start[ltg], x, t)
+                h = _recommended_step(mbs, e, start[e.ltg(mbs)], e.read_deflection() - e.spring.free_length, t)
                 if h > 0 and (recommended < 0 or h < recommended):
                     recommended = h
-        sd.SetDataCoordinates(current, _CURRENT)
-        self.last_t = t
         return [error, recommended]
 
-    def last_t_old(self):
-        olds = [e.t_old for e in self.springs if e.spring.compiled]
-        return max(olds) if olds else -np.inf
+    def post_step(self, mbs, t):
+        # Lean on purpose: this runs once per accepted step and is most of the compiled path's cost.
+        for e in self.compiled:
+            e.commit(e.read_deflection() - e.free_length)
+        if self.mirrored:
+            sd = self._system_data(mbs)
+            if self._owns_all_data:
+                sd.SetDataCoordinates(sum((e.state for e in self.mirrored), []), _CURRENT)
+            else:
+                data = np.asarray(sd.GetDataCoordinates(_CURRENT))
+                for e in self.mirrored:
+                    data[e.ltg(mbs)] = e.state
+                sd.SetDataCoordinates(data, _CURRENT)
+        return True
+
+    def _system_data(self, mbs):
+        if self._sd is None:
+            self._sd = mbs.systemData
+            # If the mirrored springs own every data coordinate, consecutively and in order,
+            # the data vector can be written without reading it first.
+            ltg = np.concatenate([e.ltg(mbs) for e in self.mirrored])
+            self._owns_all_data = (mbs.systemData.DataSize() == ltg.size
+                                   and np.array_equal(ltg, np.arange(ltg.size)))
+        return self._sd
 
 
 def _recommended_step(mbs, e: _Entry, start_state, x_end, t):

@@ -1,0 +1,136 @@
+"""``exleaf bench``: cost per step of each leaf-spring connector against Exudyn's native spring.
+
+Every variant runs the same quarter vehicle (:mod:`exleaf.exudyn.bench_model`) for the same
+number of fixed steps, in this process, one after the other; each is run ``repeats`` times and
+the fastest run counts (the machine is shared, the minimum is the least disturbed).  Ratios are
+to ``native-linear`` of the same call, never to numbers from another run.
+
+Variants are registered by name in :data:`VARIANTS`: a builder
+``builder(mbs, m_axle, m_chassis, x0) -> spring`` adds the leaf spring between the axle and
+chassis coordinate markers (deflection ``q_chassis − q_axle``, ``x0`` the static deflection
+at the start).  Other modules add rows with :func:`register_variant`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+from .errors import ExleafError
+from .params import EPLSParams
+
+#: Parameters of the benchmark leaf spring (a heavy multi-leaf spring).
+BENCH_PARAMS = {
+    model: EPLSParams(model, k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87,
+                      source="exleaf bench: plausible heavy multi-leaf spring")
+    for model in ("elastic-linear", "elastic-nonlinear")
+}
+NATIVE = "native-linear"
+
+#: name -> builder(mbs, m_axle, m_chassis, x0) -> spring
+VARIANTS: dict[str, Callable] = {}
+#: names that are not run by default (reference rows, slow paths)
+OPTIONAL: set[str] = set()
+
+
+def register_variant(name: str, builder: Callable, default: bool = True) -> None:
+    """Add a benchmark row ``name`` built by ``builder(mbs, m_axle, m_chassis, x0)``.
+
+    ``default=False`` registers a row that runs only when asked for by name.
+    """
+    if not callable(builder):
+        raise TypeError("a benchmark variant needs a callable builder")
+    VARIANTS[name] = builder
+    if not default:
+        OPTIONAL.add(name)
+
+
+def _native(mbs, m_axle, m_chassis, x0):
+    from exudyn import itemInterface as ii
+
+    k_L = BENCH_PARAMS["elastic-linear"].k_L
+    return mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_axle, m_chassis],
+                                                                  stiffness=k_L, damping=0.0))
+
+
+def _epls(model: str, compiled: bool):
+    def build(mbs, m_axle, m_chassis, x0):
+        from .exudyn.connector import add_leaf_spring
+        from .laws import EPLS
+
+        return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0,
+                               compiled=compiled)
+    return build
+
+
+register_variant(NATIVE, _native)
+register_variant("epls-elastic-linear", _epls("elastic-linear", compiled=True))
+register_variant("epls-elastic-nonlinear", _epls("elastic-nonlinear", compiled=True))
+register_variant("epls-elastic-linear-python", _epls("elastic-linear", compiled=False), default=False)
+register_variant("epls-elastic-nonlinear-python", _epls("elastic-nonlinear", compiled=False), default=False)
+
+
+def time_variant(name: str, steps: int, step_size: float) -> float:
+    """Seconds of one solve of the quarter vehicle with variant ``name`` (model build excluded)."""
+    import exudyn as exu
+
+    from .exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    model = build_quarter_vehicle(mbs, VARIANTS[name], QuarterVehicle(), BENCH_PARAMS["elastic-linear"].k_L)
+    mbs.Assemble()
+    t0 = time.perf_counter()
+    solve_quarter_vehicle(mbs, steps, step_size)
+    seconds = time.perf_counter() - t0
+    del model
+    return seconds
+
+
+def run_bench(steps: int = 100_000, step_size: float = 1e-4, variants=None, repeats: int = 3) -> dict:
+    """Time every variant; returns the ``exleaf bench --json`` object.
+
+    Parameters
+    ----------
+    steps : int
+        Fixed time steps per solve.
+    step_size : float
+        Step [s].
+    variants : sequence of str, optional
+        Rows to run (default: all default rows); ``native-linear`` always runs first.
+    repeats : int
+        Solves per variant; the fastest counts.
+
+    Returns
+    -------
+    dict
+        ``{"steps": N, "step_size": h, "repeats": r, "results": {name: {"seconds": s,
+        "steps_per_s": N/s, "ratio_to_native": s/s_native}}}``.
+    """
+    if steps < 1 or repeats < 1 or not step_size > 0:
+        raise ExleafError("bench needs steps >= 1, repeats >= 1 and a positive step size")
+    names = [n for n in VARIANTS if n not in OPTIONAL] if variants is None else list(variants)
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown:
+        raise ExleafError(f"unknown bench variant(s) {', '.join(unknown)}; known: {', '.join(VARIANTS)}")
+    names = [NATIVE] + [n for n in names if n != NATIVE]
+    time_variant(NATIVE, min(steps, 1000), step_size)   # warm up imports and compiled kernels
+    for n in names[1:]:
+        time_variant(n, 10, step_size)
+    results = {}
+    for name in names:
+        seconds = min(time_variant(name, steps, step_size) for _ in range(repeats))
+        results[name] = {"seconds": seconds, "steps_per_s": steps / seconds}
+    native = results[NATIVE]["seconds"]
+    for r in results.values():
+        r["ratio_to_native"] = r["seconds"] / native
+    return {"steps": steps, "step_size": step_size, "repeats": repeats, "results": results}
+
+
+def format_table(report: dict) -> str:
+    """The bench report as a plain-text table."""
+    lines = [f"{report['steps']} steps of {report['step_size']:g} s, best of {report['repeats']}",
+             f"{'variant':34s} {'seconds':>9s} {'steps/s':>11s} {'x native':>9s}"]
+    for name, r in report["results"].items():
+        lines.append(f"{name:34s} {r['seconds']:9.3f} {r['steps_per_s']:11.0f} {r['ratio_to_native']:9.2f}")
+    return "\n".join(lines)
