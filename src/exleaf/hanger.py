@@ -89,6 +89,15 @@ camber the spans do not change.  The quadratic sag term ``−∫ w'²/2`` (the e
 deflection itself) is of the order linear beam theory neglects, and is left out as the end-slope
 formulas leave it out.
 
+Varying bending stiffness
+-------------------------
+A leaf stack is stiffer near the seat.  Given ``EI(s)`` the same two beams are integrated
+numerically (:func:`beam_gains`); :func:`layered_bending_stiffness` gives the stack's ``EI(s)``
+with the leaves sliding freely on each other, and :func:`geometry_for_spring` builds the
+geometry of a spring described by :mod:`exleaf.stack` either as built (clamped seat, layered
+``EI``) or with DESIGN.md's formulas as written (pinned seat, uniform ``EI``).  The spans used in
+the gains are the free-state ones throughout (linear theory).
+
 Hanger forces
 -------------
 Frictionless hangers: the force on the spring acts along the contact normal, from the hanger
