@@ -204,4 +204,29 @@ def all_metrics(F_ref, F_pred, x) -> dict:
         "max_error": max_error(F_ref, F_pred),
         "energy_error": energy_error(F_ref, F_pred, x),
         "relative_error": relative_error_metric(F_ref, F_pred),
+        "transition_error": transition_error(F_ref, F_pred, x),
     }
+
+
+def transition_mask(x, fraction: float = 0.3, tol_fraction: float = 0.02) -> np.ndarray:
+    """Samples in the first ``fraction`` of each branch's travel after a turning point.
+
+    This is where the solid-to-layered transition happens (seed Figs 3.14–3.17).
+    """
+    x = np.asarray(x, dtype=float)
+    idx = turning_indices(x, tol=tol_fraction * float(np.ptp(x)))
+    anchors = [0] + list(idx) + [x.size - 1]
+    mask = np.zeros(x.size, dtype=bool)
+    for a, b in zip(anchors[1:-1], anchors[2:]):
+        travel = np.abs(x[a:b + 1] - x[a])
+        mask[a:b + 1] |= travel <= fraction * travel.max()
+    return mask
+
+
+def transition_error(F_ref, F_pred, x, fraction: float = 0.3) -> float:
+    """RMS force error over the transition samples (:func:`transition_mask`) / force range."""
+    F_ref, F_pred = _pair(F_ref, F_pred)
+    m = transition_mask(x, fraction)
+    if not m.any():
+        return float("nan")
+    return float(np.sqrt(np.mean((F_pred[m] - F_ref[m]) ** 2)) / force_range(F_ref))
