@@ -1,0 +1,562 @@
+"""High-fidelity leaf-stack spring on a test rig, in Exudyn: the reference "measurements".
+
+What the model is
+-----------------
+- Each leaf is a chain of Exudyn ``ObjectANCFCable2D`` elements (geometrically nonlinear
+  Euler-Bernoulli beams, nodes ``NodePoint2DSlope1``), built on its assembled circular arc, with a
+  stress-free curvature that differs by the leaf's *nip* (so the assembled leaves press on each
+  other) and a bending stiffness from its local thickness (tapered leaves: per element).
+- The centre clamp: every leaf node within the clamp length is tied rigidly to the axle seat by
+  Exudyn coordinate constraints (position and slope); the seat's vertical coordinate is driven
+  by the rig actuator (``ObjectConnectorCoordinate`` with a prescribed offset).
+- Leaf-to-leaf contact is *discrete*: a contact station at every node of the upper leaf of each
+  pair (``full`` contact) or at its tip nodes only through a liner (``tip`` contact, parabolic
+  springs).  A station is an Exudyn ``ObjectGenericODE2`` on the two facing nodes whose Python
+  force function computes the gap and slip of the facing *surfaces* (centre lines offset by
+  half thicknesses along the current normals) and applies a penalty normal force and a Coulomb
+  friction force through an elastic stick (Jenkins element), with the lever arms that make
+  friction bend the leaves (:mod:`exleaf.exudyn.leafstack_contact`).  The stick anchors are
+  committed once per converged load step (post-step function), so the friction is rate
+  independent and exact in Exudyn's static solver.
+- The hangers are fixed circles (radius R, 0 = knife edge) under the main leaf's ends, at
+  ``x = +a`` (front) and ``x = -b`` (rear), touching the unloaded spring's lower surface there;
+  contact point found on the cubic centre line (the leaf rolls and slides), penalty normal force
+  and Coulomb friction with elastic stick.
+- The rig is quasi-static: Exudyn's static solver, one load step per sample of the displacement
+  signal (adaptive sub-steps where Newton struggles).  Inertia plays no part, so the force does
+  not depend on the signal's rate (tested).
+
+Limits: contact only at stations (one per element length), stations paired on radial lines
+(slips of a few mm against a 50 mm station spacing), Coulomb friction with one coefficient
+(no static/dynamic difference, no wear, no liner compliance beyond the penalty), no leaf eyes
+or shackles, plane model (no twist, no lateral motion).
+
+Frames and signs (the CSV columns of :func:`run_rig`): ``x`` longitudinal from the rear hanger
+towards the front hanger, seat at ``x = 0``; ``y`` up.  ``displacement`` is the seat's vertical
+displacement from the unloaded spring, ``force`` the actuator's vertical force on the spring
+(both negative when the seat is pushed down).  ``front_force_x/y``, ``rear_force_x/y`` are the
+forces of each hanger on the spring (global frame; ``y`` positive = pushing up);
+``front_contact_x``, ``rear_contact_x`` the contact points' ``x`` (rear one negative),
+``loaded_length`` their distance.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+import exudyn as exu
+from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoint2DSlope1,
+                                  NodePointGround, ObjectANCFCable2D, ObjectConnectorCoordinate,
+                                  ObjectGenericODE2)
+
+from ..errors import ExleafError
+from ..params import Layout
+from ..stack import SpringStack
+from .leafstack_contact import consistent_mode, hanger_force, station_force
+
+rig_debug = {}
+ACTIVE_SET = False
+
+
+def MODE(c):
+    return c.mode if ACTIVE_SET else None
+
+VERBOSE = 0
+COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
+           "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
+
+#: Half-width of the main-leaf stretch a hanger contact searches [m].
+HANGER_REACH = 0.12
+
+
+@dataclass
+class _Station:
+    item: int
+    nodes: tuple
+    ref: np.ndarray
+    y_lo: float
+    y_up: float
+    kn: float
+    kt: float
+    mu: float
+    anchor: float = 0.0
+    mode: tuple = (True, 0)
+    mode_committed: tuple = (True, 0)
+
+
+@dataclass
+class _Hanger:
+    name: str
+    item: int
+    nodes: tuple
+    ref: np.ndarray
+    ell: float
+    half_t: float
+    R: float
+    kn: float
+    kt: float
+    mu: float
+    cx: float = 0.0
+    cy: float = -1e3      # far away until placed
+    active: bool = False
+    mode: tuple = (True, 0)
+    mode_committed: tuple = (True, 0)
+    q_prev: list = field(default_factory=list)
+    Ft_prev: float = 0.0
+
+
+@dataclass
+class LeafStackRig:
+    """An assembled Exudyn rig model (see :func:`build_rig`)."""
+
+    SC: object
+    mbs: object
+    spec: SpringStack
+    layout: Layout
+    seat_constraint: int
+    leaf_nodes: list
+    stations: list
+    hangers: dict
+    drive: dict
+    seat_node: int = -1
+    n_ode2: int = 0
+
+    @property
+    def info(self) -> dict:
+        """Model size: leaves, elements, ODE2 coordinates, contact stations."""
+        return {"leaves": len(self.leaf_nodes), "elements": sum(len(n) - 1 for n in self.leaf_nodes),
+                "ode2_coordinates": self.n_ode2, "contact_stations": len(self.stations)}
+
+
+def _leaf_geometry(spec: SpringStack):
+    """Radii, node angles and arc-length stations of every leaf in the assembled spring."""
+    h = spec.element_length
+    rho = [spec.camber_radius]
+    for i in range(1, len(spec.leaves)):
+        rho.append(rho[-1] + 0.5 * (spec.leaves[i - 1].thickness_at(0.0) + spec.leaves[i].thickness_at(0.0)))
+    dphi = h / spec.camber_radius
+    counts = [int(round(lf.half_length / h)) for lf in spec.leaves]
+    return rho, dphi, counts
+
+
+def _node_coords(rho, phi, y_centre):
+    return [rho * math.sin(phi), y_centre + rho * math.cos(phi), math.cos(phi), -math.sin(phi)]
+
+
+def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = None,
+              hanger_friction: float | None = None) -> LeafStackRig:
+    """Build the Exudyn model of the spring on the rig (not yet solved).
+
+    Parameters
+    ----------
+    spec : SpringStack
+        The spring.
+    layout : Layout
+        Hanger spacings a (front) and b (rear) [m].
+    hanger_radius : float, optional
+        Hanger face radius [m] (0: knife edge); default ``spec.hangers.radius``.
+    hanger_friction : float, optional
+        Friction coefficient on the hangers; default ``spec.hangers.contact.friction``.
+
+    Returns
+    -------
+    LeafStackRig
+    """
+    R = spec.hangers.radius if hanger_radius is None else float(hanger_radius)
+    if not (math.isfinite(R) and R >= 0):
+        raise ExleafError(f"hanger radius must be >= 0 m, got {hanger_radius}")
+    mu_h = spec.hangers.contact.friction if hanger_friction is None else float(hanger_friction)
+    if not (math.isfinite(mu_h) and mu_h >= 0):
+        raise ExleafError(f"hanger friction must be >= 0, got {hanger_friction}")
+    rho, dphi, counts = _leaf_geometry(spec)
+    main_s = spec.leaves[0].half_length
+    for name, span in (("a", layout.a), ("b", layout.b)):
+        if span + HANGER_REACH * 0.5 > main_s:
+            raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger "
+                              f"(main leaf half length {main_s} m)")
+    n_clamp = int(round(spec.clamp.half_length / spec.element_length))
+    y_c = -spec.camber_radius  # centre of the arcs; main leaf's seat point at y = 0
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+    n_seat = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
+                                         initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+    m_seat = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat, coordinate=0))
+    drive = {"t": np.array([0.0, 1.0]), "u": np.array([0.0, 0.0])}
+
+    def seat_offset(mbs_, t, item, offset):
+        return float(np.interp(t, drive["t"], drive["u"]))
+
+    seat_constraint = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat],
+                                                              offsetUserFunction=seat_offset))
+    E, dens = spec.material.E, spec.material.density
+    leaf_nodes = []
+    for i, (lf, r_i, K) in enumerate(zip(spec.leaves, rho, counts)):
+        nodes = [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=_node_coords(r_i, k * dphi, y_c)))
+                 for k in range(-K, K + 1)]
+        ell = r_i * dphi
+        for e in range(2 * K):
+            s_mid = abs((e - K + 0.5) * ell)
+            t = lf.thickness_at(s_mid * spec.element_length / ell)
+            A, I = lf.width * t, lf.width * t ** 3 / 12.0
+            mbs.AddObject(ObjectANCFCable2D(nodeNumbers=[nodes[e], nodes[e + 1]], length=ell,
+                                            massPerLength=dens * A, bendingStiffness=E * I,
+                                            axialStiffness=E * A,
+                                            referenceCurvature=-(1.0 / r_i + lf.nip),
+                                            useReducedOrderIntegration=0))
+        # clamp
+        for k in range(-n_clamp, n_clamp + 1):
+            node = nodes[k + K]
+            coords = (0, 1) if n_clamp == 0 else (0, 1, 2, 3)
+            for c in coords:
+                m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
+                m0 = m_seat if c == 1 else m_ground
+                mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m]))
+        leaf_nodes.append(nodes)
+
+    stations = []
+    for i in range(1, len(spec.leaves)):
+        lo, up = spec.leaves[i - 1], spec.leaves[i]
+        K_lo, K_up = counts[i - 1], counts[i]
+        mu = spec.friction_of(i)
+        ks = [k for k in range(-K_up, K_up + 1) if abs(k) > n_clamp]
+        if up.contact == "tip":
+            ks = [k for k in ks if abs(k) == K_up]
+        for k in ks:
+            s = abs(k) * spec.element_length
+            y_lo = 0.5 * lo.thickness_at(s)
+            y_up = 0.5 * up.thickness_at(s)
+            if up.contact == "tip":  # liner fills the geometric gap
+                y_up = (rho[i] - rho[i - 1]) - y_lo
+            n_lo, n_up = leaf_nodes[i - 1][k + K_lo], leaf_nodes[i][k + K_up]
+            ref = np.array(_node_coords(rho[i - 1], k * dphi, y_c) + _node_coords(rho[i], k * dphi, y_c))
+            st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness,
+                          spec.interleaf.tangential_stiffness, mu)
+            gap0 = station_force(list(ref), y_lo, y_up, st.kn, st.kt, mu, 0.0)[1]
+            st.mode = st.mode_committed = (gap0 < 1e-9, 0)
+
+            def uf(mbs_, t, item, q, q_t, st=st):
+                qa = [a + b for a, b in zip(q, st.ref)]
+                return station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, MODE(st))[0]
+
+            st.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_lo, n_up], forceUserFunction=uf))
+            stations.append(st)
+
+    hangers = {}
+    K0 = counts[0]
+    ell0 = rho[0] * dphi
+    for name, x_h in (("front", layout.a), ("rear", -layout.b)):
+        k_c = int(round(x_h / ell0))
+        reach = int(math.ceil(HANGER_REACH / ell0))
+        ks = list(range(max(-K0, k_c - reach), min(K0, k_c + reach) + 1))
+        nodes = tuple(leaf_nodes[0][k + K0] for k in ks)
+        ref = np.concatenate([_node_coords(rho[0], k * dphi, y_c) for k in ks])
+        hc = spec.hangers.contact
+        hg = _Hanger(name, 0, nodes, ref, ell0, 0.5 * spec.leaves[0].thickness_at(abs(x_h)), R,
+                     hc.normal_stiffness, hc.tangential_stiffness, mu_h)
+        hg.q_prev = list(ref)
+
+        def huf(mbs_, t, item, q, q_t, hg=hg):
+            if not hg.active:
+                return [0.0] * len(q)
+            qa = [a + b for a, b in zip(q, hg.ref)]
+            return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
+                                hg.q_prev, hg.Ft_prev, MODE(hg))[0]
+
+        hg.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), forceUserFunction=huf))
+        hangers[name] = hg
+
+    rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat)
+    mbs.Assemble()
+    rig.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
+    return rig
+
+
+# ----------------------------------------------------------------------------- solving
+
+def _abs_coords(rig: LeafStackRig, nodes, ref, q_all):
+    idx = []
+    for n in nodes:
+        i0 = rig.mbs.GetNodeODE2Index(n)
+        idx.extend(range(i0, i0 + 4))
+    return list(q_all[idx] + ref)
+
+
+def _node_index(rig, nodes):
+    idx = []
+    for n in nodes:
+        i0 = rig.mbs.GetNodeODE2Index(n)
+        idx.extend(range(i0, i0 + 4))
+    return np.array(idx)
+
+
+def _static_settings(n_steps: int, duration: float):
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 1e10
+    ss.staticSolver.numberOfLoadSteps = int(n_steps)
+    ss.staticSolver.loadStepDuration = float(duration)
+    ss.staticSolver.adaptiveStep = True
+    ss.staticSolver.minimumStepSize = 1e-6 * float(duration) / max(n_steps, 1)
+    ss.staticSolver.newton.relativeTolerance = 1e-7
+    ss.staticSolver.newton.absoluteTolerance = 1e-3
+    ss.staticSolver.newton.maxIterations = 30
+    ss.staticSolver.newton.useModifiedNewton = False
+    ss.staticSolver.verboseMode = VERBOSE
+    ss.staticSolver.discontinuous.iterationTolerance = 0.5
+    ss.staticSolver.discontinuous.maxIterations = 12
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    return ss
+
+
+class _Recorder:
+    """Post-step function: commits friction states and records the rig's outputs.
+
+    ``t_offset`` is added to the solver's quasi-time to give the signal's time.
+    """
+
+    def __init__(self, rig: LeafStackRig, t_offset: float):
+        self.rig = rig
+        self.t_offset = t_offset
+        self.rows = []
+        self.st_idx = [_node_index(rig, st.nodes) for st in rig.stations]
+        self.hg_idx = {k: _node_index(rig, h.nodes) for k, h in rig.hangers.items()}
+        self.record = False
+        self.seat = []
+        self.changes = 0
+        self.last_t = -math.inf
+
+    def pre_step(self, mbs, t):
+        """Start every (also a retried) step from the statuses committed by the last accepted one."""
+        for st in self.rig.stations:
+            st.mode = st.mode_committed
+        for hg in self.rig.hangers.values():
+            hg.mode = hg.mode_committed
+        return True
+
+    def post_newton(self, mbs, t):
+        """Active-set check: contact statuses that the converged state calls for."""
+        q = mbs.systemData.GetODE2Coordinates()
+        changes = 0
+        for st, idx in zip(self.rig.stations, self.st_idx):
+            qa = list(q[idx] + st.ref)
+            _, gap, slip, _, _ = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, st.mode)
+            new = consistent_mode(st.mode, gap, st.kt * (slip - st.anchor), st.mu, st.kn)
+            if new != st.mode:
+                st.mode = new
+                changes += 1
+        for name, hg in self.rig.hangers.items():
+            if not hg.active:
+                continue
+            qa = list(q[self.hg_idx[name]] + hg.ref)
+            info = hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
+                                hg.q_prev, hg.Ft_prev, hg.mode)[1]
+            new = consistent_mode(hg.mode, info[2], info[9], hg.mu, hg.kn)
+            if new != hg.mode:
+                hg.mode = new
+                changes += 1
+        self.changes += changes
+        return [float(changes), -1.0]
+
+    def __call__(self, mbs, t):
+        q = mbs.systemData.GetODE2Coordinates()
+        for st, idx in zip(self.rig.stations, self.st_idx):
+            qa = list(q[idx] + st.ref)
+            _, _, slip, _, Ft = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, MODE(st))
+            st.anchor = slip - Ft / st.kt
+            st.mode_committed = st.mode
+        out = {}
+        for name, hg in self.rig.hangers.items():
+            qa = list(q[self.hg_idx[name]] + hg.ref)
+            if hg.active:
+                _, (e, xi, gap, N, Ft, px, py, fx, fy, _) = hanger_force(
+                    qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev,
+                    MODE(hg))
+                n_el = len(hg.nodes) - 1
+                if (e == 0 and xi <= 0.0) or (e == n_el - 1 and xi >= 1.0):
+                    raise ExleafError(f"{name} hanger contact ran off the modelled stretch of the main leaf "
+                                      f"at t={t + self.t_offset:.4g} s")
+                hg.Ft_prev = Ft
+                hg.mode_committed = hg.mode
+            else:
+                px = fx = fy = 0.0
+            hg.q_prev = qa
+            out[name] = (fx, fy, px)
+        if self.record:
+            self.seat.append((t, mbs.systemData.GetODE2Coordinates()[mbs.GetNodeODE2Index(self.rig.seat_node)]))
+            F = mbs.GetObjectOutput(self.rig.seat_constraint, exu.OutputVariableType.Force)
+            self.rows.append((t + self.t_offset, F, *out["front"][:2], *out["rear"][:2],
+                              out["front"][2], out["rear"][2]))
+        self.last_t = t
+        return True
+
+
+def _solve(rig: LeafStackRig, n_steps: int, duration: float, t_start: float = 0.0) -> None:
+    ss = _static_settings(n_steps, duration)
+    ss.staticSolver.loadStepStart = t_start
+    try:
+        ok = rig.mbs.SolveStatic(ss)
+    except Exception as e:  # exudyn raises RuntimeError/SolverError on failure
+        ok = False
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+    else:
+        msg = ""
+    if not ok:
+        raise ExleafError(f"leaf-stack rig: static solver did not converge {msg}".strip())
+
+
+def settle(rig: LeafStackRig) -> None:
+    """Solve the unloaded, assembled spring (nip preload, no hangers) and place the hangers.
+
+    Each hanger circle is put under the main leaf's lower surface at ``x = +a`` / ``x = -b``,
+    touching it, the circle's centre on the surface normal there.
+    """
+    mbs = rig.mbs
+    rec = _Recorder(rig, 0.0)
+    mbs.SetPostStepUserFunction(rec)
+    if ACTIVE_SET:
+        mbs.SetPostNewtonUserFunction(rec.post_newton)
+        mbs.SetPreStepUserFunction(rec.pre_step)
+    rig.drive["t"], rig.drive["u"] = np.array([0.0, 1.0]), np.array([0.0, 0.0])
+    if len(rig.spec.leaves) > 1:  # one leaf is built stress-free: nothing to settle
+        _solve(rig, 2, 1.0)
+    q = mbs.systemData.GetODE2Coordinates()
+    mbs.systemData.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Initial)
+    for name, hg in rig.hangers.items():
+        x_target = rig.layout.a if name == "front" else -rig.layout.b
+        qa = _abs_coords(rig, hg.nodes, hg.ref, q)
+        # find the lower-surface point with x = x_target (bisection over the chain)
+        from .leafstack_contact import surface_point
+        n_el = len(hg.nodes) - 1
+        found = None
+        for e in range(n_el):
+            x0 = surface_point(qa, e, 0.0, hg.ell, -hg.half_t)[0]
+            x1 = surface_point(qa, e, 1.0, hg.ell, -hg.half_t)[0]
+            if (x0 - x_target) * (x1 - x_target) <= 0:
+                lo, hi = 0.0, 1.0
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    xm = surface_point(qa, e, mid, hg.ell, -hg.half_t)[0]
+                    if (x0 - x_target) * (xm - x_target) <= 0:
+                        hi = mid
+                    else:
+                        lo = mid
+                found = (e, 0.5 * (lo + hi))
+                break
+        if found is None:
+            raise ExleafError(f"{name} hanger at x={x_target} m is not under the main leaf")
+        px, py, tx, ty, *_ = surface_point(qa, found[0], found[1], hg.ell, -hg.half_t)
+        nx, ny = -ty, tx
+        hg.cx, hg.cy = px - hg.R * nx, py - hg.R * ny
+        hg.active = True
+        hg.mode = hg.mode_committed = (True, 0)
+        hg.q_prev = qa
+        hg.Ft_prev = 0.0
+
+
+def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius: float | None = None,
+            friction: float | None = None, noise=None, sample_rate: float | None = None,
+            seed: int = 0, return_info: bool = False):
+    """Drive the seat of the leaf-stack model through a displacement history (quasi-static).
+
+    Parameters
+    ----------
+    spec : SpringStack
+        The spring (see :func:`exleaf.stack.load_spring`).
+    layout : Layout
+        Hanger spacings [m].
+    time, displacement : array_like
+        Signal samples [s], [m] (compression negative); time strictly increasing.
+    hanger_radius : float, optional
+        Hanger face radius [m]; 0 is a knife edge; default from the spring file.
+    friction : float, optional
+        Friction coefficient on the hangers; default from the spring file.
+    noise : tuple (force_std, displacement_std), optional
+        Gaussian sensor noise added to the recorded ``force`` [N] and ``displacement`` [m].
+    sample_rate : float, optional
+        Resample the signal to this rate [Hz] before solving (one load step per sample).
+    seed : int
+        Seed of the noise generator.
+    return_info : bool
+        Also return a dict with model size, load steps and wall time.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`COLUMNS` (see the module notes for frames and signs); with
+        ``return_info`` a tuple ``(frame, info)``.
+
+    Raises
+    ------
+    ExleafError
+        Bad input, or the solver did not converge (the message names the load step).
+    """
+    t = np.asarray(time, dtype=float)
+    x = np.asarray(displacement, dtype=float)
+    if t.ndim != 1 or t.shape != x.shape or len(t) < 2:
+        raise ExleafError("time and displacement must be 1-D arrays of the same length >= 2")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))) or np.any(np.diff(t) <= 0):
+        raise ExleafError("time must increase strictly and all values be finite")
+    if sample_rate is not None:
+        if not (sample_rate > 0 and math.isfinite(sample_rate)):
+            raise ExleafError(f"sample rate must be positive, got {sample_rate}")
+        tn = np.arange(t[0], t[-1] + 0.5 / sample_rate, 1.0 / sample_rate)
+        x = np.interp(tn, t, x)
+        t = tn
+    wall0 = _time.perf_counter()
+    rig = build_rig(spec, layout, hanger_radius, friction)
+    settle(rig)
+    # ramp from the unloaded spring to the signal's first value, then the signal itself;
+    # the solver's quasi-time runs over both, one load step per sample
+    dt = float(np.median(np.diff(t)))
+    step_max = max(float(np.max(np.abs(np.diff(x)))), 1e-4)
+    n_ramp = max(int(math.ceil(abs(x[0]) / step_max)), 1) + 2
+    t_ramp = t[0] - dt * np.arange(n_ramp, 0, -1)
+    x_ramp = x[0] * 0.5 * (1 - np.cos(np.pi * np.arange(n_ramp) / n_ramp))
+    t_all = np.concatenate([t_ramp, t])
+    x_all = np.concatenate([x_ramp, x])
+    t0 = t_all[0]
+    rig.drive["t"], rig.drive["u"] = t_all - t0, x_all
+    rec = _Recorder(rig, t0)
+    rec.record = True
+    rig.mbs.SetPostStepUserFunction(rec)
+    if ACTIVE_SET:
+        rig.mbs.SetPostNewtonUserFunction(rec.post_newton)
+        rig.mbs.SetPreStepUserFunction(rec.pre_step)
+    ss = _static_settings(len(t_all) - 1, t_all[-1] - t0)
+    try:
+        ok = rig.mbs.SolveStatic(ss)
+        msg = ""
+    except Exception as e:
+        ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
+    if not ok:
+        t_fail = rec.last_t + t0 if math.isfinite(rec.last_t) else t0
+        k = int(np.searchsorted(t_all, t_fail + 1e-9 * dt)) - n_ramp
+        raise ExleafError(f"leaf-stack rig did not converge at load step {k} of {len(t)} "
+                          f"(t = {t_fail:.4g} s, x = {np.interp(t_fail, t_all, x_all) * 1e3:.2f} mm) {msg}".strip())
+    rows = np.array(rec.rows)
+    rig_debug.update(rec=rec, t_all=t_all, x_all=x_all, t0=t0)
+    wall = _time.perf_counter() - wall0
+    # one row per signal sample (adaptive sub-steps dropped by interpolation on time)
+    cols = {}
+    for j, name in enumerate(("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y",
+                              "front_contact_x", "rear_contact_x")):
+        cols[name] = np.interp(t, rows[:, 0], rows[:, j + 1])
+    df = pd.DataFrame({"time": t, "displacement": x, **cols})
+    df["loaded_length"] = df["front_contact_x"] - df["rear_contact_x"]
+    if noise is not None:
+        f_std, x_std = noise
+        rng = np.random.default_rng(seed)
+        df["force"] += rng.normal(0.0, f_std, len(df))
+        df["displacement"] += rng.normal(0.0, x_std, len(df))
+    if return_info:
+        info = dict(rig.info, status_changes=rec.changes, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
+        return df, info
+    return df
