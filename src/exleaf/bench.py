@@ -80,9 +80,16 @@ def time_variant(name: str, steps: int, step_size: float) -> float:
     mbs = SC.AddSystem()
     model = build_quarter_vehicle(mbs, VARIANTS[name], QuarterVehicle(), BENCH_PARAMS["elastic-linear"].k_L)
     mbs.Assemble()
-    t0 = time.perf_counter()
-    solve_quarter_vehicle(mbs, steps, step_size)
-    seconds = time.perf_counter() - t0
+    # Exudyn prints a warning on standard output about per-step memory allocations of user
+    # functions (known, part of what is measured); it would break ``--json``.
+    suppressed = exu.config.suppressWarnings
+    exu.config.suppressWarnings = True
+    try:
+        t0 = time.perf_counter()
+        solve_quarter_vehicle(mbs, steps, step_size)
+        seconds = time.perf_counter() - t0
+    finally:
+        exu.config.suppressWarnings = suppressed
     del model
     return seconds
 
