@@ -1,5 +1,7 @@
 """The command line contract: identify and simulate, and every bad input gets one line."""
 
+import contextlib
+import io
 import json
 import subprocess
 import sys
@@ -8,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from exleaf.cli import main
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, TABLE_3_4, load_params
 from exleaf.signals import outer_loop, random_signal
@@ -15,9 +18,22 @@ from exleaf.signals import outer_loop, random_signal
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
 
-def exleaf(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd)
+def exleaf(*args):
+    """Run the command line in this process (fast); see the subprocess test for the real thing."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = main([str(a) for a in args])
+        except SystemExit as e:  # argparse usage errors
+            rc = e.code
+    return subprocess.CompletedProcess(args, rc, out.getvalue(), err.getvalue())
+
+
+def test_console_script_in_a_subprocess_gives_one_line_and_no_traceback(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "identify", str(tmp_path / "missing.csv"),
+                        "--model", "elastic-linear"], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [f"exleaf: error: record not found: {tmp_path / 'missing.csv'}"]
 
 
 @pytest.fixture
@@ -55,8 +71,7 @@ def test_identify_then_simulate_round_trip(tmp_path, record):
     # at another layout the force scales by Eq. 3.8 (first loading is on k_L x)
     r = exleaf("simulate", params_file, inp, "--layout", "0.43,0.398")
     assert r.returncode == 0, r.stderr
-    from io import StringIO
-    F_min = pd.read_csv(StringIO(r.stdout))["force"].to_numpy()
+    F_min = pd.read_csv(io.StringIO(r.stdout))["force"].to_numpy()
     expected = EPLS(p.with_layout(TABLE_3_4["min"])).simulate(rnd.displacement)
     np.testing.assert_allclose(F_min, expected, rtol=1e-8, atol=1e-3)
 
