@@ -53,6 +53,7 @@ COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelat
 POSITION_MARKERS = frozenset({"BodyPosition", "NodePosition", "BodyRigid", "NodeRigid", "BodyMass"})
 
 _REGISTRY_KEY = "exleaf.leaf_springs"
+_REJECT_ERROR = 1e10
 _SOS = exu.ConfigurationType.StartOfStep
 _CURRENT = exu.ConfigurationType.Current
 
@@ -98,15 +99,19 @@ class LeafSpring:
         ltg = mbs.systemData.GetNodeLTGData(self.data_node)
         return np.asarray(mbs.systemData.GetDataCoordinates(configuration))[ltg]
 
+    @property
+    def force_output(self):
+        """The output variable that gives the scalar spring force (for sensors)."""
+        return exu.OutputVariableType.Force if self.kind == "coordinate" else exu.OutputVariableType.ForceLocal
+
     def force(self, mbs) -> float:
         """Spring force [N] (tension positive, so negative when compressed) right now."""
-        value = mbs.GetObjectOutput(self.object, exu.OutputVariableType.Force)
-        return float(np.ravel(value)[0])
+        return float(np.ravel(mbs.GetObjectOutput(self.object, self.force_output))[0])
 
 
 def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, axis=None,
                     free_length=0.0, x0=0.0, compiled=False, recommend_step=False,
-                    mirror_state=True, name="leafSpring") -> LeafSpring:
+                    mirror_state=True, name=None) -> LeafSpring:
     """Add a leaf spring with an exleaf force law to ``mbs``.
 
     Give either ``markers`` (two existing markers) or ``bodies`` (two bodies, markers are made).
@@ -143,8 +148,9 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         Compiled springs only: also write each committed state to the data node (default).
         Without it the data node keeps the initial state and the history lives only in the
         published symbolic slots (saves two data-vector copies per step).
-    name : str
-        Name of the connector object.
+    name : str, optional
+        Name of the connector object (unique in ``mbs``; default ``leafSpring<i>``); the data
+        node is ``<name>:state``.
 
     Returns
     -------
@@ -174,14 +180,15 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         kind = _connection_kind(mbs, markers)
     markers = tuple(markers)
 
+    registry = _registry(mbs)
+    spring_id = len(registry.springs)
+    name = f"leafSpring{spring_id}" if name is None else str(name)
     s0 = np.asarray(law.initial_state(x0, 0.0), dtype=float)
     if s0.shape != (law.state_size,):
         raise ExleafError(f"law.initial_state returned shape {s0.shape}, expected ({law.state_size},)")
     data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=law.state_size,
                                                initialCoordinates=s0.tolist(),
-                                               name=f"{name}State"))
-    registry = _registry(mbs)
-    spring_id = len(registry.springs)
+                                               name=f"{name}:state"))
     if kind == "coordinate":
         item = ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=list(markers), offset=free_length,
                                                         stiffness=0.0, damping=0.0, name=name)
@@ -507,6 +514,10 @@ class _Registry:
                 h = _recommended_step(mbs, e, start[e.ltg(mbs)], e.read_deflection() - e.spring.free_length, t)
                 if h > 0 and (recommended < 0 or h < recommended):
                     recommended = h
+        if recommended > 0:
+            # Exudyn rejects a step for a recommended size only when the discontinuous error
+            # also exceeds its tolerance (CSolverBase::DiscontinuousIteration).
+            error = max(error, _REJECT_ERROR)
         return [error, recommended]
 
     def post_step(self, mbs, t):

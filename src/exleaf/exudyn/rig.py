@@ -86,7 +86,7 @@ def build_rig(mbs, law, t, x, seat_mass=1.0, compiled=False):
     rig_law = law if np.allclose(tau + t[0], t, rtol=0.0, atol=1e-12 * max(1.0, abs(t[-1]))) \
         else _RecordClock(law, tau, t)
     spring = add_leaf_spring(mbs, rig_law if not compiled else law, markers=[m_ground, m_seat],
-                             x0=float(x[0]), compiled=compiled, name="rigLeafSpring")
+                             x0=float(x[0]), compiled=compiled)
     sensor = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
                                            outputVariableType=exu.OutputVariableType.Force))
     return spring, sensor, tau

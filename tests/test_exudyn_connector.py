@@ -1,0 +1,268 @@
+"""The leaf-spring connector: history under solver abuse, several springs, two rigid bodies,
+bad use (issue 3, must-show items 2-4)."""
+
+import numpy as np
+import pytest
+
+from exleaf.errors import ExleafError
+from exleaf.laws import EPLS, LinearSpring
+from exleaf.params import EPLSParams, LinearParams
+from exleaf.signals import random_signal, signal1
+
+exu = pytest.importorskip("exudyn")
+from exudyn import itemInterface as ii  # noqa: E402
+from exudyn.rigidBodyUtilities import InertiaCuboid  # noqa: E402
+
+from exleaf.exudyn import connector  # noqa: E402
+from exleaf.exudyn.connector import add_leaf_spring, post_newton  # noqa: E402
+from exleaf.exudyn.rig import build_rig  # noqa: E402
+
+pytestmark = pytest.mark.exudyn
+
+G = 9.81
+
+
+def heavy_spring(model):
+    return EPLSParams(model, k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87)
+
+
+def fresh_system():
+    SC = exu.SystemContainer()
+    return SC, SC.AddSystem()
+
+
+def settings(steps, end_time, adaptive=False):
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 0.0
+    ti = ss.timeIntegration
+    ti.numberOfSteps = steps
+    ti.endTime = end_time
+    ti.adaptiveStep = adaptive
+    ti.verboseMode = 0
+    ti.newton.relativeTolerance = 1e-10
+    return ss
+
+
+# -- several springs in one system -------------------------------------------------------------
+
+def test_several_springs_in_one_system_each_equal_core():
+    sig = signal1([-0.06, -0.03], [0.004, 0.01], period=8.0, cycles=1, fs=10.0)
+    laws = [(EPLS(heavy_spring("elastic-nonlinear")), False),
+            (EPLS(heavy_spring("elastic-linear")), True),
+            (EPLS(heavy_spring("elastic-nonlinear")), True),
+            (LinearSpring(LinearParams(k=5e5, c=3e3)), False)]
+    records = [sig.displacement * s for s in (1.0, 0.7, 1.2, 0.5)]
+    SC, mbs = fresh_system()
+    sensors = []
+    for (law, compiled), x in zip(laws, records):
+        _, sensor, _ = build_rig(mbs, law, sig.time, x, compiled=compiled)
+        sensors.append(sensor)
+    assert len(connector.leaf_springs(mbs)) == 4
+    mbs.Assemble()
+    mbs.SolveDynamic(settings(len(sig) - 1, sig.time[-1]), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    for (law, _), x, sensor in zip(laws, records, sensors):
+        F = mbs.GetSensorStoredData(sensor)[:, 1]
+        F_core = law.simulate(x, sig.time)
+        assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
+
+
+# -- forced step rejections and extra discontinuous iterations ---------------------------------
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
+def test_rejections_and_repeated_iterations_do_not_change_history(model, compiled):
+    law = EPLS(heavy_spring(model))
+    sig = random_signal(-0.08, -0.01, duration=30.0, fs=5.0, cutoff=0.4, seed=7)
+    SC, mbs = fresh_system()
+    spring, force_sensor, tau = build_rig(mbs, law, sig.time, sig.displacement, compiled=compiled)
+    x_sensor = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
+                                             outputVariableType=exu.OutputVariableType.Displacement))
+    count = {"repeats": 0, "rejections": 0, "steps": 0}
+    last = {"t": None}
+
+    def disturbing_post_newton(mbs, t):
+        error, h = post_newton(mbs, t)
+        if last["t"] is not None and t < last["t"]:
+            count["rejections"] += 1
+        repeat = t == last["t"]
+        last["t"] = t
+        if repeat:
+            count["repeats"] += 1
+            return [error, h]
+        count["steps"] += 1
+        if count["steps"] % 30 == 0:     # reject: ask for a third of this step
+            step = t - mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
+            return [error + 10.0, step / 3.0]   # (a recommendation needs an error too)
+        return [error + 10.0, h]         # error above tolerance: Newton again from the start of step
+
+    mbs.SetPostNewtonUserFunction(disturbing_post_newton)
+    mbs.Assemble()
+    ss = settings(len(sig) - 1, tau[-1], adaptive=True)
+    mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    assert count["repeats"] > 20 and count["rejections"] > 5
+    x = mbs.GetSensorStoredData(x_sensor)[:, 1]
+    F = mbs.GetSensorStoredData(force_sensor)[:, 1]
+    F_core = law.simulate(x)   # the law on the accepted step-end deflections
+    assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
+    # the data node holds the state the law reaches on the accepted deflections
+    np.testing.assert_allclose(spring.state(mbs), law_state_after(law, x), rtol=1e-9, atol=1e-12)
+
+
+def law_state_after(law, x):
+    s = law.initial_state(x[0])
+    for xi in x:
+        _, s = law.force(xi, s)
+    return s
+
+
+# -- two rigid bodies ---------------------------------------------------------------------------
+
+L0 = 0.4  # chassis point above the axle point in the free spring [m]
+
+
+def two_body_model(mbs, law, connection, compiled, chassis_mass=2500.0, fix_axle=True):
+    """Axle (fixed) and chassis (vertical motion only) as 3-D rigid bodies; the leaf between."""
+    side = 0.3
+    inertia = InertiaCuboid(density=chassis_mass / side ** 3, sideLengths=[side] * 3)
+    axle = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=inertia,
+                               nodeType=exu.NodeType.RotationRxyz)
+    chassis = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, L0], inertia=inertia,
+                                  gravity=[0.0, 0.0, -G], nodeType=exu.NodeType.RotationRxyz)
+    for c in range(6):
+        mbs.CreateCoordinateConstraint(itemNumbers=[None, axle], coordinates=[None, c])
+        if c != 2:
+            mbs.CreateCoordinateConstraint(itemNumbers=[None, chassis], coordinates=[None, c])
+    if connection == "relative-coordinate":
+        spring = add_leaf_spring(mbs, law, bodies=[axle, chassis], axis=[0.0, 0.0, 1.0],
+                                 free_length=L0, compiled=compiled)
+    else:  # point to point
+        spring = add_leaf_spring(mbs, law, bodies=[axle, chassis], free_length=L0, compiled=compiled)
+    n_chassis = mbs.GetObject(chassis)["nodeNumber"]
+    return spring, n_chassis, inertia.mass
+
+
+CONNECTIONS = ["relative-coordinate", "point-to-point"]
+
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+@pytest.mark.parametrize("connection", CONNECTIONS)
+def test_static_sag_under_gravity_is_on_loading_envelope(connection, compiled):
+    params = heavy_spring("elastic-nonlinear")
+    SC, mbs = fresh_system()
+    spring, n_chassis, m = two_body_model(mbs, EPLS(params), connection, compiled)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.staticSolver.numberOfLoadSteps = 20
+    ss.staticSolver.verboseMode = 0
+    ss.staticSolver.newton.relativeTolerance = 1e-12
+    mbs.SolveStatic(ss)
+    z = mbs.GetNodeOutput(n_chassis, exu.OutputVariableType.Displacement)[2]
+    expected = -m * G / params.k_L
+    assert z == pytest.approx(expected, rel=1e-7)
+    assert spring.deflection(mbs) == pytest.approx(expected, rel=1e-7)
+    assert spring.state(mbs)[1] == pytest.approx(-m * G, rel=1e-7)   # committed force
+    assert spring.force(mbs) == pytest.approx(-m * G, rel=1e-7)
+
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+@pytest.mark.parametrize("connection", CONNECTIONS)
+def test_free_decay_loses_the_hysteresis_work(connection, compiled):
+    params = heavy_spring("elastic-nonlinear")
+    SC, mbs = fresh_system()
+    spring, n_chassis, m = two_body_model(mbs, EPLS(params), connection, compiled)
+    OV = exu.OutputVariableType
+    s_pos = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True, outputVariableType=OV.Displacement))
+    s_vel = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True, outputVariableType=OV.Velocity))
+    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
+                                       outputVariableType=spring.force_output))
+    mbs.Assemble()
+    ss = settings(12000, 2.4)
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0   # no numerical damping
+    mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    z = mbs.GetSensorStoredData(s_pos)[:, 3]
+    v = mbs.GetSensorStoredData(s_vel)[:, 3]
+    F = mbs.GetSensorStoredData(s_F)[:, 1]
+    x = z                      # axle fixed: the deflection is the chassis displacement
+    energy = 0.5 * m * v ** 2 + m * G * z
+    work = np.sum(0.5 * (F[1:] + F[:-1]) * np.diff(x))   # ∫F dx along the path traversed
+    lost = energy[0] - energy[-1]
+    reversals = np.sum(np.diff(np.sign(np.diff(x))) != 0)
+    assert reversals >= 4                            # it oscillated
+    assert abs(v[-1]) < 0.2 * np.max(np.abs(v))      # and decayed
+    assert lost > 0.1 * m * G * abs(np.min(z))       # a real loss, not rounding
+    assert lost == pytest.approx(work, rel=1e-6)
+
+
+# -- bad use --------------------------------------------------------------------------------------
+
+class NoState:
+    def force(self, x, state, t=0.0):
+        return 0.0, state
+
+
+def test_bad_use_gets_clear_errors():
+    SC, mbs = fresh_system()
+    law = EPLS(heavy_spring("elastic-linear"))
+    n0 = mbs.AddNode(ii.NodePointGround())
+    n1 = mbs.AddNode(ii.NodePoint())
+    mbs.AddObject(ii.ObjectMassPoint(nodeNumber=n1, mass=1.0))
+    mc0 = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n0, coordinate=2))
+    mc1 = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n1, coordinate=2))
+    mp1 = mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=n1))
+    mvec = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=n1))
+
+    with pytest.raises(TypeError, match="state_size"):
+        add_leaf_spring(mbs, NoState(), markers=[mc0, mc1])
+    with pytest.raises(TypeError, match="force law"):
+        add_leaf_spring(mbs, lambda x: x, markers=[mc0, mc1])
+    with pytest.raises(ExleafError, match="NodeCoordinate and NodePosition"):
+        add_leaf_spring(mbs, law, markers=[mc0, mp1])
+    with pytest.raises(ExleafError, match="NodeCoordinates"):
+        add_leaf_spring(mbs, law, markers=[mvec, mvec])
+    with pytest.raises(ExleafError, match="exactly two"):
+        add_leaf_spring(mbs, law, markers=[mc0, mc1, mc1])
+    with pytest.raises(ExleafError, match="does not exist"):
+        add_leaf_spring(mbs, law, markers=[mc0, 999])
+    with pytest.raises(ExleafError, match="either markers"):
+        add_leaf_spring(mbs, law)
+    with pytest.raises(ExleafError, match="EPLS"):
+        add_leaf_spring(mbs, LinearSpring(LinearParams(k=1.0)), markers=[mc0, mc1], compiled=True)
+    with pytest.raises(ExleafError, match="axis"):
+        add_leaf_spring(mbs, law, bodies=[0, 0], axis=[0.0, 0.0, 0.0])
+    with pytest.raises(ExleafError, match="finite"):
+        add_leaf_spring(mbs, law, markers=[mc0, mc1], x0=float("nan"))
+    assert connector.leaf_springs(mbs) == []    # nothing half-built was registered
+    spring = add_leaf_spring(mbs, law, markers=[mc0, mc1], x0=-0.01)
+    assert spring.kind == "coordinate" and spring.compiled is False
+    assert connector.leaf_springs(mbs) == [spring]
+
+
+# -- the compiled path is the same law -----------------------------------------------------------
+
+@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
+def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model):
+    from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
+
+    law = EPLS(heavy_spring(model))
+    runs = {}
+    for compiled in (False, True):
+        SC, mbs = fresh_system()
+
+        def leaf(mbs, m_axle, m_chassis, x0):
+            return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
+        model_items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=model_items["nodes"][1], storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates))
+        sF = mbs.AddSensor(ii.SensorObject(objectNumber=model_items["spring"].object, storeInternal=True,
+                                           outputVariableType=exu.OutputVariableType.Force))
+        mbs.Assemble()
+        solve_quarter_vehicle(mbs, 20000, 1e-4)
+        runs[compiled] = (mbs.GetSensorStoredData(s)[:, 1], mbs.GetSensorStoredData(sF)[:, 1])
+        del model_items, SC
+    (z0, F0), (z1, F1) = runs[False], runs[True]
+    assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))             # the spring really cycled
+    assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
+    assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
