@@ -314,15 +314,14 @@ def _deflection(mbs, spring: LeafSpring, configuration=_CURRENT) -> float:
     return float(u) - spring.free_length
 
 
-def _velocity(mbs, spring: LeafSpring, configuration) -> float:
+def _velocity(mbs, spring: LeafSpring) -> float:
+    """Deflection rate [m/s] now (Exudyn gives connector outputs only in ``Current``)."""
     if spring.kind == "coordinate":
-        v = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Velocity, configuration)
-        return float(v)
-    p = [np.asarray(mbs.GetMarkerOutput(m, exu.OutputVariableType.Position, configuration)) for m in spring.markers]
-    v = [np.asarray(mbs.GetMarkerOutput(m, exu.OutputVariableType.Velocity, configuration)) for m in spring.markers]
-    d = p[1] - p[0]
+        return float(mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Velocity))
+    d = np.asarray(mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Displacement))
+    v = np.asarray(mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Velocity))
     n = np.linalg.norm(d)
-    return float(np.dot(d, v[1] - v[0]) / n) if n > 0 else 0.0
+    return float(np.dot(d, v) / n) if n > 0 else 0.0
 
 
 class _Entry:
@@ -333,6 +332,7 @@ class _Entry:
         self.spring = spring
         self.id = spring_id
         self.recommend_step = bool(recommend_step)
+        self.rates = {}
         self.mirror = bool(mirror)
         self._ltg = None
         self._s0 = s0
@@ -373,6 +373,7 @@ class _Entry:
         # symbolic Vector of more than 7 entries is indexed.
         self.vectors = (esym.Vector(f"exleafLeafSpring{self.id}cont{id(self)}", [0.0] * 7),
                         esym.Vector(f"exleafLeafSpring{self.id}rev{id(self)}", [0.0] * 7))
+        self.set_reverse = self.vectors[1].SetVector
         self.publish_from_state(self._s0)
         expr_force = _symbolic_epls(self.spring.law, *self.vectors)
         if self.spring.kind == "coordinate":
@@ -395,13 +396,13 @@ class _Entry:
 
     def commit(self, x):
         """Commit the converged deflection ``x`` of an accepted step; returns the new state."""
-        xp, Fp, xtp, Ftp, d = self.state
-        F, xtp1, Ftp1, d1, b, x_y, F_y, c, w, k_e = _advance(x, xp, Fp, xtp, Ftp, d, *self.args)
-        self.state = [x, F, xtp1, Ftp1, d1]
-        if d1 != d or xtp1 != xtp:     # a reversal: a new current branch
-            p = _branch_params(xtp1, Ftp1, d1, *self.args)
-            self.vectors[0].SetVector([p[0], d1, p[1], p[2], p[3], p[4], p[5]])
-        self.vectors[1].SetVector([x, b, x_y, F_y, c, w, k_e])
+        state = self.state
+        r = _advance(x, *state, *self.args)
+        if r[3] != state[4] or r[1] != state[2]:     # a reversal: a new current branch
+            p = _branch_params(r[1], r[2], r[3], *self.args)
+            self.vectors[0].SetVector([p[0], r[3], p[1], p[2], p[3], p[4], p[5]])
+        self.set_reverse([x, *r[4:]])
+        self.state = [x, *r[:4]]
         return self.state
 
 
@@ -442,9 +443,11 @@ def _symbolic_epls(law: EPLS, cont, rev):
     """A function of symbolic ``x`` recording EPLS's ``step`` from the published branches."""
     esym = exu.symbolic
     ite = esym.IfThenElse
-    k, k_L, k_UL = law._args[:3]
+    k, k_L, k_UL, _, nonlinear = law._args
 
     def along(x, b, d, x_y, F_y, c, w, k_e):
+        if not nonlinear:       # no transition: the solid line, clipped below
+            return k * x + b
         u = d * (x - x_y)
         return ite(u > 0.0, ite(u >= w, k_e * x, F_y + d * (k * u - c * u * u)), k * x + b)
 
@@ -558,9 +561,14 @@ def _recommended_step(mbs, e: _Entry, start_state, x_end, t):
     if h <= 0:
         return -1.0
     fractions = []
-    v0 = _velocity(mbs, e.spring, _SOS)
-    v1 = _velocity(mbs, e.spring, _CURRENT)
-    if v0 * v1 < 0.0:
+    # The rate at the start of the step is the one seen at the end of the step that ended there.
+    v1 = _velocity(mbs, e.spring)
+    v0 = e.rates.get(t0)
+    e.rates[t] = v1
+    if len(e.rates) > 8:
+        for old_t in sorted(e.rates)[:-4]:
+            del e.rates[old_t]
+    if v0 is not None and v0 * v1 < 0.0:
         fractions.append(v0 / (v0 - v1))
     law = e.spring.law
     if isinstance(law, EPLS) and not law._nonlinear and law.state_size == 5:
