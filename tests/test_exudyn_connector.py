@@ -266,3 +266,35 @@ def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model):
     assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))             # the spring really cycled
     assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
+
+
+# -- step-size recommendation ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+def test_recommended_steps_land_on_turning_points_and_keep_history(compiled):
+    from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle
+
+    law = EPLS(heavy_spring("elastic-linear"))
+    SC, mbs = fresh_system()
+
+    def leaf(mbs, m_axle, m_chassis, x0):
+        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled,
+                               recommend_step=True)
+
+    items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
+    spring = items["spring"]
+    s_x = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Displacement))
+    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
+                                        outputVariableType=spring.force_output))
+    mbs.Assemble()
+    fixed_steps = 500
+    mbs.SolveDynamic(settings(fixed_steps, 2.0, adaptive=True), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    x = mbs.GetSensorStoredData(s_x)[:, 1]
+    F = mbs.GetSensorStoredData(s_F)[:, 1]
+    assert len(x) - 1 > fixed_steps                  # the recommendations shortened steps
+    dx = np.diff(x)
+    reversal_steps = np.flatnonzero(np.sign(dx[1:]) != np.sign(dx[:-1]))
+    assert reversal_steps.size >= 4
+    F_core = law.simulate(x)
+    assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
