@@ -53,21 +53,26 @@ def _native(mbs, m_axle, m_chassis, x0):
                                                                   stiffness=k_L, damping=0.0))
 
 
-def _epls(model: str, compiled: bool):
+def _epls(model: str, compiled: bool, mirror_state: bool = True):
     def build(mbs, m_axle, m_chassis, x0):
         from .exudyn.connector import add_leaf_spring
         from .laws import EPLS
 
         return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0,
-                               compiled=compiled)
+                               compiled=compiled, mirror_state=mirror_state)
     return build
 
 
 register_variant(NATIVE, _native)
 register_variant("epls-elastic-linear", _epls("elastic-linear", compiled=True))
 register_variant("epls-elastic-nonlinear", _epls("elastic-nonlinear", compiled=True))
+# reference rows, run by name: the Python force function, and the compiled one without the
+# per-step copy of the state into the data node
 register_variant("epls-elastic-linear-python", _epls("elastic-linear", compiled=False), default=False)
 register_variant("epls-elastic-nonlinear-python", _epls("elastic-nonlinear", compiled=False), default=False)
+register_variant("epls-elastic-linear-nomirror", _epls("elastic-linear", True, mirror_state=False), default=False)
+register_variant("epls-elastic-nonlinear-nomirror", _epls("elastic-nonlinear", True, mirror_state=False),
+                 default=False)
 
 
 def time_variant(name: str, steps: int, step_size: float) -> float:

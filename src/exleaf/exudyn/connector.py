@@ -17,20 +17,27 @@ the same way as a rate-independent one.
 The compiled EPLS path
 ----------------------
 For :class:`~exleaf.laws.EPLS` laws ``compiled=True`` replaces the Python force function by a
-symbolic (C++) expression of the same law.  A symbolic function cannot read a data node, so
-the committed state is also published in a named ``exudyn.symbolic.Vector`` that the
-expression reads.  The vector holds two states, the one before and the one after the last
-post-Newton call, tagged with that call's time ``t_pn``; the expression uses the newer one only
-for ``t > t_pn`` (a new step).  A repeated discontinuous iteration (``t == t_pn``) or a step
-redone after a rejection (``t < t_pn``) therefore still sees the state at the start of the
-step, as the data-node path does.  The post-Newton function keeps the data node in step, so
-both paths leave the same state in the system.  EPLS needs no force evaluation in the
-post-Newton update except at a reversal: the force at the last deflection is a function of the
-branch ``(x_tp, F_tp, d)``, which changes only at turning points.
+symbolic (C++) expression of the same law.  A symbolic function cannot read a data node and
+cannot write anything, so the committed history is published from Python into two short named
+``exudyn.symbolic.Vector`` s: the current branch (through the last turning point) and the
+branch a reversal at the last committed deflection ``x_prev`` would start.  The expression
+picks one by the sign of ``x − x_prev`` and evaluates it, exactly as
+:func:`exleaf.laws.epls.step` does.  The branch arithmetic (yield point, transition width) is
+done once per branch in Python/numba, not in the expression, which Exudyn evaluates without
+sharing subexpressions.
 
-Exudyn allows one post-Newton function per ``mbs``; :func:`add_leaf_spring` installs
-:func:`post_newton`.  A model that needs its own must call :func:`post_newton` from it and
-combine the returned ``[error, recommended_step]``.
+The published state changes only in a post-step function (:func:`post_step`), which Exudyn
+calls for accepted steps only: repeated discontinuous iterations and rejected steps never see a
+changed state, which is what the data node's ``StartOfStep`` copy gives the Python path.  The
+post-step function also mirrors the new state into the data node (``mirror_state=True``), so
+both paths leave the same state in the system.  Exudyn's symbolic functions reach no data
+node, so at least one Python call per step is needed for an exact history; that call is what
+the compiled path costs over Exudyn's native spring (see ``exleaf bench``).
+
+Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
+installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
+:func:`post_step` (when a compiled spring needs it).  A model that needs its own must call
+these from it and combine the results (``[error, recommended_step]`` for post-Newton).
 """
 
 from __future__ import annotations
@@ -90,12 +97,13 @@ class LeafSpring:
     compiled: bool
     law: object = field(repr=False, compare=False)
 
-    def deflection(self, mbs, configuration=_CURRENT) -> float:
-        """Spring deflection [m] (compression negative) in the given configuration."""
-        return _deflection(mbs, self, configuration)
+    def deflection(self, mbs) -> float:
+        """Spring deflection [m] (compression negative) now."""
+        return _deflection(mbs, self)
 
     def state(self, mbs, configuration=_CURRENT) -> np.ndarray:
-        """The committed law state in the data node."""
+        """The committed law state in the data node (a compiled spring with
+        ``mirror_state=False`` leaves its initial state there)."""
         ltg = mbs.systemData.GetNodeLTGData(self.data_node)
         return np.asarray(mbs.systemData.GetDataCoordinates(configuration))[ltg]
 
@@ -235,12 +243,11 @@ def post_step(mbs, t) -> bool:
 
 
 def sync_leaf_springs(mbs) -> None:
-    """Publish the data-node states to the compiled springs' symbolic slots.
+    """Publish the data-node states to the compiled springs' symbolic vectors.
 
-    Call before a solve that continues from another one (the first solve after
-    :func:`add_leaf_spring` needs nothing).  The post-Newton function detects a missed sync
-    (time going back) and repeats the step's Newton iteration, so this only keeps the very
-    first force evaluation right.
+    The compiled springs carry their history from one solve to the next.  Call this after
+    resetting the system state (e.g. a new ``mbs.Assemble()`` back to the initial conditions) or
+    after writing data coordinates yourself; the Python springs read the data node anyway.
     """
     reg = _registry(mbs)
     data = np.asarray(mbs.systemData.GetDataCoordinates(_CURRENT))
@@ -306,12 +313,9 @@ def _markers_for_bodies(mbs, bodies, local_positions, axis):
     return (_registry(mbs).ground_coordinate(mbs), m_rel), "coordinate"
 
 
-def _deflection(mbs, spring: LeafSpring, configuration=_CURRENT) -> float:
-    if spring.kind == "coordinate":
-        u = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Displacement, configuration)
-    else:
-        u = mbs.GetObjectOutput(spring.object, exu.OutputVariableType.Distance, configuration)
-    return float(u) - spring.free_length
+def _deflection(mbs, spring: LeafSpring) -> float:
+    variable = exu.OutputVariableType.Displacement if spring.kind == "coordinate" else exu.OutputVariableType.Distance
+    return float(mbs.GetObjectOutput(spring.object, variable)) - spring.free_length
 
 
 def _velocity(mbs, spring: LeafSpring) -> float:
