@@ -190,3 +190,15 @@ def test_network_package_does_not_import_exudyn():
     code = "import sys, exleaf.laws.network, exleaf.training; print('exudyn' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_turning_point_network_is_continuous_at_a_reversal():
+    # anchored branches: whatever the weights, the force right after a reversal starts at F_tp
+    law = laws(7)[1]
+    s = law.initial_state(-0.02)
+    for x in np.linspace(-0.02, -0.08, 13):
+        F_ext, s = law.force(x, s)
+    for eps in (1e-3, 1e-6, 1e-9):
+        F_back, s_back = law.force(-0.08 + eps, s)
+        assert s_back[2] == -0.08 and s_back[3] == F_ext        # reversal registered
+        assert abs(F_back - F_ext) < 1e7 * eps                  # no jump, slope bounded

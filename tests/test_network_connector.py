@@ -22,9 +22,9 @@ def record():
 
 @pytest.fixture(scope="module")
 def trained(record):
-    opts = TrainingOptions(seed=0, restarts=1, max_epochs=40)
+    opts = TrainingOptions(seed=0, restarts=2, max_epochs=80)
     return {kind: train_network([record], kind, arch, opts)[0]
-            for kind, arch in (("velocity", "2-6-1"), ("rate-independent", "3-6-1"), ("recurrent", "3-4-4-1"))}
+            for kind, arch in (("velocity", "2-6-1"), ("rate-independent", "3-8-1"), ("recurrent", "3-4-4-1"))}
 
 
 @pytest.mark.parametrize("kind", ["velocity", "rate-independent", "recurrent"])

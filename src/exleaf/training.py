@@ -120,7 +120,7 @@ def nguyen_widrow(sizes, rng: np.random.Generator) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
+def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=None):
     """Train a feed-forward network ``sizes`` on inputs ``U`` and target ``F``.
 
     Parameters
@@ -132,6 +132,10 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
     sizes : tuple of int or str
         Layer sizes, e.g. ``(2, 15, 1)`` or ``"2-15-1"``.
     options : TrainingOptions
+    anchor : (U0, F0), optional
+        Train the anchored model ``F0 + net(U) - net(U0)`` instead of ``net(U)``: the model
+        passes exactly through ``F0`` where ``U = U0`` (used by the rate-independent network,
+        whose branch must start at its turning point).
 
     Returns
     -------
@@ -140,6 +144,46 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
         Seeds, epochs, errors (scaled mean squared error) of every restart, and the winner.
     """
     sizes = parse_architecture(sizes) if isinstance(sizes, str) else tuple(int(s) for s in sizes)
+    U, F = _check_xy(U, F, sizes)
+    U_all = U
+    if anchor is not None:
+        U0, F0 = _check_xy(anchor[0], anchor[1], sizes)
+        if U0.shape != U.shape:
+            raise ExleafError("anchor inputs need one row per training sample")
+        U_all = np.vstack([U, U0])
+    template = MLP(sizes, np.zeros(n_parameters(sizes)), U_all.min(axis=0), U_all.max(axis=0),
+                   float(F.min()), float(F.max()))
+    A = template.scale_inputs(U)
+    if anchor is None:
+        A0, y = None, template.scale_output(F)
+    else:
+        A0, y = template.scale_inputs(U0), template.scale_output(F) - template.scale_output(F0)
+    n_total = F.size
+    if options.max_samples is not None and F.size > options.max_samples:
+        keep = np.sort(np.random.default_rng(options.seed + 7919).choice(F.size, options.max_samples, replace=False))
+        A, y = A[keep], y[keep]
+        A0 = None if A0 is None else A0[keep]
+    n = y.size
+    split = np.random.default_rng(options.seed).permutation(n)
+    n_val = int(round(options.validation_fraction * n))
+    val, trn = np.sort(split[:n_val]), np.sort(split[n_val:])
+    pick = lambda idx: (A[idx], None if A0 is None else A0[idx], y[idx])  # noqa: E731
+    runs = []
+    best = None
+    for r in range(options.restarts):
+        seed = options.seed + r
+        theta, run = _lm_run(sizes, pick(trn), pick(val), seed, options)
+        runs.append(run)
+        score = run["validation_mse"] if n_val else run["training_mse"]
+        if best is None or score < best[0]:
+            best = (score, theta, seed)
+    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(n_total), "n_used": int(n),
+              "n_training": int(trn.size), "n_validation": int(n_val), "anchored": anchor is not None,
+              "options": asdict(options), "restarts": runs, "chosen_seed": best[2]}
+    return template.with_theta(best[1]), report
+
+
+def _check_xy(U, F, sizes):
     U = np.asarray(U, dtype=float)
     if U.ndim == 1:
         U = U[:, None]
@@ -148,52 +192,42 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions()):
         raise ExleafError(f"training data need {sizes[0]} input column(s) and one target per row")
     if F.size < 2 or not (np.all(np.isfinite(U)) and np.all(np.isfinite(F))):
         raise ExleafError("training data need at least 2 finite samples")
-    template = MLP(sizes, np.zeros(n_parameters(sizes)), U.min(axis=0), U.max(axis=0),
-                   float(F.min()), float(F.max()))
-    A = template.scale_inputs(U)
-    y = template.scale_output(F)
-    n_total = F.size
-    if options.max_samples is not None and F.size > options.max_samples:
-        keep = np.sort(np.random.default_rng(options.seed + 7919).choice(F.size, options.max_samples, replace=False))
-        A, y, F = A[keep], y[keep], F[keep]
-    split = np.random.default_rng(options.seed).permutation(F.size)
-    n_val = int(round(options.validation_fraction * F.size))
-    val, trn = np.sort(split[:n_val]), np.sort(split[n_val:])
-    runs = []
-    best = None
-    for r in range(options.restarts):
-        seed = options.seed + r
-        theta, run = _lm_run(sizes, A[trn], y[trn], A[val], y[val], seed, options)
-        runs.append(run)
-        score = run["validation_mse"] if n_val else run["training_mse"]
-        if best is None or score < best[0]:
-            best = (score, theta, seed)
-    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(n_total), "n_used": int(F.size),
-              "n_training": int(trn.size), "n_validation": int(n_val), "options": asdict(options),
-              "restarts": runs, "chosen_seed": best[2]}
-    return template.with_theta(best[1]), report
+    return U, F
+
+
+def _model(sizes, theta, A, A0):
+    y = forward_scaled(sizes, theta, A)
+    return y if A0 is None else y - forward_scaled(sizes, theta, A0)
+
+
+def _model_jacobian(sizes, theta, A, A0):
+    J = forward_and_jacobian(sizes, theta, A)[1]
+    return J if A0 is None else J - forward_and_jacobian(sizes, theta, A0)[1]
 
 
 class _EarlyStop(Exception):
     """Raised inside MINPACK's Jacobian call to end a run (MINPACK has no callback)."""
 
 
-def _lm_run(sizes, A, y, A_val, y_val, seed, options):
+def _lm_run(sizes, trn, val, seed, options):
     """One initialisation: one LM run, stopped early on the validation set.
 
+    ``trn`` and ``val`` are ``(A, A0, y)``: scaled inputs, anchor inputs (or None), targets.
     MINPACK evaluates the Jacobian once per accepted iterate, so the Jacobian call is where
     an epoch ends: the validation error is checked there and the run is ended by an
     exception after ``max_fail`` epochs without improvement.
     """
+    A, A0, y = trn
+    A_val, A0_val, y_val = val
     theta0 = nguyen_widrow(sizes, np.random.default_rng(seed))
     n_pad = max(0, theta0.size - y.size)
     track = {"best_theta": theta0, "best_val": np.inf, "fails": 0, "epochs": 0}
 
     def val_mse(th):
-        return float(np.mean((forward_scaled(sizes, th, A_val) - y_val) ** 2))
+        return float(np.mean((_model(sizes, th, A_val, A0_val) - y_val) ** 2))
 
     def residuals(th):
-        r = forward_scaled(sizes, th, A) - y
+        r = _model(sizes, th, A, A0) - y
         return np.concatenate([r, np.zeros(n_pad)]) if n_pad else r
 
     def jacobian(th):
@@ -209,7 +243,7 @@ def _lm_run(sizes, A, y, A_val, y_val, seed, options):
                     raise _EarlyStop
         if track["epochs"] > options.max_epochs:
             raise _EarlyStop
-        J = forward_and_jacobian(sizes, th, A)[1]
+        J = _model_jacobian(sizes, th, A, A0)
         return np.vstack([J, np.zeros((n_pad, th.size))]) if n_pad else J
 
     stop = "converged"
@@ -228,7 +262,7 @@ def _lm_run(sizes, A, y, A_val, y_val, seed, options):
         theta = track["best_theta"]
     elif theta is None:
         theta = track.get("last", theta0)
-    train = float(np.mean((forward_scaled(sizes, theta, A) - y) ** 2))
+    train = float(np.mean((_model(sizes, theta, A, A0) - y) ** 2))
     return theta, {"seed": int(seed), "epochs": track["epochs"], "stop": stop, "training_mse": train,
                    "validation_mse": track["best_val"] if y_val.size else None}
 
@@ -307,11 +341,14 @@ def train_network(records, kind: str = "velocity", architecture: str | None = No
         net, rep = fit_mlp(U, F, arch, options)
         law = VelocityNetwork(net, velocity_window, **meta)
     elif kind == "rate-independent":
-        rows = []
+        rows, anchors = [], []
         for r in records:
             x_tp, F_tp = turning_point_inputs(r.displacement, r.force, reversal_tolerance)
             rows.append(np.column_stack([r.displacement, r.displacement - x_tp, F_tp]))
-        net, rep = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options)
+            anchors.append(np.column_stack([x_tp, np.zeros_like(x_tp), F_tp]))
+        anchors = np.vstack(anchors)
+        net, rep = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options,
+                           anchor=(anchors, anchors[:, 2]))
         law = TurningPointNetwork(net, reversal_tolerance, **meta)
     else:
         law, rep = _train_recurrent(records, arch, options, meta)
@@ -342,3 +379,60 @@ def _train_recurrent(records, arch, options, meta):
     dt = float(np.median(np.concatenate([np.diff(r.time) for r in records])))
     law = RecurrentNetworkPair(nets["loading"], nets["unloading"], k0, dt, **meta)
     return law, {"architecture": "-".join(map(str, arch)), "networks": reports, "k0": k0}
+
+
+# --------------------------------------------------------------------------------------------
+# Gray-box training data (seed, end of §5.1.2)
+# --------------------------------------------------------------------------------------------
+
+def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1.0, 2.0, 4.0, 8.0),
+                    seed: int = 11) -> list:
+    """Training records generated by a physics-based law over the whole working range.
+
+    For every frequency ratio ``r``: sine cycles over a grid of static loads (4 offsets at 20,
+    40, 60 and 80 % of the range) and amplitudes (4, 10 and 18 % of the range), base period
+    10 s, and one outer loop, base period 20 s, both run ``r`` times faster with the same
+    samples per cycle; plus 300 s of band-limited random input (0.3 Hz) at ``fs``.
+
+    Parameters
+    ----------
+    law : force law
+        The generator, typically EPLS identified from the outer loop.
+    x_min, x_max : float
+        Working range [m].
+    fs : float
+        Sample rate [Hz] at ratio 1.
+    ratios : sequence of float
+        Frequency ratios to cover.
+    seed : int
+        Seed of the random input.
+
+    Returns
+    -------
+    list of Record
+    """
+    from .signals import outer_loop, random_signal, signal1, with_period_scaled
+
+    span = x_max - x_min
+    out = []
+    for r in ratios:
+        grid = signal1(x_min + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),
+                       period=10.0, cycles=1, fs=fs)
+        for sig in (grid, outer_loop(x_min, x_max, period=20.0, cycles=1, fs=fs)):
+            sig = with_period_scaled(sig, r)
+            out.append(Record(sig.time, sig.displacement, law.simulate(sig.displacement, sig.time), sig.name))
+    rnd = random_signal(x_min, x_max, duration=300.0, fs=fs, cutoff=min(0.3, 0.2 * fs), seed=seed)
+    out.append(Record(rnd.time, rnd.displacement, law.simulate(rnd.displacement, rnd.time), "random"))
+    return out
+
+
+def graybox_network(law, x_min: float, x_max: float, kind: str = "velocity", architecture=None,
+                    options: TrainingOptions = TrainingOptions(), fs: float = 20.0,
+                    ratios=(1.0, 2.0, 4.0, 8.0), **kwargs):
+    """A network trained on :func:`graybox_records` of ``law``; returns ``(network, report)``."""
+    records = graybox_records(law, x_min, x_max, fs=fs, ratios=ratios)
+    net, report = train_network(records, kind, architecture, options,
+                                source=f"gray-box: trained on {getattr(law, 'name', 'law')} data over "
+                                       f"[{x_min:g}, {x_max:g}] m, frequency ratios {list(ratios)}",
+                                **kwargs)
+    return net, report

@@ -33,12 +33,18 @@ output; inputs and target scaled to ``[-1, 1]`` by their training ranges (the cl
     the quantities on which an EPLS branch depends, and none of them depends on time or on
     the sample interval, so the law is rate independent.  The sign of ``x - x_tp`` carries the
     direction; at ``x = x_tp`` the force is ``F_tp`` whichever way the spring moves next, so
-    the mapping is continuous.  A reversal is declared when the spring moves back by more
-    than ``reversal_tolerance`` [m] from the extreme of the current branch; the turning point
-    is that extreme (a tolerance above the displacement noise keeps noise from creating
-    turning points; 0 reproduces the EPLS rule exactly).  State:
-    ``[x_ext, F_ext, x_tp, F_tp, d]``; at rest the turning point is the free shape
-    ``(0, 0)``, as for EPLS, so the first branch is the virgin loading branch.
+    the mapping can be continuous, and the law makes it so exactly: the force is the
+    *anchored* network ``F = F_tp + net(x, x - x_tp, F_tp) - net(x_tp, 0, F_tp)``, which
+    equals ``F_tp`` at the turning point whatever the weights (it is trained in this form, see
+    :func:`exleaf.training.fit_mlp`).  A jump at a reversal, even one of the size of the
+    training error, would stall Newton iterations in a time integration.  A reversal is
+    declared when the spring moves back by more than ``reversal_tolerance`` [m] from the
+    extreme of the current branch; the turning point is that extreme (a tolerance above the
+    displacement noise keeps noise from creating turning points; 0 reproduces the EPLS rule
+    exactly).  State: ``[x_ext, F_ext, x_tp, F_tp, d, c]`` with the anchor offset
+    ``c = F_tp - net(x_tp, 0, F_tp)``, evaluated once per reversal; at rest the turning point
+    is the free shape ``(0, 0)``, as for EPLS, so the first branch is the virgin loading
+    branch.
 
 Models are stored as JSON (``model`` key, weights as lists of floats that round-trip
 exactly) or ``.npz`` (weights as arrays, the rest as a JSON string); never pickle.
@@ -522,11 +528,17 @@ class VelocityNetwork(NetworkLaw):
 def _tp_force(x, state, tol, sizes, theta, in_lo, in_hi, out_lo, out_hi):
     x_tp, F_tp, d, ahead = _tp_update(x, state[0], state[1], state[2], state[3], state[4], tol)
     u = np.empty(3)
+    c = state[5]
+    if x_tp != state[2] or F_tp != state[3]:  # a reversal: anchor the new branch at its turning point
+        u[0] = x_tp
+        u[1] = 0.0
+        u[2] = F_tp
+        c = F_tp - _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
     u[0] = x
     u[1] = x - x_tp
     u[2] = F_tp
-    F = _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
-    new = np.empty(5)
+    F = c + _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
+    new = np.empty(6)
     if ahead:
         new[0] = x
         new[1] = F
@@ -536,6 +548,7 @@ def _tp_force(x, state, tol, sizes, theta, in_lo, in_hi, out_lo, out_hi):
     new[2] = x_tp
     new[3] = F_tp
     new[4] = d
+    new[5] = c
     return F, new
 
 
@@ -571,7 +584,7 @@ class TurningPointNetwork(NetworkLaw):
     """
 
     model = MODEL_RATE_INDEPENDENT
-    state_size = 5
+    state_size = 6
 
     def __init__(self, net: MLP, reversal_tolerance: float = 0.0, source: str = "", training=None):
         super().__init__(source, training)
@@ -585,8 +598,9 @@ class TurningPointNetwork(NetworkLaw):
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         x0 = float(x0)
-        F0 = self.net.eval_one(np.array([x0, x0, 0.0]))  # virgin branch from the free shape
-        return np.array([x0, F0, 0.0, 0.0, 1.0 if x0 > 0.0 else -1.0])
+        c = -self.net.eval_one(np.zeros(3))  # virgin branch, anchored at the free shape (0, 0)
+        F0 = c + self.net.eval_one(np.array([x0, x0, 0.0]))
+        return np.array([x0, F0, 0.0, 0.0, 1.0 if x0 > 0.0 else -1.0, c])
 
     def force(self, x: float, state, t: float = 0.0):
         return _tp_force(float(x), np.asarray(state, dtype=float), *self._args)
