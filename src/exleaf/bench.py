@@ -13,6 +13,7 @@ at the start).  Other modules add rows with :func:`register_variant`.
 
 from __future__ import annotations
 
+import functools
 import time
 from typing import Callable
 
@@ -53,26 +54,47 @@ def _native(mbs, m_axle, m_chassis, x0):
                                                                   stiffness=k_L, damping=0.0))
 
 
-def _epls(model: str, compiled: bool, mirror_state: bool = True):
+def _epls(model: str, compiled: bool):
     def build(mbs, m_axle, m_chassis, x0):
         from .exudyn.connector import add_leaf_spring
         from .laws import EPLS
 
         return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0,
-                               compiled=compiled, mirror_state=mirror_state)
+                               compiled=compiled)
     return build
+
+
+def _network(kind: str):
+    def build(mbs, m_axle, m_chassis, x0):
+        from .exudyn.connector import add_leaf_spring
+
+        return add_leaf_spring(mbs, bench_network(kind), markers=[m_axle, m_chassis], x0=x0)
+    return build
+
+
+@functools.lru_cache(maxsize=None)
+def bench_network(kind: str):
+    """Gray-box network of the benchmark spring, trained once per process (seed 0, ~1 s).
+
+    Trained on elastic-nonlinear EPLS data over the quarter vehicle's deflection range; the
+    velocity-input and recurrent kinds also over frequency ratios up to 32 (the road's 1.5 Hz).
+    """
+    from .laws import EPLS
+    from .training import TrainingOptions, graybox_network
+
+    ratios = (1.0,) if kind == "rate-independent" else (1.0, 4.0, 16.0, 32.0)
+    law, _ = graybox_network(EPLS(BENCH_PARAMS["elastic-nonlinear"]), -0.08, -0.005, kind,
+                             options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),
+                             ratios=ratios)
+    return law
 
 
 register_variant(NATIVE, _native)
 register_variant("epls-elastic-linear", _epls("elastic-linear", compiled=True))
 register_variant("epls-elastic-nonlinear", _epls("elastic-nonlinear", compiled=True))
-# reference rows, run by name: the Python force function, and the compiled one without the
-# per-step copy of the state into the data node
+# reference rows, run by name: the Python force function
 register_variant("epls-elastic-linear-python", _epls("elastic-linear", compiled=False), default=False)
 register_variant("epls-elastic-nonlinear-python", _epls("elastic-nonlinear", compiled=False), default=False)
-register_variant("epls-elastic-linear-nomirror", _epls("elastic-linear", True, mirror_state=False), default=False)
-register_variant("epls-elastic-nonlinear-nomirror", _epls("elastic-nonlinear", True, mirror_state=False),
-                 default=False)
 
 
 def time_variant(name: str, steps: int, step_size: float) -> float:

@@ -29,8 +29,10 @@ sharing subexpressions.
 The published state changes only in a post-step function (:func:`post_step`), which Exudyn
 calls for accepted steps only: repeated discontinuous iterations and rejected steps never see a
 changed state, which is what the data node's ``StartOfStep`` copy gives the Python path.  The
-post-step function also mirrors the new state into the data node (``mirror_state=True``), so
-both paths leave the same state in the system.  Exudyn's symbolic functions reach no data
+data node keeps the history part of the state, the branch ``(x_tp, F_tp, d)``: the post-step
+function writes it at each turning point (``x_prev`` and ``F_prev`` there are those of the
+turning point; :meth:`LeafSpring.state` completes them from the current deflection), so writing
+the data vector, which costs as much as the rest of the step, is needed only at reversals.  Exudyn's symbolic functions reach no data
 node, so at least one Python call per step is needed for an exact history; that call is what
 the compiled path costs over Exudyn's native spring (see ``exleaf bench``).
 
@@ -52,7 +54,7 @@ from numba import njit
 
 from ..errors import ExleafError
 from ..laws.base import is_force_law
-from ..laws.epls import EPLS, step
+from ..laws.epls import EPLS, branch_force, step
 
 #: Marker types that give one scalar coordinate (1-D connection).
 COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelativeTranslationCoordinate"})
@@ -101,11 +103,19 @@ class LeafSpring:
         """Spring deflection [m] (compression negative) now."""
         return _deflection(mbs, self)
 
-    def state(self, mbs, configuration=_CURRENT) -> np.ndarray:
-        """The committed law state in the data node (a compiled spring with
-        ``mirror_state=False`` leaves its initial state there)."""
+    def state(self, mbs) -> np.ndarray:
+        """The committed law state at the current (accepted) configuration.
+
+        Read from the data node; for a compiled spring, whose data node holds the branch
+        ``(x_tp, F_tp, d)`` of the last turning point, ``x_prev`` and ``F_prev`` are the current
+        deflection and the branch force there.
+        """
         ltg = mbs.systemData.GetNodeLTGData(self.data_node)
-        return np.asarray(mbs.systemData.GetDataCoordinates(configuration))[ltg]
+        s = np.asarray(mbs.systemData.GetDataCoordinates(_CURRENT))[ltg]
+        if self.compiled:
+            x = self.deflection(mbs)
+            s = np.array([x, branch_force(x, s[2], s[3], s[4], *self.law._args), s[2], s[3], s[4]])
+        return s
 
     @property
     def force_output(self):
@@ -119,7 +129,7 @@ class LeafSpring:
 
 def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, axis=None,
                     free_length=0.0, x0=0.0, compiled=False, recommend_step=False,
-                    mirror_state=True, name=None) -> LeafSpring:
+                    name=None) -> LeafSpring:
     """Add a leaf spring with an exleaf force law to ``mbs``.
 
     Give either ``markers`` (two existing markers) or ``bodies`` (two bodies, markers are made).
@@ -152,10 +162,6 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         Let the post-Newton function ask for a smaller step so that the solver lands on a
         turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
         Needs an adaptive-step solver.
-    mirror_state : bool
-        Compiled springs only: also write each committed state to the data node (default).
-        Without it the data node keeps the initial state and the history lives only in the
-        published symbolic slots (saves two data-vector copies per step).
     name : str, optional
         Name of the connector object (unique in ``mbs``; default ``leafSpring<i>``); the data
         node is ``<name>:state``.
@@ -205,7 +211,7 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
                                               stiffness=0.0, damping=0.0, name=name)
     obj = mbs.AddObject(item)
     spring = LeafSpring(obj, data_node, markers, kind, free_length, bool(compiled), law)
-    entry = _Entry(mbs, spring, spring_id, recommend_step, s0, mirror=mirror_state)
+    entry = _Entry(mbs, spring, spring_id, recommend_step, s0)
     if compiled:
         entry.attach_symbolic(mbs)
     else:
@@ -249,10 +255,8 @@ def sync_leaf_springs(mbs) -> None:
     resetting the system state (e.g. a new ``mbs.Assemble()`` back to the initial conditions) or
     after writing data coordinates yourself; the Python springs read the data node anyway.
     """
-    reg = _registry(mbs)
-    data = np.asarray(mbs.systemData.GetDataCoordinates(_CURRENT))
-    for e in reg.compiled:
-        e.publish_from_state(data[e.ltg(mbs)])
+    for e in _registry(mbs).compiled:
+        e.publish_from_state(e.spring.state(mbs))
 
 
 # -- internals ---------------------------------------------------------------------------------
@@ -331,13 +335,11 @@ def _velocity(mbs, spring: LeafSpring) -> float:
 class _Entry:
     """One spring inside the registry: its force function and its share of the update."""
 
-    def __init__(self, mbs, spring: LeafSpring, spring_id: int, recommend_step: bool, s0: np.ndarray,
-                 mirror: bool = True):
+    def __init__(self, mbs, spring: LeafSpring, spring_id: int, recommend_step: bool, s0: np.ndarray):
         self.spring = spring
         self.id = spring_id
         self.recommend_step = bool(recommend_step)
         self.rates = {}
-        self.mirror = bool(mirror)
         self._ltg = None
         self._s0 = s0
         self.symbolic = None
@@ -398,16 +400,17 @@ class _Entry:
                                   + list(_branch_params(x_tp, F_tp, d, *self.args)[1:]))
         self.vectors[1].SetVector([x] + list(_branch_params(x, F, -d, *self.args)))
 
-    def commit(self, x):
-        """Commit the converged deflection ``x`` of an accepted step; returns the new state."""
+    def commit(self, x) -> bool:
+        """Commit the converged deflection ``x`` of an accepted step; True at a turning point."""
         state = self.state
         r = _advance(x, *state, *self.args)
-        if r[3] != state[4] or r[1] != state[2]:     # a reversal: a new current branch
+        reversal = r[3] != state[4] or r[1] != state[2]
+        if reversal:                      # a new current branch
             p = _branch_params(r[1], r[2], r[3], *self.args)
             self.vectors[0].SetVector([p[0], r[3], p[1], p[2], p[3], p[4], p[5]])
         self.set_reverse([x, *r[4:]])
         self.state = [x, *r[:4]]
-        return self.state
+        return reversal
 
 
 _NO_TRANSITION = 1e30
@@ -475,8 +478,6 @@ class _Registry:
         self._cache_t = None
         self._cache = None
         self._ground_marker = None
-        self._sd = None
-        self._owns_all_data = False
 
     def ground_coordinate(self, mbs):
         if self._ground_marker is None:
@@ -490,9 +491,7 @@ class _Registry:
         self.compiled = [e for e in self.springs if e.spring.compiled]
         self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
         self.write_data = bool(self.python)
-        self.mirrored = [e for e in self.compiled if e.mirror]
         self.needs_post_newton = self.need_start
-        self._sd = None
 
     def start_state(self, mbs, entry: _Entry, t):
         # StartOfStep is constant during a step attempt: read it once per attempt.  The
@@ -518,7 +517,9 @@ class _Registry:
             sd.SetDataCoordinates(current, _CURRENT)
         for e in self.springs:
             if e.recommend_step:
-                h = _recommended_step(mbs, e, start[e.ltg(mbs)], e.read_deflection() - e.spring.free_length, t)
+                # a compiled spring's own state is the start state (committed at accepted steps only)
+                s0 = e.state if e.spring.compiled else start[e.ltg(mbs)]
+                h = _recommended_step(mbs, e, s0, e.read_deflection() - e.spring.free_length, t)
                 if h > 0 and (recommended < 0 or h < recommended):
                     recommended = h
         if recommended > 0:
@@ -529,28 +530,16 @@ class _Registry:
 
     def post_step(self, mbs, t):
         # Lean on purpose: this runs once per accepted step and is most of the compiled path's cost.
+        reversal = False
         for e in self.compiled:
-            e.commit(e.read_deflection() - e.free_length)
-        if self.mirrored:
-            sd = self._system_data(mbs)
-            if self._owns_all_data:
-                sd.SetDataCoordinates(sum((e.state for e in self.mirrored), []), _CURRENT)
-            else:
-                data = np.asarray(sd.GetDataCoordinates(_CURRENT))
-                for e in self.mirrored:
-                    data[e.ltg(mbs)] = e.state
-                sd.SetDataCoordinates(data, _CURRENT)
+            reversal |= e.commit(e.read_deflection() - e.free_length)
+        if reversal:
+            sd = mbs.systemData
+            data = np.asarray(sd.GetDataCoordinates(_CURRENT))
+            for e in self.compiled:
+                data[e.ltg(mbs)] = e.state
+            sd.SetDataCoordinates(data, _CURRENT)
         return True
-
-    def _system_data(self, mbs):
-        if self._sd is None:
-            self._sd = mbs.systemData
-            # If the mirrored springs own every data coordinate, consecutively and in order,
-            # the data vector can be written without reading it first.
-            ltg = np.concatenate([e.ltg(mbs) for e in self.mirrored])
-            self._owns_all_data = (mbs.systemData.DataSize() == ltg.size
-                                   and np.array_equal(ltg, np.arange(ltg.size)))
-        return self._sd
 
 
 def _recommended_step(mbs, e: _Entry, start_state, x_end, t):
