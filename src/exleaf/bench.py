@@ -113,14 +113,16 @@ def time_variant(name: str, steps: int, step_size: float) -> float:
     mbs.Assemble()
     # Exudyn prints a warning on standard output about per-step memory allocations of user
     # functions (known, part of what is measured); it would break ``--json``.
-    suppressed = exu.config.suppressWarnings
-    exu.config.suppressWarnings = True
+    import exudyn.solver as exu_solver
+
+    threshold = exu_solver.solverCheckMemoryAllocationsThreshold
+    exu_solver.solverCheckMemoryAllocationsThreshold = float("inf")
     try:
         t0 = time.perf_counter()
         solve_quarter_vehicle(mbs, steps, step_size)
         seconds = time.perf_counter() - t0
     finally:
-        exu.config.suppressWarnings = suppressed
+        exu_solver.solverCheckMemoryAllocationsThreshold = threshold
     del model
     return seconds
 
