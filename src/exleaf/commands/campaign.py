@@ -1,0 +1,74 @@
+"""``exleaf campaign run CAMPAIGN.toml`` and ``exleaf campaign report RESULTS_DIR``."""
+
+from __future__ import annotations
+
+from ..errors import ExleafError
+
+
+def _counts(text: str):
+    try:
+        counts = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise ExleafError(f"--scaling takes worker counts like '1,2', got {text!r}") from None
+    if not counts or min(counts) < 1:
+        raise ExleafError(f"--scaling takes worker counts >= 1, got {text!r}")
+    return counts
+
+
+def register(sub) -> None:
+    p = sub.add_parser("campaign", help="run a validation campaign file and report on it",
+                       description="Validation campaigns: many models x springs x layouts x signals x "
+                                   "parameters, run in parallel, resumable, with a report.")
+    csub = p.add_subparsers(dest="campaign_command", metavar="ACTION")
+    csub.required = True
+    r = csub.add_parser("run", help="validate, execute (resuming) and report a campaign",
+                        description="Validate CAMPAIGN.toml (errors name the line), expand it to runs, "
+                                    "execute those without a result in RESULTS_DIR, write runs.csv, the "
+                                    "figures, report.html and summary.md.")
+    r.add_argument("campaign", help="campaign file (TOML)")
+    r.add_argument("-o", "--output", help="results folder (default: campaign-results/<name>)")
+    r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    r.add_argument("--scheduler", metavar="ADDR",
+                   help="run on a Dask cluster: a scheduler address, or 'local' for a local cluster")
+    r.add_argument("--retry-failed", action="store_true", help="run the failed runs again")
+    r.add_argument("--scaling", metavar="N,M", help="measure runs/minute at these worker counts "
+                                                   "(default: the campaign's 'scaling')")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--check", action="store_true", help="only validate and count the runs")
+    r.set_defaults(func=run)
+    rep = csub.add_parser("report", help="(re)write report.html and summary.md of a results folder")
+    rep.add_argument("results", help="results folder of a campaign")
+    rep.set_defaults(func=report)
+
+
+def run(args) -> int:
+    from ..campaign import expand, load_campaign, run_campaign
+
+    if args.check:
+        plan = expand(load_campaign(args.campaign))
+        tasks = {}
+        for r in plan.runs:
+            tasks[r.task] = tasks.get(r.task, 0) + 1
+        print(f"{args.campaign}: valid, {len(plan.runs)} runs ("
+              + ", ".join(f"{n} {t}" for t, n in tasks.items()) + ")")
+        return 0
+    scaling = _counts(args.scaling) if args.scaling else None
+    out = run_campaign(args.campaign, args.output, workers=args.workers, scheduler=args.scheduler,
+                       progress=False if args.no_progress else None, retry_failed=args.retry_failed,
+                       scaling=scaling)
+    s = out["session"]
+    rate = f", {s['runs_per_minute']:.1f} runs/min" if s["runs_per_minute"] else ""
+    print(f"{out['runs']} runs in {out['folder']}: {s['runs']} executed now ({s['failed']} failed) on "
+          f"{s['executor']}{rate}, {s['skipped']} done before; {out['failed']} failed in all")
+    print(f"report: {out['folder'] / 'report.html'}, summary: {out['folder'] / 'summary.md'}")
+    return 1 if out["failed"] else 0
+
+
+def report(args) -> int:
+    from pathlib import Path
+
+    from ..campaign.report import write_report
+
+    files = write_report(Path(args.results))
+    print(f"report: {files[0]}, summary: {files[1]}")
+    return 0
