@@ -59,6 +59,7 @@ Data file (``data/suspension/*.json``), paths relative to the file
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import time as _time
@@ -80,6 +81,8 @@ from ..params import EPLSParams, LinearParams, load_params
 from .connector import LeafSpring, add_leaf_spring
 
 GRAVITY = 9.81
+#: Options the installed connector takes (its interface is still moving; see the report).
+_CONNECTOR_OPTIONS = frozenset(inspect.signature(add_leaf_spring).parameters)
 CONNECTOR_KINDS = ("epls", "epls_variable", "linear", "network")
 CHASSIS_MODES = ("fixed", "free")
 
@@ -389,7 +392,8 @@ class HangerSpring:
 
 
 def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, seat_on_chassis, seat_on_axle,
-                          x0: float = 0.0, compiled: bool = False, name: str = "leafSpring") -> HangerSpring:
+                          x0: float = 0.0, compiled: bool = False, mirror_state: bool = True,
+                          name: str = "leafSpring") -> HangerSpring:
     """Add a leaf spring between the axle seat and the hangers on the chassis.
 
     Parameters
@@ -407,11 +411,15 @@ def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, sea
         Seat deflection at the start [m] (the bodies must be placed consistently).
     compiled : bool
         Compiled EPLS connector (EPLS laws only).
+    mirror_state : bool
+        Compiled connector only: also copy the state into the data node each step, if the
+        installed :func:`~exleaf.exudyn.connector.add_leaf_spring` offers the choice.
     """
     seat_c = np.asarray(seat_on_chassis, dtype=float)
     seat_a = np.asarray(seat_on_axle, dtype=float)
+    extra = {"mirror_state": mirror_state} if "mirror_state" in _CONNECTOR_OPTIONS else {}
     spring = add_leaf_spring(mbs, law, bodies=[chassis, axle], local_positions=[seat_c.tolist(), seat_a.tolist()],
-                             axis=[0.0, 0.0, -1.0], free_length=0.0, x0=x0, compiled=compiled, name=name)
+                             axis=[0.0, 0.0, -1.0], free_length=0.0, x0=x0, compiled=compiled, name=name, **extra)
     return HangerSpring(spring, geometry, seat_c, seat_a, name)
 
 

@@ -1,0 +1,121 @@
+r"""Ride and durability measures: rms acceleration, ISO 2631-1 Wk weighting, rainflow, DEL.
+
+ISO 2631-1 frequency weighting Wk
+---------------------------------
+Wk weights vertical whole-body vibration (seated, standing, recumbent, z axis) for comfort and
+health.  ISO 2631-1:1997 Annex A builds it from four analog filters, ``p = j·2πf``::
+
+    band limit   H_h = p² / (p² + ω1·p/Q1 + ω1²),     H_l = ω2² / (p² + ω2·p/Q1 + ω2²)
+    transition   H_t = (1 + p/ω3) / (1 + p/(Q4·ω4) + p²/ω4²)
+    upward step  H_s = (p² + ω5·p/Q5 + ω5²) / (p² + ω6·p/Q6 + ω6²)
+
+with f1 = 0.4 Hz, f2 = 100 Hz, Q1 = 1/√2, f3 = f4 = 12.5 Hz, Q4 = 0.63, f5 = 2.37 Hz,
+Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91, and ``W_k = H_h·H_l·H_t·H_s``.  It is applied here in the
+frequency domain (FFT of the record, product with ``W_k(f)``, inverse FFT), which treats the
+record as periodic: use records that start and end at rest.  ``|W_k|`` is about 0.5 between
+0.5 and 2 Hz (``(f5/f6)²``) and about 1 between 4 and 10 Hz; the tests check it against the
+standard's table of weights.  The weighting
+fits a chassis (seat-base) acceleration as an approximation of what a seat occupant feels;
+a seat and cushion model would change it (not modelled).
+
+Rainflow and damage-equivalent loads
+------------------------------------
+Cycles are counted by ASTM E1049-85 rainflow with the ``rainflow`` package (PyPI).  The
+damage-equivalent load of a force history for a Wöhler (S–N) exponent ``m`` is the constant
+range that does the same Palmgren–Miner damage in ``n_eq`` cycles::
+
+    DEL = (Σ_i n_i·S_i^m / n_eq)^(1/m)
+
+``n_i`` the (half-)cycle counts, ``S_i`` their ranges; by default ``n_eq`` is one cycle per
+second of record (a 1 Hz DEL).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import ExleafError
+
+#: ISO 2631-1:1997 Annex A parameters of Wk: f [Hz] and Q.
+WK = {"f1": 0.4, "f2": 100.0, "Q1": 1.0 / math.sqrt(2.0), "f3": 12.5, "f4": 12.5, "Q4": 0.63,
+      "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91}
+
+
+def _series(a, name="signal") -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 1 or a.size < 2 or not np.all(np.isfinite(a)):
+        raise ExleafError(f"{name} must be a finite 1-D array of >= 2 samples")
+    return a
+
+
+def rms(a) -> float:
+    """Root mean square of a signal (same unit)."""
+    a = _series(a)
+    return float(np.sqrt(np.mean(a * a)))
+
+
+def wk_response(f) -> np.ndarray:
+    """Complex Wk weighting at frequencies ``f`` [Hz] (ISO 2631-1 Annex A)."""
+    p = 2j * np.pi * np.asarray(f, dtype=float)
+    w = {k: 2 * np.pi * v for k, v in WK.items() if k.startswith("f")}
+    Q1, Q4, Q5, Q6 = WK["Q1"], WK["Q4"], WK["Q5"], WK["Q6"]
+    Hh = p ** 2 / (p ** 2 + w["f1"] * p / Q1 + w["f1"] ** 2)
+    Hl = w["f2"] ** 2 / (p ** 2 + w["f2"] * p / Q1 + w["f2"] ** 2)
+    Ht = (1 + p / w["f3"]) / (1 + p / (Q4 * w["f4"]) + (p / w["f4"]) ** 2)
+    Hs = (p ** 2 + w["f5"] * p / Q5 + w["f5"] ** 2) / (p ** 2 + w["f6"] * p / Q6 + w["f6"] ** 2)
+    return Hh * Hl * Ht * Hs
+
+
+def wk_weighted(a, fs: float) -> np.ndarray:
+    """Acceleration ``a`` [m/s²] sampled at ``fs`` [Hz], Wk-weighted (frequency domain)."""
+    a = _series(a, "acceleration")
+    fs = float(fs)
+    if not (fs > 0 and math.isfinite(fs)):
+        raise ExleafError(f"sample rate must be positive, got {fs}")
+    A = np.fft.rfft(a - a.mean())
+    f = np.fft.rfftfreq(a.size, 1.0 / fs)
+    return np.fft.irfft(A * wk_response(f), a.size)
+
+
+def weighted_rms(a, fs: float) -> float:
+    """ISO 2631-1 frequency-weighted rms acceleration ``a_w`` [m/s²] (Wk, z axis)."""
+    return rms(wk_weighted(a, fs))
+
+
+def rainflow_cycles(series):
+    """Rainflow cycles ``(ranges, counts)`` of a load history (counts 0.5 for half cycles)."""
+    import rainflow
+
+    series = _series(series, "load history")
+    rows = [(rng, cnt) for rng, _mean, cnt, _i, _j in rainflow.extract_cycles(series)]
+    if not rows:
+        return np.zeros(0), np.zeros(0)
+    r, c = np.array(rows, dtype=float).T
+    return r, c
+
+
+def damage_equivalent_load(series, m: float = 5.0, n_eq: float | None = None, duration: float | None = None) -> float:
+    """Damage-equivalent load range (same unit as ``series``) for Wöhler exponent ``m``.
+
+    Parameters
+    ----------
+    series : array_like
+        Load history.
+    m : float
+        S–N exponent (5 is usual for steel components under variable amplitude; 3 for welds).
+    n_eq : float, optional
+        Number of equivalent cycles; default ``duration`` × 1 Hz.
+    duration : float, optional
+        Record duration [s], needed when ``n_eq`` is not given.
+    """
+    m = float(m)
+    if not (m > 0 and math.isfinite(m)):
+        raise ExleafError(f"Wöhler exponent must be positive, got {m}")
+    if n_eq is None:
+        if duration is None or not duration > 0:
+            raise ExleafError("give n_eq or a positive duration [s] (1 Hz equivalent cycles)")
+        n_eq = float(duration)
+    r, c = rainflow_cycles(series)
+    return float((np.sum(c * r ** m) / float(n_eq)) ** (1.0 / m))
