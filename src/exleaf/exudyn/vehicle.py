@@ -1,0 +1,437 @@
+r"""A 3D truck-like vehicle on four leaf springs (validation ladder, stage 4).
+
+Built from the suspension builders (:mod:`exleaf.exudyn.suspension`): a chassis rigid body,
+two solid axles (rigid bodies guided relative to the chassis by joints that leave heave and
+roll free), four leaf springs on hangers (one exleaf connector each, between the axle seat and
+the chassis; hanger forces from the hanger module), and four tyres as vertical spring-dampers
+with lift-off.  The vehicle stands still in ``x`` while the road moves under it at the driving
+speed: the front wheels see the profile at ``s = v·t``, the rear wheels at ``s = v·t − l``
+(``l`` the wheelbase); the left and right wheels run on their own tracks.
+
+Tyres
+-----
+A vertical point contact: compression ``c = r(t) + R0 − z_w`` (``r`` the road height under
+the wheel, ``R0`` the unloaded radius, ``z_w`` the wheel centre height) gives the force
+``max(0, k_t·c + c_t·(ṙ − ż_w))`` upwards on the axle: the wheel leaves the road when it would
+have to pull.  The force is a compiled (symbolic) Exudyn function; the road height and rate at
+the end of each step are published to it by one pre-step function for all four wheels.
+
+Start
+-----
+The vehicle starts on its static equilibrium: each spring loaded from free along its loading
+curve to its share of the chassis weight (:func:`~exleaf.exudyn.suspension.static_deflection`),
+each tyre compressed by its wheel load; the chassis' seat points are placed there (the data
+file's geometry is the ride height at rest).  Roads start with a flat lead-in.
+
+Frames: ``x`` forward, ``y`` left, ``z`` up; front axle at ``x = 0``, rear axle at ``x = −l``.
+
+Data file (``data/vehicle/*.json``), paths relative to the file
+---------------------------------------------------------------
+::
+
+    {"name", "source",
+     "chassis": {"mass", "inertia": [Ixx, Iyy, Izz], "cg_from_front": m, "cg_height": m},
+     "wheelbase": m,
+     "seat_point": [x, y, z]  (where ride comfort is read, chassis frame from the CG),
+     "axles": {"front" | "rear": {"mass", "inertia", "track": m, "spring_track": m,
+                                  "wheel_radius": m,
+                                  "tyre": {"stiffness": N/m, "damping": N*s/m},
+                                  "spring": {... as in a suspension file ...}}}}
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import exudyn as exu
+import numpy as np
+import pandas as pd
+from exudyn import itemInterface as ii
+
+from ..errors import ExleafError
+from ..laws.base import is_force_law
+from ..road import RoadProfile
+from .suspension import (GRAVITY, RigidPart, SpringMount, _check_keys, _num, _on_clock, _read_json,
+                         add_guide, add_rigid_body, add_spring_on_hangers, connector_law,
+                         spring_mount_from_dict, static_deflection)
+
+AXLES = ("front", "rear")
+SIDES = (("left", 1.0), ("right", -1.0))
+
+
+@dataclass(frozen=True)
+class Tyre:
+    """Vertical tyre: radial stiffness [N/m] and damping [N·s/m]."""
+
+    stiffness: float
+    damping: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "stiffness", _num("tyre stiffness", self.stiffness, positive=True))
+        c = _num("tyre damping", self.damping)
+        if c < 0:
+            raise ExleafError("tyre damping must be >= 0")
+        object.__setattr__(self, "damping", c)
+
+
+@dataclass(frozen=True)
+class AxleSpec:
+    """One solid axle with its two leaf springs and two tyres."""
+
+    body: RigidPart
+    track: float
+    spring_track: float
+    wheel_radius: float
+    tyre: Tyre
+    spring: SpringMount
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """A vehicle as its data file describes it."""
+
+    name: str
+    source: str
+    chassis: RigidPart
+    cg_from_front: float
+    cg_height: float
+    wheelbase: float
+    seat_point: tuple
+    axles: dict
+
+    def axle_load(self, axle: str) -> float:
+        """Static load of the chassis on one axle [N] (lever rule)."""
+        share = self.cg_from_front / self.wheelbase
+        return self.chassis.mass * GRAVITY * (share if axle == "rear" else 1.0 - share)
+
+
+def load_vehicle(path) -> VehicleSpec:
+    """Read a vehicle data file (see the module notes)."""
+    path = Path(path)
+    d = _read_json(path)
+    _check_keys(d, {"name", "source", "chassis", "wheelbase", "seat_point", "axles", "note"}, str(path))
+    if not str(d.get("source", "")).strip():
+        raise ExleafError(f"{path}: a vehicle file needs a non-empty 'source'")
+    for key in ("chassis", "wheelbase", "axles"):
+        if key not in d:
+            raise ExleafError(f"{path}: missing '{key}'")
+    ch = dict(d["chassis"])
+    _check_keys(ch, {"mass", "inertia", "cg_from_front", "cg_height"}, "chassis")
+    for key in ("cg_from_front", "cg_height"):
+        if key not in ch:
+            raise ExleafError(f"chassis needs '{key}' [m]")
+    wheelbase = _num("wheelbase", d["wheelbase"], positive=True)
+    cg_x = _num("chassis.cg_from_front", ch.pop("cg_from_front"), positive=True)
+    if cg_x >= wheelbase:
+        raise ExleafError("chassis.cg_from_front must lie between the axles")
+    cg_z = _num("chassis.cg_height", ch.pop("cg_height"), positive=True)
+    chassis = RigidPart.from_dict(ch, "chassis")
+    if not isinstance(d["axles"], dict) or set(d["axles"]) != set(AXLES):
+        raise ExleafError("axles needs exactly 'front' and 'rear'")
+    axles = {}
+    for name in AXLES:
+        a = d["axles"][name]
+        where = f"axles.{name}"
+        _check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring"}, where)
+        for key in ("track", "spring_track", "wheel_radius", "tyre", "spring"):
+            if key not in a:
+                raise ExleafError(f"{where} needs '{key}'")
+        _check_keys(a["tyre"], {"stiffness", "damping"}, f"{where}.tyre")
+        axles[name] = AxleSpec(RigidPart.from_dict({"mass": a.get("mass"), "inertia": a.get("inertia")}, where),
+                               _num(f"{where}.track", a["track"], positive=True),
+                               _num(f"{where}.spring_track", a["spring_track"], positive=True),
+                               _num(f"{where}.wheel_radius", a["wheel_radius"], positive=True),
+                               Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0)),
+                               spring_mount_from_dict(a["spring"], path.parent))
+    seat = tuple(_num("seat_point", v) for v in d.get("seat_point", [0.0, 0.0, 0.0]))
+    if len(seat) != 3:
+        raise ExleafError("seat_point needs [x, y, z] [m]")
+    return VehicleSpec(str(d.get("name", path.stem)), d["source"], chassis, cg_x, cg_z, wheelbase, seat, axles)
+
+
+# ----------------------------------------------------------------------------- the road input
+
+@dataclass(frozen=True)
+class Drive:
+    """A road run: left and right track profiles and the speed.
+
+    Attributes
+    ----------
+    left, right : RoadProfile
+    speed : float
+        Driving speed [m/s].
+    duration : float
+        Simulated time [s].
+    name : str
+    """
+
+    left: RoadProfile
+    right: RoadProfile
+    speed: float
+    duration: float
+    name: str = "drive"
+
+    def __post_init__(self):
+        object.__setattr__(self, "speed", _num("speed", self.speed, positive=True))
+        object.__setattr__(self, "duration", _num("duration", self.duration, positive=True))
+
+
+class _RoadInput:
+    """Publishes road height and rate under each wheel to the tyres' compiled force functions.
+
+    The road under every wheel is tabulated once at the step ends ``k·h``; the pre-step function
+    only copies one row per axle into a named symbolic vector ``[r_left, ṙ_left, r_right,
+    ṙ_right]`` (Exudyn 1.13.6 aborts on indexing named vectors longer than 7).
+    """
+
+    def __init__(self, drive: Drive, wheelbase: float, h: float, steps: int):
+        esym = exu.symbolic
+        self.drive = drive
+        self.h = float(h)
+        t = np.arange(int(steps) + 2) * self.h
+        offsets = {"front": 0.0, "rear": -float(wheelbase)}
+        self.table = {}
+        self.vectors = {}
+        for axle in AXLES:
+            cols = []
+            for prof in (drive.left, drive.right):
+                r, rd = prof.under_wheel(t, drive.speed, offsets[axle])
+                cols += [r, rd]
+            self.table[axle] = np.column_stack(cols).tolist()
+            self.vectors[axle] = esym.Vector(f"exleafRoad{axle}{id(self)}", self.table[axle][0])
+        self._last = len(t) - 1
+
+    def pre_step(self, mbs, t) -> bool:
+        # the implicit step's forces are those at its end, t + h
+        k = min(int(t / self.h + 0.5) + 1, self._last)
+        for axle, vec in self.vectors.items():
+            vec.SetVector(self.table[axle][k])
+        return True
+
+
+def _add_tyre(mbs, ground, axle_body, y: float, tyre: Tyre, radius: float, road_vec, column: int, name: str):
+    """Vertical tyre spring-damper with lift-off between the road and a wheel centre."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    esym = exu.symbolic
+    m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
+        bodyNumbers=[ground, axle_body], localPosition0=[0.0, 0.0, 0.0], localPosition1=[0.0, y, 0.0],
+        axis0=[0.0, 0.0, 1.0]))
+    n_g = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_g = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n_g, coordinate=0))
+    k, c, R0 = tyre.stiffness, tyre.damping, radius
+    obj = mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_g, m], stiffness=0.0,
+                                                                 damping=0.0, name=name))
+
+    def tyre_force(mbs_, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+        compression = road_vec[column] + R0 - displacement
+        push = k * compression + c * (road_vec[column + 1] - velocity)
+        # pushes the wheel up (negative connector force) only while in contact and pressing
+        return -esym.IfThenElse(compression > 0.0, esym.max(push, 0.0), esym.Real(0.0))
+
+    uf = CreateSymbolicUserFunction(mbs, tyre_force, "springForceUserFunction", obj)
+    mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
+    return obj, uf
+
+
+# ----------------------------------------------------------------------------- building
+
+@dataclass
+class Vehicle:
+    """A built vehicle (see :func:`build_vehicle`)."""
+
+    mbs: object
+    spec: VehicleSpec
+    chassis: object
+    axles: dict
+    springs: dict
+    tyres: dict
+    road: _RoadInput
+    sensors: dict = field(default_factory=dict)
+    keep: list = field(default_factory=list)
+    initial: dict = field(default_factory=dict)
+
+
+def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, compiled: bool = False) -> Vehicle:
+    """Add the vehicle on its road to ``mbs``.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    spec : VehicleSpec
+    laws : dict
+        ``{"front": law, "rear": law}``; each spring keeps its own state in its data node (the
+        laws themselves hold none, so the two springs of an axle share the law object).
+    drive : Drive
+    h : float
+        Solver step [s] (the road input is published for the end of each step).
+    compiled : bool
+        Compiled EPLS connectors (EPLS laws only).
+    """
+    ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0], show=False)
+    wb = spec.wheelbase
+    x_axle = {"front": 0.0, "rear": -wb}
+    delta0, tyre_c0, z_axle = {}, {}, {}
+    for name in AXLES:
+        ax = spec.axles[name]
+        spring_load = 0.5 * spec.axle_load(name)
+        delta0[name] = static_deflection(laws[name], -spring_load)
+        tyre_c0[name] = (spring_load + 0.5 * ax.body.mass * GRAVITY) / ax.tyre.stiffness
+        z_axle[name] = ax.wheel_radius - tyre_c0[name]
+    cg = np.array([-spec.cg_from_front, 0.0, spec.cg_height])
+    chassis, _ = add_rigid_body(mbs, spec.chassis, cg)
+    road = _RoadInput(drive, wb, h, int(round(drive.duration / h)))
+    axles, springs, tyres, keep = {}, {}, {}, []
+    for name in AXLES:
+        ax = spec.axles[name]
+        pos = np.array([x_axle[name], 0.0, z_axle[name]])
+        body, _ = add_rigid_body(mbs, ax.body, pos)
+        add_guide(mbs, chassis, body, pos, free_roll=True)
+        axles[name] = body
+        for side, sign in SIDES:
+            ys = sign * 0.5 * ax.spring_track
+            seat_global = pos + [0.0, ys, 0.0]
+            # chassis seat point: where the free spring's seat would be (axle seat + δ0)
+            seat_on_chassis = seat_global + [0.0, 0.0, delta0[name]] - cg
+            springs[name, side] = add_spring_on_hangers(
+                mbs, laws[name], ax.spring.geometry, chassis, body,
+                seat_on_chassis, [0.0, ys, 0.0], x0=delta0[name], compiled=compiled,
+                mirror_state=False, name=f"leaf_{name}_{side}")
+            obj, uf = _add_tyre(mbs, ground, body, sign * 0.5 * ax.track, ax.tyre, ax.wheel_radius,
+                                road.vectors[name], 0 if side == "left" else 2, f"tyre_{name}_{side}")
+            tyres[name, side] = obj
+            keep.append(uf)
+    mbs.SetPreStepUserFunction(road.pre_step)
+    S = exu.OutputVariableType
+    sensors = {}
+
+    def add(key, item):
+        sensors[key] = mbs.AddSensor(item)
+
+    for key, hs in springs.items():
+        add(("spring_force",) + key, ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True,
+                                                     writeToFile=False, outputVariableType=S.Force))
+        add(("deflection",) + key, ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True,
+                                                   writeToFile=False, outputVariableType=S.Displacement))
+    for key, obj in tyres.items():
+        add(("tyre_force",) + key, ii.SensorObject(objectNumber=obj, storeInternal=True, writeToFile=False,
+                                                   outputVariableType=S.Force))
+    add(("seat_acceleration",), ii.SensorBody(bodyNumber=chassis, localPosition=list(spec.seat_point),
+                                              storeInternal=True, writeToFile=False,
+                                              outputVariableType=S.Acceleration))
+    add(("chassis_position",), ii.SensorBody(bodyNumber=chassis, storeInternal=True, writeToFile=False,
+                                             outputVariableType=S.Position))
+    add(("chassis_rotation",), ii.SensorBody(bodyNumber=chassis, storeInternal=True, writeToFile=False,
+                                             outputVariableType=S.Rotation))
+    initial = {"spring_deflection": delta0, "tyre_compression": tyre_c0}
+    return Vehicle(mbs, spec, chassis, axles, springs, tyres, road, sensors, keep, initial)
+
+
+def vehicle_laws(spec: VehicleSpec, kind: str, overrides: dict | None = None) -> dict:
+    """``{"front": law, "rear": law}`` of one connector kind (see :func:`connector_law`)."""
+    overrides = overrides or {}
+    return {name: connector_law(spec.axles[name].spring, kind, overrides.get(name)) for name in AXLES}
+
+
+def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-3, compiled: bool = False,
+                     output_period: float = 1e-2, tolerance: float = 1e-6, absolute_tolerance: float = 1e-2):
+    """Drive the vehicle over a road; returns ``(frame, info)``.
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+    laws : dict
+        ``{"front": law, "rear": law}`` (:func:`vehicle_laws`).
+    drive : Drive
+    h : float
+        Solver step [s] (generalized-alpha, fixed step); the default 5 ms resolves the wheel
+        hop (about 10 Hz) with 20 steps per period (study 06 checks it against 2.5 ms).
+    compiled : bool
+        Compiled EPLS connectors.
+    output_period : float
+        Sample interval of the output frame [s] (sensors are written at this period; the
+        default 100 Hz covers the Wk weighting, which is small above 20 Hz).
+    tolerance, absolute_tolerance : float
+        Newton's relative and absolute [N] tolerances.
+
+    Returns
+    -------
+    frame : pandas.DataFrame
+        ``time``; ``seat_acceleration`` (vertical, at the seat point) [m/s²], ``chassis_z``
+        [m], ``pitch``, ``roll`` [rad]; per spring ``<axle>_<side>_`` + ``deflection`` [m],
+        ``force`` [N], ``front_vertical``, ``front_longitudinal``, ``rear_vertical``,
+        ``rear_longitudinal`` [N] (forces on the chassis at its hangers); per tyre
+        ``tyre_<axle>_<side>`` [N] (>= 0, 0 when lifted off).
+    info : dict
+        ``wall_time_s``, ``simulated_time_s``, ``real_time_factor``, ``steps``, ``lift_off_s``
+        (time with any wheel off the road).
+    """
+    for name in AXLES:
+        if not is_force_law(laws.get(name)):
+            raise ExleafError(f"laws needs a force law for the {name} axle")
+    h = _num("h", h, positive=True)
+    steps = int(round(drive.duration / h))
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    veh = build_vehicle(mbs, spec, laws, drive, h, compiled=compiled)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = float(output_period)
+    ti = ss.timeIntegration
+    ti.numberOfSteps = steps
+    ti.endTime = steps * h
+    ti.adaptiveStep = False
+    ti.verboseMode = 0
+    ti.newton.relativeTolerance = tolerance
+    # a vehicle at rest has a tiny residual to be relative to: forces [N] below this are converged
+    ti.newton.absoluteTolerance = absolute_tolerance
+    ti.generalizedAlpha.spectralRadius = 0.8
+    wall0 = _time.perf_counter()
+    try:
+        mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    except Exception as e:
+        raise ExleafError(f"vehicle solve failed: {(str(e).splitlines() or [type(e).__name__])[0]}") from None
+    wall = _time.perf_counter() - wall0
+    frame = vehicle_frame(veh, steps * h, output_period)
+    tyre_cols = [c for c in frame.columns if c.startswith("tyre_")]
+    lifted = (frame[tyre_cols] <= 0.0).any(axis=1).to_numpy()
+    info = {"wall_time_s": wall, "simulated_time_s": steps * h, "real_time_factor": steps * h / wall,
+            "steps": steps, "step_size_s": h, "lift_off_s": float(lifted.sum() * output_period),
+            "initial": veh.initial}
+    return frame, info
+
+
+def vehicle_frame(veh: Vehicle, end_time: float, period: float) -> pd.DataFrame:
+    """Outputs of a solved :class:`Vehicle`, sampled every ``period`` [s]."""
+    mbs = veh.mbs
+    clock = np.arange(0.0, end_time + 0.5 * period, period)
+    clock = clock[clock <= end_time + 1e-12]
+    get = {k: _on_clock(mbs.GetSensorStoredData(s), clock) for k, s in veh.sensors.items()}
+    cols = {"time": clock, "seat_acceleration": get[("seat_acceleration",)][:, 2],
+            "chassis_z": get[("chassis_position",)][:, 2],
+            "roll": get[("chassis_rotation",)][:, 0], "pitch": get[("chassis_rotation",)][:, 1]}
+    for (axle, side), hs in veh.springs.items():
+        p = f"{axle}_{side}_"
+        delta = get[("deflection", axle, side)][:, 0] - hs.spring.free_length
+        F = get[("spring_force", axle, side)][:, 0]
+        cols[p + "deflection"] = delta
+        cols[p + "force"] = F
+        hf = hs.attachment_forces(delta, F)
+        for key in ("front_vertical", "front_longitudinal", "rear_vertical", "rear_longitudinal"):
+            cols[p + key] = hf[key]
+    for (axle, side), _obj in veh.tyres.items():
+        cols[f"tyre_{axle}_{side}"] = -get[("tyre_force", axle, side)][:, 0]
+    return pd.DataFrame(cols)
+
+
+def flat_drive(duration: float, speed: float = 10.0) -> Drive:
+    """A drive on a flat road (for settling and checks)."""
+    flat = RoadProfile(np.array([0.0, 1e5]), np.array([0.0, 0.0]), "flat")
+    return Drive(flat, flat, speed, duration, "flat")
+
+
+__all__ = ["AXLES", "AxleSpec", "Drive", "Tyre", "Vehicle", "VehicleSpec", "build_vehicle", "flat_drive",
+           "load_vehicle", "simulate_vehicle", "vehicle_frame", "vehicle_laws"]

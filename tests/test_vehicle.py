@@ -1,0 +1,103 @@
+"""3D truck-like vehicle (exleaf.exudyn.vehicle): equilibrium, symmetry, lift-off, hanger forces."""
+
+import json
+
+import numpy as np
+import pytest
+
+from exleaf import road
+from exleaf.errors import ExleafError
+from exleaf.paths import data_dir
+
+veh = pytest.importorskip("exleaf.exudyn.vehicle")
+
+SPEC_FILE = data_dir() / "vehicle" / "truck_4x2.json"
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return veh.load_vehicle(SPEC_FILE)
+
+
+@pytest.mark.exudyn
+def test_starts_and_stays_on_its_static_equilibrium(spec):
+    laws = veh.vehicle_laws(spec, "epls")
+    df, info = veh.simulate_vehicle(spec, laws, veh.flat_drive(1.0), compiled=True)
+    assert np.max(np.abs(df.seat_acceleration)) < 1e-3
+    total = (spec.chassis.mass + sum(spec.axles[a].body.mass for a in veh.AXLES)) * G
+    tyres = df[[c for c in df.columns if c.startswith("tyre_")]].sum(axis=1)
+    assert np.allclose(tyres, total, rtol=1e-6)
+    # each spring carries its share of the chassis by the lever rule
+    rear_share = spec.cg_from_front / spec.wheelbase
+    assert np.allclose(-df.rear_left_force, 0.5 * spec.chassis.mass * G * rear_share, rtol=1e-6)
+    assert np.allclose(-df.front_right_force, 0.5 * spec.chassis.mass * G * (1 - rear_share), rtol=1e-6)
+    # and the two hangers of each spring carry the spring's force
+    hangers = df.rear_left_front_vertical + df.rear_left_rear_vertical
+    assert np.allclose(hangers, -df.rear_left_force, rtol=1e-9)
+    assert info["real_time_factor"] > 0
+
+
+@pytest.mark.exudyn
+def test_same_road_both_sides_gives_no_roll_and_equal_springs(spec):
+    prof = road.iso8608_profile("C", 100.0, 0.05, seed=4, lead_in=5.0)
+    drive = veh.Drive(prof, prof, 15.0, 2.0)
+    df, _ = veh.simulate_vehicle(spec, veh.vehicle_laws(spec, "epls"), drive, compiled=True)
+    assert np.max(np.abs(df.roll)) < 1e-9
+    assert np.allclose(df.rear_left_force, df.rear_right_force, rtol=1e-9, atol=1e-6)
+    assert np.ptp(df.pitch) > 1e-4 and np.ptp(df.rear_left_force) > 1e3
+
+
+@pytest.mark.exudyn
+def test_pothole_on_one_side_rolls_and_a_wheel_lifts_off(spec):
+    hole = road.pothole(0.10, 0.8, edge=0.1, start=8.0)
+    flat = road.RoadProfile(np.array([0.0, 1e3]), np.zeros(2))
+    drive = veh.Drive(hole, flat, 20.0, 1.2)
+    df, info = veh.simulate_vehicle(spec, veh.vehicle_laws(spec, "epls"), drive, compiled=True)
+    tyre = df.tyre_front_left
+    assert tyre.min() == 0.0 and np.all(tyre >= 0.0)          # lift-off, never pulling
+    assert info["lift_off_s"] > 0
+    assert np.max(np.abs(df.roll)) > 1e-3
+    # the wheel that drops into the hole is off the road longer than the one beside it
+    assert (df.tyre_front_left == 0).sum() > (df.tyre_front_right == 0).sum()
+
+
+@pytest.mark.exudyn
+@pytest.mark.parametrize("kind, compiled", [("epls", False), ("epls_variable", False), ("linear", False)])
+def test_connector_kinds_run_and_compiled_epls_agrees(spec, kind, compiled):
+    prof = road.bump(0.04, 0.6, start=4.0)
+    drive = veh.Drive(prof, prof, 10.0, 1.0)
+    df, _ = veh.simulate_vehicle(spec, veh.vehicle_laws(spec, kind), drive, compiled=compiled)
+    assert np.ptp(df.front_left_force) > 1e3
+    if kind == "epls":
+        ref, _ = veh.simulate_vehicle(spec, veh.vehicle_laws(spec, kind), drive, compiled=True)
+        assert np.max(np.abs(df.front_left_force - ref.front_left_force)) < 1e-6 * np.ptp(ref.front_left_force)
+
+
+def test_vehicle_file_errors(tmp_path):
+    d = json.loads(SPEC_FILE.read_text())
+    for axle in ("front", "rear"):
+        sp = d["axles"][axle]["spring"]
+        sp["params"] = str(SPEC_FILE.parent / sp["params"])
+        if isinstance(sp["hangers"], str):
+            sp["hangers"] = str(SPEC_FILE.parent / sp["hangers"])
+        if "stack" in sp["beam"]:
+            sp["beam"]["stack"] = str(SPEC_FILE.parent / sp["beam"]["stack"])
+    p = tmp_path / "v.json"
+    p.write_text(json.dumps(d))
+    assert veh.load_vehicle(p).wheelbase == d["wheelbase"]
+    bad = json.loads(json.dumps(d))
+    bad["chassis"]["cg_from_front"] = 10.0
+    p.write_text(json.dumps(bad))
+    with pytest.raises(ExleafError, match="between the axles"):
+        veh.load_vehicle(p)
+    bad = json.loads(json.dumps(d))
+    bad["axles"]["rear"]["tyre"]["stiffness"] = 0
+    p.write_text(json.dumps(bad))
+    with pytest.raises(ExleafError, match="tyre stiffness"):
+        veh.load_vehicle(p)
+    bad = json.loads(json.dumps(d))
+    del bad["axles"]["front"]
+    p.write_text(json.dumps(bad))
+    with pytest.raises(ExleafError, match="front"):
+        veh.load_vehicle(p)
