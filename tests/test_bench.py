@@ -20,7 +20,7 @@ DEFAULT_ROWS = {"native-linear", "epls-elastic-linear", "epls-elastic-nonlinear"
 def test_report_has_every_default_row_with_ratios_to_native():
     report = bench.run_bench(steps=300, repeats=1)
     assert report["steps"] == 300
-    assert set(report["results"]) == DEFAULT_ROWS
+    assert DEFAULT_ROWS <= set(report["results"])   # other modules may register more rows
     assert list(report["results"])[0] == "native-linear"
     native = report["results"]["native-linear"]
     assert native["ratio_to_native"] == 1.0

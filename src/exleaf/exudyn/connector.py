@@ -373,13 +373,12 @@ class _Entry:
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
         esym = exu.symbolic
-        # [b, d, x_y, F_y, c, w, k_e] of the current branch, and [x_prev, b, x_y, F_y, c, w, k_e]
-        # of the branch that a reversal at x_prev would start (direction -d); see
-        # _branch_params.  Two short vectors also because Exudyn 1.13.6 aborts when a named
-        # symbolic Vector of more than 7 entries is indexed.
-        self.vectors = (esym.Vector(f"exleafLeafSpring{self.id}cont{id(self)}", [0.0] * 7),
-                        esym.Vector(f"exleafLeafSpring{self.id}rev{id(self)}", [0.0] * 7))
-        self.set_reverse = self.vectors[1].SetVector
+        # [b, d, x_y, F_y, c, w, k_e] of the current branch (see _branch_params), and [x_prev].
+        # Short vectors: Exudyn 1.13.6 aborts when a named symbolic Vector of more than 7
+        # entries is indexed.
+        self.vectors = (esym.Vector(f"exleafLeafSpring{self.id}branch{id(self)}", [0.0] * 7),
+                        esym.Vector(f"exleafLeafSpring{self.id}xprev{id(self)}", [0.0]))
+        self.set_x_prev = self.vectors[1].SetVector
         self.publish_from_state(self._s0)
         expr_force = _symbolic_epls(self.spring.law, *self.vectors)
         if self.spring.kind == "coordinate":
@@ -393,23 +392,36 @@ class _Entry:
         mbs.SetObjectParameter(self.spring.object, "springForceUserFunction", self.symbolic)
 
     def publish_from_state(self, state):
-        """Publish the branches of the EPLS state ``[x, F, x_tp, F_tp, d]``."""
-        self.state = [float(v) for v in state]
-        x, F, x_tp, F_tp, d = self.state
-        self.vectors[0].SetVector([_branch_params(x_tp, F_tp, d, *self.args)[0], d]
-                                  + list(_branch_params(x_tp, F_tp, d, *self.args)[1:]))
-        self.vectors[1].SetVector([x] + list(_branch_params(x, F, -d, *self.args)))
+        """Publish the EPLS state ``[x, F, x_tp, F_tp, d]``: its branch and ``x_prev``."""
+        x, _, x_tp, F_tp, d = (float(v) for v in state)
+        self.x_prev = x
+        self.set_branch(x_tp, F_tp, d)
+        self.set_x_prev([x])
+
+    def set_branch(self, x_tp, F_tp, d):
+        self.branch = (x_tp, F_tp, d)
+        p = _branch_params(x_tp, F_tp, d, *self.args)
+        self.vectors[0].SetVector([p[0], d, p[1], p[2], p[3], p[4], p[5]])
+
+    @property
+    def state(self):
+        """The committed EPLS state ``[x_prev, F_prev, x_tp, F_tp, d]``."""
+        return [self.x_prev, branch_force(self.x_prev, *self.branch, *self.args), *self.branch]
 
     def commit(self, x) -> bool:
-        """Commit the converged deflection ``x`` of an accepted step; True at a turning point."""
-        state = self.state
-        r = _advance(x, *state, *self.args)
-        reversal = r[3] != state[4] or r[1] != state[2]
-        if reversal:                      # a new current branch
-            p = _branch_params(r[1], r[2], r[3], *self.args)
-            self.vectors[0].SetVector([p[0], r[3], p[1], p[2], p[3], p[4], p[5]])
-        self.set_reverse([x, *r[4:]])
-        self.state = [x, *r[:4]]
+        """Commit the converged deflection ``x`` of an accepted step; True at a turning point.
+
+        :func:`exleaf.laws.epls.step` without its force evaluation, which only a reversal needs
+        (``F_prev`` becomes the new turning-point force); the force at ``x`` itself is the
+        symbolic expression's business.
+        """
+        xp = self.x_prev
+        d = self.branch[2]
+        reversal = (x > xp and d < 0.0) or (x < xp and d > 0.0)
+        if reversal:
+            self.set_branch(xp, branch_force(xp, *self.branch, *self.args), -d)
+        self.x_prev = x
+        self.set_x_prev([x])
         return reversal
 
 
@@ -438,34 +450,49 @@ def _branch_params(x_tp, F_tp, d, k, k_L, k_UL, fy, nonlinear):
     return b, x_tp + d * _NO_TRANSITION, 0.0, 0.0, 1.0, k_e
 
 
-@njit(cache=True)
-def _advance(x, xp, Fp, xtp, Ftp, d, k, k_L, k_UL, fy, nonlinear):
-    """One EPLS step to ``x`` and the parameters of the branch a reversal at ``x`` would start."""
-    F, xtp, Ftp, d = step(x, xp, Fp, xtp, Ftp, d, k, k_L, k_UL, fy, nonlinear)
-    b, x_y, F_y, c, w, k_e = _branch_params(x, F, -d, k, k_L, k_UL, fy, nonlinear)
-    return F, xtp, Ftp, d, b, x_y, F_y, c, w, k_e
-
-
-def _symbolic_epls(law: EPLS, cont, rev):
-    """A function of symbolic ``x`` recording EPLS's ``step`` from the published branches."""
+def _symbolic_epls(law: EPLS, branch, x_prev):
+    """A function of symbolic ``x`` recording EPLS's ``step`` from the published branch and ``x_prev``."""
     esym = exu.symbolic
+    R = esym.Real
     ite = esym.IfThenElse
-    k, k_L, k_UL, _, nonlinear = law._args
+    k, k_L, k_UL, fy, nonlinear = law._args
+
+    def clip(F, x):
+        e1 = k_L * x
+        e2 = k_UL * x
+        return esym.min(esym.max(F, esym.min(e1, e2)), esym.max(e1, e2))
 
     def along(x, b, d, x_y, F_y, c, w, k_e):
-        if not nonlinear:       # no transition: the solid line, clipped below
+        if not nonlinear:       # no transition: the solid line, clipped by the caller
             return k * x + b
         u = d * (x - x_y)
         return ite(u > 0.0, ite(u >= w, k_e * x, F_y + d * (k * u - c * u * u)), k * x + b)
 
+    def current(x):
+        return along(x, branch[0], branch[1], branch[2], branch[3], branch[4], branch[5], branch[6])
+
+    def reversed_at(x, xp, d):
+        # the branch leaving (xp, F(xp)) in direction d: _branch_params written out; recorded
+        # as a tree that is evaluated only in a step that reverses
+        Fp = clip(current(xp), xp)
+        b = Fp - k * xp
+        if not nonlinear:
+            return k * x + b
+        loading = ite(d * xp > 0.0, R(1.0), ite(xp == 0.0, R(1.0), R(0.0))) > 0.5
+        k_e = ite(loading, R(k_L), R(k_UL))
+        F_y = ite(loading, Fp / fy, Fp * fy)
+        x_y = xp + (F_y - Fp) / k
+        gap = d * (k_e * x_y - F_y)
+        w = 2.0 * gap / (k - k_e)
+        u = d * (x - x_y)
+        transition = ite(u >= w, k_e * x, F_y + d * (k * u - (k - k_e) * u * u / (2.0 * w)))
+        return ite(gap > 0.0, ite(u > 0.0, transition, k * x + b), k * x + b)
+
     def force(x):
-        d = cont[1]
-        reversal = esym.sign(x - rev[0]) * d < 0.0
-        F = ite(reversal, along(x, rev[1], -d, rev[2], rev[3], rev[4], rev[5], rev[6]),
-                along(x, cont[0], d, cont[2], cont[3], cont[4], cont[5], cont[6]))
-        e1 = k_L * x
-        e2 = k_UL * x
-        return esym.min(esym.max(F, esym.min(e1, e2)), esym.max(e1, e2))
+        xp = x_prev[0]
+        d = branch[1]
+        dn = esym.sign(x - xp)
+        return clip(ite(dn * d < 0.0, reversed_at(x, xp, dn), current(x)), x)
 
     return force
 
