@@ -6,6 +6,6 @@
 - :mod:`.bench_model`: the quarter-car model that ``exleaf bench`` times.
 """
 
-from .connector import LeafSpring, add_leaf_spring, leaf_springs, post_newton, sync_leaf_springs
+from .connector import LeafSpring, add_leaf_spring, leaf_springs, post_newton, post_step, sync_leaf_springs
 
-__all__ = ["LeafSpring", "add_leaf_spring", "leaf_springs", "post_newton", "sync_leaf_springs"]
+__all__ = ["LeafSpring", "add_leaf_spring", "leaf_springs", "post_newton", "post_step", "sync_leaf_springs"]

@@ -19,22 +19,23 @@ The compiled EPLS path
 For :class:`~exleaf.laws.EPLS` laws ``compiled=True`` replaces the Python force function by a
 symbolic (C++) expression of the same law.  A symbolic function cannot read a data node and
 cannot write anything, so the committed history is published from Python into two short named
-``exudyn.symbolic.Vector`` s: the current branch (through the last turning point) and the
-branch a reversal at the last committed deflection ``x_prev`` would start.  The expression
-picks one by the sign of ``x − x_prev`` and evaluates it, exactly as
-:func:`exleaf.laws.epls.step` does.  The branch arithmetic (yield point, transition width) is
-done once per branch in Python/numba, not in the expression, which Exudyn evaluates without
-sharing subexpressions.
+``exudyn.symbolic.Vector`` s: the current branch (through the last turning point, its
+yield point and transition width worked out once in numba) and the last committed deflection
+``x_prev``.  The expression follows :func:`exleaf.laws.epls.step`: if ``x − x_prev`` reverses
+the branch direction it evaluates the branch that leaves ``(x_prev, F(x_prev))`` (a subtree
+that Exudyn's lazy ``IfThenElse`` evaluates only in such a step), otherwise the current branch.
+So the per-step update is one float, and numba runs only at turning points.
 
 The published state changes only in a post-step function (:func:`post_step`), which Exudyn
 calls for accepted steps only: repeated discontinuous iterations and rejected steps never see a
 changed state, which is what the data node's ``StartOfStep`` copy gives the Python path.  The
 data node keeps the history part of the state, the branch ``(x_tp, F_tp, d)``: the post-step
 function writes it at each turning point (``x_prev`` and ``F_prev`` there are those of the
-turning point; :meth:`LeafSpring.state` completes them from the current deflection), so writing
-the data vector, which costs as much as the rest of the step, is needed only at reversals.  Exudyn's symbolic functions reach no data
-node, so at least one Python call per step is needed for an exact history; that call is what
-the compiled path costs over Exudyn's native spring (see ``exleaf bench``).
+turning point; :meth:`LeafSpring.state` completes them from the current deflection), so the
+data vector, whose copy costs as much as the rest of the step, is written only at reversals.
+Exudyn's symbolic functions reach no data node, so at least one Python call per step is needed
+for an exact history; that call is what the compiled path costs over Exudyn's native spring
+(see ``exleaf bench``).
 
 Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
 installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
