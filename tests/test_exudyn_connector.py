@@ -298,3 +298,25 @@ def test_recommended_steps_land_on_turning_points_and_keep_history(compiled):
     assert reversal_steps.size >= 4
     F_core = law.simulate(x)
     assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
+
+
+def test_second_solve_after_sync_repeats_the_first():
+    # compiled springs carry their published history between solves; sync_leaf_springs puts
+    # them back on the initial state, from which Exudyn starts every solve
+    from exleaf.exudyn.connector import sync_leaf_springs
+
+    law = EPLS(heavy_spring("elastic-nonlinear"))
+    sig = signal1([-0.05], [0.01], period=6.0, cycles=1, fs=10.0)
+    SC, mbs = fresh_system()
+    _, s_py, _ = build_rig(mbs, law, sig.time, sig.displacement, compiled=False)
+    _, s_c, _ = build_rig(mbs, law, sig.time, sig.displacement, compiled=True)
+    mbs.Assemble()
+    runs = []
+    for _ in range(2):
+        sync_leaf_springs(mbs)
+        mbs.SolveDynamic(settings(len(sig) - 1, sig.time[-1]), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        runs.append([mbs.GetSensorStoredData(s)[:, 1].copy() for s in (s_py, s_c)])
+    F_core = law.simulate(sig.displacement)
+    for F_py, F_c in runs:
+        assert np.max(np.abs(F_py - F_core)) <= 1e-6 * np.max(np.abs(F_core))
+        assert np.max(np.abs(F_c - F_core)) <= 1e-6 * np.max(np.abs(F_core))

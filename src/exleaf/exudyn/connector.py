@@ -250,14 +250,15 @@ def post_step(mbs, t) -> bool:
 
 
 def sync_leaf_springs(mbs) -> None:
-    """Publish the data-node states to the compiled springs' symbolic vectors.
+    """Put the compiled springs back on the data node's initial state before another solve.
 
-    The compiled springs carry their history from one solve to the next.  Call this after
-    resetting the system state (e.g. a new ``mbs.Assemble()`` back to the initial conditions) or
-    after writing data coordinates yourself; the Python springs read the data node anyway.
+    Exudyn starts every solve from the initial coordinates, data nodes included, so the Python
+    springs restart by themselves; the compiled springs' published history would carry over
+    from the previous solve.  Call this between solves of the same ``mbs``.
     """
+    data = np.asarray(mbs.systemData.GetDataCoordinates(exu.ConfigurationType.Initial))
     for e in _registry(mbs).compiled:
-        e.publish_from_state(e.spring.state(mbs))
+        e.publish_from_state(data[e.ltg(mbs)])
 
 
 # -- internals ---------------------------------------------------------------------------------
