@@ -238,8 +238,10 @@ def post_newton(mbs, t):
     Returns
     -------
     list
-        ``[discontinuous_error, recommended_step]``; the error is 0 (the force never depends
-        on data written here), the step is -1 unless a spring asks for a smaller one.
+        ``[discontinuous_error, recommended_step]``: the step is -1 unless a spring asks for a
+        smaller one; the error is 0 (the forces never depend on data written here), except
+        with a recommendation, which Exudyn follows only together with an error above its
+        tolerance.
     """
     return _registry(mbs).post_newton(mbs, t)
 
@@ -500,7 +502,7 @@ def _symbolic_epls(law: EPLS, branch, x_prev):
 
 
 class _Registry:
-    """All leaf springs of one ``mbs`` and the one post-Newton function that serves them."""
+    """All leaf springs of one ``mbs`` and the post-Newton and post-step functions that serve them."""
 
     def __init__(self):
         self.springs: list[_Entry] = []
