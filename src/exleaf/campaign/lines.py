@@ -128,7 +128,8 @@ class KeyLines:
             if eq < 0:
                 continue
             path = table + tuple(_split_key(line[:eq]))
-            self._lines.setdefault(path, number)
+            for end in range(len(table) + 1, len(path) + 1):  # a dotted key defines its prefixes too
+                self._lines.setdefault(path[:end], number)
             scanner.feed(line[eq + 1:])
 
     @staticmethod

@@ -44,15 +44,19 @@ from .tasks import execute, warm_up
 
 # -- executors ---------------------------------------------------------------------------------
 
-def _watch_parent(parent: int) -> None:
+def _watch_runner(runner: int) -> None:
     while True:
         time.sleep(0.5)
-        if os.getppid() != parent:  # the runner (or the fork server) died: do not linger
+        try:
+            os.kill(runner, 0)
+        except ProcessLookupError:  # the runner was killed: do not linger as an orphan
             os._exit(1)
 
 
-def _init_worker() -> None:
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+def _init_worker(runner: int) -> None:
+    # the worker's parent is the fork server, which lives as long as its children do, so
+    # the worker watches the runner itself
+    threading.Thread(target=_watch_runner, args=(runner,), daemon=True).start()
     warm_up()
 
 
@@ -73,7 +77,8 @@ class _LocalPool:
     def _new(self):
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["exleaf.campaign.tasks", "exleaf.identify"])
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_init_worker)
+        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_init_worker,
+                                   initargs=(os.getpid(),))
 
     def restart(self) -> None:
         self.executor.shutdown(wait=False, cancel_futures=True)
