@@ -277,29 +277,35 @@ def connector_law(mount: SpringMount, kind: str, params=None):
     return load_law(mount.network)
 
 
-def static_deflection(law, force: float, x_max: float = -0.5) -> float:
-    """Deflection [m] at which ``law``, loaded from rest along a ramp, carries ``force`` [N].
+def static_deflection(law, force: float, x_max: float = -0.3) -> float:
+    """Deflection [m] at which ``law``, loaded from rest along a ramp, first carries ``force`` [N].
 
-    Bisection on the law's force at the end of a monotone ramp from 0 (its loading curve),
-    run so slowly that rate-dependent laws (a damper, a velocity network) add nothing.
+    The law's loading curve is sampled on one slow monotone ramp from 0 to ``x_max`` (so slow
+    that rate-dependent laws, a damper or a velocity network, add nothing), the first crossing
+    is bracketed there and refined by bisection.
     """
     force = float(force)
     if force == 0.0:
         return 0.0
 
-    def end_force(x):
-        ramp = np.linspace(0.0, x, 41)
-        return float(law.simulate(ramp, np.linspace(0.0, 1e9, ramp.size))[-1])
+    def curve(x_end, n):
+        ramp = np.linspace(0.0, x_end, n)
+        return ramp, law.simulate(ramp, np.linspace(0.0, 1e9, n))
 
-    lo, hi = 0.0, float(x_max)
-    if (end_force(hi) - force) * (end_force(lo) - force) > 0:
-        raise ExleafError(f"the spring cannot carry {force:.6g} N within {x_max} m of deflection")
-    for _ in range(60):
+    xs, Fs = curve(float(x_max), 301)
+    hit = np.flatnonzero((Fs[1:] - force) * (Fs[:-1] - force) <= 0)
+    if hit.size == 0:
+        raise ExleafError(f"the spring cannot carry {force:.6g} N within {x_max} m of deflection "
+                          f"(its loading curve reaches {Fs.min():.6g} N)")
+    lo, hi = xs[hit[0]], xs[hit[0] + 1]
+    f_lo = Fs[hit[0]]
+    for _ in range(50):
         mid = 0.5 * (lo + hi)
-        if (end_force(mid) - force) * (end_force(lo) - force) <= 0:
+        f_mid = curve(mid, 301)[1][-1]
+        if (f_mid - force) * (f_lo - force) <= 0:
             hi = mid
         else:
-            lo = mid
+            lo, f_lo = mid, f_mid
     return 0.5 * (lo + hi)
 
 

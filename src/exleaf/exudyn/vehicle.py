@@ -365,7 +365,9 @@ def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-
         ``rear_longitudinal`` [N] (forces on the chassis at its hangers); per tyre
         ``tyre_<axle>_<side>`` [N] (>= 0, 0 when lifted off).
     info : dict
-        ``wall_time_s``, ``simulated_time_s``, ``real_time_factor``, ``steps``, ``lift_off_s``
+        ``wall_time_s``, ``cpu_time_s`` (this process), ``simulated_time_s``,
+        ``real_time_factor`` (simulated / wall time), ``real_time_factor_cpu`` (simulated / CPU
+        time: what the run costs when other jobs share the cores), ``steps``, ``lift_off_s``
         (time with any wheel off the road).
     """
     for name in AXLES:
@@ -389,16 +391,17 @@ def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-
     # a vehicle at rest has a tiny residual to be relative to: forces [N] below this are converged
     ti.newton.absoluteTolerance = absolute_tolerance
     ti.generalizedAlpha.spectralRadius = 0.8
-    wall0 = _time.perf_counter()
+    wall0, cpu0 = _time.perf_counter(), _time.process_time()
     try:
         mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except Exception as e:
         raise ExleafError(f"vehicle solve failed: {(str(e).splitlines() or [type(e).__name__])[0]}") from None
-    wall = _time.perf_counter() - wall0
+    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
     frame = vehicle_frame(veh, steps * h, output_period)
     tyre_cols = [c for c in frame.columns if c.startswith("tyre_")]
     lifted = (frame[tyre_cols] <= 0.0).any(axis=1).to_numpy()
-    info = {"wall_time_s": wall, "simulated_time_s": steps * h, "real_time_factor": steps * h / wall,
+    info = {"wall_time_s": wall, "cpu_time_s": cpu, "simulated_time_s": steps * h,
+            "real_time_factor": steps * h / wall, "real_time_factor_cpu": steps * h / max(cpu, 1e-9),
             "steps": steps, "step_size_s": h, "lift_off_s": float(lifted.sum() * output_period),
             "initial": veh.initial}
     return frame, info

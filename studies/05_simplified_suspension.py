@@ -1,0 +1,381 @@
+"""Study 05: the leaf spring in a simplified suspension; EPLS vs network vs linear at the hangers.
+
+Question
+    Durability needs the forces where the spring meets the chassis: the vertical and
+    longitudinal force at each hanger.  In a simplified suspension (chassis and axle bodies, the
+    axle guided by a joint, one leaf-spring connector between the axle seat and the hangers, the
+    hanger module sharing the connector's force between the hangers by the lever arms and giving
+    their directions), how close do the connector kinds come to the high-fidelity leaf-stack
+    model in the same suspension: EPLS with fixed and with continuously changing loaded length,
+    a network, and a linear spring-damper fitted to the same outer loop as a user would
+    otherwise do?  What does each cost per simulated second?
+
+Source
+    Seed chapter 3 (EPLS, §2.3 identification, §4 loaded length, §5 networks); the validation
+    ladder of DESIGN.md, stage 3; issue 7.
+
+Method
+    1. Suspension: ``data/suspension/multileaf_rig.json`` (the multileaf spring of
+       ``data/springs/multileaf.json`` at the seed's normal layout on R = 40 mm arc hangers).
+       Chassis fixed (a rig), the actuator under the axle follows two records: the outer loop
+       (2 cycles of 2 s over the working range -75 … -15 mm) and a band-limited random record
+       (10 s, cut-off 1 Hz, same range).
+    2. Reference: the leaf-stack model with its seat clamped to the driven axle and its hangers
+       on the fixed chassis (``exleaf.exudyn.suspension_leafstack``; with the chassis fixed that
+       quasi-static rig is the suspension's high-fidelity counterpart).  Its runs are cached in
+       ``results/simplified_suspension/reference_<record>.csv`` (``--rerun-reference`` redoes them).
+    3. Connectors, all fitted to the reference's outer loop only: ``epls`` (elastic-nonlinear
+       EPLS identified by ``exleaf.identify`` on x), ``epls_variable`` (EPLS in ξ = s(x)·x with the
+       hanger module's spans, identified on ξ), ``network`` (a rate-independent turning-point
+       network 3-15-1 trained by ``exleaf.training`` on the same loop), ``linear`` (k and c by
+       least squares of F = k·x + c·v on the same loop).
+    4. Each connector in the Exudyn suspension on both records; hanger forces from the hanger
+       module; metrics (``exleaf.metrics``) against the reference; cost per simulated second.
+       Also a run with the chassis free on its own mass (random record) to show the axle and
+       chassis motion (no high-fidelity counterpart: see the page).
+
+Outputs (``results/simplified_suspension/``)
+    ``hangers_random.png``, ``hangers_outer.png`` (hanger forces over time), ``loops_outer.png``,
+    ``loops_random.png`` (seat and hanger force loops), ``hanger_split.png`` (front share and
+    force inclination vs deflection: hanger module vs leaf stack), ``chassis_free.png``,
+    ``curves_<record>.csv``, ``metrics.json`` shaped ``{record: {connector: {signal: {metric}}}}``
+    plus ``cost`` and ``targets``, ``README.md``.
+"""
+
+import argparse
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from exleaf.identify import identify
+from exleaf.io import read_record
+from exleaf.laws.epls_variable import EPLSVariable
+from exleaf.metrics import all_metrics, nrmse
+from exleaf.params import LinearParams, params_to_json
+from exleaf.paths import data_dir
+from exleaf.signals import outer_loop, random_signal
+from exleaf.studykit import StudyOutput
+
+SPEC = data_dir() / "suspension" / "multileaf_rig.json"
+STACK = data_dir() / "springs" / "multileaf.json"
+RANGE = (-0.075, -0.015)
+RECORDS = {"outer": lambda: outer_loop(*RANGE, period=2.0, cycles=2, fs=30.0),
+           "random": lambda: random_signal(*RANGE, duration=10.0, fs=20.0, cutoff=1.0, seed=1)}
+SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal")
+HANGER_SIGNALS = SIGNALS[1:]
+CONNECTORS = ("epls", "epls_variable", "network", "linear")
+LABELS = {"reference": "leaf stack (reference)", "epls": "EPLS, fixed length",
+          "epls_variable": "EPLS, continuous length", "network": "network 3-15-1",
+          "linear": "linear spring-damper"}
+COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "linear": "C3"}
+MODEL = "elastic-nonlinear"
+TARGET_NRMSE = 0.05
+
+
+def get_reference(name, sig, out, rerun):
+    """The leaf-stack counterpart's frame for a record (cached CSV), and its cost [s/s]."""
+    path = out.path(f"reference_{name}.csv")
+    if path.is_file() and not rerun:
+        df = read_record(path, ("time", "seat_deflection", "seat_force", "front_vertical", "front_longitudinal",
+                                "rear_vertical", "rear_longitudinal", "loaded_length", "wall_time_s"))
+        if len(df) == len(sig.time) and np.allclose(df["seat_deflection"], sig.displacement, atol=1e-12):
+            return df.drop(columns="wall_time_s"), float(df["wall_time_s"].iloc[0]) / sig.time[-1], "cached"
+    from exleaf.exudyn.suspension_leafstack import leafstack_suspension
+    from exleaf.hanger import hangers_from_dict
+    import json
+
+    layout = hangers_from_dict(json.loads(SPEC.read_text())["spring"]["hangers"]).layout
+    t0 = time.perf_counter()
+    df, info = leafstack_suspension(STACK, layout, sig.time, sig.displacement)
+    wall = time.perf_counter() - t0
+    print(f"   leaf stack, {name}: {len(df)} steps in {wall:.0f} s", flush=True)
+    df_out = df.copy()
+    df_out["wall_time_s"] = wall
+    out.write_csv(df_out, f"reference_{name}.csv")
+    return df, wall / sig.time[-1], "run by this study"
+
+
+def fit_linear(t, x, F, layout):
+    """k [N/m] and c [N·s/m] of F = k·x + c·v by least squares (v from central differences)."""
+    v = np.gradient(x, t)
+    (k, c), *_ = np.linalg.lstsq(np.column_stack([x, v]), F, rcond=None)
+    return LinearParams(k=float(k), c=float(max(c, 0.0)), layout=layout,
+                        source="least squares F = k x + c v on the leaf-stack outer loop (study 05)")
+
+
+def train_network(t, x, F):
+    from exleaf.training import TrainingOptions, train_network as train
+
+    law, rep = train([(t, x, F, "outer")], kind="rate-independent", architecture="3-15-1",
+                     options=TrainingOptions(seed=0, restarts=3))
+    return law, rep
+
+
+def build_connectors(spec, ref_outer, out):
+    """Fit every connector kind to the reference's outer loop; returns {kind: law}, notes."""
+    from exleaf.exudyn.suspension import connector_law
+
+    t = ref_outer["time"].to_numpy()
+    x = ref_outer["seat_deflection"].to_numpy()
+    F = ref_outer["seat_force"].to_numpy()
+    layout = spec.spring.layout
+    laws, notes, fits = {}, {}, {}
+    p_fixed, rep = identify(t, x, F, MODEL, layout=layout,
+                            source="identified on the leaf-stack outer loop, fixed loaded length (study 05)")
+    laws["epls"] = connector_law(spec.spring, "epls", p_fixed)
+    fits["epls"] = rep.nrmse
+    xi = EPLSVariable(p_fixed, spec.spring.geometry).xi(x)
+    p_var, rep_v = identify(t, xi, F, MODEL, layout=layout,
+                            source="identified on xi = s(x) x of the leaf-stack outer loop (study 05)")
+    laws["epls_variable"] = connector_law(spec.spring, "epls_variable", p_var)
+    fits["epls_variable"] = rep_v.nrmse
+    try:
+        law, rep_n = train_network(t, x, F)
+        laws["network"] = law
+        fits["network"] = nrmse(F, law.simulate(x, t))
+    except Exception as e:  # the network part is optional: say why it is missing
+        notes["network"] = f"not trained: {e}"
+    p_lin = fit_linear(t, x, F, layout)
+    laws["linear"] = connector_law(spec.spring, "linear", p_lin)
+    fits["linear"] = nrmse(F, laws["linear"].simulate(x, t))
+    params = {"epls": p_fixed, "epls_variable": p_var, "linear": p_lin}
+    for kind, p in params.items():
+        from exleaf.io import atomic_write_text
+
+        atomic_write_text(out.path(f"params_{kind}.json"), params_to_json(p))
+    return laws, fits, notes, params
+
+
+def loops_figure(frames, name, out):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    for ax, sig, title in zip(axes, ("seat_force", "front_vertical", "rear_vertical"),
+                              ("seat force", "front hanger, vertical", "rear hanger, vertical")):
+        for kind, df in frames.items():
+            y = df[sig] / 1e3 * (-1 if sig == "seat_force" else 1)
+            ax.plot(df["seat_deflection"] * 1e3, y, color=COLORS[kind], lw=2.2 if kind == "reference" else 1.1,
+                    label=LABELS[kind])
+        ax.set_xlabel("seat deflection [mm]")
+        ax.set_ylabel(("compressive " if sig == "seat_force" else "") + "force [kN]")
+        ax.set_title(f"{title} ({name})")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    out.save_figure(fig, f"loops_{name}.png")
+
+
+def hangers_figure(frames, name, out):
+    fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex=True)
+    for ax, sig in zip(axes.ravel(), HANGER_SIGNALS):
+        for kind, df in frames.items():
+            ax.plot(df["time"], df[sig] / 1e3, color=COLORS[kind], lw=2.0 if kind == "reference" else 1.0,
+                    label=LABELS[kind])
+        ax.set_ylabel(f"{sig.replace('_', ' ')} [kN]")
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"forces of the spring on the chassis at the hangers ({name} record)")
+    out.save_figure(fig, f"hangers_{name}.png")
+
+
+def split_figure(ref, pred, out):
+    """Front share of the vertical load and force inclinations: hanger module vs leaf stack."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for df, kind in ((ref, "reference"), (pred, "epls_variable")):
+        x = df["seat_deflection"] * 1e3
+        tot = df["front_vertical"] + df["rear_vertical"]
+        lab = "leaf stack" if kind == "reference" else "hanger module (clamped seat, stack EI)"
+        axes[0].plot(x, df["front_vertical"] / tot, ".", ms=3, color=COLORS[kind], label=lab)
+        axes[1].plot(x, np.degrees(np.arctan2(-df["front_longitudinal"], df["front_vertical"])), ".", ms=3,
+                     color=COLORS[kind], label=f"front, {lab}")
+        axes[1].plot(x, np.degrees(np.arctan2(df["rear_longitudinal"], df["rear_vertical"])), "x", ms=3,
+                     color=COLORS[kind], label=f"rear, {lab}")
+    axes[0].set_xlabel("seat deflection [mm]")
+    axes[0].set_ylabel("front hanger share of the vertical load [-]")
+    axes[1].set_xlabel("seat deflection [mm]")
+    axes[1].set_ylabel("inclination of the hanger force towards the seat [deg]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    out.save_figure(fig, "hanger_split.png")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", help="results folder (default: results/simplified_suspension)")
+    p.add_argument("--rerun-reference", action="store_true", help="run the leaf stack even if cached")
+    args = p.parse_args(argv)
+    out = StudyOutput("simplified_suspension", args.out)
+    from exleaf.exudyn.suspension import load_suspension, simulate_suspension
+
+    spec = load_suspension(SPEC)
+    sigs = {name: make() for name, make in RECORDS.items()}
+    refs, ref_cost, origin = {}, {}, {}
+    for name, sig in sigs.items():
+        refs[name], ref_cost[name], origin[name] = get_reference(name, sig, out, args.rerun_reference)
+    laws, fits, notes, params = build_connectors(spec, refs["outer"], out)
+
+    metrics = {"reference": {"model": "leaf stack (exleaf.exudyn.leafstack) in the fixed-chassis suspension",
+                             "origin": origin, "cost_s_per_s": ref_cost},
+               "outer_fit_nrmse": fits, "notes": notes, "records": {}, "cost_s_per_s": {}}
+    frames_all = {}
+    for name, sig in sigs.items():
+        frames = {"reference": refs[name]}
+        metrics["records"][name] = {}
+        for kind, law in laws.items():
+            df, info = simulate_suspension(spec, law, sig.time, sig.displacement, compiled=False)
+            frames[kind] = df
+            metrics["cost_s_per_s"].setdefault(kind, {})[name] = info["cost_per_simulated_second"]
+            m = {}
+            x = refs[name]["seat_deflection"].to_numpy()
+            for s in SIGNALS:
+                r, q = refs[name][s].to_numpy(), df[s].to_numpy()
+                m[s] = all_metrics(r, q, x) if s == "seat_force" else {"nrmse": nrmse(r, q)}
+            metrics["records"][name][kind] = m
+        frames_all[name] = frames
+        loops_figure(frames, name, out)
+        hangers_figure(frames, name, out)
+        cols = {"time": sig.time, "seat_deflection": sig.displacement}
+        for kind, df in frames.items():
+            for s in SIGNALS:
+                cols[f"{kind}_{s}"] = df[s].to_numpy()
+        out.write_csv(pd.DataFrame(cols), f"curves_{name}.csv")
+    split_figure(refs["random"], frames_all["random"]["epls_variable"], out)
+
+    # chassis free on its own mass: the motion the suspension gives (no leaf-stack counterpart)
+    sig = sigs["random"]
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
+    free = {}
+    for kind, law in laws.items():
+        df, _ = simulate_suspension(spec, law, sig.time, sig.displacement, chassis="free", steps_per_sample=5)
+        free[kind] = {"chassis_z_range_mm": float(np.ptp(df["chassis_z"]) * 1e3),
+                      "chassis_acc_rms": float(np.std(df["chassis_acceleration"]))}
+        axes[0].plot(df["time"], (df["chassis_z"] - df["chassis_z"].iloc[0]) * 1e3, color=COLORS[kind],
+                     label=LABELS[kind])
+        axes[1].plot(df["time"], df["seat_deflection"] * 1e3, color=COLORS[kind], label=LABELS[kind])
+    axes[0].plot(sig.time, -(sig.displacement - sig.displacement[0]) * 1e3, "k:", label="axle (actuator)")
+    axes[0].set_ylabel("vertical motion from start [mm]")
+    axes[1].set_ylabel("seat deflection [mm]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"chassis free on its own mass ({spec.chassis.mass:g} kg), random record at the axle")
+    out.save_figure(fig, "chassis_free.png")
+    metrics["chassis_free"] = free
+
+    # targets
+    rnd = metrics["records"]["random"]
+    worst_epls = {k: max(rnd[k][s]["nrmse"] for s in ("front_vertical", "rear_vertical"))
+                  for k in ("epls", "epls_variable")}
+    worst_epls_long = {k: max(rnd[k][s]["nrmse"] for s in ("front_longitudinal", "rear_longitudinal"))
+                       for k in ("epls", "epls_variable")}
+    outer = metrics["records"]["outer"]
+    loop_ratio = {k: outer["linear"]["seat_force"]["nrmse"] / outer[k]["seat_force"]["nrmse"]
+                  for k in ("epls", "epls_variable")}
+    metrics["targets"] = {
+        "epls_vertical_hanger_nrmse_random_max": worst_epls,
+        "epls_longitudinal_hanger_nrmse_random_max": worst_epls_long,
+        "epls_within_5pct_vertical": {k: v <= TARGET_NRMSE for k, v in worst_epls.items()},
+        "epls_within_5pct_all_hanger_forces": {k: max(v, worst_epls_long[k]) <= TARGET_NRMSE
+                                               for k, v in worst_epls.items()},
+        "linear_over_epls_nrmse_on_outer_loop": loop_ratio,
+        "linear_energy_error_outer": outer["linear"]["seat_force"]["energy_error"],
+    }
+    net_wins = []
+    if "network" in laws:
+        for rec, per in metrics["records"].items():
+            for s in SIGNALS:
+                best_epls = min(per["epls"][s]["nrmse"], per["epls_variable"][s]["nrmse"])
+                if per["network"][s]["nrmse"] < best_epls:
+                    net_wins.append(f"{rec}/{s}")
+    metrics["targets"]["network_beats_epls"] = net_wins
+    out.write_metrics(metrics)
+    out.write_page(page(metrics, spec, params, laws))
+    print(f"wrote {out.folder}")
+    return 0
+
+
+def _pct(v):
+    return f"{100 * v:.2f} %"
+
+
+def page(m, spec, params, laws):
+    rows = ["| record | connector | seat force | front vertical | rear vertical | front longitudinal | "
+            "rear longitudinal | energy error (seat) | cost [s per simulated s] |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for rec, per in m["records"].items():
+        for kind, mm in per.items():
+            rows.append(f"| {rec} | {LABELS[kind]} | " + " | ".join(_pct(mm[s]["nrmse"]) for s in SIGNALS)
+                        + f" | {_pct(mm['seat_force']['energy_error'])} | {m['cost_s_per_s'][kind][rec]:.3g} |")
+        rows.append(f"| {rec} | {LABELS['reference']} | – | – | – | – | – | – | "
+                    f"{m['reference']['cost_s_per_s'][rec]:.3g} |")
+    t = m["targets"]
+    ev, el = t["epls_vertical_hanger_nrmse_random_max"], t["epls_longitudinal_hanger_nrmse_random_max"]
+    ratio = t["linear_over_epls_nrmse_on_outer_loop"]
+    verdict = [
+        f"- **EPLS hanger forces within 5 % NRMSE on the random record (vertical):** fixed length "
+        f"{_pct(ev['epls'])}, continuous length {_pct(ev['epls_variable'])} (worst of the two hangers) → "
+        + ("met." if all(t["epls_within_5pct_vertical"].values()) else "NOT met for all."),
+        f"- Longitudinal hanger forces on the random record: fixed {_pct(el['epls'])}, continuous "
+        f"{_pct(el['epls_variable'])} (worst hanger) → "
+        + ("within 5 %." if all(t["epls_within_5pct_all_hanger_forces"].values()) else
+           "NOT within 5 %: see the hanger-split figure; the hanger module's frictionless contact "
+           "normals miss the leaf stack's hanger friction (μ = 0.1 in the spring file), which tilts "
+           "the force by up to ±5.7° as the end slides."),
+        f"- **Linear spring-damper on the loops:** its seat-force NRMSE on the outer loop is "
+        f"{ratio['epls']:.1f}× that of EPLS (fixed) and {ratio['epls_variable']:.1f}× that of EPLS "
+        f"(continuous); its dissipated-energy error there is {_pct(t['linear_energy_error_outer'])}.",
+    ]
+    if "network" in laws:
+        verdict.append("- **Network vs EPLS:** " + (
+            "the network beats both EPLS variants on " + ", ".join(t["network_beats_epls"]) + "."
+            if t["network_beats_epls"] else "the network does not beat EPLS on any record or signal."))
+    else:
+        verdict.append(f"- Network: {m['notes'].get('network', 'not available')}.")
+    lin = params["linear"]
+    fit_rows = "\n".join(f"| {LABELS[k]} | {_pct(v)} |" for k, v in m["outer_fit_nrmse"].items())
+    return f"""# Study 05: simplified suspension
+
+{__doc__}
+
+## Results
+
+NRMSE (rms error / reference range) against the leaf-stack counterpart; the hanger columns are
+the forces of the spring on the chassis at each hanger.  Cost: wall time per simulated second of
+the Exudyn suspension (Python force functions, chassis fixed) on this machine, in one run; the
+leaf stack's is its quasi-static solve (runs are cached, so its cost is that of the run that made
+the cache: {', '.join(f"{k}: {v}" for k, v in m['reference']['origin'].items())}).
+
+{chr(10).join(rows)}
+
+Fit to the outer loop (seat force NRMSE on the record the connector was fitted to):
+
+| connector | fit NRMSE |
+|---|---|
+{fit_rows}
+
+Linear baseline: k = {lin.k:.4g} N/m, c = {lin.c:.4g} N·s/m.
+
+## Verdict
+
+{chr(10).join(verdict)}
+
+## What the reference is, and what it is not
+
+The reference is the leaf-stack model (`exleaf.exudyn.leafstack.run_rig`) with its seat
+clamped to the driven axle and its hangers on the chassis, with the chassis fixed: the
+suspension on a rig. That model is quasi-static, so with the axle's motion prescribed the axle
+and chassis masses do not enter the hanger forces, and the comparison is exact in arrangement.
+The chassis-free case (`chassis_free.png`) has no high-fidelity counterpart here: the leaf stack
+in a dynamic solve with two rigid bodies is left out (cost, see the table).
+
+Figures: `loops_outer.png`, `loops_random.png`, `hangers_outer.png`, `hangers_random.png`,
+`hanger_split.png`, `chassis_free.png`; data: `curves_*.csv`, `reference_*.csv`, `params_*.json`,
+`metrics.json`.
+"""
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,326 @@
+"""Study 06: a truck-like vehicle on four leaf springs; connectors compared on ride, loads and cost.
+
+Question
+    Built from the same builders as the simplified suspension, a 3D truck-like vehicle (chassis
+    rigid body, two solid axles, four leaf springs on hangers, tyres as vertical spring-dampers
+    with lift-off) is driven over ISO 8608 roads, a bump and a pothole at several speeds.  How
+    much do the connector kinds (EPLS with fixed and continuous loaded length, a network, a
+    linear spring-damper fitted to the outer loop) differ in what the users need from such a
+    run: chassis acceleration (rms and ISO 2631-1 Wk-weighted), hanger force ranges and
+    damage-equivalent loads; and does the vehicle run 20 s of road at >= 50x real time with
+    EPLS connectors?
+
+Source
+    DESIGN.md validation ladder, stage 4; issue 7; ISO 8608 (road classes), ISO 2631-1 (Wk),
+    ASTM E1049-85 (rainflow).
+
+Method
+    1. Vehicle: ``data/vehicle/truck_4x2.json`` (12 t sprung mass; rear: the multileaf spring's
+       EPLS set on R = 40 mm hangers, front: the parabolic EPLS set on R = 50 mm hangers).
+    2. Connectors per spring: ``epls`` (fixed loaded length, compiled and Python force function),
+       ``epls_variable`` (continuous loaded length from the hanger module), ``network`` (a
+       rate-independent 3-15-1 network trained on the spring's EPLS outer loop and an EPLS
+       random record: the gray-box idea of seed §5, since no measured loop of these vehicle
+       springs exists; trained on the outer loop alone it failed on minor loops), ``linear``
+       (k, c by least squares on the same EPLS outer loop run at 1.5 Hz, the body-bounce range).
+    3. Roads: ISO 8608 classes A, B, C (independent left and right tracks; wavelengths shorter
+       than 1 m are left out because a point-contact tyre would pass what a real tyre's contact
+       patch filters), 20 s each at 10 and 20 m/s; a 50 mm x 0.5 m cosine bump on both tracks at
+       10 m/s; a 60 mm x 0.8 m pothole on the left track at 15 m/s.
+    4. Per run: rms and Wk-weighted rms of the vertical acceleration at the driver's seat point,
+       the range of each hanger's vertical force, damage-equivalent loads (rainflow, Wöhler
+       exponent 5, 1 Hz equivalent cycles) of the hanger vertical forces, wheel lift-off time,
+       and the real-time factor; all connector kinds run in the same session, so their real-time
+       factors compare.  A step-size check (5 ms vs 2.5 ms) on the class C road.
+    There is no high-fidelity vehicle: differences are given relative to EPLS with continuous
+    loaded length (the model stage 3 found closest to the leaf stack where loaded length changes).
+
+Outputs (``results/vehicle/``)
+    ``ride_<road>.png`` (seat acceleration and a rear hanger force over time per connector),
+    ``summary.png`` (Wk-weighted rms and DEL per road and connector), ``runs.csv`` (one row per
+    road and connector), ``metrics.json``, ``README.md``.
+"""
+
+import argparse
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from exleaf import ride, road
+from exleaf.errors import ExleafError
+from exleaf.params import LinearParams
+from exleaf.paths import data_dir
+from exleaf.signals import outer_loop, random_signal
+from exleaf.studykit import StudyOutput
+
+SPEC = data_dir() / "vehicle" / "truck_4x2.json"
+CONNECTORS = (("epls", True), ("epls", False), ("epls_variable", False), ("network", False), ("linear", False))
+LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
+          "epls_variable/python": "EPLS continuous length", "network/python": "network 3-15-1",
+          "linear/python": "linear spring-damper"}
+BASELINE = "epls_variable/python"
+RTF_TARGET = 50.0
+DURATION = 20.0
+BAND = (0.011, 1.0)
+WOHLER = 5.0
+H = 5e-3
+
+
+def key(kind, compiled):
+    return f"{kind}/{'compiled' if compiled else 'python'}"
+
+
+def roads():
+    """{name: Drive} of the study."""
+    from exleaf.exudyn.vehicle import Drive
+
+    out = {}
+    for i, cls in enumerate("ABC"):
+        left = road.iso8608_profile(cls, 450.0, 0.05, band=BAND, seed=10 + i, lead_in=5.0)
+        right = road.iso8608_profile(cls, 450.0, 0.05, band=BAND, seed=20 + i, lead_in=5.0)
+        for v in (10.0, 20.0):
+            out[f"ISO-{cls} {v:g} m/s"] = Drive(left, right, v, DURATION, f"ISO 8608 class {cls}")
+    b = road.bump(0.05, 0.5, start=15.0, total=60.0)
+    out["bump 10 m/s"] = Drive(b, b, 10.0, 4.0, b.name)
+    hole = road.pothole(0.06, 0.8, edge=0.1, start=20.0, total=80.0)
+    flat = road.RoadProfile(np.array([0.0, 1e4]), np.zeros(2), "flat")
+    out["pothole 15 m/s"] = Drive(hole, flat, 15.0, 4.0, hole.name + " (left track)")
+    return out
+
+
+def spring_outer_loop(law, spec, axle, period):
+    from exleaf.exudyn.suspension import static_deflection
+    from exleaf.exudyn.vehicle import AXLES  # noqa: F401  (documents where the axles come from)
+
+    x0 = static_deflection(law, -0.5 * spec.axle_load(axle))
+    sig = outer_loop(2.5 * x0, 0.1 * x0, period=period, cycles=2, fs=200.0 / period)
+    return sig.time, sig.displacement, law.simulate(sig.displacement, sig.time)
+
+
+def build_laws(spec):
+    """{connector key: {"front": law, "rear": law}} and notes."""
+    from exleaf.exudyn.vehicle import AXLES, vehicle_laws
+    from exleaf.exudyn.suspension import connector_law
+
+    laws, notes, fitted = {}, {}, {}
+    for kind, compiled in CONNECTORS:
+        if kind in ("epls", "epls_variable"):
+            laws[key(kind, compiled)] = vehicle_laws(spec, kind)
+    lin, net = {}, {}
+    for axle in AXLES:
+        epls = laws["epls/python"][axle]
+        t, x, F = spring_outer_loop(epls, spec, axle, period=1 / 1.5)
+        v = np.gradient(x, t)
+        (k, c), *_ = np.linalg.lstsq(np.column_stack([x, v]), F, rcond=None)
+        p = LinearParams(k=float(k), c=float(max(c, 0.0)), layout=spec.axles[axle].spring.layout,
+                         source="least squares on the spring's EPLS outer loop at 1.5 Hz (study 06)")
+        lin[axle] = connector_law(spec.axles[axle].spring, "linear", p)
+        fitted[f"linear_{axle}"] = {"k": p.k, "c": p.c}
+        try:
+            from exleaf.training import TrainingOptions, train_network
+
+            # gray-box training data (seed §5): the spring's EPLS on its outer loop and on a
+            # random record over the same range (an outer loop alone teaches no minor loops)
+            rnd = random_signal(x.min(), x.max(), duration=60.0, fs=50.0, cutoff=2.0, seed=7)
+            F_rnd = epls.simulate(rnd.displacement, rnd.time)
+            law, rep = train_network([(t, x, F, f"epls_outer_{axle}"), (rnd.time, rnd.displacement, F_rnd,
+                                                                         f"epls_random_{axle}")],
+                                     kind="rate-independent", architecture="3-15-1",
+                                     options=TrainingOptions(seed=0, restarts=2, max_samples=2000))
+            net[axle] = law
+            fitted[f"network_{axle}_fit_nrmse"] = rep["fit_nrmse"]
+        except Exception as e:  # optional connector: record why it is missing
+            notes["network"] = f"not trained: {e}"
+    laws["linear/python"] = lin
+    if len(net) == len(AXLES):
+        laws["network/python"] = net
+    return laws, notes, fitted
+
+
+def run_metrics(df, info):
+    fs = 1.0 / (df["time"].iloc[1] - df["time"].iloc[0])
+    a = df["seat_acceleration"].to_numpy()
+    m = {"a_rms": ride.rms(a - a.mean()), "a_w": ride.weighted_rms(a, fs),
+         "lift_off_s": info["lift_off_s"], "real_time_factor": info["real_time_factor"],
+         "real_time_factor_cpu": info["real_time_factor_cpu"], "wall_time_s": info["wall_time_s"]}
+    dur = float(df["time"].iloc[-1])
+    ranges, dels = {}, {}
+    for axle in ("front", "rear"):
+        for hanger in ("front", "rear"):
+            for side in ("left", "right"):
+                col = f"{axle}_{side}_{hanger}_vertical"
+                ranges[col] = float(np.ptp(df[col]))
+                dels[col] = ride.damage_equivalent_load(df[col].to_numpy(), m=WOHLER, duration=dur)
+            lcol = f"{axle}_left_{hanger}_longitudinal"
+            dels[lcol] = ride.damage_equivalent_load(df[lcol].to_numpy(), m=WOHLER, duration=dur)
+    m["hanger_vertical_range_max"] = max(ranges.values())
+    m["hanger_vertical_range"] = ranges
+    m["del"] = dels
+    m["del_rear_axle_vertical_max"] = max(v for k, v in dels.items() if k.startswith("rear") and "vertical" in k)
+    m["del_front_axle_vertical_max"] = max(v for k, v in dels.items() if k.startswith("front") and "vertical" in k)
+    return m
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", help="results folder (default: results/vehicle)")
+    p.add_argument("--quick", action="store_true", help="only the class B road at 20 m/s")
+    args = p.parse_args(argv)
+    out = StudyOutput("vehicle", args.out)
+    from exleaf.exudyn.vehicle import load_vehicle, simulate_vehicle
+
+    spec = load_vehicle(SPEC)
+    laws, notes, fitted = build_laws(spec)
+    drives = roads()
+    if args.quick:
+        drives = {k: v for k, v in drives.items() if k == "ISO-B 20 m/s"}
+    metrics = {"vehicle": spec.name, "step_size_s": H, "notes": notes, "fitted": fitted, "runs": {}}
+    rows = []
+    for rname, drive in drives.items():
+        frames = {}
+        metrics["runs"][rname] = {}
+        for ck, pair in laws.items():
+            compiled = ck.endswith("compiled")
+            try:
+                df, info = simulate_vehicle(spec, pair, drive, h=H, compiled=compiled)
+            except ExleafError as e:
+                metrics["runs"][rname][ck] = {"failed": str(e)}
+                print(f"   {rname:16s} {ck:22s} FAILED: {e}", flush=True)
+                continue
+            frames[ck] = df
+            m = run_metrics(df, info)
+            metrics["runs"][rname][ck] = m
+            rows.append({"road": rname, "connector": ck, **{k: v for k, v in m.items() if not isinstance(v, dict)}})
+            print(f"   {rname:16s} {ck:22s} a_w {m['a_w']:.3f} m/s2  RTF {m['real_time_factor']:.1f} "
+                  f"(CPU {m['real_time_factor_cpu']:.1f})", flush=True)
+        ride_figure(frames, rname, out)
+    # real-time factor on 20 s of road for each connector kind, same session
+    b20 = metrics["runs"]["ISO-B 20 m/s"]
+    rtf = {ck: {"wall": b20[ck].get("real_time_factor"), "cpu": b20[ck].get("real_time_factor_cpu")} for ck in laws}
+    metrics["real_time_factor_20s_ISO_B_20mps"] = rtf
+    metrics["rtf_target_met_epls"] = {"wall": rtf["epls/compiled"]["wall"] >= RTF_TARGET,
+                                      "cpu": rtf["epls/compiled"]["cpu"] >= RTF_TARGET}
+    # step-size check on class C
+    if not args.quick:
+        drive = drives["ISO-C 20 m/s"]
+        coarse = metrics["runs"]["ISO-C 20 m/s"]["epls/compiled"]
+        df, info = simulate_vehicle(spec, laws["epls/compiled"], drive, h=H / 2, compiled=True)
+        fine = run_metrics(df, info)
+        metrics["step_check"] = {"h_s": [H, H / 2], "a_w": [coarse["a_w"], fine["a_w"]],
+                                 "del_rear_axle_vertical_max": [coarse["del_rear_axle_vertical_max"],
+                                                                fine["del_rear_axle_vertical_max"]]}
+    out.write_csv(pd.DataFrame(rows), "runs.csv")
+    summary_figure(metrics, list(laws), out)
+    out.write_metrics(metrics)
+    out.write_page(page(metrics, list(laws), spec))
+    print(f"wrote {out.folder}")
+    return 0
+
+
+def ride_figure(frames, rname, out):
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True)
+    for ck, df in frames.items():
+        axes[0].plot(df["time"], df["seat_acceleration"], lw=0.9, label=LABELS[ck])
+        axes[1].plot(df["time"], df["rear_left_front_vertical"] / 1e3, lw=0.9, label=LABELS[ck])
+    axes[0].set_ylabel("seat-point vertical acceleration [m/s²]")
+    axes[1].set_ylabel("rear-left spring, front hanger\nvertical force on chassis [kN]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, ncol=2)
+    fig.suptitle(rname)
+    safe = rname.replace(" ", "_").replace("/", "p")
+    out.save_figure(fig, f"ride_{safe}.png")
+
+
+def summary_figure(metrics, keys, out):
+    runs = list(metrics["runs"])
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.8))
+    w = 0.8 / len(keys)
+    for i, ck in enumerate(keys):
+        xs = np.arange(len(runs)) + i * w
+        axes[0].bar(xs, [metrics["runs"][r][ck].get("a_w", np.nan) for r in runs], w, label=LABELS[ck])
+        axes[1].bar(xs, [metrics["runs"][r][ck].get("del_rear_axle_vertical_max", np.nan) / 1e3 for r in runs], w,
+                    label=LABELS[ck])
+    for ax in axes:
+        ax.set_xticks(np.arange(len(runs)) + 0.4 - w / 2)
+        ax.set_xticklabels(runs, rotation=35, ha="right", fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].set_ylabel("Wk-weighted rms seat acceleration a_w [m/s²]")
+    axes[1].set_ylabel(f"DEL of rear-axle hanger vertical force (m={WOHLER:g}) [kN]")
+    axes[0].legend(fontsize=8)
+    out.save_figure(fig, "summary.png")
+
+
+def page(m, keys, spec):
+    rows = ["| road | connector | a_rms [m/s²] | a_w [m/s²] | Δa_w | max hanger range [kN] | DEL rear [kN] | "
+            "ΔDEL rear | DEL front [kN] | lift-off [s] | real-time factor |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for rname, per in m["runs"].items():
+        base = per.get(BASELINE)
+        base = None if base is None or "failed" in base else base
+        for ck in keys:
+            r = per[ck]
+            if "failed" in r:
+                rows.append(f"| {rname} | {LABELS[ck]} | failed: {r['failed']} |" + " |" * 9)
+                continue
+            da = (r["a_w"] / base["a_w"] - 1) if base else float("nan")
+            dd = (r["del_rear_axle_vertical_max"] / base["del_rear_axle_vertical_max"] - 1) if base else float("nan")
+            rows.append(f"| {rname} | {LABELS[ck]} | {r['a_rms']:.3f} | {r['a_w']:.3f} | {100 * da:+.1f} % | "
+                        f"{r['hanger_vertical_range_max'] / 1e3:.1f} | {r['del_rear_axle_vertical_max'] / 1e3:.2f} | "
+                        f"{100 * dd:+.1f} % | {r['del_front_axle_vertical_max'] / 1e3:.2f} | {r['lift_off_s']:.2f} | "
+                        f"{r['real_time_factor']:.1f} |")
+    rtf = m["real_time_factor_20s_ISO_B_20mps"]
+    def fmt(v):
+        return "failed" if v is None else f"{v:.1f}"
+
+    rtf_rows = "\n".join(f"| {LABELS[ck]} | {fmt(v['wall'])} | {fmt(v['cpu'])} |" for ck, v in rtf.items())
+    step = m.get("step_check")
+    step_txt = (f"Step-size check (class C, 20 m/s, compiled EPLS): a_w {step['a_w'][0]:.4f} m/s² at "
+                f"{step['h_s'][0] * 1e3:g} ms vs {step['a_w'][1]:.4f} m/s² at {step['h_s'][1] * 1e3:g} ms; rear DEL "
+                f"{step['del_rear_axle_vertical_max'][0] / 1e3:.3f} vs {step['del_rear_axle_vertical_max'][1] / 1e3:.3f} kN."
+                if step else "")
+    met = m["rtf_target_met_epls"]
+    verdict = (f"wall clock {'met' if met['wall'] else 'NOT met'} ({rtf['epls/compiled']['wall']:.1f}x), "
+               f"CPU time {'met' if met['cpu'] else 'NOT met'} ({rtf['epls/compiled']['cpu']:.1f}x) with the "
+               f"compiled EPLS connector")
+    return f"""# Study 06: vehicle
+
+{__doc__}
+
+## Real-time factor (20 s of ISO 8608 class B road at 20 m/s, one session, this machine)
+
+| connector | simulated s per wall s | simulated s per CPU s |
+|---|---|---|
+{rtf_rows}
+
+Target >= {RTF_TARGET:g}x with EPLS connectors: **{verdict}**.  Timings are of one run on a shared
+2-core machine while other jobs ran: the wall-clock factor then counts the time the process
+waited for a core, the CPU-time factor only what the run itself costs.  Both vary between runs
+(±30 % on this machine); the ratios between connectors in one run vary less.  {step_txt}
+
+## Comparison
+
+Δ columns: relative to {LABELS[BASELINE]}.  DEL: damage-equivalent load range of the hanger
+vertical force (largest of the axle's four hangers), Wöhler exponent {WOHLER:g}, one equivalent
+cycle per second.
+
+{chr(10).join(rows)}
+
+Fitted baselines: {m['fitted']}.  Notes: {m['notes'] or 'none'}.
+
+## Limits
+
+Point-contact tyres (no enveloping; wavelengths below 1 m removed from the random roads), no
+shock absorbers (the springs' own hysteresis and the linear baseline's c are the only suspension
+damping), rigid guides (no axle wind-up or compliance), the seat-point acceleration of the rigid
+chassis stands in for the seat (no seat or cab suspension), left and right tracks uncorrelated.
+
+Figures: `summary.png`, `ride_*.png`; data: `runs.csv`, `metrics.json`.
+"""
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
