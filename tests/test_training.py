@@ -86,9 +86,14 @@ def test_velocity_network_learns_inner_loops():
 
 def test_rate_independent_network_is_frequency_independent_and_accurate():
     sig = small_signal1()
-    law, report = train_network([record_of(sig)], "rate-independent", "3-8-1", FAST)
+    law, report = train_network([record_of(sig)], "rate-independent", "3-8-1",
+                                TrainingOptions(seed=0, restarts=2, max_epochs=60))
     assert isinstance(law, TurningPointNetwork)
     assert report["fit_nrmse"]["rec"] < 0.02
+    # a law that feeds back its own force is chosen by its free-run error
+    runs = report["free_run_nrmse"]
+    assert report["chosen_seed"] == min(runs, key=lambda r: r["nrmse"])["seed"]
+    assert min(r["nrmse"] for r in runs) == pytest.approx(report["fit_nrmse"]["rec"])
     fast = with_period_scaled(sig, 8.0)
     np.testing.assert_array_equal(law.simulate(fast.displacement, fast.time),
                                   law.simulate(sig.displacement, sig.time))
@@ -151,3 +156,26 @@ def test_cli_bad_input_one_line_and_no_file(tmp_path):
     assert not net.exists()
     r = exleaf("train", bad, "-o", tmp_path / "net.pkl")
     assert r.returncode == 2 and ".json or .npz" in r.stderr
+
+
+def test_auto_reversal_tolerance_follows_the_displacement_noise():
+    sig = small_signal1()
+    rec = record_of(sig)
+    noisy = rec._replace(displacement=rec.displacement + np.random.default_rng(2).normal(0, 2e-5, rec.time.size))
+    law, _ = train_network([noisy], "rate-independent", "3-4-1", TrainingOptions(restarts=1, max_epochs=5),
+                           reversal_tolerance="auto")
+    assert law.reversal_tolerance == pytest.approx(4 * 2e-5, rel=0.3)
+    with pytest.raises(ExleafError, match="auto"):
+        train_network([rec], "rate-independent", reversal_tolerance="often")
+
+
+def test_cli_trains_the_rate_independent_kind_to_npz(tmp_path):
+    rec = record_of(small_signal1())
+    csv = tmp_path / "s1.csv"
+    pd.DataFrame({"time": rec.time, "displacement": rec.displacement, "force": rec.force}).to_csv(csv, index=False)
+    out = tmp_path / "ri.npz"
+    r = exleaf("train", csv, "--kind", "rate-independent", "--arch", "3-6-1", "-o", out)
+    assert r.returncode == 0, r.stderr
+    law = load_network(out)
+    assert isinstance(law, TurningPointNetwork) and law.reversal_tolerance >= 0.0
+    assert nrmse(rec.force, law.simulate(rec.displacement)) < 0.05

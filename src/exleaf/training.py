@@ -120,7 +120,7 @@ def nguyen_widrow(sizes, rng: np.random.Generator) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=None):
+def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=None, return_all=False):
     """Train a feed-forward network ``sizes`` on inputs ``U`` and target ``F``.
 
     Parameters
@@ -136,12 +136,17 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=No
         Train the anchored model ``F0 + net(U) - net(U0)`` instead of ``net(U)``: the model
         passes exactly through ``F0`` where ``U = U0`` (used by the rate-independent network,
         whose branch must start at its turning point).
+    return_all : bool
+        Also return the network of every restart (in seed order).
 
     Returns
     -------
     net : MLP
+        The restart with the lowest validation error (training error without validation).
     report : dict
         Seeds, epochs, errors (scaled mean squared error) of every restart, and the winner.
+    nets : list of MLP
+        Only with ``return_all``.
     """
     sizes = parse_architecture(sizes) if isinstance(sizes, str) else tuple(int(s) for s in sizes)
     U, F = _check_xy(U, F, sizes)
@@ -168,18 +173,22 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=No
     n_val = int(round(options.validation_fraction * n))
     val, trn = np.sort(split[:n_val]), np.sort(split[n_val:])
     pick = lambda idx: (A[idx], None if A0 is None else A0[idx], y[idx])  # noqa: E731
-    runs = []
+    runs, thetas = [], []
     best = None
     for r in range(options.restarts):
         seed = options.seed + r
         theta, run = _lm_run(sizes, pick(trn), pick(val), seed, options)
         runs.append(run)
+        thetas.append(theta)
         score = run["validation_mse"] if n_val else run["training_mse"]
         if best is None or score < best[0]:
             best = (score, theta, seed)
     report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(n_total), "n_used": int(n),
               "n_training": int(trn.size), "n_validation": int(n_val), "anchored": anchor is not None,
-              "options": asdict(options), "restarts": runs, "chosen_seed": best[2]}
+              "options": asdict(options), "restarts": runs, "chosen_seed": best[2],
+              "selected_by": "validation error"}
+    if return_all:
+        return template.with_theta(best[1]), report, [template.with_theta(t) for t in thetas]
     return template.with_theta(best[1]), report
 
 
@@ -313,8 +322,9 @@ def train_network(records, kind: str = "velocity", architecture: str | None = No
     options : TrainingOptions
     velocity_window : int
         Moving-average length of the velocity input (kind ``velocity``).
-    reversal_tolerance : float
-        Turning-point dead band [m] (kind ``rate-independent``).
+    reversal_tolerance : float or "auto"
+        Turning-point dead band [m] (kind ``rate-independent``); ``"auto"``: four times the
+        largest displacement noise of the records (robust estimate from second differences).
     source : str
         Provenance, stored in the model file.
 
@@ -341,15 +351,22 @@ def train_network(records, kind: str = "velocity", architecture: str | None = No
         net, rep = fit_mlp(U, F, arch, options)
         law = VelocityNetwork(net, velocity_window, **meta)
     elif kind == "rate-independent":
+        if isinstance(reversal_tolerance, str):
+            if reversal_tolerance != "auto":
+                raise ExleafError(f"reversal tolerance must be a length in m or 'auto', got {reversal_tolerance!r}")
+            from .identify import noise_std
+
+            reversal_tolerance = 4.0 * max(noise_std(r.displacement) for r in records)
         rows, anchors = [], []
         for r in records:
             x_tp, F_tp = turning_point_inputs(r.displacement, r.force, reversal_tolerance)
             rows.append(np.column_stack([r.displacement, r.displacement - x_tp, F_tp]))
             anchors.append(np.column_stack([x_tp, np.zeros_like(x_tp), F_tp]))
         anchors = np.vstack(anchors)
-        net, rep = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options,
-                           anchor=(anchors, anchors[:, 2]))
-        law = TurningPointNetwork(net, reversal_tolerance, **meta)
+        _, rep, nets = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options,
+                               anchor=(anchors, anchors[:, 2]), return_all=True)
+        law, rep = _select_free_run([TurningPointNetwork(n, reversal_tolerance, **meta) for n in nets],
+                                    records, rep, [r["seed"] for r in rep["restarts"]])
     else:
         law, rep = _train_recurrent(records, arch, options, meta)
     rep = {"kind": kind, "model": law.model, "records": [r.name for r in records], **rep,
@@ -375,10 +392,28 @@ def _train_recurrent(records, arch, options, meta):
         if mask.sum() < 10:
             raise ExleafError(f"the records hold fewer than 10 {name} samples; the recurrent pair needs both")
         opts = TrainingOptions(**{**asdict(options), "seed": options.seed + offset})
-        nets[name], reports[name] = fit_mlp(U[mask], F[mask], arch, opts)
+        _, reports[name], nets[name] = fit_mlp(U[mask], F[mask], arch, opts, return_all=True)
     dt = float(np.median(np.concatenate([np.diff(r.time) for r in records])))
-    law = RecurrentNetworkPair(nets["loading"], nets["unloading"], k0, dt, **meta)
-    return law, {"architecture": "-".join(map(str, arch)), "networks": reports, "k0": k0}
+    pairs = [(a, b) for a in range(len(nets["loading"])) for b in range(len(nets["unloading"]))]
+    laws = [RecurrentNetworkPair(nets["loading"][a], nets["unloading"][b], k0, dt, **meta) for a, b in pairs]
+    seeds = [(reports["loading"]["restarts"][a]["seed"], reports["unloading"]["restarts"][b]["seed"]) for a, b in pairs]
+    rep = {"architecture": "-".join(map(str, arch)), "networks": reports, "k0": k0}
+    return _select_free_run(laws, records, rep, seeds)
+
+
+def _select_free_run(laws, records, report, seeds):
+    """The law (one per restart, or per restart pair) with the lowest free-run error on the records.
+
+    Laws that feed back their own force are chosen by what they will be used for: simulation
+    from the initial state, not the teacher-forced validation error of each sample.
+    """
+    errors = [float(np.mean([nrmse(law.simulate(r.displacement, r.time), r.force) for r in records]))
+              for law in laws]
+    errors = [e if np.isfinite(e) else np.inf for e in errors]
+    i = int(np.argmin(errors))
+    report = {**report, "selected_by": "free-run NRMSE on the training records",
+              "free_run_nrmse": [{"seed": s, "nrmse": e} for s, e in zip(seeds, errors)], "chosen_seed": seeds[i]}
+    return laws[i], report
 
 
 # --------------------------------------------------------------------------------------------

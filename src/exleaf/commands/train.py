@@ -34,8 +34,9 @@ def register(sub) -> None:
                    help="train on a seeded random subset of at most this many samples (default: all)")
     p.add_argument("--velocity-window", type=int, default=4,
                    help="points of the moving average on the velocity input (default 4, §5.1.1)")
-    p.add_argument("--reversal-tolerance", type=float, default=0.0,
-                   help="turning-point dead band in m for the rate-independent kind (default 0)")
+    p.add_argument("--reversal-tolerance", default="auto",
+                   help="turning-point dead band in m for the rate-independent kind, or 'auto': "
+                        "4 x the displacement noise of the records (default auto)")
     p.set_defaults(func=run)
 
 
@@ -48,6 +49,12 @@ def run(args) -> int:
     options = TrainingOptions(seed=args.seed, restarts=args.restarts,
                               validation_fraction=args.validation_fraction, max_epochs=args.max_epochs,
                               max_samples=args.max_samples)
+    tol = args.reversal_tolerance
+    if tol != "auto":
+        try:
+            tol = float(tol)
+        except ValueError:
+            raise ExleafError(f"--reversal-tolerance takes a length in m or 'auto', got {tol!r}") from None
     records = []
     for path in args.records:
         df = read_record(path)
@@ -57,7 +64,7 @@ def run(args) -> int:
 
     law, report = train_network(records, kind=args.kind, architecture=args.arch, options=options,
                                 velocity_window=args.velocity_window,
-                                reversal_tolerance=args.reversal_tolerance,
+                                reversal_tolerance=tol,
                                 source=f"exleaf train on {', '.join(r.name for r in records)}")
     save_network(law, out)
     arch = report["architecture"]
