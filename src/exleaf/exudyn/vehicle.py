@@ -3,8 +3,8 @@ r"""A 3D truck-like vehicle on four leaf springs (validation ladder, stage 4).
 Built from the suspension builders (:mod:`exleaf.exudyn.suspension`): a chassis rigid body,
 two solid axles (rigid bodies guided relative to the chassis by joints that leave heave and
 roll free), four leaf springs on hangers (one exleaf connector each, between the axle seat and
-the chassis; hanger forces from the hanger module), and four tyres as vertical spring-dampers
-with lift-off.  The vehicle stands still in ``x`` while the road moves under it at the driving
+the chassis; hanger forces from the hanger module), optional viscous shock absorbers beside the
+springs, and four tyres as vertical spring-dampers with lift-off.  The vehicle stands still in ``x`` while the road moves under it at the driving
 speed: the front wheels see the profile at ``s = v·t``, the rear wheels at ``s = v·t − l``
 (``l`` the wheelbase); the left and right wheels run on their own tracks.
 
@@ -36,11 +36,13 @@ Data file (``data/vehicle/*.json``), paths relative to the file
      "axles": {"front" | "rear": {"mass", "inertia", "track": m, "spring_track": m,
                                   "wheel_radius": m,
                                   "tyre": {"stiffness": N/m, "damping": N*s/m},
+                                  "damper": {"damping": N*s/m}   (optional, per side),
                                   "spring": {... as in a suspension file ...}}}}
 """
 
 from __future__ import annotations
 
+import itertools
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,6 +60,7 @@ from .suspension import (GRAVITY, RigidPart, SpringMount, _check_keys, _num, _on
                          spring_mount_from_dict, static_deflection)
 
 AXLES = ("front", "rear")
+_ROAD_IDS = itertools.count()
 SIDES = (("left", 1.0), ("right", -1.0))
 
 
@@ -86,6 +89,13 @@ class AxleSpec:
     wheel_radius: float
     tyre: Tyre
     spring: SpringMount
+    damper: float = 0.0
+
+    def __post_init__(self):
+        c = _num("damper", self.damper)
+        if c < 0:
+            raise ExleafError("damper must be >= 0 N*s/m")
+        object.__setattr__(self, "damper", c)
 
 
 @dataclass(frozen=True)
@@ -134,7 +144,8 @@ def load_vehicle(path) -> VehicleSpec:
     for name in AXLES:
         a = d["axles"][name]
         where = f"axles.{name}"
-        _check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring"}, where)
+        _check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring", "damper"},
+                    where)
         for key in ("track", "spring_track", "wheel_radius", "tyre", "spring"):
             if key not in a:
                 raise ExleafError(f"{where} needs '{key}'")
@@ -144,7 +155,9 @@ def load_vehicle(path) -> VehicleSpec:
                                _num(f"{where}.spring_track", a["spring_track"], positive=True),
                                _num(f"{where}.wheel_radius", a["wheel_radius"], positive=True),
                                Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0)),
-                               spring_mount_from_dict(a["spring"], path.parent))
+                               spring_mount_from_dict(a["spring"], path.parent),
+                               a.get("damper", {"damping": 0.0}).get("damping", 0.0)
+                               if isinstance(a.get("damper", {}), dict) else a["damper"])
     seat = tuple(_num("seat_point", v) for v in d.get("seat_point", [0.0, 0.0, 0.0]))
     if len(seat) != 3:
         raise ExleafError("seat_point needs [x, y, z] [m]")
@@ -200,7 +213,9 @@ class _RoadInput:
                 r, rd = prof.under_wheel(t, drive.speed, offsets[axle])
                 cols += [r, rd]
             self.table[axle] = np.column_stack(cols).tolist()
-            self.vectors[axle] = esym.Vector(f"exleafRoad{axle}{id(self)}", self.table[axle][0])
+            # a process-wide counter, not id(self): ids of freed objects are reused, and a
+            # symbolic name that comes back would tie a new model to an old model's vector
+            self.vectors[axle] = esym.Vector(f"exleafRoad{axle}{next(_ROAD_IDS)}", self.table[axle][0])
         self._last = len(t) - 1
 
     def pre_step(self, mbs, t) -> bool:
@@ -234,6 +249,17 @@ def _add_tyre(mbs, ground, axle_body, y: float, tyre: Tyre, radius: float, road_
     uf = CreateSymbolicUserFunction(mbs, tyre_force, "springForceUserFunction", obj)
     mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
     return obj, uf
+
+
+def _add_damper(mbs, chassis, axle_body, on_chassis, on_axle, damping: float):
+    """A viscous shock absorber [N·s/m] beside the spring, along the chassis' vertical axis."""
+    m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
+        bodyNumbers=[chassis, axle_body], localPosition0=list(map(float, on_chassis)),
+        localPosition1=list(map(float, on_axle)), axis0=[0.0, 0.0, -1.0]))
+    n_g = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_g = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n_g, coordinate=0))
+    return mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_g, m], stiffness=0.0,
+                                                                  damping=float(damping)))
 
 
 # ----------------------------------------------------------------------------- building
@@ -299,6 +325,8 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
                 mbs, laws[name], ax.spring.geometry, chassis, body,
                 seat_on_chassis, [0.0, ys, 0.0], x0=delta0[name], compiled=compiled,
                 mirror_state=False, name=f"leaf_{name}_{side}")
+            if ax.damper > 0:
+                _add_damper(mbs, chassis, body, seat_on_chassis, [0.0, ys, 0.0], ax.damper)
             obj, uf = _add_tyre(mbs, ground, body, sign * 0.5 * ax.track, ax.tyre, ax.wheel_radius,
                                 road.vectors[name], 0 if side == "left" else 2, f"tyre_{name}_{side}")
             tyres[name, side] = obj
