@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 
 from exleaf.campaign import VOLATILE_COLUMNS, ResultStore, run_campaign
+from exleaf.cli import main
 
 from test_campaign import write_records
 
@@ -54,6 +55,13 @@ signals = ["outer", "random"]
 models = ["elastic-linear"]
 factors.k_L = [3.0]
 
+[[runs]]
+name = "bad record"
+stage = "spring-only"
+springs = ["broken"]
+signals = ["random"]
+models = ["elastic-linear"]
+
 [[sensitivity]]
 stage = "spring-only"
 spring = "multileaf"
@@ -76,6 +84,10 @@ def deterministic(folder):
 
 def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp_path):
     write_records(tmp_path / "rec")
+    for sig in ("outer", "random"):  # a spring whose records have a hole (NaN force)
+        rows = (tmp_path / "rec" / f"multileaf_normal_{sig}.csv").read_text().splitlines()
+        rows[5] = rows[5].rsplit(",", 1)[0] + ",nan"
+        (tmp_path / "rec" / f"broken_normal_{sig}.csv").write_text("\n".join(rows) + "\n")
     path = tmp_path / "equal.toml"
     path.write_text(EQUAL)
 
@@ -88,9 +100,12 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
     pd.testing.assert_frame_equal(a, b)
 
     # failures are rows with their error; they stopped nothing
-    failed = a[a["status"] == "failed"]
-    assert len(failed) == 4 and failed["error"].str.contains("need k > k_L").all()
-    assert (a["status"] == "ok").sum() == len(a) - 4
+    failed = a[a["status"] == "failed"].set_index("spring")["error"]
+    assert len(failed) == 6 and failed.loc["multileaf"].str.contains("need k > k_L").all()
+    broken = failed.loc["broken"].tolist()   # the identification, then the run that needed it
+    assert "broken_normal_outer.csv: column 'force' has a missing, NaN or non-numeric value at line 6" in broken[0]
+    assert broken[1].startswith("not run: its identification") and "line 6" in broken[1]
+    assert (a["status"] == "ok").sum() == len(a) - 6
     opt = a[a["task"] == "optimise"].iloc[0]
     assert opt["objective_final"] <= opt["objective_initial"]
 
@@ -103,6 +118,11 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
     assert page.count("data:image/png;base64,") >= 4 and "table.sortable" in page and "src=\"http" not in page
     sens = pd.read_csv(tmp_path / "local" / "sensitivity.csv")
     assert sorted(sens["parameter"]) == ["k", "k_L", "k_UL", "yield_fraction"]
+
+    # the report can be rebuilt from the folder alone (here: the Dask one, which had none)
+    assert main(["campaign", "report", str(tmp_path / "dask")]) == 0
+    assert "## Failures" in (tmp_path / "dask" / "summary.md").read_text()
+    assert (tmp_path / "dask" / "figures" / "accuracy.png").is_file()
 
 
 KILL = """\

@@ -66,6 +66,13 @@ def pause(seconds: float) -> int:
     return os.getpid()
 
 
+def _forkserver():
+    """The fork server context; its server imports :mod:`exleaf.campaign._preload` once."""
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["exleaf.campaign._preload"])
+    return ctx
+
+
 class _LocalPool:
     """A process pool that can be rebuilt when a worker dies."""
 
@@ -75,9 +82,7 @@ class _LocalPool:
         self.executor = self._new()
 
     def _new(self):
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["exleaf.campaign.tasks", "exleaf.identify"])
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_init_worker,
+        return ProcessPoolExecutor(max_workers=self.workers, mp_context=_forkserver(), initializer=_init_worker,
                                    initargs=(os.getpid(),))
 
     def restart(self) -> None:
@@ -100,8 +105,13 @@ class _DaskPool:
             raise ExleafError("--scheduler needs dask.distributed: pip install 'dask[distributed]'") from None
         self.cluster = None
         if scheduler == "local":
-            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            import dask
+
+            _forkserver()
+            # workers forked from the warm fork server start in a fraction of a spawn's time
+            with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         else:
             try:
@@ -335,10 +345,12 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
     """
     store = ResultStore(folder)
     results = {r.id: store.result(r.id) for r in plan.runs}
-    chosen = [r for r in plan.runs if r.task == "evaluate" and (results[r.id] or {}).get("status") == "ok"][:sample]
+    finished = [r for r in plan.runs if r.task == "evaluate" and (results[r.id] or {}).get("status") == "ok"]
+    chosen = finished[::max(1, len(finished) // max(1, sample))][:sample]   # spread over the campaign
     data = {"sample": len(chosen), "cpu_count": os.cpu_count(), "rows": [],
-            "method": "the same sample of finished runs executed again at each worker count on a warm "
-                      "pool; wall time from first submission to last result"}
+            "load_average_before": os.getloadavg()[0],
+            "method": "the same sample of finished runs (spread over the campaign) executed again at "
+                      "each worker count on a warm pool; wall time from first submission to last result"}
     if not chosen:
         data["note"] = "no finished evaluation run to time"
     elif not choice.can_resize:
@@ -355,7 +367,8 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
                 wall = time.perf_counter() - t0
                 data["executor"] = pool.description.split(" (")[0]
             data["rows"].append({"workers": w, "runs": len(jobs), "wall_s": wall,
-                                 "runs_per_minute": 60.0 * len(jobs) / wall})
+                                 "runs_per_minute": 60.0 * len(jobs) / wall,
+                                 "load_average": os.getloadavg()[0]})
         base = data["rows"][0]
         for row in data["rows"]:
             row["speedup"] = row["runs_per_minute"] / base["runs_per_minute"]

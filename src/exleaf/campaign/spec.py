@@ -45,10 +45,15 @@ checked, an unknown key or an impossible value stops the campaign before any run
 from __future__ import annotations
 
 import math
+import os
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser as a package
+    import tomli as tomllib
 
 from ..errors import ExleafError
 from ..params import TABLE_3_4, Layout
@@ -388,7 +393,7 @@ def load_campaign(path) -> Campaign:
     head = top.table("campaign")
     name = head.string("name", name=True)
     description = head.string("description", "")
-    records = folder / head.string("records", ".")
+    records = Path(os.path.normpath(folder / head.string("records", ".")))
     if not records.is_dir():
         raise head.error("records", f"records folder not found: {records}")
     pattern = head.string("pattern", "{spring}_{layout}_{signal}.csv")

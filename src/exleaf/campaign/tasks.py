@@ -221,7 +221,14 @@ def _fit_linear(t, x, F) -> tuple[float, float, float]:
 
 
 def identify_task(spec: dict) -> dict:
-    """Model parameters from the identification record (EPLS: :func:`exleaf.identify.identify`)."""
+    """Model parameters from the identification record.
+
+    EPLS formulations: :func:`exleaf.identify.identify` (loop features, then least squares).
+    ``linear``: the least-squares spring-damper ``F = k·x + c·v`` (``v`` differentiated from the
+    record), i.e. the stiffness and the *equivalent viscous damping* of the identification
+    record; being rate dependent, it carries the loop's energy to other rates wrongly, which
+    is what a linear baseline is there to show.
+    """
     t, x, F = record_arrays(spec)
     model = spec["model"]["name"]
     layout = Layout(spec["layout"]["a"], spec["layout"]["b"])
