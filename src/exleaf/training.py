@@ -13,8 +13,13 @@ The algorithm is the classic ``trainlm`` recipe (seed §5.1, Hagan et al. 1996):
   without improvement (MATLAB's ``max_fail = 6``), after ``max_epochs``, or when LM
   converges.  The weights with the lowest validation error are kept;
 - ``restarts`` independent initialisations with seeds ``seed, seed + 1, ...``; the one with
-  the lowest validation error wins.  All seeds and errors are recorded in the report, so a run
-  can be repeated exactly: the same seed gives the same weights.
+  the lowest validation error wins, except for the laws that feed back their own force (the
+  rate-independent network and the recurrent pair), whose restarts are judged by their
+  free-run error on the training records (teacher-forced errors do not show instability).
+  All seeds and errors are recorded in the report, so a run can be repeated exactly: the same
+  seed gives the same weights.
+- the rate-independent network is trained in its anchored form (see
+  :class:`~exleaf.laws.network.TurningPointNetwork`), ``F = F_tp + net(u) - net(u_tp)``.
 
 MINPACK needs at least as many residuals as weights.  A network with more weights than
 training samples (the 1-9-1 of the seed's Fig. 3.36) gets zero residuals appended, which does
