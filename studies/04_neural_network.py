@@ -604,6 +604,18 @@ the others on the measured outer loop and signal 1.
   spread between runs {100 * disp['extrapolation_outer']['run_spread_inside']:.2f} % inside, {100 * disp['extrapolation_outer']['run_spread_outside']:.2f} % outside.
 - `exleaf train` on {m['cli_train_10k']['samples']} samples: {m['cli_train_10k']['wall_time_s']:.1f} s wall time.
 
+## Notes on method
+
+- NRMSE is the rms error divided by the measured force range; every network is simulated from
+  rest on the whole record (the rate-independent network and the recurrent pair feed back their
+  own force, so their errors are free-run errors, not one-step errors).
+- The velocity input is the causal 4-point moving average of the backward-differenced
+  displacement (the same inside an Exudyn run); its noise grows with the sample rate, so the
+  frequency variants' velocity is noisier when they are sampled faster.
+- The rate-independent network's branches are anchored at their turning point
+  (``F = F_tp + net(x, x - x_tp, F_tp) - net(x_tp, 0, F_tp)``), which makes the force continuous
+  at reversals; its turning-point dead band is {1e6 * m['reversal_tolerance_m']:.1f} um (4 x the displacement noise).
+
 Figures: the PNG files in this folder. All numbers: `metrics.json`, `nrmse.csv`, `frequency.csv`, `neurons.csv`.
 """
 
