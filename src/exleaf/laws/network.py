@@ -25,7 +25,8 @@ output; inputs and target scaled to ``[-1, 1]`` by their training ranges (the cl
     ``[x_{n-1}, F_{n-1}, loading]``.  The model is discrete in time: ``|Δx|`` depends on the
     sample interval, so it is valid at the sample rate it was trained at.  At rest the
     previous force is ``k0·x0`` with ``k0`` the loading secant stiffness of the training
-    records' first samples.
+    records' first samples; a sample without motion keeps the previous force (so evaluating
+    the initial state again changes nothing, and such samples are left out of training).
 
 ``nn-rate-independent`` (:class:`TurningPointNetwork`, beyond the seed)
     Inputs: ``x``, ``x - x_tp`` and ``F_tp``, with ``(x_tp, F_tp)`` the last turning point;
