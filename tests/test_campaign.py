@@ -6,6 +6,7 @@ functions are called directly, in this process.
 
 import json
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -276,3 +277,32 @@ def test_registered_stage_is_accepted_and_called(folder):
         assert calls.count("2") == 12
     finally:
         STAGES.pop("probe-stage")
+
+
+# -- the shipped campaigns -----------------------------------------------------------------------
+
+SHIPPED = sorted((Path(__file__).resolve().parents[1] / "campaigns").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_shipped_campaigns_are_valid(path, tmp_path):
+    campaign = load_campaign(path)
+    assert campaign.groups or campaign.sensitivities or campaign.optimisations
+    # with records present (stand-ins here, named as in data/rig), every run expands
+    springs = {s for g in campaign.groups for s in g.springs} | {s.spring for s in campaign.sensitivities} \
+        | {o.spring for o in campaign.optimisations}
+    signals = {s for g in campaign.groups for s in g.signals} | {campaign.identify_signal} \
+        | {s.signal for s in campaign.sensitivities} | {s for o in campaign.optimisations for s in o.signals}
+    layouts = {lay for g in campaign.groups for lay in g.layouts} | {campaign.identify_layout}
+    write_records(tmp_path, layouts=sorted(layouts))
+    for spring in springs:
+        for lay in layouts:
+            for sig in signals:
+                target = tmp_path / f"{spring}_{lay}_{sig}.csv"
+                if not target.exists():
+                    target.write_text((tmp_path / f"multileaf_{lay}_random.csv").read_text())
+    text = path.read_text().replace('records = "../data/rig"', f'records = "{tmp_path}"')
+    copy = tmp_path / path.name
+    copy.write_text(text)
+    plan = expand(load_campaign(copy))
+    assert plan.runs and all(r.paths.get("record") is None or r.paths["record"].is_file() for r in plan.runs)

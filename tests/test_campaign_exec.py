@@ -79,7 +79,10 @@ max_evaluations = 60
 
 
 def deterministic(folder):
-    return pd.read_csv(folder / "runs.csv").drop(columns=list(VOLATILE_COLUMNS))
+    """The table at full precision (from the result files) without the timing columns."""
+    table = ResultStore(folder).table()
+    assert len(pd.read_csv(folder / "runs.csv")) == len(table)
+    return table.drop(columns=list(VOLATILE_COLUMNS))
 
 
 def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp_path):

@@ -261,8 +261,8 @@ def execute_plan(plan: Plan, folder, choice: ExecutorChoice, progress=None, retr
         results[res["id"]] = res
         store.log(session, "done" if res["status"] == "ok" else "failed", res["id"])
         counts[res["status"]] += 1
+        bar.set_postfix_str(f"done {counts['ok']}, failed {counts['failed']}", refresh=False)
         bar.update(1)
-        bar.set_postfix_str(f"done {counts['ok']}, failed {counts['failed']}")
 
     description, workers = "nothing to run", choice.workers
     try:
