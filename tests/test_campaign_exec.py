@@ -95,6 +95,7 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
     path.write_text(EQUAL)
 
     local = run_campaign(path, tmp_path / "local", workers=2, progress=False)
+    assert local["failed"] == 6 and local["session"]["runs"] == local["runs"]
     dask = run_campaign(path, tmp_path / "dask", workers=2, scheduler="local", progress=False, scaling=[],
                         report=False)
     assert dask["session"]["executor"].startswith("dask local cluster")

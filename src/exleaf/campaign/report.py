@@ -305,7 +305,8 @@ def write_report(folder) -> list[Path]:
         md += ["Scaling (" + throughput.get("method", "") + f"; {throughput.get('executor', '')}, "
                f"{throughput.get('cpu_count')} cores on this machine, 1-minute load average "
                f"{throughput.get('load_average_before', float('nan')):.1f} before the measurement: other "
-               "work on the machine lowers the speedup):", "", _md_table(tp_rows)]
+               "work on the machine lowers the speedup; `busy_s` is the runs' own wall times summed, which "
+               "grows with the workers when they compete for cores):", "", _md_table(tp_rows)]
         if len(tp_rows) > 1:
             first, last = tp_rows.iloc[0], tp_rows.iloc[-1]
             md += [f"Runs per minute: {first['runs_per_minute']:.4g} on {int(first['workers'])} worker(s), "

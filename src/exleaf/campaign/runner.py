@@ -362,12 +362,13 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
                 list(pool.executor.map(pause, [0.2] * (2 * w)))
                 t0 = time.perf_counter()
                 futures = [pool.executor.submit(execute, j) for j in jobs]
-                for f in futures:
-                    f.result()
+                busy = sum(f.result()["run_s"] for f in futures)
                 wall = time.perf_counter() - t0
                 data["executor"] = pool.description.split(" (")[0]
+            # busy_s: the runs' own wall times summed; if it grows with the worker count, the
+            # workers compete for the cores (with each other or with other work on the machine)
             data["rows"].append({"workers": w, "runs": len(jobs), "wall_s": wall,
-                                 "runs_per_minute": 60.0 * len(jobs) / wall,
+                                 "runs_per_minute": 60.0 * len(jobs) / wall, "busy_s": busy,
                                  "load_average": os.getloadavg()[0]})
         base = data["rows"][0]
         for row in data["rows"]:
