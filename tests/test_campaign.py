@@ -306,3 +306,28 @@ def test_shipped_campaigns_are_valid(path, tmp_path):
     copy.write_text(text)
     plan = expand(load_campaign(copy))
     assert plan.runs and all(r.paths.get("record") is None or r.paths["record"].is_file() for r in plan.runs)
+
+
+def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
+    from exleaf.laws.network import MLP, TurningPointNetwork, save_network
+    from exleaf.models import load_law
+
+    net = MLP((3, 2, 1), np.linspace(-1, 1, 11), [-0.08, -0.07, -8e4], [-0.01, 0.07, -1e4], -8e4, -1e4)
+    (folder / "nets").mkdir()
+    save_network(TurningPointNetwork(net), folder / "nets" / "multileaf_tp.json")
+    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]',
+                        'models = ["nets/{spring}_tp.json"]')
+    plan = expand(load_campaign(campaign_file(folder, text)))
+    assert [r.task for r in plan.runs] == ["evaluate"] * 4    # nothing to identify
+    results = _results_of(plan)
+    law = load_law(folder / "nets" / "multileaf_tp.json")
+    for run in plan.runs:
+        df = pd.read_csv(folder / "rec" / run.spec["record"]["name"])
+        expected = nrmse(df["force"].to_numpy(), law.simulate(df["displacement"].to_numpy(), df["time"].to_numpy()))
+        assert results[run.id]["metrics"]["nrmse"] == pytest.approx(expected, rel=1e-12)
+    bad = text.replace('models = ["nets/{spring}_tp.json"]', 'models = ["nets/{spring}_tp.json"]\nfactors.k = [1.1]')
+    with pytest.raises(CampaignError, match=rf":{line_of(bad, 'factors.k')}: runs\[0\].factors.k: k needs a physics"):
+        load_campaign(campaign_file(folder, bad))
+    missing = text.replace("_tp.json", "_other.json")
+    with pytest.raises(CampaignError, match=rf":{line_of(missing, 'models =')}: runs\[0\].models: model file not found"):
+        load_campaign(campaign_file(folder, missing))
