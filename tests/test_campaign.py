@@ -331,3 +331,40 @@ def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
     missing = text.replace("_tp.json", "_other.json")
     with pytest.raises(CampaignError, match=rf":{line_of(missing, 'models =')}: runs\[0\].models: model file not found"):
         load_campaign(campaign_file(folder, missing))
+
+
+def test_hanger_layout_runs_epls_with_continuous_loaded_length(folder):
+    from exleaf.hanger import load_geometry
+    from exleaf.laws.epls_variable import EPLSVariable
+    from exleaf.params import params_from_dict
+
+    hangers = Path(__file__).resolve().parents[1] / "data" / "hangers" / "arc_R100_normal.json"
+    rec = folder / "rec"
+    (rec / "multileaf_curved_random.csv").write_text((rec / "multileaf_normal_random.csv").read_text())
+    text = GOOD.replace('layouts = ["normal", "min"]', 'layouts = ["curved"]').replace(
+        'signals = ["outer", "random"]', 'signals = ["random"]').replace(
+        '"elastic-linear", "elastic-nonlinear", "linear"', '"elastic-nonlinear"') + f"""
+[layouts.curved]
+hangers = "{hangers}"
+
+[springs.multileaf]
+camber_radius = 1.5
+"""
+    plan = expand(load_campaign(campaign_file(folder, text)))
+    results = _results_of(plan)
+    ident, run = plan.runs
+    res = results[run.id]
+    assert res["status"] == "ok", res["error"]
+    assert run.spec["hangers"]["name"] == "arc_R100_normal.json"
+    p = params_from_dict(results[ident.id]["params"])
+    geo = load_geometry(hangers, camber_radius=1.5)
+    df = pd.read_csv(rec / "multileaf_curved_random.csv")
+    law = EPLSVariable(p.with_layout(geo.hangers.layout) if p.layout != geo.hangers.layout else p, geo)
+    expected = nrmse(df["force"].to_numpy(), law.simulate(df["displacement"].to_numpy()))
+    assert res["metrics"]["nrmse"] == pytest.approx(expected, rel=1e-12)
+    # the moving contact changes the prediction against fixed spans (same record, same parameters)
+    fixed = nrmse(df["force"].to_numpy(), EPLS(p).simulate(df["displacement"].to_numpy()))
+    assert abs(res["metrics"]["nrmse"] - fixed) > 1e-4
+    linear = text.replace('"elastic-nonlinear"', '"linear"')
+    with pytest.raises(CampaignError, match=r"runs\[0\].layouts: layout 'curved' has a hanger geometry"):
+        expand(load_campaign(campaign_file(folder, linear)))
