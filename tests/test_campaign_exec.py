@@ -18,8 +18,6 @@ from exleaf.cli import main
 
 from test_campaign import write_records
 
-pytest.importorskip("distributed")
-
 EQUAL = """\
 [campaign]
 name = "equal"
@@ -86,6 +84,7 @@ def deterministic(folder):
 
 
 def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp_path):
+    pytest.importorskip("distributed")
     write_records(tmp_path / "rec")
     for sig in ("outer", "random"):  # a spring whose records have a hole (NaN force)
         rows = (tmp_path / "rec" / f"multileaf_normal_{sig}.csv").read_text().splitlines()

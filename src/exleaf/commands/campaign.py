@@ -24,7 +24,8 @@ def register(sub) -> None:
     r = csub.add_parser("run", help="validate, execute (resuming) and report a campaign",
                         description="Validate CAMPAIGN.toml (errors name the line), expand it to runs, "
                                     "execute those without a result in RESULTS_DIR, write runs.csv, the "
-                                    "figures, report.html and summary.md.")
+                                    "figures, report.html and summary.md. Exit status 1 when a run "
+                                    "failed (runs.csv says why), 2 when the campaign file is wrong.")
     r.add_argument("campaign", help="campaign file (TOML)")
     r.add_argument("-o", "--output", help="results folder (default: campaign-results/<name>)")
     r.add_argument("--workers", type=int, help="worker processes (default: all cores)")
