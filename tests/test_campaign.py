@@ -368,3 +368,52 @@ camber_radius = 1.5
     linear = text.replace('"elastic-nonlinear"', '"linear"')
     with pytest.raises(CampaignError, match=r"runs\[0\].layouts: layout 'curved' has a hanger geometry"):
         expand(load_campaign(campaign_file(folder, linear)))
+
+
+class _FlakyPool:
+    """An executor whose worker dies under the given runs (as a segfaulting process would)."""
+
+    def __init__(self, victims, times):
+        self.workers, self.description, self.executor = 2, "flaky", self
+        self.victims, self.times, self.restarts, self.crashes = victims, times, 0, {}
+
+    def submit(self, fn, job):
+        from concurrent.futures import Future
+        from concurrent.futures.process import BrokenProcessPool
+
+        f = Future()
+        if job["id"] in self.victims and self.crashes.get(job["id"], 0) < self.times:
+            self.crashes[job["id"]] = self.crashes.get(job["id"], 0) + 1
+            f.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+        else:
+            f.set_result(fn(job))
+        return f
+
+    def restart(self):
+        self.restarts += 1
+
+
+@pytest.mark.parametrize("times", [1, 2])
+def test_a_dead_worker_is_survived_once_and_recorded_twice(folder, times):
+    from contextlib import contextmanager
+
+    from exleaf.campaign import ExecutorChoice, ResultStore, execute_plan
+
+    plan = expand(load_campaign(campaign_file(folder, GOOD)))
+    victim = next(r.id for r in plan.runs if r.task == "evaluate")
+    pool = _FlakyPool({victim}, times)
+
+    class Flaky(ExecutorChoice):
+        @contextmanager
+        def open(self, workers=None):
+            yield pool
+
+    session = execute_plan(plan, folder / "out", Flaky(2), progress=False)
+    table = ResultStore(folder / "out").table().set_index("run_id")
+    assert pool.restarts == times and session["runs"] == len(plan.runs)
+    if times == 1:
+        assert (table["status"] == "ok").all()
+    else:
+        assert table.loc[victim, "status"] == "failed"
+        assert table.loc[victim, "error"] == "a worker process died while running it (twice)"
+        assert (table.drop(victim)["status"] == "ok").all()
