@@ -62,14 +62,16 @@ SPEC = data_dir() / "suspension" / "multileaf_rig.json"
 STACK = data_dir() / "springs" / "multileaf.json"
 RANGE = (-0.075, -0.015)
 RECORDS = {"outer": lambda: outer_loop(*RANGE, period=2.0, cycles=2, fs=30.0),
-           "random": lambda: random_signal(*RANGE, duration=10.0, fs=20.0, cutoff=1.0, seed=1)}
+           "random": lambda: random_signal(*RANGE, duration=10.0, fs=10.0, cutoff=1.0, seed=1)}
 SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal")
 HANGER_SIGNALS = SIGNALS[1:]
 CONNECTORS = ("epls", "epls_variable", "network", "linear")
 LABELS = {"reference": "leaf stack (reference)", "epls": "EPLS, fixed length",
           "epls_variable": "EPLS, continuous length", "network": "network 3-15-1",
-          "linear": "linear spring-damper"}
-COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "linear": "C3"}
+          "linear": "linear spring-damper",
+          "epls_variable+friction": "EPLS, continuous length, hanger friction in the split"}
+COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "linear": "C3",
+          "epls_variable+friction": "C1"}
 MODEL = "elastic-nonlinear"
 TARGET_NRMSE = 0.05
 
@@ -179,13 +181,15 @@ def hangers_figure(frames, name, out):
     out.save_figure(fig, f"hangers_{name}.png")
 
 
-def split_figure(ref, pred, out):
+def split_figure(ref, frames, out):
     """Front share of the vertical load and force inclinations: hanger module vs leaf stack."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for df, kind in ((ref, "reference"), (pred, "epls_variable")):
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    for kind in ("reference", "epls_variable", "epls_variable+friction"):
+        df = frames[kind]
         x = df["seat_deflection"] * 1e3
         tot = df["front_vertical"] + df["rear_vertical"]
-        lab = "leaf stack" if kind == "reference" else "hanger module (clamped seat, stack EI)"
+        lab = {"reference": "leaf stack", "epls_variable": "hanger module, frictionless",
+               "epls_variable+friction": "hanger module, friction"}[kind]
         axes[0].plot(x, df["front_vertical"] / tot, ".", ms=3, color=COLORS[kind], label=lab)
         axes[1].plot(x, np.degrees(np.arctan2(-df["front_longitudinal"], df["front_vertical"])), ".", ms=3,
                      color=COLORS[kind], label=f"front, {lab}")
@@ -210,6 +214,11 @@ def main(argv=None) -> int:
     from exleaf.exudyn.suspension import load_suspension, simulate_suspension
 
     spec = load_suspension(SPEC)
+    import hashlib
+    import json
+
+    stack_text = STACK.read_text()
+    hanger_mu = float(json.loads(stack_text)["hangers"]["contact"]["friction"])
     sigs = {name: make() for name, make in RECORDS.items()}
     refs, ref_cost, origin = {}, {}, {}
     for name, sig in sigs.items():
@@ -217,7 +226,9 @@ def main(argv=None) -> int:
     laws, fits, notes, params = build_connectors(spec, refs["outer"], out)
 
     metrics = {"reference": {"model": "leaf stack (exleaf.exudyn.leafstack) in the fixed-chassis suspension",
-                             "origin": origin, "cost_s_per_s": ref_cost},
+                             "origin": origin, "cost_s_per_s": ref_cost,
+                             "spring_file_sha1_now": hashlib.sha1(stack_text.encode()).hexdigest(),
+                             "hanger_friction": hanger_mu},
                "outer_fit_nrmse": fits, "notes": notes, "records": {}, "cost_s_per_s": {}}
     frames_all = {}
     for name, sig in sigs.items():
@@ -233,6 +244,22 @@ def main(argv=None) -> int:
                 r, q = refs[name][s].to_numpy(), df[s].to_numpy()
                 m[s] = all_metrics(r, q, x) if s == "seat_force" else {"nrmse": nrmse(r, q)}
             metrics["records"][name][kind] = m
+        # the same continuous-EPLS run, its force split with the leaf stack's hanger friction
+        from exleaf.exudyn.suspension import chassis_attachment_forces
+
+        base = frames["epls_variable"]
+        hf = chassis_attachment_forces(spec.spring.geometry, base["seat_deflection"].to_numpy(),
+                                       base["seat_force"].to_numpy(), friction=hanger_mu)
+        fr = base.copy()
+        for s_ in HANGER_SIGNALS:
+            fr[s_] = hf[s_]
+        frames["epls_variable+friction"] = fr
+        metrics["cost_s_per_s"].setdefault("epls_variable+friction", {})[name] = \
+            metrics["cost_s_per_s"]["epls_variable"][name]
+        x = refs[name]["seat_deflection"].to_numpy()
+        metrics["records"][name]["epls_variable+friction"] = {
+            s_: (all_metrics(refs[name][s_].to_numpy(), fr[s_].to_numpy(), x) if s_ == "seat_force"
+                 else {"nrmse": nrmse(refs[name][s_].to_numpy(), fr[s_].to_numpy())}) for s_ in SIGNALS}
         frames_all[name] = frames
         loops_figure(frames, name, out)
         hangers_figure(frames, name, out)
@@ -241,7 +268,7 @@ def main(argv=None) -> int:
             for s in SIGNALS:
                 cols[f"{kind}_{s}"] = df[s].to_numpy()
         out.write_csv(pd.DataFrame(cols), f"curves_{name}.csv")
-    split_figure(refs["random"], frames_all["random"]["epls_variable"], out)
+    split_figure(refs["random"], frames_all["random"], out)
 
     # chassis free on its own mass: the motion the suspension gives (no leaf-stack counterpart)
     sig = sigs["random"]
@@ -267,10 +294,10 @@ def main(argv=None) -> int:
 
     # targets
     rnd = metrics["records"]["random"]
-    worst_epls = {k: max(rnd[k][s]["nrmse"] for s in ("front_vertical", "rear_vertical"))
-                  for k in ("epls", "epls_variable")}
+    epls_kinds = ("epls", "epls_variable", "epls_variable+friction")
+    worst_epls = {k: max(rnd[k][s]["nrmse"] for s in ("front_vertical", "rear_vertical")) for k in epls_kinds}
     worst_epls_long = {k: max(rnd[k][s]["nrmse"] for s in ("front_longitudinal", "rear_longitudinal"))
-                       for k in ("epls", "epls_variable")}
+                       for k in epls_kinds}
     outer = metrics["records"]["outer"]
     loop_ratio = {k: outer["linear"]["seat_force"]["nrmse"] / outer[k]["seat_force"]["nrmse"]
                   for k in ("epls", "epls_variable")}
@@ -314,16 +341,19 @@ def page(m, spec, params, laws):
     t = m["targets"]
     ev, el = t["epls_vertical_hanger_nrmse_random_max"], t["epls_longitudinal_hanger_nrmse_random_max"]
     ratio = t["linear_over_epls_nrmse_on_outer_loop"]
+    mu = m["reference"]["hanger_friction"]
+    mu = m["reference"]["hanger_friction"]
     verdict = [
-        f"- **EPLS hanger forces within 5 % NRMSE on the random record (vertical):** fixed length "
-        f"{_pct(ev['epls'])}, continuous length {_pct(ev['epls_variable'])} (worst of the two hangers) → "
-        + ("met." if all(t["epls_within_5pct_vertical"].values()) else "NOT met for all."),
-        f"- Longitudinal hanger forces on the random record: fixed {_pct(el['epls'])}, continuous "
-        f"{_pct(el['epls_variable'])} (worst hanger) → "
-        + ("within 5 %." if all(t["epls_within_5pct_all_hanger_forces"].values()) else
-           "NOT within 5 %: see the hanger-split figure; the hanger module's frictionless contact "
-           "normals miss the leaf stack's hanger friction (μ = 0.1 in the spring file), which tilts "
-           "the force by up to ±5.7° as the end slides."),
+        "- **EPLS hanger forces within 5 % NRMSE on the random record, vertical** (worst of the two "
+        f"hangers): fixed length {_pct(ev['epls'])}, continuous length {_pct(ev['epls_variable'])} → "
+        + ", ".join(f"{LABELS[k]}: {'met' if v else 'NOT met'}" for k, v in t["epls_within_5pct_vertical"].items())
+        + ".",
+        f"- **Longitudinal** hanger forces on the random record (worst hanger): fixed {_pct(el['epls'])}, "
+        f"continuous {_pct(el['epls_variable'])} with the hanger module's frictionless normals, "
+        f"{_pct(el['epls_variable+friction'])} when the split leans each force by the friction angle "
+        f"atan({mu:g}) against the slip → "
+        + ", ".join(f"{LABELS[k]}: {'within' if v else 'NOT within'} 5 %"
+                    for k, v in t["epls_within_5pct_all_hanger_forces"].items()) + ".",
         f"- **Linear spring-damper on the loops:** its seat-force NRMSE on the outer loop is "
         f"{ratio['epls']:.1f}× that of EPLS (fixed) and {ratio['epls_variable']:.1f}× that of EPLS "
         f"(continuous); its dissipated-energy error there is {_pct(t['linear_energy_error_outer'])}.",
@@ -336,6 +366,7 @@ def page(m, spec, params, laws):
         verdict.append(f"- Network: {m['notes'].get('network', 'not available')}.")
     lin = params["linear"]
     fit_rows = "\n".join(f"| {LABELS[k]} | {_pct(v)} |" for k, v in m["outer_fit_nrmse"].items())
+    sha = m["reference"]["spring_file_sha1_now"][:10]
     return f"""# Study 05: simplified suspension
 
 {__doc__}
@@ -346,7 +377,10 @@ NRMSE (rms error / reference range) against the leaf-stack counterpart; the hang
 the forces of the spring on the chassis at each hanger.  Cost: wall time per simulated second of
 the Exudyn suspension (Python force functions, chassis fixed) on this machine, in one run; the
 leaf stack's is its quasi-static solve (runs are cached, so its cost is that of the run that made
-the cache: {', '.join(f"{k}: {v}" for k, v in m['reference']['origin'].items())}).
+the cache: {', '.join(f"{k}: {v}" for k, v in m['reference']['origin'].items())}; spring file
+`data/springs/multileaf.json` sha1 {sha}… when this page was written).  The row "hanger friction
+in the split" is the continuous-EPLS run with its force split by `chassis_attachment_forces(...,
+friction={mu:g})`, μ the spring file's hanger friction.
 
 {chr(10).join(rows)}
 

@@ -16,7 +16,9 @@ Source
 
 Method
     1. Vehicle: ``data/vehicle/truck_4x2.json`` (12 t sprung mass; rear: the multileaf spring's
-       EPLS set on R = 40 mm hangers, front: the parabolic EPLS set on R = 50 mm hangers).
+       EPLS set on R = 40 mm hangers, front: the parabolic EPLS set on R = 50 mm hangers; linear
+       shock absorbers beside the springs, without which class C at 20 m/s threw the springs
+       past their free state and the fixed-step solver failed).
     2. Connectors per spring: ``epls`` (fixed loaded length, compiled and Python force function),
        ``epls_variable`` (continuous loaded length from the hanger module), ``network`` (a
        rate-independent 3-15-1 network trained on the spring's EPLS outer loop and an EPLS
@@ -254,9 +256,17 @@ def summary_figure(metrics, keys, out):
     out.save_figure(fig, "summary.png")
 
 
+def _fit_text(fitted):
+    parts = []
+    for k, v in fitted.items():
+        if k.startswith("network_"):
+            parts += [f"{rec} {100 * x:.2f} %" for rec, x in v.items()]
+    return ", ".join(parts) or "no network"
+
+
 def page(m, keys, spec):
     rows = ["| road | connector | a_rms [m/s²] | a_w [m/s²] | Δa_w | max hanger range [kN] | DEL rear [kN] | "
-            "ΔDEL rear | DEL front [kN] | lift-off [s] | real-time factor |",
+            "ΔDEL rear | DEL front [kN] | lift-off [s] | real-time factor (wall / CPU) |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for rname, per in m["runs"].items():
         base = per.get(BASELINE)
@@ -271,7 +281,7 @@ def page(m, keys, spec):
             rows.append(f"| {rname} | {LABELS[ck]} | {r['a_rms']:.3f} | {r['a_w']:.3f} | {100 * da:+.1f} % | "
                         f"{r['hanger_vertical_range_max'] / 1e3:.1f} | {r['del_rear_axle_vertical_max'] / 1e3:.2f} | "
                         f"{100 * dd:+.1f} % | {r['del_front_axle_vertical_max'] / 1e3:.2f} | {r['lift_off_s']:.2f} | "
-                        f"{r['real_time_factor']:.1f} |")
+                        f"{r['real_time_factor']:.1f} / {r['real_time_factor_cpu']:.1f} |")
     rtf = m["real_time_factor_20s_ISO_B_20mps"]
     def fmt(v):
         return "failed" if v is None else f"{v:.1f}"
@@ -309,13 +319,16 @@ cycle per second.
 
 {chr(10).join(rows)}
 
-Fitted baselines: {m['fitted']}.  Notes: {m['notes'] or 'none'}.
+Fitted baselines (least squares on each spring's EPLS outer loop at 1.5 Hz): front k =
+{m['fitted']['linear_front']['k']:.4g} N/m, c = {m['fitted']['linear_front']['c']:.4g} N·s/m; rear k =
+{m['fitted']['linear_rear']['k']:.4g} N/m, c = {m['fitted']['linear_rear']['c']:.4g} N·s/m.  Network fit
+(NRMSE on its training records): {_fit_text(m['fitted'])}.  Notes: {m['notes'] or 'none'}.
 
 ## Limits
 
-Point-contact tyres (no enveloping; wavelengths below 1 m removed from the random roads), no
-shock absorbers (the springs' own hysteresis and the linear baseline's c are the only suspension
-damping), rigid guides (no axle wind-up or compliance), the seat-point acceleration of the rigid
+Point-contact tyres (no enveloping; wavelengths below 1 m removed from the random roads), linear
+viscous shock absorbers (from the data file) beside the springs' own hysteresis and the linear
+baseline's c, rigid guides (no axle wind-up or compliance), the seat-point acceleration of the rigid
 chassis stands in for the seat (no seat or cab suspension), left and right tracks uncorrelated.
 
 Figures: `summary.png`, `ride_*.png`; data: `runs.csv`, `metrics.json`.

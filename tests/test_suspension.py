@@ -157,3 +157,44 @@ def test_bad_data_files_are_refused(tmp_path, spec):
         exs.connector_law(spec.spring, "magic")
     with pytest.raises(ExleafError, match="chassis"):
         exs.simulate_suspension(spec, exs.connector_law(spec.spring, "epls"), *_ramp(), chassis="floating")
+
+
+def test_leafstack_frame_in_suspension_convention():
+    """The rig reports forces on the spring (rig frame); the suspension forces on the chassis."""
+    import pandas as pd
+
+    from exleaf.exudyn.suspension_leafstack import rig_to_suspension
+
+    rig = pd.DataFrame({"time": [0.0, 1.0], "displacement": [-0.02, -0.04], "force": [-2e4, -4e4],
+                        "front_force_x": [2e3, 3e3], "front_force_y": [9e3, 1.8e4],
+                        "rear_force_x": [-2.5e3, -3.5e3], "rear_force_y": [1.1e4, 2.2e4],
+                        "front_contact_x": [0.5, 0.49], "rear_contact_x": [-0.47, -0.46],
+                        "loaded_length": [0.97, 0.95]})
+    df = rig_to_suspension(rig)
+    assert np.allclose(df.front_vertical + df.rear_vertical, -df.seat_force)
+    # the hanger pushes the spring's front end forwards, so the spring pulls the chassis rearwards
+    assert np.all(df.front_longitudinal < 0) and np.all(df.rear_longitudinal > 0)
+    # the same sign as the hanger module's split (arc hangers lean the forces towards the seat)
+    g = _geometry("arc", 0.04)
+    out = exs.chassis_attachment_forces(g, df.seat_deflection.to_numpy(), df.seat_force.to_numpy())
+    assert np.all(np.sign(out["front_longitudinal"]) == np.sign(df.front_longitudinal))
+    assert np.all(np.sign(out["rear_longitudinal"]) == np.sign(df.rear_longitudinal))
+
+
+def test_hanger_friction_leans_the_forces_and_keeps_the_vertical_sum():
+    g = _geometry("arc", 0.05)
+    t = np.linspace(0, 1, 21)
+    delta = -0.04 + 0.03 * np.cos(2 * np.pi * t)          # compress first, then release
+    F = 1.0e6 * delta
+    mu = 0.1
+    s = exs.compression_direction(delta)
+    assert s[1] == 1 and s[15] == -1 and s[0] == 1
+    out = exs.chassis_attachment_forces(g, delta, F, friction=mu)
+    ref = exs.chassis_attachment_forces(g, delta, F)
+    assert np.allclose(out["front_vertical"] + out["rear_vertical"], -F, rtol=1e-12)
+    # the force on the chassis leans by the friction angle, towards the seat less when compressing
+    th = ref["front_angle"]
+    assert np.allclose(out["front_angle"], th - s * np.arctan(mu), atol=1e-12)
+    assert np.allclose(-out["front_longitudinal"] / out["front_vertical"], np.tan(th - s * np.arctan(mu)))
+    with pytest.raises(ExleafError):
+        exs.chassis_attachment_forces(g, delta, F, friction=-0.1)

@@ -52,7 +52,8 @@ Data file (``data/suspension/*.json``), paths relative to the file
                 "network": "path/to/model.json",          # optional trained network
                 "hangers": "../hangers/x.json" | {...},    # hanger file or inline
                 "beam": {"camber_radius": m, "seat": "clamped", "clamp_half_length": m}
-                        | {"stack": "../springs/x.json"}},  # geometry from a leaf-stack file
+                        | {"stack": "../springs/x.json"},  # geometry from a leaf-stack file
+                "hanger_friction": mu},                   # optional, splitting the force
      "axle": {"mass": kg, "inertia": [Ixx, Iyy, Izz]},
      "chassis": {"mass": kg, "inertia": [Ixx, Iyy, Izz]}}
 """
@@ -163,12 +164,22 @@ class SpringMount:
         Linear spring-damper baseline at the hangers' layout.
     network : Path or None
         A trained network model file.
+    hanger_friction : float
+        Coulomb coefficient between the spring's ends and the hangers, used when splitting
+        the connector force (:func:`chassis_attachment_forces`); 0: frictionless normals.
     """
 
     params: EPLSParams
     geometry: HangerGeometry
     linear: LinearParams | None = None
     network: Path | None = None
+    hanger_friction: float = 0.0
+
+    def __post_init__(self):
+        mu = _num("hanger_friction", self.hanger_friction)
+        if mu < 0:
+            raise ExleafError("hanger_friction must be >= 0")
+        object.__setattr__(self, "hanger_friction", mu)
 
     @property
     def layout(self):
@@ -180,7 +191,7 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
 
     Relative paths are resolved against ``base`` (the data file's folder).
     """
-    _check_keys(d, {"params", "linear", "network", "hangers", "beam", "note"}, "spring")
+    _check_keys(d, {"params", "linear", "network", "hangers", "beam", "hanger_friction", "note"}, "spring")
     for key in ("params", "hangers", "beam"):
         if key not in d:
             raise ExleafError(f"spring block needs '{key}'")
@@ -197,7 +208,7 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
         linear = LinearParams(k=d["linear"]["k"], c=d["linear"].get("c", 0.0), layout=hangers.layout,
                               source=d["linear"].get("source", "data file"))
     network = base / d["network"] if "network" in d else None
-    return SpringMount(params, geometry, linear, network)
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction", 0.0))
 
 
 def _geometry_from_dict(beam: dict, hangers: Hangers, base: Path) -> HangerGeometry:
@@ -311,7 +322,25 @@ def static_deflection(law, force: float, x_max: float = -0.3) -> float:
 
 # ----------------------------------------------------------------------------- hanger split
 
-def chassis_attachment_forces(geometry: HangerGeometry, delta, force) -> dict:
+def compression_direction(delta) -> np.ndarray:
+    """+1 where the seat deflection is being compressed (δ falling), −1 where released.
+
+    Each sample takes the direction of the step that reached it; samples that did not move
+    keep the last direction (the first ones the first direction seen).
+    """
+    d = np.asarray(delta, dtype=float)
+    step = np.sign(-np.diff(d, prepend=d[:1]))
+    idx = np.where(step != 0, np.arange(d.size), 0)
+    np.maximum.accumulate(idx, out=idx)
+    out = step[idx]
+    nz = np.flatnonzero(step)
+    if nz.size:
+        out[: nz[0]] = step[nz[0]]
+    return out
+
+
+def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: float = 0.0,
+                              direction=None) -> dict:
     """Forces of the spring on the chassis at the two hangers (vehicle frame, see module notes).
 
     Parameters
@@ -321,6 +350,17 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force) -> dict:
         Seat deflection [m] (compression negative).
     force : array_like
         Connector force [N] (compression negative).
+    friction : float
+        Coulomb coefficient μ between spring ends and hangers (0: the hanger module's
+        frictionless contact normals).  With μ > 0 each hanger force leans from its contact
+        normal by the friction angle ``atan(μ)``, against the spring end's slip: as the spring is
+        compressed and flattens its ends slide outwards, so the force on the spring turns
+        inwards (towards the seat) and the force on the chassis outwards; on release the other
+        way.  The split is solved again with the leaning directions, so the vertical forces
+        still sum to the seat force.  Sticking after a reversal is not modelled (the lean
+        switches at once).
+    direction : array_like, optional
+        +1 compressing, −1 releasing, per sample (default :func:`compression_direction`).
 
     Returns
     -------
@@ -333,18 +373,56 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force) -> dict:
     """
     d = np.asarray(delta, dtype=float)
     F = np.asarray(force, dtype=float)
-    hf = geometry.hanger_forces(d, F)
     st = geometry.state(d)
-    (fx, fz), (rx, rz) = hf["front"], hf["rear"]
+    if friction == 0.0:
+        hf = geometry.hanger_forces(d, F)
+        (fx, fz), (rx, rz) = hf["front"], hf["rear"]
+        seat_x = hf["seat_x"]
+    else:
+        if not (np.isfinite(friction) and friction > 0):
+            raise ExleafError(f"hanger friction must be >= 0, got {friction}")
+        s = compression_direction(d) if direction is None else np.asarray(direction, dtype=float)
+        lean = -s * math.atan(float(friction))
+        (fx, fz), (rx, rz) = _leaning_split(geometry, st, F, lean)
+        seat_x = -(fx + rx)
     # rig frame -> vehicle frame (mirror z), then the reaction: the spring's force on the chassis
-    return {"front_vertical": np.asarray(fz, dtype=float) + 0.0 * d,
-            "front_longitudinal": -np.asarray(fx, dtype=float) + 0.0 * d,
-            "rear_vertical": np.asarray(rz, dtype=float) + 0.0 * d,
-            "rear_longitudinal": -np.asarray(rx, dtype=float) + 0.0 * d,
-            "seat_longitudinal": np.asarray(hf["seat_x"], dtype=float) + 0.0 * d,
+    zero = 0.0 * d
+    return {"front_vertical": np.asarray(fz, dtype=float) + zero,
+            "front_longitudinal": -np.asarray(fx, dtype=float) + zero,
+            "rear_vertical": np.asarray(rz, dtype=float) + zero,
+            "rear_longitudinal": -np.asarray(rx, dtype=float) + zero,
+            "seat_longitudinal": np.asarray(seat_x, dtype=float) + zero,
             "loaded_length": np.asarray(st.L, dtype=float),
-            "front_angle": np.arctan2(st.front_normal[0], st.front_normal[1]),
-            "rear_angle": np.arctan2(-np.asarray(st.rear_normal[0]), st.rear_normal[1])}
+            "front_angle": np.arctan2(fx, fz) + zero,
+            "rear_angle": np.arctan2(-np.asarray(rx), rz) + zero}
+
+
+def _leaning_split(geometry: HangerGeometry, st, F, lean):
+    """Hanger forces on the spring (rig frame) with both directions turned by ``lean`` [rad].
+
+    The same equilibrium as :meth:`HangerGeometry.hanger_forces` (pinned seat: vertical and
+    moment balance about the seat; clamped seat: vertical shares by the cantilevers'
+    stiffnesses), for the contact normals turned towards the seat by ``lean``.
+    """
+    nf, nr = st.front_normal, st.rear_normal
+    tf = np.arctan2(nf[0], nf[1]) + lean        # front leans towards -x when lean < 0 ... by sign
+    tr = np.arctan2(-np.asarray(nr[0]), nr[1]) + lean
+    nfx, nfz = np.sin(tf), np.cos(tf)
+    nrx, nrz = -np.sin(tr), np.cos(tr)
+    if geometry.seat == "pinned":
+        rfx, rfz = st.front_contact[0], st.front_contact[1] - st.delta
+        rrx, rrz = st.rear_contact[0], st.rear_contact[1] - st.delta
+        mf = rfx * nfz - rfz * nfx
+        mr = rrx * nrz - rrz * nrx
+        det = nfz * mr - nrz * mf
+        Nf = -F * mr / det
+        Nr = F * mf / det
+    else:
+        c = geometry.clamp_half_length
+        kf, kr = (geometry.layout.a - c) ** -3, (geometry.layout.b - c) ** -3
+        Nf = -F * kf / (kf + kr) / nfz
+        Nr = -F * kr / (kf + kr) / nrz
+    return (Nf * nfx, Nf * nfz), (Nr * nrx, Nr * nrz)
 
 
 # ----------------------------------------------------------------------------- builders
@@ -384,10 +462,15 @@ class HangerSpring:
     seat_on_chassis: np.ndarray
     seat_on_axle: np.ndarray
     name: str = ""
+    hanger_friction: float = 0.0
 
-    def attachment_forces(self, delta, force) -> dict:
-        """:func:`chassis_attachment_forces` of this spring."""
-        return chassis_attachment_forces(self.geometry, delta, force)
+    def attachment_forces(self, delta, force, friction=None) -> dict:
+        """:func:`chassis_attachment_forces` of this spring (a deflection history in time order).
+
+        ``friction`` overrides the spring's ``hanger_friction`` (0: frictionless normals).
+        """
+        mu = self.hanger_friction if friction is None else friction
+        return chassis_attachment_forces(self.geometry, delta, force, friction=mu)
 
     def hanger_points(self, delta=0.0):
         """Hanger contact points in the chassis frame [m] (front, rear) at deflection ``delta``."""
@@ -399,7 +482,7 @@ class HangerSpring:
 
 def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, seat_on_chassis, seat_on_axle,
                           x0: float = 0.0, compiled: bool = False, mirror_state: bool = True,
-                          name: str = "leafSpring") -> HangerSpring:
+                          name: str = "leafSpring", hanger_friction: float = 0.0) -> HangerSpring:
     """Add a leaf spring between the axle seat and the hangers on the chassis.
 
     Parameters
@@ -420,13 +503,17 @@ def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, sea
     mirror_state : bool
         Compiled connector only: also copy the state into the data node each step, if the
         installed :func:`~exleaf.exudyn.connector.add_leaf_spring` offers the choice.
+    name : str
+        Name of the connector object.
+    hanger_friction : float
+        Friction coefficient used to split the force between the hangers (outputs only).
     """
     seat_c = np.asarray(seat_on_chassis, dtype=float)
     seat_a = np.asarray(seat_on_axle, dtype=float)
     extra = {"mirror_state": mirror_state} if "mirror_state" in _CONNECTOR_OPTIONS else {}
     spring = add_leaf_spring(mbs, law, bodies=[chassis, axle], local_positions=[seat_c.tolist(), seat_a.tolist()],
                              axis=[0.0, 0.0, -1.0], free_length=0.0, x0=x0, compiled=compiled, name=name, **extra)
-    return HangerSpring(spring, geometry, seat_c, seat_a, name)
+    return HangerSpring(spring, geometry, seat_c, seat_a, name, float(hanger_friction))
 
 
 # ----------------------------------------------------------------------------- the suspension
@@ -487,7 +574,7 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     add_guide(mbs, chassis_body, axle_body, [0.0, 0.0, z_seat_axle])
     hs = add_spring_on_hangers(mbs, law, spec.spring.geometry, chassis_body, axle_body,
                                [0.0, 0.0, -SEAT_DROP], [0.0, 0.0, 0.0], x0=delta0, compiled=compiled,
-                               name="suspensionLeafSpring")
+                               name="suspensionLeafSpring", hanger_friction=spec.spring.hanger_friction)
 
     # actuator under the axle: its vertical coordinate follows the record
     n_ground = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))

@@ -324,7 +324,7 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
             springs[name, side] = add_spring_on_hangers(
                 mbs, laws[name], ax.spring.geometry, chassis, body,
                 seat_on_chassis, [0.0, ys, 0.0], x0=delta0[name], compiled=compiled,
-                mirror_state=False, name=f"leaf_{name}_{side}")
+                mirror_state=False, name=f"leaf_{name}_{side}", hanger_friction=ax.spring.hanger_friction)
             if ax.damper > 0:
                 _add_damper(mbs, chassis, body, seat_on_chassis, [0.0, ys, 0.0], ax.damper)
             obj, uf = _add_tyre(mbs, ground, body, sign * 0.5 * ax.track, ax.tyre, ax.wheel_radius,
