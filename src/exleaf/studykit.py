@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import atomic_write_text, frame_to_csv_text, read_record  # noqa: E402
+from .io import atomic_write_text, default_file_mode, frame_to_csv_text, read_record  # noqa: E402
 from .paths import data_dir, results_dir  # noqa: E402
 
 
@@ -57,6 +57,7 @@ class StudyOutput:
         os.close(fd)
         try:
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+            os.chmod(tmp, default_file_mode())
             os.replace(tmp, target)
         finally:
             if os.path.exists(tmp):
