@@ -17,18 +17,23 @@ Source
 Method
     1. Suspension: ``data/suspension/multileaf_rig.json`` (the multileaf spring of
        ``data/springs/multileaf.json`` at the seed's normal layout on R = 40 mm arc hangers).
-       Chassis fixed (a rig), the actuator under the axle follows two records: the outer loop
-       (2 cycles of 2 s over the working range -75 … -15 mm) and a band-limited random record
-       (10 s, cut-off 1 Hz, same range).
+       Chassis fixed (a rig), the actuator under the axle follows the records: the outer loop
+       (2 cycles of 2 s over the working range -75 … -15 mm), the same loop 5x slower and 4x
+       faster (0.1 Hz, 2 Hz), and a band-limited random record (10 s, cut-off 1 Hz, same
+       range).  A signal-1 record (minor loops about -55 and -35 mm) trains the second network
+       only.
     2. Reference: the leaf-stack model with its seat clamped to the driven axle and its hangers
        on the fixed chassis (``exleaf.exudyn.suspension_leafstack``; with the chassis fixed that
        quasi-static rig is the suspension's high-fidelity counterpart).  Its runs are cached in
-       ``results/simplified_suspension/reference_<record>.csv`` (``--rerun-reference`` redoes them).
+       ``results/simplified_suspension/reference_<record>.csv`` (``--rerun-reference`` redoes them);
+       being quasi-static and rate independent, its forces on the slow and fast loops are those
+       of the outer loop on a scaled clock.
     3. Connectors, all fitted to the reference's outer loop only: ``epls`` (elastic-nonlinear
        EPLS identified by ``exleaf.identify`` on x), ``epls_variable`` (EPLS in ξ = s(x)·x with the
        hanger module's spans, identified on ξ), ``network`` (a rate-independent turning-point
-       network 3-15-1 trained by ``exleaf.training`` on the same loop), ``linear`` (k and c by
-       least squares of F = k·x + c·v on the same loop).
+       network 3-15-1 trained by ``exleaf.training`` on the same loop), ``network2`` (the same
+       trained on the outer loop and signal 1), ``linear`` (k and c by least squares of
+       F = k·x + c·v on the 0.5 Hz outer loop).
     4. Each connector in the Exudyn suspension on both records; hanger forces from the hanger
        module; metrics (``exleaf.metrics``) against the reference; cost per simulated second.
        Also a run with the chassis free on its own mass (random record) to show the axle and
@@ -55,22 +60,29 @@ from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.metrics import all_metrics, nrmse
 from exleaf.params import LinearParams, params_to_json
 from exleaf.paths import data_dir
-from exleaf.signals import outer_loop, random_signal
+from exleaf.signals import Signal, outer_loop, random_signal, signal1
 from exleaf.studykit import StudyOutput
 
 SPEC = data_dir() / "suspension" / "multileaf_rig.json"
 STACK = data_dir() / "springs" / "multileaf.json"
 RANGE = (-0.075, -0.015)
 RECORDS = {"outer": lambda: outer_loop(*RANGE, period=2.0, cycles=2, fs=30.0),
-           "random": lambda: random_signal(*RANGE, duration=10.0, fs=10.0, cutoff=1.0, seed=1)}
+           "random": lambda: random_signal(*RANGE, duration=10.0, fs=20.0, cutoff=1.0, seed=1),
+           "signal1": lambda: signal1([-0.055, -0.035], [0.005, 0.015], period=1.0, cycles=2, fs=30.0)}
+#: The outer loop run 5x slower and 4x faster: the leaf stack is quasi-static and rate
+#: independent, so its forces at the same displacements are the outer run's.
+RATE_VARIANTS = {"outer_0.1Hz": 5.0, "outer_2Hz": 0.25}
+#: Records the connectors are evaluated on (signal1 only trains the second network).
+EVALUATED = ("outer", "outer_0.1Hz", "outer_2Hz", "random")
 SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal")
 HANGER_SIGNALS = SIGNALS[1:]
-CONNECTORS = ("epls", "epls_variable", "network", "linear")
+CONNECTORS = ("epls", "epls_variable", "network", "network2", "linear")
 LABELS = {"reference": "leaf stack (reference)", "epls": "EPLS, fixed length",
-          "epls_variable": "EPLS, continuous length", "network": "network 3-15-1",
+          "epls_variable": "EPLS, continuous length", "network": "network 3-15-1 (outer loop)",
+          "network2": "network 3-15-1 (outer loop + signal 1)",
           "linear": "linear spring-damper",
           "epls_variable+friction": "EPLS, continuous length, hanger friction in the split"}
-COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "linear": "C3",
+COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "network2": "C5", "linear": "C3",
           "epls_variable+friction": "C1"}
 MODEL = "elastic-nonlinear"
 TARGET_NRMSE = 0.05
@@ -107,16 +119,16 @@ def fit_linear(t, x, F, layout):
                         source="least squares F = k x + c v on the leaf-stack outer loop (study 05)")
 
 
-def train_network(t, x, F):
+def train_network(records):
     from exleaf.training import TrainingOptions, train_network as train
 
-    law, rep = train([(t, x, F, "outer")], kind="rate-independent", architecture="3-15-1",
-                     options=TrainingOptions(seed=0, restarts=3))
-    return law, rep
+    return train(records, kind="rate-independent", architecture="3-15-1",
+                 options=TrainingOptions(seed=0, restarts=3))
 
 
-def build_connectors(spec, ref_outer, out):
-    """Fit every connector kind to the reference's outer loop; returns {kind: law}, notes."""
+def build_connectors(spec, ref_outer, ref_signal1, out):
+    """Fit every connector kind to the reference's outer loop (the second network also to
+    signal 1); returns {kind: law}, fit NRMSEs, notes, parameters."""
     from exleaf.exudyn.suspension import connector_law
 
     t = ref_outer["time"].to_numpy()
@@ -133,12 +145,15 @@ def build_connectors(spec, ref_outer, out):
                             source="identified on xi = s(x) x of the leaf-stack outer loop (study 05)")
     laws["epls_variable"] = connector_law(spec.spring, "epls_variable", p_var)
     fits["epls_variable"] = rep_v.nrmse
-    try:
-        law, rep_n = train_network(t, x, F)
-        laws["network"] = law
-        fits["network"] = nrmse(F, law.simulate(x, t))
-    except Exception as e:  # the network part is optional: say why it is missing
-        notes["network"] = f"not trained: {e}"
+    s1 = (ref_signal1["time"].to_numpy(), ref_signal1["seat_deflection"].to_numpy(),
+          ref_signal1["seat_force"].to_numpy(), "signal1")
+    for kind, records in (("network", [(t, x, F, "outer")]), ("network2", [(t, x, F, "outer"), s1])):
+        try:
+            law, _rep = train_network(records)
+            laws[kind] = law
+            fits[kind] = nrmse(F, law.simulate(x, t))
+        except Exception as e:  # the network part is optional: say why it is missing
+            notes[kind] = f"not trained: {e}"
     p_lin = fit_linear(t, x, F, layout)
     laws["linear"] = connector_law(spec.spring, "linear", p_lin)
     fits["linear"] = nrmse(F, laws["linear"].simulate(x, t))
@@ -223,7 +238,14 @@ def main(argv=None) -> int:
     refs, ref_cost, origin = {}, {}, {}
     for name, sig in sigs.items():
         refs[name], ref_cost[name], origin[name] = get_reference(name, sig, out, args.rerun_reference)
-    laws, fits, notes, params = build_connectors(spec, refs["outer"], out)
+    laws, fits, notes, params = build_connectors(spec, refs["outer"], refs["signal1"], out)
+    for name, factor in RATE_VARIANTS.items():
+        base = sigs["outer"]
+        sigs[name] = Signal(base.time * factor, base.displacement, name)
+        refs[name] = refs["outer"].assign(time=base.time * factor)
+        ref_cost[name] = ref_cost["outer"] / factor
+        origin[name] = "outer reference on a scaled clock (quasi-static, rate independent)"
+    sigs = {k: sigs[k] for k in EVALUATED}
 
     metrics = {"reference": {"model": "leaf stack (exleaf.exudyn.leafstack) in the fixed-chassis suspension",
                              "origin": origin, "cost_s_per_s": ref_cost,
@@ -299,8 +321,11 @@ def main(argv=None) -> int:
     worst_epls_long = {k: max(rnd[k][s]["nrmse"] for s in ("front_longitudinal", "rear_longitudinal"))
                        for k in epls_kinds}
     outer = metrics["records"]["outer"]
-    loop_ratio = {k: outer["linear"]["seat_force"]["nrmse"] / outer[k]["seat_force"]["nrmse"]
+    loops = [r for r in EVALUATED if r.startswith("outer")]
+    loop_ratio = {k: {r: metrics["records"][r]["linear"]["seat_force"]["nrmse"]
+                      / metrics["records"][r][k]["seat_force"]["nrmse"] for r in loops}
                   for k in ("epls", "epls_variable")}
+    linear_energy = {r: metrics["records"][r]["linear"]["seat_force"]["energy_error"] for r in loops}
     metrics["targets"] = {
         "epls_vertical_hanger_nrmse_random_max": worst_epls,
         "epls_longitudinal_hanger_nrmse_random_max": worst_epls_long,
@@ -308,15 +333,18 @@ def main(argv=None) -> int:
         "epls_within_5pct_all_hanger_forces": {k: max(v, worst_epls_long[k]) <= TARGET_NRMSE
                                                for k, v in worst_epls.items()},
         "linear_over_epls_nrmse_on_outer_loop": loop_ratio,
-        "linear_energy_error_outer": outer["linear"]["seat_force"]["energy_error"],
+        "linear_energy_error_outer": linear_energy,
     }
-    net_wins = []
-    if "network" in laws:
+    net_wins = {}
+    for net in ("network", "network2"):
+        if net not in laws:
+            continue
+        net_wins[net] = []
         for rec, per in metrics["records"].items():
             for s in SIGNALS:
                 best_epls = min(per["epls"][s]["nrmse"], per["epls_variable"][s]["nrmse"])
-                if per["network"][s]["nrmse"] < best_epls:
-                    net_wins.append(f"{rec}/{s}")
+                if per[net][s]["nrmse"] < best_epls:
+                    net_wins[net].append(f"{rec}/{s}")
     metrics["targets"]["network_beats_epls"] = net_wins
     out.write_metrics(metrics)
     out.write_page(page(metrics, spec, params, laws))
@@ -354,16 +382,28 @@ def page(m, spec, params, laws):
         f"atan({mu:g}) against the slip → "
         + ", ".join(f"{LABELS[k]}: {'within' if v else 'NOT within'} 5 %"
                     for k, v in t["epls_within_5pct_all_hanger_forces"].items()) + ".",
-        f"- **Linear spring-damper on the loops:** its seat-force NRMSE on the outer loop is "
-        f"{ratio['epls']:.1f}× that of EPLS (fixed) and {ratio['epls_variable']:.1f}× that of EPLS "
-        f"(continuous); its dissipated-energy error there is {_pct(t['linear_energy_error_outer'])}.",
+        "- **Linear spring-damper on the loops** (seat-force NRMSE relative to EPLS fixed / "
+        "continuous; dissipated-energy error): "
+        + "; ".join(f"{r}: {ratio['epls'][r]:.1f}× / {ratio['epls_variable'][r]:.1f}×, energy "
+                    f"{_pct(t['linear_energy_error_outer'][r])}" for r in ratio["epls"])
+        + ".  Fitted at 0.5 Hz it matches the loop's energy there; the leaf stack's loop does not "
+        "change with rate, the damper's does.",
     ]
-    if "network" in laws:
-        verdict.append("- **Network vs EPLS:** " + (
-            "the network beats both EPLS variants on " + ", ".join(t["network_beats_epls"]) + "."
-            if t["network_beats_epls"] else "the network does not beat EPLS on any record or signal."))
-    else:
-        verdict.append(f"- Network: {m['notes'].get('network', 'not available')}.")
+    for net in ("network", "network2"):
+        if net in laws:
+            wins = t["network_beats_epls"][net]
+            by_record = {}
+            for w in wins:
+                rec, sig = w.split("/")
+                by_record.setdefault(rec, []).append(sig)
+            text = "; ".join(f"{rec}: " + ("all signals" if len(v) == len(SIGNALS) else ", ".join(v))
+                             for rec, v in by_record.items())
+            verdict.append(f"- **{LABELS[net]} vs EPLS:** " + (
+                f"beats both EPLS variants on {text} (the outer loops are its training record)." if wins else
+                "does not beat EPLS on any record or signal.") + " Random record: seat-force NRMSE "
+                + _pct(m["records"]["random"][net]["seat_force"]["nrmse"]) + ".")
+        else:
+            verdict.append(f"- {LABELS[net]}: {m['notes'].get(net, 'not available')}.")
     lin = params["linear"]
     fit_rows = "\n".join(f"| {LABELS[k]} | {_pct(v)} |" for k, v in m["outer_fit_nrmse"].items())
     sha = m["reference"]["spring_file_sha1_now"][:10]
