@@ -305,8 +305,13 @@ def _static_settings(n_steps: int, duration: float):
     ss.staticSolver.loadStepDuration = float(duration)
     ss.staticSolver.adaptiveStep = True
     ss.staticSolver.minimumStepSize = 1e-6 * float(duration) / max(n_steps, 1)
-    ss.staticSolver.newton.relativeTolerance = 1e-7
-    ss.staticSolver.newton.absoluteTolerance = 1e-3
+    # the numerical Jacobian of the Python contact functions has a noise floor near 1e-8
+    # relative: tighter tolerances stall Newton there (EXUDYN_NOTES §7)
+    ss.staticSolver.newton.relativeTolerance = 1e-6
+    ss.staticSolver.newton.absoluteTolerance = 1.0
+    ss.staticSolver.adaptiveStepRecoveryIterations = 25
+    ss.staticSolver.adaptiveStepRecoverySteps = 2
+    ss.staticSolver.adaptiveStepIncrease = 2.0
     ss.staticSolver.newton.maxIterations = 30
     ss.staticSolver.newton.useModifiedNewton = False
     ss.staticSolver.verboseMode = VERBOSE
@@ -560,3 +565,43 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         info = dict(rig.info, status_changes=rec.changes, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
         return df, info
     return df
+
+
+#: Sample rate of the rig's signals [Hz]: one static load step per sample.
+RIG_SAMPLE_RATE = 5.0
+#: Default sensor noise of ``--noise``: load cell [N] and displacement transducer [m] (1 sigma).
+DEFAULT_NOISE = (30.0, 2e-5)
+
+
+def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hanger_friction=None,
+              sample_rate: float = RIG_SAMPLE_RATE, seed: int = 0, return_info: bool = False):
+    """The rig record of a named spring, layout and signal (what ``exleaf rig`` writes).
+
+    Parameters
+    ----------
+    spring : str, Path or SpringStack
+        Spring name (``multileaf``, ``parabolic``), JSON path, or a description.
+    layout : str or Layout
+        Layout name (``normal``, ``min``, ``pos1`` ... ``pos5``), ``"A,B"`` or a Layout.
+    signal : str
+        ``outer``, ``outer_f<ratio>``, ``signal1`` or ``random``, scaled to the spring's
+        ``working_range``.
+    noise : tuple or None
+        (force_std [N], displacement_std [m]); see :data:`DEFAULT_NOISE`.
+    hanger_radius, hanger_friction : float, optional
+        Override the spring file's hangers.
+    sample_rate : float
+        Signal sample rate [Hz] at the base frequency (``outer_f2`` has twice as many samples
+        per second, the same per cycle).
+    seed : int
+        Seed of the random signal and of the noise.
+    """
+    from ..rig_layouts import get_layout
+    from ..signals import named_signal
+    from ..stack import SpringStack, load_spring
+
+    spec = spring if isinstance(spring, SpringStack) else load_spring(spring)
+    lay = layout if isinstance(layout, Layout) else get_layout(layout)
+    sig = named_signal(signal, *spec.working_range, fs=sample_rate, seed=seed)
+    return run_rig(spec, lay, sig.time, sig.displacement, hanger_radius=hanger_radius,
+                   friction=hanger_friction, noise=noise, seed=seed, return_info=return_info)

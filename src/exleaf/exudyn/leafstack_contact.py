@@ -23,10 +23,10 @@ import math
 
 #: Normal force of the smoothed unilateral penalty law at zero gap [N]:
 #: N = kn*(sqrt(g² + eps²) - g)/2 with eps = 2*N0/kn.
-N_AT_ZERO_GAP = 20.0
+N_AT_ZERO_GAP = 100.0
 
 #: Half-width of the rounded corner of the friction law, relative to mu*N.
-CORNER = 0.1
+CORNER = 0.2
 
 
 def normal_force(gap: float, kn: float) -> float:

@@ -1,0 +1,44 @@
+"""``exleaf rig SPRING --layout NAME --signal NAME [--noise] [-o OUT.csv]``: the leaf-stack rig."""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import ExleafError
+from ..io import write_csv
+
+
+def register(sub) -> None:
+    p = sub.add_parser("rig", help="reference record from the high-fidelity leaf-stack model in Exudyn",
+                       description="Drive the seat of the leaf-stack spring model (ANCF leaves, frictional "
+                                   "leaf-to-leaf and hanger contact) through a rig signal, quasi-statically. "
+                                   "Writes time, displacement, force and the hanger forces and contact points "
+                                   "(SI, compression negative).")
+    p.add_argument("spring", help="spring name in data/springs (multileaf, parabolic) or a JSON path")
+    p.add_argument("--layout", default="normal",
+                   help="hanger layout: min, pos1, pos2, pos3, normal, pos4, pos5, or 'A,B' in m")
+    p.add_argument("--signal", default="outer", help="outer, outer_f<ratio> (e.g. outer_f2), signal1, random")
+    p.add_argument("--noise", action="store_true", help="add load-cell (30 N) and LVDT (0.02 mm) noise")
+    p.add_argument("--hanger-radius", type=float, help="hanger face radius [m] (0: knife edge)")
+    p.add_argument("--hanger-friction", type=float, help="friction coefficient on the hangers")
+    p.add_argument("--sample-rate", type=float, default=None, help="signal sample rate [Hz] (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random signal and the noise")
+    p.add_argument("-o", "--output", help="output CSV (default: standard output)")
+    p.add_argument("--info", action="store_true", help="print model size, steps and run time on stderr")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..exudyn.leafstack import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
+
+    fs = RIG_SAMPLE_RATE if args.sample_rate is None else args.sample_rate
+    if not fs > 0:
+        raise ExleafError(f"--sample-rate must be positive, got {fs}")
+    df, info = run_named(args.spring, args.layout, args.signal, noise=DEFAULT_NOISE if args.noise else None,
+                         hanger_radius=args.hanger_radius, hanger_friction=args.hanger_friction,
+                         sample_rate=fs, seed=args.seed, return_info=True)
+    write_csv(df, args.output)
+    if args.info:
+        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in info.items()),
+              file=sys.stderr)
+    return 0
