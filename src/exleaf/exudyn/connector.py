@@ -45,6 +45,7 @@ these from it and combine the results (``[error, recommended_step]`` for post-Ne
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -63,6 +64,7 @@ COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelat
 POSITION_MARKERS = frozenset({"BodyPosition", "NodePosition", "BodyRigid", "NodeRigid", "BodyMass"})
 
 _REGISTRY_KEY = "exleaf.leaf_springs"
+_SYMBOLIC_NAMES = itertools.count()
 _REJECT_ERROR = 1e10
 _SOS = exu.ConfigurationType.StartOfStep
 _CURRENT = exu.ConfigurationType.Current
@@ -380,8 +382,10 @@ class _Entry:
         # [b, d, x_y, F_y, c, w, k_e] of the current branch (see _branch_params), and [x_prev].
         # Short vectors: Exudyn 1.13.6 aborts when a named symbolic Vector of more than 7
         # entries is indexed.
-        self.vectors = (esym.Vector(f"exleafLeafSpring{self.id}branch{id(self)}", [0.0] * 7),
-                        esym.Vector(f"exleafLeafSpring{self.id}xprev{id(self)}", [0.0]))
+        # names must stay unique for the whole process: id(self) can be reused after a model is freed
+        uid = next(_SYMBOLIC_NAMES)
+        self.vectors = (esym.Vector(f"exleafLeafSpring{uid}branch", [0.0] * 7),
+                        esym.Vector(f"exleafLeafSpring{uid}xprev", [0.0]))
         self.set_x_prev = self.vectors[1].SetVector
         self.publish_from_state(self._s0)
         expr_force = _symbolic_epls(self.spring.law, *self.vectors)
