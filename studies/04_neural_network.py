@@ -17,7 +17,9 @@ Source
 Data
     The high-fidelity leaf-stack rig's records in ``data/rig`` (or ``--data``):
     ``multileaf_normal_outer.csv``, ``..._signal1.csv``, ``..._random.csv`` and the frequency
-    variants ``multileaf_normal_outer_f<ratio>.csv``.  Without them the study uses a stand-in:
+    variants ``multileaf_normal_outer_f<ratio>.csv`` (if these are missing, the measured outer
+    loop on a compressed time axis stands in for them: the quasi-static rig spring is rate
+    independent).  Without the rig records the study uses a stand-in:
     the same signals on the EPLS elastic-nonlinear law with sensor noise, and says so in every
     output (with an EPLS stand-in the gray-box network is trained on the true law, so that
     comparison is then favourable by construction).
@@ -55,7 +57,7 @@ STAND_IN = EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yiel
                       source="exleaf study 04 stand-in (issue 6)")
 STAND_IN_RANGE = (-0.12, -0.02)
 SENSOR_NOISE = (1e-5, 50.0)      # displacement [m], force [N] standard deviations of the stand-in
-EXTRA_NOISE_X = 3e-5             # displacement noise [m] added in the noise experiment
+EXTRA_VELOCITY_NOISE = 8.5e-4    # raw-velocity noise [m/s] the noise experiment adds (via displacement noise)
 FREQ_FALLBACK = (2.0, 4.0, 8.0)
 TOY_NOISE = 0.05                 # noise on the toy function's training targets [-]
 OPTS = TrainingOptions(seed=0, restarts=3, max_epochs=200, max_samples=8000)
@@ -80,7 +82,15 @@ def measured_records(user_data):
             if m:
                 recs[f"outer_f{float(m.group(1)):g}"] = _record_from_df(load_record(path.stem, user_data),
                                                                         f"outer_f{float(m.group(1)):g}")
-        return recs, f"leaf-stack rig records {SPRING}_*.csv in {folder}"
+        source = f"leaf-stack rig records {SPRING}_*.csv in {folder}"
+        if not any(n.startswith("outer_f") for n in recs):
+            o = recs["outer"]
+            for r in FREQ_FALLBACK:
+                recs[f"outer_f{r:g}"] = o._replace(time=o.time / r, name=f"outer_f{r:g}")
+            source += (f"; no frequency variants in the folder, so outer_f{{{', '.join(f'{r:g}' for r in FREQ_FALLBACK)}}} "
+                       "are the measured outer loop on a time axis divided by the ratio, force unchanged "
+                       "(the quasi-static rig spring is rate independent, seed Ch. 2)")
+        return recs, source
     law = EPLS(STAND_IN)
     rng = np.random.default_rng(2026)
     recs = {}
@@ -167,7 +177,9 @@ def exp_outer_vs_all(out, recs, rows):
 def exp_noise(out, recs, rows):
     """Figs 3.34–3.35: velocity noise and the four-point moving average."""
     rng = np.random.default_rng(34)
-    noisy = {n: recs[n]._replace(displacement=recs[n].displacement + rng.normal(0, EXTRA_NOISE_X, recs[n].time.size))
+    fs = 1.0 / float(np.median(np.diff(recs["signal1"].time)))
+    sigma_x = EXTRA_VELOCITY_NOISE / (np.sqrt(2.0) * fs)  # backward difference of white noise
+    noisy = {n: recs[n]._replace(displacement=recs[n].displacement + rng.normal(0, sigma_x, recs[n].time.size))
              for n in ("outer", "signal1")}
     res = {}
     preds = {}
@@ -177,8 +189,9 @@ def exp_noise(out, recs, rows):
         preds[w] = F
         roughness = float(np.sqrt(np.mean(np.diff(F, 2) ** 2)) / np.sqrt(np.mean(np.diff(recs["signal1"].force, 2) ** 2)))
         res[f"window {w}"] = {"nrmse_signal1": nrmse(recs["signal1"].force, F), "roughness_ratio": roughness}
-        rows.append(("noise", f"2-15-1 velocity window {w} (extra x noise {EXTRA_NOISE_X * 1e6:.0f} um)",
+        rows.append(("noise", f"2-15-1 velocity window {w} (extra x noise {sigma_x * 1e6:.0f} um)",
                      "signal1", res[f"window {w}"]["nrmse_signal1"]))
+    res["extra_displacement_noise_m"] = float(sigma_x)
     s = noisy["signal1"]
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
     k = slice(0, min(len(s.time), int(0.25 * len(s.time))))
@@ -186,7 +199,7 @@ def exp_noise(out, recs, rows):
     axes[0].plot(s.time[k], smoothed_velocity(s.displacement, s.time, 4)[k] * 1e3, "C0-", lw=1.0, label="4-point moving average")
     axes[0].set_xlabel("time [s]")
     axes[0].set_ylabel("velocity [mm/s]")
-    axes[0].set_title(f"Fig 3.34: velocity input (x noise {EXTRA_NOISE_X * 1e6:.0f} um added)")
+    axes[0].set_title(f"Fig 3.34: velocity input (x noise {sigma_x * 1e6:.0f} um added)")
     axes[0].legend(fontsize=8)
     axes[0].grid(alpha=0.3)
     for ax, w in zip(axes[1:], (1, 4)):
@@ -584,9 +597,14 @@ the others on the measured outer loop and signal 1.
 |---|{'---|' * (len(held) + 1)}
 {gb_rows}
 
+A gray-box network can be no more accurate than the EPLS that generated its data (mean
+{100 * m['graybox']['mean_nrmse']['EPLS (outer loop)']:.2f} % on these records): it helps a network whose trouble is coverage (the
+velocity input meets velocities it never saw), and it costs a network that already generalises
+from the measured records (rate-independent inputs) about that EPLS error.
+
 ## Other experiments
 
-- Velocity noise (Figs 3.34-3.35), {EXTRA_NOISE_X * 1e6:.0f} um extra displacement noise: without smoothing NRMSE
+- Velocity noise (Figs 3.34-3.35), {noise['extra_displacement_noise_m'] * 1e6:.0f} um extra displacement noise: without smoothing NRMSE
   {100 * noise['window 1']['nrmse_signal1']:.2f} %, force roughness {noise['window 1']['roughness_ratio']:.1f} x the
   measured; with the 4-point moving average {100 * noise['window 4']['nrmse_signal1']:.2f} % and
   {noise['window 4']['roughness_ratio']:.1f} x (roughness: rms second difference of the predicted force over that of the measured).
