@@ -33,6 +33,10 @@ def write_results_page(results: Path) -> Path:
     for folder in sorted(p for p in results.iterdir() if p.is_dir()):
         metrics_file = folder / "metrics.json"
         pngs = sorted(folder.glob("*.png"))
+        if (folder / "summary.md").is_file():  # a campaign's results folder
+            lines += [f"## {folder.name}", "", f"Campaign: [summary]({folder.name}/summary.md), "
+                      f"[HTML report]({folder.name}/report.html), [table]({folder.name}/runs.csv).", ""]
+            continue
         if not metrics_file.is_file() and not pngs:
             continue
         lines += [f"## {folder.name}", ""]

@@ -12,6 +12,8 @@ from ..report import write_results_page
 
 #: Studies that regenerate committed reference data; run only with ``--all`` or ``--only``.
 NOT_BY_DEFAULT = {"00_rig_data"}
+#: The ladder's campaign: every model on every record of the spring-only rung, as a table.
+LADDER_CAMPAIGN = "campaigns/spring_only.toml"
 
 
 def register(sub) -> None:
@@ -22,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("--only", nargs="+", metavar="NAME", help="run only these studies (file stem or its prefix)")
     p.add_argument("--all", action="store_true", help="also regenerate the reference data (slow)")
     p.add_argument("--list", action="store_true", help="list the studies and exit")
+    p.add_argument("--no-campaign", action="store_true",
+                   help=f"skip the ladder campaign ({LADDER_CAMPAIGN} -> results/campaign_spring_only)")
     p.set_defaults(func=run)
 
 
@@ -36,6 +40,23 @@ def _select(args):
             raise ExleafError(f"unknown study {', '.join(unknown)}; known: {', '.join(s.stem for s in scripts)}")
         return chosen
     return [s for s in scripts if args.all or s.stem not in NOT_BY_DEFAULT]
+
+
+def _run_ladder_campaign() -> bool:
+    """Run the spring-only ladder as a campaign (resumable: finished runs are skipped)."""
+    from ..campaign.runner import run_campaign
+
+    print(f"== campaign {LADDER_CAMPAIGN}", flush=True)
+    t0 = time.perf_counter()
+    try:
+        result = run_campaign(repo_root() / LADDER_CAMPAIGN, folder=results_dir() / "campaign_spring_only",
+                              progress=False, scaling=[])
+    except ExleafError as e:
+        print(f"   campaign: FAILED ({e})", flush=True)
+        return False
+    print(f"   campaign: {result['runs']} runs, {result['failed']} failed, in {time.perf_counter() - t0:.1f} s; "
+          f"report {result['folder']}/report.html", flush=True)
+    return result["failed"] == 0
 
 
 def run(args) -> int:
@@ -56,6 +77,9 @@ def run(args) -> int:
               flush=True)
         if rc != 0:
             failed.append(script.stem)
+    if not (args.no_campaign or args.only or args.data):
+        if not _run_ladder_campaign():
+            failed.append("campaign")
     results = results_dir()
     if results.is_dir():
         print(f"results page: {write_results_page(results)}")
