@@ -18,9 +18,11 @@ Method
     1. The high-fidelity leaf-stack rig (``exleaf.exudyn.leafstack``) drives each spring through
        its outer loop at the seed's normal layout (a = 510 mm, b = 478 mm) on knife-edge hangers
        (R = 0: the contact points stay put, the rig's fixed-length reference), and on circular
-       hangers of R = 50, 100 and 200 mm. The records come from ``data/rig`` (or ``--data``)
-       when a file ``<spring>_normal_outer_R<mm>.csv`` is there; otherwise the study runs the rig
-       and writes the record it used to ``results/hanger/rig_<spring>_R<mm>.csv``.
+       hangers of R = 50, 100 and 200 mm (the rig's standard outer loop, ``run_named``). The
+       records come from ``--data`` or ``data/rig`` when a file
+       ``<spring>_normal_outer_R<mm>.csv`` is there, else from this study's own earlier rig run
+       ``results/hanger/rig_<spring>_R<mm>.csv``; otherwise (or with ``--rerun-rig``) the study
+       runs the rig and writes that file.
     2. Both EPLS formulations are identified (``exleaf.identify``) from the knife-edge record only.
     3. On every curved hanger, with the same parameters, four predictions: ``fixed`` (plain EPLS,
        the free-state spans); ``continuous`` (EPLS in ξ, spans from the hanger module with the
@@ -57,7 +59,6 @@ from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.metrics import all_metrics
 from exleaf.params import TABLE_3_4, params_to_json
 from exleaf.paths import data_dir
-from exleaf.signals import outer_loop
 from exleaf.studykit import StudyOutput, loop_axes, record_path, study_args
 
 SPRINGS = ("multileaf", "parabolic")
@@ -67,7 +68,6 @@ CURVED = tuple(r for r in HANGER_FILES if r > 0)
 LENGTH_MODELS = ("fixed", "continuous", "continuous-design", "continuous-rigL")
 TARGET_CHANGE = 0.02      # loaded-length change above which the target applies
 TARGET_REDUCTION = 0.5    # continuous must remove at least this fraction of fixed's NRMSE
-OUTER = dict(period=20.0, cycles=2, fs=5.0)   # 200 samples: one rig load step each
 RIG_COLUMNS = ("time", "displacement", "force", "front_contact_x", "rear_contact_x")
 
 
@@ -75,22 +75,28 @@ def record_name(spring: str, radius_mm: int) -> str:
     return f"{spring}_normal_outer_R{radius_mm}"
 
 
-def get_record(spring, spec, radius_mm, user_data, out):
-    """The rig record (DataFrame) of ``spring`` on hangers of radius ``radius_mm``, and its origin."""
+def get_record(spring, radius_mm, user_data, out, rerun: bool):
+    """The rig record (DataFrame) of ``spring`` on hangers of radius ``radius_mm``, and its origin.
+
+    Looked for in ``--data`` (required there), then ``data/rig``, then this study's own earlier
+    rig run in ``results/hanger`` (unless ``rerun``); otherwise the rig is run now.
+    """
     name = record_name(spring, radius_mm)
     path = record_path(name, user_data)
     if path.is_file():
         return read_record(path, RIG_COLUMNS), f"record {path.name}"
     if user_data:
         raise ExleafError(f"--data {user_data} has no {path.name}")
-    from exleaf.exudyn.leafstack import run_rig
+    own = out.path(f"rig_{spring}_R{radius_mm}.csv")
+    if own.is_file() and not rerun:
+        return read_record(own, RIG_COLUMNS), f"leaf-stack rig record {own.name} (written by this study)"
+    from exleaf.exudyn.leafstack import run_named
 
-    sig = outer_loop(*spec.working_range, **OUTER)
     t0 = time.perf_counter()
-    df = run_rig(spec, TABLE_3_4["normal"], sig.time, sig.displacement, hanger_radius=radius_mm / 1e3)
-    print(f"   rig {spring} R={radius_mm} mm: {len(df)} steps in {time.perf_counter() - t0:.0f} s", flush=True)
-    out.write_csv(df, f"rig_{spring}_R{radius_mm}.csv")
-    return df, "leaf-stack rig run by this study"
+    df = run_named(spring, "normal", "outer", hanger_radius=radius_mm / 1e3)
+    print(f"   rig {spring} R={radius_mm} mm: {len(df)} samples in {time.perf_counter() - t0:.0f} s", flush=True)
+    out.write_csv(df, own.name)
+    return df, f"leaf-stack rig, outer loop, run by this study ({own.name})"
 
 
 def rig_spans(df, n_bins: int = 40):
@@ -123,6 +129,9 @@ def available_springs():
 
 
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    rerun = "--rerun-rig" in argv
+    argv = [a for a in argv if a != "--rerun-rig"]
     args = study_args(__doc__.splitlines()[0], argv)
     out = StudyOutput("hanger", args.out)
     from exleaf.stack import load_spring
@@ -136,7 +145,7 @@ def main(argv=None) -> int:
         hangers = {r: load_hangers(data_dir() / "hangers" / f"{f}.json") for r, f in HANGER_FILES.items()}
         records = {}
         for r in HANGER_FILES:
-            records[r] = get_record(spring, spec, r, args.data, out)
+            records[r] = get_record(spring, r, args.data, out, rerun)
         df0, origin0 = records[0]
         t0, x0, F0 = (df0[c].to_numpy() for c in ("time", "displacement", "force"))
         params = {}
