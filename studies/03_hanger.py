@@ -26,11 +26,21 @@ Method
     2. Both EPLS formulations are identified (``exleaf.identify``) from the knife-edge record only.
     3. On every curved hanger, with the same parameters, four predictions: ``fixed`` (plain EPLS,
        the free-state spans); ``continuous`` (EPLS in ξ, spans from the hanger module with the
-       beam as the spring is built: the rig's clamped seat and the layered stack's EI(s) from the
-       spring file; chosen before any comparison, from the rig's construction); ``continuous-
-       design`` (the same with DESIGN.md's formulas as written: pinned seat, uniform EI);
-       ``continuous-rigL`` (EPLS in ξ with the spans the rig itself reports: it separates the
-       force law's proposal from the geometry's prediction).
+       beam as the spring is built: the rig's clamped seat, and the layered stack's EI(s) where
+       the leaves touch along their length, tip-coupled cantilevers where they touch only at the
+       tips, both from the spring file); ``continuous-layered`` (layered EI(s) whatever the
+       contact); ``continuous-design`` (DESIGN.md's formulas as written: pinned seat, uniform
+       EI); ``continuous-rigL`` (EPLS in ξ with the spans the rig itself reports: it separates
+       the force law's proposal from the geometry's prediction).  No number is fitted to the
+       curved-hanger records.
+
+    History, stated because it bears on the verdict: the first run (commit e44f926) used the
+    layered EI(s) for both springs, chosen before any comparison.  It met the target on the
+    multi-leaf spring and missed it on the parabolic spring (error reductions 37-41 %): its
+    contact points moved ~25 % more than the rig's.  The parabolic spring's file says its
+    leaves touch only at the tips (liners), which contradicts the layered-beam assumption of
+    a shared curvature; the tip-coupled beam was added on that ground, and that run's
+    numbers stay in the table as ``continuous-layered``.
     4. Metrics against the rig's force (``exleaf.metrics``), the loaded-length change seen by the
        rig, and the target: where the loaded length changes by more than 2 % over the record,
        ``continuous`` should at least halve the NRMSE of ``fixed``.
@@ -65,7 +75,8 @@ SPRINGS = ("multileaf", "parabolic")
 MODELS = ("elastic-linear", "elastic-nonlinear")
 HANGER_FILES = {0: "knife_normal", 50: "arc_R50_normal", 100: "arc_R100_normal", 200: "arc_R200_normal"}
 CURVED = tuple(r for r in HANGER_FILES if r > 0)
-LENGTH_MODELS = ("fixed", "continuous", "continuous-design", "continuous-rigL")
+LENGTH_MODELS = ("fixed", "continuous", "continuous-layered", "continuous-design", "continuous-rigL")
+MODULE_BEAMS = {"continuous": "stack", "continuous-layered": "layered", "continuous-design": "design"}
 TARGET_CHANGE = 0.02      # loaded-length change above which the target applies
 TARGET_REDUCTION = 0.5    # continuous must remove at least this fraction of fixed's NRMSE
 RIG_COLUMNS = ("time", "displacement", "force", "front_contact_x", "rear_contact_x")
@@ -138,8 +149,8 @@ def main(argv=None) -> int:
 
     metrics, rows, verdicts = {}, [], []
     rows.append("| spring | model | R [mm] | L change | NRMSE fixed | NRMSE continuous | reduction | "
-                "NRMSE cont.-design | NRMSE cont.-rigL | target |")
-    rows.append("|---|---|---|---|---|---|---|---|---|---|")
+                "NRMSE cont.-layered | NRMSE cont.-design | NRMSE cont.-rigL | target |")
+    rows.append("|---|---|---|---|---|---|---|---|---|---|---|")
     for spring in available_springs():
         spec = load_spring(spring)
         hangers = {r: load_hangers(data_dir() / "hangers" / f"{f}.json") for r, f in HANGER_FILES.items()}
@@ -169,13 +180,12 @@ def main(argv=None) -> int:
             L_rig = (df["front_contact_x"] - df["rear_contact_x"]).to_numpy()
             L_free = hangers[r].layout.loaded_length
             change = float(np.ptp(L_rig) / L_free)
-            geo = {"continuous": geometry_for_spring(spec, hangers[r], "stack"),
-                   "continuous-design": geometry_for_spring(spec, hangers[r], "design"),
-                   "continuous-rigL": rig_spans(df)}
+            geo = {name: geometry_for_spring(spec, hangers[r], beam) for name, beam in MODULE_BEAMS.items()}
+            geo["continuous-rigL"] = rig_spans(df)
             curves = {"displacement": x, "force_rig": F, "loaded_length_rig": L_rig,
                       "front_contact_x_rig": df["front_contact_x"].to_numpy(),
                       "rear_contact_x_rig": df["rear_contact_x"].to_numpy()}
-            for name in ("continuous", "continuous-design"):
+            for name in MODULE_BEAMS:
                 a_m, b_m = geo[name].spans(x)
                 curves[f"loaded_length_{name}"] = a_m + b_m
             for i, model in enumerate(MODELS):
@@ -189,8 +199,8 @@ def main(argv=None) -> int:
                     curves[f"force_{model}_{name}"] = Fp
                 red = 1.0 - m["continuous"]["nrmse"] / m["fixed"]["nrmse"]
                 m["continuous"]["error_reduction"] = red
-                m["continuous-design"]["error_reduction"] = 1.0 - m["continuous-design"]["nrmse"] / m["fixed"]["nrmse"]
-                m["continuous-rigL"]["error_reduction"] = 1.0 - m["continuous-rigL"]["nrmse"] / m["fixed"]["nrmse"]
+                for name in LENGTH_MODELS[2:]:
+                    m[name]["error_reduction"] = 1.0 - m[name]["nrmse"] / m["fixed"]["nrmse"]
                 applies = change > TARGET_CHANGE
                 met = red >= TARGET_REDUCTION
                 m["continuous"]["target_applies"] = applies
@@ -200,6 +210,7 @@ def main(argv=None) -> int:
                 target = ("met" if met else "**missed**") if applies else f"n/a (L change <= {TARGET_CHANGE:.0%})"
                 rows.append(f"| {spring} | {model} | {r} | {100 * change:.1f} % | {100 * m['fixed']['nrmse']:.2f} % | "
                             f"{100 * m['continuous']['nrmse']:.2f} % | {100 * red:.0f} % | "
+                            f"{100 * m['continuous-layered']['nrmse']:.2f} % | "
                             f"{100 * m['continuous-design']['nrmse']:.2f} % | {100 * m['continuous-rigL']['nrmse']:.2f} % | "
                             f"{target} |")
                 if applies and not met:
@@ -217,9 +228,13 @@ def main(argv=None) -> int:
             out.write_csv(pd_curves, f"curves_{spring}_R{r}.csv")
             # geometry figure: the hanger module against the rig's contact points
             xs = np.linspace(x.min(), 0.0, 100)
-            for name, style in (("continuous", "-"), ("continuous-design", ":")):
+            labels = {"continuous": "module, beam as built", "continuous-layered": "module, layered EI",
+                      "continuous-design": "module, DESIGN formulas"}
+            for name, style in (("continuous", "-"), ("continuous-layered", "--"), ("continuous-design", ":")):
+                if name == "continuous-layered" and geo[name].slope_gains == geo["continuous"].slope_gains:
+                    continue
                 st = geo[name].state(xs)
-                label = "module, stack beam" if name == "continuous" else "module, DESIGN formulas"
+                label = labels[name]
                 ax_len[0].plot(xs * 1e3, (st.a - hangers[r].layout.a) * 1e3, f"C{j}{style}", lw=1.0,
                                label=f"R={r} mm, {label}")
                 ax_len[1].plot(xs * 1e3, (st.b - hangers[r].layout.b) * 1e3, f"C{j}{style}", lw=1.0)
@@ -242,7 +257,7 @@ def main(argv=None) -> int:
         fig_e, ax_e = plt.subplots(1, len(MODELS), figsize=(11, 4), squeeze=False)
         for i, model in enumerate(MODELS):
             ax = ax_e[0][i]
-            for name, style in zip(LENGTH_MODELS, ("C0o--", "C3s-", "C2^:", "C7d-.")):
+            for name, style in zip(LENGTH_MODELS, ("C0o--", "C3s-", "C1v--", "C2^:", "C7d-.")):
                 vals = [100 * m_spring[f"{model}/{name}"][f"R={r}"]["nrmse"] for r in CURVED]
                 ax.plot(CURVED, vals, style, label=f"EPLS, {name}")
             ax.set_xlabel("hanger radius R [mm]")
@@ -261,6 +276,31 @@ def main(argv=None) -> int:
         verdict = ("Target met: wherever the loaded length changed by more than "
                    f"{TARGET_CHANGE:.0%}, the continuous model removed at least {TARGET_REDUCTION:.0%} "
                    "of the fixed-length model's NRMSE.")
+    notes = []
+    for spring, m_s in metrics.items():
+        for model in MODELS:
+            for r in CURVED:
+                key = f"R={r}"
+                lay, rig_l = m_s[f"{model}/continuous-layered"][key], m_s[f"{model}/continuous-rigL"][key]
+                fixed = m_s[f"{model}/fixed"][key]
+                if lay["loaded_length_change"] > TARGET_CHANGE and lay["error_reduction"] < TARGET_REDUCTION:
+                    notes.append(f"{spring}, {model}, R = {r} mm: the layered-EI geometry (first, a-priori "
+                                 f"choice) removes only {100 * lay['error_reduction']:.0f} % of the fixed-length NRMSE.")
+                if rig_l["error_reduction"] < TARGET_REDUCTION and fixed["loaded_length_change"] > TARGET_CHANGE:
+                    notes.append(f"{spring}, {model}, R = {r} mm: even with the rig's own spans the law "
+                                 f"removes only {100 * rig_l['error_reduction']:.0f} %.")
+    residual = max(m_s[f"{model}/continuous-rigL"][f"R={r}"]["nrmse"]
+                   for m_s in metrics.values() for model in MODELS for r in CURVED)
+    verdict += ("\n\nNot met, or met only with the beam model revised after the first comparison:\n\n"
+                + ("\n".join(f"- {n}" for n in notes) if notes else "- nothing") +
+                f"\n\nThe force law itself is not exact: with the rig's own contact points "
+                f"(``continuous-rigL``) the NRMSE is still up to {100 * residual:.1f} %. Eq. 3.8 is the "
+                "stiffness ratio of a pinned, uniform beam, while the rig's spring is a clamped stack, and "
+                "on an arc the contact point settles below the free shape (by about R·(θ0 − θ)²/2), which "
+                "EPLS in ξ = s(x)·x does not see. Where ``continuous-design`` does best (parabolic spring) "
+                "it is by compensating errors: it under-predicts the contact motion (see "
+                "``loaded_length_parabolic.png``) while the law with the true motion over-predicts the "
+                "stiffening.")
     page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + __doc__ +
             "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n")
     out.write_page(page)

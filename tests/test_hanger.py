@@ -369,3 +369,63 @@ def test_layered_stack_and_spring_geometry():
     assert all(s > u for s, u in zip(stack.slope_gains, uniform_clamped.slope_gains))
     with pytest.raises(ExleafError, match="beam"):
         geometry_for_spring(spring, hangers, "exact")
+
+
+# --- against the high-fidelity leaf-stack rig -----------------------------------------------------
+
+@pytest.mark.exudyn
+@pytest.mark.slow
+def test_contact_points_against_the_leaf_stack_rig():
+    """The module's contact motion against the rig's, on a monotone compression of the multi-leaf
+    spring: knife edges keep their contact points; on 100 mm arcs the contacts roll inwards by
+    what the stack-beam geometry predicts."""
+    leafstack = pytest.importorskip("exleaf.exudyn.leafstack")
+    from exleaf.hanger import geometry_for_spring
+    from exleaf.stack import load_spring
+
+    spec = load_spring("multileaf")
+    x = np.linspace(0.0, spec.working_range[0], 9)
+    t = np.arange(x.size, dtype=float)
+    knife = leafstack.run_rig(spec, NORMAL, t, x, hanger_radius=0.0)
+    np.testing.assert_allclose(knife["front_contact_x"], NORMAL.a, atol=2e-4)
+    np.testing.assert_allclose(knife["rear_contact_x"], -NORMAL.b, atol=2e-4)
+    rig = leafstack.run_rig(spec, NORMAL, t, x, hanger_radius=0.1)
+    g = geometry_for_spring(spec, load_hangers(DATA / "arc_R100_normal.json"))
+    a, b = g.spans(x)
+    shift_rig = np.concatenate([rig["front_contact_x"] - NORMAL.a, -rig["rear_contact_x"] - NORMAL.b])
+    shift_mod = np.concatenate([a - NORMAL.a, b - NORMAL.b])
+    assert np.all(shift_rig[1:] < 0)                       # inwards, as predicted
+    assert np.max(np.abs(shift_mod - shift_rig)) <= 0.15 * np.max(np.abs(shift_rig))
+
+
+def test_tip_coupled_leaves():
+    from types import SimpleNamespace as NS
+
+    from exleaf.hanger import beam_gains, geometry_for_spring, tip_coupled_response
+
+    def leaf(half_length, t=0.01, contact="full"):
+        return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t, contact=contact)
+
+    E, c, span = 2.0e11, 0.05, 0.5
+    # one leaf: the clamped cantilever of the numerical beam
+    g1, a1 = tip_coupled_response([leaf(0.6)], E, span, c)
+    (gf, _), (af, _) = beam_gains(span, span, "clamped", c, lambda s: E * 0.08 * 0.01 ** 3 / 12 + 0 * s)
+    assert (g1, a1) == pytest.approx((gf, af), rel=1e-5)
+    # identical leaves whose tips sit on the hanger share the load: a plain tip-loaded cantilever
+    g2, a2 = tip_coupled_response([leaf(span), leaf(span), leaf(span)], E, span, c)
+    assert (g2, a2) == pytest.approx((1.5 / (span - c), c + 5 * (span - c) / 8), rel=1e-5)
+    # a shorter leaf stiffens the main leaf only inboard of its tip: the end turns faster
+    g3, _ = tip_coupled_response([leaf(0.6), leaf(0.3)], E, span, c)
+    assert g3 > 1.5 / (span - c)
+    spring = NS(camber_radius=1.5, clamp=NS(half_length=c), material=NS(E=E),
+                leaves=[leaf(0.6), leaf(0.55, contact="tip"), leaf(0.5, contact="tip")])
+    hangers = load_hangers(DATA / "arc_R100_normal.json")
+    geo = geometry_for_spring(spring, hangers)
+    assert geo.response is not None and geo.bending_stiffness is None
+    assert geo.slope_gains[0] == pytest.approx(tip_coupled_response(spring.leaves, E, NORMAL.a, c)[0])
+    assert geometry_for_spring(spring, hangers, "layered").bending_stiffness is not None
+    mixed = NS(**{**vars(spring), "leaves": [leaf(0.6), leaf(0.5), leaf(0.4, contact="tip")]})
+    with pytest.raises(ExleafError, match="mixing"):
+        geometry_for_spring(mixed, hangers)
+    with pytest.raises(ExleafError, match="response"):
+        HangerGeometry(hangers, 1.5, "clamped", c, response=((1.0,), (2.0,)))

@@ -341,6 +341,9 @@ class HangerGeometry:
         ``EI(s)`` [N·m²] at distance ``s`` [m] from the seat, vectorised (a leaf stack: larger
         near the seat).  ``None``: uniform, and the closed forms of the module notes hold;
         otherwise the same beam is integrated numerically (:func:`beam_gains`).
+    response : tuple, optional
+        ``((gain_front, gain_rear), (area_front, area_rear))`` from another beam computation
+        (e.g. :func:`tip_coupled_response`): ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] per side.
 
     Examples
     --------
@@ -359,6 +362,7 @@ class HangerGeometry:
     seat: str = "pinned"
     clamp_half_length: float = 0.0
     bending_stiffness: object = None
+    response: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.hangers, Hangers):
@@ -383,7 +387,18 @@ class HangerGeometry:
         if self.bending_stiffness is not None:
             if not callable(self.bending_stiffness):
                 raise ExleafError("bending_stiffness must be a callable EI(s) [N*m^2]")
+            if self.response is not None:
+                raise ExleafError("give either bending_stiffness or response, not both")
             object.__setattr__(self, "_numeric", beam_gains(a, b, self.seat, c, self.bending_stiffness))
+        elif self.response is not None:
+            try:
+                (gf, gr), (af, ar) = self.response
+                numeric = ((_finite("gain", gf), _finite("gain", gr)), (_finite("area", af), _finite("area", ar)))
+            except (TypeError, ValueError):
+                raise ExleafError("response must be ((gain_front, gain_rear), (area_front, area_rear))") from None
+            if min(numeric[0]) <= 0 or min(numeric[1]) <= 0:
+                raise ExleafError("response gains and areas must be positive")
+            object.__setattr__(self, "_numeric", numeric)
 
     # free shape ------------------------------------------------------------------------------
     @property
@@ -412,7 +427,7 @@ class HangerGeometry:
     @property
     def slope_gains(self) -> tuple[float, float]:
         """``(∂θ_front/∂δ, ∂θ_rear/∂δ)`` [rad/m] of the seat model (module notes)."""
-        if self.bending_stiffness is not None:
+        if self.bending_stiffness is not None or self.response is not None:
             return self._numeric[0]
         a, b = self.layout.a, self.layout.b
         if self.seat == "pinned":
@@ -422,7 +437,7 @@ class HangerGeometry:
 
     def _deflection_areas(self) -> tuple[float, float]:
         """``∫ w dx / δ`` [m] over the front and the rear part of the beam."""
-        if self.bending_stiffness is not None:
+        if self.bending_stiffness is not None or self.response is not None:
             return self._numeric[1]
         a, b = self.layout.a, self.layout.b
         if self.seat == "pinned":
@@ -615,6 +630,82 @@ def layered_bending_stiffness(leaves, E: float):
     return EI
 
 
+def tip_coupled_response(leaves, E: float, span: float, clamp_half_length: float, n: int = 2001):
+    """Gain and deflection area of one side of a stack whose leaves touch only at their tips.
+
+    A parabolic spring's leaves meet at the clamp and, through liners, at the tips of the
+    shorter leaves: between those points they bend independently, so their ``EI`` do not add
+    as in the layered beam.  Each leaf is a cantilever from the clamp's end ``c``, the main
+    leaf (0) loaded by the hanger at ``span`` and by leaf 1's tip, leaf ``k`` by its own tip
+    contact and by leaf ``k+1``'s tip; the tip contact forces follow from compatibility (the
+    leaves' deflections agree at every tip).  Tips may lie beyond the hanger.
+
+    Parameters
+    ----------
+    leaves : sequence
+        Main leaf first; objects with ``half_length``, ``width``, ``thickness_at(s)`` [m].
+    E : float
+        Young's modulus [Pa].
+    span : float
+        Distance from the seat to the hanger contact [m].
+    clamp_half_length : float
+        c [m].
+    n : int
+        Grid points of the numerical integration.
+
+    Returns
+    -------
+    (gain, area)
+        ``∂θ/∂δ`` [rad/m] at the hanger and ``∫ w dx / δ`` [m] from the seat to the hanger.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    leaves = tuple(leaves)
+    c = float(clamp_half_length)
+    tips = [float(lf.half_length) for lf in leaves]
+    s = np.linspace(c, max(tips + [span]), n)
+    EI = [np.array([E * lf.width * lf.thickness_at(float(si)) ** 3 / 12.0 for si in s]) for lf in leaves]
+
+    def unit(i, s_load):
+        """Deflection and slope of leaf i (relative to the clamp) under a unit load at s_load."""
+        kappa = np.clip(s_load - s, 0.0, None) / EI[i]
+        slope = cumulative_trapezoid(kappa, s, initial=0.0)
+        return cumulative_trapezoid(slope, s, initial=0.0), slope
+
+    def at(curve, where):
+        return float(np.interp(where, s, curve))
+
+    m = len(leaves)
+    # unknowns: hanger force P on the main leaf (up), tip forces Q_k of leaf k on leaf k-1 (down)
+    A = np.zeros((m, m))
+    rhs = np.zeros(m)
+    wP, _ = unit(0, span)
+    A[0, 0] = at(wP, span)
+    if m > 1:
+        A[0, 1] = -at(unit(0, tips[1])[0], span)
+    rhs[0] = 1.0                                    # unit relative deflection at the hanger
+    for k in range(1, m):
+        below = k - 1
+        if below == 0:
+            A[k, 0] += at(wP, tips[k])
+        else:
+            A[k, below] += at(unit(below, tips[below])[0], tips[k])
+        A[k, k] -= at(unit(below, tips[k])[0], tips[k])
+        A[k, k] -= at(unit(k, tips[k])[0], tips[k])
+        if k + 1 < m:
+            A[k, k + 1] += at(unit(k, tips[k + 1])[0], tips[k])
+    forces = np.linalg.solve(A, rhs)
+    w, slope = forces[0] * wP, forces[0] * unit(0, span)[1]
+    if m > 1:
+        w1, slope1 = unit(0, tips[1])
+        w, slope = w - forces[1] * w1, slope - forces[1] * slope1
+    D = at(w, span)
+    gain = at(slope, span) / D
+    inside = s <= span
+    area = c + np.trapezoid(1.0 - w[inside] / D, s[inside])
+    return gain, area
+
+
 def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack") -> HangerGeometry:
     """The hanger geometry of a leaf-stack spring description on a pair of hangers.
 
@@ -624,17 +715,29 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack") -> Hanger
         With ``camber_radius`` [m], ``clamp.half_length`` [m], ``leaves`` and ``material.E``
         (:class:`exleaf.stack.SpringStack`).
     hangers : Hangers
-    beam : {"stack", "design"}
-        ``stack``: the beam as the spring is built, a clamped seat (pinned if the clamp has no
-        length) and the layered stack's ``EI(s)``; ``design``: DESIGN.md's formulas as written,
-        a pinned seat and uniform ``EI``.
+    beam : {"stack", "layered", "design"}
+        ``stack``: the beam as the spring is built: a clamped seat (pinned if the clamp has no
+        length) and, if the leaves touch along their length, the layered stack's ``EI(s)``, if
+        they touch only at their tips (``contact == "tip"``), :func:`tip_coupled_response`;
+        ``layered``: the layered ``EI(s)`` whatever the contact; ``design``: DESIGN.md's
+        formulas as written, a pinned seat and uniform ``EI``.
     """
     if beam == "design":
         return HangerGeometry(hangers, spring.camber_radius, "pinned")
-    if beam != "stack":
-        raise ExleafError(f"beam must be 'stack' or 'design', got {beam!r}")
+    if beam not in ("stack", "layered"):
+        raise ExleafError(f"beam must be 'stack', 'layered' or 'design', got {beam!r}")
     c = float(spring.clamp.half_length)
     seat = "clamped" if c > 0 else "pinned"
+    kinds = {getattr(lf, "contact", "full") for lf in tuple(spring.leaves)[1:]}
+    if beam == "stack" and kinds == {"tip"}:
+        if seat != "clamped":
+            raise ExleafError("tip-coupled leaves need a clamp of some length (clamped seat)")
+        lay = hangers.layout
+        gf, af = tip_coupled_response(spring.leaves, spring.material.E, lay.a, c)
+        gr, ar = tip_coupled_response(spring.leaves, spring.material.E, lay.b, c)
+        return HangerGeometry(hangers, spring.camber_radius, seat, c, response=((gf, gr), (af, ar)))
+    if beam == "stack" and len(kinds) > 1:
+        raise ExleafError("a stack mixing full and tip contact is not modelled; use beam='layered'")
     return HangerGeometry(hangers, spring.camber_radius, seat, c,
                           bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E))
 
