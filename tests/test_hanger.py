@@ -392,10 +392,12 @@ def test_contact_points_against_the_leaf_stack_rig():
     rig = leafstack.run_rig(spec, NORMAL, t, x, hanger_radius=0.1)
     g = geometry_for_spring(spec, load_hangers(DATA / "arc_R100_normal.json"))
     a, b = g.spans(x)
-    shift_rig = np.concatenate([rig["front_contact_x"] - NORMAL.a, -rig["rear_contact_x"] - NORMAL.b])
-    shift_mod = np.concatenate([a - NORMAL.a, b - NORMAL.b])
-    assert np.all(shift_rig[1:] < 0)                       # inwards, as predicted
-    assert np.max(np.abs(shift_mod - shift_rig)) <= 0.15 * np.max(np.abs(shift_rig))
+    for rig_shift, module_shift in ((rig["front_contact_x"] - NORMAL.a, a - NORMAL.a),
+                                    (-rig["rear_contact_x"] - NORMAL.b, b - NORMAL.b)):
+        rig_shift = rig_shift.to_numpy()
+        assert abs(rig_shift[0]) < 2e-4 and np.all(rig_shift[1:] < 0)     # rolls inwards
+        print("module - rig contact shift [mm]:", np.round(1e3 * (module_shift - rig_shift), 2))
+        assert np.max(np.abs(module_shift - rig_shift)) <= 0.15 * np.max(np.abs(rig_shift))
 
 
 def test_tip_coupled_leaves():
