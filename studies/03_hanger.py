@@ -301,6 +301,19 @@ def main(argv=None) -> int:
                 "it is by compensating errors: it under-predicts the contact motion (see "
                 "``loaded_length_parabolic.png``) while the law with the true motion over-predicts the "
                 "stiffening.")
+    energy = []
+    for spring, m_s in metrics.items():
+        for model in MODELS:
+            e0 = m_s[f"{model}/fixed"]["R=0"]["energy_error"]
+            ef = [m_s[f"{model}/fixed"][f"R={r}"]["energy_error"] for r in CURVED]
+            ec = [m_s[f"{model}/continuous"][f"R={r}"]["energy_error"] for r in CURVED]
+            energy.append(f"- {spring}, {model}: knife edges {100 * e0:+.0f} %; R = "
+                          + ", ".join(f"{r} mm: fixed {100 * a:+.0f} %, continuous {100 * b:+.0f} %"
+                                      for r, a, b in zip(CURVED, ef, ec)))
+    verdict += ("\n\nDissipated energy per cycle is not improved: the relative energy error of "
+                "the identified EPLS is already large on the knife-edge record it was fitted to, and "
+                "scaling the whole band by s(x) widens the predicted loop as the spring stiffens:\n\n"
+                + "\n".join(energy))
     page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + __doc__ +
             "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n")
     out.write_page(page)
