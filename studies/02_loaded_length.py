@@ -20,7 +20,6 @@ Outputs (``results/loaded_length/``)
     ``metrics.json`` shaped ``{spring: {formulation: {layout: {metric: value}}}}``.
 """
 
-import json
 import sys
 
 import matplotlib.pyplot as plt
@@ -30,20 +29,11 @@ import pandas as pd
 from exleaf.identify import identify
 from exleaf.laws import EPLS
 from exleaf.metrics import all_metrics
-from exleaf.params import Layout
-from exleaf.paths import data_dir
+from exleaf.rig_layouts import load_layouts
 from exleaf.studykit import StudyOutput, load_record, loop_axes, record_path, study_args
 
 SPRINGS = {"multileaf": ("elastic-linear", "elastic-nonlinear"), "parabolic": ("elastic-linear",)}
 TARGET_NRMSE = 0.05
-
-
-def load_layouts() -> dict:
-    """Layout name -> Layout, from ``data/layouts.json``, ordered by loaded length."""
-    d = json.loads((data_dir() / "layouts.json").read_text())
-    d = d.get("layouts", d)
-    layouts = {n: Layout(v["a"], v["b"]) for n, v in d.items() if isinstance(v, dict)}
-    return dict(sorted(layouts.items(), key=lambda kv: kv[1].loaded_length))
 
 
 def main(argv=None) -> int:
@@ -113,7 +103,12 @@ def main(argv=None) -> int:
     source = "your records (--data)" if args.data else "the leaf-stack rig's records on flat hangers (data/rig)"
     page = ["# Study 02: loaded length", "", (__doc__ or "").strip(), "", f"Reference data: {source}.", "",
             "| spring | model | layout | a / b [mm] | L [mm] | NRMSE | peak error |", "|---|---|---|---|---|---|---|",
-            *rows, "", "## Against the targets", "", *verdicts, ""]
+            *rows, "", "## Against the targets", "", *verdicts, "",
+            "Eq. 3.8 is the stiffness ratio of a uniform, pinned beam (Eq. 3.6). Where the target is "
+            "missed, compare `stiffness_vs_length.png`: a graduated stack's bending stiffness varies "
+            "along the span (more leaves overlap near the seat), so moving the hangers inwards "
+            "stiffens it more than a uniform beam would; the rig's curved hangers (R = 40 mm by "
+            "default) also shorten the loaded length as the spring deflects.", ""]
     out.write_page("\n".join(page))
     print("\n".join(rows + verdicts))
     return 0
