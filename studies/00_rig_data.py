@@ -35,13 +35,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from exleaf.io import atomic_write_text, read_record, write_csv  # noqa: E402
+from exleaf.io import atomic_write_text, write_csv  # noqa: E402
 from exleaf.loaded_length import beam_stiffness, scale_stiffness  # noqa: E402
 from exleaf.params import TABLE_3_4  # noqa: E402
 from exleaf.rig_layouts import load_layouts  # noqa: E402
 from exleaf.signals import named_signal  # noqa: E402
 from exleaf.stack import Clamp, ContactLaw, Hangers, Leaf, SpringStack, load_spring  # noqa: E402
-from exleaf.exudyn.leafstack import RIG_SAMPLE_RATE, run_named, run_rig  # noqa: E402
+from exleaf.exudyn.leafstack import run_named, run_rig  # noqa: E402
 from exleaf.exudyn import leafstack_metrics as lm  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,7 +75,8 @@ def loop_measures(df) -> dict:
             "secant_stiffness_N_per_m": lm.secant_stiffness(x, F), "loop_area_J": lm.loop_area(x, F),
             **{f"{k}_N_per_m": v for k, v in slopes.items()},
             "solid_to_layered_unload": slopes["solid_unload"] / slopes["layered_unload"],
-            "solid_to_layered_load": slopes["solid_load"] / slopes["layered_load"]}
+            "solid_to_layered_load": slopes["solid_load"] / slopes["layered_load"],
+            "transition_stroke_fraction": lm.transition_length(x, F)}
 
 
 def check_run(spec, layout, fs=CHECK_FS, cycles=2, **kw):
@@ -154,14 +155,16 @@ def main(argv=None) -> int:
     dF = np.ptp(d0["force"])
     dx = np.ptp(d0["displacement"])
     metrics["mu0_loop_area_over_dF_dx"] = lm.loop_area(d0["displacement"], d0["force"]) / (dF * dx)
-    # rates
+    # rates: the faster signals are sampled more densely per cycle (exleaf.signals.named_signal),
+    # so this also checks that the load-step size does not matter; compare at equal phase
     rate_diff = {}
     for s in SPRINGS:
         ref = rate_recs[s]["outer"]
         for g in RATES[1:]:
             r = rate_recs[s][g]
-            rate_diff[f"{s}_{g}"] = float(np.max(np.abs(r["force"].to_numpy() - ref["force"].to_numpy()))
-                                          / np.ptp(ref["force"]))
+            factor = float(g[len("outer_f"):])
+            F_on_ref = np.interp(ref["time"] / factor, r["time"], r["force"])
+            rate_diff[f"{s}_{g}"] = float(np.max(np.abs(F_on_ref - ref["force"].to_numpy())) / np.ptp(ref["force"]))
     # step size (samples per cycle) sensitivity: 2 Hz vs the rig's 5 Hz
     coarse = check_run(ml, TABLE_3_4["normal"], fs=CHECK_FS)
     fine = normal["multileaf"]["outer"]
@@ -336,9 +339,17 @@ def write_readme(m: dict) -> None:
         f"{m['rate_max_force_difference_over_range']['multileaf_steps_40_vs_100_per_cycle']:.1e} | - |",
         f"| multileaf outer loop under 2 min | {rt['wall_time_s']:.1f} s | {m['must_show']['multileaf_outer_under_120s']} |",
         "",
-        "Rate independence holds by construction: the rig is quasi-static (no inertia, no",
-        "velocity in any law), so the three rates give the same loop; the step-size line shows the",
-        "remaining discretisation effect of the load steps.",
+        "Rates: `outer_f3` and `outer_f10` (periods 6.7 s and 2 s against 20 s) are built by",
+        "`exleaf.signals.named_signal`, which also samples them 3 and 10 times more densely per cycle;",
+        "the rig is quasi-static (static solver, no inertia, no velocity in any contact law), so the",
+        "difference at equal phase measures only the load-step size, as does the 40-vs-100 line.",
+        "",
+        "Eq. 3.8 holds within 10 % for the parabolic spring at all seven layouts and for the",
+        "multi-leaf spring from pos2 to pos5; the multi-leaf spring is stiffer than Eq. 3.8 predicts",
+        "at the short layouts (pos1 +11 %, min +15 %, knife edges). Eq. 3.8 is exact for a uniform beam",
+        "under a point load (the one-leaf check); the graduated stack is stiffer towards the seat",
+        "and the clamp is rigid over 100 mm (alone about +7 % at min on a uniform leaf), so",
+        "shortening the span removes compliant length faster than Eq. 3.8 assumes.",
         "",
         f"Parabolic outer loop: width {pb['width_relative']:.3f} of mean force, solid/layered",
         f"{pb['solid_to_layered_unload']:.2f} after the unloading reversal.",
@@ -352,4 +363,7 @@ def write_readme(m: dict) -> None:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--readme-only"]:  # rewrite README.md from metrics.json
+        write_readme(json.loads((OUT / "metrics.json").read_text()))
+        sys.exit(0)
     sys.exit(main())

@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -100,11 +99,21 @@ def test_one_leaf_on_knife_edges_matches_beam_theory(layout):
 
 @pytest.fixture(scope="module")
 def multileaf_outer():
-    from exleaf.exudyn.leafstack import run_rig
+    """The committed reference record's run: multileaf, normal layout, outer loop (~15 s)."""
+    from exleaf.exudyn.leafstack import run_named
 
-    spec = load_spring("multileaf")
-    t, x = _outer(spec, fs=2.0)
-    return run_rig(spec, NORMAL, t, x, return_info=True)
+    return run_named("multileaf", "normal", "outer", return_info=True)
+
+
+@pytest.mark.exudyn
+def test_committed_reference_record_is_reproduced(multileaf_outer):
+    from exleaf.io import read_record
+    from exleaf.stack import SPRINGS_DIR
+
+    df, _ = multileaf_outer
+    ref = read_record(SPRINGS_DIR.parent / "rig" / "multileaf_normal_outer.csv")
+    assert list(ref.columns) == list(df.columns)
+    assert np.allclose(ref["force"], df["force"], rtol=0, atol=1e-6 * np.ptp(df["force"]))
 
 
 @pytest.mark.exudyn
@@ -115,8 +124,9 @@ def test_multileaf_two_stiffness_regimes_and_wide_loop(multileaf_outer):
     width, F_mean = loop_width(df["displacement"], df["force"])
     assert F_mean < 0 and width >= 0.10 * abs(F_mean)
     s = branch_slopes(df["displacement"], df["force"])
-    # after the reversal at the most compressed point the stack sticks: solid beam
+    # after each reversal the stack sticks (solid beam), then slips (layered beam)
     assert s["solid_unload"] >= 2.0 * s["layered_unload"]
+    assert s["solid_load"] >= 2.0 * s["layered_load"]
     assert s["layered_load"] > s["layered_unload"] > 0
     assert info["ode2_coordinates"] > 300 and info["contact_stations"] >= 50
 
@@ -168,24 +178,29 @@ def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
     spec = load_spring("multileaf")
     t, x = _outer(spec, fs=1.0, cycles=1)
     k = {}
-    for name in ("min", "pos5"):
+    for name in ("normal", "pos3", "pos5"):
         df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
         k[name] = secant_stiffness(df["displacement"], df["force"])
-    predicted = scale_stiffness(k["min"], TABLE_3_4["min"], TABLE_3_4["pos5"])
-    assert k["pos5"] == pytest.approx(predicted, rel=0.10)
+    assert k["pos3"] > k["normal"] > k["pos5"]
+    for name in ("pos3", "pos5"):
+        predicted = scale_stiffness(k["normal"], NORMAL, TABLE_3_4[name])
+        assert k[name] == pytest.approx(predicted, rel=0.10)
 
 
 @pytest.mark.exudyn
 def test_rate_does_not_matter_quasi_static():
+    """outer_f10 runs ten times faster and, as named_signal builds it, with ten times as many
+    samples per cycle: the same loop at equal phase means neither rate nor step size matters."""
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.signals import with_period_scaled
+    from exleaf.signals import named_signal
 
     spec = load_spring("parabolic")
-    sig = outer_loop(*spec.working_range, period=20.0, cycles=1, fs=1.0)
-    fast = with_period_scaled(sig, 10.0)
-    a = run_rig(spec, NORMAL, sig.time, sig.displacement)
+    slow = named_signal("outer", *spec.working_range, fs=1.0)
+    fast = named_signal("outer_f10", *spec.working_range, fs=1.0)
+    a = run_rig(spec, NORMAL, slow.time, slow.displacement)
     b = run_rig(spec, NORMAL, fast.time, fast.displacement)
-    assert np.allclose(a["force"], b["force"], rtol=0, atol=1e-6 * np.ptp(a["force"]))
+    F_b = np.interp(a["time"] / 10.0, b["time"], b["force"])
+    assert np.max(np.abs(F_b - a["force"])) < 0.01 * np.ptp(a["force"])
 
 
 @pytest.mark.exudyn
@@ -228,3 +243,8 @@ def test_cli_unknown_spring_is_one_line_and_writes_nothing(tmp_path):
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "spring not found" in r.stderr
     assert not out.exists()
+
+
+def test_spring_description_does_not_import_exudyn():
+    code = "import sys, exleaf.stack, exleaf.rig_layouts; sys.exit('exudyn' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -26,6 +26,14 @@ What the model is
   signal (adaptive sub-steps where Newton struggles).  Inertia plays no part, so the force does
   not depend on the signal's rate (tested).
 
+Hanger radius: ``R = 0`` is a knife edge, the contact point stays at ``x = a`` / ``-b`` (the
+supports of Eq. 3.6/3.8).  A finite ``R`` is a cylinder touching the unloaded leaf at the
+nominal point; the leaf rolls on it and the contact point moves (about ``R`` times the change of
+end slope, plus rolling along the cambered leaf).  ``R -> inf`` is a flat pad tangent to the
+unloaded leaf at the nominal point: on a cambered leaf its contact runs far along the leaf
+(the span is then set by the leaf's curvature, not by the hanger's position), so "flat" in the
+sense of fixed supports is ``R = 0`` here.
+
 Limits: contact only at stations (one per element length), stations paired on radial lines
 (slips of a few mm against a 50 mm station spacing), Coulomb friction with one coefficient
 (no static/dynamic difference, no wear, no liner compliance beyond the penalty), no leaf eyes
@@ -57,15 +65,9 @@ from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoi
 from ..errors import ExleafError
 from ..params import Layout
 from ..stack import SpringStack
-from .leafstack_contact import consistent_mode, hanger_force, station_force
+from .leafstack_contact import hanger_force, station_force, surface_point
 
-rig_debug = {}
-ACTIVE_SET = False
-
-
-def MODE(c):
-    return c.mode if ACTIVE_SET else None
-
+#: Exudyn static solver verbosity (0 = silent); for debugging a stubborn spring.
 VERBOSE = 0
 COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
            "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
@@ -85,8 +87,6 @@ class _Station:
     kt: float
     mu: float
     anchor: float = 0.0
-    mode: tuple = (True, 0)
-    mode_committed: tuple = (True, 0)
 
 
 @dataclass
@@ -104,8 +104,6 @@ class _Hanger:
     cx: float = 0.0
     cy: float = -1e3      # far away until placed
     active: bool = False
-    mode: tuple = (True, 0)
-    mode_committed: tuple = (True, 0)
     q_prev: list = field(default_factory=list)
     Ft_prev: float = 0.0
 
@@ -239,12 +237,10 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
             ref = np.array(_node_coords(rho[i - 1], k * dphi, y_c) + _node_coords(rho[i], k * dphi, y_c))
             st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness,
                           spec.interleaf.tangential_stiffness, mu)
-            gap0 = station_force(list(ref), y_lo, y_up, st.kn, st.kt, mu, 0.0)[1]
-            st.mode = st.mode_committed = (gap0 < 1e-9, 0)
 
             def uf(mbs_, t, item, q, q_t, st=st):
                 qa = [a + b for a, b in zip(q, st.ref)]
-                return station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, MODE(st))[0]
+                return station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor)[0]
 
             st.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_lo, n_up], forceUserFunction=uf))
             stations.append(st)
@@ -254,7 +250,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     ell0 = rho[0] * dphi
     for name, x_h in (("front", layout.a), ("rear", -layout.b)):
         k_c = int(round(x_h / ell0))
-        reach = int(math.ceil(HANGER_REACH / ell0))
+        reach = int(math.ceil((HANGER_REACH + 0.2 * R) / ell0))  # a large radius lets the contact travel
         ks = list(range(max(-K0, k_c - reach), min(K0, k_c + reach) + 1))
         nodes = tuple(leaf_nodes[0][k + K0] for k in ks)
         ref = np.concatenate([_node_coords(rho[0], k * dphi, y_c) for k in ks])
@@ -268,7 +264,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                 return [0.0] * len(q)
             qa = [a + b for a, b in zip(q, hg.ref)]
             return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
-                                hg.q_prev, hg.Ft_prev, MODE(hg))[0]
+                                hg.q_prev, hg.Ft_prev)[0]
 
         hg.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), forceUserFunction=huf))
         hangers[name] = hg
@@ -281,15 +277,8 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
 
 # ----------------------------------------------------------------------------- solving
 
-def _abs_coords(rig: LeafStackRig, nodes, ref, q_all):
-    idx = []
-    for n in nodes:
-        i0 = rig.mbs.GetNodeODE2Index(n)
-        idx.extend(range(i0, i0 + 4))
-    return list(q_all[idx] + ref)
-
-
-def _node_index(rig, nodes):
+def _node_index(rig, nodes) -> np.ndarray:
+    """Global ODE2 indices of the coordinates of ANCF nodes (4 each)."""
     idx = []
     for n in nodes:
         i0 = rig.mbs.GetNodeODE2Index(n)
@@ -315,8 +304,6 @@ def _static_settings(n_steps: int, duration: float):
     ss.staticSolver.newton.maxIterations = 30
     ss.staticSolver.newton.useModifiedNewton = False
     ss.staticSolver.verboseMode = VERBOSE
-    ss.staticSolver.discontinuous.iterationTolerance = 0.5
-    ss.staticSolver.discontinuous.maxIterations = 12
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     return ss
 
@@ -334,68 +321,32 @@ class _Recorder:
         self.st_idx = [_node_index(rig, st.nodes) for st in rig.stations]
         self.hg_idx = {k: _node_index(rig, h.nodes) for k, h in rig.hangers.items()}
         self.record = False
-        self.seat = []
-        self.changes = 0
         self.last_t = -math.inf
-
-    def pre_step(self, mbs, t):
-        """Start every (also a retried) step from the statuses committed by the last accepted one."""
-        for st in self.rig.stations:
-            st.mode = st.mode_committed
-        for hg in self.rig.hangers.values():
-            hg.mode = hg.mode_committed
-        return True
-
-    def post_newton(self, mbs, t):
-        """Active-set check: contact statuses that the converged state calls for."""
-        q = mbs.systemData.GetODE2Coordinates()
-        changes = 0
-        for st, idx in zip(self.rig.stations, self.st_idx):
-            qa = list(q[idx] + st.ref)
-            _, gap, slip, _, _ = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, st.mode)
-            new = consistent_mode(st.mode, gap, st.kt * (slip - st.anchor), st.mu, st.kn)
-            if new != st.mode:
-                st.mode = new
-                changes += 1
-        for name, hg in self.rig.hangers.items():
-            if not hg.active:
-                continue
-            qa = list(q[self.hg_idx[name]] + hg.ref)
-            info = hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
-                                hg.q_prev, hg.Ft_prev, hg.mode)[1]
-            new = consistent_mode(hg.mode, info[2], info[9], hg.mu, hg.kn)
-            if new != hg.mode:
-                hg.mode = new
-                changes += 1
-        self.changes += changes
-        return [float(changes), -1.0]
+        self.error = ""
 
     def __call__(self, mbs, t):
         q = mbs.systemData.GetODE2Coordinates()
         for st, idx in zip(self.rig.stations, self.st_idx):
             qa = list(q[idx] + st.ref)
-            _, _, slip, _, Ft = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor, MODE(st))
+            _, _, slip, _, Ft = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor)
             st.anchor = slip - Ft / st.kt
-            st.mode_committed = st.mode
         out = {}
         for name, hg in self.rig.hangers.items():
             qa = list(q[self.hg_idx[name]] + hg.ref)
             if hg.active:
-                _, (e, xi, gap, N, Ft, px, py, fx, fy, _) = hanger_force(
-                    qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev,
-                    MODE(hg))
+                _, (e, xi, gap, N, Ft, px, py, fx, fy) = hanger_force(
+                    qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev)
                 n_el = len(hg.nodes) - 1
                 if (e == 0 and xi <= 0.0) or (e == n_el - 1 and xi >= 1.0):
-                    raise ExleafError(f"{name} hanger contact ran off the modelled stretch of the main leaf "
-                                      f"at t={t + self.t_offset:.4g} s")
+                    self.error = (f"the {name} hanger contact ran off the modelled stretch of the main leaf "
+                                  f"(hanger radius too large or displacement too far)")
+                    raise ExleafError(self.error)
                 hg.Ft_prev = Ft
-                hg.mode_committed = hg.mode
             else:
                 px = fx = fy = 0.0
             hg.q_prev = qa
             out[name] = (fx, fy, px)
         if self.record:
-            self.seat.append((t, mbs.systemData.GetODE2Coordinates()[mbs.GetNodeODE2Index(self.rig.seat_node)]))
             F = mbs.GetObjectOutput(self.rig.seat_constraint, exu.OutputVariableType.Force)
             self.rows.append((t + self.t_offset, F, *out["front"][:2], *out["rear"][:2],
                               out["front"][2], out["rear"][2]))
@@ -414,7 +365,8 @@ def _solve(rig: LeafStackRig, n_steps: int, duration: float, t_start: float = 0.
     else:
         msg = ""
     if not ok:
-        raise ExleafError(f"leaf-stack rig: static solver did not converge {msg}".strip())
+        raise ExleafError(f"leaf-stack rig: static solver did not converge while settling the assembled "
+                          f"spring (nip preload) {msg}".strip())
 
 
 def settle(rig: LeafStackRig) -> None:
@@ -426,9 +378,6 @@ def settle(rig: LeafStackRig) -> None:
     mbs = rig.mbs
     rec = _Recorder(rig, 0.0)
     mbs.SetPostStepUserFunction(rec)
-    if ACTIVE_SET:
-        mbs.SetPostNewtonUserFunction(rec.post_newton)
-        mbs.SetPreStepUserFunction(rec.pre_step)
     rig.drive["t"], rig.drive["u"] = np.array([0.0, 1.0]), np.array([0.0, 0.0])
     if len(rig.spec.leaves) > 1:  # one leaf is built stress-free: nothing to settle
         _solve(rig, 2, 1.0)
@@ -436,9 +385,8 @@ def settle(rig: LeafStackRig) -> None:
     mbs.systemData.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Initial)
     for name, hg in rig.hangers.items():
         x_target = rig.layout.a if name == "front" else -rig.layout.b
-        qa = _abs_coords(rig, hg.nodes, hg.ref, q)
+        qa = list(q[_node_index(rig, hg.nodes)] + hg.ref)
         # find the lower-surface point with x = x_target (bisection over the chain)
-        from .leafstack_contact import surface_point
         n_el = len(hg.nodes) - 1
         found = None
         for e in range(n_el):
@@ -461,7 +409,6 @@ def settle(rig: LeafStackRig) -> None:
         nx, ny = -ty, tx
         hg.cx, hg.cy = px - hg.R * nx, py - hg.R * ny
         hg.active = True
-        hg.mode = hg.mode_committed = (True, 0)
         hg.q_prev = qa
         hg.Ft_prev = 0.0
 
@@ -473,8 +420,8 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
 
     Parameters
     ----------
-    spec : SpringStack
-        The spring (see :func:`exleaf.stack.load_spring`).
+    spec : SpringStack, str or Path
+        The spring, or its name/path for :func:`exleaf.stack.load_spring`.
     layout : Layout
         Hanger spacings [m].
     time, displacement : array_like
@@ -503,6 +450,12 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     ExleafError
         Bad input, or the solver did not converge (the message names the load step).
     """
+    if not isinstance(spec, SpringStack):
+        from ..stack import load_spring
+
+        spec = load_spring(spec)
+    if not isinstance(layout, Layout):
+        raise ExleafError("layout must be an exleaf.params.Layout")
     t = np.asarray(time, dtype=float)
     x = np.asarray(displacement, dtype=float)
     if t.ndim != 1 or t.shape != x.shape or len(t) < 2:
@@ -532,9 +485,6 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     rec = _Recorder(rig, t0)
     rec.record = True
     rig.mbs.SetPostStepUserFunction(rec)
-    if ACTIVE_SET:
-        rig.mbs.SetPostNewtonUserFunction(rec.post_newton)
-        rig.mbs.SetPreStepUserFunction(rec.pre_step)
     ss = _static_settings(len(t_all) - 1, t_all[-1] - t0)
     try:
         ok = rig.mbs.SolveStatic(ss)
@@ -542,12 +492,14 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     except Exception as e:
         ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
     if not ok:
-        t_fail = rec.last_t + t0 if math.isfinite(rec.last_t) else t0
-        k = int(np.searchsorted(t_all, t_fail + 1e-9 * dt)) - n_ramp
-        raise ExleafError(f"leaf-stack rig did not converge at load step {k} of {len(t)} "
-                          f"(t = {t_fail:.4g} s, x = {np.interp(t_fail, t_all, x_all) * 1e3:.2f} mm) {msg}".strip())
+        # the failing load step is the first sample after the last accepted one
+        t_ok = rec.last_t + t0 if math.isfinite(rec.last_t) else t0 - dt
+        k_all = min(int(np.searchsorted(t_all, t_ok + 1e-9 * dt, side="right")), len(t_all) - 1)
+        k = k_all - n_ramp
+        where = "in the ramp to the first sample" if k < 0 else f"at load step {k} of {len(t)}"
+        raise ExleafError(f"leaf-stack rig did not converge {where} (t = {t_all[k_all]:.4g} s, "
+                          f"x = {x_all[k_all] * 1e3:.2f} mm): {rec.error or msg}")
     rows = np.array(rec.rows)
-    rig_debug.update(rec=rec, t_all=t_all, x_all=x_all, t0=t0)
     wall = _time.perf_counter() - wall0
     # one row per signal sample (adaptive sub-steps dropped by interpolation on time)
     cols = {}
@@ -562,7 +514,7 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         df["force"] += rng.normal(0.0, f_std, len(df))
         df["displacement"] += rng.normal(0.0, x_std, len(df))
     if return_info:
-        info = dict(rig.info, status_changes=rec.changes, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
+        info = dict(rig.info, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
         return df, info
     return df
 

@@ -83,7 +83,7 @@ def station_state(q, y_lo: float, y_up: float):
     return -dx * t1y + dy * t1x, dx * t1x + dy * t1y, (t1x, t1y)
 
 
-def station_force(q, y_lo, y_up, kn, kt, mu, anchor, mode=None):
+def station_force(q, y_lo, y_up, kn, kt, mu, anchor):
     """Generalised forces of one station and its contact values.
 
     Parameters
@@ -96,11 +96,6 @@ def station_force(q, y_lo, y_up, kn, kt, mu, anchor, mode=None):
         Normal penalty [N/m], stick stiffness [N/m], friction coefficient.
     anchor : float
         Committed slip coordinate of the stick spring's anchor [m].
-    mode : tuple (closed, slip) or None
-        Frozen contact status for Newton iterations (active-set strategy): ``closed`` (bool)
-        selects the linear penalty ``N = -kn*gap`` or ``N = 0``; ``slip`` 0 = stick
-        (``Ft = kt*(slip - anchor)``), +1/-1 = sliding (``Ft = ±mu*N``).  ``None``: the
-        consistent (smoothed, clipped) law, used to check and commit the status.
 
     Returns
     -------
@@ -118,12 +113,8 @@ def station_force(q, y_lo, y_up, kn, kt, mu, anchor, mode=None):
     dx, dy = p2x - p1x, p2y - p1y
     gap = dx * n1x + dy * n1y
     slip = dx * t1x + dy * t1y
-    if mode is None:
-        N = normal_force(gap, kn)
-        Ft = clip(kt * (slip - anchor), mu * N)
-    else:
-        N = -kn * gap if mode[0] else 0.0
-        Ft = 0.0 if not mode[0] else (kt * (slip - anchor) if mode[1] == 0 else mode[1] * mu * N)
+    N = normal_force(gap, kn)
+    Ft = clip(kt * (slip - anchor), mu * N)
     # force on the upper leaf's surface point; the lower leaf gets the opposite
     fx = N * n1x - Ft * t1x
     fy = N * n1y - Ft * t1y
@@ -207,7 +198,7 @@ def surface_point(q, e: int, xi: float, ell: float, y: float):
     return rx - y * ty, ry + y * tx, tx, ty, lt, S, dS
 
 
-def hanger_force(q, ell, half_t, cx, cy, R, kn, kt, mu, q_prev, Ft_prev, mode=None):
+def hanger_force(q, ell, half_t, cx, cy, R, kn, kt, mu, q_prev, Ft_prev):
     """Generalised forces of the main leaf's lower surface on a fixed circular hanger.
 
     Parameters
@@ -226,8 +217,6 @@ def hanger_force(q, ell, half_t, cx, cy, R, kn, kt, mu, q_prev, Ft_prev, mode=No
         The same coordinates at the start of the step (slip is measured from there).
     Ft_prev : float
         Committed friction force at the start of the step [N].
-    mode : tuple (closed, slip) or None
-        Frozen contact status, as in :func:`station_force`.
 
     Returns
     -------
@@ -246,12 +235,8 @@ def hanger_force(q, ell, half_t, cx, cy, R, kn, kt, mu, q_prev, Ft_prev, mode=No
     gap = (rx - cx) * nx + (ry - cy) * ny - R - half_t
     ppx, ppy, _, _, _, _, _ = surface_point(q_prev, e, xi, ell, -half_t)
     dslip = (px - ppx) * tx + (py - ppy) * ty
-    if mode is None:
-        N = normal_force(gap, kn)
-        Ft = clip(Ft_prev + kt * dslip, mu * N)
-    else:
-        N = -kn * gap if mode[0] else 0.0
-        Ft = 0.0 if not mode[0] else (Ft_prev + kt * dslip if mode[1] == 0 else mode[1] * mu * N)
+    N = normal_force(gap, kn)
+    Ft = clip(Ft_prev + kt * dslip, mu * N)
     fx = N * nx - Ft * tx
     fy = N * ny - Ft * ty
     y = -half_t
@@ -264,42 +249,4 @@ def hanger_force(q, ell, half_t, cx, cy, R, kn, kt, mu, q_prev, Ft_prev, mode=No
     for k, off in enumerate((0, 2, 4, 6)):
         Q[b + off] += S[k] * fx + dS[k] * wx
         Q[b + off + 1] += S[k] * fy + dS[k] * wy
-    return Q, (e, xi, gap, N, Ft, px, py, fx, fy, Ft_prev + kt * dslip)
-
-
-#: Force tolerance of the active-set switches [N]: a status changes only if keeping it would
-#: be wrong by more than this (avoids cycling of stations that carry next to nothing).
-SWITCH_TOL = 2.0
-
-
-def consistent_mode(mode, gap: float, F_trial: float, mu: float, kn: float, tol: float = SWITCH_TOL):
-    """Contact status (closed, slip) that the converged state calls for.
-
-    Parameters
-    ----------
-    mode : tuple (closed, slip)
-        Status used in the Newton iterations just converged.
-    gap : float
-        Gap [m] (negative: penetration).
-    F_trial : float
-        Friction force if the contact stuck [N].
-    mu, kn : float
-        Friction coefficient, normal penalty [N/m].
-    tol : float
-        Force tolerance [N] (see :data:`SWITCH_TOL`).
-    """
-    closed, slip = mode
-    N = -kn * gap
-    if closed and N < -tol:
-        closed = False
-    elif not closed and N > tol:
-        closed = True
-    limit = mu * max(N, 0.0) if closed else 0.0
-    if slip == 0:
-        if abs(F_trial) > limit + tol:
-            slip = 1 if F_trial > 0 else -1
-    else:
-        if slip * F_trial < limit - tol or not closed:
-            # back inside the cone (or open): stick again, unless sliding the other way
-            slip = 0 if abs(F_trial) <= limit + tol else (1 if F_trial > 0 else -1)
-    return closed, slip
+    return Q, (e, xi, gap, N, Ft, px, py, fx, fy)

@@ -58,7 +58,7 @@ def loop_area(x, F) -> float:
     return float(np.trapezoid(np.interp(grid, xu, Fu) - np.interp(grid, xl, Fl), grid))
 
 
-def branch_slopes(x, F, solid_fraction: float = 0.04, layered=(0.3, 0.7)) -> dict:
+def branch_slopes(x, F, solid_fraction: float = 0.01, layered=(0.3, 0.7)) -> dict:
     """Slopes of the last cycle's branches [N/m].
 
     ``solid_*``: secant over the first ``solid_fraction`` of the stroke after each reversal;
@@ -81,3 +81,22 @@ def secant_stiffness(x, F) -> float:
     """Mean slope of the last loop [N/m]: line fit through both branches."""
     xl, Fl, xu, Fu = last_cycle(x, F)
     return float(np.polyfit(np.concatenate([xl, xu]), np.concatenate([Fl, Fu]), 1)[0])
+
+
+def transition_length(x, F, ratio: float = 1.5) -> dict:
+    """Stroke fraction after each reversal until the branch's slope falls below ``ratio`` times
+    its layered slope (the end of the solid-to-layered transition).
+
+    Returns
+    -------
+    dict with ``unload`` and ``load`` fractions of the stroke.
+    """
+    xl, Fl, xu, Fu = last_cycle(x, F)
+    stroke = np.max(x) - np.min(x)
+    slopes = branch_slopes(x, F)
+    out = {}
+    for name, xb, Fb in (("unload", xu, Fu), ("load", xl[::-1], Fl[::-1])):
+        k = np.diff(Fb) / np.diff(xb)
+        below = np.nonzero(k < ratio * slopes[f"layered_{name}"])[0]
+        out[name] = float(abs(xb[below[0]] - xb[0]) / stroke) if below.size else 1.0
+    return out
