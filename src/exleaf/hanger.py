@@ -111,7 +111,6 @@ takes the moment.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -120,6 +119,7 @@ import numpy as np
 
 from .errors import ExleafError
 from .params import Layout
+from .validate import number, read_json
 
 HANGER_KINDS = ("flat", "arc")
 
@@ -127,16 +127,6 @@ SEAT_KINDS = ("pinned", "clamped")
 
 #: Largest free end slope accepted [rad]: beyond it the shallow-arch formulas mean nothing.
 MAX_FREE_SLOPE = 0.7
-
-
-def _finite(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ExleafError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ExleafError(f"{name} must be finite, got {value!r}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -165,7 +155,7 @@ class HangerProfile:
         else:
             if self.radius is None:
                 raise ExleafError("an arc hanger needs a radius [m]")
-            r = _finite("hanger radius", self.radius)
+            r = number("hanger radius", self.radius)
             if r < 0:
                 raise ExleafError(f"hanger radius must be >= 0 (0: knife edge), got {r} m")
             object.__setattr__(self, "radius", r)
@@ -264,16 +254,7 @@ def hangers_from_dict(d, name: str = "") -> Hangers:
 def load_hangers(path) -> Hangers:
     """Read a hanger geometry JSON file (``data/hangers/*.json``)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ExleafError(f"hanger file not found: {path}") from None
-    except OSError as e:
-        raise ExleafError(f"cannot read hanger file {path}: {e.strerror}") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
+    d = read_json(path, "hanger file")
     return hangers_from_dict(d, name=path.stem)
 
 
@@ -369,7 +350,7 @@ class HangerGeometry:
             raise ExleafError("HangerGeometry needs a Hangers object")
         a, b = self.layout.a, self.layout.b
         if self.camber_radius is not None:
-            rho = _finite("camber_radius", self.camber_radius)
+            rho = number("camber_radius", self.camber_radius)
             if rho <= 0:
                 raise ExleafError(f"camber_radius must be positive (None: straight), got {rho} m")
             object.__setattr__(self, "camber_radius", rho)
@@ -378,7 +359,7 @@ class HangerGeometry:
                                   f"shallow-arch range (|θ0| <= {MAX_FREE_SLOPE} rad)")
         if self.seat not in SEAT_KINDS:
             raise ExleafError(f"seat must be one of {', '.join(SEAT_KINDS)}, got {self.seat!r}")
-        c = _finite("clamp_half_length", self.clamp_half_length)
+        c = number("clamp_half_length", self.clamp_half_length)
         if self.seat == "pinned" and c != 0.0:
             raise ExleafError("a pinned seat has no clamp length")
         if not 0.0 <= c < min(a, b):
@@ -393,7 +374,7 @@ class HangerGeometry:
         elif self.response is not None:
             try:
                 (gf, gr), (af, ar) = self.response
-                numeric = ((_finite("gain", gf), _finite("gain", gr)), (_finite("area", af), _finite("area", ar)))
+                numeric = ((number("gain", gf), number("gain", gr)), (number("area", af), number("area", ar)))
             except (TypeError, ValueError):
                 raise ExleafError("response must be ((gain_front, gain_rear), (area_front, area_rear))") from None
             if min(numeric[0]) <= 0 or min(numeric[1]) <= 0:

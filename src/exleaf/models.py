@@ -7,28 +7,16 @@ networks) register a loader in :data:`LOADERS` under their ``model`` value.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 from .errors import ExleafError
 from .params import MODELS, Layout, params_from_dict
+from .validate import read_json
 
 #: ``model`` value -> function(dict) -> force law, for model kinds beyond EPLS and linear.
 LOADERS: dict = {}
 
 
 def _read_json(path) -> dict:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ExleafError(f"model file not found: {path}") from None
-    except OSError as e:
-        raise ExleafError(f"cannot read model file {path}: {e.strerror}") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
+    d = read_json(path, "model file")
     if not isinstance(d, dict) or "model" not in d:
         raise ExleafError(f"model file {path} must hold a JSON object with a 'model' key")
     return d

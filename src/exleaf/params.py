@@ -8,24 +8,13 @@ one-line message naming the parameter.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, field, replace
-from pathlib import Path
 
 from .errors import ExleafError
+from .validate import number, read_json
 
 EPLS_MODELS = ("elastic-linear", "elastic-nonlinear")
 MODELS = EPLS_MODELS + ("linear",)
-
-
-def _finite(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ExleafError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ExleafError(f"{name} must be finite, got {value!r}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -45,7 +34,7 @@ class Layout:
 
     def __post_init__(self):
         for name in ("a", "b"):
-            v = _finite(f"layout {name}", getattr(self, name))
+            v = number(f"layout {name}", getattr(self, name))
             if v <= 0:
                 raise ExleafError(f"layout spacing {name} must be positive, got {v} m")
             object.__setattr__(self, name, v)
@@ -61,7 +50,7 @@ class Layout:
         parts = text.split(",")
         if len(parts) != 2:
             raise ExleafError(f"--layout takes two spacings 'A,B' in metres, got {text!r}")
-        return cls(*(_finite("layout spacing", p) for p in parts))
+        return cls(*(number("layout spacing", p) for p in parts))
 
 
 #: The seed's Table 3.4 layouts [m] (front a, rear b); the normal layout is the reference.
@@ -110,7 +99,7 @@ class EPLSParams:
         if self.model not in EPLS_MODELS:
             raise ExleafError(f"unknown model {self.model!r}; known: {', '.join(EPLS_MODELS)}")
         for name in ("k", "k_L", "k_UL"):
-            v = _finite(name, getattr(self, name))
+            v = number(name, getattr(self, name))
             if v <= 0:
                 raise ExleafError(f"{name} must be a positive stiffness, got {v} N/m")
             object.__setattr__(self, name, v)
@@ -121,7 +110,7 @@ class EPLSParams:
         if self.model == "elastic-nonlinear":
             if self.yield_fraction is None:
                 raise ExleafError("elastic-nonlinear needs yield_fraction")
-            fy = _finite("yield_fraction", self.yield_fraction)
+            fy = number("yield_fraction", self.yield_fraction)
             if not 0.0 < fy < 1.0:
                 raise ExleafError(f"yield_fraction must lie in (0, 1), got {fy}")
             object.__setattr__(self, "yield_fraction", fy)
@@ -168,8 +157,8 @@ class LinearParams:
     model: str = "linear"
 
     def __post_init__(self):
-        k = _finite("k", self.k)
-        c = _finite("c", self.c)
+        k = number("k", self.k)
+        c = number("c", self.c)
         if k <= 0:
             raise ExleafError(f"k must be a positive stiffness, got {k} N/m")
         if c < 0:
@@ -227,17 +216,7 @@ def params_from_dict(d: dict):
 
 def load_params(path) -> EPLSParams | LinearParams:
     """Read a parameter JSON file; a clear :class:`ExleafError` on any problem."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ExleafError(f"parameter file not found: {path}") from None
-    except OSError as e:
-        raise ExleafError(f"cannot read parameter file {path}: {e.strerror}") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
+    d = read_json(path, "parameter file")
     return params_from_dict(d)
 
 

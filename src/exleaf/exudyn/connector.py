@@ -55,6 +55,7 @@ from exudyn import itemInterface as ii
 from numba import njit
 
 from ..errors import ExleafError
+from ..validate import number
 from ..laws.base import is_force_law
 from ..laws.epls import EPLS, branch_force, step
 
@@ -189,8 +190,8 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         raise ExleafError("give either markers=[m0, m1] or bodies=[b0, b1], not both or neither")
     if compiled and not isinstance(law, EPLS):
         raise ExleafError(f"compiled=True needs an EPLS law, got {type(law).__name__}")
-    free_length = _finite("free_length", free_length)
-    x0 = _finite("x0", x0)
+    free_length = number("free_length", free_length)
+    x0 = number("x0", x0)
     if bodies is not None:
         markers, kind = _markers_for_bodies(mbs, bodies, local_positions, axis)
     else:
@@ -266,16 +267,6 @@ def sync_leaf_springs(mbs) -> None:
 
 
 # -- internals ---------------------------------------------------------------------------------
-
-def _finite(name, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ExleafError(f"{name} must be a number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise ExleafError(f"{name} must be finite, got {v}")
-    return v
-
 
 def _marker_type(mbs, m) -> str:
     try:

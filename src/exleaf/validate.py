@@ -1,0 +1,56 @@
+"""Checks shared by every parameter object and data-file reader: one clear error each."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from .errors import ExleafError
+
+
+def number(name: str, value, positive: bool = False, nonneg: bool = False) -> float:
+    """``value`` as a finite float, or an :class:`ExleafError` naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        Anything ``float()`` takes.
+    positive, nonneg : bool
+        Also require ``> 0`` or ``>= 0``.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ExleafError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ExleafError(f"{name} must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise ExleafError(f"{name} must be positive, got {v}")
+    if nonneg and v < 0:
+        raise ExleafError(f"{name} must be non-negative, got {v}")
+    return v
+
+
+def read_json(path, what: str = "file"):
+    """Parse a JSON file; missing, unreadable and broken files get a one-line error.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        What the file is ("parameter file", "hanger file"...), for the message.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ExleafError(f"{what} not found: {path}") from None
+    except OSError as e:
+        raise ExleafError(f"cannot read {what} {path}: {e.strerror}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
