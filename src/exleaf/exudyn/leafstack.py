@@ -32,7 +32,10 @@ nominal point; the leaf rolls on it and the contact point moves (about ``R`` tim
 end slope, plus rolling along the cambered leaf).  ``R -> inf`` is a flat pad tangent to the
 unloaded leaf at the nominal point: on a cambered leaf its contact runs far along the leaf
 (the span is then set by the leaf's curvature, not by the hanger's position), so "flat" in the
-sense of fixed supports is ``R = 0`` here.
+sense of fixed supports is ``R = 0`` here.  Radii from 0 to 0.3 m were run on both springs
+(at 0.3 m the normal layout's loaded length shrinks from 965 to 805 mm over the working range);
+at 1 m the contact search leaves the modelled stretch of the main leaf and the run stops with an
+error.
 
 Limits: contact only at stations (one per element length), stations paired on radial lines
 (slips of a few mm against a 50 mm station spacing), Coulomb friction with one coefficient
@@ -293,7 +296,7 @@ def _static_settings(n_steps: int, duration: float):
     ss.staticSolver.numberOfLoadSteps = int(n_steps)
     ss.staticSolver.loadStepDuration = float(duration)
     ss.staticSolver.adaptiveStep = True
-    ss.staticSolver.minimumStepSize = 1e-6 * float(duration) / max(n_steps, 1)
+    ss.staticSolver.minimumStepSize = 1e-4 * float(duration) / max(n_steps, 1)
     # the numerical Jacobian of the Python contact functions has a noise floor near 1e-8
     # relative: tighter tolerances stall Newton there (EXUDYN_NOTES §7)
     ss.staticSolver.newton.relativeTolerance = 1e-6
