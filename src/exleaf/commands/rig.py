@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from ..errors import ExleafError
 from ..io import write_csv
@@ -31,6 +32,8 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..exudyn.leafstack import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
 
+    if args.output not in (None, "-") and not Path(args.output).resolve().parent.is_dir():
+        raise ExleafError(f"output folder does not exist: {Path(args.output).parent}")  # before a long run
     fs = RIG_SAMPLE_RATE if args.sample_rate is None else args.sample_rate
     if not fs > 0:
         raise ExleafError(f"--sample-rate must be positive, got {fs}")
