@@ -248,3 +248,18 @@ def test_cli_unknown_spring_is_one_line_and_writes_nothing(tmp_path):
 def test_spring_description_does_not_import_exudyn():
     code = "import sys, exleaf.stack, exleaf.rig_layouts; sys.exit('exudyn' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+@pytest.mark.exudyn
+def test_cli_writes_a_rig_record(tmp_path):
+    from exleaf.exudyn.leafstack import COLUMNS
+    from exleaf.io import read_record
+
+    out = tmp_path / "rec.csv"
+    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "rig", "parabolic", "--layout", "pos3",
+                        "--signal", "outer", "--sample-rate", "1", "--noise", "-o", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    df = read_record(out, columns=COLUMNS)
+    assert len(df) == 41 and df["force"].max() < 0
+    assert df["front_contact_x"].iloc[0] == pytest.approx(TABLE_3_4["pos3"].a, abs=2e-3)
