@@ -26,31 +26,16 @@ Example
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .errors import ExleafError
+from .validate import number, read_json
 
 #: Folder of the springs shipped with exleaf (``data/springs`` of the repository).
 SPRINGS_DIR = Path(__file__).resolve().parents[2] / "data" / "springs"
 
 CONTACT_KINDS = ("full", "tip")
-
-
-def _num(name: str, value, positive: bool = False, nonneg: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ExleafError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ExleafError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ExleafError(f"{name} must be positive, got {v}")
-    if nonneg and v < 0:
-        raise ExleafError(f"{name} must be non-negative, got {v}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -69,8 +54,8 @@ class Material:
     density: float = 7850.0
 
     def __post_init__(self):
-        object.__setattr__(self, "E", _num("material E", self.E, positive=True))
-        object.__setattr__(self, "density", _num("material density", self.density, positive=True))
+        object.__setattr__(self, "E", number("material E", self.E, positive=True))
+        object.__setattr__(self, "density", number("material density", self.density, positive=True))
 
 
 @dataclass(frozen=True)
@@ -105,26 +90,26 @@ class Leaf:
     friction: float | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "half_length", _num("leaf half_length", self.half_length, positive=True))
-        object.__setattr__(self, "width", _num("leaf width", self.width, positive=True))
-        object.__setattr__(self, "nip", _num("leaf nip", self.nip))
+        object.__setattr__(self, "half_length", number("leaf half_length", self.half_length, positive=True))
+        object.__setattr__(self, "width", number("leaf width", self.width, positive=True))
+        object.__setattr__(self, "nip", number("leaf nip", self.nip))
         if isinstance(self.thickness, (list, tuple)):
             pts = []
             for p in self.thickness:
                 if not isinstance(p, (list, tuple)) or len(p) != 2:
                     raise ExleafError("leaf thickness profile must be a list of [s, t] pairs")
-                pts.append((_num("profile s", p[0], nonneg=True), _num("profile thickness", p[1], positive=True)))
+                pts.append((number("profile s", p[0], nonneg=True), number("profile thickness", p[1], positive=True)))
             if len(pts) < 2 or any(b[0] <= a[0] for a, b in zip(pts, pts[1:])):
                 raise ExleafError("leaf thickness profile needs >= 2 points with increasing s")
             if pts[0][0] > 0 or pts[-1][0] < self.half_length - 1e-9:
                 raise ExleafError("leaf thickness profile must cover 0 .. half_length")
             object.__setattr__(self, "thickness", tuple(pts))
         else:
-            object.__setattr__(self, "thickness", _num("leaf thickness", self.thickness, positive=True))
+            object.__setattr__(self, "thickness", number("leaf thickness", self.thickness, positive=True))
         if self.contact not in CONTACT_KINDS:
             raise ExleafError(f"leaf contact must be one of {CONTACT_KINDS}, got {self.contact!r}")
         if self.friction is not None:
-            object.__setattr__(self, "friction", _num("leaf friction", self.friction, nonneg=True))
+            object.__setattr__(self, "friction", number("leaf friction", self.friction, nonneg=True))
 
     def thickness_at(self, s: float) -> float:
         """Thickness [m] at arc length ``|s|`` from the seat."""
@@ -152,7 +137,7 @@ class Clamp:
     half_length: float = 0.05
 
     def __post_init__(self):
-        object.__setattr__(self, "half_length", _num("clamp half_length", self.half_length, nonneg=True))
+        object.__setattr__(self, "half_length", number("clamp half_length", self.half_length, nonneg=True))
 
 
 @dataclass(frozen=True)
@@ -174,10 +159,10 @@ class ContactLaw:
     tangential_stiffness: float = 1e8
 
     def __post_init__(self):
-        object.__setattr__(self, "friction", _num("friction", self.friction, nonneg=True))
-        object.__setattr__(self, "normal_stiffness", _num("normal_stiffness", self.normal_stiffness, positive=True))
+        object.__setattr__(self, "friction", number("friction", self.friction, nonneg=True))
+        object.__setattr__(self, "normal_stiffness", number("normal_stiffness", self.normal_stiffness, positive=True))
         object.__setattr__(self, "tangential_stiffness",
-                           _num("tangential_stiffness", self.tangential_stiffness, positive=True))
+                           number("tangential_stiffness", self.tangential_stiffness, positive=True))
 
 
 @dataclass(frozen=True)
@@ -196,7 +181,7 @@ class Hangers:
     contact: ContactLaw = field(default_factory=lambda: ContactLaw(0.1, 2e9, 1e8))
 
     def __post_init__(self):
-        object.__setattr__(self, "radius", _num("hanger radius", self.radius, nonneg=True))
+        object.__setattr__(self, "radius", number("hanger radius", self.radius, nonneg=True))
         if not isinstance(self.contact, ContactLaw):
             raise ExleafError("hanger contact must be a ContactLaw")
 
@@ -242,8 +227,8 @@ class SpringStack:
         if not leaves or not all(isinstance(lf, Leaf) for lf in leaves):
             raise ExleafError("a spring needs at least one leaf")
         object.__setattr__(self, "leaves", leaves)
-        object.__setattr__(self, "camber_radius", _num("camber_radius", self.camber_radius, positive=True))
-        h = _num("element_length", self.element_length, positive=True)
+        object.__setattr__(self, "camber_radius", number("camber_radius", self.camber_radius, positive=True))
+        h = number("element_length", self.element_length, positive=True)
         object.__setattr__(self, "element_length", h)
         for i, lf in enumerate(leaves):
             n = lf.half_length / h
@@ -259,7 +244,7 @@ class SpringStack:
             raise ExleafError(f"clamp half_length must be a whole number of element_length {h} m")
         if round(c) >= round(leaves[-1].half_length / h):
             raise ExleafError("the clamp is as long as the shortest leaf")
-        wr = tuple(_num("working_range", v) for v in self.working_range)
+        wr = tuple(number("working_range", v) for v in self.working_range)
         if len(wr) != 2 or not wr[0] < wr[1] <= 0:
             raise ExleafError("working_range must be [x_min, x_max] with x_min < x_max <= 0 (m)")
         object.__setattr__(self, "working_range", wr)
@@ -336,8 +321,4 @@ def load_spring(name_or_path) -> SpringStack:
     if not p.is_file():
         known = sorted(f.stem for f in SPRINGS_DIR.glob("*.json")) if SPRINGS_DIR.is_dir() else []
         raise ExleafError(f"spring not found: {name_or_path} (known: {', '.join(known) or 'none'})")
-    try:
-        d = json.loads(p.read_text())
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {p}: {e.msg} at line {e.lineno}") from None
-    return spring_from_dict(d)
+    return spring_from_dict(read_json(p, "spring file"))
