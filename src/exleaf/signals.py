@@ -253,7 +253,10 @@ def named_signal(name: str, x_min: float, x_max: float, fs: float = 20.0, seed: 
     Parameters
     ----------
     name : {"outer", "signal1", "random"} or "outer_f<ratio>"
-        ``outer_f2`` is the outer loop at twice the base frequency, and so on.
+        ``outer_f2`` is the outer loop at twice the base frequency, and so on.  A frequency
+        variant is also sampled ``ratio`` times more densely per cycle (so its time sample
+        rate is ``fs·ratio²``): a quasi-static rig then also sees finer load steps, and a
+        rate-independent law must still give the same loop.
     x_min, x_max : float
         Working range [m] (most and least compressed).
     fs : float
