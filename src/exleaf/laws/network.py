@@ -204,6 +204,28 @@ class MLP:
             raise ExleafError(f"bad network entry: {e}") from None
 
 
+def _dot(A, W):
+    """``A @ W.T``, summed over the inputs in a fixed order with elementwise operations.
+
+    BLAS and ``einsum`` kernels pick their summation order by memory alignment and thread
+    state, so the same training could give weights that differ in the last bits, which
+    Levenberg-Marquardt then amplifies; elementwise products and sums are exactly rounded
+    whatever the layout, which makes training bitwise reproducible.
+    """
+    Z = A[:, :1] * W[:, 0]
+    for i in range(1, A.shape[1]):
+        Z += A[:, i:i + 1] * W[:, i]
+    return Z
+
+
+def _dot_transposed(D, W):
+    """``D @ W`` in the same fixed order (backpropagation through a layer)."""
+    Z = D[:, :1] * W[0]
+    for j in range(1, D.shape[1]):
+        Z += D[:, j:j + 1] * W[j]
+    return Z
+
+
 def forward_scaled(sizes, theta, A) -> np.ndarray:
     """Vectorised forward pass in scaled units: ``A`` (``n x n_in``) -> output (``n``)."""
     p = 0
@@ -212,7 +234,7 @@ def forward_scaled(sizes, theta, A) -> np.ndarray:
         W = theta[p:p + n_in * n_out].reshape(n_out, n_in)
         b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
         p += n_in * n_out + n_out
-        Z = A @ W.T + b
+        Z = _dot(A, W) + b
         A = np.tanh(Z) if layer < n_layers - 1 else Z
     return A[:, 0]
 
@@ -229,7 +251,7 @@ def forward_and_jacobian(sizes, theta, A0):
         b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
         p += n_in * n_out + n_out
         Ws.append(W)
-        Z = acts[-1] @ W.T + b
+        Z = _dot(acts[-1], W) + b
         acts.append(np.tanh(Z) if layer < n_layers - 1 else Z)
     J = np.empty((n, p))
     delta = np.ones((n, 1))
@@ -240,7 +262,7 @@ def forward_and_jacobian(sizes, theta, A0):
         J[:, p:p + n_in * n_out] = (delta[:, :, None] * a_prev[:, None, :]).reshape(n, n_out * n_in)
         J[:, p + n_in * n_out:p + n_in * n_out + n_out] = delta
         if layer > 0:
-            delta = (delta @ Ws[layer]) * (1.0 - a_prev * a_prev)
+            delta = _dot_transposed(delta, Ws[layer]) * (1.0 - a_prev * a_prev)
     return acts[-1][:, 0], J
 
 
