@@ -135,3 +135,17 @@ def test_bad_input_one_line_error_and_output_untouched(tmp_path, record, case):
     assert "Traceback" not in r.stderr
     assert out.read_text() == "precious\n"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".existing")] == []
+
+
+def test_train_parser_kinds_match_the_training_code():
+    from exleaf.commands.train import KIND_CHOICES
+    from exleaf.training import KINDS
+
+    assert KIND_CHOICES == tuple(KINDS)
+
+
+def test_binary_file_as_json_model_is_one_line_error(tmp_path, record):
+    f = tmp_path / "weights.json"
+    f.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
+    r = exleaf("simulate", f, record)
+    assert r.returncode == 2 and "not a text (JSON) file" in r.stderr

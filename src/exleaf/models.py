@@ -7,6 +7,8 @@ networks) register a loader in :data:`LOADERS` under their ``model`` value.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from .errors import ExleafError
 from .params import MODELS, Layout, params_from_dict
 from .validate import read_json
@@ -38,6 +40,12 @@ def load_law(path, layout: Layout | None = None):
     """
     from .laws import make_law
 
+    if Path(path).suffix.lower() == ".npz":  # a network saved with its weights as arrays
+        from .laws.network import load_network
+
+        if layout is not None:
+            raise ExleafError("--layout needs a physics-based model; a network cannot be moved to another layout")
+        return load_network(path)
     d = _read_json(path)
     model = d["model"]
     if model in MODELS:

@@ -50,6 +50,8 @@ def read_json(path, what: str = "file"):
         raise ExleafError(f"{what} not found: {path}") from None
     except OSError as e:
         raise ExleafError(f"cannot read {what} {path}: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise ExleafError(f"{what} {path} is not a text (JSON) file") from None
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:

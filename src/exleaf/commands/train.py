@@ -6,8 +6,9 @@ import sys
 from pathlib import Path
 
 from ..errors import ExleafError
-from ..io import read_record
-from ..training import KINDS, Record, TrainingOptions, train_network
+#: Network kinds (the keys of :data:`exleaf.training.KINDS`, kept here so that building the
+#: parser does not import the training code; a test checks that the two agree).
+KIND_CHOICES = ("velocity", "rate-independent", "recurrent")
 
 
 def register(sub) -> None:
@@ -20,7 +21,7 @@ def register(sub) -> None:
     p.add_argument("records", nargs="+", metavar="RECORD.csv", help="training records")
     p.add_argument("-o", "--output", required=True,
                    help="model file to write: NET.json (weights as lists) or NET.npz (arrays)")
-    p.add_argument("--kind", choices=tuple(KINDS), default="velocity",
+    p.add_argument("--kind", choices=KIND_CHOICES, default="velocity",
                    help="velocity: inputs x and smoothed velocity (seed 2-35-1/2-15-1); "
                         "rate-independent: x, x - x_tp, F_tp; recurrent: the loading/unloading pair "
                         "of Ghazi Zadeh et al. (default: velocity)")
@@ -41,6 +42,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..io import read_record
+    from ..training import Record, TrainingOptions, train_network
+
     out = Path(args.output)
     if out.suffix.lower() not in (".json", ".npz"):
         raise ExleafError(f"output must end in .json or .npz, got {out.name!r}")
