@@ -220,11 +220,17 @@ def split_figure(ref, frames, out):
     out.save_figure(fig, "hanger_split.png")
 
 
+REF_NOTE = "its reference is the leaf stack in the same suspension, not a record"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--data", help=f"accepted from `exleaf studies --data` and not used: {REF_NOTE}")
     p.add_argument("--out", help="results folder (default: results/simplified_suspension)")
     p.add_argument("--rerun-reference", action="store_true", help="run the leaf stack even if cached")
     args = p.parse_args(argv)
+    if args.data:
+        print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("simplified_suspension", args.out)
     from exleaf.exudyn.suspension import load_suspension, simulate_suspension
 

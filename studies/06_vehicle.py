@@ -165,11 +165,17 @@ def run_metrics(df, info):
     return m
 
 
+REF_NOTE = "it drives the vehicle over generated roads"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--data", help=f"accepted from `exleaf studies --data` and not used: {REF_NOTE}")
     p.add_argument("--out", help="results folder (default: results/vehicle)")
     p.add_argument("--quick", action="store_true", help="only the class B road at 20 m/s")
     args = p.parse_args(argv)
+    if args.data:
+        print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("vehicle", args.out)
     from exleaf.exudyn.vehicle import load_vehicle, simulate_vehicle
 
