@@ -145,6 +145,13 @@ def main(argv=None) -> int:
             params, report = identify(outer["time"], outer["displacement"], outer["force"], model,
                                       source=f"exleaf study 01: identified from {spring}_normal_outer")
             atomic_write_text(out.path(f"params_{spring}_{model}.json"), params_to_json(params, {"fit": report.to_dict()}))
+            if model == "elastic-nonlinear":
+                fy = report.parameters["yield_fraction"]
+                verdicts.append(f"- {spring}: yield fraction {fy['initial']:.3f} where the loop leaves the solid "
+                                f"line (seed Table 3.2: 0.869, 0.889), {fy['value']:.4f} after least squares on the "
+                                "whole loop: the rig's stiffness starts falling right after the turning point, so "
+                                "the best EPLS transition starts there too and the transition error stays close to "
+                                "the elastic-linear one.")
             metrics[spring][model] = {}
             for sig in SIGNALS:
                 df = records[spring][sig]
@@ -170,10 +177,10 @@ def main(argv=None) -> int:
         figure_compounding(out, spring, records[spring]["random"], preds["random"])
     figure_springs(out, records)
     ml = metrics["multileaf"]
-    better = (ml["elastic-nonlinear"]["random"]["nrmse"] < ml["elastic-linear"]["random"]["nrmse"] and
-              ml["elastic-nonlinear"]["random"]["transition_error"] < ml["elastic-linear"]["random"]["transition_error"])
-    verdicts.append(f"- multileaf, random: elastic-nonlinear {'better' if better else '**not better**'} than "
-                    f"elastic-linear in NRMSE and transition error (the seed's finding).")
+    for metric in ("nrmse", "transition_error"):
+        lin, non = (ml[m]["random"][metric] for m in ("elastic-linear", "elastic-nonlinear"))
+        verdicts.append(f"- multileaf, random, {metric}: elastic-nonlinear {100 * non:.2f} % vs elastic-linear "
+                        f"{100 * lin:.2f} % — {'better, as the seed found' if non < lin else '**not better** (the seed found it better)'}.")
     out.write_metrics(metrics)
     # decimate the curves for the CSV: results stay small
     table = pd.concat(curves, ignore_index=True)
