@@ -1,5 +1,14 @@
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# CI explores the same examples every run (a red CI then means a change broke something);
+# locally hypothesis draws new examples each run and keeps failures in its database.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 from exleaf.params import EPLSParams
 
