@@ -480,7 +480,7 @@ class HangerGeometry:
             return z, (side * np.sin(theta), np.cos(theta))
         return np.full_like(theta, z0), (np.zeros_like(theta), np.ones_like(theta))
 
-    def hanger_forces(self, delta, force):
+    def hanger_forces(self, delta, force, lean=0.0):
         """Normal forces of the hangers on the spring for a seat force ``force`` [N].
 
         Pinned seat: vertical balance and moment balance about the seat.  Clamped seat: the
@@ -493,6 +493,9 @@ class HangerGeometry:
             Seat deflection [m].
         force : float or array_like
             Seat force [N], compression negative (the seat pushes the spring down).
+        lean : float or array_like
+            Angle [rad] by which both force directions are turned from the contact normals,
+            positive towards the seat (hanger friction leans them by ``atan(μ)``); 0: the normals.
 
         Returns
         -------
@@ -505,6 +508,11 @@ class HangerGeometry:
         F = np.asarray(force, dtype=float)
         nfx, nfz = st.front_normal
         nrx, nrz = st.rear_normal
+        if np.any(np.asarray(lean) != 0.0):
+            tf = np.arctan2(nfx, nfz) + lean
+            tr = np.arctan2(-np.asarray(nrx), nrz) + lean
+            nfx, nfz = np.sin(tf), np.cos(tf)
+            nrx, nrz = -np.sin(tr), np.cos(tr)
         if self.seat == "pinned":
             rfx, rfz = st.front_contact[0], st.front_contact[1] - st.delta
             rrx, rrz = st.rear_contact[0], st.rear_contact[1] - st.delta

@@ -374,17 +374,15 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: 
     d = np.asarray(delta, dtype=float)
     F = np.asarray(force, dtype=float)
     st = geometry.state(d)
-    if friction == 0.0:
-        hf = geometry.hanger_forces(d, F)
-        (fx, fz), (rx, rz) = hf["front"], hf["rear"]
-        seat_x = hf["seat_x"]
-    else:
+    lean = 0.0
+    if friction != 0.0:
         if not (np.isfinite(friction) and friction > 0):
             raise ExleafError(f"hanger friction must be >= 0, got {friction}")
         s = compression_direction(d) if direction is None else np.asarray(direction, dtype=float)
         lean = -s * math.atan(float(friction))
-        (fx, fz), (rx, rz) = _leaning_split(geometry, st, F, lean)
-        seat_x = -(fx + rx)
+    hf = geometry.hanger_forces(d, F, lean=lean)
+    (fx, fz), (rx, rz) = hf["front"], hf["rear"]
+    seat_x = hf["seat_x"]
     # rig frame -> vehicle frame (mirror z), then the reaction: the spring's force on the chassis
     zero = 0.0 * d
     return {"front_vertical": np.asarray(fz, dtype=float) + zero,
@@ -395,34 +393,6 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: 
             "loaded_length": np.asarray(st.L, dtype=float),
             "front_angle": np.arctan2(fx, fz) + zero,
             "rear_angle": np.arctan2(-np.asarray(rx), rz) + zero}
-
-
-def _leaning_split(geometry: HangerGeometry, st, F, lean):
-    """Hanger forces on the spring (rig frame) with both directions turned by ``lean`` [rad].
-
-    The same equilibrium as :meth:`HangerGeometry.hanger_forces` (pinned seat: vertical and
-    moment balance about the seat; clamped seat: vertical shares by the cantilevers'
-    stiffnesses), for the contact normals turned towards the seat by ``lean``.
-    """
-    nf, nr = st.front_normal, st.rear_normal
-    tf = np.arctan2(nf[0], nf[1]) + lean        # front leans towards -x when lean < 0 ... by sign
-    tr = np.arctan2(-np.asarray(nr[0]), nr[1]) + lean
-    nfx, nfz = np.sin(tf), np.cos(tf)
-    nrx, nrz = -np.sin(tr), np.cos(tr)
-    if geometry.seat == "pinned":
-        rfx, rfz = st.front_contact[0], st.front_contact[1] - st.delta
-        rrx, rrz = st.rear_contact[0], st.rear_contact[1] - st.delta
-        mf = rfx * nfz - rfz * nfx
-        mr = rrx * nrz - rrz * nrx
-        det = nfz * mr - nrz * mf
-        Nf = -F * mr / det
-        Nr = F * mf / det
-    else:
-        c = geometry.clamp_half_length
-        kf, kr = (geometry.layout.a - c) ** -3, (geometry.layout.b - c) ** -3
-        Nf = -F * kf / (kf + kr) / nfz
-        Nr = -F * kr / (kf + kr) / nrz
-    return (Nf * nfx, Nf * nfz), (Nr * nrx, Nr * nrz)
 
 
 # ----------------------------------------------------------------------------- builders
