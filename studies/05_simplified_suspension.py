@@ -47,7 +47,6 @@ Outputs (``results/simplified_suspension/``)
     plus ``cost`` and ``targets``, ``README.md``.
 """
 
-import argparse
 import time
 
 import matplotlib.pyplot as plt
@@ -61,7 +60,7 @@ from exleaf.metrics import all_metrics, nrmse
 from exleaf.params import LinearParams, params_to_json
 from exleaf.paths import data_dir
 from exleaf.signals import Signal, outer_loop, random_signal, signal1
-from exleaf.studykit import StudyOutput
+from exleaf.studykit import StudyOutput, study_args
 
 SPEC = data_dir() / "suspension" / "multileaf_rig.json"
 STACK = data_dir() / "springs" / "multileaf.json"
@@ -224,11 +223,9 @@ REF_NOTE = "its reference is the leaf stack in the same suspension, not a record
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--data", help=f"accepted from `exleaf studies --data` and not used: {REF_NOTE}")
-    p.add_argument("--out", help="results folder (default: results/simplified_suspension)")
-    p.add_argument("--rerun-reference", action="store_true", help="run the leaf stack even if cached")
-    args = p.parse_args(argv)
+    args = study_args(__doc__.splitlines()[0], argv, data_help=f"not used: {REF_NOTE}",
+                      extra=lambda p: p.add_argument("--rerun-reference", action="store_true",
+                                                     help="run the leaf stack even if cached"))
     if args.data:
         print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("simplified_suspension", args.out)

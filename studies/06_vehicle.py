@@ -43,7 +43,6 @@ Outputs (``results/vehicle/``)
     road and connector), ``metrics.json``, ``README.md``.
 """
 
-import argparse
 import time
 
 import matplotlib.pyplot as plt
@@ -55,7 +54,7 @@ from exleaf.errors import ExleafError
 from exleaf.params import LinearParams
 from exleaf.paths import data_dir
 from exleaf.signals import outer_loop, random_signal
-from exleaf.studykit import StudyOutput
+from exleaf.studykit import StudyOutput, study_args
 
 SPEC = data_dir() / "vehicle" / "truck_4x2.json"
 CONNECTORS = (("epls", True), ("epls", False), ("epls_variable", False), ("network", False), ("linear", False))
@@ -169,11 +168,9 @@ REF_NOTE = "it drives the vehicle over generated roads"
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--data", help=f"accepted from `exleaf studies --data` and not used: {REF_NOTE}")
-    p.add_argument("--out", help="results folder (default: results/vehicle)")
-    p.add_argument("--quick", action="store_true", help="only the class B road at 20 m/s")
-    args = p.parse_args(argv)
+    args = study_args(__doc__.splitlines()[0], argv, data_help=f"not used: {REF_NOTE}",
+                      extra=lambda p: p.add_argument("--quick", action="store_true",
+                                                     help="only the class B road at 20 m/s"))
     if args.data:
         print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("vehicle", args.out)

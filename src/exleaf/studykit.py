@@ -23,11 +23,24 @@ from .io import atomic_write_text, default_file_mode, frame_to_csv_text, read_re
 from .paths import data_dir, results_dir  # noqa: E402
 
 
-def study_args(description: str, argv=None) -> argparse.Namespace:
-    """Common command line of a study: ``--data DIR`` (user records) and ``--out DIR``."""
+def study_args(description: str, argv=None, data_help: str | None = None,
+               extra=None) -> argparse.Namespace:
+    """Common command line of a study: ``--data DIR`` (user records) and ``--out DIR``.
+
+    Parameters
+    ----------
+    description : str
+    argv : list of str, optional
+    data_help : str, optional
+        Help for ``--data`` when the study uses it otherwise (or not at all).
+    extra : callable, optional
+        ``extra(parser)`` adds the study's own options.
+    """
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--data", help="folder with your own records, named as in data/rig/")
+    p.add_argument("--data", help=data_help or "folder with your own records, named as in data/rig/")
     p.add_argument("--out", help="results folder (default: results/<study>)")
+    if extra is not None:
+        extra(p)
     return p.parse_args(argv)
 
 
