@@ -61,7 +61,6 @@ Data file (``data/suspension/*.json``), paths relative to the file
 from __future__ import annotations
 
 import inspect
-import json
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -74,6 +73,7 @@ from exudyn import itemInterface as ii
 from exudyn.utilities import RigidBodyInertia
 
 from ..errors import ExleafError
+from ..validate import number, read_json
 from ..hanger import HangerGeometry, Hangers, hangers_from_dict, load_hangers
 from ..laws import EPLS, LinearSpring
 from ..laws.base import is_force_law
@@ -96,22 +96,11 @@ COLUMNS = ("time", "excitation", "seat_deflection", "seat_force", "axle_z", "cha
 # ----------------------------------------------------------------------------- data
 
 def _num(where: str, value, positive: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ExleafError(f"{where} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or (positive and v <= 0):
-        raise ExleafError(f"{where} must be a {'positive ' if positive else ''}finite number, got {value!r}")
-    return v
+    return number(where, value, positive=positive)
 
 
 def _read_json(path: Path) -> dict:
-    try:
-        d = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise ExleafError(f"file not found: {path}") from None
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
+    d = read_json(path, "data file")
     if not isinstance(d, dict):
         raise ExleafError(f"{path} must hold a JSON object")
     return d

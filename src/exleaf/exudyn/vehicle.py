@@ -53,6 +53,7 @@ import pandas as pd
 from exudyn import itemInterface as ii
 
 from ..errors import ExleafError
+from ..validate import number
 from ..laws.base import is_force_law
 from ..road import RoadProfile
 from .suspension import (GRAVITY, RigidPart, SpringMount, _check_keys, _num, _on_clock, _read_json,
@@ -73,10 +74,7 @@ class Tyre:
 
     def __post_init__(self):
         object.__setattr__(self, "stiffness", _num("tyre stiffness", self.stiffness, positive=True))
-        c = _num("tyre damping", self.damping)
-        if c < 0:
-            raise ExleafError("tyre damping must be >= 0")
-        object.__setattr__(self, "damping", c)
+        object.__setattr__(self, "damping", number("tyre damping", self.damping, nonneg=True))
 
 
 @dataclass(frozen=True)
@@ -92,10 +90,7 @@ class AxleSpec:
     damper: float = 0.0
 
     def __post_init__(self):
-        c = _num("damper", self.damper)
-        if c < 0:
-            raise ExleafError("damper must be >= 0 N*s/m")
-        object.__setattr__(self, "damper", c)
+        object.__setattr__(self, "damper", number("damper [N*s/m]", self.damper, nonneg=True))
 
 
 @dataclass(frozen=True)
