@@ -118,6 +118,25 @@ def fit_linear(t, x, F, layout):
                         source="least squares F = k x + c v on the leaf-stack outer loop (study 05)")
 
 
+def fit_hanger_friction(geometry, ref, mu):
+    """Stick stiffness of the hanger friction fitted to the reference's outer-loop longitudinal
+    hanger forces, split from the reference's own seat force (measured data only)."""
+    from exleaf.exudyn.suspension import chassis_attachment_forces
+    from exleaf.hanger_friction import HangerFriction, identify_stick_stiffness
+
+    d, F = ref["seat_deflection"].to_numpy(), ref["seat_force"].to_numpy()
+
+    def predict(fr):
+        hf = chassis_attachment_forces(geometry, d, F, friction=fr)
+        return np.concatenate([hf["front_longitudinal"], hf["rear_longitudinal"]])
+
+    measured = np.concatenate([ref["front_longitudinal"].to_numpy(), ref["rear_longitudinal"].to_numpy()])
+    k_s, err = identify_stick_stiffness([(predict, measured)], mu)
+    fr = HangerFriction(mu, k_s, source="mu from data/springs/multileaf.json; stick stiffness fitted to the "
+                                        "leaf stack's outer-loop longitudinal hanger forces (study 05)")
+    return fr, err
+
+
 def train_network(records):
     from exleaf.training import TrainingOptions, train_network as train
 
@@ -242,6 +261,7 @@ def main(argv=None) -> int:
     for name, sig in sigs.items():
         refs[name], ref_cost[name], origin[name] = get_reference(name, sig, out, args.rerun_reference)
     laws, fits, notes, params = build_connectors(spec, refs["outer"], refs["signal1"], out)
+    friction, friction_fit = fit_hanger_friction(spec.spring.geometry, refs["outer"], hanger_mu)
     for name, factor in RATE_VARIANTS.items():
         base = sigs["outer"]
         sigs[name] = Signal(base.time * factor, base.displacement, name)
@@ -254,6 +274,7 @@ def main(argv=None) -> int:
                              "origin": origin, "cost_s_per_s": ref_cost,
                              "spring_file_sha1_now": hashlib.sha1(stack_text.encode()).hexdigest(),
                              "hanger_friction": hanger_mu},
+               "hanger_friction_model": dict(friction.to_dict(), outer_fit_nrmse=friction_fit),
                "outer_fit_nrmse": fits, "notes": notes, "records": {}, "cost_s_per_s": {}}
     frames_all = {}
     for name, sig in sigs.items():
@@ -269,12 +290,16 @@ def main(argv=None) -> int:
                 r, q = refs[name][s].to_numpy(), df[s].to_numpy()
                 m[s] = all_metrics(r, q, x) if s == "seat_force" else {"nrmse": nrmse(r, q)}
             metrics["records"][name][kind] = m
-        # the same continuous-EPLS run, its force split with the leaf stack's hanger friction
+        # the same continuous-EPLS run, its force split with hanger friction (stick, then slip)
         from exleaf.exudyn.suspension import chassis_attachment_forces
 
         base = frames["epls_variable"]
         hf = chassis_attachment_forces(spec.spring.geometry, base["seat_deflection"].to_numpy(),
-                                       base["seat_force"].to_numpy(), friction=hanger_mu)
+                                       base["seat_force"].to_numpy(), friction=friction)
+        instant = chassis_attachment_forces(spec.spring.geometry, base["seat_deflection"].to_numpy(),
+                                            base["seat_force"].to_numpy(), friction=hanger_mu)
+        metrics["hanger_friction_model"].setdefault("instant_switch_nrmse", {})[name] = {
+            s_: nrmse(refs[name][s_].to_numpy(), instant[s_]) for s_ in ("front_longitudinal", "rear_longitudinal")}
         fr = base.copy()
         for s_ in HANGER_SIGNALS:
             fr[s_] = hf[s_]
@@ -373,7 +398,8 @@ def page(m, spec, params, laws):
     ev, el = t["epls_vertical_hanger_nrmse_random_max"], t["epls_longitudinal_hanger_nrmse_random_max"]
     ratio = t["linear_over_epls_nrmse_on_outer_loop"]
     mu = m["reference"]["hanger_friction"]
-    mu = m["reference"]["hanger_friction"]
+    hfm = m["hanger_friction_model"]
+    instant = max(hfm["instant_switch_nrmse"]["random"].values())
     verdict = [
         "- **EPLS hanger forces within 5 % NRMSE on the random record, vertical** (worst of the two "
         f"hangers): fixed length {_pct(ev['epls'])}, continuous length {_pct(ev['epls_variable'])} → "
@@ -381,8 +407,9 @@ def page(m, spec, params, laws):
         + ".",
         f"- **Longitudinal** hanger forces on the random record (worst hanger): fixed {_pct(el['epls'])}, "
         f"continuous {_pct(el['epls_variable'])} with the hanger module's frictionless normals, "
-        f"{_pct(el['epls_variable+friction'])} when the split leans each force by the friction angle "
-        f"atan({mu:g}) against the slip → "
+        f"{_pct(el['epls_variable+friction'])} with hanger friction in the split (μ = {mu:g}, stick "
+        f"stiffness {hfm['stick_stiffness']:.3g} N/m fitted to the outer loop; an instant switch at "
+        f"reversals gives {_pct(instant)}) → "
         + ", ".join(f"{LABELS[k]}: {'within' if v else 'NOT within'} 5 %"
                     for k, v in t["epls_within_5pct_all_hanger_forces"].items()) + ".",
         "- **Linear spring-damper on the loops** (seat-force NRMSE relative to EPLS fixed / "
@@ -421,9 +448,14 @@ the forces of the spring on the chassis at each hanger.  Cost: wall time per sim
 the Exudyn suspension (Python force functions, chassis fixed) on this machine, in one run; the
 leaf stack's is its quasi-static solve (runs are cached, so its cost is that of the run that made
 the cache: {', '.join(f"{k}: {v}" for k, v in m['reference']['origin'].items())}; spring file
-`data/springs/multileaf.json` sha1 {sha}… when this page was written).  The row "hanger friction
-in the split" is the continuous-EPLS run with its force split by `chassis_attachment_forces(...,
-friction={mu:g})`, μ the spring file's hanger friction.
+`data/springs/multileaf.json` sha1 {sha}… when this page was written).  The hanger module's
+free shape is the assembled spring's (built arc plus the leaves' nip preload,
+`exleaf.hanger.nip_preload`).  The row "hanger friction in the split" is the continuous-EPLS run
+with its force split by `chassis_attachment_forces(..., friction=HangerFriction(μ, k_s))`
+(`exleaf.hanger_friction`: Coulomb friction at each hanger with elastic stick after a
+reversal), μ = {mu:g} the spring file's hanger friction and k_s = {hfm['stick_stiffness']:.4g} N/m
+fitted to the reference's outer-loop longitudinal forces split from its own seat force (fit
+NRMSE {_pct(hfm['outer_fit_nrmse'])}); the random record is not used in the fit.
 
 {chr(10).join(rows)}
 

@@ -8,6 +8,7 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.hanger import HangerGeometry, HangerProfile, Hangers
+from exleaf.hanger_friction import HangerFriction
 from exleaf.params import EPLSParams, Layout, LinearParams
 from exleaf.paths import data_dir
 
@@ -187,7 +188,7 @@ def test_hanger_friction_leans_the_forces_and_keeps_the_vertical_sum():
     delta = -0.04 + 0.03 * np.cos(2 * np.pi * t)          # compress first, then release
     F = 1.0e6 * delta
     mu = 0.1
-    s = exs.compression_direction(delta)
+    s = HangerFriction(mu).utilisation(delta, 1.0)          # instant switch: the slip direction
     assert s[1] == 1 and s[15] == -1 and s[0] == 1
     out = exs.chassis_attachment_forces(g, delta, F, friction=mu)
     ref = exs.chassis_attachment_forces(g, delta, F)

@@ -27,6 +27,18 @@ The free spring's main leaf is a circular arc of radius ``camber_radius`` ``ρ``
 the seat (the leaf-stack rig's shape; ``None``: a straight free spring), so the free end slopes
 are ``sin θ_front,0 = a/ρ`` and ``sin θ_rear,0 = b/ρ``, and the free curvature is ``κ0 = 1/ρ``.
 
+A leaf stack is built on that arc, but its leaves have *nip* (extra free curvature, see
+:mod:`exleaf.stack`): clamped together, the nipped leaves bend the main leaf further, so the
+unloaded, assembled spring's ends are steeper and lower than the built arc's.  Where the leaves
+touch along their length they share one curvature change ``Δκ(s)``, and with no load the
+moments ``EI_i(s)·(Δκ − nip_i)`` of the leaves reaching ``s`` sum to zero::
+
+    Δκ(s) = Σ EI_i(s)·nip_i / Σ EI_i(s)        (outside the clamp; 0 inside it)
+
+which adds ``Δθ = ∫_0^a Δκ ds`` to the free end slope and ``Δz = −∫_0^a Δθ(s) ds`` to the free
+end height (:func:`nip_preload`; ``preload`` of :class:`HangerGeometry`).  For the leaf-stack
+multi-leaf spring this is about 2.4° at the hangers.
+
 End slopes (beam theory)
 ------------------------
 ``seat="pinned"`` (the beam of Eq. 3.6: point load, the seat free to rotate).  A simply
@@ -325,6 +337,10 @@ class HangerGeometry:
     response : tuple, optional
         ``((gain_front, gain_rear), (area_front, area_rear))`` from another beam computation
         (e.g. :func:`tip_coupled_response`): ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] per side.
+    preload : tuple, optional
+        ``((dθ_front, dθ_rear), (dz_front, dz_rear))``: how the assembled, unloaded spring's
+        ends depart from the built arc at the free spans, slope [rad] and height [m]
+        (:func:`nip_preload`); default none.
 
     Examples
     --------
@@ -344,6 +360,7 @@ class HangerGeometry:
     clamp_half_length: float = 0.0
     bending_stiffness: object = None
     response: tuple | None = None
+    preload: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.hangers, Hangers):
@@ -380,6 +397,14 @@ class HangerGeometry:
             if min(numeric[0]) <= 0 or min(numeric[1]) <= 0:
                 raise ExleafError("response gains and areas must be positive")
             object.__setattr__(self, "_numeric", numeric)
+        pre = ((0.0, 0.0), (0.0, 0.0)) if self.preload is None else self.preload
+        try:
+            (sf, sr), (zf, zr) = pre
+            pre = ((number("preload slope", sf), number("preload slope", sr)),
+                   (number("preload height", zf), number("preload height", zr)))
+        except (TypeError, ValueError):
+            raise ExleafError("preload must be ((dtheta_front, dtheta_rear), (dz_front, dz_rear))") from None
+        object.__setattr__(self, "_preload", pre)
 
     # free shape ------------------------------------------------------------------------------
     @property
@@ -393,12 +418,14 @@ class HangerGeometry:
 
     @property
     def free_slopes(self) -> tuple[float, float]:
-        """Free end slopes ``(θ_front,0, θ_rear,0)`` [rad]: ``arcsin(a/ρ)``, ``arcsin(b/ρ)``."""
+        """Free end slopes ``(θ_front,0, θ_rear,0)`` [rad]: ``arcsin(a/ρ)``, ``arcsin(b/ρ)``,
+        plus the nip preload's ``dθ``."""
         k = self.free_curvature
-        return math.asin(self.layout.a * k), math.asin(self.layout.b * k)
+        (pf, pr), _ = self._preload
+        return math.asin(self.layout.a * k) + pf, math.asin(self.layout.b * k) + pr
 
     def free_height(self, x):
-        """Height [m] of the free main leaf's arc at ``x`` [m] below the seat (``<= 0``)."""
+        """Height [m] of the built arc at ``x`` [m] from the seat (``<= 0``; without preload)."""
         x = np.asarray(x, dtype=float)
         if self.camber_radius is None:
             return np.zeros_like(x)
@@ -474,13 +501,14 @@ class HangerGeometry:
                            front_normal=nf, rear_normal=nr)
 
     def _contact_z_and_normal(self, prof: HangerProfile, theta, theta0, span0, side: float):
-        z0 = float(self.free_height(span0))
+        dz_front, dz_rear = self._preload[1]
+        z0 = float(self.free_height(span0)) + (dz_front if side > 0 else dz_rear)
         if prof.kind == "arc":
             z = z0 + prof.radius * (np.cos(theta) - math.cos(theta0))
             return z, (side * np.sin(theta), np.cos(theta))
         return np.full_like(theta, z0), (np.zeros_like(theta), np.ones_like(theta))
 
-    def hanger_forces(self, delta, force, lean=0.0):
+    def hanger_forces(self, delta, force, lean=0.0, lean_rear=None):
         """Normal forces of the hangers on the spring for a seat force ``force`` [N].
 
         Pinned seat: vertical balance and moment balance about the seat.  Clamped seat: the
@@ -494,8 +522,11 @@ class HangerGeometry:
         force : float or array_like
             Seat force [N], compression negative (the seat pushes the spring down).
         lean : float or array_like
-            Angle [rad] by which both force directions are turned from the contact normals,
-            positive towards the seat (hanger friction leans them by ``atan(μ)``); 0: the normals.
+            Angle [rad] by which the force directions are turned from the contact normals,
+            positive towards the seat (hanger friction leans them by up to ``atan(μ)``,
+            :mod:`exleaf.hanger_friction`); 0: the normals.
+        lean_rear : float or array_like, optional
+            The rear hanger's angle if it differs from the front's (default: ``lean``).
 
         Returns
         -------
@@ -508,9 +539,10 @@ class HangerGeometry:
         F = np.asarray(force, dtype=float)
         nfx, nfz = st.front_normal
         nrx, nrz = st.rear_normal
-        if np.any(np.asarray(lean) != 0.0):
+        lean_rear = lean if lean_rear is None else lean_rear
+        if np.any(np.asarray(lean) != 0.0) or np.any(np.asarray(lean_rear) != 0.0):
             tf = np.arctan2(nfx, nfz) + lean
-            tr = np.arctan2(-np.asarray(nrx), nrz) + lean
+            tr = np.arctan2(-np.asarray(nrx), nrz) + lean_rear
             nfx, nfz = np.sin(tf), np.cos(tf)
             nrx, nrz = -np.sin(tr), np.cos(tr)
         if self.seat == "pinned":
@@ -619,6 +651,47 @@ def layered_bending_stiffness(leaves, E: float):
     return EI
 
 
+def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
+    """How far the nip of leaves touching along their length bends the assembled main leaf.
+
+    See the module notes (Free camber): ``Δκ(s) = Σ EI_i(s)·nip_i / Σ EI_i(s)`` over the leaves
+    reaching ``s``, zero inside the clamp; integrated once for the slope and twice for the height.
+
+    Parameters
+    ----------
+    leaves : sequence
+        Objects with ``half_length`` [m], ``width`` [m], ``thickness_at(s)`` [m] and ``nip``
+        [1/m] (:class:`exleaf.stack.Leaf`), all of one material.
+    clamp_half_length : float
+        Half the clamped length [m].
+    spans : sequence of float
+        Distances [m] from the seat at which to report (the free spans ``a``, ``b``).
+
+    Returns
+    -------
+    tuple
+        ``(slopes, heights)``: per span the extra end slope [rad] (steeper, ``> 0`` for a
+        positive nip) and the extra end height [m] (lower, ``< 0``).
+    """
+    leaves = tuple(leaves)
+    spans = [number("span", x) for x in spans]
+    s = np.linspace(0.0, max(spans), n)
+    weight = np.zeros_like(s)
+    weighted_nip = np.zeros_like(s)
+    for lf in leaves:
+        t = np.array([lf.thickness_at(float(si)) for si in s])
+        ei = np.where(s <= lf.half_length, lf.width * t ** 3, 0.0)
+        weight += ei
+        weighted_nip += ei * float(getattr(lf, "nip", 0.0))
+    if np.any(weight <= 0.0):
+        raise ExleafError("nip_preload: a span reaches beyond every leaf")
+    dkappa = np.where(s > clamp_half_length, weighted_nip / weight, 0.0)
+    dtheta = np.concatenate([[0.0], np.cumsum(0.5 * (dkappa[1:] + dkappa[:-1]) * np.diff(s))])
+    dz = -np.concatenate([[0.0], np.cumsum(0.5 * (dtheta[1:] + dtheta[:-1]) * np.diff(s))])
+    return (tuple(float(np.interp(x, s, dtheta)) for x in spans),
+            tuple(float(np.interp(x, s, dz)) for x in spans))
+
+
 def tip_coupled_response(leaves, E: float, span: float, clamp_half_length: float, n: int = 2001):
     """Gain and deflection area of one side of a stack whose leaves touch only at their tips.
 
@@ -706,10 +779,12 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack") -> Hanger
     hangers : Hangers
     beam : {"stack", "layered", "design"}
         ``stack``: the beam as the spring is built: a clamped seat (pinned if the clamp has no
-        length) and, if the leaves touch along their length, the layered stack's ``EI(s)``, if
-        they touch only at their tips (``contact == "tip"``), :func:`tip_coupled_response`;
-        ``layered``: the layered ``EI(s)`` whatever the contact; ``design``: DESIGN.md's
-        formulas as written, a pinned seat and uniform ``EI``.
+        length) and, if the leaves touch along their length, the layered stack's ``EI(s)`` and
+        the nip's preload of the free shape (:func:`nip_preload`), if they touch only at their
+        tips (``contact == "tip"``), :func:`tip_coupled_response` (its nip preload is not
+        modelled: the free shape is the built arc); ``layered``: the layered ``EI(s)`` and nip
+        preload whatever the contact; ``design``: DESIGN.md's formulas as written, a pinned
+        seat, uniform ``EI`` and the built arc.
     """
     if beam == "design":
         return HangerGeometry(hangers, spring.camber_radius, "pinned")
@@ -718,17 +793,18 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack") -> Hanger
     c = float(spring.clamp.half_length)
     seat = "clamped" if c > 0 else "pinned"
     kinds = {getattr(lf, "contact", "full") for lf in tuple(spring.leaves)[1:]}
+    lay = hangers.layout
     if beam == "stack" and kinds == {"tip"}:
         if seat != "clamped":
             raise ExleafError("tip-coupled leaves need a clamp of some length (clamped seat)")
-        lay = hangers.layout
         gf, af = tip_coupled_response(spring.leaves, spring.material.E, lay.a, c)
         gr, ar = tip_coupled_response(spring.leaves, spring.material.E, lay.b, c)
         return HangerGeometry(hangers, spring.camber_radius, seat, c, response=((gf, gr), (af, ar)))
     if beam == "stack" and len(kinds) > 1:
         raise ExleafError("a stack mixing full and tip contact is not modelled; use beam='layered'")
     return HangerGeometry(hangers, spring.camber_radius, seat, c,
-                          bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E))
+                          bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E),
+                          preload=nip_preload(spring.leaves, c, (lay.a, lay.b)))
 
 
 def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",

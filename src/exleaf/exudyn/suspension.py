@@ -53,7 +53,7 @@ Data file (``data/suspension/*.json``), paths relative to the file
                 "hangers": "../hangers/x.json" | {...},    # hanger file or inline
                 "beam": {"camber_radius": m, "seat": "clamped", "clamp_half_length": m}
                         | {"stack": "../springs/x.json"},  # geometry from a leaf-stack file
-                "hanger_friction": mu},                   # optional, splitting the force
+                "hanger_friction": mu | {"mu": mu, "stick_stiffness": N/m}},  # optional, for the split
      "axle": {"mass": kg, "inertia": [Ixx, Iyy, Izz]},
      "chassis": {"mass": kg, "inertia": [Ixx, Iyy, Izz]}}
 """
@@ -61,7 +61,6 @@ Data file (``data/suspension/*.json``), paths relative to the file
 from __future__ import annotations
 
 import inspect
-import math
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -75,6 +74,7 @@ from exudyn.utilities import RigidBodyInertia
 from ..errors import ExleafError
 from ..validate import number, read_json
 from ..hanger import HangerGeometry, Hangers, hangers_from_dict, load_hangers
+from ..hanger_friction import HangerFriction
 from ..laws import EPLS, LinearSpring
 from ..laws.base import is_force_law
 from ..laws.epls_variable import EPLSVariable
@@ -153,22 +153,20 @@ class SpringMount:
         Linear spring-damper baseline at the hangers' layout.
     network : Path or None
         A trained network model file.
-    hanger_friction : float
-        Coulomb coefficient between the spring's ends and the hangers, used when splitting
-        the connector force (:func:`chassis_attachment_forces`); 0: frictionless normals.
+    hanger_friction : HangerFriction or None
+        Friction between the spring's ends and the hangers, used when splitting the connector
+        force (:func:`chassis_attachment_forces`); ``None``: frictionless normals.  A number
+        ``μ`` or a dict (:meth:`HangerFriction.from_value`) is accepted.
     """
 
     params: EPLSParams
     geometry: HangerGeometry
     linear: LinearParams | None = None
     network: Path | None = None
-    hanger_friction: float = 0.0
+    hanger_friction: HangerFriction | None = None
 
     def __post_init__(self):
-        mu = _num("hanger_friction", self.hanger_friction)
-        if mu < 0:
-            raise ExleafError("hanger_friction must be >= 0")
-        object.__setattr__(self, "hanger_friction", mu)
+        object.__setattr__(self, "hanger_friction", HangerFriction.from_value(self.hanger_friction))
 
     @property
     def layout(self):
@@ -197,7 +195,7 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
         linear = LinearParams(k=d["linear"]["k"], c=d["linear"].get("c", 0.0), layout=hangers.layout,
                               source=d["linear"].get("source", "data file"))
     network = base / d["network"] if "network" in d else None
-    return SpringMount(params, geometry, linear, network, d.get("hanger_friction", 0.0))
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"))
 
 
 def _geometry_from_dict(beam: dict, hangers: Hangers, base: Path) -> HangerGeometry:
@@ -311,25 +309,7 @@ def static_deflection(law, force: float, x_max: float = -0.3) -> float:
 
 # ----------------------------------------------------------------------------- hanger split
 
-def compression_direction(delta) -> np.ndarray:
-    """+1 where the seat deflection is being compressed (δ falling), −1 where released.
-
-    Each sample takes the direction of the step that reached it; samples that did not move
-    keep the last direction (the first ones the first direction seen).
-    """
-    d = np.asarray(delta, dtype=float)
-    step = np.sign(-np.diff(d, prepend=d[:1]))
-    idx = np.where(step != 0, np.arange(d.size), 0)
-    np.maximum.accumulate(idx, out=idx)
-    out = step[idx]
-    nz = np.flatnonzero(step)
-    if nz.size:
-        out[: nz[0]] = step[nz[0]]
-    return out
-
-
-def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: float = 0.0,
-                              direction=None) -> dict:
+def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction=None) -> dict:
     """Forces of the spring on the chassis at the two hangers (vehicle frame, see module notes).
 
     Parameters
@@ -339,17 +319,17 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: 
         Seat deflection [m] (compression negative).
     force : array_like
         Connector force [N] (compression negative).
-    friction : float
-        Coulomb coefficient μ between spring ends and hangers (0: the hanger module's
-        frictionless contact normals).  With μ > 0 each hanger force leans from its contact
-        normal by the friction angle ``atan(μ)``, against the spring end's slip: as the spring is
-        compressed and flattens its ends slide outwards, so the force on the spring turns
-        inwards (towards the seat) and the force on the chassis outwards; on release the other
-        way.  The split is solved again with the leaning directions, so the vertical forces
-        still sum to the seat force.  Sticking after a reversal is not modelled (the lean
-        switches at once).
-    direction : array_like, optional
-        +1 compressing, −1 releasing, per sample (default :func:`compression_direction`).
+    friction : HangerFriction, float or None
+        Friction between spring ends and hangers (:mod:`exleaf.hanger_friction`; a number is
+        ``μ`` with an instant switch at reversals); ``None`` or 0: the hanger module's
+        frictionless contact normals.  With friction each hanger force leans from its contact
+        normal by up to the friction angle ``atan(μ)``, against the spring end's slip: as the
+        spring is compressed and flattens its ends slide outwards, so the force on the spring
+        turns inwards (towards the seat) and the force on the chassis outwards; on release the
+        other way, after the stick that the friction model's stick stiffness gives.  The split
+        is solved again with the leaning directions, so the vertical forces still sum to the
+        seat force.  The normal forces that set each hanger's friction capacity are those of
+        the frictionless split.
 
     Returns
     -------
@@ -363,13 +343,15 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction: 
     d = np.asarray(delta, dtype=float)
     F = np.asarray(force, dtype=float)
     st = geometry.state(d)
-    lean = 0.0
-    if friction != 0.0:
-        if not (np.isfinite(friction) and friction > 0):
-            raise ExleafError(f"hanger friction must be >= 0, got {friction}")
-        s = compression_direction(d) if direction is None else np.asarray(direction, dtype=float)
-        lean = -s * math.atan(float(friction))
-    hf = geometry.hanger_forces(d, F, lean=lean)
+    fr = HangerFriction.from_value(friction, "hanger friction")
+    if fr is None:
+        hf = geometry.hanger_forces(d, F)
+    else:
+        if d.ndim != 1:
+            raise ExleafError("hanger friction needs a deflection history (1-D, in time order)")
+        normal = geometry.hanger_forces(d, F)
+        hf = geometry.hanger_forces(d, F, lean=fr.lean(d, normal["N_front"]),
+                                    lean_rear=fr.lean(d, normal["N_rear"]))
     (fx, fz), (rx, rz) = hf["front"], hf["rear"]
     seat_x = hf["seat_x"]
     # rig frame -> vehicle frame (mirror z), then the reaction: the spring's force on the chassis
@@ -421,15 +403,15 @@ class HangerSpring:
     seat_on_chassis: np.ndarray
     seat_on_axle: np.ndarray
     name: str = ""
-    hanger_friction: float = 0.0
+    hanger_friction: HangerFriction | None = None
 
     def attachment_forces(self, delta, force, friction=None) -> dict:
         """:func:`chassis_attachment_forces` of this spring (a deflection history in time order).
 
         ``friction`` overrides the spring's ``hanger_friction`` (0: frictionless normals).
         """
-        mu = self.hanger_friction if friction is None else friction
-        return chassis_attachment_forces(self.geometry, delta, force, friction=mu)
+        fr = self.hanger_friction if friction is None else friction
+        return chassis_attachment_forces(self.geometry, delta, force, friction=fr)
 
     def hanger_points(self, delta=0.0):
         """Hanger contact points in the chassis frame [m] (front, rear) at deflection ``delta``."""
@@ -441,7 +423,7 @@ class HangerSpring:
 
 def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, seat_on_chassis, seat_on_axle,
                           x0: float = 0.0, compiled: bool = False, mirror_state: bool = True,
-                          name: str = "leafSpring", hanger_friction: float = 0.0) -> HangerSpring:
+                          name: str = "leafSpring", hanger_friction=None) -> HangerSpring:
     """Add a leaf spring between the axle seat and the hangers on the chassis.
 
     Parameters
@@ -464,15 +446,15 @@ def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, sea
         installed :func:`~exleaf.exudyn.connector.add_leaf_spring` offers the choice.
     name : str
         Name of the connector object.
-    hanger_friction : float
-        Friction coefficient used to split the force between the hangers (outputs only).
+    hanger_friction : HangerFriction, float or None
+        Hanger friction used to split the force between the hangers (outputs only).
     """
     seat_c = np.asarray(seat_on_chassis, dtype=float)
     seat_a = np.asarray(seat_on_axle, dtype=float)
     extra = {"mirror_state": mirror_state} if "mirror_state" in _CONNECTOR_OPTIONS else {}
     spring = add_leaf_spring(mbs, law, bodies=[chassis, axle], local_positions=[seat_c.tolist(), seat_a.tolist()],
                              axis=[0.0, 0.0, -1.0], free_length=0.0, x0=x0, compiled=compiled, name=name, **extra)
-    return HangerSpring(spring, geometry, seat_c, seat_a, name, float(hanger_friction))
+    return HangerSpring(spring, geometry, seat_c, seat_a, name, HangerFriction.from_value(hanger_friction))
 
 
 # ----------------------------------------------------------------------------- the suspension
