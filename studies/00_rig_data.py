@@ -36,7 +36,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from exleaf.io import atomic_write_text, write_csv  # noqa: E402
-from exleaf.loaded_length import beam_stiffness, scale_stiffness  # noqa: E402
+from exleaf.hanger import layered_bending_stiffness, solid_bending_stiffness  # noqa: E402
+from exleaf.loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack  # noqa: E402
 from exleaf.params import TABLE_3_4  # noqa: E402
 from exleaf.rig_layouts import load_layouts  # noqa: E402
 from exleaf.signals import named_signal  # noqa: E402
@@ -83,6 +84,21 @@ def check_run(spec, layout, fs=CHECK_FS, cycles=2, **kw):
     sig = named_signal("outer", *spec.working_range, fs=fs)
     n = int(round(cycles * 20.0 * fs)) + 1
     return run_rig(spec, layout, sig.time[:n], sig.displacement[:n], **kw)
+
+
+def clamped_stack_rows(spec, k_knife, layouts, name):
+    """Beam theory of the clamped, graduated stack (layered and solid) carried from normal to
+    ``name``, for springs whose leaves touch along their length (see loaded_length)."""
+    if any(getattr(lf, "contact", "full") != "full" for lf in spec.leaves[1:]):
+        return {}
+    c, E = spec.clamp.half_length, spec.material.E
+    rows = {}
+    for kind, EI in (("layered", layered_bending_stiffness(spec.leaves, E)),
+                     ("solid", solid_bending_stiffness(spec.leaves, E))):
+        pred = scale_stiffness_clamped_stack(k_knife["normal"], layouts["normal"], layouts[name], EI, c)
+        rows[f"clamped_stack_{kind}_from_normal"] = pred
+        rows[f"error_clamped_stack_{kind}"] = k_knife[name] / pred - 1
+    return rows
 
 
 def one_leaf_check() -> dict:
@@ -190,6 +206,7 @@ def main(argv=None) -> int:
             rows[n] = {"a": lay.a, "b": lay.b,
                        "k_knife_edge": k_knife[n], "eq_3_8_from_normal_knife_edge": pred_knife,
                        "error_knife_edge": k_knife[n] / pred_knife - 1,
+                       **clamped_stack_rows(spec, k_knife, layouts, n),
                        "k_hanger_R_default": k_def[n], "eq_3_8_from_normal_R_default": pred_def,
                        "error_R_default": k_def[n] / pred_def - 1,
                        "front_contact_x_range_m": [float(lay_recs[s][n]["front_contact_x"].min()),
@@ -250,6 +267,9 @@ def main(argv=None) -> int:
                 label=f"{s}: Eq. 3.8 from normal")
         ax.plot(L, [r[n]["k_hanger_R_default"] / 1e3 for n in layouts], mk + "--", alpha=0.6,
                 label=f"{s}: model, R = 40 mm hangers")
+        if "clamped_stack_layered_from_normal" in r["normal"]:
+            ax.plot(L, [r[n]["clamped_stack_layered_from_normal"] / 1e3 for n in layouts], "r" + mk, mfc="none",
+                    label=f"{s}: clamped-stack beam theory (layered) from normal")
     ax.set_xlabel("loaded length a + b [mm]")
     ax.set_ylabel("secant stiffness of the outer loop [kN/m]")
     ax.legend(fontsize=7)
@@ -294,6 +314,7 @@ def main(argv=None) -> int:
 def write_readme(m: dict) -> None:
     rt = m["runtime_multileaf_outer"]
     ml, pb = m["outer_loop"]["multileaf"], m["outer_loop"]["parabolic"]
+    ml38 = m["layouts_eq_3_8"]["multileaf"]
     lines = [
         "# Study 00: the high-fidelity leaf-stack rig (reference datasets)",
         "",
@@ -330,6 +351,8 @@ def write_readme(m: dict) -> None:
         f"| Eq. 3.8, knife-edge hangers, max error over 7 layouts x 2 springs | "
         f"{max(abs(r['error_knife_edge']) for s in m['layouts_eq_3_8'].values() for r in s.values()):.3f} | "
         f"{m['must_show']['eq_3_8_within_10pct_knife_edges']} |",
+        f"| multileaf, clamped-stack beam theory (layered) instead of Eq. 3.8, knife edges (informative) | "
+        f"{max(abs(r['error_clamped_stack_layered']) for r in m['layouts_eq_3_8']['multileaf'].values()):.3f} | - |",
         f"| Eq. 3.8, R = 40 mm hangers (informative) | "
         f"{max(abs(r['error_R_default']) for s in m['layouts_eq_3_8'].values() for r in s.values()):.3f} | - |",
         f"| three rates (factor 10): max force difference / range | "
@@ -346,10 +369,23 @@ def write_readme(m: dict) -> None:
         "",
         "Eq. 3.8 holds within 10 % for the parabolic spring at all seven layouts and for the",
         "multi-leaf spring from pos2 to pos5; the multi-leaf spring is stiffer than Eq. 3.8 predicts",
-        "at the short layouts (pos1 +11 %, min +15 %, knife edges). Eq. 3.8 is exact for a uniform beam",
-        "under a point load (the one-leaf check); the graduated stack is stiffer towards the seat",
-        "and the clamp is rigid over 100 mm (alone about +7 % at min on a uniform leaf), so",
-        "shortening the span removes compliant length faster than Eq. 3.8 assumes.",
+        "at the short layouts ("
+        + ", ".join(f"{n} {100 * ml38[n]['error_knife_edge']:+.1f} %" for n in ("pos1", "min"))
+        + ", knife edges). Eq. 3.8 is exact for a uniform beam under a point load on a pinned seat",
+        "(the one-leaf check); the graduated stack is stiffer towards the seat and the clamp holds",
+        "100 mm of it straight, so shortening the span removes compliant length faster than Eq. 3.8",
+        "assumes. Beam theory of this very stack says the same, independently of the leaf-stack",
+        "model (`exleaf.loaded_length.scale_stiffness_clamped_stack`: two cantilevers from the",
+        "clamp edge, `EI(s)` of the leaves present): carried from normal to min it predicts "
+        f"{100 * (ml38['min']['clamped_stack_layered_from_normal'] / ml38['min']['eq_3_8_from_normal_knife_edge'] - 1):+.1f} %",
+        "over Eq. 3.8 with the leaves sliding (layered) and "
+        f"{100 * (ml38['min']['clamped_stack_solid_from_normal'] / ml38['min']['eq_3_8_from_normal_knife_edge'] - 1):+.1f} %",
+        "with them stuck (solid); the leaf stack, which sticks after each reversal and slides on the",
+        "envelopes, lies between. The layered clamped-stack scaling follows the leaf stack within "
+        f"{100 * max(abs(r['error_clamped_stack_layered']) for r in ml38.values()):.1f} %",
+        "at all seven layouts; for a tip-contact (parabolic) stack it does not apply, and Eq. 3.8",
+        "happens to hold there. The 10 % band of Eq. 3.8 is missed by the physics of a clamped,",
+        "graduated spring, not by the model: the spring was not re-tuned to hide it.",
         "",
         f"Parabolic outer loop: width {pb['width_relative']:.3f} of mean force, solid/layered",
         f"{pb['solid_to_layered_unload']:.2f} after the unloading reversal.",

@@ -188,6 +188,29 @@ def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
 
 
 @pytest.mark.exudyn
+def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
+    """At min the multi-leaf spring misses Eq. 3.8 (issue 4, study 00); beam theory of the
+    clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
+    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_metrics import secant_stiffness
+    from exleaf.hanger import layered_bending_stiffness, solid_bending_stiffness
+    from exleaf.loaded_length import scale_stiffness_clamped_stack
+
+    spec = load_spring("multileaf")
+    t, x = _outer(spec, fs=1.0, cycles=1)
+    k = {}
+    for name in ("normal", "min"):
+        df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
+        k[name] = secant_stiffness(df["displacement"], df["force"])
+    c, E = spec.clamp.half_length, spec.material.E
+    layered, solid = (scale_stiffness_clamped_stack(k["normal"], NORMAL, TABLE_3_4["min"], EI(spec.leaves, E), c)
+                      for EI in (layered_bending_stiffness, solid_bending_stiffness))
+    assert layered < k["min"] < solid
+    assert k["min"] == pytest.approx(layered, rel=0.05)
+    assert k["min"] > 1.10 * scale_stiffness(k["normal"], NORMAL, TABLE_3_4["min"])   # Eq. 3.8 misses
+
+
+@pytest.mark.exudyn
 def test_rate_does_not_matter_quasi_static():
     """outer_f10 runs ten times faster and, as named_signal builds it, with ten times as many
     samples per cycle: the same loop at equal phase means neither rate nor step size matters."""

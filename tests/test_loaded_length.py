@@ -48,3 +48,25 @@ def test_all_three_stiffnesses_carried_and_round_trip():
     assert q.yield_fraction == p.yield_fraction and q.layout == TABLE_3_4["min"]
     back = q.with_layout(TABLE_3_4["normal"])
     assert (back.k, back.k_L, back.k_UL) == pytest.approx((p.k, p.k_L, p.k_UL), rel=1e-12)
+
+
+def test_clamped_stack_stiffness_of_a_uniform_beam_is_two_cantilevers():
+    import numpy as np
+
+    from exleaf.errors import ExleafError
+    from exleaf.loaded_length import clamped_stack_stiffness, scale_stiffness_clamped_stack
+
+    EI = 7.3e4
+
+    def uniform(s):
+        return np.full_like(np.asarray(s, dtype=float), EI)
+
+    a, b, c = 0.51, 0.478, 0.05
+    assert clamped_stack_stiffness(a, b, uniform, c) == pytest.approx(3 * EI / (a - c) ** 3 + 3 * EI / (b - c) ** 3,
+                                                                      rel=1e-6)
+    # symmetric and unclamped, it is Eq. 3.6's pinned-seat beam (6 EI / a³), and scales as Eq. 3.8
+    assert clamped_stack_stiffness(0.5, 0.5, uniform, 0.0) == pytest.approx(-beam_stiffness(0.5, 0.5, EI), rel=1e-6)
+    assert scale_stiffness_clamped_stack(1.0, Layout(0.5, 0.5), Layout(0.4, 0.4), uniform, 0.0) == pytest.approx(
+        scale_stiffness(1.0, Layout(0.5, 0.5), Layout(0.4, 0.4)), rel=1e-6)
+    with pytest.raises(ExleafError):
+        clamped_stack_stiffness(a, b, uniform, 0.5)

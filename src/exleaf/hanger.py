@@ -692,6 +692,39 @@ def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
             tuple(float(np.interp(x, s, dz)) for x in spans))
 
 
+def solid_bending_stiffness(leaves, E: float):
+    """``EI(s)`` of a leaf stack whose leaves are stuck together (the solid beam).
+
+    ``E·w·T(s)³/12`` with ``T(s)`` the summed thickness of the leaves that reach ``s`` and ``w``
+    the main leaf's width (all leaves assumed as wide).  With :func:`layered_bending_stiffness`
+    it brackets a frictional stack: solid before the leaves slip, layered after.
+
+    Parameters
+    ----------
+    leaves : sequence
+        As for :func:`layered_bending_stiffness`.
+    E : float
+        Young's modulus [Pa].
+
+    Returns
+    -------
+    callable
+        Vectorised ``EI(s)`` [N·m²].
+    """
+    leaves = tuple(leaves)
+    width = float(leaves[0].width)
+
+    def EI(s):
+        s = np.abs(np.asarray(s, dtype=float))
+        total = np.zeros_like(s)
+        for lf in leaves:
+            t = np.array([lf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
+            total += np.where(s <= lf.half_length, t, 0.0)
+        return E * width * total ** 3 / 12.0
+
+    return EI
+
+
 def tip_coupled_response(leaves, E: float, span: float, clamp_half_length: float, n: int = 2001):
     """Gain and deflection area of one side of a stack whose leaves touch only at their tips.
 

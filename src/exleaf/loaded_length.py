@@ -65,3 +65,71 @@ def scale_stiffness(k1: float, layout1: Layout, layout2: Layout) -> float:
 def stiffness_ratio(a: float, b: float, layout_ref: Layout) -> float:
     """``k(a, b) / k(layout_ref)`` for spans that may change continuously (hanger module)."""
     return scale_stiffness(1.0, layout_ref, Layout(a, b))
+
+
+def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_length: float,
+                            n: int = 4001) -> float:
+    """Seat stiffness of a spring whose seat clamps it rigidly, on point supports at ``a``, ``b``.
+
+    Beam theory beyond Eq. 3.6 for a real spring: the clamp (half-length ``c``) holds the leaves
+    straight on the seat and the bending stiffness varies along the spring (graduated leaves).
+    Each side is a cantilever from the clamp edge to its support, tip compliance
+    ``C(l) = ∫_c^l (l − s)² / EI(s) ds``; the seat, held level, moves both tips together, so the
+    two act in parallel: ``k = 1/C(a) + 1/C(b)``.  For uniform ``EI`` and ``c = 0`` this is
+    ``3EI(1/a³ + 1/b³)``, which Eq. 3.6's pinned seat matches only for ``a = b`` (then both
+    are ``6EI/a³``).
+
+    Parameters
+    ----------
+    a, b : float
+        Spans from the seat to the supports [m].
+    bending_stiffness : callable
+        ``EI(s)`` [N·m²], vectorised, ``s`` [m] from the seat
+        (e.g. :func:`exleaf.hanger.layered_bending_stiffness`).
+    clamp_half_length : float
+        ``c`` [m], ``0 <= c < min(a, b)``.
+    n : int
+        Integration points per side.
+
+    Returns
+    -------
+    float
+        Stiffness [N/m] (positive).
+    """
+    import numpy as np
+
+    from .errors import ExleafError
+
+    c = float(clamp_half_length)
+    if not 0.0 <= c < min(a, b):
+        raise ExleafError(f"clamp half-length must lie in [0, min(a, b)), got {c} m")
+
+    def compliance(span):
+        s = np.linspace(c, span, n)
+        return float(np.trapezoid((span - s) ** 2 / bending_stiffness(s), s))
+
+    return 1.0 / compliance(a) + 1.0 / compliance(b)
+
+
+def scale_stiffness_clamped_stack(k1: float, layout1: Layout, layout2: Layout, bending_stiffness,
+                                  clamp_half_length: float) -> float:
+    """Eq. 3.8's use (carry a measured stiffness to another layout) with the clamped, graduated
+    beam of :func:`clamped_stack_stiffness` in place of Eq. 3.6's uniform, pinned one.
+
+    Parameters
+    ----------
+    k1 : float
+        Stiffness at ``layout1`` [N/m] (either sign).
+    layout1, layout2 : Layout
+    bending_stiffness : callable
+        ``EI(s)`` [N·m²]; only its shape along the spring matters.
+    clamp_half_length : float
+        [m].
+
+    Returns
+    -------
+    float
+        Stiffness at ``layout2`` [N/m], same sign as ``k1``.
+    """
+    k = [clamped_stack_stiffness(lay.a, lay.b, bending_stiffness, clamp_half_length) for lay in (layout1, layout2)]
+    return k1 * k[1] / k[0]
