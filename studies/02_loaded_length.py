@@ -11,8 +11,11 @@ Source
 
 Data
     ``<spring>_<layout>_outer.csv`` for every layout of ``data/layouts.json``, from
-    ``data/rig`` (the leaf-stack rig on flat hangers, standing in for measurements) or from
-    ``--data DIR``.
+    ``data/rig`` (the leaf-stack rig on its default R = 40 mm arc hangers, standing in for
+    measurements) or from ``--data DIR``.  On the built-in data the multi-leaf spring is also
+    carried by beam theory of its clamped, graduated stack
+    (:func:`exleaf.loaded_length.scale_stiffness_clamped_stack`, from ``data/springs``) in place
+    of Eq. 3.8, to show how much of the miss at short layouts is the clamp and the graduation.
 
 Outputs (``results/loaded_length/``)
     ``loops_<spring>.png`` measured vs predicted loops at every layout, ``stiffness_vs_length.png``
@@ -26,14 +29,38 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from exleaf.hanger import layered_bending_stiffness
 from exleaf.identify import identify
 from exleaf.laws import EPLS
+from exleaf.loaded_length import scale_stiffness_clamped_stack
 from exleaf.metrics import all_metrics
 from exleaf.rig_layouts import load_layouts
 from exleaf.studykit import StudyOutput, load_record, loop_axes, record_path, study_args
 
 SPRINGS = {"multileaf": ("elastic-linear", "elastic-nonlinear"), "parabolic": ("elastic-linear",)}
 TARGET_NRMSE = 0.05
+CLAMPED = "elastic-linear, clamped-stack scaling"
+
+
+def clamped_stack_carrier(spring: str):
+    """``(params, layout) -> params`` by the clamped-stack beam, or None (no full-contact stack
+    description of this spring in data/springs)."""
+    from exleaf.paths import data_dir
+    from exleaf.stack import load_spring
+
+    path = data_dir() / "springs" / f"{spring}.json"
+    if not path.is_file():
+        return None
+    spec = load_spring(str(path))
+    if any(getattr(lf, "contact", "full") != "full" for lf in spec.leaves[1:]):
+        return None
+    EI = layered_bending_stiffness(spec.leaves, spec.material.E)
+
+    def carry(params, layout):
+        ratio = scale_stiffness_clamped_stack(1.0, params.layout, layout, EI, spec.clamp.half_length)
+        return params.with_stiffness_ratio(ratio, layout, "clamped-stack beam theory")
+
+    return carry
 
 
 def main(argv=None) -> int:
@@ -53,30 +80,39 @@ def main(argv=None) -> int:
         n_cols = min(4, len(available))
         n_rows = int(np.ceil(len(available) / n_cols))
         fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols, 3.2 * n_rows), squeeze=False)
-        for model in models:
-            base, _ = identify(ref["time"], ref["displacement"], ref["force"], model, layout=layouts["normal"],
+        carriers = {model: (model, lambda p, lay: p.with_layout(lay)) for model in models}
+        clamped = None if args.data else clamped_stack_carrier(spring)
+        if clamped is not None:
+            carriers[CLAMPED] = ("elastic-linear", clamped)
+        for model, (formulation, carry) in carriers.items():
+            base, _ = identify(ref["time"], ref["displacement"], ref["force"], formulation, layout=layouts["normal"],
                                source=f"exleaf study 02: {spring} normal layout")
             metrics[spring][model] = {}
             for (name, layout), ax in zip(available.items(), axes.flat):
                 df = records[name]
                 x, F = df["displacement"].to_numpy(), df["force"].to_numpy()
-                pred = EPLS(base.with_layout(layout)).simulate(x)
+                carried = carry(base, layout)
+                pred = EPLS(carried).simulate(x)
                 m = all_metrics(F, pred, x)
                 metrics[spring][model][name] = m
                 rows.append(f"| {spring} | {model} | {name} | {1000 * layout.a:.0f} / {1000 * layout.b:.0f} | "
                             f"{1000 * layout.loaded_length:.0f} | {100 * m['nrmse']:.2f} % | {100 * m['peak_error']:.2f} % |")
                 if model == models[0]:
+                    eq38 = base.with_layout(layout)
                     ax.plot(x * 1e3, F / 1e3, "k", lw=1.0, label="rig")
                     # the stiffness "measured" at this layout: identified from its own record
                     own, _ = identify(df["time"], x, F, "elastic-linear", layout=layout)
                     stiff_rows.append({"spring": spring, "layout": name, "a": layout.a, "b": layout.b,
                                        "loaded_length": layout.loaded_length, "k_L_measured": own.k_L,
                                        "k_UL_measured": own.k_UL, "k_measured": own.k,
-                                       "k_L_eq38": base.with_layout(layout).k_L,
-                                       "k_UL_eq38": base.with_layout(layout).k_UL, "k_eq38": base.with_layout(layout).k})
-                ls = "--" if model == "elastic-linear" else "-"
-                ax.plot(x * 1e3, pred / 1e3, ls=ls, lw=0.9, color="C0" if model == "elastic-linear" else "C3",
-                        label=f"Eq. 3.8 + {model}")
+                                       "k_L_eq38": eq38.k_L, "k_UL_eq38": eq38.k_UL, "k_eq38": eq38.k})
+                if model == CLAMPED:
+                    next(r for r in stiff_rows if r["spring"] == spring and r["layout"] == name)[
+                        "k_L_clamped_stack"] = carried.k_L
+                style = {"elastic-linear": ("--", "C0", "Eq. 3.8 + elastic-linear"),
+                         "elastic-nonlinear": ("-", "C3", "Eq. 3.8 + elastic-nonlinear"),
+                         CLAMPED: (":", "C1", "clamped stack + elastic-linear")}[model]
+                ax.plot(x * 1e3, pred / 1e3, ls=style[0], lw=0.9, color=style[1], label=style[2])
                 loop_axes(ax, f"{spring} {name} (L = {1000 * layout.loaded_length:.0f} mm)")
                 ax.legend(fontsize=6)
             worst = max(v["nrmse"] for k, v in metrics[spring][model].items() if k != "normal")
@@ -92,6 +128,9 @@ def main(argv=None) -> int:
                   label=f"{spring}: k_L identified at each layout")
         ax_k.plot(st["loaded_length"] * 1e3, st["k_L_eq38"] / 1e3, "-", color=color,
                   label=f"{spring}: Eq. 3.8 from normal layout")
+        if "k_L_clamped_stack" in st:
+            ax_k.plot(st["loaded_length"] * 1e3, st["k_L_clamped_stack"] / 1e3, ":", color=color,
+                      label=f"{spring}: clamped-stack beam theory from normal layout")
     ax_k.set_xlabel("loaded length L = a + b [mm]")
     ax_k.set_ylabel("layered stiffness k_L [N/mm]")
     ax_k.set_title("stiffness vs loaded length")
@@ -100,15 +139,19 @@ def main(argv=None) -> int:
     out.save_figure(fig_k, "stiffness_vs_length.png")
     out.write_csv(pd.DataFrame(stiff_rows), "stiffness.csv")
     out.write_metrics(metrics)
-    source = "your records (--data)" if args.data else "the leaf-stack rig's records on flat hangers (data/rig)"
+    source = "your records (--data)" if args.data else "the leaf-stack rig's records on R = 40 mm hangers (data/rig)"
     page = ["# Study 02: loaded length", "", (__doc__ or "").strip(), "", f"Reference data: {source}.", "",
             "| spring | model | layout | a / b [mm] | L [mm] | NRMSE | peak error |", "|---|---|---|---|---|---|---|",
             *rows, "", "## Against the targets", "", *verdicts, "",
             "Eq. 3.8 is the stiffness ratio of a uniform, pinned beam (Eq. 3.6). Where the target is "
             "missed, compare `stiffness_vs_length.png`: a graduated stack's bending stiffness varies "
-            "along the span (more leaves overlap near the seat), so moving the hangers inwards "
-            "stiffens it more than a uniform beam would; the rig's curved hangers (R = 40 mm by "
-            "default) also shorten the loaded length as the spring deflects.", ""]
+            "along the span (more leaves overlap near the seat) and the clamp holds its middle "
+            "straight, so moving the hangers inwards stiffens it more than a uniform beam would; the "
+            "rig's curved hangers (R = 40 mm by default) also shorten the loaded length as the spring "
+            "deflects (study 03 carries that with the continuous loaded length). The row "
+            f"\"{CLAMPED}\" replaces Eq. 3.8 by the ratio of two cantilevers from the clamp edge with "
+            "the stack's layered `EI(s)` (`exleaf.loaded_length.scale_stiffness_clamped_stack`), the "
+            "same identified parameters otherwise.", ""]
     out.write_page("\n".join(page))
     print("\n".join(rows + verdicts))
     return 0

@@ -13,6 +13,9 @@ stiffnesses positive, so only the ratio matters: Eq. 3.8 is ``k2 / k1 = (L2 / L1
 
 from __future__ import annotations
 
+import numpy as np
+
+from .errors import ExleafError
 from .params import Layout
 
 
@@ -96,10 +99,6 @@ def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_le
     float
         Stiffness [N/m] (positive).
     """
-    import numpy as np
-
-    from .errors import ExleafError
-
     c = float(clamp_half_length)
     if not 0.0 <= c < min(a, b):
         raise ExleafError(f"clamp half-length must lie in [0, min(a, b)), got {c} m")

@@ -123,9 +123,19 @@ class EPLSParams:
         """The same spring at another hanger layout, stiffnesses carried by Eq. 3.8."""
         from .loaded_length import scale_stiffness
 
-        s = scale_stiffness(1.0, self.layout, layout)
-        return replace(self, k=self.k * s, k_L=self.k_L * s, k_UL=self.k_UL * s, layout=layout,
-                       source=f"{self.source} (Eq. 3.8 from a={self.layout.a}, b={self.layout.b})".strip())
+        return self.with_stiffness_ratio(scale_stiffness(1.0, self.layout, layout), layout, "Eq. 3.8")
+
+    def with_stiffness_ratio(self, ratio: float, layout: Layout, how: str) -> "EPLSParams":
+        """The same spring at ``layout`` with k, k_L and k_UL all multiplied by ``ratio`` (> 0),
+        worked out by ``how`` (named in ``source``; e.g.
+        :func:`exleaf.loaded_length.scale_stiffness_clamped_stack`)."""
+        ratio = number("stiffness ratio", ratio)
+        if not ratio > 0:
+            raise ExleafError(f"stiffness ratio must be positive, got {ratio}")
+        if not isinstance(layout, Layout):
+            raise ExleafError("layout must be a Layout")
+        return replace(self, k=self.k * ratio, k_L=self.k_L * ratio, k_UL=self.k_UL * ratio, layout=layout,
+                       source=f"{self.source} ({how} from a={self.layout.a}, b={self.layout.b})".strip())
 
     def to_dict(self) -> dict:
         d = asdict(self)
