@@ -77,3 +77,19 @@ def test_bad_input_is_refused():
         leafstack_suspension_free("multileaf", LAYOUT, t, -0.04 + 0 * t, MASS, spectral_radius=1.5)
     with pytest.raises(ExleafError, match="increase"):
         leafstack_suspension_free("multileaf", LAYOUT, t[::-1], -0.04 + 0 * t, MASS)
+
+
+def test_friction_commit_is_idempotent():
+    """The committed stick force re-clips to the same friction force (a step without slip keeps
+    it); committing the clipped force itself would lower it inside the rounded corner."""
+    from exleaf.exudyn.leafstack_contact import CORNER, clip
+    from exleaf.exudyn.leafstack_free import unclip
+
+    limit = 500.0
+    for v in np.linspace(-1.5 * limit, 1.5 * limit, 61):
+        f = clip(v, limit)
+        assert clip(unclip(f, limit), limit) == pytest.approx(f, abs=1e-9)
+    v = (1.0 + 0.5 * CORNER) * limit          # inside the corner: the plain re-clip shrinks it
+    assert clip(clip(v, limit), limit) < clip(v, limit) - 1.0
+    assert unclip(limit, limit) == pytest.approx((1.0 + CORNER) * limit)
+    assert unclip(123.0, 0.0) == 0.0

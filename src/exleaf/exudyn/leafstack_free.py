@@ -20,13 +20,29 @@ the driven seat, contact stations with committed friction anchors); what changes
   at the weight).  Then a generalized-alpha solve from that state with zero velocities.
 
 Friction commitment in the dynamic solve: the friction anchors (stations) and the hangers'
-start-of-step coordinates and friction forces live in Python and are written only by the
-post-step function, which Exudyn calls once per *accepted* step (after the discontinuous
+start-of-step coordinates and stick forces live in Python and are written only by the
+post-step function.  Exudyn calls it once per *accepted* step (after the discontinuous
 iterations; a rejected or repeated step never reaches it, and the force functions read only
-the committed values, so a retried step starts from the same committed state).  A hanger's slip
-is measured relative to the moving circle: the start-of-step leaf coordinates are shifted by the
-hanger's vertical motion over the step (the ANCF position shape functions sum to one, so the
-shift moves the contact point by exactly that amount).
+the committed values, so a retried step starts from the same committed state), and once more
+when a solve starts, before any step: that call records but does not commit.  What is
+committed differs from the quasi-static rig in one point: the *stick force whose clip is the
+friction force* (:func:`unclip`), not the clipped force itself.  The rig's commit re-clips the
+committed force every step, and inside the friction law's rounded corner that lowers it a
+little each time; over the hundreds of steps per second of a dynamic solve a slipping contact
+at rest relaxes to ``(1 - CORNER) * mu * N`` (measured: the chassis crept 0.4 mm in 0.2 s with
+the axle held, and the forces depended on the step size by 1-5 % NRMSE between 2.5 and 10 ms).
+With :func:`unclip` a commit is idempotent.  A hanger's slip is measured relative to the
+moving circle: the start-of-step leaf coordinates are shifted by the hanger's vertical motion
+over the step (the ANCF position shape functions sum to one, so the shift moves the contact
+point by exactly that amount).
+
+Step and numerical damping (study 05's random record, first 2 s, runs at 2.5, 5 and 10 ms
+and spectral radius 0.3, 0.6, 0.9): no step is rejected at 2.5-10 ms.  Against 2.5 ms at the
+same radius, 5 ms differs by <= 0.5 % NRMSE in the seat and hanger forces, 10 ms by <= 2.5 %.
+A spectral radius of 0.9 leaves the leaves' contact modes ringing in the seat force (the
+actuator's constraint force: 47 % NRMSE at 5 ms against 2.5 ms at 0.6); 0.3 damps them and
+costs fewer Newton iterations; 0.3 and 0.6 agree to 0.5 % at 2.5 ms.  Defaults: 5 ms, 0.3,
+about 8-10 s of wall time per simulated second on this machine.
 
 The leaves carry their own mass (ANCF mass per length); their weight is optional
 (``leaf_gravity``, off by default: the simplified suspension's connector is massless, and
@@ -64,8 +80,8 @@ COLUMNS = ("time", "excitation", "seat_deflection", "seat_force", "axle_z", "cha
            "chassis_acceleration", "front_vertical", "front_longitudinal", "rear_vertical",
            "rear_longitudinal", "loaded_length", "support_force_z")
 #: Default solver step [s] and spectral radius of generalized-alpha (see the benchmark).
-STEP = 2e-3
-SPECTRAL_RADIUS = 0.6
+STEP = 5e-3
+SPECTRAL_RADIUS = 0.3
 
 
 class FreeChassisRig:

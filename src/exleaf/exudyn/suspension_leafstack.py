@@ -11,9 +11,9 @@ the hanger forces when the axle's motion is prescribed.  So for ``chassis="fixed
 leaf-stack rig driven by the same record *is* the suspension's high-fidelity counterpart, and
 this module only runs it and writes its outputs in the suspension's columns and frame.
 
-Not covered: the chassis free on its own mass.  That needs the leaf stack in a dynamic solve
-with two rigid bodies, which costs about 0.4 s per step of the static solver already (study
-05 reports the cost); it is left out.
+The chassis free on its own mass needs the leaf stack in a dynamic solve (the leaves' inertia,
+the chassis riding on the hangers): :func:`exleaf.exudyn.leafstack_free.leafstack_suspension_free`,
+with the columns of the simplified suspension's chassis-free frame.
 
 Frame conversion (see both modules' notes): the rig reports the hangers' forces *on the
 spring* in its frame (``y`` up, seat pushed down); the suspension reports the spring's forces
