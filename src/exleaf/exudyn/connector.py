@@ -216,15 +216,14 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
     obj = mbs.AddObject(item)
     spring = LeafSpring(obj, data_node, markers, kind, free_length, bool(compiled), law)
     entry = _Entry(mbs, spring, spring_id, recommend_step, s0)
-    if compiled:
-        entry.attach_symbolic(mbs)
-    else:
+    if not compiled:
         mbs.SetObjectParameter(obj, "springForceUserFunction", entry.python_force_function(registry))
     registry.add(entry)
     if registry.needs_post_newton:
         mbs.SetPostNewtonUserFunction(post_newton)
     if registry.compiled:
-        mbs.SetPostStepUserFunction(post_step)
+        # the registry's bound method: no look-up of the registry in every step
+        mbs.SetPostStepUserFunction(registry.post_step)
     return spring
 
 
@@ -262,8 +261,10 @@ def sync_leaf_springs(mbs) -> None:
     from the previous solve.  Call this between solves of the same ``mbs``.
     """
     data = np.asarray(mbs.systemData.GetDataCoordinates(exu.ConfigurationType.Initial))
-    for e in _registry(mbs).compiled:
-        e.publish_from_state(data[e.ltg(mbs)])
+    registry = _registry(mbs)
+    for e in registry.compiled:
+        e.compiled.publish_from_state(data[e.ltg(mbs)])
+    registry.restart()
 
 
 # -- internals ---------------------------------------------------------------------------------
@@ -338,19 +339,19 @@ class _Entry:
         self.recommend_step = bool(recommend_step)
         self.rates = {}
         self._ltg = None
-        self._s0 = s0
-        self.symbolic = None
         variable = (exu.OutputVariableType.Displacement if spring.kind == "coordinate"
                     else exu.OutputVariableType.Distance)
         self.read_deflection = partial(mbs.GetObjectOutput, spring.object, variable)
-        self.free_length = spring.free_length
-        if spring.compiled:
-            self.args = spring.law._args
+        self.compiled = _CompiledEPLS(mbs, spring, s0, self.read_deflection) if spring.compiled else None
 
     def ltg(self, mbs):
         if self._ltg is None:
             self._ltg = np.asarray(mbs.systemData.GetNodeLTGData(self.spring.data_node), dtype=int)
         return self._ltg
+
+    def start_state_of_compiled(self):
+        """A compiled spring's state at the start of the step (it is committed after accepted steps only)."""
+        return self.compiled.state
 
     # -- Python force function: law(x, state at start of step) ---------------------------------
     def python_force_function(self, registry):
@@ -365,66 +366,138 @@ class _Entry:
                 return force(deltaL, registry.start_state(mbs, entry, t), t)[0]
         return leaf_spring_force
 
-    # -- compiled EPLS: symbolic expression reading published branches ------------------------
-    def attach_symbolic(self, mbs):
+
+#: The parameters of the current branch, named symbolic Reals (see :func:`_branch_params`).
+_BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "k_e")
+#: Solvers whose last force evaluation in a step is at the converged configuration: their
+#: Newton loop evaluates the residual after every update and stops only right after one.
+_NEWTON_SOLVERS = frozenset({exu.DynamicSolverType.GeneralizedAlpha, exu.DynamicSolverType.TrapezoidalIndex2})
+
+
+class _CompiledEPLS:
+    """The compiled force of one EPLS spring and the history it reads.
+
+    The symbolic expression reads named ``exudyn.symbolic.Real`` s: ``x_prev`` (published
+    after every accepted step) and the parameters of the current branch (published at
+    turning points only).  :meth:`commit` is all the per-step work.
+    """
+
+    def __init__(self, mbs, spring: LeafSpring, s0, read_output):
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
         esym = exu.symbolic
-        # [b, d, x_y, F_y, c, w, k_e] of the current branch (see _branch_params), and [x_prev].
-        # Short vectors: Exudyn 1.13.6 aborts when a named symbolic Vector of more than 7
-        # entries is indexed.
-        # names must stay unique for the whole process: id(self) can be reused after a model is freed
+        self.args = spring.law._args
+        # names stay unique for the whole process (an id() can be reused after a model is freed)
         uid = next(_SYMBOLIC_NAMES)
-        self.vectors = (esym.Vector(f"exleafLeafSpring{uid}branch", [0.0] * 7),
-                        esym.Vector(f"exleafLeafSpring{uid}xprev", [0.0]))
-        self.set_x_prev = self.vectors[1].SetVector
-        self.publish_from_state(self._s0)
-        expr_force = _symbolic_epls(self.spring.law, *self.vectors)
-        if self.spring.kind == "coordinate":
+        self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
+        self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
+        self._set_x_prev = self.x_prev_symbol.SetValue
+        self.publish_from_state(s0)
+        force = _symbolic_epls(spring.law, self.x_prev_symbol, dict(zip(_BRANCH_FIELDS, self.branch_symbols)))
+        argument = []
+        if spring.kind == "coordinate":
             def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-                return expr_force(displacement - offset)
+                argument.append(displacement)
+                return force(displacement - offset)
         else:
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
-                return expr_force(deltaL)
-        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
-                                                   self.spring.object)
-        mbs.SetObjectParameter(self.spring.object, "springForceUserFunction", self.symbolic)
+                argument.append(deltaL)
+                return force(deltaL)
+        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction", spring.object)
+        mbs.SetObjectParameter(spring.object, "springForceUserFunction", self.symbolic)
+        self._argument = argument[0].Evaluate
+        self._argument_offset = spring.free_length if spring.kind == "coordinate" else 0.0
+        self._output = read_output
+        self._free_length = spring.free_length
+        self.use_argument(False)
 
-    def publish_from_state(self, state):
+    def use_argument(self, flag: bool) -> None:
+        """Read the deflection from the force function's last argument (True) or the output (False).
+
+        The argument is a named symbolic Real that Exudyn sets at every evaluation; after an
+        accepted step of a Newton solver it holds the converged deflection (the residual that
+        showed convergence was the last evaluation), and reading it costs a third of
+        ``GetObjectOutput``.
+        """
+        if flag:
+            self._read, self._offset = self._argument, self._argument_offset
+        else:
+            self._read, self._offset = self._output, self._free_length
+
+    def deflection(self) -> float:
+        """The deflection [m] the next :meth:`commit_step` would commit."""
+        return self._read() - self._offset
+
+    def publish_from_state(self, state) -> None:
         """Publish the EPLS state ``[x, F, x_tp, F_tp, d]``: its branch and ``x_prev``."""
         x, _, x_tp, F_tp, d = (float(v) for v in state)
-        self.x_prev = x
         self.set_branch(x_tp, F_tp, d)
-        self.set_x_prev([x])
+        self.x_prev = x
+        self._set_x_prev(x)
 
-    def set_branch(self, x_tp, F_tp, d):
+    def set_branch(self, x_tp, F_tp, d) -> None:
         self.branch = (x_tp, F_tp, d)
-        p = _branch_params(x_tp, F_tp, d, *self.args)
-        self.vectors[0].SetVector([p[0], d, p[1], p[2], p[3], p[4], p[5]])
+        self.d = d
+        b, x_y, F_y, c, w, k_e = _branch_params(x_tp, F_tp, d, *self.args)
+        for symbol, value in zip(self.branch_symbols, (b, d, x_y, F_y, c, w, k_e)):
+            symbol.SetValue(float(value))
+        self._kinks = _kinks_ahead(x_tp, d, b, x_y, w, *self.args)
+        self._next_kink = self._kinks.pop() if self._kinks else d * _NO_TRANSITION
 
     @property
     def state(self):
         """The committed EPLS state ``[x_prev, F_prev, x_tp, F_tp, d]``."""
         return [self.x_prev, branch_force(self.x_prev, *self.branch, *self.args), *self.branch]
 
-    def commit(self, x) -> bool:
-        """Commit the converged deflection ``x`` of an accepted step; True at a turning point.
+    def commit_step(self) -> int:
+        """Commit the converged deflection of an accepted step.
 
         :func:`exleaf.laws.epls.step` without its force evaluation, which only a reversal needs
         (``F_prev`` becomes the new turning-point force); the force at ``x`` itself is the
         symbolic expression's business.
+
+        Returns
+        -------
+        int
+            ``_TURNED`` at a turning point (new branch, data node to be written), ``_KINKED``
+            when ``x`` passed a kink of the branch (the stiffness changed), else 0.
         """
+        x = self._read() - self._offset
         xp = self.x_prev
-        d = self.branch[2]
-        reversal = (x > xp and d < 0.0) or (x < xp and d > 0.0)
-        if reversal:
-            self.set_branch(xp, branch_force(xp, *self.branch, *self.args), -d)
+        if x == xp:
+            return 0
         self.x_prev = x
-        self.set_x_prev([x])
-        return reversal
+        self._set_x_prev(x)
+        d = self.d
+        if (x - xp) * d < 0.0:
+            self.set_branch(xp, branch_force(xp, *self.branch, *self.args), -d)
+            return _TURNED
+        if (x - self._next_kink) * d >= 0.0:
+            while self._kinks and (x - self._kinks[-1]) * d >= 0.0:
+                self._kinks.pop()
+            self._next_kink = self._kinks.pop() if self._kinks else d * _NO_TRANSITION
+            return _KINKED
+        return 0
 
 
 _NO_TRANSITION = 1e30
+#: :meth:`_CompiledEPLS.commit_step` results (bit flags): stiffness changed; new branch too.
+_KINKED = 1
+_TURNED = 3
+
+
+def _kinks_ahead(x_tp, d, b, x_y, w, k, k_L, k_UL, fy, nonlinear):
+    """Deflections [m] ahead of ``x_tp`` (direction ``d``) where the branch's stiffness may jump.
+
+    Candidates: where the solid line ``k·x + b`` crosses either envelope line, ``x = 0`` (the
+    band's lines swap there), and the start and end of the transition.  Extra candidates only
+    cost a Jacobian.  Returned as a stack, the nearest last.
+    """
+    candidates = [b / (k_L - k), b / (k_UL - k), 0.0]
+    if nonlinear and abs(x_y) < _NO_TRANSITION / 2:
+        candidates += [x_y, x_y + d * w]
+    ahead = [x for x in candidates if (x - x_tp) * d > 0.0]
+    return sorted(ahead, key=lambda x: -(x - x_tp) * d)
 
 
 @njit(cache=True)
@@ -449,26 +522,33 @@ def _branch_params(x_tp, F_tp, d, k, k_L, k_UL, fy, nonlinear):
     return b, x_tp + d * _NO_TRANSITION, 0.0, 0.0, 1.0, k_e
 
 
-def _symbolic_epls(law: EPLS, branch, x_prev):
-    """A function of symbolic ``x`` recording EPLS's ``step`` from the published branch and ``x_prev``."""
+def _symbolic_epls(law: EPLS, x_prev, branch: dict):
+    """A function of symbolic ``x`` recording EPLS's ``step`` from the published branch and ``x_prev``.
+
+    Every node of the always-evaluated part costs in every force evaluation (several per
+    step), so that part is kept short: the band is chosen by the sign of ``x`` (two products
+    instead of four) and the reversal test needs no ``sign``.
+    """
     esym = exu.symbolic
     R = esym.Real
     ite = esym.IfThenElse
     k, k_L, k_UL, fy, nonlinear = law._args
+    k_lo, k_hi = min(k_L, k_UL), max(k_L, k_UL)
 
     def clip(F, x):
-        e1 = k_L * x
-        e2 = k_UL * x
-        return esym.min(esym.max(F, esym.min(e1, e2)), esym.max(e1, e2))
-
-    def along(x, b, d, x_y, F_y, c, w, k_e):
-        if not nonlinear:       # no transition: the solid line, clipped by the caller
-            return k * x + b
-        u = d * (x - x_y)
-        return ite(u > 0.0, ite(u >= w, k_e * x, F_y + d * (k * u - c * u * u)), k * x + b)
+        # band(x) = [min, max] of k_L·x and k_UL·x: for x < 0 the steeper line is the lower one
+        return ite(x < 0.0, esym.min(esym.max(F, k_hi * x), k_lo * x),
+                   esym.min(esym.max(F, k_lo * x), k_hi * x))
 
     def current(x):
-        return along(x, branch[0], branch[1], branch[2], branch[3], branch[4], branch[5], branch[6])
+        b = branch["b"]
+        if not nonlinear:       # no transition: the solid line, clipped by the caller
+            return k * x + b
+        d = branch["d"]
+        u = d * (x - branch["x_y"])
+        return ite(u > 0.0, ite(u >= branch["w"], branch["k_e"] * x,
+                                branch["F_y"] + d * (k * u - branch["c"] * u * u)),
+                   k * x + b)
 
     def reversed_at(x, xp, d):
         # the branch leaving (xp, F(xp)) in direction d: _branch_params written out; recorded
@@ -488,10 +568,9 @@ def _symbolic_epls(law: EPLS, branch, x_prev):
         return ite(gap > 0.0, ite(u > 0.0, transition, k * x + b), k * x + b)
 
     def force(x):
-        xp = x_prev[0]
-        d = branch[1]
-        dn = esym.sign(x - xp)
-        return clip(ite(dn * d < 0.0, reversed_at(x, xp, dn), current(x)), x)
+        d = branch["d"]
+        # (x − x_prev)·d < 0: the step reverses the branch direction
+        return clip(ite((x - x_prev) * d < 0.0, reversed_at(x, x_prev, -d), current(x)), x)
 
     return force
 
@@ -501,9 +580,12 @@ class _Registry:
 
     def __init__(self):
         self.springs: list[_Entry] = []
+        self.compiled: list[_Entry] = []
+        self._compiled_laws: list[_CompiledEPLS] = []
         self._cache_t = None
         self._cache = None
         self._ground_marker = None
+        self._last_post_step_t = np.inf
 
     def ground_coordinate(self, mbs):
         if self._ground_marker is None:
@@ -515,9 +597,14 @@ class _Registry:
         self.springs.append(entry)
         self.python = [e for e in self.springs if not e.spring.compiled]
         self.compiled = [e for e in self.springs if e.spring.compiled]
+        self._compiled_laws = [e.compiled for e in self.compiled]
         self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
         self.write_data = bool(self.python)
         self.needs_post_newton = self.need_start
+
+    def restart(self):
+        """Forget the solve in progress: the next post-step chooses the deflection readers again."""
+        self._last_post_step_t = np.inf
 
     def start_state(self, mbs, entry: _Entry, t):
         # StartOfStep is constant during a step attempt: read it once per attempt.  The
@@ -543,8 +630,7 @@ class _Registry:
             sd.SetDataCoordinates(current, _CURRENT)
         for e in self.springs:
             if e.recommend_step:
-                # a compiled spring's own state is the start state (committed at accepted steps only)
-                s0 = e.state if e.spring.compiled else start[e.ltg(mbs)]
+                s0 = e.start_state_of_compiled() if e.spring.compiled else start[e.ltg(mbs)]
                 h = _recommended_step(mbs, e, s0, e.read_deflection() - e.spring.free_length, t)
                 if h > 0 and (recommended < 0 or h < recommended):
                     recommended = h
@@ -556,16 +642,33 @@ class _Registry:
 
     def post_step(self, mbs, t):
         # Lean on purpose: this runs once per accepted step and is most of the compiled path's cost.
-        reversal = False
-        for e in self.compiled:
-            reversal |= e.commit(e.read_deflection() - e.free_length)
-        if reversal:
-            sd = mbs.systemData
-            data = np.asarray(sd.GetDataCoordinates(_CURRENT))
-            for e in self.compiled:
-                data[e.ltg(mbs)] = e.state
-            sd.SetDataCoordinates(data, _CURRENT)
+        if t <= self._last_post_step_t:
+            self._choose_readers(mbs)
+        self._last_post_step_t = t
+        events = 0
+        for c in self._compiled_laws:
+            events |= c.commit_step()
+        if events:
+            # the springs' stiffness changed: a modified Newton's old Jacobian would cost an
+            # extra iteration in every step from here on (Exudyn's documented signal for this)
+            mbs.solverSignalJacobianUpdate = True
+            if events & _TURNED:
+                self._write_data(mbs)
         return True
+
+    def _choose_readers(self, mbs):
+        """At the first post-step of a solve: read the deflection from the force argument if exact."""
+        settings = mbs.sys.get("simulationSettings")
+        use_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
+        for c in self._compiled_laws:
+            c.use_argument(use_argument)
+
+    def _write_data(self, mbs):
+        sd = mbs.systemData
+        data = np.asarray(sd.GetDataCoordinates(_CURRENT))
+        for e in self.compiled:
+            data[e.ltg(mbs)] = e.compiled.state
+        sd.SetDataCoordinates(data, _CURRENT)
 
 
 def _recommended_step(mbs, e: _Entry, start_state, x_end, t):
