@@ -367,6 +367,13 @@ class _Entry:
         return leaf_spring_force
 
 
+#: A deflection [m] out of reach: "no transition", "no further kink".
+_NO_TRANSITION = 1e30
+#: :meth:`_CompiledEPLS.commit_event` results (bit flags): stiffness changed; new branch too.
+_KINKED = 1
+_TURNED = 3
+#: Entries of :attr:`_CompiledEPLS.hot`.
+_AHEAD_PREV, _D, _AHEAD_KINK = 0, 1, 2
 #: The parameters of the current branch, named symbolic Reals (see :func:`_branch_params`).
 _BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "k_e")
 #: Solvers whose last force evaluation in a step is at the converged configuration: their
@@ -391,7 +398,9 @@ class _CompiledEPLS:
         uid = next(_SYMBOLIC_NAMES)
         self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
         self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
-        self._set_x_prev = self.x_prev_symbol.SetValue
+        self.set_x_prev = self.x_prev_symbol.SetValue
+        # per-step state, read by the post-step function: d·x_prev, d, d·(next kink)
+        self.hot = [0.0, 1.0, _NO_TRANSITION]
         self.publish_from_state(s0)
         force = _symbolic_epls(spring.law, self.x_prev_symbol, dict(zip(_BRANCH_FIELDS, self.branch_symbols)))
         argument = []
@@ -409,52 +418,54 @@ class _CompiledEPLS:
         self._argument_offset = spring.free_length if spring.kind == "coordinate" else 0.0
         self._output = read_output
         self._free_length = spring.free_length
-        self.use_argument(False)
 
-    def use_argument(self, flag: bool) -> None:
-        """Read the deflection from the force function's last argument (True) or the output (False).
+    def reader(self, from_argument: bool):
+        """``(read, offset)``: the deflection is ``read() - offset`` [m].
 
-        The argument is a named symbolic Real that Exudyn sets at every evaluation; after an
-        accepted step of a Newton solver it holds the converged deflection (the residual that
-        showed convergence was the last evaluation), and reading it costs a third of
-        ``GetObjectOutput``.
+        ``from_argument``: read the force function's last argument, a named symbolic Real that
+        Exudyn sets at every evaluation; after an accepted step of a Newton solver it holds the
+        converged deflection (the residual that showed convergence was the last evaluation),
+        and reading it costs a third of ``GetObjectOutput``.  Otherwise the connector's output.
         """
-        if flag:
-            self._read, self._offset = self._argument, self._argument_offset
-        else:
-            self._read, self._offset = self._output, self._free_length
-
-    def deflection(self) -> float:
-        """The deflection [m] the next :meth:`commit_step` would commit."""
-        return self._read() - self._offset
+        if from_argument:
+            return self._argument, self._argument_offset
+        return self._output, self._free_length
 
     def publish_from_state(self, state) -> None:
         """Publish the EPLS state ``[x, F, x_tp, F_tp, d]``: its branch and ``x_prev``."""
         x, _, x_tp, F_tp, d = (float(v) for v in state)
         self.set_branch(x_tp, F_tp, d)
-        self.x_prev = x
-        self._set_x_prev(x)
+        self.hot[_AHEAD_PREV] = d * x
+        self.set_x_prev(x)
 
     def set_branch(self, x_tp, F_tp, d) -> None:
+        """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
         self.branch = (x_tp, F_tp, d)
-        self.d = d
         b, x_y, F_y, c, w, k_e = _branch_params(x_tp, F_tp, d, *self.args)
         for symbol, value in zip(self.branch_symbols, (b, d, x_y, F_y, c, w, k_e)):
             symbol.SetValue(float(value))
         self._kinks = _kinks_ahead(x_tp, d, b, x_y, w, *self.args)
-        self._next_kink = self._kinks.pop() if self._kinks else d * _NO_TRANSITION
+        self.hot[_D] = d
+        self.hot[_AHEAD_KINK] = self._kinks.pop() if self._kinks else _NO_TRANSITION
+
+    @property
+    def x_prev(self) -> float:
+        """The last committed deflection [m]."""
+        return self.hot[_D] * self.hot[_AHEAD_PREV]
 
     @property
     def state(self):
         """The committed EPLS state ``[x_prev, F_prev, x_tp, F_tp, d]``."""
-        return [self.x_prev, branch_force(self.x_prev, *self.branch, *self.args), *self.branch]
+        x_prev = self.x_prev
+        return [x_prev, branch_force(x_prev, *self.branch, *self.args), *self.branch]
 
-    def commit_step(self) -> int:
-        """Commit the converged deflection of an accepted step.
+    def commit_event(self, x, ahead) -> int:
+        """Commit ``x`` (``ahead = d·x``) when it did not simply move on along the branch.
 
-        :func:`exleaf.laws.epls.step` without its force evaluation, which only a reversal needs
-        (``F_prev`` becomes the new turning-point force); the force at ``x`` itself is the
-        symbolic expression's business.
+        The usual step is done by the post-step function itself (:meth:`_Registry.post_step`):
+        ``x_prev < x < next kink``, counted along the branch.  This is the rest of
+        :func:`exleaf.laws.epls.step`: no motion, a reversal (the branch leaving
+        ``(x_prev, F(x_prev))``), or a kink passed.
 
         Returns
         -------
@@ -462,28 +473,23 @@ class _CompiledEPLS:
             ``_TURNED`` at a turning point (new branch, data node to be written), ``_KINKED``
             when ``x`` passed a kink of the branch (the stiffness changed), else 0.
         """
-        x = self._read() - self._offset
-        xp = self.x_prev
-        if x == xp:
+        hot = self.hot
+        if ahead == hot[_AHEAD_PREV]:       # did not move: nothing changes (as in ``step``)
             return 0
-        self.x_prev = x
-        self._set_x_prev(x)
-        d = self.d
-        if (x - xp) * d < 0.0:
-            self.set_branch(xp, branch_force(xp, *self.branch, *self.args), -d)
+        if ahead < hot[_AHEAD_PREV]:        # reversal at x_prev
+            x_prev = self.x_prev
+            self.set_branch(x_prev, branch_force(x_prev, *self.branch, *self.args), -hot[_D])
+            hot[_AHEAD_PREV] = hot[_D] * x
+            self.set_x_prev(x)
             return _TURNED
-        if (x - self._next_kink) * d >= 0.0:
-            while self._kinks and (x - self._kinks[-1]) * d >= 0.0:
-                self._kinks.pop()
-            self._next_kink = self._kinks.pop() if self._kinks else d * _NO_TRANSITION
-            return _KINKED
-        return 0
+        hot[_AHEAD_PREV] = ahead
+        self.set_x_prev(x)
+        while self._kinks and self._kinks[-1] <= ahead:
+            self._kinks.pop()
+        hot[_AHEAD_KINK] = self._kinks.pop() if self._kinks else _NO_TRANSITION
+        return _KINKED
 
 
-_NO_TRANSITION = 1e30
-#: :meth:`_CompiledEPLS.commit_step` results (bit flags): stiffness changed; new branch too.
-_KINKED = 1
-_TURNED = 3
 
 
 def _kinks_ahead(x_tp, d, b, x_y, w, k, k_L, k_UL, fy, nonlinear):
@@ -491,13 +497,13 @@ def _kinks_ahead(x_tp, d, b, x_y, w, k, k_L, k_UL, fy, nonlinear):
 
     Candidates: where the solid line ``k·x + b`` crosses either envelope line, ``x = 0`` (the
     band's lines swap there), and the start and end of the transition.  Extra candidates only
-    cost a Jacobian.  Returned as a stack, the nearest last.
+    cost a Jacobian.  Returned as ``d·x`` (distance along the branch) in a stack, the nearest
+    last.
     """
     candidates = [b / (k_L - k), b / (k_UL - k), 0.0]
     if nonlinear and abs(x_y) < _NO_TRANSITION / 2:
         candidates += [x_y, x_y + d * w]
-    ahead = [x for x in candidates if (x - x_tp) * d > 0.0]
-    return sorted(ahead, key=lambda x: -(x - x_tp) * d)
+    return sorted((d * x for x in candidates if d * x > d * x_tp), reverse=True)
 
 
 @njit(cache=True)
@@ -585,7 +591,9 @@ class _Registry:
         self._cache_t = None
         self._cache = None
         self._ground_marker = None
-        self._last_post_step_t = np.inf
+        self._clock = [np.inf]      # time of the last post-step; inf: a solve is about to start
+        self._commits = []          # (read, offset, hot, set_x_prev, spring) per compiled spring
+        self.post_step = self._make_post_step()
 
     def ground_coordinate(self, mbs):
         if self._ground_marker is None:
@@ -598,13 +606,14 @@ class _Registry:
         self.python = [e for e in self.springs if not e.spring.compiled]
         self.compiled = [e for e in self.springs if e.spring.compiled]
         self._compiled_laws = [e.compiled for e in self.compiled]
+        self.restart()
         self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
         self.write_data = bool(self.python)
         self.needs_post_newton = self.need_start
 
     def restart(self):
         """Forget the solve in progress: the next post-step chooses the deflection readers again."""
-        self._last_post_step_t = np.inf
+        self._clock[0] = np.inf
 
     def start_state(self, mbs, entry: _Entry, t):
         # StartOfStep is constant during a step attempt: read it once per attempt.  The
@@ -640,28 +649,46 @@ class _Registry:
             error = max(error, _REJECT_ERROR)
         return [error, recommended]
 
-    def post_step(self, mbs, t):
-        # Lean on purpose: this runs once per accepted step and is most of the compiled path's cost.
-        if t <= self._last_post_step_t:
-            self._choose_readers(mbs)
-        self._last_post_step_t = t
-        events = 0
-        for c in self._compiled_laws:
-            events |= c.commit_step()
-        if events:
-            # the springs' stiffness changed: a modified Newton's old Jacobian would cost an
-            # extra iteration in every step from here on (Exudyn's documented signal for this)
-            mbs.solverSignalJacobianUpdate = True
-            if events & _TURNED:
-                self._write_data(mbs)
-        return True
+    def _make_post_step(self):
+        """The post-step function committing every compiled spring (see :meth:`post_step`)."""
+        clock = self._clock
+        commits = self._commits
+        choose_readers = self._choose_readers
+        events_happened = self._events
+
+        def post_step(mbs, t):
+            # Lean on purpose: this runs after every accepted step and is most of what the
+            # compiled path costs; the usual step of a spring is the three lines after ``if``.
+            if t <= clock[0]:               # a new solve: pick the deflection readers again
+                choose_readers(mbs)
+            clock[0] = t
+            events = 0
+            for read, offset, hot, set_x_prev, spring in commits:
+                x = read() - offset
+                ahead = hot[1] * x          # d·x: the distance along the branch
+                if hot[0] < ahead < hot[2]:
+                    hot[0] = ahead
+                    set_x_prev(x)
+                else:
+                    events |= spring.commit_event(x, ahead)
+            if events:
+                events_happened(mbs, events)
+            return True
+
+        return post_step
 
     def _choose_readers(self, mbs):
         """At the first post-step of a solve: read the deflection from the force argument if exact."""
         settings = mbs.sys.get("simulationSettings")
-        use_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        for c in self._compiled_laws:
-            c.use_argument(use_argument)
+        from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c) for c in self._compiled_laws]
+
+    def _events(self, mbs, events):
+        # the springs' stiffness changed: a modified Newton's old Jacobian would cost an extra
+        # iteration in every step from here on (Exudyn's documented signal for this)
+        mbs.solverSignalJacobianUpdate = True
+        if events & _TURNED:
+            self._write_data(mbs)
 
     def _write_data(self, mbs):
         sd = mbs.systemData
