@@ -41,8 +41,12 @@ and spectral radius 0.3, 0.6, 0.9): no step is rejected at 2.5-10 ms.  Against 2
 same radius, 5 ms differs by <= 0.5 % NRMSE in the seat and hanger forces, 10 ms by <= 2.5 %.
 A spectral radius of 0.9 leaves the leaves' contact modes ringing in the seat force (the
 actuator's constraint force: 47 % NRMSE at 5 ms against 2.5 ms at 0.6); 0.3 damps them and
-costs fewer Newton iterations; 0.3 and 0.6 agree to 0.5 % at 2.5 ms.  Defaults: 5 ms, 0.3,
-about 8-10 s of wall time per simulated second on this machine.
+costs fewer Newton iterations; 0.3 and 0.6 agree to 0.5 % at 2.5 ms.  Defaults: 5 ms, 0.3:
+the whole 10 s record took 95 s (9.2 s per simulated second, 2000 steps, none rejected).
+Forced rejections (a post-Newton function asking for half the step on every 7th step: 57
+rejected attempts) left the commits equal to the accepted steps; the forces then differ from
+the fixed-step run by 0.7-2 % NRMSE over 1 s (fixed 5 ms vs 2.5 ms: 0.2 %), which the
+irregular step sequence after the rejections (1.9-5 ms) would explain; not separated further.
 
 The leaves carry their own mass (ANCF mass per length); their weight is optional
 (``leaf_gravity``, off by default: the simplified suspension's connector is massless, and
