@@ -28,6 +28,7 @@ def test_report_has_every_default_row_with_ratios_to_native():
         assert row["seconds"] > 0
         assert row["steps_per_s"] == pytest.approx(300 / row["seconds"])
         assert row["ratio_to_native"] == pytest.approx(row["seconds"] / native["seconds"])
+        assert row["wall_seconds"] > 0                 # CPU time counts; wall-clock time is shown
 
 
 def test_registered_variant_gets_its_own_row():

@@ -241,31 +241,56 @@ def test_bad_use_gets_clear_errors():
 
 # -- the compiled path is the same law -----------------------------------------------------------
 
-@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
-def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model):
+def bench_vehicle_run(law, compiled, steps=20000, solver=None):
+    """The bench's quarter vehicle: chassis coordinate, leaf deflection and force, solver statistics."""
     from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
 
+    SC, mbs = fresh_system()
+
+    def leaf(mbs, m_axle, m_chassis, x0):
+        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
+    items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
+    OV = exu.OutputVariableType
+    sensors = [mbs.AddSensor(ii.SensorNode(nodeNumber=items["nodes"][1], storeInternal=True,
+                                           outputVariableType=OV.Coordinates))]
+    sensors += [mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True,
+                                              outputVariableType=v)) for v in (OV.Displacement, OV.Force)]
+    mbs.Assemble()
+    if solver is None:
+        solve_quarter_vehicle(mbs, steps, 1e-4)
+    else:
+        ss = settings(steps, steps * 1e-4)
+        mbs.SolveDynamic(ss, solverType=solver)
+    z, x, F = (mbs.GetSensorStoredData(s)[:, 1] for s in sensors)
+    return z, x, F, mbs.sys["dynamicSolver"].it
+
+
+@pytest.mark.parametrize("solver", ["GeneralizedAlpha", "RK44"])
+@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
+def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model, solver):
+    # RK44: the compiled spring reads its deflection from the connector output there (only a
+    # Newton solver's last force evaluation is at the converged configuration)
     law = EPLS(heavy_spring(model))
-    runs = {}
-    for compiled in (False, True):
-        SC, mbs = fresh_system()
-
-        def leaf(mbs, m_axle, m_chassis, x0):
-            return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
-
-        model_items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
-        s = mbs.AddSensor(ii.SensorNode(nodeNumber=model_items["nodes"][1], storeInternal=True,
-                                        outputVariableType=exu.OutputVariableType.Coordinates))
-        sF = mbs.AddSensor(ii.SensorObject(objectNumber=model_items["spring"].object, storeInternal=True,
-                                           outputVariableType=exu.OutputVariableType.Force))
-        mbs.Assemble()
-        solve_quarter_vehicle(mbs, 20000, 1e-4)
-        runs[compiled] = (mbs.GetSensorStoredData(s)[:, 1], mbs.GetSensorStoredData(sF)[:, 1])
-        del model_items, SC
-    (z0, F0), (z1, F1) = runs[False], runs[True]
+    solver = getattr(exu.DynamicSolverType, solver)
+    (z0, x0, F0, _), (z1, x1, F1, _) = (bench_vehicle_run(law, compiled, solver=solver) for compiled in (False, True))
     assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))             # the spring really cycled
     assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
+    assert np.max(np.abs(F1 - law.simulate(x1))) <= 1e-6 * np.max(np.abs(F0))
+
+
+def test_compiled_spring_keeps_modified_newton_at_one_iteration_per_step():
+    # The compiled spring tells Exudyn at turning points and kinks that its stiffness changed
+    # (mbs.solverSignalJacobianUpdate); with an old Jacobian, modified Newton needs two
+    # iterations in every step.
+    law = EPLS(heavy_spring("elastic-linear"))
+    steps = 20000
+    _, x, _, it = bench_vehicle_run(law, compiled=True, steps=steps)
+    turning_points = np.count_nonzero(np.diff(np.sign(np.diff(x))))
+    assert turning_points >= 5
+    assert turning_points <= it.newtonJacobiCount <= 0.01 * steps
+    assert it.newtonStepsCount <= 1.1 * steps
 
 
 # -- step-size recommendation ---------------------------------------------------------------------

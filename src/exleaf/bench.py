@@ -1,9 +1,12 @@
 """``exleaf bench``: cost per step of each leaf-spring connector against Exudyn's native spring.
 
 Every variant runs the same quarter vehicle (:mod:`exleaf.exudyn.bench_model`) for the same
-number of fixed steps, in this process, one after the other; each is run ``repeats`` times and
-the fastest run counts (the machine is shared, the minimum is the least disturbed).  Ratios are
-to ``native-linear`` of the same call, never to numbers from another run.
+number of fixed steps, in this process, one after the other.  There are ``repeats`` rounds, each
+solving every variant once, so a change of machine load hits all variants alike; per variant
+the fastest solve counts.  Time is the process's CPU time (``time.process_time``; the solver is
+single-threaded), which on a shared machine does not count the time the process waits for a
+core; the wall-clock time of the same solve is reported too.  Ratios are to ``native-linear``
+of the same call, never to numbers from another run.
 
 Variants are registered by name in :data:`VARIANTS`: a builder
 ``builder(mbs, m_axle, m_chassis, x0) -> spring`` adds the leaf spring between the axle and
@@ -101,8 +104,11 @@ register_variant("nn-rate-independent-3-15-1", _network("rate-independent"))
 register_variant("nn-recurrent-2x3-10-20-1", _network("recurrent"), default=False)
 
 
-def time_variant(name: str, steps: int, step_size: float) -> float:
-    """Seconds of one solve of the quarter vehicle with variant ``name`` (model build excluded)."""
+def time_variant(name: str, steps: int, step_size: float) -> tuple[float, float]:
+    """CPU and wall-clock seconds of one solve of the quarter vehicle with variant ``name``.
+
+    The model build is excluded.
+    """
     import exudyn as exu
 
     from .exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
@@ -118,13 +124,13 @@ def time_variant(name: str, steps: int, step_size: float) -> float:
     threshold = exu_solver.solverCheckMemoryAllocationsThreshold
     exu_solver.solverCheckMemoryAllocationsThreshold = float("inf")
     try:
-        t0 = time.perf_counter()
+        cpu0, wall0 = time.process_time(), time.perf_counter()
         solve_quarter_vehicle(mbs, steps, step_size)
-        seconds = time.perf_counter() - t0
+        cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     finally:
         exu_solver.solverCheckMemoryAllocationsThreshold = threshold
     del model
-    return seconds
+    return cpu, wall
 
 
 def run_bench(steps: int = 100_000, step_size: float = 1e-4, variants=None, repeats: int = 3) -> dict:
@@ -139,13 +145,14 @@ def run_bench(steps: int = 100_000, step_size: float = 1e-4, variants=None, repe
     variants : sequence of str, optional
         Rows to run (default: all default rows); ``native-linear`` always runs first.
     repeats : int
-        Solves per variant; the fastest counts.
+        Rounds of one solve per variant; per variant the fastest solve counts.
 
     Returns
     -------
     dict
         ``{"steps": N, "step_size": h, "repeats": r, "results": {name: {"seconds": s,
-        "steps_per_s": N/s, "ratio_to_native": s/s_native}}}``.
+        "steps_per_s": N/s, "ratio_to_native": s/s_native, "wall_seconds": w}}}``; ``s`` is
+        CPU time, ``w`` the wall-clock time of the fastest solve.
     """
     if steps < 1 or repeats < 1 or not step_size > 0:
         raise ExleafError("bench needs steps >= 1, repeats >= 1 and a positive step size")
@@ -157,19 +164,20 @@ def run_bench(steps: int = 100_000, step_size: float = 1e-4, variants=None, repe
     time_variant(NATIVE, min(steps, 1000), step_size)   # warm up imports and compiled kernels
     for n in names[1:]:
         time_variant(n, 10, step_size)
-    results = {}
-    for name in names:
-        seconds = min(time_variant(name, steps, step_size) for _ in range(repeats))
-        results[name] = {"seconds": seconds, "steps_per_s": steps / seconds}
-    native = results[NATIVE]["seconds"]
-    for r in results.values():
-        r["ratio_to_native"] = r["seconds"] / native
+    best = {name: (float("inf"), float("inf")) for name in names}
+    for _ in range(repeats):
+        for name in names:
+            best[name] = min(best[name], time_variant(name, steps, step_size))
+    native = best[NATIVE][0]
+    results = {name: {"seconds": cpu, "steps_per_s": steps / cpu, "ratio_to_native": cpu / native,
+                      "wall_seconds": wall}
+               for name, (cpu, wall) in best.items()}
     return {"steps": steps, "step_size": step_size, "repeats": repeats, "results": results}
 
 
 def format_table(report: dict) -> str:
     """The bench report as a plain-text table."""
-    lines = [f"{report['steps']} steps of {report['step_size']:g} s, best of {report['repeats']}",
+    lines = [f"{report['steps']} steps of {report['step_size']:g} s, best of {report['repeats']} (CPU time)",
              f"{'variant':34s} {'seconds':>9s} {'steps/s':>11s} {'x native':>9s}"]
     for name, r in report["results"].items():
         lines.append(f"{name:34s} {r['seconds']:9.3f} {r['steps_per_s']:11.0f} {r['ratio_to_native']:9.2f}")

@@ -14,7 +14,7 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     p.add_argument("--steps", type=int, default=100_000, help="time steps per solve (default 100000)")
     p.add_argument("--step-size", type=float, default=1e-4, help="time step [s] (default 1e-4)")
-    p.add_argument("--repeats", type=int, default=3, help="solves per variant, the fastest counts (default 3)")
+    p.add_argument("--repeats", type=int, default=3, help="rounds of one solve per variant, the fastest counts (default 3)")
     p.add_argument("--variant", action="append", metavar="NAME",
                    help="run only these variants (repeatable); native-linear always runs")
     p.set_defaults(func=run)

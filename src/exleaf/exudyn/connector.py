@@ -18,24 +18,47 @@ The compiled EPLS path
 ----------------------
 For :class:`~exleaf.laws.EPLS` laws ``compiled=True`` replaces the Python force function by a
 symbolic (C++) expression of the same law.  A symbolic function cannot read a data node and
-cannot write anything, so the committed history is published from Python into two short named
-``exudyn.symbolic.Vector`` s: the current branch (through the last turning point, its
-yield point and transition width worked out once in numba) and the last committed deflection
-``x_prev``.  The expression follows :func:`exleaf.laws.epls.step`: if ``x − x_prev`` reverses
-the branch direction it evaluates the branch that leaves ``(x_prev, F(x_prev))`` (a subtree
-that Exudyn's lazy ``IfThenElse`` evaluates only in such a step), otherwise the current branch.
-So the per-step update is one float, and numba runs only at turning points.
+cannot write anything, so the committed history is published from Python into named
+``exudyn.symbolic.Real`` s that the expression reads: the parameters of the current branch
+(through the last turning point; its yield point and transition width worked out once in
+numba) and the last committed deflection ``x_prev``.  The expression follows
+:func:`exleaf.laws.epls.step`: if ``(x − x_prev)·d < 0`` the step reverses the branch direction
+``d`` and it evaluates the branch that leaves ``(x_prev, F(x_prev))`` (a subtree that Exudyn's
+lazy ``IfThenElse`` evaluates only in such a step), otherwise the current branch; the band is
+picked by the sign of ``x``.  So the per-step update is one float, and numba runs only at
+turning points.
 
 The published state changes only in a post-step function (:func:`post_step`), which Exudyn
 calls for accepted steps only: repeated discontinuous iterations and rejected steps never see a
-changed state, which is what the data node's ``StartOfStep`` copy gives the Python path.  The
-data node keeps the history part of the state, the branch ``(x_tp, F_tp, d)``: the post-step
+changed state, which is what the data node's ``StartOfStep`` copy gives the Python path.  Per
+spring and step it does three things:
+
+- read the converged deflection.  With a Newton solver (static, generalized-alpha,
+  trapezoidal) it is the value of the force function's recorded argument (a named symbolic
+  Real that Exudyn sets at each evaluation): Newton stops only right after evaluating the
+  residual at the configuration it accepts, so that is the last evaluation.  Other solvers
+  read the connector's output (three times dearer).  The choice is made at the first
+  post-step of each solve, from ``mbs.sys["simulationSettings"]``.
+- publish it as ``x_prev`` (one ``SetValue``), comparing positions as ``d·x`` against
+  ``d·x_prev`` and the next kink of the branch: usually that is all.
+- at a turning point publish the new branch; at a turning point or a kink (where the solid
+  line meets the envelope, the start and end of the transition) set
+  ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
+  Jacobian needs two iterations per step instead of one.  With the signal the bench vehicle
+  needs 1.03 (elastic-linear) and 1.28 (elastic-nonlinear, whose transition stiffness varies)
+  Newton iterations per step.
+
+The data node keeps the history part of the state, the branch ``(x_tp, F_tp, d)``: the post-step
 function writes it at each turning point (``x_prev`` and ``F_prev`` there are those of the
 turning point; :meth:`LeafSpring.state` completes them from the current deflection), so the
 data vector, whose copy costs as much as the rest of the step, is written only at reversals.
-Exudyn's symbolic functions reach no data node, so at least one Python call per step is needed
-for an exact history; that call is what the compiled path costs over Exudyn's native spring
-(see ``exleaf bench``).
+Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
+next, so one Python call per step is needed for an exact history.  Measured in the bench
+vehicle (CPU time, native spring ~0.95 µs per step; ``exleaf bench`` gives about 2.0× native
+for elastic-linear and 2.2–2.3× for elastic-nonlinear) the extra per step is: the post-step
+call 0.25 µs, reading the argument 0.23 µs, publishing ``x_prev`` 0.22 µs, the rest of the
+post-step ~0.1 µs, the expression ~0.1 µs (elastic-linear), plus for elastic-nonlinear the
+extra Newton iterations in the transitions.
 
 Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
 installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
