@@ -87,7 +87,8 @@ def run(args) -> int:
     df_out["wall_time_s"] = wall
     write_csv(df_out, out)
     print(f"leaf stack, chassis free ({spec.chassis.mass:g} kg): {t[-1]:g} s of the random record, "
-          f"step {args.step:g} s, spectral radius {args.spectral_radius:g}: {info['steps']} steps, "
+          f"step {args.step:g} s, spectral radius {args.spectral_radius:g}: {info['steps']} steps "
+          f"({info['reduced_steps']} reduced), "
           f"wall time {wall:.1f} s (settle {info['settle_wall_time_s']:.1f} s), "
           f"{info['cost_per_simulated_second']:.2f} s per simulated second; static sag "
           f"{info['sag'] * 1e3:.2f} mm; wrote {out}")

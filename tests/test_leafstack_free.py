@@ -64,7 +64,7 @@ def test_dynamic_run_starts_at_rest_and_obeys_newton_for_the_chassis():
     assert -0.008 < df["chassis_z"].iloc[-1] - df["chassis_z"].iloc[0] < -0.002
     # the seat carries what the hangers carry, up to the leaves' inertia (36 kg)
     assert np.max(np.abs(df["seat_force"] + hangers)) < 0.01 * weight
-    assert info["steps"] >= 40          # one commit per accepted step, at most 0.01 s apart
+    assert info["steps"] == 40 and info["reduced_steps"] == 0   # one commit per 0.01 s step
 
 
 def test_bad_input_is_refused():

@@ -45,8 +45,11 @@ costs fewer Newton iterations; 0.3 and 0.6 agree to 0.5 % at 2.5 ms.  Defaults: 
 the whole 10 s record took 95 s (9.2 s per simulated second, 2000 steps, none rejected).
 Forced rejections (a post-Newton function asking for half the step on every 7th step: 57
 rejected attempts) left the commits equal to the accepted steps; the forces then differ from
-the fixed-step run by 0.7-2 % NRMSE over 1 s (fixed 5 ms vs 2.5 ms: 0.2 %), which the
-irregular step sequence after the rejections (1.9-5 ms) would explain; not separated further.
+the fixed-step run by 0.7-2 % NRMSE over 1 s (fixed 5 ms vs 2.5 ms: 0.2 %).  That is
+generalized-alpha's, not the commit's: a linear two-mass system with a 3.8 kHz mode and no
+state at all, under the same forced rejections, was off by 36-39 % in its stiff spring's
+force (fixed 5 vs 2.5 ms: 0.09 %); a change of step excites the stiff modes.  So a run whose
+step had to be reduced (``info["reduced_steps"]`` > 0) is less accurate than one that was not.
 
 The leaves carry their own mass (ANCF mass per length); their weight is optional
 (``leaf_gravity``, off by default: the simplified suspension's connector is massless, and
@@ -411,7 +414,9 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     info : dict
         ``sag`` (static seat deflection under the weight [m]), ``settle_wall_time_s``,
         ``wall_time_s`` (dynamic part), ``simulated_time_s``, ``cost_per_simulated_second``,
-        ``steps`` (accepted), ``step``, ``spectral_radius`` and the model size.
+        ``steps`` (accepted, one friction commit each), ``reduced_steps`` (accepted steps
+        shorter than ``step``: Newton needed a smaller one; see the module notes),
+        ``step``, ``spectral_radius`` and the model size.
 
     Raises
     ------
@@ -457,9 +462,11 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     wall2 = _time.perf_counter()
     rows = np.array(rec.rows)
     frame = _frame(rows, t, x)
+    dt = np.diff(rows[:, 0])
+    reduced = int(np.count_nonzero(dt[:-1] < (1.0 - 1e-6) * end / n_steps))
     info = dict(fr.rig.info, sag=eq["sag"], settle_wall_time_s=wall1 - wall0, wall_time_s=wall2 - wall1,
                 simulated_time_s=end, cost_per_simulated_second=(wall2 - wall1) / end,
-                steps=rec.commits, step=float(step), spectral_radius=float(spectral_radius))
+                steps=rec.commits, reduced_steps=reduced, step=float(step), spectral_radius=float(spectral_radius))
     return frame, info
 
 
