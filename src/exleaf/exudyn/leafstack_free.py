@@ -52,8 +52,9 @@ force (fixed 5 vs 2.5 ms: 0.09 %); a change of step excites the stiff modes.  So
 step had to be reduced (``info["reduced_steps"]`` > 0) is less accurate than one that was not.
 
 The leaves carry their own mass (ANCF mass per length); their weight is optional
-(``leaf_gravity``, off by default: the simplified suspension's connector is massless, and
-with it on part of the leaves' 36 kg weight goes to the hangers, not the seat).
+(``leaf_gravity``, off by default: the simplified suspension's connector is massless; with it
+on, the seat also carries the leaves' weight, 357 N for the multileaf spring, and the static
+sag grows by 0.16 mm, while the hangers still carry the chassis' weight).
 
 Outputs are those of the simplified suspension's frame (:data:`COLUMNS`, vehicle frame, forces
 of the spring on the chassis at the hangers; see :mod:`exleaf.exudyn.suspension`), at the
