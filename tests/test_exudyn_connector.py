@@ -273,7 +273,8 @@ def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model, solver):
     # Newton solver's last force evaluation is at the converged configuration)
     law = EPLS(heavy_spring(model))
     solver = getattr(exu.DynamicSolverType, solver)
-    (z0, x0, F0, _), (z1, x1, F1, _) = (bench_vehicle_run(law, compiled, solver=solver) for compiled in (False, True))
+    (z0, _, F0, _), (z1, x1, F1, _) = (bench_vehicle_run(law, compiled, solver=solver)
+                                       for compiled in (False, True))
     assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))             # the spring really cycled
     assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))

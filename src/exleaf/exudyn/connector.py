@@ -38,7 +38,9 @@ spring and step it does three things:
   Real that Exudyn sets at each evaluation): Newton stops only right after evaluating the
   residual at the configuration it accepts, so that is the last evaluation.  Other solvers
   read the connector's output (three times dearer).  The choice is made at the first
-  post-step of each solve, from ``mbs.sys["simulationSettings"]``.
+  post-step of each solve (time not later than at the last post-step, or after
+  :func:`sync_leaf_springs`), from the settings that Exudyn's ``SolveDynamic`` and
+  ``SolveStatic`` leave in ``mbs.sys["simulationSettings"]`` (none there: the output).
 - publish it as ``x_prev`` (one ``SetValue``), comparing positions as ``d·x`` against
   ``d·x_prev`` and the next kink of the branch: usually that is all.
 - at a turning point publish the new branch; at a turning point or a kink (where the solid
@@ -53,12 +55,14 @@ function writes it at each turning point (``x_prev`` and ``F_prev`` there are th
 turning point; :meth:`LeafSpring.state` completes them from the current deflection), so the
 data vector, whose copy costs as much as the rest of the step, is written only at reversals.
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
-next, so one Python call per step is needed for an exact history.  Measured in the bench
-vehicle (CPU time, native spring ~0.95 µs per step; ``exleaf bench`` gives about 2.0× native
-for elastic-linear and 2.2–2.3× for elastic-nonlinear) the extra per step is: the post-step
-call 0.25 µs, reading the argument 0.23 µs, publishing ``x_prev`` 0.22 µs, the rest of the
-post-step ~0.1 µs, the expression ~0.1 µs (elastic-linear), plus for elastic-nonlinear the
-extra Newton iterations in the transitions.
+next, so one Python call per step is needed for an exact history.  What that costs, measured
+in the bench vehicle (``python benchmarks/compiled_connector_cost.py``; CPU time, native spring
+0.97 µs per step): the symbolic function call 0.06 µs, Exudyn calling the post-step function
+0.18 µs, reading the argument 0.22 µs, publishing ``x_prev`` 0.22 µs, the rest of the
+post-step 0.17 µs, the EPLS expression and Jacobian updates 0.11 µs (elastic-linear) or, with
+the extra Newton iterations in the transitions, 0.35 µs (elastic-nonlinear): about 2.0× and
+2.3× native in ``exleaf bench``.  The three calls into Exudyn alone are 0.6 µs, so a design
+with a Python call per step cannot reach 1.5×.
 
 Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
 installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
@@ -80,7 +84,7 @@ from numba import njit
 from ..errors import ExleafError
 from ..validate import number
 from ..laws.base import is_force_law
-from ..laws.epls import EPLS, branch_force, step
+from ..laws.epls import EPLS, branch_force
 
 #: Marker types that give one scalar coordinate (1-D connection).
 COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelativeTranslationCoordinate"})
@@ -372,10 +376,6 @@ class _Entry:
             self._ltg = np.asarray(mbs.systemData.GetNodeLTGData(self.spring.data_node), dtype=int)
         return self._ltg
 
-    def start_state_of_compiled(self):
-        """A compiled spring's state at the start of the step (it is committed after accepted steps only)."""
-        return self.compiled.state
-
     # -- Python force function: law(x, state at start of step) ---------------------------------
     def python_force_function(self, registry):
         law = self.spring.law
@@ -409,7 +409,8 @@ class _CompiledEPLS:
 
     The symbolic expression reads named ``exudyn.symbolic.Real`` s: ``x_prev`` (published
     after every accepted step) and the parameters of the current branch (published at
-    turning points only).  :meth:`commit` is all the per-step work.
+    turning points only).  The usual step is committed by the registry's post-step function
+    from :attr:`hot`; :meth:`commit_event` does the rest.
     """
 
     def __init__(self, mbs, spring: LeafSpring, s0, read_output):
@@ -425,7 +426,8 @@ class _CompiledEPLS:
         # per-step state, read by the post-step function: d·x_prev, d, d·(next kink)
         self.hot = [0.0, 1.0, _NO_TRANSITION]
         self.publish_from_state(s0)
-        force = _symbolic_epls(spring.law, self.x_prev_symbol, dict(zip(_BRANCH_FIELDS, self.branch_symbols)))
+        branch = dict(zip(_BRANCH_FIELDS, self.branch_symbols))
+        force = _symbolic_epls(spring.law, self.x_prev_symbol, branch)
         argument = []
         if spring.kind == "coordinate":
             def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
@@ -662,7 +664,8 @@ class _Registry:
             sd.SetDataCoordinates(current, _CURRENT)
         for e in self.springs:
             if e.recommend_step:
-                s0 = e.start_state_of_compiled() if e.spring.compiled else start[e.ltg(mbs)]
+                # a compiled spring's own state is the start state (committed at accepted steps only)
+                s0 = e.compiled.state if e.spring.compiled else start[e.ltg(mbs)]
                 h = _recommended_step(mbs, e, s0, e.read_deflection() - e.spring.free_length, t)
                 if h > 0 and (recommended < 0 or h < recommended):
                     recommended = h
@@ -688,6 +691,7 @@ class _Registry:
             events = 0
             for read, offset, hot, set_x_prev, spring in commits:
                 x = read() - offset
+                # hot = [d·x_prev, d, d·next kink] (literal indices: no global look-ups here)
                 ahead = hot[1] * x          # d·x: the distance along the branch
                 if hot[0] < ahead < hot[2]:
                     hot[0] = ahead

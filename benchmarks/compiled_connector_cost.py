@@ -1,0 +1,122 @@
+"""Where the compiled EPLS connector's cost per step goes, against Exudyn's native spring.
+
+The quarter vehicle of ``exleaf bench`` is solved with the native linear spring, with the
+compiled EPLS connector as shipped, and with stripped-down versions of it that add one piece
+at a time to a compiled spring whose force is just ``k_L·x`` (wrong physics, a cost reference):
+
+- ``k_L·x, no post-step``    the symbolic user function call alone,
+- ``k_L·x + empty post-step`` Exudyn calling a Python post-step function that does nothing,
+- ``... + read``             that function reading the deflection (the force argument),
+- ``... + read + publish``   and publishing it as ``x_prev`` (one ``SetValue``),
+- ``k_L·x + post-step``      the connector's real post-step function,
+- ``EPLS <model>``           the shipped connector (real post-step and expression).
+
+Differences between neighbouring rows are the cost of one piece.  Times are CPU time, the
+best of ``--rounds`` interleaved rounds (the machine is shared); ratios are to the native
+spring of the same run.
+
+    python benchmarks/compiled_connector_cost.py [--steps N] [--rounds R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import exudyn as exu
+import exudyn.solver as exu_solver
+
+from exleaf.bench import BENCH_PARAMS, VARIANTS
+from exleaf.exudyn import connector
+from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
+
+
+def _trivial_expression(law, x_prev, branch):
+    k_L = law.params.k_L
+    return lambda x: k_L * x
+
+
+def _epls_with_trivial_expression(mbs, m_axle, m_chassis, x0):
+    real = connector._symbolic_epls
+    connector._symbolic_epls = _trivial_expression
+    try:
+        return VARIANTS["epls-elastic-linear"](mbs, m_axle, m_chassis, x0)
+    finally:
+        connector._symbolic_epls = real
+
+
+def _post_step(kind):
+    """A post-step function of the given kind for the (single) compiled spring of ``mbs``."""
+    def make(mbs):
+        registry = connector._registry(mbs)
+        spring = registry._compiled_laws[0]
+        read, offset = spring.reader(from_argument=True)
+        set_x_prev = spring.set_x_prev
+        if kind == "none":
+            mbs.SetPostStepUserFunction(0)
+            return
+        if kind == "empty":
+            def post_step(mbs, t):
+                return True
+        elif kind == "read":
+            def post_step(mbs, t):
+                read() - offset
+                return True
+        elif kind == "read+publish":
+            def post_step(mbs, t):
+                set_x_prev(read() - offset)
+                return True
+        else:
+            return
+        mbs.SetPostStepUserFunction(post_step)
+    return make
+
+
+CASES = {
+    "k_L·x, no post-step": (_epls_with_trivial_expression, _post_step("none")),
+    "k_L·x + empty post-step": (_epls_with_trivial_expression, _post_step("empty")),
+    "k_L·x + post-step: read": (_epls_with_trivial_expression, _post_step("read")),
+    "k_L·x + post-step: read+publish": (_epls_with_trivial_expression, _post_step("read+publish")),
+    "k_L·x + real post-step": (_epls_with_trivial_expression, _post_step("real")),
+    "EPLS elastic-linear": (VARIANTS["epls-elastic-linear"], _post_step("real")),
+    "EPLS elastic-nonlinear": (VARIANTS["epls-elastic-nonlinear"], _post_step("real")),
+}
+
+
+def solve(builder, adjust, steps):
+    """CPU seconds of one solve and Newton iterations per step."""
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    model = build_quarter_vehicle(mbs, builder, QuarterVehicle(), BENCH_PARAMS["elastic-linear"].k_L)
+    if adjust is not None:
+        adjust(mbs)
+    mbs.Assemble()
+    t0 = time.process_time()
+    solve_quarter_vehicle(mbs, steps, 1e-4)
+    seconds = time.process_time() - t0
+    del model
+    return seconds, mbs.sys["dynamicSolver"].it.newtonStepsCount / steps
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=50_000)
+    ap.add_argument("--rounds", type=int, default=7)
+    args = ap.parse_args()
+    exu_solver.solverCheckMemoryAllocationsThreshold = float("inf")   # its warning is known
+    cases = {"native linear spring": (VARIANTS["native-linear"], None), **CASES}
+    best = {name: (float("inf"), 0.0) for name in cases}
+    for _ in range(args.rounds):
+        for name, (builder, adjust) in cases.items():
+            best[name] = min(best[name], solve(builder, adjust, args.steps))
+    native = best["native linear spring"][0]
+    print(f"{args.steps} steps of 1e-4 s, best of {args.rounds} rounds (CPU time)")
+    print(f"{'variant':34s} {'us/step':>8s} {'extra us':>9s} {'x native':>9s} {'Newton/step':>12s}")
+    for name, (seconds, newton) in best.items():
+        per_step = seconds / args.steps * 1e6
+        extra = (seconds - native) / args.steps * 1e6
+        print(f"{name:34s} {per_step:8.3f} {extra:9.3f} {seconds / native:9.2f} {newton:12.3f}")
+
+
+if __name__ == "__main__":
+    main()
