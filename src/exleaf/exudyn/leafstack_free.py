@@ -13,11 +13,13 @@ the driven seat, contact stations with committed friction anchors); what changes
 - The seat (the axle, prescribed by the actuator) follows the record; the chassis rides on the
   spring.  In the rig frame (``y`` up, the mirror image of the vehicle's height) the chassis'
   weight pushes the hangers *up* into the spring.
-- The start is the static equilibrium under the chassis' weight: a static solve with the seat
-  held and the weight ramped from 0 in load steps (force control along the leaf stack's
-  loading branch, friction committed per load step), the same state the simplified suspension
-  starts from (:func:`~exleaf.exudyn.suspension.static_deflection`: the law's loading curve
-  at the weight).  Then a generalized-alpha solve from that state with zero velocities.
+- The start is the static equilibrium under the chassis' weight (:func:`settle_weight`): with
+  the seat held, the chassis is first held and pushed into the spring in displacement steps,
+  then released and the rest of the weight added in load steps, friction committed after each:
+  the leaf stack loaded from rest along its loading branch, the same state the simplified
+  suspension starts from (:func:`~exleaf.exudyn.suspension.static_deflection`: the law's
+  loading curve at the weight).  Then a generalized-alpha solve from that state with zero
+  velocities; the axle moves by the record's change from its first sample.
 
 Friction commitment in the dynamic solve: the friction anchors (stations) and the hangers'
 start-of-step coordinates and stick forces live in Python and are written only by the
@@ -42,7 +44,8 @@ same radius, 5 ms differs by <= 0.5 % NRMSE in the seat and hanger forces, 10 ms
 A spectral radius of 0.9 leaves the leaves' contact modes ringing in the seat force (the
 actuator's constraint force: 47 % NRMSE at 5 ms against 2.5 ms at 0.6); 0.3 damps them and
 costs fewer Newton iterations; 0.3 and 0.6 agree to 0.5 % at 2.5 ms.  Defaults: 5 ms, 0.3:
-the whole 10 s record took 95 s (9.2 s per simulated second, 2000 steps, none rejected).
+the whole 10 s record took 70-95 s (6.8-9.2 s per simulated second, depending on the
+machine's load; 2000 steps, none rejected), and differed from 2.5 ms by <= 0.45 % NRMSE.
 Forced rejections (a post-Newton function asking for half the step on every 7th step: 57
 rejected attempts) left the commits equal to the accepted steps; the forces then differ from
 the fixed-step run by 0.7-2 % NRMSE over 1 s (fixed 5 ms vs 2.5 ms: 0.2 %).  That is
@@ -76,7 +79,8 @@ from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional, MarkerBo
 from ..errors import ExleafError
 from ..params import Layout
 from ..stack import SpringStack
-from .leafstack import (LeafStackRig, VERBOSE, _node_index, _static_settings, build_rig, settle)
+from . import leafstack as _leafstack
+from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, settle
 from .leafstack_contact import CORNER, hanger_force, station_force
 
 GRAVITY = 9.81
@@ -357,7 +361,7 @@ def _dynamic_settings(steps: int, end_time: float, spectral_radius: float, toler
     ti.endTime = float(end_time)
     ti.adaptiveStep = True
     ti.minimumStepSize = 1e-3 * float(end_time) / steps
-    ti.verboseMode = VERBOSE
+    ti.verboseMode = _leafstack.VERBOSE
     ti.generalizedAlpha.spectralRadius = float(spectral_radius)
     ti.newton.relativeTolerance = float(tolerance)
     ti.newton.absoluteTolerance = 1.0
