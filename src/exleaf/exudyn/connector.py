@@ -437,7 +437,8 @@ class _CompiledEPLS:
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
                 argument.append(deltaL)
                 return force(deltaL)
-        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction", spring.object)
+        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
+                                                   spring.object)
         mbs.SetObjectParameter(spring.object, "springForceUserFunction", self.symbolic)
         self._argument = argument[0].Evaluate
         self._argument_offset = spring.free_length if spring.kind == "coordinate" else 0.0
@@ -676,7 +677,7 @@ class _Registry:
         return [error, recommended]
 
     def _make_post_step(self):
-        """The post-step function committing every compiled spring (see :meth:`post_step`)."""
+        """The post-step function that commits every compiled spring (kept as ``self.post_step``)."""
         clock = self._clock
         commits = self._commits
         choose_readers = self._choose_readers
@@ -684,7 +685,7 @@ class _Registry:
 
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
-            # compiled path costs; the usual step of a spring is the three lines after ``if``.
+            # compiled path costs; the usual step of a spring is the two lines after ``if``.
             if t <= clock[0]:               # a new solve: pick the deflection readers again
                 choose_readers(mbs)
             clock[0] = t
@@ -708,7 +709,8 @@ class _Registry:
         """At the first post-step of a solve: read the deflection from the force argument if exact."""
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c) for c in self._compiled_laws]
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c)
+                            for c in self._compiled_laws]
 
     def _events(self, mbs, events):
         # the springs' stiffness changed: a modified Newton's old Jacobian would cost an extra
