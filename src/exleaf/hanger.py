@@ -117,8 +117,9 @@ into the spring: ``(sin θ_front, cos θ_front)`` at the front and ``(−sin θ_
 at the rear on an arc, ``(0, 1)`` on a flat face.  The seat carries the vertical force ``F``
 and whatever horizontal force balances the hangers'.  With a pinned seat it transmits no moment
 (vertical and moment balance fix the two normal forces); with a clamped seat the vertical
-forces share as the two cantilevers' stiffnesses, ``1/(a − c)³ : 1/(b − c)³``, and the seat
-takes the moment.
+forces share as the two cantilevers' stiffnesses, ``1/(a − c)³ : 1/(b − c)³`` for a uniform
+beam, ``1/C(a) : 1/C(b)`` with ``C(l) = ∫_c^l (l − s)²/EI(s) ds`` for a given ``EI(s)``
+(:func:`exleaf.loaded_length.cantilever_compliance`), and the seat takes the moment.
 """
 
 from __future__ import annotations
@@ -130,6 +131,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ExleafError
+from .loaded_length import cantilever_compliance
 from .params import Layout
 from .validate import number, read_json
 
@@ -388,6 +390,9 @@ class HangerGeometry:
             if self.response is not None:
                 raise ExleafError("give either bending_stiffness or response, not both")
             object.__setattr__(self, "_numeric", beam_gains(a, b, self.seat, c, self.bending_stiffness))
+            if self.seat == "clamped":
+                object.__setattr__(self, "_side_stiffness", tuple(
+                    1.0 / cantilever_compliance(span, self.bending_stiffness, c) for span in (a, b)))
         elif self.response is not None:
             try:
                 (gf, gr), (af, ar) = self.response
@@ -405,6 +410,8 @@ class HangerGeometry:
         except (TypeError, ValueError):
             raise ExleafError("preload must be ((dtheta_front, dtheta_rear), (dz_front, dz_rear))") from None
         object.__setattr__(self, "_preload", pre)
+        if not hasattr(self, "_side_stiffness"):
+            object.__setattr__(self, "_side_stiffness", ((a - c) ** -3, (b - c) ** -3))
 
     # free shape ------------------------------------------------------------------------------
     @property
@@ -555,8 +562,7 @@ class HangerGeometry:
             Nf = -F * mr / det
             Nr = F * mf / det
         else:
-            c = self.clamp_half_length
-            kf, kr = (self.layout.a - c) ** -3, (self.layout.b - c) ** -3
+            kf, kr = self._side_stiffness
             Nf = -F * kf / (kf + kr) / nfz
             Nr = -F * kr / (kf + kr) / nrz
         return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz),

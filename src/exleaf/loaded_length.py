@@ -99,15 +99,29 @@ def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_le
     float
         Stiffness [N/m] (positive).
     """
+    return (1.0 / cantilever_compliance(a, bending_stiffness, clamp_half_length, n)
+            + 1.0 / cantilever_compliance(b, bending_stiffness, clamp_half_length, n))
+
+
+def cantilever_compliance(span: float, bending_stiffness, clamp_half_length: float, n: int = 4001) -> float:
+    """Tip compliance [m/N] of one side of a clamped spring: ``∫_c^l (l − s)² / EI(s) ds``.
+
+    Parameters
+    ----------
+    span : float
+        ``l`` [m], seat to support.
+    bending_stiffness : callable
+        ``EI(s)`` [N·m²], vectorised.
+    clamp_half_length : float
+        ``c`` [m], ``0 <= c < l``.
+    n : int
+        Integration points.
+    """
     c = float(clamp_half_length)
-    if not 0.0 <= c < min(a, b):
-        raise ExleafError(f"clamp half-length must lie in [0, min(a, b)), got {c} m")
-
-    def compliance(span):
-        s = np.linspace(c, span, n)
-        return float(np.trapezoid((span - s) ** 2 / bending_stiffness(s), s))
-
-    return 1.0 / compliance(a) + 1.0 / compliance(b)
+    if not 0.0 <= c < span:
+        raise ExleafError(f"clamp half-length must lie in [0, span), got {c} m for a span of {span} m")
+    s = np.linspace(c, span, n)
+    return float(np.trapezoid((span - s) ** 2 / bending_stiffness(s), s))
 
 
 def scale_stiffness_clamped_stack(k1: float, layout1: Layout, layout2: Layout, bending_stiffness,
