@@ -17,7 +17,9 @@ What the model is
   friction force through an elastic stick (Jenkins element), with the lever arms that make
   friction bend the leaves (:mod:`exleaf.exudyn.leafstack_contact`).  The stick anchors are
   committed once per converged load step (post-step function), so the friction is rate
-  independent and exact in Exudyn's static solver.
+  independent and exact in Exudyn's static solver.  What is committed is the stick force whose
+  rounded clip is the present friction force (``leafstack_contact.unclip``), so committing a
+  step that did not slip leaves the friction force as it was, whatever the load-step size.
 - The hangers are fixed circles (radius R, 0 = knife edge) under the main leaf's ends, at
   ``x = +a`` (front) and ``x = -b`` (rear), touching the unloaded spring's lower surface there;
   contact point found on the cubic centre line (the leaf rolls and slides), penalty normal force
@@ -68,7 +70,7 @@ from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoi
 from ..errors import ExleafError
 from ..params import Layout
 from ..stack import SpringStack
-from .leafstack_contact import hanger_force, station_force, surface_point
+from .leafstack_contact import hanger_force, station_force, surface_point, unclip
 
 #: Exudyn static solver verbosity (0 = silent); for debugging a stubborn spring.
 VERBOSE = 0
@@ -331,8 +333,8 @@ class _Recorder:
         q = mbs.systemData.GetODE2Coordinates()
         for st, idx in zip(self.rig.stations, self.st_idx):
             qa = list(q[idx] + st.ref)
-            _, _, slip, _, Ft = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor)
-            st.anchor = slip - Ft / st.kt
+            _, _, slip, N, Ft = station_force(qa, st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor)
+            st.anchor = slip - unclip(Ft, st.mu * N) / st.kt
         out = {}
         for name, hg in self.rig.hangers.items():
             qa = list(q[self.hg_idx[name]] + hg.ref)
@@ -344,7 +346,7 @@ class _Recorder:
                     self.error = (f"the {name} hanger contact ran off the modelled stretch of the main leaf "
                                   f"(hanger radius too large or displacement too far)")
                     raise ExleafError(self.error)
-                hg.Ft_prev = Ft
+                hg.Ft_prev = unclip(Ft, hg.mu * N)
             else:
                 px = fx = fy = 0.0
             hg.q_prev = qa

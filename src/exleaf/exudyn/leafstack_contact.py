@@ -51,6 +51,26 @@ def clip(v: float, limit: float) -> float:
     return f if v > 0 else -f
 
 
+def unclip(force: float, limit: float) -> float:
+    """The stick force whose :func:`clip` is ``force``.
+
+    Committing this instead of the clipped force makes a commit idempotent: a step without slip
+    keeps the friction force.  (Committing the clipped force, as the quasi-static rig does,
+    re-clips it at every step: inside the rounded corner each commit lowers it a little, and
+    over the hundreds of steps per second of a dynamic solve a slipping contact at rest relaxes
+    towards ``(1 - CORNER) * mu * N``: the chassis crept 0.4 mm in 0.2 s at rest.)
+    """
+    if limit <= 0.0:
+        return 0.0
+    a = abs(force)
+    lo = (1.0 - CORNER) * limit
+    if a <= lo:
+        return force
+    band = CORNER * limit
+    u = 2.0 * band * (1.0 - math.sqrt(max(1.0 - (a - lo) / band, 0.0)))
+    return math.copysign(lo + u, force)
+
+
 def station_kinematics(q):
     """Gap, slip coordinate and frame of a station.
 

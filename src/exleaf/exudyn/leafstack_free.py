@@ -26,14 +26,14 @@ start-of-step coordinates and stick forces live in Python and are written only b
 post-step function.  Exudyn calls it once per *accepted* step (after the discontinuous
 iterations; a rejected or repeated step never reaches it, and the force functions read only
 the committed values, so a retried step starts from the same committed state), and once more
-when a solve starts, before any step: that call records but does not commit.  What is
-committed differs from the quasi-static rig in one point: the *stick force whose clip is the
-friction force* (:func:`unclip`), not the clipped force itself.  The rig's commit re-clips the
-committed force every step, and inside the friction law's rounded corner that lowers it a
-little each time; over the hundreds of steps per second of a dynamic solve a slipping contact
-at rest relaxes to ``(1 - CORNER) * mu * N`` (measured: the chassis crept 0.4 mm in 0.2 s with
-the axle held, and the forces depended on the step size by 1-5 % NRMSE between 2.5 and 10 ms).
-With :func:`unclip` a commit is idempotent.  A hanger's slip is measured relative to the
+when a solve starts, before any step: that call records but does not commit.  As in the
+quasi-static rig, what is committed is the *stick force whose clip is the friction force*
+(:func:`~exleaf.exudyn.leafstack_contact.unclip`), not the clipped force itself: re-clipping
+the committed force every step lowers it a little inside the friction law's rounded corner,
+and over the hundreds of steps per second of a dynamic solve a slipping contact at rest
+relaxed to ``(1 - CORNER) * mu * N`` (measured before the fix: the chassis crept 0.4 mm in
+0.2 s with the axle held, and the forces depended on the step size by 1-5 % NRMSE between 2.5
+and 10 ms).  With ``unclip`` a commit is idempotent.  A hanger's slip is measured relative to the
 moving circle: the start-of-step leaf coordinates are shifted by the hanger's vertical motion
 over the step (the ANCF position shape functions sum to one, so the shift moves the contact
 point by exactly that amount).
@@ -81,7 +81,7 @@ from ..params import Layout
 from ..stack import SpringStack
 from . import leafstack as _leafstack
 from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, settle
-from .leafstack_contact import CORNER, hanger_force, station_force
+from .leafstack_contact import hanger_force, station_force, unclip
 
 GRAVITY = 9.81
 #: Height of the axle seat below the chassis reference point [m]; the simplified suspension's
@@ -174,26 +174,6 @@ def _shifted(q_prev, dw):
     for i in range(1, len(out), 4):
         out[i] += dw
     return out
-
-
-def unclip(force: float, limit: float) -> float:
-    """The stick force whose :func:`~exleaf.exudyn.leafstack_contact.clip` is ``force``.
-
-    Committing this instead of the clipped force makes a commit idempotent: a step without slip
-    keeps the friction force.  (Committing the clipped force, as the quasi-static rig does,
-    re-clips it at every step: inside the rounded corner each commit lowers it a little, and
-    over the hundreds of steps per second of a dynamic solve a slipping contact at rest relaxes
-    towards ``(1 - CORNER) * mu * N``: the chassis crept 0.4 mm in 0.2 s at rest.)
-    """
-    if limit <= 0.0:
-        return 0.0
-    a = abs(force)
-    lo = (1.0 - CORNER) * limit
-    if a <= lo:
-        return force
-    band = CORNER * limit
-    u = 2.0 * band * (1.0 - math.sqrt(max(1.0 - (a - lo) / band, 0.0)))
-    return math.copysign(lo + u, force)
 
 
 class _Committer:
