@@ -36,8 +36,11 @@ Method
        F = k·x + c·v on the 0.5 Hz outer loop).
     4. Each connector in the Exudyn suspension on both records; hanger forces from the hanger
        module; metrics (``exleaf.metrics``) against the reference; cost per simulated second.
-       Also a run with the chassis free on its own mass (random record) to show the axle and
-       chassis motion (no high-fidelity counterpart: see the page).
+       Hanger friction in the split (``exleaf.hanger_friction``): μ from the spring file, the
+       stick stiffness fitted to the reference's outer-loop longitudinal hanger forces.
+    5. The chassis free on its own mass (random record): every connector against the leaf stack
+       in a dynamic solve (``exleaf.exudyn.leafstack_free``, cached in
+       ``reference_random_free.csv``): chassis acceleration, seat and hanger forces.
 
 Outputs (``results/simplified_suspension/``)
     ``hangers_random.png``, ``hangers_outer.png`` (hanger forces over time), ``loops_outer.png``,
@@ -118,6 +121,63 @@ def fit_linear(t, x, F, layout):
                         source="least squares F = k x + c v on the leaf-stack outer loop (study 05)")
 
 
+FREE_SIGNALS = SIGNALS + ("chassis_acceleration",)
+
+
+def get_free_reference(sig, spec, out, rerun):
+    """The leaf stack under the free chassis (dynamic solve; cached CSV) and its cost [s/s]."""
+    path = out.path("reference_random_free.csv")
+    cols = ("time", "seat_deflection", "seat_force", "chassis_z", "chassis_acceleration") + HANGER_SIGNALS
+    if path.is_file() and not rerun:
+        df = read_record(path, cols + ("wall_time_s",))
+        if len(df) == len(sig.time) and np.allclose(df["time"], sig.time, atol=1e-12):
+            return df.drop(columns="wall_time_s"), float(df["wall_time_s"].iloc[0]) / sig.time[-1], "cached"
+    from exleaf.exudyn.leafstack_free import leafstack_suspension_free
+
+    t0 = time.perf_counter()
+    df, info = leafstack_suspension_free(STACK, spec.spring.layout, sig.time, sig.displacement, spec.chassis.mass)
+    wall = time.perf_counter() - t0
+    print(f"   leaf stack, chassis free: {info['steps']} steps in {wall:.0f} s", flush=True)
+    df_out = df.loc[:, list(cols)].copy()
+    df_out["wall_time_s"] = wall
+    out.write_csv(df_out, "reference_random_free.csv")
+    return df.loc[:, list(cols)], wall / sig.time[-1], "run by this study"
+
+
+def free_metrics(ref, df):
+    """NRMSE per signal against the free-chassis reference, the rms errors in N (hanger forces
+    and seat force) and the static seat deflection."""
+    m = {s: {"nrmse": nrmse(ref[s].to_numpy(), df[s].to_numpy()),
+             "rms_error": float(np.sqrt(np.mean((ref[s].to_numpy() - df[s].to_numpy()) ** 2))),
+             "reference_range": float(np.ptp(ref[s].to_numpy()))} for s in FREE_SIGNALS}
+    m["static_seat_deflection_mm"] = float(df["seat_deflection"].iloc[0] * 1e3)
+    m["chassis_z_range_mm"] = float(np.ptp(df["chassis_z"]) * 1e3)
+    m["chassis_acc_rms"] = float(np.std(df["chassis_acceleration"]))
+    return m
+
+
+def chassis_free_figure(frames, sig, spec, out):
+    """Chassis motion, seat force and front vertical hanger force with the chassis free."""
+    fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+    for kind in ("reference", "epls", "epls_variable", "network2", "linear"):
+        if kind not in frames:
+            continue
+        df = frames[kind]
+        lw = 1.6 if kind == "reference" else 0.9
+        axes[0].plot(df["time"], df["chassis_acceleration"], color=COLORS[kind], lw=lw, label=LABELS[kind])
+        axes[1].plot(df["time"], df["seat_force"] / 1e3, color=COLORS[kind], lw=lw, label=LABELS[kind])
+        axes[2].plot(df["time"], df["front_vertical"] / 1e3, color=COLORS[kind], lw=lw, label=LABELS[kind])
+    axes[0].set_ylabel("chassis acceleration [m/s²]")
+    axes[1].set_ylabel("seat force [kN]")
+    axes[2].set_ylabel("front hanger, vertical [kN]")
+    axes[2].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, ncol=3)
+    fig.suptitle(f"chassis free on its own mass ({spec.chassis.mass:g} kg), random record at the axle")
+    out.save_figure(fig, "chassis_free.png")
+
+
 def fit_hanger_friction(geometry, ref, mu):
     """Stick stiffness of the hanger friction fitted to the reference's outer-loop longitudinal
     hanger forces, split from the reference's own seat force (measured data only)."""
@@ -137,11 +197,30 @@ def fit_hanger_friction(geometry, ref, mu):
     return fr, err
 
 
-def train_network(records):
+#: Seeds of the training runs behind the spread of the second network's random-record error
+#: (each run tries 3 initialisations, seeds s .. s+2, and keeps the best on its validation split);
+#: the connector compared in the tables is the first, declared before any result was seen.
+NETWORK_SEEDS = (0, 3, 6, 9, 12)
+
+
+def train_network(records, seed=0):
     from exleaf.training import TrainingOptions, train_network as train
 
     return train(records, kind="rate-independent", architecture="3-15-1",
-                 options=TrainingOptions(seed=0, restarts=3))
+                 options=TrainingOptions(seed=seed, restarts=3))
+
+
+def network_seed_spread(ref_outer, ref_signal1, ref_random):
+    """Seat-force NRMSE of the second network on the random record (the law on the reference's
+    deflection, as the fixed-chassis suspension gives it) for each training seed."""
+    records = [(r["time"].to_numpy(), r["seat_deflection"].to_numpy(), r["seat_force"].to_numpy(), name)
+               for r, name in ((ref_outer, "outer"), (ref_signal1, "signal1"))]
+    x, F = ref_random["seat_deflection"].to_numpy(), ref_random["seat_force"].to_numpy()
+    out = {}
+    for seed in NETWORK_SEEDS:
+        law, _ = train_network(records, seed)
+        out[str(seed)] = nrmse(F, law.simulate(x, ref_random["time"].to_numpy()))
+    return out
 
 
 def build_connectors(spec, ref_outer, ref_signal1, out):
@@ -248,7 +327,7 @@ def main(argv=None) -> int:
     if args.data:
         print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("simplified_suspension", args.out)
-    from exleaf.exudyn.suspension import load_suspension, simulate_suspension
+    from exleaf.exudyn.suspension import chassis_attachment_forces, load_suspension, simulate_suspension
 
     spec = load_suspension(SPEC)
     import hashlib
@@ -276,6 +355,8 @@ def main(argv=None) -> int:
                              "hanger_friction": hanger_mu},
                "hanger_friction_model": dict(friction.to_dict(), outer_fit_nrmse=friction_fit),
                "outer_fit_nrmse": fits, "notes": notes, "records": {}, "cost_s_per_s": {}}
+    if "network2" in laws:
+        metrics["network2_random_nrmse_by_seed"] = network_seed_spread(refs["outer"], refs["signal1"], refs["random"])
     frames_all = {}
     for name, sig in sigs.items():
         frames = {"reference": refs[name]}
@@ -291,8 +372,6 @@ def main(argv=None) -> int:
                 m[s] = all_metrics(r, q, x) if s == "seat_force" else {"nrmse": nrmse(r, q)}
             metrics["records"][name][kind] = m
         # the same continuous-EPLS run, its force split with hanger friction (stick, then slip)
-        from exleaf.exudyn.suspension import chassis_attachment_forces
-
         base = frames["epls_variable"]
         hf = chassis_attachment_forces(spec.spring.geometry, base["seat_deflection"].to_numpy(),
                                        base["seat_force"].to_numpy(), friction=friction)
@@ -320,26 +399,30 @@ def main(argv=None) -> int:
         out.write_csv(pd.DataFrame(cols), f"curves_{name}.csv")
     split_figure(refs["random"], frames_all["random"], out)
 
-    # chassis free on its own mass: the motion the suspension gives (no leaf-stack counterpart)
+    # chassis free on its own mass: the leaf stack in a dynamic solve as the reference
     sig = sigs["random"]
-    fig, axes = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
+    ref_free, ref_free_cost, origin["random_free"] = get_free_reference(sig, spec, out, args.rerun_reference)
+    metrics["reference"]["cost_s_per_s"]["random_free"] = ref_free_cost
+    frames_free = {"reference": ref_free}
     free = {}
     for kind, law in laws.items():
-        df, _ = simulate_suspension(spec, law, sig.time, sig.displacement, chassis="free", steps_per_sample=5)
-        free[kind] = {"chassis_z_range_mm": float(np.ptp(df["chassis_z"]) * 1e3),
-                      "chassis_acc_rms": float(np.std(df["chassis_acceleration"]))}
-        axes[0].plot(df["time"], (df["chassis_z"] - df["chassis_z"].iloc[0]) * 1e3, color=COLORS[kind],
-                     label=LABELS[kind])
-        axes[1].plot(df["time"], df["seat_deflection"] * 1e3, color=COLORS[kind], label=LABELS[kind])
-    axes[0].plot(sig.time, -(sig.displacement - sig.displacement[0]) * 1e3, "k:", label="axle (actuator)")
-    axes[0].set_ylabel("vertical motion from start [mm]")
-    axes[1].set_ylabel("seat deflection [mm]")
-    axes[1].set_xlabel("time [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"chassis free on its own mass ({spec.chassis.mass:g} kg), random record at the axle")
-    out.save_figure(fig, "chassis_free.png")
+        df, info = simulate_suspension(spec, law, sig.time, sig.displacement, chassis="free", steps_per_sample=5)
+        frames_free[kind] = df
+        free[kind] = free_metrics(ref_free, df)
+        free[kind]["cost_s_per_s"] = info["cost_per_simulated_second"]
+    split = frames_free["epls_variable"].copy()
+    hf = chassis_attachment_forces(spec.spring.geometry, split["seat_deflection"].to_numpy(),
+                                   split["seat_force"].to_numpy(), friction=friction)
+    for s_ in HANGER_SIGNALS:
+        split[s_] = hf[s_]
+    frames_free["epls_variable+friction"] = split
+    free["epls_variable+friction"] = dict(free_metrics(ref_free, split),
+                                          cost_s_per_s=free["epls_variable"]["cost_s_per_s"])
+    free["reference"] = {"static_seat_deflection_mm": float(ref_free["seat_deflection"].iloc[0] * 1e3),
+                         "chassis_z_range_mm": float(np.ptp(ref_free["chassis_z"]) * 1e3),
+                         "chassis_acc_rms": float(np.std(ref_free["chassis_acceleration"])),
+                         "cost_s_per_s": ref_free_cost}
+    chassis_free_figure(frames_free, sig, spec, out)
     metrics["chassis_free"] = free
 
     # targets
@@ -432,8 +515,29 @@ def page(m, spec, params, laws):
                 f"beats both EPLS variants on {text} (the outer loops are its training record)." if wins else
                 "does not beat EPLS on any record or signal.") + " Random record: seat-force NRMSE "
                 + _pct(m["records"]["random"][net]["seat_force"]["nrmse"]) + ".")
+            if net == "network2" and "network2_random_nrmse_by_seed" in m:
+                spread = m["network2_random_nrmse_by_seed"]
+                verdict.append(
+                    "  The same network trained with other seeds (each 3 initialisations, best on its own "
+                    "validation split; random record unseen): random-record seat-force NRMSE "
+                    + ", ".join(f"seed {k}: {_pct(v)}" for k, v in spread.items())
+                    + ". Its turning-point memory feeds its own errors back, so whether it drifts on an "
+                    "unseen record depends on the training run, not only on the data; EPLS does not drift.")
         else:
             verdict.append(f"- {LABELS[net]}: {m['notes'].get(net, 'not available')}.")
+    fr = m["chassis_free"]
+    weight = spec.chassis.mass * 9.81
+    free_rows = ["| connector | " + " | ".join(FREE_SIGNALS) + " | static seat deflection [mm] | "
+                 "cost [s per simulated s] |", "|---" * (len(FREE_SIGNALS) + 3) + "|"]
+    for kind, mm in fr.items():
+        if kind == "reference":
+            continue
+        free_rows.append(f"| {LABELS[kind]} | " + " | ".join(_pct(mm[s_]["nrmse"]) for s_ in FREE_SIGNALS)
+                         + f" | {mm['static_seat_deflection_mm']:.2f} | {mm['cost_s_per_s']:.3g} |")
+    free_rows.append(f"| {LABELS['reference']} | " + " | ".join("–" for _ in FREE_SIGNALS)
+                     + f" | {fr['reference']['static_seat_deflection_mm']:.2f} | {fr['reference']['cost_s_per_s']:.3g} |")
+    ranges = ", ".join(f"{s_} {fr['epls'][s_]['reference_range'] / 1e3:.2f} kN" for s_ in SIGNALS)
+    ev_free = fr["epls_variable+friction"]
     lin = params["linear"]
     fit_rows = "\n".join(f"| {LABELS[k]} | {_pct(v)} |" for k, v in m["outer_fit_nrmse"].items())
     sha = m["reference"]["spring_file_sha1_now"][:10]
@@ -471,17 +575,37 @@ Linear baseline: k = {lin.k:.4g} N/m, c = {lin.c:.4g} N·s/m.
 
 {chr(10).join(verdict)}
 
+## Chassis free on its own mass
+
+The same random record at the axle, the chassis ({spec.chassis.mass:g} kg) riding on the
+spring, against the leaf stack in a dynamic solve (`exleaf.exudyn.leafstack_free`:
+generalized-alpha, 5 ms steps, the chassis' weight settled first). NRMSE against the leaf
+stack (chassis acceleration in m/s², the rest forces):
+
+{chr(10).join(free_rows)}
+
+With the chassis free it follows the axle and the spring force swings little around the
+chassis' weight ({weight / 1e3:.1f} kN): the leaf stack's ranges are {ranges}. So an offset that
+the fixed-chassis runs hardly show is a large share of these ranges: the rms error of the
+continuous-EPLS front vertical hanger force is {ev_free['front_vertical']['rms_error']:.0f} N, rear
+{ev_free['rear_vertical']['rms_error']:.0f} N ({100 * ev_free['front_vertical']['rms_error'] / weight:.1f} % and
+{100 * ev_free['rear_vertical']['rms_error'] / weight:.1f} % of the weight); the static seat deflections
+differ by the EPLS loading envelope's error at the weight (column above). The longitudinal
+forces, on a swing of a few kN, are where the friction model's timing shows.
+
 ## What the reference is, and what it is not
 
 The reference is the leaf-stack model (`exleaf.exudyn.leafstack.run_rig`) with its seat
 clamped to the driven axle and its hangers on the chassis, with the chassis fixed: the
 suspension on a rig. That model is quasi-static, so with the axle's motion prescribed the axle
 and chassis masses do not enter the hanger forces, and the comparison is exact in arrangement.
-The chassis-free case (`chassis_free.png`) has no high-fidelity counterpart here: the leaf stack
-in a dynamic solve with two rigid bodies is left out (cost, see the table).
+With the chassis free the leaf stack is solved dynamically with the chassis as one more
+coordinate (heave only, as the simplified suspension's chassis); the leaves' inertia enters,
+their weight does not (the connector is massless); its cost is in the table above.
 
 Figures: `loops_outer.png`, `loops_random.png`, `hangers_outer.png`, `hangers_random.png`,
-`hanger_split.png`, `chassis_free.png`; data: `curves_*.csv`, `reference_*.csv`, `params_*.json`,
+`hanger_split.png`, `chassis_free.png`; data: `curves_*.csv`, `reference_*.csv` (leaf stack;
+`reference_random_free.csv` with the chassis free), `params_*.json`,
 `metrics.json`.
 """
 
