@@ -48,7 +48,11 @@ spring and step it does three things:
   ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
   Jacobian needs two iterations per step instead of one.  With the signal the bench vehicle
   needs 1.03 (elastic-linear) and 1.28 (elastic-nonlinear, whose transition stiffness varies)
-  Newton iterations per step.
+  Newton iterations per step.  A new Jacobian costs of the order of one residual per
+  coordinate, so the signal is given only when the last event (of any spring) is at least
+  ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps back: in the four-spring truck on a class B
+  road, where events come every few steps, signalling every event made the compiled connector
+  slower than the Python one (33–40× real time against 98–99× with this rule).
 
 The data node keeps the history part of the state, the branch ``(x_tp, F_tp, d)``: the post-step
 function writes it at each turning point (``x_prev`` and ``F_prev`` there are those of the
@@ -92,6 +96,9 @@ COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelat
 POSITION_MARKERS = frozenset({"BodyPosition", "NodePosition", "BodyRigid", "NodeRigid", "BodyMass"})
 
 _REGISTRY_KEY = "exleaf.leaf_springs"
+#: Fewest steps between two leaf-spring events for the second to ask Exudyn for a new Jacobian
+#: (at least the number of ODE2 coordinates; see ``_Registry._events``).
+JACOBIAN_SIGNAL_MIN_GAP = 10
 _SYMBOLIC_NAMES = itertools.count()
 _REJECT_ERROR = 1e10
 _SOS = exu.ConfigurationType.StartOfStep
@@ -618,6 +625,8 @@ class _Registry:
         self._cache = None
         self._ground_marker = None
         self._clock = [np.inf]      # time of the last post-step; inf: a solve is about to start
+        self._last_event = [-np.inf]   # time of the last leaf-spring event (turning point or kink)
+        self._signal_gap = JACOBIAN_SIGNAL_MIN_GAP
         self._commits = []          # (read, offset, hot, set_x_prev, spring) per compiled spring
         self.post_step = self._make_post_step()
 
@@ -688,6 +697,7 @@ class _Registry:
             # compiled path costs; the usual step of a spring is the two lines after ``if``.
             if t <= clock[0]:               # a new solve: pick the deflection readers again
                 choose_readers(mbs)
+            step = t - clock[0]
             clock[0] = t
             events = 0
             for read, offset, hot, set_x_prev, spring in commits:
@@ -700,22 +710,30 @@ class _Registry:
                 else:
                     events |= spring.commit_event(x, ahead)
             if events:
-                events_happened(mbs, events)
+                events_happened(mbs, events, t, step)
             return True
 
         return post_step
 
     def _choose_readers(self, mbs):
         """At the first post-step of a solve: read the deflection from the force argument if exact."""
+        self._last_event[0] = -np.inf
+        self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
         self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c)
                             for c in self._compiled_laws]
 
-    def _events(self, mbs, events):
-        # the springs' stiffness changed: a modified Newton's old Jacobian would cost an extra
-        # iteration in every step from here on (Exudyn's documented signal for this)
-        mbs.solverSignalJacobianUpdate = True
+    def _events(self, mbs, events, t, step):
+        # The springs' stiffness changed: a modified Newton's old Jacobian would cost an extra
+        # iteration in every step from here on (Exudyn's documented signal for this).  A new
+        # Jacobian costs of the order of one residual per coordinate, so it is asked for only
+        # when the springs' events have been at least that many steps apart: where they come
+        # every few steps (four springs on a rough road) the extra iterations are cheaper.
+        quiet = t - self._last_event[0] >= self._signal_gap * step
+        self._last_event[0] = t
+        if quiet:
+            mbs.solverSignalJacobianUpdate = True
         if events & _TURNED:
             self._write_data(mbs)
 
