@@ -418,6 +418,27 @@ def settle(rig: LeafStackRig) -> None:
         hg.Ft_prev = 0.0
 
 
+def checked_run_input(spec, layout: Layout, time, displacement):
+    """``(SpringStack, t, x)`` for a run, or an :class:`ExleafError` naming what is wrong.
+
+    ``spec`` may be a name or path (:func:`exleaf.stack.load_spring`); ``time`` must increase
+    strictly, both arrays be 1-D, finite and of the same length >= 2.
+    """
+    if not isinstance(spec, SpringStack):
+        from ..stack import load_spring
+
+        spec = load_spring(spec)
+    if not isinstance(layout, Layout):
+        raise ExleafError("layout must be an exleaf.params.Layout")
+    t = np.asarray(time, dtype=float)
+    x = np.asarray(displacement, dtype=float)
+    if t.ndim != 1 or t.shape != x.shape or len(t) < 2:
+        raise ExleafError("time and displacement must be 1-D arrays of the same length >= 2")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))) or np.any(np.diff(t) <= 0):
+        raise ExleafError("time must increase strictly and all values be finite")
+    return spec, t, x
+
+
 def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius: float | None = None,
             friction: float | None = None, noise=None, sample_rate: float | None = None,
             seed: int = 0, return_info: bool = False):
@@ -455,18 +476,7 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     ExleafError
         Bad input, or the solver did not converge (the message names the load step).
     """
-    if not isinstance(spec, SpringStack):
-        from ..stack import load_spring
-
-        spec = load_spring(spec)
-    if not isinstance(layout, Layout):
-        raise ExleafError("layout must be an exleaf.params.Layout")
-    t = np.asarray(time, dtype=float)
-    x = np.asarray(displacement, dtype=float)
-    if t.ndim != 1 or t.shape != x.shape or len(t) < 2:
-        raise ExleafError("time and displacement must be 1-D arrays of the same length >= 2")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))) or np.any(np.diff(t) <= 0):
-        raise ExleafError("time must increase strictly and all values be finite")
+    spec, t, x = checked_run_input(spec, layout, time, displacement)
     if sample_rate is not None:
         if not (sample_rate > 0 and math.isfinite(sample_rate)):
             raise ExleafError(f"sample rate must be positive, got {sample_rate}")

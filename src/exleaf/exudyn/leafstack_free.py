@@ -80,13 +80,10 @@ from ..errors import ExleafError
 from ..params import Layout
 from ..stack import SpringStack
 from . import leafstack as _leafstack
-from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, settle
+from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, checked_run_input, settle
 from .leafstack_contact import hanger_force, station_force, unclip
+from .suspension import GRAVITY, SEAT_DROP
 
-GRAVITY = 9.81
-#: Height of the axle seat below the chassis reference point [m]; the simplified suspension's
-#: value (:data:`exleaf.exudyn.suspension.SEAT_DROP`), so ``chassis_z`` compares directly.
-SEAT_DROP = 0.30
 #: Columns of :func:`leafstack_suspension_free` (those of the simplified suspension's frame).
 COLUMNS = ("time", "excitation", "seat_deflection", "seat_force", "axle_z", "chassis_z",
            "chassis_acceleration", "front_vertical", "front_longitudinal", "rear_vertical",
@@ -394,7 +391,7 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
         :data:`COLUMNS` at the record's samples, in the simplified suspension's convention
         (``seat_deflection`` = axle seat relative to the chassis from the free spring,
         ``seat_force`` = the actuator's force on the spring, ``chassis_z`` and ``axle_z`` as
-        positions with :data:`SEAT_DROP`, hanger forces of the spring on the chassis, vertical
+        positions with the suspension's ``SEAT_DROP``, hanger forces of the spring on the chassis, vertical
         up and longitudinal forward, ``support_force_z`` 0: nothing holds the chassis).
     info : dict
         ``sag`` (static seat deflection under the weight [m]), ``settle_wall_time_s``,
@@ -408,18 +405,7 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     ExleafError
         Bad input, or a solver did not converge (the message says where).
     """
-    if not isinstance(spec, SpringStack):
-        from ..stack import load_spring
-
-        spec = load_spring(spec)
-    if not isinstance(layout, Layout):
-        raise ExleafError("layout must be an exleaf.params.Layout")
-    t = np.asarray(time, dtype=float)
-    x = np.asarray(displacement, dtype=float)
-    if t.ndim != 1 or t.shape != x.shape or len(t) < 2:
-        raise ExleafError("time and displacement must be 1-D arrays of the same length >= 2")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))) or np.any(np.diff(t) <= 0):
-        raise ExleafError("time must increase strictly and all values be finite")
+    spec, t, x = checked_run_input(spec, layout, time, displacement)
     if not (math.isfinite(step) and step > 0):
         raise ExleafError(f"step must be a positive number of seconds, got {step}")
     if not (math.isfinite(spectral_radius) and 0.0 <= spectral_radius <= 1.0):
