@@ -321,11 +321,9 @@ REF_NOTE = "its reference is the leaf stack in the same suspension, not a record
 
 
 def main(argv=None) -> int:
-    args = study_args(__doc__.splitlines()[0], argv, data_help=f"not used: {REF_NOTE}",
+    args = study_args(__doc__.splitlines()[0], argv, data_unused=REF_NOTE,
                       extra=lambda p: p.add_argument("--rerun-reference", action="store_true",
                                                      help="run the leaf stack even if cached"))
-    if args.data:
-        print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("simplified_suspension", args.out)
     from exleaf.exudyn.suspension import chassis_attachment_forces, load_suspension, simulate_suspension
 

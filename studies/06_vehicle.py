@@ -168,11 +168,9 @@ REF_NOTE = "it drives the vehicle over generated roads"
 
 
 def main(argv=None) -> int:
-    args = study_args(__doc__.splitlines()[0], argv, data_help=f"not used: {REF_NOTE}",
+    args = study_args(__doc__.splitlines()[0], argv, data_unused=REF_NOTE,
                       extra=lambda p: p.add_argument("--quick", action="store_true",
                                                      help="only the class B road at 20 m/s"))
-    if args.data:
-        print(f"note: --data is not used by this study: {REF_NOTE}")
     out = StudyOutput("vehicle", args.out)
     from exleaf.exudyn.vehicle import load_vehicle, simulate_vehicle
 

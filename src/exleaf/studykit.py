@@ -23,7 +23,7 @@ from .io import atomic_write_text, default_file_mode, frame_to_csv_text, read_re
 from .paths import data_dir, results_dir  # noqa: E402
 
 
-def study_args(description: str, argv=None, data_help: str | None = None,
+def study_args(description: str, argv=None, data_unused: str | None = None,
                extra=None) -> argparse.Namespace:
     """Common command line of a study: ``--data DIR`` (user records) and ``--out DIR``.
 
@@ -31,17 +31,22 @@ def study_args(description: str, argv=None, data_help: str | None = None,
     ----------
     description : str
     argv : list of str, optional
-    data_help : str, optional
-        Help for ``--data`` when the study uses it otherwise (or not at all).
+    data_unused : str, optional
+        For a study that does not read records: why (``--data`` is still accepted, as
+        ``exleaf studies --data`` passes it to every study, and a note says it is not used).
     extra : callable, optional
         ``extra(parser)`` adds the study's own options.
     """
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--data", help=data_help or "folder with your own records, named as in data/rig/")
+    p.add_argument("--data", help=f"not used: {data_unused}" if data_unused
+                   else "folder with your own records, named as in data/rig/")
     p.add_argument("--out", help="results folder (default: results/<study>)")
     if extra is not None:
         extra(p)
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if args.data and data_unused:
+        print(f"note: --data is not used by this study: {data_unused}")
+    return args
 
 
 class StudyOutput:
