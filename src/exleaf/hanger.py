@@ -626,6 +626,12 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
             (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
 
 
+def _leaf_thickness(leaf, s: np.ndarray) -> np.ndarray:
+    """Thickness [m] of ``leaf`` at distances ``s`` [m] (>= 0) from the seat; 0 beyond its end."""
+    t = np.array([leaf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
+    return np.where(s <= leaf.half_length, t, 0.0)
+
+
 def layered_bending_stiffness(leaves, E: float):
     """``EI(s)`` of a leaf stack whose leaves slide freely on each other (the layered beam).
 
@@ -650,8 +656,7 @@ def layered_bending_stiffness(leaves, E: float):
         s = np.abs(np.asarray(s, dtype=float))
         total = np.zeros_like(s)
         for lf in leaves:
-            t = np.array([lf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
-            total += np.where(s <= lf.half_length, E * lf.width * t ** 3 / 12.0, 0.0)
+            total += E * lf.width * _leaf_thickness(lf, s) ** 3 / 12.0
         return total
 
     return EI
@@ -685,8 +690,7 @@ def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
     weight = np.zeros_like(s)
     weighted_nip = np.zeros_like(s)
     for lf in leaves:
-        t = np.array([lf.thickness_at(float(si)) for si in s])
-        ei = np.where(s <= lf.half_length, lf.width * t ** 3, 0.0)
+        ei = lf.width * _leaf_thickness(lf, s) ** 3
         weight += ei
         weighted_nip += ei * float(getattr(lf, "nip", 0.0))
     if np.any(weight <= 0.0):
@@ -724,8 +728,7 @@ def solid_bending_stiffness(leaves, E: float):
         s = np.abs(np.asarray(s, dtype=float))
         total = np.zeros_like(s)
         for lf in leaves:
-            t = np.array([lf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
-            total += np.where(s <= lf.half_length, t, 0.0)
+            total += _leaf_thickness(lf, s)
         return E * width * total ** 3 / 12.0
 
     return EI
