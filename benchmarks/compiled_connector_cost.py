@@ -23,7 +23,7 @@ from __future__ import annotations
 import argparse
 from functools import partial
 
-from exleaf.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
+from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
 from exleaf.exudyn import connector
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
 

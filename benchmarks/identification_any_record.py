@@ -1,6 +1,6 @@
 """Issue 12, identification half: the must-show figures, measured on records not tuned on.
 
-The springs are those kept aside (:mod:`exleaf.aside`: Fancher-type laws, not EPLS) and the
+The springs are those kept aside (:mod:`exleaf.experiments.aside`: Fancher-type laws, not EPLS) and the
 rig's leaf-stack records (``data/rig``); the noise and yield-fraction checks use EPLS truth
 records with known parameters.  Identification records are logged at a few samples per
 reversal unless said otherwise.  Writes ``benchmarks/identification_any_record.md``.
@@ -17,15 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from exleaf.aside import ASIDE_SPRINGS, aside_record
+from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
 from exleaf.fit.noise import order_spreads
-from exleaf.identify import identify
+from exleaf.fit.identify import identify
 from exleaf.io import atomic_write_text, read_record
 from exleaf.laws import EPLS
-from exleaf.metrics import energy_error, nrmse, transition_error
+from exleaf.analysis.metrics import energy_error, nrmse, transition_error
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.signals import outer_loop, random_signal, signal1
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
 COARSE_FS = 2.0      # Hz: about three samples per reversal of the aside random records
 RIG_FS = 5.0         # Hz: about seven, as the rig logs
@@ -316,7 +316,7 @@ def transition_figure(x, F, fitted, path):
 
 def rig_multileaf_table(lines, out_folder):
     lines += ["## 6. The rig's multi-leaf records: transition", "",
-              "Identified from multileaf_normal_outer; transition error (exleaf.metrics.transition_error) "
+              "Identified from multileaf_normal_outer; transition error (exleaf.analysis.metrics.transition_error) "
               "on each record.", "",
               "| identified as | f_y | at bound | outer | random | signal1 |", "|---|---|---|---|---|---|"]
     t, x, F = rig("multileaf_normal_outer")

@@ -11,7 +11,7 @@ prints the wall time and the cost per simulated second.
 With ``--compare`` it also runs the simplified suspension with the chassis free and the EPLS
 connector (``results/simplified_suspension/params_epls.json``, study 05's identified fixed-length
 EPLS; ``steps_per_sample=5`` as in study 05) on the same record, and prints the NRMSE
-(:func:`exleaf.metrics.nrmse`, leaf stack as the reference) of the seat force, the four hanger
+(:func:`exleaf.analysis.metrics.nrmse`, leaf stack as the reference) of the seat force, the four hanger
 forces, the seat deflection and the chassis acceleration, and the cost ratio of the two models
 measured in the same run.
 
@@ -69,7 +69,7 @@ SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal"
 
 def record(duration: float):
     """Study 05's random record (its ``RECORDS["random"]``), cut to ``duration`` seconds."""
-    from exleaf.signals import random_signal
+    from exleaf.analysis.signals import random_signal
 
     sig = random_signal(-0.075, -0.015, duration=10.0, fs=20.0, cutoff=1.0, seed=1)
     keep = sig.time <= duration + 1e-9
@@ -136,7 +136,7 @@ def run(args) -> int:
 def compare(spec, t, x, ref, info) -> None:
     from exleaf.descriptions.suspension import connector_law
     from exleaf.exudyn.suspension import simulate_suspension
-    from exleaf.metrics import nrmse
+    from exleaf.analysis.metrics import nrmse
     from exleaf.params import load_params
 
     law = connector_law(spec.spring, "epls", load_params(EPLS_PARAMS))
@@ -210,7 +210,7 @@ def diagnose(spec, t, x, ref, info) -> str:
     from exleaf.descriptions.suspension import GRAVITY, static_deflection
     from exleaf.exudyn.suspension import simulate_suspension
     from exleaf.exudyn.suspension_leafstack import leafstack_suspension
-    from exleaf.metrics import nrmse
+    from exleaf.analysis.metrics import nrmse
 
     weight = spec.chassis.mass * GRAVITY
     every = int(round(DIAGNOSE_RATE / 20.0))     # the study's 20 Hz samples
@@ -260,7 +260,7 @@ def diagnose(spec, t, x, ref, info) -> str:
              f"({spec.chassis.mass:g} kg, sag {info['sag'] * 1e3:.3f} mm, seat-force range {np.ptp(F20):.0f} N at "
              f"the study's 20 Hz samples against a weight of {weight:.0f} N), study 05's connector laws "
              "(`results/simplified_suspension/params_*.json`). NRMSE = rms error / the leaf stack's range "
-             "(`exleaf.metrics.nrmse`) at the 20 Hz samples.  The reference's own step and numerical damping "
+             "(`exleaf.analysis.metrics.nrmse`) at the 20 Hz samples.  The reference's own step and numerical damping "
              "(5 ms, spectral radius 0.3) differ from 2.5 ms by at most 0.45 % NRMSE "
              "(`exleaf.exudyn.leafstack_free`'s notes).", "", "| candidate | measured |", "|---|---|"]
     lines += [f"| {a} | {b} |" for a, b in rows]

@@ -19,7 +19,7 @@ import argparse
 import json
 from functools import partial
 
-from exleaf.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
+from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
 from exleaf.exudyn.connector import add_leaf_spring
 from exleaf.experiments.vehicle import vehicle_bench

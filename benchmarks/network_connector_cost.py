@@ -26,17 +26,17 @@ import argparse
 from contextlib import ExitStack, contextmanager
 from functools import partial
 
-from exleaf.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
+from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
 from exleaf.exudyn import network_connector
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
 from exleaf.exudyn.connector import add_leaf_spring
 from exleaf.laws import EPLS
 from exleaf.laws.network import TurningPointNetwork
-from exleaf.training import TrainingOptions, graybox_network
+from exleaf.fit.training import TrainingOptions, graybox_network
 
 
 def bench_like_network(hidden: int):
-    """A gray-box 3-H-1 of the bench spring, trained as ``exleaf.bench.bench_network`` trains its own."""
+    """A gray-box 3-H-1 of the bench spring, trained as ``exleaf.experiments.bench.bench_network`` trains its own."""
     law, _ = graybox_network(EPLS(BENCH_PARAMS["elastic-nonlinear"]), -0.08, -0.005, "rate-independent",
                              architecture=f"3-{hidden}-1",
                              options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),

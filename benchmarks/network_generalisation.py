@@ -2,9 +2,9 @@
 
 The rate-independent 3-15-1 network is trained on an outer loop and one minor-loop record and
 judged on a random record it never saw, simulated freely from rest (its turning-point force is
-its own), for five training seeds (``exleaf.training.FIVE_SEEDS``, 3 restarts each).  Cases:
+its own), for five training seeds (``exleaf.fit.training.FIVE_SEEDS``, 3 restarts each).  Cases:
 
-- the two springs kept aside (``exleaf.aside``, Fancher laws the networks were never developed
+- the two springs kept aside (``exleaf.experiments.aside``, Fancher laws the networks were never developed
   on) logged at 1 Hz, 5-14 samples per reversal, with 10 um / 50 N sensor noise
   (``exleaf.experiments.networks.spread.aside_records``, the records of study 04's spread);
 - the leaf-stack rig's multileaf records ``data/rig/multileaf_normal_{outer,signal1,random}.csv``;
@@ -42,10 +42,10 @@ import numpy as np
 import pandas as pd
 
 from exleaf.experiments.networks.spread import aside_records
-from exleaf.identify import identify, noise_std
+from exleaf.fit.identify import identify, noise_std
 from exleaf.laws import EPLS
-from exleaf.metrics import nrmse
-from exleaf.training import FIVE_SEEDS, Record, TrainingOptions, seed_spread, train_network
+from exleaf.analysis.metrics import nrmse
+from exleaf.fit.training import FIVE_SEEDS, Record, TrainingOptions, seed_spread, train_network
 
 OUT = Path(__file__).with_suffix(".md")
 ARCH = "3-15-1"

@@ -20,7 +20,7 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ii
 
-from exleaf.bench import BENCH_PARAMS
+from exleaf.experiments.bench import BENCH_PARAMS
 from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle
 from exleaf.exudyn.connector import add_leaf_spring
 from exleaf.laws import EPLS

@@ -1,7 +1,7 @@
 """Study 00: identify EPLS from an outer loop and predict a random record.
 
 Question
-    Does the automatic identification of ``exleaf.identify`` (seed §2.3.2 and §3.1, done by
+    Does the automatic identification of ``exleaf.fit.identify`` (seed §2.3.2 and §3.1, done by
     hand in the seed's Figs 3.12 and 3.20) give EPLS properties that predict a record the
     identification never saw, for springs that are not EPLS at all?  Which of the seed's
     lines, curved envelopes and the exponential transition (issue 12) does it take, and what
@@ -11,7 +11,7 @@ Source
     Seed §2.3 (properties k, k_L, k_UL, f_y), §2.4 and §3.2 (validation on random input).
 
 Data
-    The records kept aside (``exleaf.aside``: Fancher-type springs, multi-leaf-like,
+    The records kept aside (``exleaf.experiments.aside``: Fancher-type springs, multi-leaf-like,
     parabolic-like and progressive, with sensor noise), and, when present, the high-fidelity rig's
     ``<spring>_normal_outer.csv`` / ``<spring>_normal_random.csv`` in ``data/rig`` (or in
     ``--data``).
@@ -27,7 +27,7 @@ Outputs (``results/identification/``)
 import matplotlib.pyplot as plt
 
 from exleaf.experiments import identification
-from exleaf.studykit import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
 
 CONFIG = identification.Config()
 STYLES = ("C0--", "C3-", "C1-.", "C2:", "C4-")
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     out.write_metrics(result.metrics)
     page = ["# Study 00: identification from the outer loop", "", (__doc__ or "").strip(), "",
             "Identified from the outer loop (the aside springs' with their sensor noise); the energy error is "
-            "that of the energy dissipated per cycle (`exleaf.metrics.energy_error`), on the outer loop the "
+            "that of the energy dissipated per cycle (`exleaf.analysis.metrics.energy_error`), on the outer loop the "
             "fit saw and on the random record it did not.", "", *rows, "", "## Against the targets", "",
             *verdicts(result.metrics), "", "## Fit warnings", "",
             "What each fit report says it could not determine (parameters at a bound or undetermined):", "",

@@ -29,8 +29,8 @@ from exleaf.experiments import rig_data, vehicle
 from exleaf.io import atomic_write_text, write_csv
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
-from exleaf.stack import load_spring
-from exleaf.studykit import StudyOutput, run_main, study_args
+from exleaf.geometry.stack import load_spring
+from exleaf.studykit.pages import StudyOutput, run_main, study_args
 
 CONFIG = rig_data.Config()
 SPRINGS = CONFIG.springs
@@ -170,7 +170,7 @@ def readme(m: dict) -> str:
         "| check | value | pass |", "|---|---|---|",
         *(f"| {label} | {value} | {bool(must[key]) if key else '-'} |" for label, value, key in checks), "",
         "Rates: `outer_f3` and `outer_f10` (periods 6.7 s and 2 s against 20 s) are built by",
-        "`exleaf.signals.named_signal`, which also samples them 3 and 10 times more densely per cycle; the rig is",
+        "`exleaf.analysis.signals.named_signal`, which also samples them 3 and 10 times more densely per cycle; the rig is",
         "quasi-static (static solver, no inertia, no velocity in any contact law), so the difference at equal phase",
         "measures only the load-step size, as does the 40-vs-100 line.", "",
         "Eq. 3.8 holds within 10 % for the parabolic spring at all seven layouts and for the multi-leaf spring from",
@@ -179,7 +179,7 @@ def readme(m: dict) -> str:
         + ", knife edges). Eq. 3.8 is exact for a uniform beam under a point load on a pinned seat (the one-leaf",
         "check); the graduated stack is stiffer towards the seat and the clamp holds 100 mm of it straight, so",
         "shortening the span removes compliant length faster than Eq. 3.8 assumes. Beam theory of this very stack",
-        "says the same, independently of the leaf-stack model (`exleaf.loaded_length.scale_stiffness_clamped_stack`:",
+        "says the same, independently of the leaf-stack model (`exleaf.geometry.loaded_length.scale_stiffness_clamped_stack`:",
         f"two cantilevers from the clamp edge, `EI(s)` of the leaves present): carried from normal to min it predicts "
         f"{over_eq38['layered']:+.1f} %",
         f"over Eq. 3.8 with the leaves sliding (layered) and {over_eq38['solid']:+.1f} %",

@@ -28,8 +28,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from exleaf.experiments import spring_only
-from exleaf.metrics import transition_mask
-from exleaf.studykit import StudyOutput, loop_axes, run_main, study_args
+from exleaf.analysis.metrics import transition_mask
+from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
 
 CONFIG = spring_only.Config()
 STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": ("C3", "-", "elastic-nonlinear, linear ramp"),

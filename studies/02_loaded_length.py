@@ -46,8 +46,8 @@ import numpy as np
 
 from exleaf.experiments import layouts
 from exleaf.experiments.layouts import CLAMP_ONLY, CONTINUOUS, GRADUATION_FORCED, WORKING, key
-from exleaf.rig_layouts import load_layouts
-from exleaf.studykit import StudyOutput, loop_axes, run_main, study_args
+from exleaf.geometry.rig_layouts import load_layouts
+from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
 
 CONFIG = layouts.Config()
 PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("why", "tapered", "working")}

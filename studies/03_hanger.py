@@ -6,7 +6,7 @@ Question
     ("It should be confirmed..."). On curved hangers the contact points roll inwards as the spring
     flattens, so the loaded length falls with deflection. Does EPLS with a continuously changing
     loaded length (``exleaf.laws.epls_variable``: EPLS in ``ξ = s(x)·x``, with
-    ``s = k(a(x), b(x))/k_ref`` by Eq. 3.8 and ``a(x)``, ``b(x)`` from ``exleaf.hanger``) predict
+    ``s = k(a(x), b(x))/k_ref`` by Eq. 3.8 and ``a(x)``, ``b(x)`` from ``exleaf.geometry.hanger``) predict
     the spring on curved hangers better than EPLS with a fixed length, and does the hanger module
     predict where the spring touches?
 
@@ -23,7 +23,7 @@ Method
        ``<spring>_normal_outer_R<mm>.csv`` is there, else from this study's own earlier rig run
        ``results/hanger/rig_<spring>_R<mm>.csv``; otherwise (or with ``--rerun-rig``) the study
        runs the rig and writes that file.
-    2. Both EPLS formulations are identified (``exleaf.identify``) from the knife-edge record only.
+    2. Both EPLS formulations are identified (``exleaf.fit.identify``) from the knife-edge record only.
     3. On every curved hanger, with the same parameters, four predictions: ``fixed`` (plain EPLS,
        the free-state spans); ``continuous`` (EPLS in ξ, spans from the hanger module with the
        beam as the spring is built: the rig's clamped seat, and the layered stack's EI(s) where
@@ -41,7 +41,7 @@ Method
     leaves touch only at the tips (liners), which contradicts the layered-beam assumption of
     a shared curvature; the tip-coupled beam was added on that ground, and that run's
     numbers stay in the table as ``continuous-layered``.
-    4. Metrics against the rig's force (``exleaf.metrics``), the loaded-length change seen by the
+    4. Metrics against the rig's force (``exleaf.analysis.metrics``), the loaded-length change seen by the
        rig, and the target: where the loaded length changes by more than 2 % over the record,
        ``continuous`` should at least halve the NRMSE of ``fixed``.
 
@@ -62,7 +62,7 @@ import numpy as np
 import pandas as pd
 
 from exleaf.experiments import hanger
-from exleaf.studykit import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
 
 CONFIG, LENGTH_MODELS = hanger.Config(), hanger.LENGTH_MODELS
 MODELS, CURVED = CONFIG.models, CONFIG.curved

@@ -30,8 +30,8 @@ import numpy as np
 
 from exleaf.experiments.networks import Config, run, verdicts
 from exleaf.experiments.seeds import spread_table
-from exleaf.studyfigures import seed_spread_figure
-from exleaf.studykit import StudyOutput, loop_axes, study_args
+from exleaf.studykit.figures import seed_spread_figure
+from exleaf.studykit.pages import StudyOutput, loop_axes, study_args
 
 PAGE = Path(__file__).parent / "pages" / "04_neural_network.md"
 STAND_IN_NOTE = ("\n> These numbers come from the stand-in, not from the leaf-stack rig. With an EPLS stand-in the "

@@ -26,14 +26,14 @@ Method
        quasi-static and rate independent, its forces on the slow and fast loops are those of the outer loop on a
        scaled clock.
     3. Connectors, fitted to the reference's outer loop (two also to signal 1): ``epls`` (elastic-nonlinear
-       EPLS, curved envelopes, exponential transition, identified by ``exleaf.identify`` on x), ``epls_variable`` (EPLS in ξ = s(x)·x with the
+       EPLS, curved envelopes, exponential transition, identified by ``exleaf.fit.identify`` on x), ``epls_variable`` (EPLS in ξ = s(x)·x with the
        hanger module's spans, identified on ξ), ``network`` (a rate-independent turning-point
-       network 3-15-1 trained by ``exleaf.training`` on the same loop), ``network2`` (the same
+       network 3-15-1 trained by ``exleaf.fit.training`` on the same loop), ``network2`` (the same
        trained on the outer loop and signal 1; both also with five seeds, judged on the random record), ``linear``
        (F = k·x + c·v, least squares on the outer loop), ``masing`` (``epls``'s band, a Masing reversal curve
        fitted to the outer loop and signal 1, return-point memory).
     4. Each connector in the Exudyn suspension (networks: compiled connectors) on both records; hanger forces
-       from the hanger module; metrics (``exleaf.metrics``) against the reference; cost per simulated second.
+       from the hanger module; metrics (``exleaf.analysis.metrics``) against the reference; cost per simulated second.
        The front hanger's vertical share from the spring's rig record (the suspension file names it); the
        hanger friction's stick stiffness fitted to the reference's outer loop (μ from the spring file).
     5. The chassis free on its own mass (random record): every connector against the leaf stack in a dynamic
@@ -57,8 +57,8 @@ from exleaf.experiments.suspension import FREE_SIGNALS, HANGER_SIGNALS, SIGNALS,
 from exleaf.experiments.seeds import spread_table
 from exleaf.experiments.suspension.verdicts import LABELS, cost_verdict, pct, reversal_curve_text, verdicts
 from exleaf.io import atomic_write_text
-from exleaf.studyfigures import seed_spread_figure
-from exleaf.studykit import StudyOutput, study_args
+from exleaf.studykit.figures import seed_spread_figure
+from exleaf.studykit.pages import StudyOutput, study_args
 
 PAGE = Path(__file__).parent / "pages" / "05_simplified_suspension.md"
 COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "network2": "C5", "linear": "C3",

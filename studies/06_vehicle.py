@@ -38,8 +38,8 @@ from scipy.signal import welch
 
 from exleaf.experiments.vehicle import RTF_TARGETS, WOHLER, Config, run
 from exleaf.experiments.vehicle_verdicts import vehicle_verdicts
-from exleaf.leaf_stress import PEAK_LIMIT, SPRING_STEEL, STATIC_LIMIT
-from exleaf.studykit import StudyOutput, markdown_table, study_args
+from exleaf.geometry.leaf_stress import PEAK_LIMIT, SPRING_STEEL, STATIC_LIMIT
+from exleaf.studykit.pages import StudyOutput, markdown_table, study_args
 
 LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
           "epls_variable/compiled": "EPLS continuous length (compiled)", "network/python": "network 3-15-1",

@@ -7,7 +7,7 @@ Question
     60 km/h and a 0.2 g launch, with the springs' hysteresis, and what do the hangers carry?
 
 Source
-    Issue 15 (build 4); the seed's EPLS law (``exleaf.windup``); the leaf-stack rig
+    Issue 15 (build 4); the seed's EPLS law (``exleaf.descriptions.windup``); the leaf-stack rig
     (``exleaf.exudyn.leafstack``) turned at its clamp as the reference.
 
 Method
@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from exleaf.experiments.windup import Config, lifted_hangers, run
-from exleaf.studykit import StudyOutput, markdown_table, study_args
+from exleaf.studykit.pages import StudyOutput, markdown_table, study_args
 
 
 def main(argv=None) -> int:

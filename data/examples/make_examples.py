@@ -1,12 +1,12 @@
 """Write the example inputs of the README: ``python data/examples/make_examples.py``.
 
 ``displacement_random.csv``: columns ``time`` [s], ``displacement`` [m] (compression negative),
-the rig's band-limited random signal (``exleaf.signals.named_signal("random", ...)``, seed 3)
+the rig's band-limited random signal (``exleaf.analysis.signals.named_signal("random", ...)``, seed 3)
 over the multileaf spring's working range, 30 s at 5 Hz.  It carries no force: it is an input
 for ``exleaf simulate``.
 
 ``curves_progressive.csv``: columns ``displacement`` [m], ``loading_force``, ``unloading_force``
-[N], the envelopes of the progressive spring kept aside for checks (``exleaf.aside``,
+[N], the envelopes of the progressive spring kept aside for checks (``exleaf.experiments.aside``,
 ``E(x) = k·x + c·x·|x|``) tabulated at eight deflections: an input for ``exleaf envelope``.
 """
 
@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from exleaf.aside import ASIDE_SPRINGS
+from exleaf.experiments.aside import ASIDE_SPRINGS
 from exleaf.io import write_csv
-from exleaf.signals import random_signal
+from exleaf.analysis.signals import random_signal
 
 HERE = Path(__file__).resolve().parent
 SPRING = HERE.parent / "springs" / "multileaf.json"

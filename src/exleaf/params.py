@@ -13,9 +13,9 @@ from pathlib import Path
 
 from .envelope import Envelope
 from .errors import ExleafError
-from .layout import Layout
-from .layout_law import ContinuousLength, LayoutLaw, continuous_length_from_dict, layout_law_from_dict
-from .loaded_length import scale_stiffness
+from .geometry.layout import Layout
+from .geometry.layout_law import ContinuousLength, LayoutLaw, continuous_length_from_dict, layout_law_from_dict
+from .geometry.loaded_length import scale_stiffness
 from .validate import number, read_json
 
 EPLS_MODELS = ("elastic-linear", "elastic-nonlinear")
@@ -70,7 +70,7 @@ class EPLSParams:
         The spring rests on hangers and carries no tension: ``F = 0`` for ``x > 0`` (the
         history still evolves there).
     layout_law : LayoutLaw
-        How k, k_L and k_UL follow the layout (:mod:`exleaf.layout_law`; default Eq. 3.8).
+        How k, k_L and k_UL follow the layout (:mod:`exleaf.geometry.layout_law`; default Eq. 3.8).
     continuous_length : ContinuousLength or None
         Hangers whose contacts move as the spring deflects: the law's loaded length follows
         them (:class:`exleaf.laws.epls_variable.EPLSVariable`); ``None``: a fixed loaded length.
@@ -162,7 +162,7 @@ class EPLSParams:
     def with_stiffness_ratio(self, ratio: float, layout: Layout, how: str) -> "EPLSParams":
         """The same spring at ``layout`` with k, k_L and k_UL all multiplied by ``ratio`` (> 0),
         worked out by ``how`` (named in ``source``; e.g.
-        :func:`exleaf.loaded_length.scale_stiffness_clamped_stack`).  An envelope's forces are
+        :func:`exleaf.geometry.loaded_length.scale_stiffness_clamped_stack`).  An envelope's forces are
         multiplied by ``ratio`` too (Eq. 3.8 carries stiffness at equal deflection)."""
         ratio = number("stiffness ratio", ratio)
         if not ratio > 0:

@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from exleaf import bench  # noqa: E402
+from exleaf.experiments import bench  # noqa: E402
 from exleaf.cli import main  # noqa: E402
 
 pytestmark = pytest.mark.exudyn

@@ -19,10 +19,10 @@ from exleaf.campaign.stages import STAGES, Stage, register_stage
 from exleaf.campaign.tasks import execute
 from exleaf.cli import main
 from exleaf.laws import EPLS
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.paths import data_dir
 from exleaf.params import TABLE_3_4, EPLSParams, params_to_json
-from exleaf.signals import outer_loop, random_signal
+from exleaf.analysis.signals import outer_loop, random_signal
 
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -339,7 +339,7 @@ def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
 
 
 def test_hanger_layout_runs_epls_with_continuous_loaded_length(folder):
-    from exleaf.hanger import load_geometry
+    from exleaf.geometry.hanger import load_geometry
     from exleaf.laws.epls_variable import EPLSVariable
     from exleaf.params import params_from_dict
 

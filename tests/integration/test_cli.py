@@ -13,7 +13,7 @@ import pytest
 from exleaf.cli import main
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, TABLE_3_4, load_params
-from exleaf.signals import outer_loop, random_signal
+from exleaf.analysis.signals import outer_loop, random_signal
 
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -139,7 +139,7 @@ def test_bad_input_one_line_error_and_output_untouched(tmp_path, record, case):
 
 def test_train_parser_kinds_match_the_training_code():
     from exleaf.commands.train import KIND_CHOICES
-    from exleaf.training import KINDS
+    from exleaf.fit.training import KINDS
 
     assert KIND_CHOICES == tuple(KINDS)
 

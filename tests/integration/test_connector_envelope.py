@@ -16,7 +16,7 @@ from exleaf.experiments import layouts, load_record, spring_only
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, Layout, load_params
 from exleaf.paths import data_dir
-from exleaf.signals import piecewise_linear, random_signal
+from exleaf.analysis.signals import piecewise_linear, random_signal
 
 exu = pytest.importorskip("exudyn")
 

@@ -12,7 +12,7 @@ from exleaf.exudyn.vehicle import simulate_vehicle
 from exleaf.experiments.vehicle import roads
 from exleaf.io import read_record
 from exleaf.laws import make_law
-from exleaf.layout_law import LayoutLaw
+from exleaf.geometry.layout_law import LayoutLaw
 from exleaf.params import load_params
 from exleaf.paths import data_dir
 

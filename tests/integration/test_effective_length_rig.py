@@ -2,16 +2,16 @@
 
 One uniform leaf, the rig's clamp (every node within its half length held in position and
 slope), knife-edge hangers and no friction: beam theory makes each side a cantilever from the
-clamp edge, so the whole clamp is inactive (``exleaf.layout_law.RIGID_CLAMP_FACTOR`` = 1).
+clamp edge, so the whole clamp is inactive (``exleaf.geometry.layout_law.RIGID_CLAMP_FACTOR`` = 1).
 """
 
 import numpy as np
 import pytest
 
 from exleaf.exudyn.leafstack import run_rig
-from exleaf.layout_law import RIGID_CLAMP_FACTOR, LayoutLaw
-from exleaf.rig_layouts import load_layouts
-from exleaf.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
+from exleaf.geometry.layout_law import RIGID_CLAMP_FACTOR, LayoutLaw
+from exleaf.geometry.rig_layouts import load_layouts
+from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
 
 pytestmark = pytest.mark.exudyn
 

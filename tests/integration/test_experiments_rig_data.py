@@ -7,8 +7,8 @@ import pytest
 from exleaf.experiments import rig_data
 from exleaf.laws import EPLS
 from exleaf.params import TABLE_3_4
-from exleaf.signals import outer_loop
-from exleaf.stack import load_spring
+from exleaf.analysis.signals import outer_loop
+from exleaf.geometry.stack import load_spring
 
 
 def epls_record(params, period=10.0):

@@ -6,11 +6,11 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.experiments import layouts, load_record, spring_only
-from exleaf.identify import identify
+from exleaf.fit.identify import identify
 from exleaf.laws import EPLS
-from exleaf.layout_law import LayoutLaw
+from exleaf.geometry.layout_law import LayoutLaw
 from exleaf.params import TABLE_3_4, Layout
-from exleaf.stack import load_spring
+from exleaf.geometry.stack import load_spring
 
 pytestmark = pytest.mark.exudyn
 

@@ -10,7 +10,7 @@ from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
 from exleaf.experiments.vehicle import (STAGE_CONFIG, VEHICLE_SPRINGS, Config, identify_vehicle_springs, run, stage,
                                        vehicle_data_file)
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.paths import data_dir
 
 

@@ -8,7 +8,7 @@ from exleaf.descriptions.vehicle import load_vehicle
 from exleaf.experiments.windup import Config, hanger_friction, lifted_hangers, run, stack_check
 from exleaf.laws import EPLS
 from exleaf.paths import data_dir
-from exleaf.windup import HalfSpringWindup
+from exleaf.descriptions.windup import HalfSpringWindup
 
 
 @pytest.fixture(scope="module")

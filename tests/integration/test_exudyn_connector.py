@@ -7,7 +7,7 @@ import pytest
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS, LinearSpring
 from exleaf.params import EPLSParams, LinearParams
-from exleaf.signals import random_signal, signal1
+from exleaf.analysis.signals import random_signal, signal1
 
 exu = pytest.importorskip("exudyn")
 from exudyn import itemInterface as ii  # noqa: E402

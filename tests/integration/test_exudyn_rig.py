@@ -8,7 +8,7 @@ import pytest
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS, LinearSpring
 from exleaf.params import EPLSParams, LinearParams, params_to_json
-from exleaf.signals import outer_loop, random_signal, signal1
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
 rig = pytest.importorskip("exleaf.exudyn.rig")
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from exleaf.exudyn.leafstack import build_rig, run_rig, settle
-from exleaf.hanger import HangerProfile, Hangers, geometry_for_spring, load_hangers
+from exleaf.geometry.hanger import HangerProfile, Hangers, geometry_for_spring, load_hangers
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
-from exleaf.stack import load_spring
+from exleaf.geometry.stack import load_spring
 
 pytestmark = pytest.mark.exudyn
 

@@ -8,7 +8,7 @@ import pytest
 
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, load_params
-from exleaf.signals import random_signal
+from exleaf.analysis.signals import random_signal
 
 from test_cli import exleaf  # the in-process command line runner
 

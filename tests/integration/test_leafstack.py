@@ -1,4 +1,4 @@
-"""The high-fidelity leaf-stack rig (exleaf.stack, exleaf.exudyn.leafstack): checks against
+"""The high-fidelity leaf-stack rig (exleaf.geometry.stack, exleaf.exudyn.leafstack): checks against
 beam theory, friction-free reversibility, the seed's two stiffness regimes, Eq. 3.8, statics,
 and the error paths.  The Exudyn tests run the real static solver on coarse signals."""
 
@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.loaded_length import beam_stiffness, scale_stiffness
+from exleaf.geometry.loaded_length import beam_stiffness, scale_stiffness
 from exleaf.params import TABLE_3_4, Layout
 from exleaf.paths import data_dir
-from exleaf.rig_layouts import get_layout, load_layouts
-from exleaf.signals import outer_loop
-from exleaf.stack import (Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring,
+from exleaf.geometry.rig_layouts import get_layout, load_layouts
+from exleaf.analysis.signals import outer_loop
+from exleaf.geometry.stack import (Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring,
                           spring_from_dict)
 
 NORMAL = TABLE_3_4["normal"]
@@ -120,7 +120,7 @@ def test_committed_reference_record_is_reproduced(multileaf_outer):
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_multileaf_two_stiffness_regimes_and_wide_loop(multileaf_outer):
-    from exleaf.loop_metrics import branch_slopes, loop_width
+    from exleaf.analysis.loop_metrics import branch_slopes, loop_width
 
     df, info = multileaf_outer
     width, F_mean = loop_width(df["displacement"], df["force"])
@@ -150,7 +150,7 @@ def test_rig_statics_seat_force_balances_hanger_forces(multileaf_outer):
 @pytest.mark.exudyn
 def test_no_friction_no_hysteresis():
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.loop_metrics import loop_area
+    from exleaf.analysis.loop_metrics import loop_area
 
     spec = load_spring("multileaf").with_interleaf_friction(0.0)
     t, x = _outer(spec, fs=1.0)
@@ -164,7 +164,7 @@ def test_no_friction_no_hysteresis():
 @pytest.mark.slow
 def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.loop_metrics import loop_width
+    from exleaf.analysis.loop_metrics import loop_width
 
     spec = load_spring("parabolic")
     t, x = _outer(spec, fs=2.0)
@@ -179,7 +179,7 @@ def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
 @pytest.mark.slow
 def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.loop_metrics import secant_stiffness
+    from exleaf.analysis.loop_metrics import secant_stiffness
 
     spec = load_spring("multileaf")
     t, x = _outer(spec, fs=1.0, cycles=1)
@@ -199,9 +199,9 @@ def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
     """At min the multi-leaf spring misses Eq. 3.8 (issue 4, study 00); beam theory of the
     clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.loop_metrics import secant_stiffness
-    from exleaf.hanger import layered_bending_stiffness, solid_bending_stiffness
-    from exleaf.loaded_length import scale_stiffness_clamped_stack
+    from exleaf.analysis.loop_metrics import secant_stiffness
+    from exleaf.geometry.hanger import layered_bending_stiffness, solid_bending_stiffness
+    from exleaf.geometry.loaded_length import scale_stiffness_clamped_stack
 
     spec = load_spring("multileaf")
     t, x = _outer(spec, fs=1.0, cycles=1)
@@ -223,7 +223,7 @@ def test_rate_does_not_matter_quasi_static():
     """outer_f10 runs ten times faster and, as named_signal builds it, with ten times as many
     samples per cycle: the same loop at equal phase means neither rate nor step size matters."""
     from exleaf.exudyn.leafstack import run_rig
-    from exleaf.signals import named_signal
+    from exleaf.analysis.signals import named_signal
 
     spec = load_spring("parabolic")
     slow = named_signal("outer", *spec.working_range, fs=1.0)
@@ -285,7 +285,7 @@ def test_cli_unknown_spring_is_one_line_and_writes_nothing(tmp_path):
 
 
 def test_spring_description_does_not_import_exudyn():
-    code = "import sys, exleaf.stack, exleaf.rig_layouts; sys.exit('exudyn' in sys.modules)"
+    code = "import sys, exleaf.geometry.stack, exleaf.geometry.rig_layouts; sys.exit('exudyn' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 

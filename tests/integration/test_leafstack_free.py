@@ -9,7 +9,7 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.params import Layout
-from exleaf.stack import load_spring
+from exleaf.geometry.stack import load_spring
 
 pytestmark = pytest.mark.exudyn
 

@@ -10,8 +10,8 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.params import Layout
-from exleaf.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
-from exleaf.windup import seat_compliances
+from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
+from exleaf.descriptions.windup import seat_compliances
 
 SYMMETRIC = Layout(0.5, 0.5)
 

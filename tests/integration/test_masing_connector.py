@@ -10,7 +10,7 @@ import pytest
 from exleaf.laws.epls import EPLS
 from exleaf.laws.masing import Masing, MasingParams
 from exleaf.params import EPLSParams
-from exleaf.signals import random_signal
+from exleaf.analysis.signals import random_signal
 
 exu = pytest.importorskip("exudyn")
 from rejection import law_state_after, settings, solve_disturbed  # noqa: E402
@@ -81,7 +81,7 @@ def vehicle_rear_law():
 
 def wandering_small_cycles():
     """Small cycles (up to about 3 mm) on a slow wander over most of the band, 60 s at 20 Hz."""
-    from exleaf.signals import Signal
+    from exleaf.analysis.signals import Signal
 
     slow = random_signal(-0.07, -0.025, duration=60.0, fs=20.0, cutoff=0.15, seed=3)
     fast = random_signal(-0.0015, 0.0015, duration=60.0, fs=20.0, cutoff=2.0, seed=4)

@@ -10,8 +10,8 @@ from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
 from exleaf.laws.network import MLP, TurningPointNetwork
 from exleaf.params import EPLSParams
-from exleaf.signals import random_signal, signal1
-from exleaf.training import Record, TrainingOptions, train_network
+from exleaf.analysis.signals import random_signal, signal1
+from exleaf.fit.training import Record, TrainingOptions, train_network
 
 exu = pytest.importorskip("exudyn")
 from exudyn import itemInterface as ii  # noqa: E402

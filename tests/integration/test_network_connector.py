@@ -5,8 +5,8 @@ import pytest
 
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams
-from exleaf.signals import signal1
-from exleaf.training import Record, TrainingOptions, train_network
+from exleaf.analysis.signals import signal1
+from exleaf.fit.training import Record, TrainingOptions, train_network
 
 exudyn_rig = pytest.importorskip("exleaf.exudyn.rig")
 

@@ -8,12 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exleaf.aside import ASIDE_SPRINGS
+from exleaf.experiments.aside import ASIDE_SPRINGS
 from exleaf.errors import ExleafError
 from exleaf.laws.fancher import FancherSpring
 from exleaf.laws.network import MLP, ForceBand, TurningPointNetwork, load_network, save_network
-from exleaf.signals import outer_loop, random_signal, signal1
-from exleaf.training import (FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band,
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
+from exleaf.fit.training import (FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band,
                              seed_spread, train_network)
 
 

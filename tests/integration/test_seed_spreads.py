@@ -12,11 +12,11 @@ from exleaf.experiments.networks.records import measured_records
 from exleaf.experiments.networks.spread import ASIDE_CASES, aside_records
 from exleaf.experiments.seeds import TARGET_NRMSE, spread_table
 from exleaf.experiments import suspension
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.paths import results_dir
-from exleaf.studyfigures import seed_spread_figure
-from exleaf.studykit import StudyOutput
-from exleaf.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, seed_spread
+from exleaf.studykit.figures import seed_spread_figure
+from exleaf.studykit.pages import StudyOutput
+from exleaf.fit.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, seed_spread
 
 FAST = TrainingOptions(restarts=1, max_epochs=40)
 SMALL = Config(experiments=("seed_spread",), spread_networks=(RATE_INDEPENDENT,), spread_seeds=(0, 3), restarts=1,

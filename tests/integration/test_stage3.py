@@ -10,12 +10,12 @@ must be within 5 % NRMSE of the leaf stack's (issue 7's stage-3 target).  ~40 s.
 import numpy as np
 import pytest
 
-from exleaf.hanger_friction import HangerFriction, identify_stick_stiffness
-from exleaf.identify import identify
+from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
+from exleaf.fit.identify import identify
 from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.paths import data_dir
-from exleaf.signals import outer_loop, random_signal
+from exleaf.analysis.signals import outer_loop, random_signal
 
 pytestmark = pytest.mark.exudyn
 
@@ -28,7 +28,7 @@ def test_epls_hanger_forces_within_5pct_of_the_leaf_stack_on_a_random_record():
     from exleaf.descriptions.suspension import chassis_attachment_forces, connector_law, load_suspension
     from exleaf.exudyn.suspension import simulate_suspension
     from exleaf.exudyn.suspension_leafstack import leafstack_suspension
-    from exleaf.stack import load_spring
+    from exleaf.geometry.stack import load_spring
 
     spec = load_suspension(data_dir() / "suspension" / "multileaf_rig.json")
     stack = data_dir() / "springs" / "multileaf.json"

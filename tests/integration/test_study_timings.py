@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from exleaf.paths import repo_root
-from exleaf.studykit import TIMING_KEYS, StudyOutput
+from exleaf.studykit.pages import TIMING_KEYS, StudyOutput
 
 ROOT = repo_root()
 

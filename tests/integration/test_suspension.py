@@ -8,8 +8,8 @@ import pytest
 
 from exleaf.descriptions import suspension as desc
 from exleaf.errors import ExleafError
-from exleaf.hanger import HangerGeometry, HangerProfile, Hangers
-from exleaf.hanger_friction import HangerFriction
+from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
+from exleaf.geometry.hanger_friction import HangerFriction
 from exleaf.params import Layout
 from exleaf.paths import data_dir
 

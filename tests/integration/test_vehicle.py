@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from exleaf import road
+from exleaf.analysis import road
 from exleaf.descriptions import vehicle as vdesc
 from exleaf.errors import ExleafError
 from exleaf.paths import data_dir

@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.fit_linear import fit_linear_spring_damper
+from exleaf.fit.linear import fit_linear_spring_damper
 from exleaf.laws import EPLS, LinearSpring
 from exleaf.laws.epls import State, make_state
 from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.laws.registry import law_from_dict, make_law
 from exleaf.params import EPLSParams, Layout, LinearParams
-from exleaf.transforms import expit, logit
+from exleaf.analysis.transforms import expit, logit
 
 P = EPLSParams("elastic-nonlinear", k=3e6, k_L=1e6, k_UL=0.8e6, yield_fraction=0.85)
 

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from exleaf.laws import EPLS
-from exleaf.metrics import loop_area, work
+from exleaf.analysis.metrics import loop_area, work
 from exleaf.params import EPLSParams
-from exleaf.signals import piecewise_linear
+from exleaf.analysis.signals import piecewise_linear
 
 
 def envelopes(params, x):
@@ -219,7 +219,7 @@ def test_force_is_pure_and_matches_simulate(model):
 
 
 def test_laws_do_not_import_exudyn():
-    code = "import sys, exleaf.laws, exleaf.laws.epls, exleaf.laws.fancher, exleaf.identify; " \
+    code = "import sys, exleaf.laws, exleaf.laws.epls, exleaf.laws.fancher, exleaf.fit.identify; " \
            "assert not any(m.startswith('exudyn') for m in sys.modules), 'exudyn imported'"
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -229,8 +229,8 @@ def test_doctests():
 
     import exleaf.laws.epls
     import exleaf.laws.linear
-    import exleaf.loaded_length
+    import exleaf.geometry.loaded_length
 
-    for mod in (exleaf.laws.epls, exleaf.laws.linear, exleaf.loaded_length):
+    for mod in (exleaf.laws.epls, exleaf.laws.linear, exleaf.geometry.loaded_length):
         result = doctest.testmod(mod)
         assert result.failed == 0 and result.attempted > 0, mod.__name__

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from exleaf.aside import ASIDE_SPRINGS, aside_record
+from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
 from exleaf.cli import main
 from exleaf.envelope import Curve, Envelope
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
-from exleaf.metrics import dissipated_energy_per_cycle
+from exleaf.analysis.metrics import dissipated_energy_per_cycle
 from exleaf.params import TABLE_3_4, EPLSParams, load_params, params_from_dict, params_to_json
-from exleaf.signals import piecewise_linear
+from exleaf.analysis.signals import piecewise_linear
 
 X = [-0.10, -0.06, -0.03]
 LOADING = {"displacement": X, "force": [-1.20e5, -6.6e4, -3.0e4]}

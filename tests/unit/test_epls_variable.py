@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.hanger import HangerGeometry, HangerProfile, Hangers
+from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
 from exleaf.laws import EPLS
 from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.loaded_length import stiffness_ratio as stiffness_ratio_scalar
+from exleaf.geometry.loaded_length import stiffness_ratio as stiffness_ratio_scalar
 from exleaf.params import TABLE_3_4, EPLSParams, Layout
 
 NORMAL = TABLE_3_4["normal"]

@@ -1,4 +1,4 @@
-"""Hanger geometry (exleaf.hanger): beam-theory end slopes, contact motion, forces, data files."""
+"""Hanger geometry (exleaf.geometry.hanger): beam-theory end slopes, contact motion, forces, data files."""
 
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ from scipy.integrate import cumulative_trapezoid
 
 from exleaf.errors import ExleafError
 from exleaf.descriptions.suspension import chassis_attachment_forces
-from exleaf.hanger import (HangerGeometry, HangerProfile, Hangers, fit_vertical_share, geometry_from_dict, hangers_from_dict,
+from exleaf.geometry.hanger import (HangerGeometry, HangerProfile, Hangers, fit_vertical_share, geometry_from_dict, hangers_from_dict,
                            load_geometry, load_hangers)
-from exleaf.loaded_length import stiffness_ratio as stiffness_ratio_scalar
-from exleaf.loaded_length import stiffness_ratio_array as stiffness_ratio
+from exleaf.geometry.loaded_length import stiffness_ratio as stiffness_ratio_scalar
+from exleaf.geometry.loaded_length import stiffness_ratio_array as stiffness_ratio
 from exleaf.params import TABLE_3_4, Layout
 from exleaf.paths import data_dir
 
@@ -362,7 +362,7 @@ def test_bad_files_are_refused(tmp_path):
 
 
 def test_modules_do_not_import_exudyn():
-    code = ("import sys, exleaf.hanger, exleaf.laws.epls_variable; "
+    code = ("import sys, exleaf.geometry.hanger, exleaf.laws.epls_variable; "
             "sys.exit(1 if 'exudyn' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
@@ -397,7 +397,7 @@ def test_stiffer_centre_turns_the_ends_faster():
 def test_layered_stack_and_spring_geometry():
     from types import SimpleNamespace as NS
 
-    from exleaf.hanger import geometry_for_spring, layered_bending_stiffness
+    from exleaf.geometry.hanger import geometry_for_spring, layered_bending_stiffness
 
     def leaf(half_length, t=0.01):
         return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t)
@@ -423,7 +423,7 @@ def test_layered_stack_and_spring_geometry():
 def test_tip_coupled_leaves():
     from types import SimpleNamespace as NS
 
-    from exleaf.hanger import beam_gains, geometry_for_spring, tip_coupled_response
+    from exleaf.geometry.hanger import beam_gains, geometry_for_spring, tip_coupled_response
 
     def leaf(half_length, t=0.01, contact="full"):
         return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t, contact=contact)

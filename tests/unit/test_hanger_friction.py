@@ -6,9 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exleaf.errors import ExleafError
-from exleaf.hanger import nip_preload
-from exleaf.hanger_friction import HangerFriction, identify_stick_stiffness
-from exleaf.stack import Leaf
+from exleaf.geometry.hanger import nip_preload
+from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
+from exleaf.geometry.stack import Leaf
 
 
 def test_stick_spans_two_mu_n_over_ks_after_a_reversal():

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from exleaf.aside import aside_record
+from exleaf.experiments.aside import aside_record
 from exleaf.errors import ExleafError
-from exleaf.identify import identify
+from exleaf.fit.identify import identify
 from exleaf.laws import EPLS
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
-from exleaf.signals import outer_loop, signal1
+from exleaf.analysis.signals import outer_loop, signal1
 
 TRUE = dict(k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 

@@ -11,16 +11,16 @@ import math
 import numpy as np
 import pytest
 
-from exleaf.aside import ASIDE_SPRINGS, aside_record
+from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
 from exleaf.errors import ExleafError
 from exleaf.fit.noise import monotone_path, noise_std
-from exleaf.identify import identify
+from exleaf.fit.identify import identify
 from exleaf.io import read_record
 from exleaf.laws import EPLS
-from exleaf.metrics import turning_indices
+from exleaf.analysis.metrics import turning_indices
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.signals import outer_loop, random_signal, signal1
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
 TRUE = dict(k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 TRUTH = EPLSParams("elastic-nonlinear", **TRUE)

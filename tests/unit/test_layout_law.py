@@ -1,4 +1,4 @@
-"""Layout laws (exleaf.layout_law): the four kinds, their file form, calibration and refusals."""
+"""Layout laws (exleaf.geometry.layout_law): the four kinds, their file form, calibration and refusals."""
 
 import argparse
 import json
@@ -9,18 +9,18 @@ import pytest
 
 from exleaf.commands.layout_options import add_layout_options, apply_layout_law, record_layouts
 from exleaf.errors import ExleafError
-from exleaf.hanger import layered_bending_stiffness, tip_coupled_stiffness
+from exleaf.geometry.hanger import layered_bending_stiffness, tip_coupled_stiffness
 from exleaf.laws import EPLS, make_law
 from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.layout import Layout
-from exleaf.layout_calibration import calibrate_layout_law
-from exleaf.layout_law import LayoutLaw, layout_law_from_dict
-from exleaf.leaf_taper import taper_from_dict, taper_of_spring
-from exleaf.loaded_length import (beam_stiffness, cantilever_compliance, leaf_graduation_factor, scale_stiffness,
+from exleaf.geometry.layout import Layout
+from exleaf.fit.layout_calibration import calibrate_layout_law
+from exleaf.geometry.layout_law import LayoutLaw, layout_law_from_dict
+from exleaf.geometry.leaf_taper import taper_from_dict, taper_of_spring
+from exleaf.geometry.loaded_length import (beam_stiffness, cantilever_compliance, leaf_graduation_factor, scale_stiffness,
                                   scale_stiffness_clamped_stack)
 from exleaf.params import TABLE_3_4, EPLSParams, load_params, params_from_dict, params_to_json
 from exleaf.paths import data_dir
-from exleaf.stack import load_spring
+from exleaf.geometry.stack import load_spring
 
 NORMAL, MIN, POS5 = TABLE_3_4["normal"], TABLE_3_4["min"], TABLE_3_4["pos5"]
 PARAMS = EPLSParams("elastic-linear", k=2.0e6, k_L=0.8e6, k_UL=0.7e6, layout=NORMAL)

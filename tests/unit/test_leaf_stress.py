@@ -1,14 +1,14 @@
-"""Leaf stress from the seat force (exleaf.leaf_stress): beam theory, S-N damage, redesign."""
+"""Leaf stress from the seat force (exleaf.geometry.leaf_stress): beam theory, S-N damage, redesign."""
 
 import math
 
 import numpy as np
 import pytest
 
-from exleaf import leaf_stress as ls
+from exleaf.geometry import leaf_stress as ls
 from exleaf.errors import ExleafError
-from exleaf.layout import Layout
-from exleaf.stack import load_spring, spring_from_dict
+from exleaf.geometry.layout import Layout
+from exleaf.geometry.stack import load_spring, spring_from_dict
 
 
 def _uniform(n=4, w=0.08, t=0.01, c=0.05):

@@ -2,7 +2,7 @@
 
 import pytest
 
-from exleaf.loaded_length import beam_stiffness, scale_stiffness
+from exleaf.geometry.loaded_length import beam_stiffness, scale_stiffness
 from exleaf.params import TABLE_3_4, EPLSParams, Layout
 
 
@@ -54,7 +54,7 @@ def test_clamped_stack_stiffness_of_a_uniform_beam_is_two_cantilevers():
     import numpy as np
 
     from exleaf.errors import ExleafError
-    from exleaf.loaded_length import clamped_stack_stiffness, scale_stiffness_clamped_stack
+    from exleaf.geometry.loaded_length import clamped_stack_stiffness, scale_stiffness_clamped_stack
 
     EI = 7.3e4
 

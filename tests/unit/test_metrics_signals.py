@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from exleaf import metrics, signals
+from exleaf.analysis import metrics, signals
 from exleaf.errors import ExleafError
 
 

@@ -14,7 +14,7 @@ from exleaf.laws.network import (MLP, RecurrentNetworkPair, TurningPointNetwork,
                                  smoothed_velocity, turning_point_inputs)
 from exleaf.laws.registry import MODEL_NAMES, load_law
 from exleaf.params import EPLSParams
-from exleaf.signals import piecewise_linear, signal1
+from exleaf.analysis.signals import piecewise_linear, signal1
 
 
 def random_net(sizes, seed=0, in_lo=None, in_hi=None, out=(-1e5, 0.0)):
@@ -187,7 +187,7 @@ def test_network_package_does_not_import_exudyn():
     import subprocess
     import sys
 
-    code = "import sys, exleaf.laws.network, exleaf.training; print('exudyn' in sys.modules)"
+    code = "import sys, exleaf.laws.network, exleaf.fit.training; print('exudyn' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "False", out.stderr
 

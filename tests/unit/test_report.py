@@ -1,10 +1,10 @@
-"""The results front page (exleaf.report) on a small synthetic results folder."""
+"""The results front page (exleaf.studykit.report) on a small synthetic results folder."""
 
 from pathlib import Path
 
 import pytest
 
-from exleaf.report import MAX_LINES, count_outcomes, write_results_page
+from exleaf.studykit.report import MAX_LINES, count_outcomes, write_results_page
 
 ALPHA = """# Study 01: alpha
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from exleaf import ride, road
+from exleaf.analysis import ride, road
 from exleaf.errors import ExleafError
 
 

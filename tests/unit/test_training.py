@@ -7,10 +7,10 @@ from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
 from exleaf.experiments import load_record
 from exleaf.laws.network import TurningPointNetwork, VelocityNetwork, forward_scaled, smoothed_velocity
-from exleaf.metrics import nrmse
+from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
-from exleaf.signals import signal1, with_period_scaled
-from exleaf.training import Record, TrainingOptions, fit_mlp, train_network
+from exleaf.analysis.signals import signal1, with_period_scaled
+from exleaf.fit.training import Record, TrainingOptions, fit_mlp, train_network
 
 SPRING = EPLS(EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88))
 FAST = TrainingOptions(seed=0, restarts=1, max_epochs=60)

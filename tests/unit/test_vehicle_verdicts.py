@@ -7,8 +7,8 @@ import copy
 import pytest
 
 from exleaf.experiments.vehicle_verdicts import COMPILED_TOLERANCE, vehicle_verdicts
-from exleaf.leaf_stress import PEAK_LIMIT, STATIC_LIMIT
-from exleaf.report import count_outcomes
+from exleaf.geometry.leaf_stress import PEAK_LIMIT, STATIC_LIMIT
+from exleaf.studykit.report import count_outcomes
 
 
 def metrics():

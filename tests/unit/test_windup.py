@@ -1,17 +1,17 @@
-"""Axle wind-up core (exleaf.windup): beam compliances, scaled EPLS, hanger forces, load cases."""
+"""Axle wind-up core (exleaf.descriptions.windup): beam compliances, scaled EPLS, hanger forces, load cases."""
 
 import numpy as np
 import pytest
 
-from exleaf import windup
+from exleaf.descriptions import windup
 from exleaf.descriptions.suspension import chassis_attachment_forces
 from exleaf.descriptions.vehicle import load_vehicle
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
-from exleaf.layout import Layout
+from exleaf.geometry.layout import Layout
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.stack import spring_from_dict
+from exleaf.geometry.stack import spring_from_dict
 
 E, W, T = 206e9, 0.08, 0.012
 

@@ -58,7 +58,7 @@ except ModuleNotFoundError:  # Python 3.10: the same parser as a package
 
 from ..errors import ExleafError
 from ..params import Layout
-from ..rig_layouts import load_layouts
+from ..geometry.rig_layouts import load_layouts
 from .lines import KeyLines, format_path
 from .stages import get_stage
 from .tasks import METRICS, MODEL_PARAMETERS, MODELS
@@ -428,7 +428,7 @@ def load_campaign(path) -> Campaign:
         lt = lay_table.table(lname)
         if lt.has("hangers"):
             hpath = folder / lt.string("hangers")
-            from ..hanger import load_hangers
+            from ..geometry.hanger import load_hangers
             try:
                 hangers = load_hangers(hpath)
             except ExleafError as e:

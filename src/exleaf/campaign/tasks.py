@@ -22,15 +22,15 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ExleafError
-from ..fit_linear import fit_linear_spring_damper
+from ..fit.linear import fit_linear_spring_damper
 from ..laws.registry import make_law
-from ..metrics import nrmse
+from ..analysis.metrics import nrmse
 from ..params import EPLS_MODELS, MODELS, EPLSParams, Layout, LinearParams, params_from_dict
-from ..transforms import expit, logit
+from ..analysis.transforms import expit, logit
 from ..experiments.run_spec import MODEL_PARAMETERS, record_arrays
 from .stages import get_stage
 
-#: The metrics of :func:`exleaf.metrics.all_metrics`, in table order (fractions; energy_error signed).
+#: The metrics of :func:`exleaf.analysis.metrics.all_metrics`, in table order (fractions; energy_error signed).
 METRICS = ("nrmse", "peak_error", "max_error", "energy_error", "relative_error", "transition_error")
 
 # -- tasks -----------------------------------------------------------------------------------
@@ -38,7 +38,7 @@ METRICS = ("nrmse", "peak_error", "max_error", "energy_error", "relative_error",
 def identify_task(spec: dict) -> dict:
     """Model parameters from the identification record.
 
-    EPLS formulations: :func:`exleaf.identify.identify` (loop features, then least squares).
+    EPLS formulations: :func:`exleaf.fit.identify.identify` (loop features, then least squares).
     ``linear``: the least-squares spring-damper ``F = k·x + c·v`` (``v`` differentiated from the
     record), i.e. the stiffness and the *equivalent viscous damping* of the identification
     record; being rate dependent, it carries the loop's energy to other rates wrongly, which
@@ -50,7 +50,7 @@ def identify_task(spec: dict) -> dict:
     source = f"identified by exleaf campaign from {spec['record']['name']}"
     t0 = time.perf_counter()
     if model in EPLS_MODELS:
-        from ..identify import identify
+        from ..fit.identify import identify
 
         params, report = identify(t, x, F, model=model, layout=layout, refine=spec.get("refine", True),
                                   source=source)
@@ -181,7 +181,7 @@ def execute(payload: dict) -> dict:
 
 def warm_up() -> None:
     """Import the identification and compile the EPLS and linear kernels (worker initialiser)."""
-    from .. import identify  # noqa: F401 - scipy.optimize and scipy.signal, ~1 s on first import
+    from ..fit import identify
 
     x = np.array([0.0, -0.001, -0.0005])
     for p in (EPLSParams("elastic-nonlinear", 3.0, 2.0, 1.0, 0.9), EPLSParams("elastic-linear", 3.0, 2.0, 1.0),

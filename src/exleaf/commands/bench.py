@@ -49,7 +49,7 @@ def run(args) -> int:
                       f"CPU {r['cpu_seconds']:7.3f} s  wall {r['wall_seconds']:7.3f} s  "
                       f"real-time factor {r['real_time_factor']:7.1f}"))
         return 0
-    from ..bench import format_table, run_bench
+    from ..experiments.bench import format_table, run_bench
     from ..progress import Progress
 
     with Progress(f"bench, {args.steps} steps x {args.repeats} rounds per variant", quiet=args.quiet):

@@ -12,7 +12,7 @@ from .layout_options import add_layout_options, apply_layout_law, record_layouts
 
 
 def register(sub) -> None:
-    from ..identify import DEFAULT_KNOTS, ENVELOPES
+    from ..fit.identify import DEFAULT_KNOTS, ENVELOPES
 
     p = sub.add_parser("identify", help="identify EPLS properties from a measured record",
                        description="Identify k, k_L, k_UL (or curved envelopes), the yield fraction and "
@@ -41,7 +41,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..identify import identify
+    from ..fit.identify import identify
     from ..io import atomic_write_text, read_record, write_output
 
     path, layout = record_layouts(args)[0]

@@ -1,4 +1,4 @@
-"""The layout-law options of ``exleaf identify`` (:mod:`exleaf.layout_law`).
+"""The layout-law options of ``exleaf identify`` (:mod:`exleaf.geometry.layout_law`).
 
 ``exleaf identify R1.csv R2.csv --model elastic-linear --layouts A1,B1 A2,B2 --layout-law calibrated``
 identifies the parameters from the first record (at the first layout) and the layout law that
@@ -16,10 +16,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..errors import ExleafError
-from ..layout import Layout
-from ..layout_calibration import calibrate_layout_law
-from ..layout_law import LAW_KINDS, RIGID_CLAMP_FACTOR, LayoutLaw
-from ..leaf_taper import LeafTaper
+from ..geometry.layout import Layout
+from ..fit.layout_calibration import calibrate_layout_law
+from ..geometry.layout_law import LAW_KINDS, RIGID_CLAMP_FACTOR, LayoutLaw
+from ..geometry.leaf_taper import LeafTaper
 from ..validate import number
 
 
@@ -106,7 +106,7 @@ def _numbers(option: str, texts) -> tuple:
 
 
 def _taper(text):
-    """``--taper TC,TE,S1`` as a :class:`exleaf.leaf_taper.LeafTaper` (None if not given)."""
+    """``--taper TC,TE,S1`` as a :class:`exleaf.geometry.leaf_taper.LeafTaper` (None if not given)."""
     if text is None:
         return None
     parts = text.split(",")

@@ -33,9 +33,9 @@ def run(args) -> int:
     from ..exudyn.leafstack import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
     from ..io import check_output_file
     from ..progress import Progress
-    from ..rig_layouts import get_layout
-    from ..signals import named_signal
-    from ..stack import load_spring
+    from ..geometry.rig_layouts import get_layout
+    from ..analysis.signals import named_signal
+    from ..geometry.stack import load_spring
     from ..validate import check_spans
 
     check_output_file(args.output)  # everything is checked before the long run

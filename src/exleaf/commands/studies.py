@@ -151,7 +151,7 @@ def _run_ladder_campaign(results: Path, say) -> bool:
 
 
 def run(args) -> int:
-    from ..report import write_results_page
+    from ..studykit.report import write_results_page
 
     scripts = _select(args)
     if args.list:

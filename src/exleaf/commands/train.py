@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import ExleafError, ExleafWarning
 
-#: Network kinds (the keys of :data:`exleaf.training.KINDS`, kept here so that building the
+#: Network kinds (the keys of :data:`exleaf.fit.training.KINDS`, kept here so that building the
 #: parser does not import the training code; a test checks that the two agree).
 KIND_CHOICES = ("velocity", "rate-independent", "recurrent")
 
@@ -53,7 +53,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..io import check_output_file, read_record
     from ..progress import Progress
-    from ..training import Record, TrainingOptions, train_network
+    from ..fit.training import Record, TrainingOptions, train_network
 
     out = check_output_file(args.output)
     if out.suffix.lower() not in (".json", ".npz"):

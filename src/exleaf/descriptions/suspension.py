@@ -46,8 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from ..hanger import HangerGeometry, geometry_from_dict, hangers_from_value, stack_from_beam
-from ..hanger_friction import HangerFriction
+from ..geometry.hanger import HangerGeometry, geometry_from_dict, hangers_from_value, stack_from_beam
+from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
 from ..laws.masing import MODEL as MASING_MODEL, MasingParams
 from ..laws.registry import load_law, make_law
@@ -98,9 +98,9 @@ class SpringMount:
         Friction between the spring's ends and the hangers, used when splitting the connector
         force (:func:`chassis_attachment_forces`); ``None``: frictionless normals.  A number
         ``μ`` or a dict (:meth:`HangerFriction.from_value`) is accepted.
-    stack : exleaf.stack.SpringStack or None
+    stack : exleaf.geometry.stack.SpringStack or None
         The leaf-stack description when the geometry comes from one (``beam.stack``): its
-        leaves give the leaf stresses (:mod:`exleaf.leaf_stress`).
+        leaves give the leaf stresses (:mod:`exleaf.geometry.leaf_stress`).
     params_variable : EPLSParams or None
         EPLS parameters of the continuous loaded length (``spring.params_variable``: identified
         on ``ξ = s(x)·x``); ``None``: the connector ``epls_variable`` uses ``params``.
@@ -285,7 +285,7 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction=N
     force : array_like
         Connector force [N] (compression negative).
     friction : HangerFriction, float or None
-        Friction between spring ends and hangers (:mod:`exleaf.hanger_friction`; a number is
+        Friction between spring ends and hangers (:mod:`exleaf.geometry.hanger_friction`; a number is
         ``μ`` with an instant switch at reversals); ``None`` or 0: the hanger module's
         frictionless contact normals.  With friction each hanger force leans from its contact
         normal by up to the friction angle ``atan(μ)``, against the spring end's slip: as the

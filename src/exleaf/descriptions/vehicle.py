@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from ..road import RoadProfile, contact_length, enveloped
+from ..analysis.road import RoadProfile, contact_length, enveloped
 from ..validate import check_keys, number, read_json_object
 from .suspension import GRAVITY, RigidPart, SpringMount, connector_law, spring_mount_from_dict, static_deflection
 
@@ -170,13 +170,13 @@ def static_tyre_deflection(spec: VehicleSpec, axle: str) -> float:
 
 
 def tyre_contact_length(spec: VehicleSpec, axle: str) -> float:
-    """Static contact length [m] of the tyres of ``axle`` (:func:`exleaf.road.contact_length`)."""
+    """Static contact length [m] of the tyres of ``axle`` (:func:`exleaf.analysis.road.contact_length`)."""
     return contact_length(spec.axles[axle].wheel_radius, static_tyre_deflection(spec, axle))
 
 
 def wheel_profiles(spec: VehicleSpec, drive: Drive) -> dict:
     """``{axle: (left, right)}``: the road profiles each axle's tyres follow, enveloped over
-    the axle's static contact length (:func:`exleaf.road.enveloped`) unless the drive asks
+    the axle's static contact length (:func:`exleaf.analysis.road.enveloped`) unless the drive asks
     for point contact."""
     out = {}
     for axle in AXLES:

@@ -5,7 +5,7 @@ length.  Both EPLS formulations are identified from the leaf-stack rig's outer l
 knife-edge hangers (R = 0), then predict the rig on circular hangers with the same parameters:
 ``fixed`` (plain EPLS), ``continuous`` (:class:`exleaf.laws.epls_variable.EPLSVariable` with
 the spans of the hanger module for the beam as the spring is built), ``continuous-layered``
-and ``continuous-design`` (other beams of :func:`exleaf.hanger.geometry_for_spring`) and
+and ``continuous-design`` (other beams of :func:`exleaf.geometry.hanger.geometry_for_spring`) and
 ``continuous-rigL`` (the spans the rig itself reports, :func:`rig_spans`).
 
 :func:`run` is study 03; :func:`stage` is the campaign stage ``hanger``.
@@ -21,20 +21,20 @@ import numpy as np
 
 from ..errors import ExleafError
 from ..exudyn.leafstack import run_named
-from ..hanger import geometry_for_spring, load_hangers
-from ..identify import identify
+from ..geometry.hanger import geometry_for_spring, load_hangers
+from ..fit.identify import identify
 from ..io import read_record
 from ..laws import EPLS
 from ..laws.epls_variable import EPLSVariable
-from ..metrics import all_metrics
+from ..analysis.metrics import all_metrics
 from ..params import EPLS_MODELS, TABLE_3_4, params_to_json
 from ..paths import data_dir, results_dir
-from ..stack import load_spring
+from ..geometry.stack import load_spring
 from . import Result, record_path, stage_result
 
 #: Columns of a rig record on hangers: the contact points give the rig's own spans.
 RIG_COLUMNS = ("time", "displacement", "force", "front_contact_x", "rear_contact_x")
-#: Length model -> beam of :func:`exleaf.hanger.geometry_for_spring`.
+#: Length model -> beam of :func:`exleaf.geometry.hanger.geometry_for_spring`.
 MODULE_BEAMS = {"continuous": "stack", "continuous-layered": "layered", "continuous-design": "design"}
 LENGTH_MODELS = ("fixed", *MODULE_BEAMS, "continuous-rigL")
 
@@ -141,7 +141,7 @@ def run(config: Config = Config(), data=None) -> Result:
     Returns
     -------
     Result
-        ``metrics[spring]["<model>/<length model>"]["R=<mm>"]``: :func:`exleaf.metrics.all_metrics`,
+        ``metrics[spring]["<model>/<length model>"]["R=<mm>"]``: :func:`exleaf.analysis.metrics.all_metrics`,
         ``loaded_length_change`` and, for the continuous models, ``error_reduction`` (and for
         ``continuous`` ``target_applies``, ``target_met``); ``curves[(spring, R)]`` for the curved
         hangers: ``table`` (dict of arrays, the study's ``curves_<spring>_R<mm>.csv``), ``record``

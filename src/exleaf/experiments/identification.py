@@ -1,8 +1,8 @@
 """Identification (not a rung: what every rung starts from): EPLS from an outer loop, checked on
 a record the identification never saw.
 
-Seed §2.3.2 and §3.1 pick the EPLS properties by hand; :func:`exleaf.identify.identify` does it
-automatically.  The records are those kept aside (:mod:`exleaf.aside`: Fancher-type springs
+Seed §2.3.2 and §3.1 pick the EPLS properties by hand; :func:`exleaf.fit.identify.identify` does it
+automatically.  The records are those kept aside (:mod:`exleaf.experiments.aside`: Fancher-type springs
 with sensor noise, not EPLS at all) and, when present, the rig's outer loop and random input.
 Each spring is identified as every fit variant of :data:`FIT_VARIANTS` (formulation, envelope,
 transition).
@@ -16,16 +16,16 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from ..aside import ASIDE_SPRINGS, aside_record
+from .aside import ASIDE_SPRINGS, aside_record
 from ..errors import ExleafError
-from ..identify import identify
+from ..fit.identify import identify
 from ..laws import EPLS
-from ..metrics import all_metrics
+from ..analysis.metrics import all_metrics
 from ..params import params_to_json
-from ..signals import Signal
+from ..analysis.signals import Signal
 from . import Result, load_record, record_path
 
-#: Fit variants by name: the options of :func:`exleaf.identify.identify` (formulation, envelope
+#: Fit variants by name: the options of :func:`exleaf.fit.identify.identify` (formulation, envelope
 #: lines or curves, linear or exponential transition of elastic-nonlinear).
 FIT_VARIANTS = {
     "elastic-linear": {"model": "elastic-linear"},
@@ -37,7 +37,7 @@ FIT_VARIANTS = {
 
 
 def identify_variant(time, displacement, force, variant: str, **options):
-    """:func:`exleaf.identify.identify` with the options of fit variant ``variant``
+    """:func:`exleaf.fit.identify.identify` with the options of fit variant ``variant``
     (:data:`FIT_VARIANTS`); ``options`` (``layout``, ``source``, ...) are passed on.
 
     Returns
@@ -91,7 +91,7 @@ def run(config: Config = Config(), data=None) -> Result:
     -------
     Result
         ``metrics[spring][variant]``: ``{"outer_fit": ..., "random": ...}`` of
-        :func:`exleaf.metrics.all_metrics`; ``curves[spring]``: ``outer`` and ``random``
+        :func:`exleaf.analysis.metrics.all_metrics`; ``curves[spring]``: ``outer`` and ``random``
         ``(Signal, force)`` and ``predicted`` {variant: (outer force, random force)} [N];
         ``texts``: the parameter files; ``tables["warnings"]``: one row per warning of a fit
         report (spring, variant, warning: a parameter at a bound or not determined by the

@@ -2,13 +2,13 @@
 
 Seed §4.1–4.2 (Eqs. 3.6–3.8, Table 3.4): k, k_L and k_UL identified from the outer loop at the
 reference layout only are carried to every other hanger spacing by a layout law
-(:mod:`exleaf.layout_law`: ``eq3.8``, ``effective-length`` with the spring's clamp length
+(:mod:`exleaf.geometry.layout_law`: ``eq3.8``, ``effective-length`` with the spring's clamp length
 (and its leaf graduation, for a graduated stack), ``clamped-stack`` with its stack
 description, ``calibrated`` from the reference and one more layout) and predict the outer
 loop there.  Every law is then combined with the continuous loaded length of the rig's curved
 hangers (:class:`exleaf.laws.epls_variable.EPLSVariable`), and run at fixed length once more
 with the hanger contacts' spacing at each record's mean deflection as its layout (the working
-length, :meth:`exleaf.layout_law.ContinuousLength.working_layout`).
+length, :meth:`exleaf.geometry.layout_law.ContinuousLength.working_layout`).
 
 :func:`run` is study 02; :func:`stage` is the campaign stage ``layouts``.
 """
@@ -23,17 +23,17 @@ import pandas as pd
 
 from .run_spec import decimate, physics_params, record_arrays
 from ..errors import ExleafError
-from ..hanger import HangerProfile, Hangers
-from ..identify import identify
+from ..geometry.hanger import HangerProfile, Hangers
+from ..fit.identify import identify
 from ..laws import EPLS, make_law
-from ..layout_calibration import calibrate_layout_law
-from ..layout_law import ContinuousLength, LayoutLaw
-from ..leaf_taper import taper_of_spring
-from ..metrics import all_metrics
+from ..fit.layout_calibration import calibrate_layout_law
+from ..geometry.layout_law import ContinuousLength, LayoutLaw
+from ..geometry.leaf_taper import taper_of_spring
+from ..analysis.metrics import all_metrics
 from ..params import EPLSParams, Layout, params_from_dict, params_to_json
 from ..paths import data_dir
-from ..rig_layouts import load_layouts
-from ..stack import load_spring
+from ..geometry.rig_layouts import load_layouts
+from ..geometry.stack import load_spring
 from . import Result, load_record, record_path, stage_result
 
 #: Laws compared, in the order of the tables.
@@ -48,7 +48,7 @@ CLAMP_ONLY = "(clamp only)"
 #: whose leaves it does not describe (tapered, touching at the tips).
 GRADUATION_FORCED = "(graduation forced)"
 #: Formulation suffix of the fixed-length rows whose layouts are the hanger contacts' spacing at
-#: each record's mean deflection (:meth:`exleaf.layout_law.ContinuousLength.working_layout`).
+#: each record's mean deflection (:meth:`exleaf.geometry.layout_law.ContinuousLength.working_layout`).
 WORKING = "(working length)"
 
 
@@ -96,8 +96,8 @@ def spring_law(kind: str, spring: str) -> LayoutLaw:
 
     ``effective-length`` takes the spring's clamp length with the rigid-clamp factor, and the
     leaf half lengths when the spring is a graduated stack (:func:`graduated_leaves`), or its
-    leaves' drawing (:func:`exleaf.leaf_taper.taper_of_spring`) when they are tapered.
-    ``calibrated`` needs records (:func:`exleaf.layout_calibration.calibrate_layout_law`) and
+    leaves' drawing (:func:`exleaf.geometry.leaf_taper.taper_of_spring`) when they are tapered.
+    ``calibrated`` needs records (:func:`exleaf.fit.layout_calibration.calibrate_layout_law`) and
     is not made here.
     """
     if kind == "eq3.8":
@@ -168,7 +168,7 @@ def run(config: Config = Config(), data=None) -> Result:
     Returns
     -------
     Result
-        ``metrics[spring]["<formulation>, <law>"][layout]``: :func:`exleaf.metrics.all_metrics`;
+        ``metrics[spring]["<formulation>, <law>"][layout]``: :func:`exleaf.analysis.metrics.all_metrics`;
         the continuous-length rows are ``"<formulation> + continuous length, <law>"`` for every
         law; the effective-length law also without its leaf-graduation factor on a graduated
         spring, ``"<formulation> (clamp only), effective-length"``, and with it on any other,

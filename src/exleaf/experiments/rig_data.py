@@ -17,15 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import loop_metrics as lm
+from ..analysis import loop_metrics as lm
 from ..exudyn.leafstack import run_named, run_rig
-from ..hanger import layered_bending_stiffness, solid_bending_stiffness
+from ..geometry.hanger import layered_bending_stiffness, solid_bending_stiffness
 from ..io import frame_to_csv_text
-from ..loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack
+from ..geometry.loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack
 from ..params import TABLE_3_4
-from ..rig_layouts import load_layouts
-from ..signals import named_signal
-from ..stack import Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring
+from ..geometry.rig_layouts import load_layouts
+from ..analysis.signals import named_signal
+from ..geometry.stack import Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring
 from . import Result
 
 
@@ -66,7 +66,7 @@ def dataset(spring: str, layout: str, signal: str):
 
 
 def loop_measures(df) -> dict:
-    """Shape of a hysteresis loop (:mod:`exleaf.loop_metrics`): width at mid-stroke,
+    """Shape of a hysteresis loop (:mod:`exleaf.analysis.loop_metrics`): width at mid-stroke,
     secant stiffness, area, branch slopes and their ratios, transition length (SI units)."""
     x, F = df["displacement"].to_numpy(), df["force"].to_numpy()
     width, F_mid = lm.loop_width(x, F)
@@ -189,7 +189,7 @@ def run(config: Config = Config(), data=None) -> Result:
     d0 = check_run(ml.with_interleaf_friction(0.0), TABLE_3_4["normal"], fs=config.check_fs, friction=0.0)
     metrics["mu0_loop_area_over_dF_dx"] = (lm.loop_area(d0["displacement"], d0["force"])
                                            / (np.ptp(d0["force"]) * np.ptp(d0["displacement"])))
-    # rates: the faster signals are sampled more densely per cycle (exleaf.signals.named_signal),
+    # rates: the faster signals are sampled more densely per cycle (exleaf.analysis.signals.named_signal),
     # so this also checks that the load-step size does not matter; compare at equal phase
     rate_diff = {f"{s}_{g}": rate_difference(rate_recs[s]["outer"], rate_recs[s][g], float(g[len("outer_f"):]))
                  for s in config.springs for g in config.rates[1:]}

@@ -13,9 +13,9 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ExleafError
-from ..hanger import load_geometry
+from ..geometry.hanger import load_geometry
 from ..laws.registry import load_law, make_law
-from ..layout import Layout
+from ..geometry.layout import Layout
 from ..params import params_from_dict
 
 #: Parameters a campaign may set or scale, per physics-based model.

@@ -1,8 +1,8 @@
 """Five-seed spreads of the networks in studies 04 and 05: metrics, verdicts, the page's table.
 
 A case is one network kind trained on given records, judged on a record it never saw, once
-per training seed (:func:`exleaf.training.seed_spread`).  Its metrics (see :func:`spread_case`)
-are what ``seed_spread.png`` draws (:func:`exleaf.studyfigures.seed_spread_figure`).
+per training seed (:func:`exleaf.fit.training.seed_spread`).  Its metrics (see :func:`spread_case`)
+are what ``seed_spread.png`` draws (:func:`exleaf.studykit.figures.seed_spread_figure`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ def spread_case(nrmse_by_seed: dict, records: str, network: str, trained_on, jud
     Parameters
     ----------
     nrmse_by_seed : dict
-        ``{seed: NRMSE}`` (:func:`exleaf.training.seed_spread`).
+        ``{seed: NRMSE}`` (:func:`exleaf.fit.training.seed_spread`).
     records : str
         Where the training and unseen records come from (a spring, a study's reference).
     network : str

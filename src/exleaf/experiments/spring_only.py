@@ -22,7 +22,7 @@ from .run_spec import build_law, decimate, record_arrays
 from ..errors import ExleafError
 from ..exudyn.rig import simulate_record
 from ..laws import EPLS
-from ..metrics import all_metrics, dissipated_energy_per_cycle
+from ..analysis.metrics import all_metrics, dissipated_energy_per_cycle
 from ..params import params_to_json
 from . import Result, load_record, stage_result
 from .identification import identify_variant
@@ -81,7 +81,7 @@ def run(config: Config = Config(), data=None) -> Result:
     Returns
     -------
     Result
-        ``metrics[spring][variant][signal]``: :func:`exleaf.metrics.all_metrics` of the Exudyn
+        ``metrics[spring][variant][signal]``: :func:`exleaf.analysis.metrics.all_metrics` of the Exudyn
         prediction and ``exudyn_vs_core_max_diff`` (largest difference to the core law over
         its largest force); ``curves[(spring, signal)]``: the record (DataFrame) and
         ``predicted`` {variant: force [N]}; ``tables["curves"]``: every history, long format;

@@ -12,7 +12,7 @@ compiled EPLS connectors (>= 50x with continuous loaded length)?  Study 06.
   (:mod:`exleaf.laws.masing`: EPLS's band, the stack's small cycles) from the data files,
   the linear spring-damper and a gray-box network fitted to each spring's EPLS outer loop),
   drives every road with each and measures the runs (:func:`run_metrics`, leaf stresses by
-  :mod:`exleaf.leaf_stress`); with ``band_check`` it also drives the random roads as the first
+  :mod:`exleaf.geometry.leaf_stress`); with ``band_check`` it also drives the random roads as the first
   version of the study did (cut at 1 m, point-contact tyres); :func:`masing_vs_epls` compares
   the Masing law with the EPLS whose band it shares.
 - :func:`vehicle_bench` is ``exleaf bench --vehicle``; :func:`stage` is the campaign's small
@@ -29,26 +29,27 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from .. import ride, road
+from ..analysis import ride
+from ..analysis import road
 from .run_spec import decimate
 from ..errors import ExleafError
-from ..hanger import fit_vertical_share
+from ..geometry.hanger import fit_vertical_share
 from ..fit.reversal import identify_reversal
-from ..identify import identify
+from ..fit.identify import identify
 from ..laws.epls_variable import EPLSVariable
 from ..io import atomic_write_text
-from ..leaf_stress import PEAK_LIMIT, redesign, stress_factors, stress_summary
-from ..layout_law import continuous_length_from_dict
+from ..geometry.leaf_stress import PEAK_LIMIT, redesign, stress_factors, stress_summary
+from ..geometry.layout_law import continuous_length_from_dict
 from ..params import TABLE_3_4, params_to_json
 from ..descriptions.suspension import connector_law, static_deflection
 from ..descriptions.vehicle import AXLES, Drive, load_vehicle, static_ride, tyre_contact_length, vehicle_laws
 from ..exudyn.vehicle import simulate_vehicle
 from ..paths import data_dir
 from ..validate import number
-from ..signals import outer_loop, random_signal
-from ..stack import load_spring
+from ..analysis.signals import outer_loop, random_signal
+from ..geometry.stack import load_spring
 from . import Result, load_record, record_path, stage_result
-from ..fit_linear import fit_linear_spring_damper
+from ..fit.linear import fit_linear_spring_damper
 from .suspension.connectors import MASING_RECORDS, train_turning_point_network
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 
@@ -56,7 +57,7 @@ from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 CONNECTORS = ("epls/compiled", "epls/python", "epls_variable/compiled", "epls_variable/python", "masing/compiled",
               "masing/python", "linear/python", "network/python")
 #: Wavelength band of the random roads [cycles/m]: the whole ISO 8608 band; the tyres envelop
-#: the short waves (:func:`exleaf.road.enveloped`).
+#: the short waves (:func:`exleaf.analysis.road.enveloped`).
 BAND = road.ISO_BAND
 #: The band of the first vehicle study (wavelengths under 1 m cut, point-contact tyres), run
 #: beside the whole band with compiled EPLS to show what the cut left out.
@@ -124,7 +125,7 @@ def masing_file(spring: str, band, outer, data=None) -> str:
 def identify_vehicle_springs(write: bool = False, data=None) -> dict:
     """The vehicle's EPLS, Masing and hanger-split files, identified from the springs' rig records.
 
-    Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.identify.identify`) on
+    Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.fit.identify.identify`) on
     its outer loop at the seed's normal layout (Table 3.4), the layout of its rig records and
     of the vehicle's hangers: ``<spring>_epls`` for the fixed loaded length, and
     ``<spring>_epls_variable`` on ``ξ = s(x)·x`` of the same record for the continuous loaded
@@ -133,7 +134,7 @@ def identify_vehicle_springs(write: bool = False, data=None) -> dict:
     fixed-length parameters would otherwise count twice); ``<spring>_masing``, the Masing law in
     the fixed-length band (:func:`masing_file`); and ``<spring>_hanger_split``, the
     front hanger's share of the vertical seat force fitted to the same record's hanger forces
-    (``data/hanger_splits/<spring>.json``, the vehicle's hanger split: :func:`exleaf.hanger.fit_vertical_share`).
+    (``data/hanger_splits/<spring>.json``, the vehicle's hanger split: :func:`exleaf.geometry.hanger.fit_vertical_share`).
 
     Parameters
     ----------
@@ -173,7 +174,7 @@ def identify_vehicle_springs(write: bool = False, data=None) -> dict:
         texts[f"{spring}_hanger_split"] = json.dumps({
             "name": spring, "vertical_share": round(share, 10), "fit_nrmse": round(misfit, 10),
             "source": "the front hanger's share of the vertical seat force, least squares "
-                      f"(exleaf.hanger.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
+                      f"(exleaf.geometry.hanger.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
                       "(identified by exleaf.experiments.vehicle.identify_vehicle_springs)"}, indent=2) + "\n"
     if write:
         for stem, text in texts.items():
@@ -313,7 +314,7 @@ def build_laws(spec, connectors=CONNECTORS):
 
 
 def spring_stress_factors(spec) -> dict:
-    """``{axle: stress_factors(...)}`` of each axle's spring (:mod:`exleaf.leaf_stress`)."""
+    """``{axle: stress_factors(...)}`` of each axle's spring (:mod:`exleaf.geometry.leaf_stress`)."""
     out = {}
     for axle in AXLES:
         mount = spec.axles[axle].spring
@@ -325,7 +326,7 @@ def spring_stress_factors(spec) -> dict:
 
 def run_stress(df, spec, factors) -> dict:
     """Per axle, main-leaf stress of the run on the side with the larger damage
-    (:func:`exleaf.leaf_stress.stress_summary`: static, max, min [Pa], damage, life_h, warnings)."""
+    (:func:`exleaf.geometry.leaf_stress.stress_summary`: static, max, min [Pa], damage, life_h, warnings)."""
     dur = float(df["time"].iloc[-1])
     out = {}
     for axle in AXLES:
@@ -493,7 +494,7 @@ def stress_table(metrics, connector: str = "epls/compiled") -> pd.DataFrame:
 
 def redesign_table(stress) -> pd.DataFrame:
     """One row per axle: the spring's stresses over the runs against the limits, and the
-    same-rate redesign that meets them (:func:`exleaf.leaf_stress.redesign`)."""
+    same-rate redesign that meets them (:func:`exleaf.geometry.leaf_stress.redesign`)."""
     rows = []
     for axle, s in stress.items():
         r = s["redesign"]
@@ -577,7 +578,7 @@ def band_check(spec, pair, drives, runs, h, factors):
 def stress_metrics(spec, factors, runs, metrics_static) -> dict:
     """Per axle: the spring, where its stress peaks, static and largest stress over all runs
     [Pa], the runs with warnings, the redesign that meets the limits
-    (:func:`exleaf.leaf_stress.redesign`) and, for the present leaves, the deflection [m] at
+    (:func:`exleaf.geometry.leaf_stress.redesign`) and, for the present leaves, the deflection [m] at
     which a bump stop would keep the peak within its limit (``metrics_static``:
     :func:`exleaf.descriptions.vehicle.static_ride`)."""
     out = {}

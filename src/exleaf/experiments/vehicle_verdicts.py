@@ -1,14 +1,14 @@
 """Study 06's targets, judged on its committed metrics (the vehicle rung, :mod:`exleaf.experiments.vehicle`).
 
 Each verdict is one line ending in ``met`` or ``**missed**`` (the results front page counts them,
-:mod:`exleaf.report`).  The real-time factors are measured by every run and not committed
+:mod:`exleaf.studykit.report`).  The real-time factors are measured by every run and not committed
 (``timings.json``), so they are judged there, not here.
 """
 
 from __future__ import annotations
 
 from ..descriptions.vehicle import AXLES
-from ..leaf_stress import PEAK_LIMIT, STATIC_LIMIT
+from ..geometry.leaf_stress import PEAK_LIMIT, STATIC_LIMIT
 
 #: Largest relative change of a_w and the rear DEL from the shipped step to half of it.
 STEP_TOLERANCE = 5e-3

@@ -1,12 +1,12 @@
 """Axle wind-up (vehicle rung, issue 15): brake and traction cases on the vehicle's springs, and
 the simplified wind-up model against the leaf stack under the same seat torque.
 
-Each axle's spring gets a wind-up law (:class:`exleaf.windup.HalfSpringWindup`: its identified
+Each axle's spring gets a wind-up law (:class:`exleaf.descriptions.windup.HalfSpringWindup`: its identified
 EPLS law twice, a front and a rear half about the static deflection, arms from beam theory)
 and is driven by the seat torque of a 0.5 g stop from 60 km/h and of a 0.2 g launch
-(:func:`exleaf.windup.brake_stop`, :func:`~exleaf.windup.traction_launch`); the solve is
+(:func:`exleaf.descriptions.windup.brake_stop`, :func:`~exleaf.descriptions.windup.traction_launch`); the solve is
 :func:`exleaf.exudyn.windup.simulate_windup`, the hanger forces the hanger split with the couple
-(:func:`exleaf.windup.hanger_forces`).  The check (:func:`stack_check`): the leaf stack on its
+(:func:`exleaf.descriptions.windup.hanger_forces`).  The check (:func:`stack_check`): the leaf stack on its
 rig (:func:`exleaf.exudyn.leafstack.run_rig`) at the spring's static deflection, its clamp
 turned quasi-statically through the brake (and launch) torque, against the simplified model
 under the torque and vertical seat force the stack measured.  Study 07.  No campaign stage yet.
@@ -24,12 +24,12 @@ from ..descriptions.vehicle import AXLES, load_vehicle
 from ..errors import ExleafError
 from ..exudyn.leafstack import run_rig
 from ..exudyn.windup import simulate_windup
-from ..hanger_friction import HangerFriction, identify_stick_stiffness
+from ..geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from ..laws import EPLS
-from ..metrics import nrmse
+from ..analysis.metrics import nrmse
 from ..paths import data_dir
-from ..rig_layouts import load_layouts
-from ..windup import (HalfSpringWindup, angle_under_torque, brake_stop, hanger_forces, seat_compliances,
+from ..geometry.rig_layouts import load_layouts
+from ..descriptions.windup import (HalfSpringWindup, angle_under_torque, brake_stop, hanger_forces, seat_compliances,
                       traction_launch)
 from . import Result, load_record
 
@@ -193,8 +193,8 @@ def stack_check(mount, law, peaks, steps: int) -> tuple[dict, pd.DataFrame]:
     wind-up law's static deflection and its clamp turned through the angles the wind-up law gives
     for :func:`torque_steps` of ``peaks``; what it measures, the seat torque (from the static
     state) and the vertical seat force, drives the simplified model: the angle from
-    :func:`~exleaf.windup.angle_under_torque`, the hanger forces from
-    :func:`~exleaf.windup.hanger_forces` with the mount's geometry and hanger friction.
+    :func:`~exleaf.descriptions.windup.angle_under_torque`, the hanger forces from
+    :func:`~exleaf.descriptions.windup.hanger_forces` with the mount's geometry and hanger friction.
 
     Returns
     -------

@@ -72,7 +72,7 @@ from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoi
 
 from ..errors import ExleafError
 from ..params import Layout
-from ..stack import SpringStack
+from ..geometry.stack import SpringStack
 from .leafstack_contact import hanger_force, station_force, surface_point, unclip
 
 #: Exudyn static solver verbosity (0 = silent); for debugging a stubborn spring.
@@ -465,11 +465,11 @@ def settle(rig: LeafStackRig) -> None:
 def checked_run_input(spec, layout: Layout, time, displacement):
     """``(SpringStack, t, x)`` for a run, or an :class:`ExleafError` naming what is wrong.
 
-    ``spec`` may be a name or path (:func:`exleaf.stack.load_spring`); ``time`` must increase
+    ``spec`` may be a name or path (:func:`exleaf.geometry.stack.load_spring`); ``time`` must increase
     strictly, both arrays be 1-D, finite and of the same length >= 2.
     """
     if not isinstance(spec, SpringStack):
-        from ..stack import load_spring
+        from ..geometry.stack import load_spring
 
         spec = load_spring(spec)
     if not isinstance(layout, Layout):
@@ -491,7 +491,7 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     Parameters
     ----------
     spec : SpringStack, str or Path
-        The spring, or its name/path for :func:`exleaf.stack.load_spring`.
+        The spring, or its name/path for :func:`exleaf.geometry.stack.load_spring`.
     layout : Layout
         Hanger spacings [m].
     time, displacement : array_like
@@ -619,9 +619,9 @@ def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hange
     seed : int
         Seed of the random signal and of the noise.
     """
-    from ..rig_layouts import get_layout
-    from ..signals import named_signal
-    from ..stack import SpringStack, load_spring
+    from ..geometry.rig_layouts import get_layout
+    from ..analysis.signals import named_signal
+    from ..geometry.stack import SpringStack, load_spring
 
     spec = spring if isinstance(spring, SpringStack) else load_spring(spring)
     lay = layout if isinstance(layout, Layout) else get_layout(layout)

@@ -78,7 +78,7 @@ from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional, MarkerBo
 
 from ..errors import ExleafError
 from ..params import Layout
-from ..stack import SpringStack
+from ..geometry.stack import SpringStack
 from . import leafstack as _leafstack
 from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, checked_run_input, settle
 from .leafstack_contact import hanger_force, station_force, unclip
@@ -363,7 +363,7 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     Parameters
     ----------
     spec : SpringStack, str or Path
-        The spring, or its name/path for :func:`exleaf.stack.load_spring`.
+        The spring, or its name/path for :func:`exleaf.geometry.stack.load_spring`.
     layout : Layout
         Hanger spacings [m].
     time, displacement : array_like

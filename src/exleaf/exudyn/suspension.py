@@ -10,7 +10,7 @@ The model (validation ladder, stage 3)
 - The leaf spring is one exleaf connector (:func:`~exleaf.exudyn.connector.add_leaf_spring`)
   between the axle seat and the chassis, acting along the chassis' vertical axis: any force
   law (EPLS with fixed or continuous loaded length, a network, a linear spring-damper).
-- The hanger module (:mod:`exleaf.hanger`) turns the seat deflection ``δ`` and the connector
+- The hanger module (:mod:`exleaf.geometry.hanger`) turns the seat deflection ``δ`` and the connector
   force ``F`` into the forces at the two chassis attachment points: it gives the loaded
   length (continuous-EPLS connector) and the directions of the hanger forces, and shares ``F``
   between front and rear hanger by the lever arms (moment balance about a pinned seat, or the
@@ -61,8 +61,8 @@ from exudyn.utilities import RigidBodyInertia
 from ..descriptions.suspension import (GRAVITY, RigidPart, SuspensionSpec, chassis_attachment_forces,
                                        static_deflection)
 from ..errors import ExleafError
-from ..hanger import HangerGeometry
-from ..hanger_friction import HangerFriction
+from ..geometry.hanger import HangerGeometry
+from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
 from .connector import LeafSpring, add_leaf_spring
 

@@ -52,7 +52,7 @@ def leafstack_suspension(spring_file, layout: Layout, t, x, hanger_radius: float
     info : dict
         The rig's info (model size, load steps, ``wall_time_s``).
     """
-    from ..stack import load_spring
+    from ..geometry.stack import load_spring
     from .leafstack import run_rig
 
     spec = load_spring(str(spring_file))

@@ -67,7 +67,7 @@ from ..descriptions.suspension import static_deflection
 from ..descriptions.vehicle import AXLES, Drive, Tyre, VehicleSpec, static_tyre_deflection, wheel_profiles
 from ..descriptions.vehicle_small_angle import COORDINATES, SIDES, SmallAngleModel, small_angle_model
 from ..errors import ExleafError
-from ..hanger_friction import HangerFriction
+from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
 from ..validate import number
 from .connector import add_leaf_spring

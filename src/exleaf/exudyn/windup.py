@@ -2,7 +2,7 @@
 
 One coordinate, the wind-up angle ``θ`` [rad] (a ``Node1D`` whose mass is the axle's pitch
 inertia share [kg·m²]), on an exleaf connector whose law is the spring's wind-up law
-(:class:`exleaf.windup.HalfSpringWindup`), driven by the seat torque ``T(t)`` [N·m] (a
+(:class:`exleaf.descriptions.windup.HalfSpringWindup`), driven by the seat torque ``T(t)`` [N·m] (a
 coordinate load).  The chassis is held: the rotation is relative to it.
 """
 
@@ -23,7 +23,7 @@ def simulate_windup(law, inertia: float, time, torque, h: float = 1e-3) -> pd.Da
     Parameters
     ----------
     law : force law
-        Torque [N·m] of the rotation [rad] (:class:`~exleaf.windup.HalfSpringWindup`, or any
+        Torque [N·m] of the rotation [rad] (:class:`~exleaf.descriptions.windup.HalfSpringWindup`, or any
         exleaf law).
     inertia : float
         Pitch inertia of the axle share on this spring [kg·m²].

@@ -1,4 +1,4 @@
-"""The pieces of EPLS identification (:func:`exleaf.identify.identify` puts them together).
+"""The pieces of EPLS identification (:func:`exleaf.fit.identify.identify` puts them together).
 
 - :mod:`.noise`: sensor-noise estimates that signal cannot inflate, and the noise-free path.
 - :mod:`.features`: branches of a record and the seed's hand-picked features, done automatically.

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..envelope import Curve, Envelope
 from ..params import EPLSParams
-from ..transforms import expit, logit
+from ..analysis.transforms import expit, logit
 
 #: distance from a bound [θ units] within which a coordinate counts as at the bound
 BOUND_MARGIN = 0.05

@@ -12,7 +12,7 @@
   unloading, ``F_tp / F_y`` when loading (Eq. 3.4), median over branches.
 
 On a record logged at a few samples per reversal a feature may have too few samples; then it
-gets a stated guess, and the least-squares refinement (:mod:`exleaf.identify`) decides.
+gets a stated guess, and the least-squares refinement (:mod:`exleaf.fit.identify`) decides.
 """
 
 from __future__ import annotations

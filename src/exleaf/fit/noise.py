@@ -35,7 +35,7 @@ from math import comb, sqrt
 import numpy as np
 from scipy.optimize import isotonic_regression
 
-from ..metrics import turning_indices
+from ..analysis.metrics import turning_indices
 
 #: highest difference order used by :func:`noise_std`
 MAX_ORDER = 96
@@ -110,7 +110,7 @@ def bounded_by_residual(sigma, residual, gain: float = 1.0) -> float:
 def monotone_path(x, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """The displacement made monotone between turning points: noise reversals removed.
 
-    Turning points are the reversals larger than ``tol`` (:func:`exleaf.metrics.turning_indices`);
+    Turning points are the reversals larger than ``tol`` (:func:`exleaf.analysis.metrics.turning_indices`);
     between two of them the path is replaced by its least-squares monotone fit (isotonic
     regression).  A record that is already monotone between its reversals, as every noise-free
     record is, comes back unchanged: nothing is smoothed that the noise does not call for.

@@ -80,7 +80,7 @@ class FitReport:
     nrmse : float
         RMS force error of the final model on the record / force range.
     energy_error : float
-        Relative error of the energy dissipated per cycle (:func:`exleaf.metrics.energy_error`;
+        Relative error of the energy dissipated per cycle (:func:`exleaf.analysis.metrics.energy_error`;
         NaN without a complete cycle).
     rms_residual : float
         RMS force error [N].

@@ -20,7 +20,7 @@ from scipy.optimize import least_squares
 from ..errors import ExleafError
 from ..laws.epls import EPLS
 from ..laws.masing import DEPTH, Masing, MasingParams
-from ..metrics import nrmse
+from ..analysis.metrics import nrmse
 from ..params import EPLSParams
 
 

@@ -2,9 +2,9 @@ r"""EPLS with a loaded length that changes continuously as the spring deflects.
 
 The proposal of ``DESIGN.md`` ("Loaded length"), to be tested against the high-fidelity
 leaf-stack rig, not a fact.  On curved hangers the spans ``a(x)``, ``b(x)`` follow the seat
-deflection ``x`` (:mod:`exleaf.hanger`).  For a beam whose spans depend on its deflection the
+deflection ``x`` (:mod:`exleaf.geometry.hanger`).  For a beam whose spans depend on its deflection the
 secant relation ``F = k(a, b)·x`` holds at each configuration, so with the stiffness ratio of
-the spring's layout law (:mod:`exleaf.layout_law`; Eq. 3.8 by default)::
+the spring's layout law (:mod:`exleaf.geometry.layout_law`; Eq. 3.8 by default)::
 
     s(x) = k(a(x), b(x)) / k(layout_ref)
 
@@ -36,8 +36,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ExleafError
-from ..layout_law import LayoutLaw
-from ..loaded_length import stiffness_ratio
+from ..geometry.layout_law import LayoutLaw
+from ..geometry.loaded_length import stiffness_ratio
 from ..params import EPLSParams, Layout
 from .base import ForceLaw, check_history
 from .epls import EPLS, State
@@ -60,7 +60,7 @@ class EPLSVariable(ForceLaw):
         Stiffnesses [N/m] and yield fraction identified at ``params.layout``.
     spans : object with ``spans(x) -> (a, b)``, or callable ``x -> (a, b)``
         Spans [m] as functions of the seat deflection [m], vectorised over numpy arrays
-        (e.g. :class:`exleaf.hanger.HangerGeometry`).
+        (e.g. :class:`exleaf.geometry.hanger.HangerGeometry`).
     layout_ref : Layout, optional
         Layout of the reference stiffness; default ``params.layout``.
     law : LayoutLaw, optional

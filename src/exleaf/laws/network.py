@@ -37,7 +37,7 @@ output; inputs and target scaled to ``[-1, 1]`` by their training ranges (the cl
     the mapping can be continuous, and the law makes it so exactly: the force is the
     *anchored* network ``F = F_tp + net(x, x - x_tp, F_tp) - net(x_tp, 0, F_tp)``, which
     equals ``F_tp`` at the turning point whatever the weights (it is trained in this form, see
-    :func:`exleaf.training.fit_mlp`).  A jump at a reversal, even one of the size of the
+    :func:`exleaf.fit.training.fit_mlp`).  A jump at a reversal, even one of the size of the
     training error, would stall Newton iterations in a time integration.  A reversal is
     declared when the spring moves back by more than ``reversal_tolerance`` [m] from the
     extreme of the current branch; the turning point is that extreme (a tolerance above the
@@ -45,7 +45,7 @@ output; inputs and target scaled to ``[-1, 1]`` by their training ranges (the cl
     exactly).  State: ``[x_ext, F_ext, x_tp, F_tp, d, c]`` with the anchor offset
     ``c = F_tp - net(x_tp, 0, F_tp)``, evaluated once per reversal; at rest the turning point
     is the free shape ``(0, 0)``, as for EPLS, so the first branch is the virgin loading
-    branch.  With a :class:`ForceBand` (what :func:`exleaf.training.train_network` gives it)
+    branch.  With a :class:`ForceBand` (what :func:`exleaf.fit.training.train_network` gives it)
     the force is clipped between the loading and unloading envelopes seen in training, so
     its own turning-point force can never carry an extrapolation into the next branch.
 

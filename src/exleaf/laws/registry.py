@@ -39,7 +39,7 @@ def make_law(params, geometry=None):
     ----------
     params : EPLSParams, LinearParams or MasingParams
     geometry : object with ``spans(x) -> (a, b)``, optional
-        Hanger geometry (e.g. :class:`exleaf.hanger.HangerGeometry`): the EPLS spring's loaded
+        Hanger geometry (e.g. :class:`exleaf.geometry.hanger.HangerGeometry`): the EPLS spring's loaded
         length follows the hanger contacts; ``params`` hold at ``params.layout``.  Default:
         the parameters' ``continuous_length`` (carried to its hangers' layout first), if any.
 

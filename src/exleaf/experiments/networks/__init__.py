@@ -22,7 +22,7 @@ import pandas as pd
 from ..run_spec import decimate
 from ...errors import ExleafError
 from ...laws import EPLS
-from ...training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, train_network
+from ...fit.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, train_network
 from .. import Result, stage_result
 from . import cases
 from .records import identify_epls, measured_records
@@ -54,7 +54,7 @@ class Config:
     hidden_neurons : tuple of int
         Hidden layer sizes of the neurons experiment (Fig 3.38).
     seed, restarts, max_epochs, max_samples : int
-        Training options (:class:`exleaf.training.TrainingOptions`) of every measured-record network.
+        Training options (:class:`exleaf.fit.training.TrainingOptions`) of every measured-record network.
     spread_networks : tuple of str
         Networks of the seed spread (of :data:`VELOCITY`, :data:`RATE_INDEPENDENT`,
         :data:`RECURRENT`); the rate-independent one is also judged on the aside springs.
@@ -91,7 +91,7 @@ class Config:
 
 
 def all_loops_training(label, options, tol) -> dict:
-    """Keywords of :func:`exleaf.training.train_network` for the network ``label`` trained on
+    """Keywords of :func:`exleaf.fit.training.train_network` for the network ``label`` trained on
     the outer loop and signal 1 (``tol``: the rate-independent network's reversal tolerance [m])."""
     return {VELOCITY: dict(kind="velocity", architecture="2-15-1", options=options),
             RATE_INDEPENDENT: dict(kind="rate-independent", architecture="3-15-1", options=options,

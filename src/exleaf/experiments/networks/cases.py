@@ -1,6 +1,6 @@
 """The network rung's sub-experiments (seed §5.1), each returning ``(metrics, curves)``.
 
-Each function takes the records (name -> :class:`exleaf.training.Record`), appends its rows
+Each function takes the records (name -> :class:`exleaf.fit.training.Record`), appends its rows
 ``(experiment, model, record, nrmse)`` to ``rows`` and returns what the figures draw as
 curves (forces [N], displacements [m], velocities [m/s]); none draws or writes anything.
 """
@@ -19,9 +19,9 @@ import pandas as pd
 from ...errors import ExleafError
 from ...laws import EPLS
 from ...laws.network import VelocityNetwork, smoothed_velocity
-from ...metrics import nrmse
-from ...signals import random_signal
-from ...training import TrainingOptions, fit_mlp, graybox_records, train_network
+from ...analysis.metrics import nrmse
+from ...analysis.signals import random_signal
+from ...fit.training import TrainingOptions, fit_mlp, graybox_records, train_network
 from .records import STAND_IN, STAND_IN_RANGE, freq_ratio
 
 #: Raw-velocity noise [m/s] the noise experiment adds (through displacement noise).
@@ -41,7 +41,7 @@ def error(law, rec) -> float:
 
 
 def train(records, options, kind="velocity", arch=None, **kw):
-    """A network law trained on ``records`` (:func:`exleaf.training.train_network`)."""
+    """A network law trained on ``records`` (:func:`exleaf.fit.training.train_network`)."""
     return train_network(records, kind, arch, options, **kw)[0]
 
 

@@ -14,13 +14,13 @@ import re
 import numpy as np
 
 from ...errors import ExleafError
-from ...identify import identify
+from ...fit.identify import identify
 from ...laws import EPLS
 from ...paths import shown_path
 from ...params import EPLSParams
-from ...signals import named_signal
+from ...analysis.signals import named_signal
 from .. import load_record, record_path
-from ...training import Record
+from ...fit.training import Record
 
 #: EPLS stand-in for the rig records (and the generator of ``exleaf train``'s timing record).
 STAND_IN = EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87,
@@ -79,7 +79,7 @@ def measured_records(spring: str, user_data=None) -> tuple[dict, str]:
         recs[n] = Record(sig.time, sig.displacement + rng.normal(0, SENSOR_NOISE[0], F.size),
                          F + rng.normal(0, SENSOR_NOISE[1], F.size), n)
     return recs, ("STAND-IN (rig records absent): EPLS elastic-nonlinear k=2.4e6, k_L=0.9e6, "
-                  "k_UL=0.75e6 N/m, f_y=0.87 on exleaf.signals.named_signal over [-0.12, -0.02] m, "
+                  "k_UL=0.75e6 N/m, f_y=0.87 on exleaf.analysis.signals.named_signal over [-0.12, -0.02] m, "
                   "noise 10 um / 50 N")
 
 
@@ -93,6 +93,6 @@ def identify_epls(outer: Record) -> tuple[EPLSParams, str]:
     stand-in values if identification fails."""
     try:
         params, _report = identify(outer.time, outer.displacement, outer.force, "elastic-nonlinear")
-        return params, "exleaf.identify on the outer loop"
+        return params, "exleaf.fit.identify on the outer loop"
     except ExleafError as e:
         return STAND_IN, f"known stand-in values (identification unavailable: {e})"

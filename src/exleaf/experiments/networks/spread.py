@@ -2,8 +2,8 @@
 springs kept aside (issue 16).
 
 Every network is trained on the outer loop and signal 1 once per seed of
-:data:`exleaf.training.FIVE_SEEDS` (each seed its restarts) and simulated freely from rest on
-the random record.  The springs kept aside (:mod:`exleaf.aside`, Fancher laws no network was
+:data:`exleaf.fit.training.FIVE_SEEDS` (each seed its restarts) and simulated freely from rest on
+the random record.  The springs kept aside (:mod:`exleaf.experiments.aside`, Fancher laws no network was
 developed on) are logged at a few samples per reversal (:func:`aside_records`).
 """
 
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...aside import ASIDE_SPRINGS
+from ..aside import ASIDE_SPRINGS
 from ...laws import EPLS
 from ...laws.fancher import FancherSpring
-from ...signals import outer_loop, random_signal, signal1
-from ...training import FIVE_SEEDS, Record, seed_spread
+from ...analysis.signals import outer_loop, random_signal, signal1
+from ...fit.training import FIVE_SEEDS, Record, seed_spread
 from ..seeds import spread_case, spread_metrics
 from .cases import error
 from .records import SENSOR_NOISE, identify_epls
@@ -76,7 +76,7 @@ def seed_spreads(recs, spring: str, epls_params, networks: dict, target_network:
         EPLS identified from the study's outer loop (the reference mark).
     networks : dict
         ``{network label: training}``, ``training`` the keywords of
-        :func:`exleaf.training.seed_spread` (``options``, ``kind``, ``architecture``, ...).
+        :func:`exleaf.fit.training.seed_spread` (``options``, ``kind``, ``architecture``, ...).
     target_network : str
         The label in ``networks`` that carries the target (the others are shown for comparison),
         also trained on each aside spring (its reversal tolerance ``"auto"``, from those records).

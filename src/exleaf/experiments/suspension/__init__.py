@@ -27,13 +27,13 @@ import pandas as pd
 from ..run_spec import decimate
 from ...errors import ExleafError
 from ...descriptions.suspension import chassis_attachment_forces, load_suspension
-from ...hanger import fit_vertical_share
+from ...geometry.hanger import fit_vertical_share
 from ...exudyn.network_connector import can_compile
 from ...exudyn.suspension import simulate_suspension
-from ...metrics import all_metrics, nrmse
+from ...analysis.metrics import all_metrics, nrmse
 from ...paths import data_dir
-from ...signals import Signal, outer_loop, random_signal, signal1
-from ...training import FIVE_SEEDS
+from ...analysis.signals import Signal, outer_loop, random_signal, signal1
+from ...fit.training import FIVE_SEEDS
 from .. import Result, stage_result
 from .connectors import NETWORK_RECORDS, build_connectors, fit_hanger_friction, network_seed_spread, parameter_files
 from .references import HANGER_SIGNALS, fixed_reference, free_reference

@@ -15,15 +15,15 @@ import numpy as np
 
 from ...descriptions.suspension import chassis_attachment_forces, connector_law
 from ...fit.reversal import identify_reversal
-from ...fit_linear import fit_linear_spring_damper
-from ...hanger_friction import HangerFriction, identify_stick_stiffness
-from ...identify import identify
+from ...fit.linear import fit_linear_spring_damper
+from ...geometry.hanger_friction import HangerFriction, identify_stick_stiffness
+from ...fit.identify import identify
 from ...laws.epls_variable import EPLSVariable
 from ...laws.masing import MasingParams
 from ...laws.registry import make_law
-from ...metrics import nrmse
+from ...analysis.metrics import nrmse
 from ...params import params_to_json
-from ...training import TrainingOptions, seed_spread, train_network
+from ...fit.training import TrainingOptions, seed_spread, train_network
 from ..seeds import spread_case, spread_metrics
 
 #: EPLS model identified for the EPLS connectors, with curved envelopes and the exponential

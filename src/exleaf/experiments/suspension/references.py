@@ -44,7 +44,7 @@ def fixed_reference(name, sig, stack, layout, cache=None, rerun=False):
     ----------
     name : str
         Record name (the cache file is ``reference_<name>.csv``).
-    sig : exleaf.signals.Signal
+    sig : exleaf.analysis.signals.Signal
         Axle displacement record [m].
     stack : Path
         Leaf-stack spring file.

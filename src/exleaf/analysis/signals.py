@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal as sps
 
-from .errors import ExleafError
+from ..errors import ExleafError
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ spring's stiffness.  A parameter file names its law as ``"layout_law": {"kind": 
     A graduated multi-leaf spring (leaves of one thickness, touching along their length)
     stiffens faster than a uniform beam as the hangers move in, because more of its leaves
     reach them.  Given the leaf half lengths [m] (master first), each side is weighted by its
-    leaf-graduation factor ``G`` (:func:`exleaf.loaded_length.leaf_graduation_factor`, the
+    leaf-graduation factor ``G`` (:func:`exleaf.geometry.loaded_length.leaf_graduation_factor`, the
     textbook ``(3 n_f + 2 n_g)/(3 n)``): the side compliances of Eq. 3.6's pinned beam,
     ``b_e² a_e³`` and ``a_e² b_e³`` (over ``3 EI L_e²``), are divided by ``G(a)`` and ``G(b)``,
     so ``k ∝ L_e² / (b_e² a_e³ / G(a) + a_e² b_e³ / G(b))``, which is Eq. 3.8 on the effective
@@ -35,25 +35,25 @@ spring's stiffness.  A parameter file names its law as ``"layout_law": {"kind": 
     the compiled continuous-length connector, which needs a smooth ratio, refuses such a law.
 
     Tapered (parabolic) leaves are given by their drawing, key ``taper``
-    (:class:`exleaf.leaf_taper.LeafTaper`: centre and end thickness, taper start and end) with
+    (:class:`exleaf.geometry.leaf_taper.LeafTaper`: centre and end thickness, taper start and end) with
     the ``leaf_half_lengths``.  Such leaves touch only at the clamp and the tips of the shorter
     ones, so the side stiffness is the beam theory of those drawn leaves as cantilevers from the
-    clamp edge (``c = f·l_c/2``), coupled at the tips (:func:`exleaf.hanger.tip_coupled_stiffness`),
+    clamp edge (``c = f·l_c/2``), coupled at the tips (:func:`exleaf.geometry.hanger.tip_coupled_stiffness`),
     ``k = k_side(a) + k_side(b)``: a tapered leaf's compliance ``∫ (l − s)² / EI(s) ds`` is not
     a power of its span, so no effective span of Eq. 3.8 carries it.  For one leaf this is the
     clamped-stack integral of that leaf; for a stack drawn as in its spring file it is the
     clamped-stack law, from the drawing's five numbers and the leaf lengths instead of the file.
 ``clamped-stack``
-    Beam theory of the spring's leaf stack (:mod:`exleaf.stack`): the clamp holds the seat
+    Beam theory of the spring's leaf stack (:mod:`exleaf.geometry.stack`): the clamp holds the seat
     level, each side is a cantilever from the clamp edge to its hanger, and the two act in
     parallel, ``k = k_side(a) + k_side(b)``.  Leaves touching along their length bend with the
-    layered ``EI(s)`` (:func:`exleaf.loaded_length.cantilever_compliance`); leaves touching
+    layered ``EI(s)`` (:func:`exleaf.geometry.loaded_length.cantilever_compliance`); leaves touching
     only at their tips (a parabolic spring) are solved as coupled cantilevers
-    (:func:`exleaf.hanger.tip_coupled_stiffness`).  Key ``stack``: a spring file of
+    (:func:`exleaf.geometry.hanger.tip_coupled_stiffness`).  Key ``stack``: a spring file of
     ``data/springs`` (name or path).
 ``calibrated``
     The effective-length law with the ineffective length identified from records at two or
-    more layouts (:func:`exleaf.layout_calibration.calibrate_layout_law`).  Keys
+    more layouts (:func:`exleaf.fit.layout_calibration.calibrate_layout_law`).  Keys
     ``ineffective_length`` [m], optional ``clamp_length`` [m] (then ``factor`` is reported),
     ``leaf_half_lengths`` (as for ``effective-length``), ``layouts`` (the records' layouts).
 
@@ -70,15 +70,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 from .hanger import (HangerGeometry, Hangers, geometry_from_dict, hangers_from_value, layered_bending_stiffness,
                      tip_coupled_stiffness)
 from .layout import Layout
 from .leaf_taper import DrawnLeaf, LeafTaper, taper_from_dict
 from .loaded_length import cantilever_compliance, leaf_graduation_factor, stiffness_ratio, stiffness_ratio_array
 from .stack import load_spring
-from .validate import check_keys, number
-from .paths import data_dir
+from ..validate import check_keys, number
+from ..paths import data_dir
 
 LAW_KINDS = ("eq3.8", "effective-length", "clamped-stack", "calibrated")
 #: Ineffective length per unit clamp length of a rigid U-bolt clamp: the whole clamp (see the module notes).
@@ -330,7 +330,7 @@ class _StackSide:
 
     @classmethod
     def of_leaves(cls, leaves, E: float, c: float, what: str) -> "_StackSide":
-        """The side of ``leaves`` (:class:`exleaf.stack.Leaf` or drawn ones) of modulus ``E`` [Pa]
+        """The side of ``leaves`` (:class:`exleaf.geometry.stack.Leaf` or drawn ones) of modulus ``E`` [Pa]
         clamped over ``c`` [m] each side of the seat; ``what`` names them in messages."""
         leaves = tuple(leaves)
         kinds = {getattr(lf, "contact", "full") for lf in leaves[1:]}
@@ -393,7 +393,7 @@ class ContinuousLength:
 
     @cached_property
     def geometry(self) -> HangerGeometry:
-        """The hanger geometry (:func:`exleaf.hanger.geometry_from_dict`)."""
+        """The hanger geometry (:func:`exleaf.geometry.hanger.geometry_from_dict`)."""
         return geometry_from_dict(self.beam, self.hangers, ".")
 
     @property

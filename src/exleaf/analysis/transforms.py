@@ -3,7 +3,7 @@
 Optimisers work on unbounded numbers; a stiffness ``k > 0`` is fitted as ``log k`` and a
 fraction ``0 < f < 1`` (a yield fraction, a stiffness ratio) as ``logit f``, so every trial an
 optimiser makes is a valid parameter.  Used by the identification's refinement
-(:mod:`exleaf.identify`) and the campaign's optimisation task.
+(:mod:`exleaf.fit.identify`) and the campaign's optimisation task.
 """
 
 from __future__ import annotations

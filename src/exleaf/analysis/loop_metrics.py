@@ -1,7 +1,7 @@
 """Loop measures of a rig record's last cycle: width, slopes, area, transition length.
 
 Used by the leaf-stack tests and the rig study to check the "Must show" items of the rig.
-Branches run between the turning points of :func:`exleaf.metrics.turning_indices`.
+Branches run between the turning points of :func:`exleaf.analysis.metrics.turning_indices`.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Wind-up stiffness
 Braking or driving torque on a solid axle (the tyre's longitudinal force ``X`` at the wheel
 radius ``R``: ``T = X·R``) twists the axle about its lateral axis, and with it the spring's
 centre clamp: the spring winds up into an S.  The spring is the beam of
-:mod:`exleaf.leaf_stress` (hangers at ``a`` in front and ``b`` behind the seat, the clamp of
+:mod:`exleaf.geometry.leaf_stress` (hangers at ``a`` in front and ``b`` behind the seat, the clamp of
 half-length ``c`` rigid, the leaves' layered ``EI(s)`` outside it).  By the unit-load method
 its seat compliances are ::
 
@@ -58,11 +58,11 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .descriptions.suspension import GRAVITY
-from .errors import ExleafError
-from .hanger import layered_bending_stiffness
-from .hanger_friction import HangerFriction
-from .laws.base import ForceLaw
+from .suspension import GRAVITY
+from ..errors import ExleafError
+from ..geometry.hanger import layered_bending_stiffness
+from ..geometry.hanger_friction import HangerFriction
+from ..laws.base import ForceLaw
 
 
 def seat_compliances(spring, layout, n: int = 2001) -> dict:
@@ -201,14 +201,14 @@ def hanger_forces(geometry, delta, seat_force, angle, torque, friction=None) -> 
     Parameters
     ----------
     geometry : HangerGeometry
-        The spring on its hangers (:func:`exleaf.hanger.geometry_for_spring`).
+        The spring on its hangers (:func:`exleaf.geometry.hanger.geometry_for_spring`).
     delta, seat_force : array_like
         Seat deflection [m] and seat force [N] (compression negative), in time order.
     angle, torque : array_like
         Wind-up angle [rad] and the axle's couple on the spring [N·m], both positive under
         braking (the front of the seat down).
     friction : HangerFriction, float or None
-        Hanger friction (:mod:`exleaf.hanger_friction`); ``None``: frictionless normals.
+        Hanger friction (:mod:`exleaf.geometry.hanger_friction`); ``None``: frictionless normals.
 
     Returns
     -------

@@ -21,7 +21,7 @@ centre and end portions; see the study 02 page for the sources).  The leaves of 
 spring are separated by liners and touch only at the clamp and at the tips of the shorter leaves.
 
 :meth:`LeafTaper.leaves` draws the leaves of a spring from this description and the leaf half
-lengths, for the tip-coupled beam theory of :func:`exleaf.hanger.tip_coupled_stiffness`.
+lengths, for the tip-coupled beam theory of :func:`exleaf.geometry.hanger.tip_coupled_stiffness`.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ExleafError
-from .validate import check_keys, number
+from ..errors import ExleafError
+from ..validate import check_keys, number
 
 _KEYS = {"centre_thickness", "end_thickness", "taper_start", "taper_end"}
 
@@ -123,7 +123,7 @@ def taper_from_dict(d) -> LeafTaper:
 @dataclass(frozen=True)
 class DrawnLeaf:
     """One leaf drawn from a :class:`LeafTaper`, with the attributes the beam theory of
-    :mod:`exleaf.hanger` reads (``half_length``, ``width``, ``contact``, ``thickness_at``)."""
+    :mod:`exleaf.geometry.hanger` reads (``half_length``, ``width``, ``contact``, ``thickness_at``)."""
 
     half_length: float
     taper: LeafTaper
@@ -145,7 +145,7 @@ class DrawnLeaf:
 def taper_of_spring(spec):
     """``(LeafTaper, half lengths)`` read off a spring file's tapered leaves, or ``None``.
 
-    The drawing's numbers of :mod:`exleaf.stack` leaves whose profiles share one centre
+    The drawing's numbers of :mod:`exleaf.geometry.stack` leaves whose profiles share one centre
     thickness (held from the seat to ``taper_start``) and one end thickness, the shorter leaves
     touching at their tips (a parabolic spring); ``None`` for any other stack.
     """

@@ -32,14 +32,14 @@ import itertools
 import numpy as np
 from scipy.optimize import least_squares
 
-from .errors import ExleafError
-from .fit.coordinates import Coordinates, knots_over
-from .fit.features import branches, initial_estimates
-from .fit.noise import bounded_by_residual, monotone_path, noise_std
-from .fit.report import FitReport, standard_errors
-from .laws.epls import EPLS, make_state
-from .metrics import energy_error, nrmse, turning_indices
-from .params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
+from ..errors import ExleafError
+from .coordinates import Coordinates, knots_over
+from .features import branches, initial_estimates
+from .noise import bounded_by_residual, monotone_path, noise_std
+from .report import FitReport, standard_errors
+from ..laws.epls import EPLS, make_state
+from ..analysis.metrics import energy_error, nrmse, turning_indices
+from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 
 ENVELOPES = ("line", "curve")
 
@@ -159,7 +159,7 @@ class _Problem:
 
 
 def _energy_error(F, F_fit, path, i0) -> float:
-    """:func:`exleaf.metrics.energy_error` of the fit (from sample ``i0`` on) over the record's
+    """:func:`exleaf.analysis.metrics.energy_error` of the fit (from sample ``i0`` on) over the record's
     cycles; the record before ``i0`` is kept (as measured) so that the first turning point can
     bound a cycle."""
     return energy_error(F, np.concatenate([F[:i0], F_fit]), path)

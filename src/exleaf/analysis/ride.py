@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 
 #: ISO 2631-1:1997 Annex A parameters of Wk: f [Hz] and Q.
 WK = {"f1": 0.4, "f2": 100.0, "Q1": 1.0 / math.sqrt(2.0), "f3": 12.5, "f4": 12.5, "Q4": 0.63,

@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import nnls
 
-from .errors import ExleafError
-from .params import LinearParams, Layout
+from ..errors import ExleafError
+from ..params import LinearParams, Layout
 
 
 def fit_linear_spring_damper(t, x, F, layout: Layout | None = None, source: str = "") -> LinearParams:

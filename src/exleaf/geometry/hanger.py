@@ -28,7 +28,7 @@ the seat (the leaf-stack rig's shape; ``None``: a straight free spring), so the 
 are ``sin θ_front,0 = a/ρ`` and ``sin θ_rear,0 = b/ρ``, and the free curvature is ``κ0 = 1/ρ``.
 
 A leaf stack is built on that arc, but its leaves have *nip* (extra free curvature, see
-:mod:`exleaf.stack`): clamped together, the nipped leaves bend the main leaf further, so the
+:mod:`exleaf.geometry.stack`): clamped together, the nipped leaves bend the main leaf further, so the
 unloaded, assembled spring's ends are steeper and lower than the built arc's.  Where the leaves
 touch along their length they share one curvature change ``Δκ(s)``, and with no load the
 moments ``EI_i(s)·(Δκ − nip_i)`` of the leaves reaching ``s`` sum to zero::
@@ -106,7 +106,7 @@ Varying bending stiffness
 A leaf stack is stiffer near the seat.  Given ``EI(s)`` the same two beams are integrated
 numerically (:func:`beam_gains`); :func:`layered_bending_stiffness` gives the stack's ``EI(s)``
 with the leaves sliding freely on each other, and :func:`geometry_for_spring` builds the
-geometry of a spring described by :mod:`exleaf.stack` either as built (clamped seat, layered
+geometry of a spring described by :mod:`exleaf.geometry.stack` either as built (clamped seat, layered
 ``EI``) or with DESIGN.md's formulas as written (pinned seat, uniform ``EI``).  The spans used in
 the gains are the free-state ones throughout (linear theory).
 
@@ -119,7 +119,7 @@ and whatever horizontal force balances the hangers'.  With a pinned seat it tran
 (vertical and moment balance fix the two normal forces); with a clamped seat the vertical
 forces share as the two cantilevers' stiffnesses, ``1/(a − c)³ : 1/(b − c)³`` for a uniform
 beam, ``1/C(a) : 1/C(b)`` with ``C(l) = ∫_c^l (l − s)²/EI(s) ds`` for a given ``EI(s)``
-(:func:`exleaf.loaded_length.cantilever_compliance`), and the seat takes the moment.  A
+(:func:`exleaf.geometry.loaded_length.cantilever_compliance`), and the seat takes the moment.  A
 measured share (``vertical_share``: the front hanger's part of the vertical seat force, fitted to
 records with hanger forces) replaces the beam theory's where the stack's nips, partial leaf
 contact and rolling contacts make it differ.
@@ -133,12 +133,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 from .loaded_length import cantilever_compliance, stiffness_ratio_array
 from .layout import Layout
-from .paths import find_data_file
+from ..paths import find_data_file
 from .stack import load_spring
-from .validate import check_keys, number, read_json, read_json_object
+from ..validate import check_keys, number, read_json, read_json_object
 
 HANGER_KINDS = ("flat", "arc")
 
@@ -630,7 +630,7 @@ class HangerGeometry:
         lean : float or array_like
             Angle [rad] by which the force directions are turned from the contact normals,
             positive towards the seat (hanger friction leans them by up to ``atan(μ)``,
-            :mod:`exleaf.hanger_friction`); 0: the normals.
+            :mod:`exleaf.geometry.hanger_friction`); 0: the normals.
         lean_rear : float or array_like, optional
             The rear hanger's angle if it differs from the front's (default: ``lean``).
 
@@ -740,7 +740,7 @@ def layered_bending_stiffness(leaves, E: float):
     ----------
     leaves : sequence
         Objects with ``half_length`` [m], ``width`` [m] and ``thickness_at(s)`` [m]
-        (:class:`exleaf.stack.Leaf`).
+        (:class:`exleaf.geometry.stack.Leaf`).
     E : float
         Young's modulus [Pa].
 
@@ -771,7 +771,7 @@ def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
     ----------
     leaves : sequence
         Objects with ``half_length`` [m], ``width`` [m], ``thickness_at(s)`` [m] and ``nip``
-        [1/m] (:class:`exleaf.stack.Leaf`), all of one material.
+        [1/m] (:class:`exleaf.geometry.stack.Leaf`), all of one material.
     clamp_half_length : float
         Half the clamped length [m].
     spans : sequence of float
@@ -930,7 +930,7 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack",
     ----------
     spring : object
         With ``camber_radius`` [m], ``clamp.half_length`` [m], ``leaves`` and ``material.E``
-        (:class:`exleaf.stack.SpringStack`).
+        (:class:`exleaf.geometry.stack.SpringStack`).
     hangers : Hangers
     beam : {"stack", "layered", "design"}
         ``stack``: the beam as the spring is built: a clamped seat (pinned if the clamp has no

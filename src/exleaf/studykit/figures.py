@@ -7,7 +7,7 @@ import textwrap
 import numpy as np
 from matplotlib.ticker import FuncFormatter
 
-from .studykit import plt
+from .pages import plt
 
 #: Marks of the reference models of a case (EPLS...), in the order they are met.
 _REFERENCE_MARKS = ("x", "+", "1", "*")
@@ -18,7 +18,7 @@ def seed_spread_figure(out, spread: dict, title: str, filename: str = "seed_spre
 
     Parameters
     ----------
-    out : exleaf.studykit.StudyOutput
+    out : exleaf.studykit.pages.StudyOutput
     spread : dict
         :func:`exleaf.experiments.seeds.spread_metrics`: ``target_nrmse`` and ``cases``
         (label -> ``records``, ``network``, ``nrmse_by_seed``, ``references``).

@@ -20,7 +20,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .io import atomic_write_text
+from ..io import atomic_write_text
 
 MAX_LINES = 400
 #: Header cells of a table column that holds outcomes.

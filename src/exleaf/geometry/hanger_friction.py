@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .errors import ExleafError
-from .validate import number
+from ..errors import ExleafError
+from ..validate import number
 
 
 @dataclass(frozen=True)
@@ -128,7 +128,7 @@ class HangerFriction:
 
     def lean(self, delta, normal_force) -> np.ndarray:
         """Angle [rad] by which the force on the spring turns from the normal, positive towards
-        the seat: ``−atan(λ·μ)`` (:meth:`exleaf.hanger.HangerGeometry.hanger_forces`)."""
+        the seat: ``−atan(λ·μ)`` (:meth:`exleaf.geometry.hanger.HangerGeometry.hanger_forces`)."""
         return -np.arctan(self.utilisation(delta, normal_force) * self.mu)
 
 

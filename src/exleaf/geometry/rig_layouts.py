@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .errors import ExleafError
-from .params import Layout
-from .paths import data_dir
+from ..errors import ExleafError
+from ..params import Layout
+from ..paths import data_dir
 
 
 def load_layouts(path=None) -> dict:

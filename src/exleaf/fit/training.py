@@ -46,13 +46,13 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import least_squares
 
-from .errors import ExleafError
-from .fit.noise import noise_std
-from .laws.network import (MLP, ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
+from ..errors import ExleafError
+from .noise import noise_std
+from ..laws.network import (MLP, ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
                            RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork,
                            forward_and_jacobian, forward_scaled, n_parameters, parse_architecture,
                            recurrent_inputs, smoothed_velocity, turning_point_inputs)
-from .metrics import nrmse
+from ..analysis.metrics import nrmse
 
 #: ``--kind`` value -> (model name, default architecture)
 KINDS = {
@@ -575,7 +575,7 @@ def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1
     -------
     list of Record
     """
-    from .signals import outer_loop, random_signal, signal1, with_period_scaled
+    from ..analysis.signals import outer_loop, random_signal, signal1, with_period_scaled
 
     span = x_max - x_min
     out = []

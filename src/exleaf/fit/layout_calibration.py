@@ -1,6 +1,6 @@
 """Calibration of a layout law from records at two or more layouts (the ``calibrated`` kind).
 
-Kept apart from :mod:`exleaf.layout_law` because it runs the EPLS law, whose parameters
+Kept apart from :mod:`exleaf.geometry.layout_law` because it runs the EPLS law, whose parameters
 (:mod:`exleaf.params`) hold a layout law: importing EPLS there would close a cycle.
 """
 
@@ -9,11 +9,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .errors import ExleafError
-from .laws.epls import EPLS
-from .layout import Layout
-from .layout_law import LayoutLaw, layout_of
-from .metrics import nrmse
+from ..errors import ExleafError
+from ..laws.epls import EPLS
+from ..geometry.layout import Layout
+from ..geometry.layout_law import LayoutLaw, layout_of
+from ..analysis.metrics import nrmse
 
 
 def calibrate_layout_law(records, layouts, params, clamp_length: float | None = None,
@@ -33,7 +33,7 @@ def calibrate_layout_law(records, layouts, params, clamp_length: float | None = 
         Clamp length [m], if known: the result then also reports the factor ``f``.
     leaf_half_lengths : sequence of float, optional
         Leaf half lengths [m] of a graduated spring, master first: the law then weights the
-        sides by their leaf-graduation factor (see :mod:`exleaf.layout_law`) and the
+        sides by their leaf-graduation factor (see :mod:`exleaf.geometry.layout_law`) and the
         ineffective length stands for the clamp alone.
 
     Returns

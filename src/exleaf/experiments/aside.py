@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .laws.fancher import FancherParams, FancherSpring
-from .signals import Signal, outer_loop, random_signal
+from ..laws.fancher import FancherParams, FancherSpring
+from ..analysis.signals import Signal, outer_loop, random_signal
 
 #: name -> (law parameters, working range [m], character)
 ASIDE_SPRINGS = {

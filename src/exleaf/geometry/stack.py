@@ -29,9 +29,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from .errors import ExleafError
-from .paths import data_dir
-from .validate import number, read_json
+from ..errors import ExleafError
+from ..paths import data_dir
+from ..validate import number, read_json
 
 CONTACT_KINDS = ("full", "tip")
 

@@ -1,6 +1,6 @@
 r"""Bending stress in a leaf spring's main leaf from the seat force, and its fatigue damage.
 
-Pure numpy (no Exudyn).  The spring is the description of :mod:`exleaf.stack` (leaves, widths,
+Pure numpy (no Exudyn).  The spring is the description of :mod:`exleaf.geometry.stack` (leaves, widths,
 thickness profiles, clamp, material) on a hanger layout ``a`` (front), ``b`` (rear).
 
 Stress from the seat force
@@ -14,7 +14,7 @@ leaves are held together; the clamp edge ``s = c`` is where a leaf spring's stre
 (SAE Spring Design Manual, HS-788).
 
 The leaves present at ``s`` bend with one curvature (the layered beam of
-:func:`exleaf.hanger.layered_bending_stiffness`), so they share the moment in proportion to
+:func:`exleaf.geometry.hanger.layered_bending_stiffness`), so they share the moment in proportion to
 their ``E·I``, and a leaf's surface stress is ``σ = M·E·t/(2·EI_stack(s))``.  For leaves of
 one thickness ``t`` this is the textbook ``σ = 6·M/(n·w·t²)``.  Leaves that touch only at
 their tips (parabolic springs) do not share one curvature between the tips; the layered share
@@ -34,7 +34,7 @@ stress from shot or stress peening raises it, a rolled surface with decarburisat
 its damage sums compare runs, they do not predict the life of a particular spring.  A leaf's
 cycles have a large mean stress (the static load); Morrow's correction on the Basquin line
 (``σ_a = (σ_f' − σ_m)·(2N)^b``) takes it without a further material constant.  Cycles are
-counted by rainflow (:func:`exleaf.ride.rainflow_cycles`) and summed by Palmgren–Miner.
+counted by rainflow (:func:`exleaf.analysis.ride.rainflow_cycles`) and summed by Palmgren–Miner.
 
 Limits
 ------
@@ -50,9 +50,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 from .hanger import layered_bending_stiffness
-from .ride import rainflow_cycles
+from ..analysis.ride import rainflow_cycles
 
 #: Design limits [Pa]: the static stress and the largest stress over the roads (issue 15).
 STATIC_LIMIT = 600e6
@@ -105,9 +105,9 @@ def stress_factors(spring, layout, n: int = 401) -> dict:
 
     Parameters
     ----------
-    spring : exleaf.stack.SpringStack
+    spring : exleaf.geometry.stack.SpringStack
         Leaves (main leaf first), clamp, material.
-    layout : exleaf.layout.Layout
+    layout : exleaf.geometry.layout.Layout
         Hanger spacings ``a`` (front), ``b`` (rear) from the seat [m].
     n : int
         Points along each side between the clamp edge and the hanger.
@@ -189,7 +189,7 @@ def redesign(spring, static: float, peak: float, static_limit: float = STATIC_LI
 
     Parameters
     ----------
-    spring : exleaf.stack.SpringStack
+    spring : exleaf.geometry.stack.SpringStack
     static, peak : float
         Stresses [Pa] of the current design (static, largest over the runs).
     static_limit, peak_limit : float

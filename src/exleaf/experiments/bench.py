@@ -20,11 +20,11 @@ from __future__ import annotations
 import functools
 from typing import Callable, TypeVar
 
-from .errors import ExleafError
-from .exudyn.bench_model import QuarterVehicle, SolveTiming, add_native_spring, time_quarter_vehicle
-from .exudyn.connector import add_leaf_spring
-from .laws import EPLS
-from .params import EPLSParams
+from ..errors import ExleafError
+from ..exudyn.bench_model import QuarterVehicle, SolveTiming, add_native_spring, time_quarter_vehicle
+from ..exudyn.connector import add_leaf_spring
+from ..laws import EPLS
+from ..params import EPLSParams
 
 #: Parameters of the benchmark leaf spring (a heavy multi-leaf spring).
 BENCH_PARAMS = {
@@ -76,7 +76,7 @@ def bench_network(kind: str):
     Trained on elastic-nonlinear EPLS data over the quarter vehicle's deflection range; the
     velocity-input and recurrent kinds also over frequency ratios up to 32 (the road's 1.5 Hz).
     """
-    from .training import TrainingOptions, graybox_network
+    from ..fit.training import TrainingOptions, graybox_network
 
     ratios = (1.0,) if kind == "rate-independent" else (1.0, 4.0, 16.0, 32.0)
     law, _ = graybox_network(EPLS(BENCH_PARAMS["elastic-nonlinear"]), -0.08, -0.005, kind,

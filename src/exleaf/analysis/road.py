@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 
 #: Reference spatial frequency of ISO 8608 [cycles/m] and the waviness exponent.
 N0 = 0.1

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import ExleafError
-from .validate import number
+from ..errors import ExleafError
+from ..validate import number
 
 
 @dataclass(frozen=True)

@@ -23,9 +23,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .errors import ExleafError  # noqa: E402
-from .io import atomic_write_text, default_file_mode, frame_to_csv_text  # noqa: E402
-from .paths import results_dir  # noqa: E402
+from ..errors import ExleafError  # noqa: E402
+from ..io import atomic_write_text, default_file_mode, frame_to_csv_text  # noqa: E402
+from ..paths import results_dir  # noqa: E402
 
 
 #: Metric keys and table columns that hold measured times (wall or CPU seconds, cost per

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ExleafError
+from ..errors import ExleafError
 
 
 def _pair(F_ref, F_pred):
