@@ -4,7 +4,7 @@ Question
     Does the automatic identification of ``exleaf.fit.identify`` (seed §2.3.2 and §3.1, done by
     hand in the seed's Figs 3.12 and 3.20) give EPLS properties that predict a record the
     identification never saw, for springs that are not EPLS at all?  Which of the seed's
-    lines, curved envelopes and the exponential transition (issue 12) does it take, and what
+    lines, curved envelopes and the exponential transition does it take, and what
     does each fit report say it could not determine?
 
 Source
@@ -31,7 +31,7 @@ from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
 
 CONFIG = identification.Config()
 STYLES = ("C0--", "C3-", "C1-.", "C2:", "C4-")
-#: Issue 12: curved envelopes from a noisy outer loop (progressive aside spring; rig parabolic spring)
+#: Curved envelopes from a noisy outer loop (progressive aside spring; rig parabolic spring)
 TARGETS = {"progressive": ("random", 0.03), "parabolic": ("outer_fit", 0.015)}
 TARGET_ENERGY = 0.10
 

@@ -11,8 +11,8 @@ Question
     predict where the spring touches?
 
 Source
-    Seed §4 (Eqs. 3.6–3.8, Figs 3.24–3.27) and the open question at the end of §4.3; DESIGN.md,
-    "Loaded length" and "Hanger geometry".
+    Seed §4 (Eqs. 3.6–3.8, Figs 3.24–3.27) and the open question at the end of §4.3; docs/model_decisions.md,
+    "Continuous loaded length" and "Hanger geometry".
 
 Method
     1. The high-fidelity leaf-stack rig (``exleaf.exudyn.leafstack``) drives each spring through
@@ -29,7 +29,7 @@ Method
        beam as the spring is built: the rig's clamped seat, and the layered stack's EI(s) where
        the leaves touch along their length, tip-coupled cantilevers where they touch only at the
        tips, both from the spring file); ``continuous-layered`` (layered EI(s) whatever the
-       contact); ``continuous-design`` (DESIGN.md's formulas as written: pinned seat, uniform
+       contact); ``continuous-design`` (the end-slope formulas as written: pinned seat, uniform
        EI); ``continuous-rigL`` (EPLS in ξ with the spans the rig itself reports: it separates
        the force law's proposal from the geometry's prediction).  No number is fitted to the
        curved-hanger records.

@@ -11,7 +11,7 @@ Question
 
 Source
     Seed chapter 3 (EPLS, §2.3 identification, §4 loaded length, §5 networks); the validation
-    ladder of DESIGN.md, stage 3; issue 7.
+    ladder (docs/model_decisions.md), stage 3.
 
 Method
     1. Suspension: ``data/suspension/multileaf_rig.json`` (the multileaf spring of ``data/springs/multileaf.json``

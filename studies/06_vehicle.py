@@ -7,7 +7,7 @@ Question
     leaf stress; does it run 20 s of road at >= 200x real time with compiled EPLS (50x continuous)?
 
 Source
-    DESIGN.md validation ladder, stage 4; issues 7 and 15; ISO 8608, ISO 2631-1 (Wk), ASTM
+    Validation ladder (docs/model_decisions.md), stage 4; ISO 8608, ISO 2631-1 (Wk), ASTM
     E1049-85 (rainflow); Bereś 1987 (tyre enveloping); Gomes et al. 2025 (51CrV4 S-N line).
 
 Method

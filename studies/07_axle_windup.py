@@ -7,7 +7,7 @@ Question
     60 km/h and a 0.2 g launch, with the springs' hysteresis, and what do the hangers carry?
 
 Source
-    Issue 15 (build 4); the seed's EPLS law (``exleaf.descriptions.windup``); the leaf-stack rig
+    Wind-up cases of the vehicle rung; the seed's EPLS law (``exleaf.descriptions.windup``); the leaf-stack rig
     (``exleaf.exudyn.leafstack``) turned at its clamp as the reference.
 
 Method
@@ -148,7 +148,7 @@ NRMSE over the check's history (the cases' peak torques one after the other, ram
 down), against each leaf-stack channel's range; the simplified model gets the torque and
 the vertical seat force the stack measured.
 
-Target (issue 15): the simplified model within 10 % NRMSE of the leaf stack on the
+Target: the simplified model within 10 % NRMSE of the leaf stack on the
 longitudinal hanger forces under seat torque.
 
 {verdict(m)}

@@ -1,6 +1,6 @@
 """Experiments: one function per rung of the validation ladder, shared by studies and campaigns.
 
-Layer 3 of DESIGN.md ("Layout"): above the pure core and the Exudyn adapter, below the faces
+Layer 3 of ``docs/architecture.md``: above the pure core and the Exudyn adapter, below the faces
 (CLI, campaigns, studies, reports).  An experiment computes; it draws no figure, writes no
 file and prints nothing.  The studies (``studies/NN_*.py``) are thin pages around one
 ``run`` call; the campaign stages (``exleaf campaign stages``) call ``stage``.

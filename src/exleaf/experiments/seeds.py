@@ -7,7 +7,7 @@ are what ``seed_spread.png`` draws (:func:`exleaf.studykit.figures.seed_spread_f
 
 from __future__ import annotations
 
-#: NRMSE every seed of a network must reach on the unseen record (issue 16).
+#: NRMSE every seed of a network must reach on the unseen record (``docs/model_decisions.md``, validation targets).
 TARGET_NRMSE = 0.03
 
 

@@ -65,7 +65,7 @@ BAND_CUT = (0.011, 1.0)
 #: Wöhler exponent of the damage-equivalent loads.
 WOHLER = 5.0
 #: Real-time factor targets of the compiled EPLS connectors on 20 s of class B road at 20 m/s
-#: (issue 15: fixed length; issue 13: continuous length).
+#: (fixed and continuous length; ``docs/model_decisions.md``, validation targets).
 RTF_TARGETS = {"epls/compiled": 200.0, "epls_variable/compiled": 50.0}
 RTF_ROAD = "ISO-B 20 m/s"
 #: Road of the step-size check (compiled EPLS at h and h / 2).

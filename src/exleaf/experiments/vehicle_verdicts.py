@@ -41,7 +41,7 @@ def vehicle_verdicts(m: dict) -> list[str]:
     st = m["stress"]
     static = {axle: st[axle]["static"] / 1e6 for axle in st}
     peak = {axle: st[axle]["peak"] / 1e6 for axle in st}
-    lines.append(f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa (issue 15): "
+    lines.append(f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa: "
                  + ", ".join(f"{a} {v:.0f} MPa" for a, v in static.items())
                  + f" → {_verdict(max(static.values()) <= STATIC_LIMIT / 1e6)}")
     lines.append(f"peak leaf stress over every road and connector at most {PEAK_LIMIT / 1e6:.0f} MPa: "

@@ -1,4 +1,4 @@
-"""Axle wind-up (vehicle rung, issue 15): brake and traction cases on the vehicle's springs, and
+"""Axle wind-up (vehicle rung): brake and traction cases on the vehicle's springs, and
 the simplified wind-up model against the leaf stack under the same seat torque.
 
 Each axle's spring gets a wind-up law (:class:`exleaf.descriptions.windup.HalfSpringWindup`: its identified

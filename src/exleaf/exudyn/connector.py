@@ -1,7 +1,7 @@
 """Leaf-spring connectors for Exudyn: any exleaf force law between two markers or bodies.
 
-How history is kept (``EXUDYN_NOTES.md`` §2)
----------------------------------------------
+How history is kept (docs/exudyn_adapter.md)
+--------------------------------------------
 Each spring owns a ``NodeGenericData`` holding its law state.  Exudyn copies the whole system
 state, data coordinates included, to ``StartOfStep`` when a step begins and resets it when a
 step is rejected.  The force user function evaluates ``law.force(x, state_StartOfStep, t)`` and

@@ -333,7 +333,7 @@ def _static_settings(n_steps: int, duration: float):
     ss.staticSolver.adaptiveStep = True
     ss.staticSolver.minimumStepSize = 1e-4 * float(duration) / max(n_steps, 1)
     # the numerical Jacobian of the Python contact functions has a noise floor near 1e-8
-    # relative: tighter tolerances stall Newton there (EXUDYN_NOTES §7)
+    # relative: tighter tolerances stall Newton there (docs/exudyn_adapter.md, "The leaf stack")
     ss.staticSolver.newton.relativeTolerance = 1e-6
     ss.staticSolver.newton.absoluteTolerance = 1.0
     ss.staticSolver.adaptiveStepRecoveryIterations = 25

@@ -83,7 +83,7 @@ def station_kinematics(q):
     Returns
     -------
     tuple
-        (tau_lower, |r'_lower|, tau_upper, |r'_upper|) unit tangents and slope lengths.
+        ``(tau_lower, |r'_lower|, tau_upper, |r'_upper|)`` unit tangents and slope lengths.
     """
     l1 = math.hypot(q[2], q[3])
     l2 = math.hypot(q[6], q[7])

@@ -56,7 +56,7 @@ def robust_std(r) -> float:
 
 
 def order_spreads(y, max_order: int = MAX_ORDER) -> np.ndarray:
-    """``s_p`` for ``p = 1 .. max_order`` (the module docstring), in the units of ``y``.
+    """``s_p`` for ``p`` from 1 to ``max_order`` (the module docstring), in the units of ``y``.
 
     Orders above a third of the samples, or leaving fewer than eight differences, are omitted
     (their few differences would scatter).

@@ -107,7 +107,7 @@ A leaf stack is stiffer near the seat.  Given ``EI(s)`` the same two beams are i
 numerically (:func:`beam_gains`); :func:`layered_bending_stiffness` gives the stack's ``EI(s)``
 with the leaves sliding freely on each other, and :func:`geometry_for_spring` builds the
 geometry of a spring described by :mod:`exleaf.geometry.stack` either as built (clamped seat, layered
-``EI``) or with DESIGN.md's formulas as written (pinned seat, uniform ``EI``).  The spans used in
+``EI``) or with the end-slope formulas as written (pinned seat, uniform ``EI``).  The spans used in
 the gains are the free-state ones throughout (linear theory).
 
 Hanger forces
@@ -403,7 +403,7 @@ class HangerGeometry:
         Radius ρ [m] of the free main leaf's arc, apex at the seat; ``None``: straight.
     seat : {"pinned", "clamped"}
         Seat boundary condition of the beam model (module notes): ``pinned`` is the beam of
-        Eq. 3.6 and DESIGN.md's end-slope formulas; ``clamped`` holds the slope over the clamp.
+        Eq. 3.6 and the end-slope formulas (``docs/model_decisions.md``); ``clamped`` holds the slope over the clamp.
     clamp_half_length : float
         Half the clamped length c [m] (``clamped`` seat only), ``0 <= c < min(a, b)``.
     bending_stiffness : callable, optional
@@ -938,7 +938,7 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack",
         the nip's preload of the free shape (:func:`nip_preload`), if they touch only at their
         tips (``contact == "tip"``), :func:`tip_coupled_response` (its nip preload is not
         modelled: the free shape is the built arc); ``layered``: the layered ``EI(s)`` and nip
-        preload whatever the contact; ``design``: DESIGN.md's formulas as written, a pinned
+        preload whatever the contact; ``design``: the end-slope formulas as written, a pinned
         seat, uniform ``EI`` and the built arc.
     vertical_share : float, optional
         A measured front share of the vertical seat force (:class:`HangerGeometry`).

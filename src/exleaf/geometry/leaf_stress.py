@@ -39,7 +39,7 @@ counted by rainflow (:func:`exleaf.analysis.ride.rainflow_cycles`) and summed by
 Limits
 ------
 :data:`STATIC_LIMIT` and :data:`PEAK_LIMIT` (600 and 1000 MPa) are the design limits of
-issue 15 for the static and the largest stress over the roads; beyond them
+the vehicle rung (``docs/model_decisions.md``) for the static and the largest stress over the roads; beyond them
 :func:`stress_summary` adds a warning.
 """
 
@@ -54,7 +54,7 @@ from ..errors import ExleafError
 from .hanger import layered_bending_stiffness
 from ..analysis.ride import rainflow_cycles
 
-#: Design limits [Pa]: the static stress and the largest stress over the roads (issue 15).
+#: Design limits [Pa]: the static stress and the largest stress over the roads.
 STATIC_LIMIT = 600e6
 PEAK_LIMIT = 1000e6
 

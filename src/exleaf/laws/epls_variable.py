@@ -1,6 +1,6 @@
 r"""EPLS with a loaded length that changes continuously as the spring deflects.
 
-The proposal of ``DESIGN.md`` ("Loaded length"), to be tested against the high-fidelity
+The proposal of ``docs/model_decisions.md`` ("Continuous loaded length"), to be tested against the high-fidelity
 leaf-stack rig, not a fact.  On curved hangers the spans ``a(x)``, ``b(x)`` follow the seat
 deflection ``x`` (:mod:`exleaf.geometry.hanger`).  For a beam whose spans depend on its deflection the
 secant relation ``F = k(a, b)·x`` holds at each configuration, so with the stiffness ratio of

@@ -24,7 +24,7 @@ from ...fit.training import Record
 
 #: EPLS stand-in for the rig records (and the generator of ``exleaf train``'s timing record).
 STAND_IN = EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87,
-                      source="exleaf study 04 stand-in (issue 6)")
+                      source="exleaf study 04 stand-in")
 #: Working range of the stand-in [m].
 STAND_IN_RANGE = (-0.12, -0.02)
 #: Displacement [m] and force [N] noise standard deviations of the stand-in.

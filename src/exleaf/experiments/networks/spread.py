@@ -1,5 +1,5 @@
 """The networks' five-seed spread on a record they never saw, on the study's records and on
-springs kept aside (issue 16).
+springs kept aside.
 
 Every network is trained on the outer loop and signal 1 once per seed of
 :data:`exleaf.fit.training.FIVE_SEEDS` (each seed its restarts) and simulated freely from rest on

@@ -49,7 +49,7 @@ CONNECTORS = ("epls", "epls_variable", "masing", "network", "network2", "linear"
 RATE_VARIANTS = {"outer_0.1Hz": 5.0, "outer_2Hz": 0.25}
 #: Hanger-force NRMSE target of the EPLS connectors on the random record.
 TARGET_NRMSE = 0.05
-#: Seat-force NRMSE target with the chassis free (issue 15).
+#: Seat-force NRMSE target with the chassis free (``docs/model_decisions.md``, validation targets).
 TARGET_FREE_SEAT_NRMSE = 0.04
 #: The continuous-EPLS run with its force split with hanger friction.
 FRICTION_KIND = "epls_variable+friction"

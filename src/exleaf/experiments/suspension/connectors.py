@@ -27,7 +27,7 @@ from ...fit.training import TrainingOptions, seed_spread, train_network
 from ..seeds import spread_case, spread_metrics
 
 #: EPLS model identified for the EPLS connectors, with curved envelopes and the exponential
-#: transition (issue 12: on the stage-3 check they bring the random record's seat force from 2.0 %
+#: transition (on the stage-3 check they bring the random record's seat force from 2.0 %
 #: to 0.4 % NRMSE and every hanger force within 4.1 %).
 MODEL = "elastic-nonlinear"
 FIT = {"envelope": "curve", "transition": "exponential"}
