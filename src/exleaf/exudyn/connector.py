@@ -29,9 +29,8 @@ picked by the sign of ``x``.  So the per-step update is one float, and numba run
 turning points.  Curved envelopes (:mod:`exleaf.envelope`) are written into the expression as
 a balanced ``IfThenElse`` tree over their knots (one comparison per level, exact; the knots
 are kinks of the branch, see below); lift-off is one more ``IfThenElse`` on the sign of ``x``.
-In the bench vehicle (two runs of ``exleaf bench`` with curved rows added) an 8-knot curved
-spring measured 2.2–2.3× native (elastic-linear) and 2.65–2.9× (elastic-nonlinear, either
-transition) against 2.06× and 2.35–2.39× for the seed's lines.
+What the knots cost against the seed's lines is measured by ``exleaf bench`` (the figures and
+how to re-measure them: ``docs/exudyn_adapter.md``, "Measured costs").
 
 The published state changes only in a post-step function (:func:`post_step`), which Exudyn
 calls for accepted steps only: repeated discontinuous iterations and rejected steps never see a
@@ -51,32 +50,29 @@ spring and step it does three things:
 - at a turning point publish the new branch; at a turning point or a kink (where the solid
   line meets the envelope, the start and end of the transition, a knot of a curved envelope) set
   ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
-  Jacobian needs two iterations per step instead of one.  With the signal the bench vehicle
-  needs 1.03 (elastic-linear) and 1.28 (elastic-nonlinear, whose transition stiffness varies)
-  Newton iterations per step.  A new Jacobian costs of the order of one residual per
-  coordinate, so the signal is given only when the last event (of any spring) is at least
-  ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps back: in the four-spring truck on a class B
-  road, where events come every few steps, signalling every event made the compiled connector
-  slower than the Python one (measured on the earlier rigid-body truck: 33–40× real time against
-  98–99× with this rule).
+  Jacobian needs two iterations per step instead of one; with the signal it is back near one
+  (the elastic-nonlinear transition, whose stiffness varies, needs a little more).  A new
+  Jacobian costs of the order of one residual per coordinate, so the signal is given only when
+  the last event (of any spring) is at least ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps
+  back: in the four-spring truck on a class B road, where events come every few steps,
+  signalling every event made the compiled connector slower than the Python one.  Iterations
+  per step and the truck's figures: ``docs/exudyn_adapter.md``, "Measured costs".
 
 A compiled spring's data node holds only its initial state (:func:`sync_leaf_springs` starts
 from it); the committed history is what it published, and :meth:`LeafSpring.state` reads it
-there.  Writing the branch into the data node at every turning point cost about a fifth of
+there.  Writing the branch into the data node at every turning point was a noticeable part of
 the truck's step on a class B road (the data vector is copied whole, and the four springs
 reverse in half of the steps).  At a turning point the post-step function works out the new
 branch once (its coefficients in numba, the kinks ahead from the envelopes' segments
 precomputed as Python floats) and publishes only the coefficients the expression reads (``b``
 and ``d`` for an elastic-linear law).
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
-next, so one Python call per step is needed for an exact history.  What that costs, measured
-in the bench vehicle (``python benchmarks/compiled_connector_cost.py``; CPU time, native spring
-0.97 µs per step): the symbolic function call 0.06 µs, Exudyn calling the post-step function
-0.18 µs, reading the argument 0.22 µs, publishing ``x_prev`` 0.22 µs, the rest of the
-post-step 0.17 µs, the EPLS expression and Jacobian updates 0.11 µs (elastic-linear) or, with
-the extra Newton iterations in the transitions, 0.35 µs (elastic-nonlinear): about 2.0× and
-2.3× native in ``exleaf bench``.  The three calls into Exudyn alone are 0.6 µs, so a design
-with a Python call per step cannot reach 1.5×.
+next, so one Python call per step is needed for an exact history.  Where that step's cost
+goes (the symbolic call, Exudyn calling the post-step function, reading the argument,
+publishing ``x_prev``, the expression and the Jacobian updates) is measured piece by piece by
+``python benchmarks/compiled_connector_cost.py``, and against the native spring by
+``exleaf bench``; the figures, and why the three calls into Exudyn alone keep a design with a
+Python call per step above about 1.5× native: ``docs/exudyn_adapter.md``, "Measured costs".
 
 Networks with one hidden layer (rate-independent and velocity kinds) compile the same way,
 through :mod:`.network_connector`, and the Masing law through :mod:`.masing_connector`.

@@ -24,14 +24,13 @@ The algorithm is the classic ``trainlm`` recipe (seed §5.1, Hagan et al. 1996):
   (:func:`enclosing_band`); its restarts are judged with the band on;
 - held-out records (``validation``) replace the training records as the judge of restarts.
 
-What makes the rate-independent network generalise whatever the seed was measured in
-``benchmarks/network_generalisation.md`` (five seeds, records never trained on, four cases):
-the force band (largest error over the seeds 0.5-49 % -> 0.4-2.0 %).  The reversal tolerance
-that does not take a coarsely sampled signal's curvature for noise changes nothing on the
-redesigned springs' records (on the earlier ones it had lowered the worst errors from 1.4-3.7 %
-to 0.5-1.8 %).  Selecting among restarts on a held-out record instead of training on it did
-worse (245-668 %); a median of three networks did no better (0.4-3.6 %) at three times the
-cost.  :func:`seed_spread` measures such a spread.
+What makes the rate-independent network generalise whatever the seed is measured by
+``python benchmarks/network_generalisation.py`` (five seeds, records never trained on, four
+cases; its table, with the figures, is ``benchmarks/network_generalisation.md``): the force
+band is what does it.  The reversal tolerance that does not take a coarsely sampled signal's
+curvature for noise changes nothing on the current springs' records; selecting among restarts
+on a held-out record instead of training on it does far worse, and a median of three networks
+does no better at three times the cost.  :func:`seed_spread` measures such a spread.
 
 MINPACK needs at least as many residuals as parameters (the weights and one guard parameter,
 see :func:`_lm_run`).  A network with more weights than training samples (the 1-9-1 of the
