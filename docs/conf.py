@@ -9,11 +9,17 @@ Needs the ``docs`` extra (``pip install -e '.[docs]'``).  autodoc imports every 
 Exudyn adapter included, so Exudyn must be installed (it is a dependency of exleaf).
 """
 
-from importlib.metadata import version as _version
+import sys
+from pathlib import Path
+
+# Document the tree these pages sit in, whichever exleaf the environment has installed.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+import exleaf  # noqa: E402
 
 project = "exleaf"
 author = "the exleaf authors"
-release = _version("exleaf")
+release = exleaf.__version__
 version = ".".join(release.split(".")[:2])
 
 extensions = [
