@@ -44,14 +44,12 @@ without it is refused.
 
 What it costs
 -------------
-Measured by ``python benchmarks/masing_connector_cost.py --rounds 5`` (CPU time, best of five
-interleaved rounds, one process): in the quarter vehicle of ``exleaf bench`` 2.7× native (compiled
-EPLS 2.1× elastic-linear, 2.3× elastic-nonlinear; the Python force function 21×), with 1.5 Newton
-iterations per step (the reversal curve's stiffness falls all along a branch); in the truck of
-study 06 on 20 s of class B road 1.35× compiled EPLS (190× real time against 254×; the Python
-force function 4.2×).  There a spring has an event in about one step of six
-(mostly reversals), about 8 µs each: one compiled call (the core law's step, the chains, the
-band's edge) and the vectors that changed.
+The reversal curve's stiffness falls all along a branch, so the compiled Masing spring needs
+more Newton iterations per step than compiled EPLS, and in the truck a spring has an event (mostly
+reversals) every few steps: one compiled call (the core law's step, the chains, the band's
+edge) and the vectors that changed.  Measured by ``python benchmarks/masing_connector_cost.py
+--rounds 5`` (quarter vehicle of ``exleaf bench``) and in study 06 (the truck); the figures and
+how to re-measure them: ``docs/exudyn_adapter.md``, "Measured costs".
 """
 
 from __future__ import annotations
