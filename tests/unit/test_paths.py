@@ -82,3 +82,19 @@ def test_an_installed_package_outside_a_checkout_writes_results_here(elsewhere, 
 def test_an_unknown_shipped_folder_is_refused():
     with pytest.raises(ExleafError, match="not a shipped folder"):
         paths.shipped_dir("results")
+
+
+def test_src_on_the_path_alone_finds_the_checkout_beside_it(tmp_path):
+    """An editable install made before the folders were mapped puts only ``src/`` on the path:
+    ``exleaf.data`` is then no package, and the checkout beside ``src/`` serves."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("EXLEAF_ROOT", "EXLEAF_RESULTS")}
+    env["PYTHONPATH"] = str(ROOT / "src")
+    code = "import exleaf.paths as p; print(p.data_dir()); print(p.studies_dir()); print(p.results_dir())"
+    r = subprocess.run([sys.executable, "-S", "-c", code], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == [str(ROOT / "data"), str(ROOT / "studies"), str(ROOT / "results")]
