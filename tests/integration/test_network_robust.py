@@ -10,7 +10,7 @@ import pytest
 
 from exleaf.experiments.aside import ASIDE_SPRINGS
 from exleaf.errors import ExleafError
-from exleaf.laws.fancher import FancherSpring
+from exleaf.laws.fancher import QuadraticFancher
 from exleaf.laws.network import MLP, ForceBand, TurningPointNetwork, load_network, save_network
 from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.fit.training import (FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band,
@@ -22,7 +22,7 @@ def coarse_aside_records(name, fs=1.0):
     reversal, with 10 um / 50 N sensor noise."""
     params, (lo, hi), _ = ASIDE_SPRINGS[name]
     span = hi - lo
-    law = FancherSpring(params)
+    law = QuadraticFancher(params)
     rng = np.random.default_rng(0)
     signals = (outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
                signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),

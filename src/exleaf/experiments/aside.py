@@ -1,6 +1,6 @@
 """Records kept aside: springs that are *not* EPLS, for checking identification.
 
-Each is a Fancher-type law (:mod:`exleaf.laws.fancher`: exponential transitions, optionally
+Each is a Fancher-type law (:class:`exleaf.laws.fancher.QuadraticFancher`: exponential transitions, optionally
 curved envelopes), sized like the shipped springs.  Identification must carry from the
 outer loop of such a spring to its random-input record; these records are generated with
 fixed seeds, so the check is reproducible.  ``"progressive"`` is a spring whose envelopes
@@ -13,17 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..laws.fancher import FancherParams, FancherSpring
+from ..laws.fancher import QuadraticFancherParams, QuadraticFancher
 from ..analysis.signals import Signal, outer_loop, random_signal
 
 #: name -> (law parameters, working range [m], character)
 ASIDE_SPRINGS = {
-    "multileaf-like": (FancherParams(k_L=1.0e6, k_UL=0.8e6, beta=0.006), (-0.10, -0.02),
+    "multileaf-like": (QuadraticFancherParams(k_L=1.0e6, k_UL=0.8e6, beta=0.006), (-0.10, -0.02),
                        "wide loop, slow transition (decay length 6 mm), straight envelopes"),
-    "parabolic-like": (FancherParams(k_L=0.62e6, k_UL=0.58e6, beta=0.0015, c_L=4e5, c_UL=4e5),
+    "parabolic-like": (QuadraticFancherParams(k_L=0.62e6, k_UL=0.58e6, beta=0.0015, c_L=4e5, c_UL=4e5),
                        (-0.10, -0.02),
                        "narrow loop, fast transition (1.5 mm), envelopes stiffening by ~6 % at -100 mm"),
-    "progressive": (FancherParams(k_L=0.8e6, k_UL=0.7e6, beta=0.004, c_L=2.0e6, c_UL=1.75e6), (-0.10, -0.02),
+    "progressive": (QuadraticFancherParams(k_L=0.8e6, k_UL=0.7e6, beta=0.004, c_L=2.0e6, c_UL=1.75e6), (-0.10, -0.02),
                     "progressive: envelopes stiffening by ~36 % over the stroke, transition 4 mm"),
 }
 
@@ -44,7 +44,7 @@ def aside_record(name: str, signal: str, noise: bool = True, seed: int = 0, fs: 
         sig = random_signal(x_min, x_max, duration=200.0, fs=fs, seed=seed + 7)
     else:
         raise ValueError(f"aside records exist for 'outer' and 'random', not {signal!r}")
-    F = FancherSpring(params).simulate(sig.displacement)
+    F = QuadraticFancher(params).simulate(sig.displacement)
     if noise:
         rng = np.random.default_rng(seed)
         sig = Signal(sig.time, sig.displacement + rng.normal(0, 1e-5, len(F)), sig.name)

@@ -1,13 +1,14 @@
 """The one way to get a force law: from parameters, from a model dict, or from a model file.
 
 - :func:`make_law`: a parameter object (:class:`~exleaf.params.EPLSParams`,
-  :class:`~exleaf.params.LinearParams` or :class:`~exleaf.laws.masing.MasingParams`) gives its
+  :class:`~exleaf.params.LinearParams`, :class:`~exleaf.laws.masing.MasingParams` or
+  :class:`~exleaf.laws.fancher.FancherParams`) gives its
   law; with a hanger geometry (given, or the
   parameters' own ``continuous_length``) an EPLS spring gets its continuous loaded length
   (:class:`~exleaf.laws.epls_variable.EPLSVariable`, the stiffness ratio from the
   parameters' layout law).
 - :func:`law_from_dict`: a model description as a model file holds it (``model`` key:
-  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing`` or a network kind).
+  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing``, ``fancher`` or a network kind).
 - :func:`load_law`: a model file (``.json``, or ``.npz`` for a network with array weights),
   optionally carried to another hanger layout (Eq. 3.8; physics-based models only).
 
@@ -24,12 +25,13 @@ from ..params import MODELS, EPLSParams, Layout, LinearParams, params_from_dict
 from ..validate import read_json
 from .epls import EPLS
 from .epls_variable import EPLSVariable
+from .fancher import MODEL as FANCHER_MODEL, Fancher, FancherParams
 from .linear import LinearSpring
 from .masing import MODEL as MASING_MODEL, Masing, MasingParams
 from .network import NETWORK_MODELS, load_network, network_from_dict
 
 #: Every ``model`` value a model file may hold.
-MODEL_NAMES = MODELS + (MASING_MODEL,) + NETWORK_MODELS
+MODEL_NAMES = MODELS + (MASING_MODEL, FANCHER_MODEL) + NETWORK_MODELS
 
 
 def make_law(params, geometry=None):
@@ -37,7 +39,7 @@ def make_law(params, geometry=None):
 
     Parameters
     ----------
-    params : EPLSParams, LinearParams or MasingParams
+    params : EPLSParams, LinearParams, MasingParams or FancherParams
     geometry : object with ``spans(x) -> (a, b)``, optional
         Hanger geometry (e.g. :class:`exleaf.geometry.hanger.HangerGeometry`): the EPLS spring's loaded
         length follows the hanger contacts; ``params`` hold at ``params.layout``.  Default:
@@ -45,7 +47,7 @@ def make_law(params, geometry=None):
 
     Returns
     -------
-    EPLS, EPLSVariable, LinearSpring or Masing
+    EPLS, EPLSVariable, LinearSpring, Masing or Fancher
     """
     if geometry is None and isinstance(params, EPLSParams) and params.continuous_length is not None:
         if params.continuous_length.layout != params.layout:
@@ -61,6 +63,8 @@ def make_law(params, geometry=None):
         return LinearSpring(params)
     if isinstance(params, MasingParams):
         return Masing(params)
+    if isinstance(params, FancherParams):
+        return Fancher(params)
     raise TypeError(f"no force law for {type(params).__name__}")
 
 
@@ -80,6 +84,9 @@ def law_from_dict(d: dict, layout: Layout | None = None, base="."):
     if model == MASING_MODEL:   # its reversal curve has no layout law
         _refuse_layout(layout, "a Masing law")
         return Masing(MasingParams.from_dict(d))
+    if model == FANCHER_MODEL:  # tables measured at one layout: no layout law
+        _refuse_layout(layout, "a Fancher law")
+        return Fancher(FancherParams.from_dict(d))
     if model in NETWORK_MODELS:
         _refuse_layout(layout, repr(model))
         return network_from_dict(d)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..aside import ASIDE_SPRINGS
 from ...laws import EPLS
-from ...laws.fancher import FancherSpring
+from ...laws.fancher import QuadraticFancher
 from ...analysis.signals import outer_loop, random_signal, signal1
 from ...fit.training import FIVE_SEEDS, Record, seed_spread
 from ..seeds import spread_case, spread_metrics
@@ -44,7 +44,7 @@ def aside_records(name: str, fs: float = ASIDE_RATE) -> dict:
     """
     params, (lo, hi), _ = ASIDE_SPRINGS[name]
     span = hi - lo
-    law = FancherSpring(params)
+    law = QuadraticFancher(params)
     rng = np.random.default_rng(0)
     signals = {"outer": outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
                "signal1": signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),
