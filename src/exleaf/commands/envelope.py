@@ -1,9 +1,11 @@
 """``exleaf envelope CURVES.csv -k K [--model M] [--yield-fraction F] [--transition-length L]
-[--lift-off] [--layout A,B] [--source TEXT] [-o PARAMS.json]``."""
+[--lift-off] [--layout A,B] [--source TEXT] [-o PARAMS.json]`` and
+``exleaf envelope CURVES.csv --model fancher --beta B [--approach closed-form|integrated]``."""
 
 from __future__ import annotations
 
 from ..errors import ExleafError
+from ..laws.fancher import APPROACHES, MODEL as FANCHER_MODEL
 from ..params import EPLS_MODELS, Layout, params_from_dict, params_to_json
 
 COLUMNS = ("displacement", "loading_force", "unloading_force")
@@ -13,12 +15,21 @@ def register(sub) -> None:
     p = sub.add_parser("envelope", help="a parameter file from tabulated loading and unloading curves",
                        description="Turn CURVES.csv (columns displacement, loading_force, unloading_force; "
                                    "SI, compression negative, the origin implied, tension the mirror "
-                                   "image) into an EPLS parameter file with curved envelopes.")
+                                   "image) into an EPLS parameter file with curved envelopes; or, with "
+                                   "--model fancher, into the tabulated exponential law (Fancher et al., SAE "
+                                   "800905: the tables as they are, loading while moving towards compression, "
+                                   "and a decay length --beta).")
     p.add_argument("curves", help="CSV with columns displacement, loading_force, unloading_force")
-    p.add_argument("-k", type=float, required=True,
-                   help="solid-beam stiffness [N/m]: the slope just after a reversal (steeper than every segment)")
-    p.add_argument("--model", choices=EPLS_MODELS,
-                   help="EPLS formulation (default: elastic-nonlinear with --transition-length, else elastic-linear)")
+    p.add_argument("-k", type=float,
+                   help="EPLS: solid-beam stiffness [N/m], the slope just after a reversal (steeper than every "
+                        "segment); required for the EPLS models")
+    p.add_argument("--model", choices=EPLS_MODELS + (FANCHER_MODEL,),
+                   help="EPLS formulation (default: elastic-nonlinear with --transition-length, else elastic-linear), "
+                        "or fancher")
+    p.add_argument("--beta", type=float, help="fancher: decay length [m] of the approach to the table ahead")
+    p.add_argument("--approach", choices=APPROACHES,
+                   help="fancher: Fancher's closed form from the turning point (default) or the decay integrated "
+                        "along the path")
     p.add_argument("--yield-fraction", type=float, help="yield fraction f_y (elastic-nonlinear)")
     p.add_argument("--transition-length", type=float,
                    help="decay length [m] of an exponential transition to the envelope (elastic-nonlinear)")
@@ -33,6 +44,13 @@ def run(args) -> int:
     from ..io import read_record, write_output
 
     df = read_record(args.curves, columns=COLUMNS).sort_values("displacement")
+    if args.model == FANCHER_MODEL:
+        return _fancher(args, df, write_output)
+    for name in ("beta", "approach"):
+        if getattr(args, name) is not None:
+            raise ExleafError(f"--{name} goes with --model fancher")
+    if args.k is None:
+        raise ExleafError("the EPLS models need the solid-beam stiffness -k [N/m]")
     origin = df["displacement"] == 0.0
     if (df.loc[origin, ["loading_force", "unloading_force"]] != 0.0).any(axis=None):
         raise ExleafError(f"{args.curves}: a row at displacement 0 must have zero forces")
@@ -54,4 +72,24 @@ def run(args) -> int:
         layout = Layout.parse(args.layout)
         d["layout"] = {"a": layout.a, "b": layout.b}
     write_output(params_to_json(params_from_dict(d)), args.output)
+    return 0
+
+
+def _fancher(args, df, write_output) -> int:
+    """The Fancher parameter file of the tables (every row, the origin not implied)."""
+    from ..laws.fancher import FancherParams, Table
+
+    extra = [f"-k" if args.k is not None else None, "--yield-fraction" if args.yield_fraction is not None else None,
+             "--transition-length" if args.transition_length is not None else None,
+             "--lift-off" if args.lift_off else None, "--layout" if args.layout else None]
+    extra = [e for e in extra if e]
+    if extra:
+        raise ExleafError(f"{', '.join(extra)} do(es) not apply to --model fancher")
+    if args.beta is None:
+        raise ExleafError("--model fancher needs the decay length --beta [m]")
+    x = df["displacement"].tolist()
+    params = FancherParams(Table(x, df["loading_force"].tolist(), "loading"),
+                           Table(x, df["unloading_force"].tolist(), "unloading"), args.beta,
+                           args.approach or "closed-form", args.source or f"tabulated curves from {args.curves}")
+    write_output(params.to_json(), args.output)
     return 0

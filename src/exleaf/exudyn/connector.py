@@ -79,7 +79,8 @@ the extra Newton iterations in the transitions, 0.35 µs (elastic-nonlinear): ab
 with a Python call per step cannot reach 1.5×.
 
 Networks with one hidden layer (rate-independent and velocity kinds) compile the same way,
-through :mod:`.network_connector`, and the Masing law through :mod:`.masing_connector`.
+through :mod:`.network_connector`, the Masing law through :mod:`.masing_connector` and the
+tabulated exponential law through :mod:`.fancher_connector`.
 
 Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
 installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
@@ -102,6 +103,7 @@ from ..validate import number
 from ..laws.base import is_force_law
 from ..laws.epls import EPLS, NO_TRANSITION, State, branch_coefficients, branch_force, make_state
 from ..laws.epls_variable import XI_RANGE, EPLSVariable
+from .fancher_connector import CompiledFancher, can_compile_fancher
 from .masing_connector import CompiledMasing, can_compile_masing
 from .network_connector import can_compile, compiled_network
 from .symbolic_envelopes import symbolic_envelopes
@@ -248,8 +250,9 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
                         "initial_state(x0, t0) and force(x, state, t)")
     if (markers is None) == (bodies is None):
         raise ExleafError("give either markers=[m0, m1] or bodies=[b0, b1], not both or neither")
-    if compiled and not (isinstance(law, (EPLS, EPLSVariable)) or can_compile(law) or can_compile_masing(law)):
-        raise ExleafError(f"compiled=True needs an EPLS law (fixed or continuous length), a Masing law or a "
+    if compiled and not (isinstance(law, (EPLS, EPLSVariable)) or can_compile(law) or can_compile_masing(law)
+                         or can_compile_fancher(law)):
+        raise ExleafError(f"compiled=True needs an EPLS law (fixed or continuous length), a Masing or Fancher law or a "
                           f"rate-independent or velocity network with one hidden layer, got {getattr(law, 'name', type(law).__name__)}")
     free_length = number("free_length", free_length)
     x0 = number("x0", x0)
@@ -409,6 +412,9 @@ class _Entry:
         elif spring.compiled and can_compile_masing(spring.law):
             self.compiled = CompiledMasing(mbs, spring, s0, self.read_deflection, next(_SYMBOLIC_NAMES), _TURNED,
                                            _KINKED)
+        elif spring.compiled and can_compile_fancher(spring.law):
+            self.compiled = CompiledFancher(mbs, spring, s0, self.read_deflection, next(_SYMBOLIC_NAMES), _TURNED,
+                                            _KINKED)
         elif spring.compiled:
             self.compiled = compiled_network(mbs, spring, s0, self.read_deflection, next(_SYMBOLIC_NAMES),
                                              _TURNED, _KINKED)

@@ -21,7 +21,10 @@ Friction opposes the motion, so the force while loading is the more compressive 
 loading table lies *below* the unloading table, ``E_L(x) <= E_U(x)`` at every ``x`` (in the
 third quadrant ``|E_L| >= |E_U|``).  Both tables hold over the whole range they cover,
 compression and extension alike (no mirror image, as in the tools that use them); beyond
-their ends the end segments are extended.
+the tables' common range (from the lowest knot of either to the highest) both are extended
+with one slope, the mean of their end segments' slopes (:func:`kernel_tables`), so the band keeps
+the width it has at that end: tables taken from a measured loop, which closes at its ends, stay
+closed beyond them instead of crossing.
 
 The two forms of the approach (``approach``)
 --------------------------------------------
@@ -75,7 +78,8 @@ APPROACHES = ("closed-form", "integrated")
 class Table:
     """One monotone force table: displacement knots [m] and forces [N], both strictly increasing.
 
-    Piecewise linear between the knots; beyond the ends the end segments are extended.
+    Piecewise linear between the knots; beyond the ends the end segments are extended (inside a
+    law both tables are extended as :func:`kernel_tables` says).
 
     Attributes
     ----------
@@ -286,6 +290,45 @@ def _simulate(x, s, integrated, beta, xL, FL, sL, xU, FU, sU):
     return out
 
 
+#: How far beyond the tables' range [m] :func:`kernel_tables` puts the knot that starts the
+#: common extension slope (not a kink: the extension runs on beyond it with the same slope).
+_FAR = 1.0
+
+
+def kernel_tables(loading: "Table", unloading: "Table") -> tuple:
+    """``(xL, FL, sL, xU, FU, sU)``: the two tables as the kernels take them, extended beyond
+    their common range ``[x_lo, x_hi]`` with one slope per end (module notes).
+
+    Each table gets knots at ``x_lo`` and ``x_hi`` (its own end segment extended up to there,
+    where it has no knot) and one more ``_FAR`` beyond each, so that its first and last segments
+    have the common slope: the mean of the two tables' end slopes at ``x_lo`` and ``x_hi``.
+    """
+    x_lo = min(loading.displacement[0], unloading.displacement[0])
+    x_hi = max(loading.displacement[-1], unloading.displacement[-1])
+    ends = []
+    for tab in (loading, unloading):
+        _, _, ss = tab.arrays()
+        ends.append((ss[0], ss[-1]))
+    m_lo = 0.5 * (ends[0][0] + ends[1][0])
+    m_hi = 0.5 * (ends[0][1] + ends[1][1])
+    out = []
+    for tab in (loading, unloading):
+        xs, Fs = list(tab.displacement), list(tab.force)
+        if xs[0] > x_lo:
+            xs.insert(0, x_lo)
+            Fs.insert(0, tab(x_lo))
+        if xs[-1] < x_hi:
+            xs.append(x_hi)
+            Fs.append(tab(x_hi))
+        xs = [x_lo - _FAR] + xs + [x_hi + _FAR]
+        Fs = [Fs[0] - m_lo * _FAR] + Fs + [Fs[-1] + m_hi * _FAR]
+        x, F = np.asarray(xs, dtype=float), np.asarray(Fs, dtype=float)
+        s = np.diff(F) / np.diff(x)
+        s[0], s[-1] = m_lo, m_hi        # exactly (not rounded through the far knots)
+        out += [x, F, s]
+    return tuple(out)
+
+
 # -- parameters ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FancherParams:
@@ -333,13 +376,6 @@ class FancherParams:
                                   "one (compression negative)")
         if not any(L(x) < U(x) for x in knots):
             raise ExleafError("loading and unloading tables coincide: a Fancher law needs a band")
-        (_, _, sL), (_, _, sU) = L.arrays(), U.arrays()
-        if sL[0] < sU[0]:
-            raise ExleafError("loading table crosses the unloading one below the tables' range (its first segment, "
-                              f"extended, is flatter: {sL[0]:.6g} vs {sU[0]:.6g} N/m)")
-        if sL[-1] > sU[-1]:
-            raise ExleafError("loading table crosses the unloading one above the tables' range (its last segment, "
-                              f"extended, is steeper: {sL[-1]:.6g} vs {sU[-1]:.6g} N/m)")
 
     @classmethod
     def from_dict(cls, d: dict) -> "FancherParams":
@@ -403,8 +439,7 @@ class Fancher(ForceLaw):
         if not isinstance(params, FancherParams):
             raise ExleafError("a Fancher law needs FancherParams")
         self.params = params
-        xL, FL, sL = params.loading.arrays()
-        xU, FU, sU = params.unloading.arrays()
+        xL, FL, sL, xU, FU, sU = kernel_tables(params.loading, params.unloading)
         #: the numba kernels' law arguments: integrated?, β and the two tables' (x, F, s)
         self.kernel_args = (params.approach == "integrated", params.beta, xL, FL, sL, xU, FU, sU)
 
@@ -413,13 +448,17 @@ class Fancher(ForceLaw):
         return self.params.approach == "integrated"
 
     def envelopes(self, x):
-        """``(E_L(x), E_U(x))`` [N], the loading and unloading tables at ``x`` [m]."""
-        return self.params.loading(x), self.params.unloading(x)
+        """``(E_L(x), E_U(x))`` [N], the loading and unloading tables at ``x`` [m] (extended
+        beyond their range as the law extends them)."""
+        x1 = np.atleast_1d(np.asarray(x, dtype=float))
+        _, _, xL, FL, sL, xU, FU, sU = self.kernel_args
+        lo, hi = table_values(x1, xL, FL, sL), table_values(x1, xU, FU, sU)
+        return (lo, hi) if np.ndim(x) else (float(lo[0]), float(hi[0]))
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         """At rest at ``x0`` on the loading table, as if just loaded there (``d = −1``)."""
         x0 = float(x0)
-        F0 = self.params.loading(x0)
+        F0 = self.envelopes(x0)[0]
         return np.array([x0, F0, x0, F0, -1.0])
 
     def force(self, x: float, state, t: float = 0.0):
