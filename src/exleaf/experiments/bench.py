@@ -20,6 +20,8 @@ from __future__ import annotations
 import functools
 from typing import Callable, TypeVar
 
+import numpy as np
+
 from ..errors import ExleafError
 from ..exudyn.bench_model import QuarterVehicle, SolveTiming, add_native_spring, time_quarter_vehicle
 from ..exudyn.connector import add_leaf_spring
@@ -33,6 +35,19 @@ BENCH_PARAMS = {
     for model in ("elastic-linear", "elastic-nonlinear")
 }
 NATIVE = "native-linear"
+
+
+def bench_fancher(approach: str):
+    """The benchmark spring as a tabulated exponential law (:mod:`exleaf.laws.fancher`): the EPLS
+    bench spring's envelopes ``k_L·x`` and ``k_UL·x`` as 8-knot tables over 0..-120 mm, decay
+    length 4 mm."""
+    from ..laws.fancher import Fancher, FancherParams, Table
+
+    p = BENCH_PARAMS["elastic-linear"]
+    x = tuple(float(v) for v in np.linspace(-0.12, 0.0, 8))
+    return Fancher(FancherParams(Table(x, tuple(p.k_L * v for v in x), "loading"),
+                                 Table(x, tuple(p.k_UL * v for v in x), "unloading"), 0.004, approach,
+                                 "exleaf bench: the EPLS bench spring's lines as tables"))
 
 #: name -> builder(mbs, m_axle, m_chassis, x0) -> spring
 VARIANTS: dict[str, Callable] = {}
@@ -60,6 +75,12 @@ def _epls(model: str, compiled: bool):
     def build(mbs, m_axle, m_chassis, x0):
         return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0,
                                compiled=compiled)
+    return build
+
+
+def _fancher(approach: str, compiled: bool):
+    def build(mbs, m_axle, m_chassis, x0):
+        return add_leaf_spring(mbs, bench_fancher(approach), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
     return build
 
 
@@ -91,6 +112,9 @@ register_variant("epls-elastic-nonlinear", _epls("elastic-nonlinear", compiled=T
 # reference rows, run by name: the Python force function
 register_variant("epls-elastic-linear-python", _epls("elastic-linear", compiled=False), default=False)
 register_variant("epls-elastic-nonlinear-python", _epls("elastic-nonlinear", compiled=False), default=False)
+register_variant("fancher-closed-form", _fancher("closed-form", compiled=True))
+register_variant("fancher-integrated", _fancher("integrated", compiled=True))
+register_variant("fancher-closed-form-python", _fancher("closed-form", compiled=False), default=False)
 register_variant("nn-velocity-2-15-1", _network("velocity", compiled=True))
 register_variant("nn-velocity-2-15-1-python", _network("velocity"), default=False)
 register_variant("nn-rate-independent-3-15-1", _network("rate-independent", compiled=True))
