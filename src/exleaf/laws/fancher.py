@@ -297,32 +297,31 @@ _FAR = 1.0
 
 def kernel_tables(loading: "Table", unloading: "Table") -> tuple:
     """``(xL, FL, sL, xU, FU, sU)``: the two tables as the kernels take them, extended beyond
-    their common range ``[x_lo, x_hi]`` with one slope per end (module notes).
+    their common range ``[x_lo, x_hi]`` with one slope per end (module notes; :func:`kernel_arrays`)."""
+    return kernel_arrays(np.asarray(loading.displacement, dtype=float), np.asarray(loading.force, dtype=float),
+                         np.asarray(unloading.displacement, dtype=float), np.asarray(unloading.force, dtype=float))
+
+
+def kernel_arrays(xL, FL, xU, FU) -> tuple:
+    """:func:`kernel_tables` of knot arrays (checked tables; the identification's fast path).
 
     Each table gets knots at ``x_lo`` and ``x_hi`` (its own end segment extended up to there,
     where it has no knot) and one more ``_FAR`` beyond each, so that its first and last segments
     have the common slope: the mean of the two tables' end slopes at ``x_lo`` and ``x_hi``.
     """
-    x_lo = min(loading.displacement[0], unloading.displacement[0])
-    x_hi = max(loading.displacement[-1], unloading.displacement[-1])
-    ends = []
-    for tab in (loading, unloading):
-        _, _, ss = tab.arrays()
-        ends.append((ss[0], ss[-1]))
-    m_lo = 0.5 * (ends[0][0] + ends[1][0])
-    m_hi = 0.5 * (ends[0][1] + ends[1][1])
+    x_lo, x_hi = min(xL[0], xU[0]), max(xL[-1], xU[-1])
+    m_lo = 0.5 * ((FL[1] - FL[0]) / (xL[1] - xL[0]) + (FU[1] - FU[0]) / (xU[1] - xU[0]))
+    m_hi = 0.5 * ((FL[-1] - FL[-2]) / (xL[-1] - xL[-2]) + (FU[-1] - FU[-2]) / (xU[-1] - xU[-2]))
     out = []
-    for tab in (loading, unloading):
-        xs, Fs = list(tab.displacement), list(tab.force)
+    for xs, Fs in ((xL, FL), (xU, FU)):
         if xs[0] > x_lo:
-            xs.insert(0, x_lo)
-            Fs.insert(0, tab(x_lo))
+            s0 = (Fs[1] - Fs[0]) / (xs[1] - xs[0])
+            xs, Fs = np.insert(xs, 0, x_lo), np.insert(Fs, 0, Fs[0] + s0 * (x_lo - xs[0]))
         if xs[-1] < x_hi:
-            xs.append(x_hi)
-            Fs.append(tab(x_hi))
-        xs = [x_lo - _FAR] + xs + [x_hi + _FAR]
-        Fs = [Fs[0] - m_lo * _FAR] + Fs + [Fs[-1] + m_hi * _FAR]
-        x, F = np.asarray(xs, dtype=float), np.asarray(Fs, dtype=float)
+            s1 = (Fs[-1] - Fs[-2]) / (xs[-1] - xs[-2])
+            xs, Fs = np.append(xs, x_hi), np.append(Fs, Fs[-1] + s1 * (x_hi - xs[-1]))
+        x = np.concatenate(([x_lo - _FAR], xs, [x_hi + _FAR]))
+        F = np.concatenate(([Fs[0] - m_lo * _FAR], Fs, [Fs[-1] + m_hi * _FAR]))
         s = np.diff(F) / np.diff(x)
         s[0], s[-1] = m_lo, m_hi        # exactly (not rounded through the far knots)
         out += [x, F, s]
