@@ -1,6 +1,7 @@
 """``exleaf identify RECORD.csv [MORE.csv ...] --model MODEL [--envelope line|curve]
 [--transition linear|exponential] [--layout A,B | --layouts A1,B1 A2,B2 ...] [--layout-law KIND]
-[--clamp-length M] [--leaf-half-lengths M ...] [--taper TC,TE,S1] [-o PARAMS.json] [--report REPORT.json]``."""
+[--clamp-length M] [--leaf-half-lengths M ...] [--taper TC,TE,S1] [-o PARAMS.json] [--report REPORT.json]``
+and ``exleaf identify RECORD.csv --model fancher [--approach closed-form|integrated] [--knots N]``."""
 
 from __future__ import annotations
 
@@ -21,11 +22,17 @@ def register(sub) -> None:
     p.add_argument("record", nargs="+",
                    help="CSV(s) with columns time, displacement, force; the first is identified, the others "
                         "(with --layouts) calibrate a layout law")
-    p.add_argument("--model", choices=EPLS_MODELS, required=True, help="EPLS formulation")
+    p.add_argument("--model", choices=EPLS_MODELS + ("fancher",), required=True,
+                   help="EPLS formulation, or fancher: the tabulated exponential law (loading and unloading "
+                        "tables and a decay length; Fancher et al., SAE 800905)")
+    p.add_argument("--approach", choices=("closed-form", "integrated"),
+                   help="fancher: Fancher's closed form from the turning point (default) or the decay integrated "
+                        "along the path")
     p.add_argument("--envelope", choices=ENVELOPES, default="line",
                    help="lines through the origin (the seed's, default) or monotone curves")
-    p.add_argument("--knots", type=int, default=DEFAULT_KNOTS,
-                   help=f"knots of a curved envelope over the record's range (default {DEFAULT_KNOTS})")
+    p.add_argument("--knots", type=int,
+                   help=f"knots of a curved envelope over the record's range (default {DEFAULT_KNOTS}; "
+                        f"fancher: knots per table, default 12)")
     p.add_argument("--transition", choices=TRANSITIONS, default="linear",
                    help="elastic-nonlinear transition after yield: linear stiffness ramp (default) "
                         "or exponential approach (one length)")
@@ -44,6 +51,10 @@ def run(args) -> int:
     from ..fit.identify import identify
     from ..io import atomic_write_text, read_record, write_output
 
+    if args.model == "fancher":
+        return _fancher(args)
+    if args.approach is not None:
+        raise ExleafError("--approach goes with --model fancher")
     path, layout = record_layouts(args)[0]
     if args.layout:
         if args.layouts:
@@ -53,11 +64,39 @@ def run(args) -> int:
     params, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
                               model=args.model, layout=layout, refine=not args.no_refine,
                               source=f"identified by exleaf from {path}", envelope=args.envelope,
-                              transition=args.transition, knots=args.knots)
+                              transition=args.transition,
+                              knots=DEFAULT_KNOTS if args.knots is None else args.knots)
     params = apply_layout_law(args, params)
     if args.report:
         atomic_write_text(args.report, report.report_json())
     write_output(params_to_json(params, extra={"fit": report.to_dict()}), args.output)
+    if not args.quiet:
+        print(report.summary(), file=sys.stderr)
+    return 0
+
+
+def _fancher(args) -> int:
+    """``--model fancher``: the tables and decay length (:func:`exleaf.fit.fancher.identify_fancher`)."""
+    from ..fit.fancher import DEFAULT_KNOTS as FANCHER_KNOTS, identify_fancher
+    from ..io import atomic_write_text, read_record, write_output
+
+    given = [name for name, on in (("--envelope", args.envelope != "line"), ("--transition", args.transition != "linear"),
+                                   ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
+                                   ("--layout-law", bool(getattr(args, "layout_law", None))))
+             if on]
+    if given:
+        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model fancher")
+    if len(args.record) > 1:
+        raise ExleafError("--model fancher identifies one record")
+    path = args.record[0]
+    df = read_record(path)
+    params, report = identify_fancher(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
+                                      approach=args.approach or "closed-form",
+                                      knots=FANCHER_KNOTS if args.knots is None else args.knots,
+                                      refine=not args.no_refine, source=f"identified by exleaf from {path}")
+    if args.report:
+        atomic_write_text(args.report, report.report_json())
+    write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
     if not args.quiet:
         print(report.summary(), file=sys.stderr)
     return 0

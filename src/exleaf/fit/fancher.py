@@ -43,7 +43,7 @@ from .noise import bounded_by_residual, monotone_path, noise_std
 from .report import FitReport, standard_errors
 
 #: Knots per table unless told otherwise.
-DEFAULT_KNOTS = 10
+DEFAULT_KNOTS = 12
 #: Start values of ``β`` as fractions of the record's displacement span.
 BETA_STARTS = (0.005, 0.02, 0.06)
 #: Weight of the band's smoothness (module notes, step 4): the second differences of the gap
