@@ -48,7 +48,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..fit.identify import identify
+    from ..fit.identify import DEFAULT_KNOTS, identify
     from ..io import atomic_write_text, read_record, write_output
 
     if args.model == "fancher":

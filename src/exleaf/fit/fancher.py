@@ -46,6 +46,8 @@ from .report import FitReport, standard_errors
 DEFAULT_KNOTS = 12
 #: Start values of ``β`` as fractions of the record's displacement span.
 BETA_STARTS = (0.005, 0.02, 0.06)
+#: Samples of each chunk the noise of a long record is estimated on (:func:`chunked_noise_std`).
+NOISE_CHUNK = 20_000
 #: Weight of the band's smoothness (module notes, step 4): the second differences of the gap
 #: between the tables, each counted as often as a knot interval holds samples.
 GAP_SMOOTHING = 1.0
@@ -155,6 +157,36 @@ class Coordinates:
         return [name for name, hit in zip(names, near) if hit]
 
 
+def chunked_noise_std(y, chunk: int = NOISE_CHUNK, chunks: int = 4) -> float:
+    """:func:`exleaf.fit.noise.noise_std` of a long record from a few contiguous chunks spread
+    over it (the median of their estimates): white noise is the same in every chunk, and the
+    estimator's cost grows with the samples times the difference orders."""
+    y = np.asarray(y, dtype=float)
+    if y.size <= chunks * chunk:
+        return noise_std(y)
+    starts = np.linspace(0, y.size - chunk, chunks).astype(int)
+    return float(np.median([noise_std(y[a:a + chunk]) for a in starts]))
+
+
+def oversampling(x, sigma_x: float, most: int) -> int:
+    """Samples per block over which an oversampled record can be averaged: how many samples
+    the displacement takes to move by its noise (``σ_x`` [m]) at its median speed, at most
+    ``most`` and at least 1.
+
+    Averaging ``k`` samples divides the noise by ``sqrt(k)``; on a record logged far faster than
+    it moves (an outer loop at kHz rates), the noise otherwise makes the path near each reversal
+    a long flat stretch whose end the monotone path puts a few noise deviations too far, and the
+    exponential approach starts from there.
+    """
+    x = np.asarray(x, dtype=float)
+    lag = max(1, x.size // 2000)
+    moves = np.abs(x[lag:] - x[:-lag])
+    speed = max(float(np.median(moves)) - math.sqrt(2.0) * sigma_x, 0.0) / lag    # [m per sample]
+    if speed <= 0.0:
+        return max(1, int(most))
+    return int(max(1, min(most, math.floor(sigma_x / speed))))
+
+
 def _path_reversals(path) -> np.ndarray:
     """Indices of every sample where the path's direction changes (its extremes)."""
     dx = np.diff(path)
@@ -189,12 +221,12 @@ def _start_tables(path, F, knots, span):
     x1, F1 = path[1:], F[1:]
     direction = np.sign(dx)
     # distance travelled since the last reversal, per sample
-    u = np.zeros(x1.size)
-    last_x, last_d = path[0], 0.0
-    for j in range(x1.size):
-        if direction[j] != 0.0 and direction[j] != last_d:
-            last_x, last_d = path[j], direction[j]
-        u[j] = abs(x1[j] - last_x)
+    moving = np.flatnonzero(direction != 0.0)
+    starts = moving[np.flatnonzero(np.diff(np.concatenate(([0.0], direction[moving]))) != 0.0)]
+    last = np.zeros(x1.size, dtype=int)
+    last[starts] = starts
+    last = np.maximum.accumulate(last)
+    u = np.abs(x1 - path[last])
     out = []
     for d in (-1.0, 1.0):
         moving = direction == d
@@ -300,6 +332,20 @@ class _Problem:
         return z, cost
 
 
+def _standard_errors(problem, z) -> dict:
+    """:func:`exleaf.fit.report.standard_errors` of the fit, through the ``p × p`` factor ``R`` of
+    the Jacobian (``RᵀR = JᵀJ``, by ``einsum`` and an eigendecomposition; the SVD of the thin
+    Jacobian is what a threaded BLAS makes slow) and the residual scaled so that the
+    estimator's ``Σr²/(n − p)`` stays that of the whole residual."""
+    r = problem.residual(z)
+    J = problem.jacobian(z, r)
+    n, p = J.shape
+    w, V = np.linalg.eigh(np.einsum("ij,ik->jk", J, J))
+    R = np.sqrt(np.clip(w, 0.0, None))[:, None] * V.T
+    scaled = r * math.sqrt(1.0 / max(n - p, 1))
+    return standard_errors(problem.reported, z, R, scaled)
+
+
 def identify_fancher(time, displacement, force, approach: str = "closed-form", knots: int = DEFAULT_KNOTS,
                      refine: bool = True, source: str | None = None):
     """Identify the tabulated exponential law from a record (module notes).
@@ -332,14 +378,22 @@ def identify_fancher(time, displacement, force, approach: str = "closed-form", k
         Unknown option, bad arrays, or a record without a loop.
     """
     x, F = _check(time, displacement, force, approach, knots)
+    n_samples = int(x.size)
     notes: list[str] = []
+    sigma_x, sigma_F = chunked_noise_std(x), chunked_noise_std(F)
+    k = oversampling(x, sigma_x, x.size // FIT_SAMPLES)
+    if k > 1:       # an oversampled record: its block means (the law is rate independent)
+        m = x.size // k
+        x, F = x[:m * k].reshape(m, k).mean(axis=1), F[:m * k].reshape(m, k).mean(axis=1)
+        notes.append(f"oversampled record: fitted and reported on the means of blocks of {k} samples "
+                     f"(displacement noise {sigma_x:.3g} m against {sigma_x / math.sqrt(k):.3g} m)")
+    sigma_path = sigma_x / math.sqrt(k)
     span = float(np.ptp(x))
-    sigma_x, sigma_F = noise_std(x), noise_std(F)
-    path, _ = monotone_path(x, tol=6.0 * sigma_x)
+    path, _ = monotone_path(x, tol=6.0 * sigma_path)
     if np.any(path != x):
-        notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone "
+        notes.append(f"displacement noise {sigma_path:.3g} m: simulated on the displacement made monotone "
                      "between reversals larger than the noise")
-    tps = turning_indices(path, tol=max(8.0 * sigma_x, 0.05 * span))
+    tps = turning_indices(path, tol=max(8.0 * sigma_path, 0.05 * span))
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
     grid = np.linspace(float(np.min(path)), float(np.max(path)), knots)
@@ -370,16 +424,16 @@ def identify_fancher(time, displacement, force, approach: str = "closed-form", k
 
     F_fit = problem.simulate(params, z[-1], x=xs, F0=Fs[0])
     residual = F_fit - Fs
-    errors = standard_errors(problem.reported, z, problem.jacobian(z), problem.residual(z))
+    errors = _standard_errors(problem, z)
     parameters = {name: {"value": value, "std_error": errors[name]} for name, value in coords.reported(theta).items()}
     slopes = np.concatenate([params.loading.arrays()[2], params.unloading.arrays()[2]])
     report = FitReport(
         model="fancher", envelope="table", transition=approach, parameters=parameters,
         nrmse=nrmse(Fs, F_fit), energy_error=energy_error(F, np.concatenate([F[:i0], F_fit]), path),
-        rms_residual=float(np.sqrt(np.mean(residual ** 2))), n_samples=int(x.size),
+        rms_residual=float(np.sqrt(np.mean(residual ** 2))), n_samples=n_samples,
         n_turning_points=int(tps.size), n_major_branches=int(tps.size - 1),
-        noise_displacement=bounded_by_residual(sigma_x, residual, gain=float(np.min(slopes))),
-        noise_force=bounded_by_residual(sigma_F, residual),
+        noise_displacement=bounded_by_residual(sigma_x, residual * math.sqrt(k), gain=float(np.min(slopes))),
+        noise_force=bounded_by_residual(sigma_F, residual * math.sqrt(k)),
         at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes,
         identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
                           "force": [float(np.min(F)), float(np.max(F))]})
