@@ -365,7 +365,8 @@ class FancherParams:
         if self.approach not in APPROACHES:
             raise ExleafError(f"unknown approach {self.approach!r}; known: {', '.join(APPROACHES)}")
         # the difference of two piecewise-linear tables is linear between the union of their
-        # knots: checking the knots and the extended end segments covers every x
+        # knots, and beyond their common range the law extends them parallel (kernel_tables):
+        # checking the knots covers every x
         L, U = self.loading, self.unloading
         knots = sorted(set(L.displacement) | set(U.displacement))
         for x in knots:
