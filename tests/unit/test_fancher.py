@@ -165,3 +165,24 @@ def test_identification_refuses_bad_options_and_records_without_a_loop():
         identify_fancher(t, np.sin(t), np.sin(t), knots=2)
     with pytest.raises(ExleafError, match="no loop"):
         identify_fancher(t, -t, -t * 1e5)
+
+
+def test_a_suspension_description_names_a_fancher_parameter_file(tmp_path):
+    """``spring.params_fancher`` of a suspension (or vehicle) file gives the connector kind
+    ``fancher``; a file of another model there is refused."""
+    from exleaf.descriptions.suspension import connector_law, spring_mount_from_dict
+    from exleaf.paths import data_dir
+    from exleaf.validate import read_json_object
+
+    folder = data_dir() / "suspension"
+    block = read_json_object(folder / "multileaf_rig.json")["spring"]
+    p = FancherParams(LOADING, UNLOADING, 0.004)
+    (tmp_path / "tables.json").write_text(p.to_json())
+    mount = spring_mount_from_dict(dict(block, params_fancher=str(tmp_path / "tables.json")), folder)
+    law = connector_law(mount, "fancher")
+    assert isinstance(law, Fancher) and law.params == p
+    with pytest.raises(ExleafError, match="connector 'fancher' needs Fancher parameters"):
+        connector_law(spring_mount_from_dict(block, folder), "fancher")
+    (tmp_path / "epls.json").write_text(json.dumps({"model": "linear", "k": 1e6}))
+    with pytest.raises(ExleafError, match="must be a Fancher parameter file"):
+        spring_mount_from_dict(dict(block, params_fancher=str(tmp_path / "epls.json")), folder)

@@ -27,6 +27,7 @@ Data file (``data/suspension/*.json``), paths relative to the file
      "spring": {"params": "../params/x.json",            # EPLS parameters (any layout)
                 "params_variable": "../params/y.json",   # optional, for epls_variable
                 "params_masing": "../params/z.json",     # optional, for masing (at the hangers' layout)
+                "params_fancher": "../params/w.json",    # optional, for fancher (tables at the hangers' layout)
                 "linear": {"k": N/m, "c": N*s/m},        # optional baseline
                 "network": "path/to/model.json",          # optional trained network
                 "hangers": "../hangers/x.json" | {...},    # hanger file or inline
@@ -49,13 +50,14 @@ from ..errors import ExleafError
 from ..geometry.hanger import HangerGeometry, geometry_from_dict, hangers_from_value, stack_from_beam
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
+from ..laws.fancher import MODEL as FANCHER_MODEL, FancherParams
 from ..laws.masing import MODEL as MASING_MODEL, MasingParams
 from ..laws.registry import load_law, make_law
 from ..params import EPLSParams, LinearParams, load_params
 from ..validate import check_keys, number, read_json_object
 
 GRAVITY = 9.81
-CONNECTOR_KINDS = ("epls", "epls_variable", "linear", "network", "masing")
+CONNECTOR_KINDS = ("epls", "epls_variable", "linear", "network", "masing", "fancher")
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,10 @@ class SpringMount:
     masing : MasingParams or None
         The Masing law of the connector ``masing`` (``spring.params_masing``:
         :mod:`exleaf.laws.masing`, its band at the hangers' layout); ``None``: no such connector.
+    fancher : FancherParams or None
+        The tabulated exponential law of the connector ``fancher`` (``spring.params_fancher``:
+        :mod:`exleaf.laws.fancher`, tables measured at the hangers' layout); ``None``: no such
+        connector.
     """
 
     params: EPLSParams
@@ -117,6 +123,7 @@ class SpringMount:
     stack: object = None
     params_variable: EPLSParams | None = None
     masing: MasingParams | None = None
+    fancher: FancherParams | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "hanger_friction", HangerFriction.from_value(self.hanger_friction))
@@ -131,8 +138,8 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
 
     Relative paths are resolved against ``base`` (the data file's folder).
     """
-    check_keys(d, {"params", "params_variable", "params_masing", "linear", "network", "hangers", "beam",
-                   "hanger_friction", "note"}, "spring")
+    check_keys(d, {"params", "params_variable", "params_masing", "params_fancher", "linear", "network", "hangers",
+                   "beam", "hanger_friction", "note"}, "spring")
     for key in ("params", "hangers", "beam"):
         if key not in d:
             raise ExleafError(f"spring block needs '{key}'")
@@ -156,7 +163,18 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
         linear = LinearParams(k=d["linear"]["k"], c=d["linear"].get("c", 0.0), layout=hangers.layout,
                               source=d["linear"].get("source", "data file"))
     network = base / d["network"] if "network" in d else None
-    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing)
+    fancher = _fancher_params(base / d["params_fancher"]) if "params_fancher" in d else None
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher)
+
+
+def _fancher_params(path: Path) -> FancherParams:
+    """The Fancher parameter file ``spring.params_fancher`` (its tables hold at the hangers'
+    layout: a table has no layout law to carry it elsewhere)."""
+    d = read_json_object(path, "Fancher parameter file")
+    if d.get("model") != FANCHER_MODEL:
+        raise ExleafError(f"spring.params_fancher must be a Fancher parameter file (model 'fancher'), "
+                          f"{path} holds {d.get('model')!r}")
+    return FancherParams.from_dict(d)
 
 
 def _masing_params(path: Path, layout) -> MasingParams:
@@ -206,12 +224,13 @@ def connector_law(mount: SpringMount, kind: str, params=None):
     Parameters
     ----------
     mount : SpringMount
-    kind : {"epls", "epls_variable", "linear", "network", "masing"}
+    kind : {"epls", "epls_variable", "linear", "network", "masing", "fancher"}
         ``epls``: EPLS at the hangers' free layout (fixed loaded length); ``epls_variable``:
         EPLS whose loaded length follows the hanger contacts (:class:`EPLSVariable`);
         ``linear``: the linear spring-damper; ``network``: the trained network file;
-        ``masing``: the Masing law of ``spring.params_masing``.
-    params : EPLSParams, LinearParams, MasingParams or force law, optional
+        ``masing``: the Masing law of ``spring.params_masing``; ``fancher``: the tabulated
+        exponential law of ``spring.params_fancher``.
+    params : EPLSParams, LinearParams, MasingParams, FancherParams or force law, optional
         Override the data file's parameters (e.g. freshly identified ones); a force law is
         used as it is.
     """
@@ -236,6 +255,11 @@ def connector_law(mount: SpringMount, kind: str, params=None):
         p = mount.masing if params is None else params
         if not isinstance(p, MasingParams):
             raise ExleafError("connector 'masing' needs Masing parameters (spring.params_masing in the data file)")
+        return make_law(p)
+    if kind == "fancher":
+        p = mount.fancher if params is None else params
+        if not isinstance(p, FancherParams):
+            raise ExleafError("connector 'fancher' needs Fancher parameters (spring.params_fancher in the data file)")
         return make_law(p)
     if mount.network is None:
         raise ExleafError("connector 'network' needs spring.network (a trained model file)")
