@@ -35,12 +35,23 @@ written from the published ``x_prev`` the same way.
 What the post-step commits
 --------------------------
 The usual step moves on along the branch short of the next knot of the table ahead: the
-registry's fast path publishes ``x_prev`` alone.  At a knot and at a reversal
+registry's fast path publishes ``x_prev`` alone.  At a knot, where the approach's stiffness has
+changed by :data:`STIFFNESS_CHANGE` since the last event (the exponential's share of ``dF/dx``
+decays along the branch: with the Jacobian left as it was at the reversal, modified Newton needs
+a second iteration in most steps), and at a reversal
 (:meth:`CompiledFancher.commit_event`) the core law's step (:func:`exleaf.laws.fancher.fancher_step`)
 runs on the committed state, and the branch is published again: the integrated form is anchored
 at the committed point (so at most the knots of one step enter the sum), the closed form keeps
 its turning point.  A knot is a kink of the force (the registry's Jacobian flag), a reversal a
 turning point.
+
+What it costs
+-------------
+Measured by ``exleaf bench --steps 50000 --repeats 3`` (CPU time, one process, the bench spring's
+lines as 8-knot tables, decay length 4 mm): closed form 2.41× native, integrated 2.75× (its
+expression carries the knots' terms), beside compiled EPLS 2.16× (elastic-linear) and 2.40×
+(elastic-nonlinear) in the same run; the Python force function 16.6×.  Newton iterations per
+step: 1.19 (closed form) and 1.27 (integrated), 1.9 and 1.6 before the stiffness events.
 """
 
 from __future__ import annotations
@@ -54,6 +65,10 @@ from .network_connector import CompiledSpring
 
 #: Farther than any deflection [m] (no knot ahead).
 _FAR = 1e30
+#: Relative change of the tangent stiffness along the exponential approach that counts as a
+#: kink (the registry's Jacobian flag), as for the compiled networks
+#: (:data:`exleaf.exudyn.network_connector.STIFFNESS_CHANGE`).
+STIFFNESS_CHANGE = 0.02
 
 
 def can_compile_fancher(law) -> bool:
@@ -217,7 +232,16 @@ class CompiledFancher(CompiledSpring):
     def _move(self, x: float) -> None:
         d = self._d
         self.hot[0] = d * x
-        self.hot[2] = float(_next_knot(x, d, self._table(d)[0]))
+        xs, _, ss = self._table(d)
+        event = self._knot = float(_next_knot(x, d, xs))
+        # where the approach's stiffness has changed by STIFFNESS_CHANGE: an event too
+        beta = self._beta
+        transient = self._G / beta * np.exp(-d * (x - self._x_a) / beta)       # its share of dF/dx, times -d
+        stiffness = abs(float(ss[segment_ahead(x, d, xs)]) - d * transient)
+        drop = STIFFNESS_CHANGE * stiffness
+        if abs(transient) > drop > 0.0:
+            event = min(event, d * x - beta * np.log1p(-drop / abs(transient)))
+        self.hot[2] = event
         self.set_x_prev(x)
 
     # -- committing -------------------------------------------------------------------------------
@@ -237,14 +261,15 @@ class CompiledFancher(CompiledSpring):
     def commit_event(self, x: float, ahead: float) -> int:
         """Commit ``x`` (``ahead = d·x``) when it did not simply move on short of the next knot.
 
-        The core law's step from the committed state; at a knot passed the integrated form is
+        The core law's step from the committed state; past a knot the integrated form is
         anchored again at ``x`` (the closed form keeps its turning point), at a reversal the
-        branch leaving the turning point is published.
+        branch leaving the turning point is published; at a change of stiffness only ``x_prev``.
 
         Returns
         -------
         int
-            The turning-point flag at a reversal, the kink flag at a knot, else 0.
+            The turning-point flag at a reversal, the kink flag at a knot or a change of the
+            approach's stiffness, else 0.
         """
         hot = self.hot
         if ahead == hot[0]:
@@ -253,7 +278,7 @@ class CompiledFancher(CompiledSpring):
         F = fancher_step(x, s, *self._args)
         turned = s[4] != self._d
         self._tp = (float(s[2]), float(s[3]))
-        if turned or self._integrated:
+        if turned or (self._integrated and ahead >= self._knot):   # the sum holds only a step's knots
             if self._integrated:
                 self._publish_branch(float(s[4]), x, float(F))
             else:
