@@ -135,7 +135,6 @@ def test_tables_are_extended_parallel_beyond_their_range():
     assert (hi[2] - lo[2]) == pytest.approx(4.0e3, rel=1e-9)   # the gap at the deep end, kept
 
 
-@pytest.mark.slow
 def test_identification_from_the_outer_loop_predicts_the_random_records():
     """The trailer spring (a family the identification was not developed on), noisy outer loop,
     25 s at 100 Hz: the random record within 1 % NRMSE and the outer cycle's energy within 5 %."""
