@@ -136,3 +136,31 @@ def test_envelope_refuses_bad_fancher_options_with_one_line(tmp_path, args, mess
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0]
+
+
+@pytest.mark.slow
+def test_a_campaign_runs_a_fancher_model_file(tmp_path):
+    """A campaign names the Fancher parameter file like any model file (``{spring}`` replaced);
+    core and Exudyn engines give the same prediction of the random record."""
+    from exleaf.campaign import run_campaign
+    from exleaf.experiments.trailer import trailer_record
+    from exleaf.fit.fancher import identify_fancher
+
+    (tmp_path / "rec").mkdir()
+    for signal in ("outer", "random"):
+        sig, F, _ = trailer_record(signal, seed=1)
+        pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(
+            tmp_path / "rec" / f"trailer_normal_{signal}.csv", index=False)
+    sig, F, _ = trailer_record("outer")
+    params, _ = identify_fancher(sig.time, sig.displacement, F)
+    (tmp_path / "trailer_fancher.json").write_text(params.to_json())
+    (tmp_path / "c.toml").write_text('[campaign]\nname = "fancher"\nrecords = "rec"\n\n[[runs]]\n'
+                                     'stage = "spring-only"\nengine = ["core", "exudyn"]\nsolver = "static"\n'
+                                     'springs = ["trailer"]\nlayouts = ["normal"]\nsignals = ["random"]\n'
+                                     'models = ["{spring}_fancher.json"]\n')
+    run_campaign(tmp_path / "c.toml", tmp_path / "out", workers=1, progress=False, report=False)
+    runs = pd.read_csv(tmp_path / "out" / "runs.csv")
+    runs = runs[runs["task"] != "identify"] if "task" in runs else runs
+    assert set(runs["model"]) == {"trailer_fancher"} and set(runs["status"]) == {"ok"}
+    assert len(runs) == 2 and runs["nrmse"].max() < 0.01
+    assert abs(runs["nrmse"].iloc[0] - runs["nrmse"].iloc[1]) < 1e-9
