@@ -15,10 +15,12 @@ from .layout_options import add_layout_options, apply_layout_law, record_layouts
 def register(sub) -> None:
     from ..fit.identify import DEFAULT_KNOTS, ENVELOPES
 
-    p = sub.add_parser("identify", help="identify EPLS properties from a measured record",
+    p = sub.add_parser("identify", help="identify EPLS properties (or a Fancher law) from a measured record",
                        description="Identify k, k_L, k_UL (or curved envelopes), the yield fraction and "
                                    "the transition from RECORD.csv (columns time, displacement, force; "
-                                   "SI, compression negative): any record kind, dense or coarse, noisy or not.")
+                                   "SI, compression negative): any record kind, dense or coarse, noisy or not. "
+                                   "With --model fancher: the loading and unloading tables and the decay "
+                                   "length of the tabulated exponential law instead.")
     p.add_argument("record", nargs="+",
                    help="CSV(s) with columns time, displacement, force; the first is identified, the others "
                         "(with --layouts) calibrate a layout law")

@@ -19,7 +19,7 @@ RANGE_MARGIN = 0.05
 
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="force history of a model for a displacement record",
-                       description="Simulate a model file (EPLS, linear or network) on INPUT.csv "
+                       description="Simulate a model file (EPLS, linear, Masing, Fancher or network) on INPUT.csv "
                                    "(columns time, displacement; SI, compression negative). "
                                    f"Writes every column of INPUT plus the prediction as {PREDICTED!r} "
                                    "(a measured force column stays as it is).")

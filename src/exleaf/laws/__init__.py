@@ -1,4 +1,5 @@
-"""Force laws in numpy only: EPLS (both formulations), linear baseline, networks.
+"""Force laws in numpy only: EPLS (both formulations), linear baseline, Masing, the tabulated
+exponential law of Fancher et al. (SAE 800905), networks.
 
 Nothing in this package imports Exudyn.  Laws are built from parameters, model dicts and
 model files by :mod:`exleaf.laws.registry` (:func:`make_law`, :func:`load_law`).
