@@ -4,6 +4,13 @@ With ``--data`` the folder is checked before any study runs: every record a chos
 must be there and readable, else one line names all that are missing (exit status 2).  A
 user's results go to ``results-<folder name>/`` (or ``--out``), never over the committed
 ``results/``.  Progress goes to stderr (``-q``: none); stdout gets the results page's path.
+Every run records its environment in ``<results>/provenance.json``
+(:mod:`exleaf.reproduce.provenance`).
+
+``exleaf studies --check [--against DIR] [--strict] [--rel-tol R] [--abs-tol A]`` regenerates the
+results into a temporary folder (or ``--out``), or takes the results folder ``--against``, and
+compares it with the committed ``results/`` (:mod:`exleaf.reproduce.compare`): exit status 1 when
+a verdict changed (with ``--strict`` also when a number moved beyond its tolerance).
 """
 
 from __future__ import annotations
@@ -16,7 +23,8 @@ from pathlib import Path
 
 from ..errors import ExleafError
 from ..io import check_output_folder
-from ..paths import repo_root, results_dir, studies_dir
+from ..paths import repo_root, results_dir, shown_path, studies_dir
+from ..reproduce.compare import ABSOLUTE_TOLERANCE, RELATIVE_TOLERANCE
 
 #: Thread-count variables of the BLAS libraries numpy may use (set to 1 for the studies unless
 #: the user set them).
@@ -42,6 +50,19 @@ def register(sub) -> None:
     p.add_argument("--no-campaign", action="store_true",
                    help=f"skip the ladder campaign ({LADDER_CAMPAIGN} -> results/campaign_spring_only)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--check", action="store_true",
+                   help="regenerate the results into a temporary folder (or --out) and compare them with "
+                        "the committed results/: verdicts and every number of every metrics.json; "
+                        "exit status 1 when a verdict changed")
+    p.add_argument("--against", metavar="DIR",
+                   help="with --check: compare this existing results folder instead of rerunning the studies")
+    p.add_argument("--strict", action="store_true",
+                   help="with --check: also exit 1 when a number moved beyond its tolerance")
+    p.add_argument("--rel-tol", type=float, default=RELATIVE_TOLERANCE, metavar="R",
+                   help=f"with --check: relative tolerance of a number (default {RELATIVE_TOLERANCE:g})")
+    p.add_argument("--abs-tol", type=float, default=ABSOLUTE_TOLERANCE, metavar="A",
+                   help=f"with --check: absolute floor, below which a difference never counts "
+                        f"(default {ABSOLUTE_TOLERANCE:g})")
     p.set_defaults(func=run)
 
 
@@ -150,24 +171,12 @@ def _run_ladder_campaign(results: Path, say) -> bool:
     return result["failed"] == 0
 
 
-def run(args) -> int:
+def _run_studies(args, scripts, results: Path, say) -> list[str]:
+    """Run ``scripts`` (and the ladder campaign) into ``results``, record the provenance, write the
+    front page; the names of the failed studies."""
+    from ..reproduce.provenance import collect, write_provenance
     from ..report import write_results_page
 
-    scripts = _select(args)
-    if args.list:
-        for s in scripts:
-            print(s.stem)
-        return 0
-    if args.data:
-        check_data_folder(args.data, scripts)
-    results = output_folder(args)
-
-    def say(line: str) -> None:
-        if not args.quiet:
-            print(line, file=sys.stderr, flush=True)
-
-    if results != results_dir():
-        say(f"results go to {results}")
     env = dict(os.environ, EXLEAF_RESULTS=str(results))
     # one BLAS thread: a threaded BLAS sums in a varying order, which moved the recurrent
     # networks' five-seed errors by 2e-5 between reruns on the same data (the tree got dirty)
@@ -190,9 +199,91 @@ def run(args) -> int:
         if not _run_ladder_campaign(results, say):
             failed.append("campaign")
     if results.is_dir():
+        write_provenance(results, collect(repo_root(), env))
         print(f"results page: {write_results_page(results)}")
+    return failed
+
+
+def _report_failed(failed: list[str]) -> None:
+    print(f"exleaf: error: {len(failed)} stud{'y' if len(failed) == 1 else 'ies'} failed: {', '.join(failed)}",
+          file=sys.stderr)
+
+
+def _check_options(args) -> None:
+    """Refuse the options that ``--check`` cannot take, and those that need it."""
+    if not args.check:
+        used = [o for o, v in (("--against", args.against), ("--strict", args.strict),
+                               ("--rel-tol", args.rel_tol != RELATIVE_TOLERANCE),
+                               ("--abs-tol", args.abs_tol != ABSOLUTE_TOLERANCE)) if v]
+        if used:
+            raise ExleafError(f"{', '.join(used)} only with --check")
+        return
+    if args.data:
+        raise ExleafError("--check compares with the committed results/ of the built-in data; drop --data")
+    if args.against and (args.out or args.only or args.all):
+        raise ExleafError("--check --against DIR compares an existing folder: --out, --only and --all "
+                          "do not apply")
+    if args.against and not Path(args.against).is_dir():
+        raise ExleafError(f"--against {args.against}: no such folder")
+    if args.out and Path(args.out).resolve() == (repo_root() / "results").resolve():
+        raise ExleafError(f"--out {args.out}: --check compares with the committed results/; choose another folder")
+
+
+def run_check(args, scripts, say) -> int:
+    """``--check``: regenerate (or take ``--against``) and compare with the committed results."""
+    import tempfile
+
+    from ..reproduce.compare import Tolerance, compare_results
+    from ..reproduce.provenance import describe, read_provenance
+
+    tolerance = Tolerance(args.rel_tol, args.abs_tol)
+    committed = repo_root() / "results"
+    if not committed.is_dir():
+        raise ExleafError(f"no committed results to check against: {committed}")
+    failed, only = [], None
+    with tempfile.TemporaryDirectory(prefix="exleaf-check-") as tmp:
+        if args.against:
+            new = Path(args.against).resolve()
+        else:
+            new = check_output_folder(Path(args.out).resolve()) if args.out else Path(tmp) / "results"
+            say(f"results go to {new}")
+            failed = _run_studies(args, scripts, new, say)
+            if args.only:
+                only = {p.name for p in new.iterdir() if p.is_dir()} if new.is_dir() else set()
+        comparison = compare_results(committed, new, tolerance, studies_dir(), only)
+        print(f"committed: {shown_path(committed)}: {describe(read_provenance(committed))}")
+        print(f"new:       {shown_path(new) if args.against or args.out else 'regenerated'}: "
+              f"{describe(read_provenance(new))}")
+        if only is not None:
+            print(f"compared only the folders the chosen studies wrote: {', '.join(sorted(only)) or 'none'}")
+        print()
+        print("\n".join(comparison.lines()))
     if failed:
-        print(f"exleaf: error: {len(failed)} stud{'y' if len(failed) == 1 else 'ies'} failed: {', '.join(failed)}",
-              file=sys.stderr)
+        _report_failed(failed)
+    return 1 if failed or comparison.failed(args.strict) else 0
+
+
+def run(args) -> int:
+    scripts = _select(args)
+    if args.list:
+        for s in scripts:
+            print(s.stem)
+        return 0
+    _check_options(args)
+
+    def say(line: str) -> None:
+        if not args.quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    if args.check:
+        return run_check(args, scripts, say)
+    if args.data:
+        check_data_folder(args.data, scripts)
+    results = output_folder(args)
+    if results != results_dir():
+        say(f"results go to {results}")
+    failed = _run_studies(args, scripts, results, say)
+    if failed:
+        _report_failed(failed)
         return 1
     return 0
