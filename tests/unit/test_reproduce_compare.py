@@ -135,13 +135,17 @@ def test_keys_files_list_lengths_and_texts_are_other_differences(tmp_path):
     assert not c.failed() and c.failed(strict=True)
 
 
-def test_a_study_page_on_one_side_only_is_a_verdict_change_unless_not_compared(tmp_path):
+def test_a_study_page_on_one_side_only_is_not_a_verdict_change(tmp_path):
+    """A study not run on one side (the rig data without --all): listed, fails only when strict."""
     a = write_results(tmp_path / "a")
     b = tmp_path / "b"
     b.mkdir()
     c = compare_results(a, b)
-    assert [(v.where, v.item, v.committed, v.new) for v in c.verdicts] == [
-        ("spring_only", "study page", "present", "absent")]
+    assert not c.verdicts and c.studies == 0
+    assert {(d.where, d.item, d.committed, d.new) for d in c.others} == {
+        ("spring_only/README.md", "study page", "present", "absent"),
+        ("spring_only/metrics.json", "file", "present", "absent")}
+    assert not c.failed() and c.failed(strict=True)
     assert not compare_results(a, b, only=set()).failed(strict=True)
 
 

@@ -248,13 +248,14 @@ def run_check(args, scripts, say) -> int:
             new = check_output_folder(Path(args.out).resolve()) if args.out else Path(tmp) / "results"
             say(f"results go to {new}")
             failed = _run_studies(args, scripts, new, say)
-            if args.only:
-                only = {p.name for p in new.iterdir() if p.is_dir()} if new.is_dir() else set()
+            # the folders the chosen studies wrote (not the rig data's without --all); a study
+            # that fails is reported, and fails the check, on its own
+            only = {p.name for p in new.iterdir() if p.is_dir()} if new.is_dir() else set()
         comparison = compare_results(committed, new, tolerance, studies_dir(), only)
         print(f"committed: {shown_path(committed)}: {describe(read_provenance(committed))}")
         print(f"new:       {shown_path(new) if args.against or args.out else 'regenerated'}: "
               f"{describe(read_provenance(new))}")
-        if only is not None:
+        if args.only:
             print(f"compared only the folders the chosen studies wrote: {', '.join(sorted(only)) or 'none'}")
         print()
         print("\n".join(comparison.lines()))

@@ -4,8 +4,8 @@ Used by ``exleaf studies --check`` to tell whether a rerun reproduces the commit
 
 - **Verdicts** are what the front page counts (:func:`exleaf.report.summarise_study`): each
   outcome line of a study page (met / **missed** / partly met / note), each row of a table with an
-  outcome column (``target``, ``pass``, ``holds``, ...), and a study page present on one side only.
-  A ``true``/``false`` flag of a ``metrics.json`` that flips (``target_met``,
+  outcome column (``target``, ``pass``, ``holds``, ...), matched in page order, between the pages
+  present on both sides. A ``true``/``false`` flag of a ``metrics.json`` that flips (``target_met``,
   ``every_seed_within_target``, ...) is a verdict change too.
 - **Numbers**: every number of every ``metrics.json`` (nested objects and lists, matched by key
   path) is compared with a relative tolerance and an absolute floor for numbers near zero:
@@ -13,7 +13,8 @@ Used by ``exleaf studies --check`` to tell whether a rerun reproduces the commit
 - **Timings** (a key that names a time or a speed measured on the machine, :data:`TIMING_KEY`:
   ``wall_time_s``, ``runtime_...``, ``..._under_120s``, real-time factors, step costs) differ on
   every run; they are listed separately and never count as a change.
-- Keys or files present on one side only, lists whose length changed and changed texts are
+- Study pages, keys or files present on one side only (a study not run, such as the rig data
+  that ``exleaf studies`` regenerates only with ``--all``), lists whose length changed and changed texts are
   listed as other differences; they count as changes under ``strict`` only.
 
 Pure core: reads JSON and markdown, imports no Exudyn.
@@ -286,9 +287,9 @@ def compare_verdicts(committed: Path, new: Path, studies: Path, result: Comparis
     a, b = _study_folders(committed), _study_folders(new)
     names = [n for n in dict.fromkeys([*a, *b]) if only is None or n in only]
     for name in names:
-        if name not in b or name not in a:
-            result.verdicts.append(VerdictChange(name, "study page", "present" if name in a else "absent",
-                                                 "present" if name in b else "absent"))
+        if name not in b or name not in a:        # a study not run on one side: nothing to compare
+            result.others.append(Difference(f"{name}/README.md", "study page", "present" if name in a else "absent",
+                                            "present" if name in b else "absent"))
             continue
         result.studies += 1
         sa, sb = summarise_study(a[name], studies), summarise_study(b[name], studies)
