@@ -182,6 +182,7 @@ def _run_studies(args, scripts, results: Path, say) -> list[str]:
     # networks' five-seed errors by 2e-5 between reruns on the same data (the tree got dirty)
     for name in BLAS_THREAD_VARIABLES:
         env.setdefault(name, "1")
+    provenance = collect(repo_root(), env)         # before the run: the commit that runs
     failed = []
     for i, script in enumerate(scripts, 1):
         cmd = [sys.executable, str(script)]
@@ -199,7 +200,7 @@ def _run_studies(args, scripts, results: Path, say) -> list[str]:
         if not _run_ladder_campaign(results, say):
             failed.append("campaign")
     if results.is_dir():
-        write_provenance(results, collect(repo_root(), env))
+        write_provenance(results, provenance)
         print(f"results page: {write_results_page(results)}")
     return failed
 
