@@ -71,6 +71,19 @@ def test_a_forgotten_loop_does_not_make_the_force_jump():
         assert np.max(np.abs(np.diff(F)) / np.abs(np.diff(x))) <= (A / LAM + A2 / LAM2 + B) * (1 + 1e-9), depth
 
 
+def test_the_first_loading_is_the_band_envelope_not_masings_doubled_curve():
+    """An extended Masing law bounded by the band: from rest the force follows the EPLS loading
+    envelope (k_L x), not the virgin curve R(2|x|)/2 that Masing's rule would take from the
+    reversal curve; after the first reversal the branch is R itself."""
+    x = np.linspace(0.0, -0.01, 201)
+    F = law().simulate(x)
+    np.testing.assert_allclose(F[1:], BAND.k_L * x[1:], rtol=1e-12)
+    masing_virgin = -0.5 * curve(2 * 0.01)
+    assert abs(F[-1] - masing_virgin) > 0.1 * abs(masing_virgin)
+    back = law().simulate(np.r_[x, -0.0095])
+    assert back[-1] == pytest.approx(F[-1] + curve(0.0005), rel=1e-12)
+
+
 def test_the_docstring_example_holds():
     import doctest
 

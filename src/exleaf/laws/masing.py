@@ -1,4 +1,4 @@
-r"""Masing reversal curves with return-point memory, inside the EPLS band.
+r"""An extended Masing law bounded by the EPLS band: one reversal curve with return-point memory.
 
 Why this law
 ------------
@@ -31,14 +31,33 @@ part, ``B`` the reversal stiffness [N/m]): the initial stiffness is ``A/λ + A_2
 falling to ``B``.  The second part lets the curve bend over two lengths: the stack's
 sub-millimetre stiffening after a reversal and its softening over the next centimetres,
 which one exponential and a line must trade against each other (``A_2 = 0`` is the
-one-length curve).  ``R`` is the same after every reversal,
-Masing's hypothesis; a branch that reaches the envelope ahead follows it.
+one-length curve).  ``R`` is the same after every reversal; a branch that reaches the envelope
+ahead follows it.
+
+What kind of law this is
+------------------------
+Masing's rule (G. Masing, "Eigenspannungen und Verfestigung beim Messing", Proc. 2nd
+International Congress of Applied Mechanics, Zürich, 1926) builds every branch from the virgin
+(first-loading) curve ``f`` doubled: after a reversal ``F − F_tp = 2·f((x − x_tp)/2)``.  This
+law keeps the part of that rule that makes every branch one curve, but not the virgin curve:
+its first loading follows the EPLS loading envelope, not the curve ``R(2x)/2`` that Masing's
+rule would take from the reversal curve (for the vehicle's multi-leaf file,
+``data/params/multileaf_masing.json``, −6850 N at −10 mm where ``R(2x)/2`` gives −9973 N), and
+its branches are cut off by the band's envelopes.  It is an *extended Masing law bounded by the
+EPLS band*: the extended Masing rules (R. Pyke, "Nonlinear soil models for irregular cyclic
+loadings", J. Geotech. Eng. Div. ASCE 105(GT6):715–726, 1979; P. Jayakumar, "Modeling and
+identification in structural dynamics", PhD thesis, California Institute of Technology, 1987)
+add to Masing's branch rule the memory rules below: a branch that returns to an earlier
+turning point continues the branch interrupted there (return-point memory, closure), and a
+branch that reaches the outer curve forgets what lay inside it (wiping out; here the outer
+curve is the EPLS band).  Memory, wiping out and closure hold exactly; the branch curve and the
+first loading are not related by Masing's factor of two.
 
 Memory: the turning points form a stack.  When the motion passes the turning point at which
 the current branch's predecessor was interrupted (``d·(x − x_{n−1}) ≥ 0``), the minor loop is
 closed: its two turning points are dropped and the force continues along the older branch.
 Because every branch has the same ``R``, the closing branch arrives at that turning point's
-force exactly (Masing's closure), so the force is continuous there.  Reaching the envelope
+force exactly (the closure of the extended Masing rules), so the force is continuous there.  Reaching the envelope
 wipes the memory out (the envelope is the band's edge: nothing inside is remembered beyond
 it).  The stack keeps ``depth`` entries; a deeper nesting forgets its oldest loop, and until
 the force next reaches the envelope no loop closes onto the envelope entry (the forgotten loop
@@ -206,7 +225,7 @@ def _simulate(x, s, A, lam, A2, lam2, B, xL, FL, sL, xU, FU, sU):
 
 
 class Masing(ForceLaw):
-    """Masing reversal curves with return-point memory in the EPLS band (module notes).
+    """Extended Masing law bounded by the EPLS band: one reversal curve, return-point memory (module notes).
 
     Parameters
     ----------
