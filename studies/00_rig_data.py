@@ -13,7 +13,7 @@ Source
 
 Outputs
     ``data/rig/<spring>_<layout>_<signal>.csv`` (columns: :mod:`exleaf.exudyn.leafstack`), the vehicle's ``data/params``
-    identified from them (``experiments.vehicle.identify_vehicle_springs``) and ``results/leafstack/`` (metrics, page, figures).
+    identified from them (``experiments.vehicle_springs.identify_vehicle_springs``) and ``results/leafstack/`` (metrics, page, figures).
 
 Run
     ``python studies/00_rig_data.py`` (24 min on 2 loaded cores); ``--only-normal`` regenerates
@@ -25,7 +25,7 @@ from dataclasses import replace
 
 import matplotlib.pyplot as plt
 
-from exleaf.experiments import rig_data, vehicle
+from exleaf.experiments import rig_data, vehicle_springs
 from exleaf.io import atomic_write_text, write_csv
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
@@ -116,7 +116,7 @@ def main(argv=None) -> int:
     (data_dir() / "rig").mkdir(parents=True, exist_ok=True)
     for name, df in result.tables.items():
         write_csv(df, data_dir() / "rig" / name)
-    vehicle.identify_vehicle_springs(write=True)
+    for path, text in vehicle_springs.spring_files().items(): atomic_write_text(path, text)  # the vehicle's files
     if args.only_normal:
         return 0
     atomic_write_text(out.path("metrics.json"), json.dumps(result.metrics, indent=2, default=float) + "\n")

@@ -6,15 +6,17 @@ connector kinds differ in chassis acceleration (rms, ISO 2631-1 Wk-weighted), ha
 ranges, damage-equivalent loads and leaf stress; does the vehicle run at >= 200x real time with
 compiled EPLS connectors (>= 50x with continuous loaded length)?  Study 06.
 
-- :func:`identify_vehicle_springs` writes the vehicle's EPLS and Masing parameter files from the
-  springs' rig records (the data chain: the vehicle file names the files, the files name the records).
+- The vehicle's spring files come from the springs' rig records
+  (:mod:`exleaf.experiments.vehicle_springs`, re-exported here: :func:`identify_vehicle_springs`).
 - :func:`run` builds each connector kind's laws (:func:`build_laws`: EPLS and the Masing law
-  (:mod:`exleaf.laws.masing`: EPLS's band, the stack's small cycles) from the data files,
-  the linear spring-damper and a gray-box network fitted to each spring's EPLS outer loop),
-  drives every road with each and measures the runs (:func:`run_metrics`, leaf stresses by
-  :mod:`exleaf.geometry.leaf_stress`); with ``band_check`` it also drives the random roads as the first
-  version of the study did (cut at 1 m, point-contact tyres); :func:`masing_vs_epls` compares
-  the Masing law with the EPLS whose band it shares.
+  (:mod:`exleaf.laws.masing`: an extended Masing law bounded by EPLS's band, the stack's small
+  cycles) from the data files, the linear spring-damper and a gray-box network fitted to each
+  spring's EPLS outer loop), drives every road with each and measures the runs
+  (:func:`run_metrics`; leaf stresses by :mod:`exleaf.experiments.vehicle_stress`); with
+  ``band_check`` it also drives the random roads as the first version of the study did (cut at
+  1 m, point-contact tyres); :func:`masing_vs_epls` compares the Masing law with the EPLS whose
+  band it shares.  The page's tables: :mod:`exleaf.experiments.vehicle_tables` and
+  :mod:`exleaf.experiments.vehicle_stress`.
 - :func:`vehicle_bench` is ``exleaf bench --vehicle``; :func:`stage` is the campaign's small
   case: the bump with compiled EPLS and the linear baseline.
 """
@@ -22,9 +24,8 @@ compiled EPLS connectors (>= 50x with continuous loaded length)?  Study 06.
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -33,24 +34,19 @@ from ..analysis import ride
 from ..analysis import road
 from .run_spec import decimate
 from ..errors import ExleafError
-from ..geometry.hanger import fit_vertical_share
-from ..fit.reversal import identify_reversal
-from ..fit.identify import identify
-from ..laws.epls_variable import EPLSVariable
-from ..io import atomic_write_text
-from ..geometry.leaf_stress import PEAK_LIMIT, redesign, stress_factors, stress_summary
-from ..geometry.layout_law import continuous_length_from_dict
-from ..params import TABLE_3_4, params_to_json
 from ..descriptions.suspension import connector_law, static_deflection
-from ..descriptions.vehicle import AXLES, Drive, load_vehicle, static_ride, tyre_contact_length, vehicle_laws
+from ..descriptions.vehicle import AXLES, Drive, load_vehicle, static_ride, vehicle_laws
 from ..exudyn.vehicle import simulate_vehicle
 from ..paths import data_dir
 from ..validate import number
 from ..analysis.signals import outer_loop, random_signal
-from ..geometry.stack import load_spring
-from . import Result, load_record, record_path, stage_result
+from . import Result, stage_result
 from ..fit.linear import fit_linear_spring_damper
-from .suspension.connectors import MASING_RECORDS, train_turning_point_network
+from .suspension.connectors import train_turning_point_network
+from .vehicle_springs import VEHICLE_SPRINGS, identify_vehicle_springs, parameter_files, vehicle_data_file
+from .vehicle_stress import limits_table, redesign_table, run_stress, spring_stress_points, stress_metrics, \
+    stress_profile, stress_table
+from .vehicle_tables import band_table, comparison_table, masing_table, static_table
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
@@ -65,140 +61,11 @@ BAND_CUT = (0.011, 1.0)
 #: Wöhler exponent of the damage-equivalent loads.
 WOHLER = 5.0
 #: Real-time factor targets of the compiled EPLS connectors on 20 s of class B road at 20 m/s
-#: (issue 15: fixed length; issue 13: continuous length).
+#: (fixed and continuous loaded length).
 RTF_TARGETS = {"epls/compiled": 200.0, "epls_variable/compiled": 50.0}
 RTF_ROAD = "ISO-B 20 m/s"
 #: Road of the step-size check (compiled EPLS at h and h / 2).
 STEP_CHECK_ROAD = "ISO-C 20 m/s"
-
-
-#: The vehicle's springs: ``data/params/<spring>_epls.json`` is identified from the rig record
-#: ``<spring>_normal_outer`` with this EPLS formulation, the one with the lower NRMSE on the
-#: spring's random record in study 00 (identification): elastic-nonlinear for the multi-leaf
-#: spring (2.86 % against 2.96 %), elastic-linear for the parabolic spring (1.84 % against
-#: 1.85 %, and the seed's choice for a parabolic spring).
-VEHICLE_SPRINGS = {"multileaf": "elastic-nonlinear", "parabolic": "elastic-linear"}
-
-
-def rig_continuous_length(spring: str) -> dict:
-    """The ``continuous_length`` block (a parameter file's form) of ``spring``'s rig records: its
-    stack, named as in ``data/springs``, on its own hangers at the normal layout."""
-    lay = TABLE_3_4["normal"]
-    return {"hangers": {"layout": {"a": lay.a, "b": lay.b},
-                        "hangers": {"kind": "arc", "radius": load_spring(spring).hangers.radius},
-                        "source": f"the hangers of data/springs/{spring}.json at the normal layout"},
-            "beam": {"stack": spring}}
-
-
-def rig_geometry(spring: str):
-    """The hanger geometry of ``spring``'s rig records (:func:`rig_continuous_length`)."""
-    return continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params").geometry
-
-
-def masing_file(spring: str, band, outer, data=None) -> str:
-    """``data/params/<spring>_masing.json``: the Masing law (:mod:`exleaf.laws.masing`) in the band
-    of ``band`` (the spring's fixed-length EPLS), its reversal curve fitted
-    (:func:`exleaf.fit.reversal.identify_reversal`) to the rig records of :data:`MASING_RECORDS`
-    that exist (``outer``: the outer loop's frame, already loaded), as study 05 does with the
-    leaf stack's records."""
-    records, names = [], []
-    for part in MASING_RECORDS:
-        name = f"{spring}_normal_{part}"
-        if part == "outer":
-            df = outer
-        elif record_path(name, data).is_file():
-            df = load_record(name, data)
-        else:
-            continue
-        where = record_path(name, data)
-        names.append(f"data/rig/{where.name}" if data is None else str(where))
-        records.append((df["displacement"].to_numpy(), df["force"].to_numpy()))
-    params, fit = identify_reversal(
-        band, records, source=f"identified by exleaf.experiments.vehicle.identify_vehicle_springs: band the "
-                              f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
-                              f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)")
-    d = json.loads(params.to_json())
-    d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit]}
-    return json.dumps(d, indent=2) + "\n"
-
-
-def identify_vehicle_springs(write: bool = False, data=None) -> dict:
-    """The vehicle's EPLS, Masing and hanger-split files, identified from the springs' rig records.
-
-    Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.fit.identify.identify`) on
-    its outer loop at the seed's normal layout (Table 3.4), the layout of its rig records and
-    of the vehicle's hangers: ``<spring>_epls`` for the fixed loaded length, and
-    ``<spring>_epls_variable`` on ``ξ = s(x)·x`` of the same record for the continuous loaded
-    length (a continuous-length parameter file: it names the rig's hangers, so ``exleaf simulate``
-    follows them too) (as study 05 does: the record already holds the loaded length's change, which the
-    fixed-length parameters would otherwise count twice); ``<spring>_masing``, the Masing law in
-    the fixed-length band (:func:`masing_file`); and ``<spring>_hanger_split``, the
-    front hanger's share of the vertical seat force fitted to the same record's hanger forces
-    (``data/hanger_splits/<spring>.json``, the vehicle's hanger split: :func:`exleaf.geometry.hanger.fit_vertical_share`).
-
-    Parameters
-    ----------
-    write : bool
-        Also write ``data/params/<name>.json``.
-    data : path, optional
-        Folder of the records (default ``data/rig``).
-
-    Returns
-    -------
-    dict
-        ``{file stem: JSON text of the parameter file}`` (with the fit report under ``fit``).
-    """
-    texts = {}
-    for spring, model in VEHICLE_SPRINGS.items():
-        name = f"{spring}_normal_outer"
-        df = load_record(name, data)
-        t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
-        where = record_path(name, data)
-        where = f"data/rig/{where.name}" if data is None else str(where)
-        what = (f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to "
-                f"{1e3 * x.max():.0f} mm, normal layout)")
-        fixed, report = identify(t, x, F, model, layout=TABLE_3_4["normal"],
-                                 source=f"identified by exleaf.experiments.vehicle.identify_vehicle_springs "
-                                        f"({model}, fixed loaded length) {what}")
-        texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": report.to_dict()})
-        xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
-        variable, report = identify(t, xi, F, model, layout=TABLE_3_4["normal"],
-                                    source=f"identified by exleaf.experiments.vehicle.identify_vehicle_springs "
-                                           f"({model}, continuous loaded length: on xi = s(x) x of the spring's "
-                                           f"hangers) {what}")
-        variable = replace(variable, continuous_length=continuous_length_from_dict(
-            rig_continuous_length(spring), data_dir() / "params"))
-        texts[f"{spring}_epls_variable"] = params_to_json(variable, {"fit": report.to_dict()})
-        texts[f"{spring}_masing"] = masing_file(spring, fixed, df, data)
-        share, misfit = fit_vertical_share(F, df["front_force_y"].to_numpy(), df["rear_force_y"].to_numpy())
-        texts[f"{spring}_hanger_split"] = json.dumps({
-            "name": spring, "vertical_share": round(share, 10), "fit_nrmse": round(misfit, 10),
-            "source": "the front hanger's share of the vertical seat force, least squares "
-                      f"(exleaf.geometry.hanger.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
-                      "(identified by exleaf.experiments.vehicle.identify_vehicle_springs)"}, indent=2) + "\n"
-    if write:
-        for stem, text in texts.items():
-            atomic_write_text(vehicle_data_file(stem), text)
-    return texts
-
-
-def vehicle_data_file(stem: str):
-    """Where :func:`identify_vehicle_springs` keeps the file ``stem``: parameter files in
-    ``data/params/<stem>.json``, hanger splits in ``data/hanger_splits/<spring>.json``."""
-    if stem.endswith("_hanger_split"):
-        return data_dir() / "hanger_splits" / f"{stem[:-len('_hanger_split')]}.json"
-    return data_dir() / "params" / f"{stem}.json"
-
-
-def parameter_files() -> dict:
-    """``{file stem: {"file", "equals_identification", "source"}}`` of the vehicle's parameter files."""
-    out = {}
-    for stem, text in identify_vehicle_springs().items():
-        path = vehicle_data_file(stem)
-        shipped = path.read_text() if path.is_file() else ""
-        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": shipped == text,
-                     "source": json.loads(text)["source"]}
-    return out
 
 
 def roads(band=BAND, tyre_enveloping: bool = True) -> dict:
@@ -313,42 +180,19 @@ def build_laws(spec, connectors=CONNECTORS):
     return laws, notes, fitted
 
 
-def spring_stress_factors(spec) -> dict:
-    """``{axle: stress_factors(...)}`` of each axle's spring (:mod:`exleaf.geometry.leaf_stress`)."""
-    out = {}
-    for axle in AXLES:
-        mount = spec.axles[axle].spring
-        if mount.stack is None:
-            raise ExleafError(f"the {axle} spring has no leaf-stack description (spring.beam.stack): no leaf stress")
-        out[axle] = stress_factors(mount.stack, mount.layout)
-    return out
-
-
-def run_stress(df, spec, factors) -> dict:
-    """Per axle, main-leaf stress of the run on the side with the larger damage
-    (:func:`exleaf.geometry.leaf_stress.stress_summary`: static, max, min [Pa], damage, life_h, warnings)."""
-    dur = float(df["time"].iloc[-1])
-    out = {}
-    for axle in AXLES:
-        f = factors[axle]["peak"]
-        static = f * 0.5 * spec.axle_load(axle)
-        sides = [stress_summary(-f * df[f"{axle}_{side}_force"].to_numpy(), dur, static) for side in ("left", "right")]
-        out[axle] = max(sides, key=lambda r: (r["damage"], r["max"]))
-    return out
-
-
-def run_metrics(df, info, spec=None, factors=None) -> dict:
+def run_metrics(df, info, spec=None, points=None) -> dict:
     """Ride and load metrics of one run: seat-point acceleration rms and Wk-weighted rms
     [m/s²], hanger vertical force ranges and damage-equivalent loads [N], lift-off [s], cost,
-    and with ``spec`` and ``factors`` (:func:`spring_stress_factors`) the leaf stresses
-    (``stress``: :func:`run_stress`)."""
+    and with ``spec`` and ``points``
+    (:func:`exleaf.experiments.vehicle_stress.spring_stress_points`) the leaf stresses (``stress``:
+    :func:`exleaf.experiments.vehicle_stress.run_stress`)."""
     fs = 1.0 / (df["time"].iloc[1] - df["time"].iloc[0])
     a = df["seat_acceleration"].to_numpy()
     m = {"a_rms": ride.rms(a - a.mean()), "a_w": ride.weighted_rms(a, fs),
          "lift_off_s": info["lift_off_s"], "real_time_factor": info["real_time_factor"],
          "real_time_factor_cpu": info["real_time_factor_cpu"], "wall_time_s": info["wall_time_s"]}
-    if factors is not None:
-        m["stress"] = run_stress(df, spec, factors)
+    if points is not None:
+        m["stress"] = run_stress(df, spec, points)
     dur = float(df["time"].iloc[-1])
     ranges, dels = {}, {}
     for axle in ("front", "rear"):
@@ -386,7 +230,7 @@ def run(config: Config = Config(), data=None) -> Result:
     epls = laws.get("epls/compiled") or laws.get("epls/python") or vehicle_laws(spec, "epls")
     metrics = {"vehicle": spec.name, "step_size_s": h, "notes": notes, "fitted": fitted,
                "static": static_ride(spec, epls), "parameter_files": parameter_files(), "runs": {}}
-    factors = spring_stress_factors(spec)
+    points = spring_stress_points(spec)
     rows, frames = [], {}
     for rname, drive in drives.items():
         frames[rname] = {}
@@ -398,10 +242,10 @@ def run(config: Config = Config(), data=None) -> Result:
                 metrics["runs"][rname][ck] = {"failed": str(e)}
                 continue
             frames[rname][ck] = df
-            m = metrics["runs"][rname][ck] = run_metrics(df, info, spec, factors)
+            m = metrics["runs"][rname][ck] = run_metrics(df, info, spec, points)
             rows.append({"road": rname, "connector": ck, **{k: v for k, v in m.items() if not isinstance(v, dict)},
                          **{f"stress_{a}_{k}": m["stress"][a][k] for a in AXLES for k in ("max", "damage")}})
-    metrics["stress"] = stress_metrics(spec, factors, metrics["runs"], metrics["static"])
+    metrics["stress"] = stress_metrics(spec, points, metrics["runs"], metrics["static"])
     if RTF_ROAD in drives:
         runs = metrics["runs"][RTF_ROAD]
         rtf = {ck: {"wall": runs[ck].get("real_time_factor"), "cpu": runs[ck].get("real_time_factor_cpu")}
@@ -415,7 +259,7 @@ def run(config: Config = Config(), data=None) -> Result:
     if MASING_PAIR[0] in laws and MASING_PAIR[1] in laws:
         metrics["masing_vs_epls"] = masing_vs_epls(metrics["runs"])
     if c.band_check:
-        metrics["band_check"], frames_cut = band_check(spec, laws["epls/compiled"], drives, metrics["runs"], h, factors)
+        metrics["band_check"], frames_cut = band_check(spec, laws["epls/compiled"], drives, metrics["runs"], h, points)
     if c.step_check:
         coarse = metrics["runs"][STEP_CHECK_ROAD]["epls/compiled"]
         df, info = simulate_vehicle(spec, laws["epls/compiled"], drives[STEP_CHECK_ROAD], h=h / 2, compiled=True)
@@ -426,6 +270,8 @@ def run(config: Config = Config(), data=None) -> Result:
     tables = {"runs": pd.DataFrame(rows), "static": static_table(spec, metrics), "stress": stress_table(metrics),
               "comparison": comparison_table(metrics, list(laws))}
     tables["redesign"] = redesign_table(metrics["stress"])
+    tables["stress_limits"] = limits_table(metrics["stress"])
+    tables["stress_profile"] = stress_profile(spec, points, metrics["stress"])
     if c.band_check:
         tables["band_check"] = band_table(metrics["band_check"])
     if "masing_vs_epls" in metrics:
@@ -433,80 +279,6 @@ def run(config: Config = Config(), data=None) -> Result:
     return Result(metrics=metrics, tables=tables,
                   curves={"frames": frames, "connectors": list(laws),
                           "band_check_frames": frames_cut if c.band_check else {}})
-
-
-def static_table(spec, metrics) -> pd.DataFrame:
-    """One row per axle: spring, parameter file, static state, natural frequencies."""
-    rows = []
-    for axle in AXLES:
-        st, mount = metrics["static"][axle], spec.axles[axle].spring
-        files = [metrics["parameter_files"].get(f"{mount.stack.name}_{k}", {}) for k in ("epls", "epls_variable")]
-        rows.append({"axle": axle, "spring": mount.stack.name, "model": mount.params.model,
-                     "parameter files": ", ".join(str(f.get("file")) for f in files),
-                     "= identification": all(f.get("equals_identification") for f in files),
-                     "k_L [N/mm]": mount.params.k_L / 1e3, "load [kN]": st["spring_load"] / 1e3,
-                     "static deflection [mm]": st["static_deflection"] * 1e3,
-                     "working range [mm]": "{:.0f}..{:.0f}".format(*(1e3 * v for v in st["working_range"])),
-                     "bounce [Hz]": st["bounce_hz"], "wheel hop [Hz]": st["wheel_hop_hz"],
-                     "tyre contact [m]": tyre_contact_length(spec, axle),
-                     "linear k [N/mm]": metrics["fitted"].get(f"linear_{axle}", {}).get("k", float("nan")) / 1e3,
-                     "linear c [N·s/m]": metrics["fitted"].get(f"linear_{axle}", {}).get("c", float("nan"))})
-    return pd.DataFrame(rows)
-
-
-def comparison_table(metrics, connectors, baseline: str = "epls_variable/python") -> pd.DataFrame:
-    """One row per road and connector: ride and load metrics, and their change against
-    ``baseline`` on the same road."""
-    rows = []
-    for rname, per in metrics["runs"].items():
-        base = per.get(baseline, {})
-        for ck in connectors:
-            r = per[ck]
-            if "failed" in r:
-                rows.append({"road": rname, "connector": ck, "a_rms [m/s²]": f"failed: {r['failed']}"})
-                continue
-            rel = {k: (r[k] / base[k] - 1) * 100 if k in base else float("nan")
-                   for k in ("a_w", "del_rear_axle_vertical_max")}
-            rows.append({"road": rname, "connector": ck, "a_rms [m/s²]": r["a_rms"], "a_w [m/s²]": r["a_w"],
-                         "Δa_w [%]": rel["a_w"], "max hanger range [kN]": r["hanger_vertical_range_max"] / 1e3,
-                         "DEL rear [kN]": r["del_rear_axle_vertical_max"] / 1e3,
-                         "ΔDEL rear [%]": rel["del_rear_axle_vertical_max"],
-                         "DEL front [kN]": r["del_front_axle_vertical_max"] / 1e3, "lift-off [s]": r["lift_off_s"]})
-    return pd.DataFrame(rows)
-
-
-def stress_table(metrics, connector: str = "epls/compiled") -> pd.DataFrame:
-    """One row per road: ``connector``'s main-leaf stresses [MPa], damage and life per axle."""
-    rows = []
-    for rname, per in metrics["runs"].items():
-        r = per.get(connector, {})
-        if "stress" not in r:
-            continue
-        row = {"road": rname}
-        for axle in AXLES:
-            st = r["stress"][axle]
-            row.update({f"{axle} static [MPa]": st["static"] / 1e6, f"{axle} max [MPa]": st["max"] / 1e6,
-                        f"{axle} damage": st["damage"], f"{axle} life [h]": st["life_h"]})
-        row["warnings"] = "; ".join(f"{a}: {w}" for a in AXLES for w in r["stress"][a]["warnings"]) or "none"
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def redesign_table(stress) -> pd.DataFrame:
-    """One row per axle: the spring's stresses over the runs against the limits, and the
-    same-rate redesign that meets them (:func:`exleaf.geometry.leaf_stress.redesign`)."""
-    rows = []
-    for axle, s in stress.items():
-        r = s["redesign"]
-        rows.append({"axle": axle, "spring": s["spring"], "static [MPa]": s["static"] / 1e6,
-                     "largest [MPa]": s["peak"] / 1e6, "at [mm from seat]": 1e3 * s["peak_s"],
-                     "static <= 600, peak <= 1000 MPa": "met" if not s["warnings"] else "**missed**",
-                     "proposed thickness [mm]": 1e3 * r["thickness"],
-                     "now [mm]": 1e3 * r["thickness"] / r["ratio"], "leaves at present width": r["leaves"],
-                     "or width at present count [mm]": 1e3 * r["width"],
-                     "proposal static / peak [MPa]": f"{r['static'] / 1e6:.0f} / {r['peak'] / 1e6:.0f}",
-                     "peak only: bump stop at [mm]": 1e3 * s["bump_stop_deflection"]})
-    return pd.DataFrame(rows)
 
 
 #: The Masing law against the EPLS whose band it shares (fixed loaded length).
@@ -530,30 +302,7 @@ def masing_vs_epls(runs) -> dict:
 
 
 
-def masing_table(comparison) -> pd.DataFrame:
-    """One row per road of :func:`masing_vs_epls`: the change [%] from EPLS to the Masing law."""
-    labels = {"a_w": "a_w", "del_rear": "DEL rear", "del_front": "DEL front", "stress_max_rear": "rear stress max",
-              "stress_max_front": "front stress max", "damage_rear": "rear damage", "damage_front": "front damage"}
-    return pd.DataFrame([{"road": rname, **{f"Δ{label} [%]": 100 * (v[key][1] / v[key][0] - 1)
-                                            for key, label in labels.items()}} for rname, v in comparison.items()])
-
-
-def band_table(check) -> pd.DataFrame:
-    """One row per road of :func:`band_check`: cut and whole band, and the change [%]."""
-    units = {"a_w": ("a_w [m/s²]", 1.0), "del_rear": ("DEL rear [kN]", 1e-3), "del_front": ("DEL front [kN]", 1e-3),
-             "stress_max_rear": ("rear stress max [MPa]", 1e-6), "stress_max_front": ("front stress max [MPa]", 1e-6)}
-    rows = []
-    for rname, v in check.items():
-        row = {"road": rname}
-        for key, (label, scale) in units.items():
-            cut, whole = v[key]
-            row.update({f"{label}: cut": cut * scale, f"{label}: whole": whole * scale,
-                        f"{label}: Δ [%]": 100 * (whole / cut - 1)})
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def band_check(spec, pair, drives, runs, h, factors):
+def band_check(spec, pair, drives, runs, h, points):
     """The random roads of ``drives`` cut at :data:`BAND_CUT`, point-contact tyres, with
     ``pair`` (compiled EPLS) against the same roads' whole-band enveloped runs in ``runs``.
 
@@ -567,35 +316,12 @@ def band_check(spec, pair, drives, runs, h, factors):
             continue
         df, info = simulate_vehicle(spec, pair, cut[rname], h=h, compiled=True)
         frames[rname] = df
-        c, w = run_metrics(df, info, spec, factors), runs[rname]["epls/compiled"]
+        c, w = run_metrics(df, info, spec, points), runs[rname]["epls/compiled"]
         out[rname] = {"a_w": [c["a_w"], w["a_w"]],
                       "del_rear": [c["del_rear_axle_vertical_max"], w["del_rear_axle_vertical_max"]],
                       "del_front": [c["del_front_axle_vertical_max"], w["del_front_axle_vertical_max"]],
                       **{f"stress_max_{a}": [c["stress"][a]["max"], w["stress"][a]["max"]] for a in AXLES}}
     return out, frames
-
-
-def stress_metrics(spec, factors, runs, metrics_static) -> dict:
-    """Per axle: the spring, where its stress peaks, static and largest stress over all runs
-    [Pa], the runs with warnings, the redesign that meets the limits
-    (:func:`exleaf.geometry.leaf_stress.redesign`) and, for the present leaves, the deflection [m] at
-    which a bump stop would keep the peak within its limit (``metrics_static``:
-    :func:`exleaf.descriptions.vehicle.static_ride`)."""
-    out = {}
-    for axle in AXLES:
-        stack = spec.axles[axle].spring.stack
-        done = {(r, ck): v["stress"][axle] for r, per in runs.items() for ck, v in per.items() if "stress" in v}
-        static = factors[axle]["peak"] * 0.5 * spec.axle_load(axle)
-        peak = max([static] + [v["max"] for v in done.values()])
-        # stress grows with the seat force, the force with the deflection: a bump stop where the
-        # loading envelope reaches the peak limit keeps the present leaves within it
-        stop = metrics_static[axle]["static_deflection"] * PEAK_LIMIT / static
-        out[axle] = {"spring": stack.name, "static": static, "peak": peak, "bump_stop_deflection": stop,
-                     "clamp_edge_per_N": factors[axle]["clamp"], "peak_per_N": factors[axle]["peak"],
-                     "peak_s": factors[axle]["peak_s"], "peak_side": factors[axle]["peak_side"],
-                     "warnings": sorted({w for v in done.values() for w in v["warnings"]}),
-                     "redesign": redesign(stack, static, peak)}
-    return out
 
 
 #: ``exleaf bench --vehicle`` kinds and the connector each runs (the linear baseline's law

@@ -41,12 +41,17 @@ def vehicle_verdicts(m: dict) -> list[str]:
     st = m["stress"]
     static = {axle: st[axle]["static"] / 1e6 for axle in st}
     peak = {axle: st[axle]["peak"] / 1e6 for axle in st}
-    lines.append(f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa (issue 15): "
-                 + ", ".join(f"{a} {v:.0f} MPa" for a, v in static.items())
+
+    def without(key):
+        parts = [f"{st[a][key] / 1e6:.0f}" for a in st if key in st[a]]
+        return f" (without the nip {', '.join(parts)} MPa)" if parts else ""
+
+    lines.append(f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa, the hangers' split with the nip: "
+                 + ", ".join(f"{a} {v:.0f} MPa" for a, v in static.items()) + without("static_load_only")
                  + f" → {_verdict(max(static.values()) <= STATIC_LIMIT / 1e6)}")
-    lines.append(f"peak leaf stress over every road and connector at most {PEAK_LIMIT / 1e6:.0f} MPa: "
-                 + ", ".join(f"{a} {v:.0f} MPa" for a, v in peak.items())
-                 + f" → {_verdict(max(peak.values()) <= PEAK_LIMIT / 1e6)}")
+    lines.append(f"peak leaf stress over every road and connector at most {PEAK_LIMIT / 1e6:.0f} MPa, the hangers' "
+                 "split with the nip: " + ", ".join(f"{a} {v:.0f} MPa" for a, v in peak.items())
+                 + without("peak_load_only") + f" → {_verdict(max(peak.values()) <= PEAK_LIMIT / 1e6)}")
     files = m["parameter_files"]
     same = sum(bool(v["equals_identification"]) for v in files.values())
     lines.append(f"the vehicle's spring files (EPLS fixed and continuous length, Masing, hanger splits) equal the "
