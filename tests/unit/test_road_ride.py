@@ -135,3 +135,31 @@ def test_rainflow_means_of_a_sine_about_a_mean():
     r2, c2 = ride.rainflow_cycles(5.0 + 2.0 * np.sin(2 * np.pi * t))
     np.testing.assert_array_equal(r2, ranges)
     np.testing.assert_array_equal(c2, counts)
+
+
+#: ISO 2631-1:1997 Table 3: Wd weights x 1000 at one-third-octave centres [Hz].
+WD_TABLE = [(0.5, 853), (1.0, 1011), (2.0, 890), (4.0, 512), (8.0, 253), (16.0, 125)]
+
+
+@pytest.mark.parametrize("f, wd1000", WD_TABLE)
+def test_wd_matches_the_standard_table(f, wd1000):
+    assert abs(ride.wd_response(f)) * 1000 == pytest.approx(wd1000, rel=0.01)
+
+
+def test_vibration_total_value_of_sines_on_three_axes():
+    fs, t = 200.0, np.arange(0, 40.0, 1 / 200.0)
+    fx, fy, fz = 1.0, 2.0, 5.0                       # whole cycles in the record
+    ax, ay, az = 0.3 * np.sin(2 * np.pi * fx * t), 0.2 * np.sin(2 * np.pi * fy * t), 0.5 * np.sin(2 * np.pi * fz * t)
+    v = ride.seat_vibration(ax, ay, az, fs)
+    expect = {"a_wx": 0.3 * abs(ride.wd_response(fx)), "a_wy": 0.2 * abs(ride.wd_response(fy)),
+              "a_wz": 0.5 * abs(ride.wk_response(fz))}
+    for key, value in expect.items():
+        assert v[key] == pytest.approx(value / np.sqrt(2), rel=1e-6), key
+    health = np.sqrt((1.4 * v["a_wx"]) ** 2 + (1.4 * v["a_wy"]) ** 2 + v["a_wz"] ** 2)
+    assert v["a_v"] == pytest.approx(health, rel=1e-12)
+    comfort = ride.seat_vibration(ax, ay, az, fs, ride.SEAT_COMFORT_FACTORS)["a_v"]
+    assert comfort == pytest.approx(np.sqrt(v["a_wx"] ** 2 + v["a_wy"] ** 2 + v["a_wz"] ** 2), rel=1e-12)
+    # a vertical signal alone: a_v is a_w(z)
+    assert ride.vibration_total_value(0.0, 0.0, v["a_wz"]) == pytest.approx(v["a_wz"])
+    with pytest.raises(ExleafError, match="weighting"):
+        ride.weighted_rms(az, fs, "q")
