@@ -174,6 +174,7 @@ def _rigid_body_truck(mbs, spec, laws, kick):
         axle = body(ax.body, pos)
         add_guide(mbs, chassis, axle, pos, free_roll=True)
         d0 = static_deflection(laws[name], -0.5 * spec.axle_load(name))
+        seats = {}
         for side, sign in SIDES:
             seat = [0.0, sign * 0.5 * ax.spring_track, 0.0]
             on_chassis = pos + seat + [0.0, 0.0, d0] - cg
@@ -187,6 +188,20 @@ def _rigid_body_truck(mbs, spec, laws, kick):
                 bodyNumbers=[ground, axle], localPosition1=[0.0, sign * 0.5 * ax.track, 0.0], axis0=[0.0, 0.0, 1.0]))
             mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[g, m], stiffness=ax.tyre.stiffness,
                                                                   damping=ax.tyre.damping, offset=ax.wheel_radius))
+            # the tyre's horizontal restraint at its contact point (the spring's lateral compliance in series)
+            contact = [0.0, sign * 0.5 * ax.track, -pos[2]]
+            k_y = 1.0 / (1.0 / ax.tyre.lateral_stiffness + 1.0 / ax.spring_lateral_stiffness)
+            for axis, k, c in (([1.0, 0.0, 0.0], ax.tyre.longitudinal_stiffness, ax.tyre.longitudinal_damping),
+                               ([0.0, 1.0, 0.0], k_y, ax.tyre.lateral_damping)):
+                m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
+                    bodyNumbers=[ground, axle], localPosition1=contact, axis0=axis))
+                mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(
+                    markerNumbers=[g, m], stiffness=k, damping=c, offset=float(np.dot(axis, pos + contact))))
+            seats[side] = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
+                bodyNumbers=[chassis, axle], localPosition0=list(on_chassis), localPosition1=seat, axis0=[0.0, 0.0, -1.0]))
+        # the springs' roll stiffness on the difference of the seat lifts: k_roll rho^2 / 2, rho = (s_L - s_R) / 2 y_s
+        mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=[seats["left"], seats["right"]], stiffness=ax.spring_roll_stiffness / ax.spring_track ** 2))
     return chassis, springs
 
 

@@ -112,3 +112,84 @@ def test_point_height_is_second_order_exact(spec):
         error = abs(model.point_height(point, q) - exact)
         first_order = abs(q @ model.point_row(point) - exact)
         assert error < 5 * np.linalg.norm(q[3:6]) ** 3 and error < 0.1 * first_order
+
+
+def _contact(spec, axle, sign, q):
+    """Exact position of a tyre's contact point (below the wheel centre by its height at rest)."""
+    ax = spec.axles[axle]
+    r, A = _axle(spec, axle, q)
+    z0 = ax.wheel_radius - vdesc.static_tyre_deflection(spec, axle)
+    return r + A @ [0.0, sign * 0.5 * ax.track, -z0]
+
+
+def test_contact_rows_follow_the_exact_contact_points_and_hold_every_horizontal_coordinate(spec):
+    model = small_angle_model(spec)
+    n = len(COORDINATES)
+    for axle in vdesc.AXLES:
+        for side, sign in SIDES:
+            J = _jacobian(lambda q: _contact(spec, axle, sign, q)[:2], n)
+            np.testing.assert_allclose(model.contact_rows[axle, side], J, atol=1e-8)
+    K = model.restraint_stiffness
+    for name in ("x", "y", "yaw"):
+        i = COORDINATES.index(name)
+        assert K[i, i] > 0 and model.restraint_damping[i, i] > 0, name
+    np.testing.assert_allclose(K, K.T, atol=1e-9 * np.abs(K).max())
+    assert np.all(np.linalg.eigvalsh(K) > -1e-6 * np.abs(K).max())        # a restraint stores energy
+
+
+def test_springs_roll_stiffness_acts_on_the_axles_roll_relative_to_the_chassis(spec):
+    model = small_angle_model(spec)
+    base = small_angle_model(_without_spring_restraint(spec, lateral=False))
+    for axle in vdesc.AXLES:
+        half = 0.5 * spec.axles[axle].spring_track
+        q = np.zeros(len(COORDINATES))
+        rho = 1e-3
+        q[COORDINATES.index(f"s_{axle}_left")], q[COORDINATES.index(f"s_{axle}_right")] = half * rho, -half * rho
+        extra = 0.5 * q @ (model.restraint_stiffness - base.restraint_stiffness) @ q
+        assert extra == pytest.approx(0.5 * spec.axles[axle].spring_roll_stiffness * rho ** 2, rel=1e-9)
+    # and the springs' lateral compliance in series with the tyres' softens the lateral restraint
+    base = small_angle_model(_without_spring_restraint(spec))
+    i = COORDINATES.index("y")
+    assert 0 < model.restraint_stiffness[i, i] < base.restraint_stiffness[i, i]
+
+
+def _without_spring_restraint(spec, lateral=True):
+    from dataclasses import replace
+    return replace(spec, axles={a: replace(ax, spring_roll_stiffness=0.0,
+                                           spring_lateral_stiffness=0.0 if lateral else ax.spring_lateral_stiffness)
+                                for a, ax in spec.axles.items()})
+
+
+def test_every_one_of_the_ten_modes_has_a_frequency(spec):
+    from dataclasses import replace
+    from exleaf.descriptions.vehicle_small_angle import linear_stiffness, modes
+    rates = {"front": 5.3e5, "rear": 6.9e5}
+    model = small_angle_model(spec)
+    found = modes(model, linear_stiffness(spec, model, rates))
+    freqs = np.array([m["frequency_hz"] for m in found])
+    assert len(freqs) == 10 and np.all(np.isfinite(freqs)) and np.all(freqs > 0.3), freqs
+    names = {m["coordinate"] for m in found}
+    assert {"x", "y", "yaw", "roll", "pitch", "z"} <= names
+    # without the tyres' horizontal stiffness x, y and yaw have none
+    bare = replace(spec, axles={a: replace(ax, tyre=replace(ax.tyre, lateral_stiffness=0.0, longitudinal_stiffness=0.0))
+                                for a, ax in spec.axles.items()})
+    bare_model = small_angle_model(bare)
+    bare_freqs = np.array([m["frequency_hz"] for m in modes(bare_model, linear_stiffness(bare, bare_model, rates))])
+    assert np.sum(~(bare_freqs > 1e-3)) >= 3
+
+
+def test_seat_horizontal_acceleration_is_the_chassis_point_s_with_the_tilted_weight(spec):
+    model = small_angle_model(spec)
+    point = np.asarray(spec.seat_point)
+    n = len(COORDINATES)
+    J = _jacobian(lambda q: q[:3] + _chassis_rotation(q) @ point, n)
+    rng = np.random.default_rng(5)
+    q_tt = rng.normal(size=n)
+    ax, ay = model.point_horizontal_acceleration(point, np.zeros(n), q_tt)
+    assert ax == pytest.approx(J[0] @ q_tt, rel=1e-6) and ay == pytest.approx(J[1] @ q_tt, rel=1e-6)
+    tilt = np.zeros(n)
+    tilt[COORDINATES.index("roll")], tilt[COORDINATES.index("pitch")] = 0.01, 0.02
+    ax, ay = model.point_horizontal_acceleration(point, tilt, np.zeros(n))
+    # at rest, rolled left side up: the seat's y axis tilts up and the weight pulls along -y, which an
+    # accelerometer reads as +g*roll; pitched nose down, the x axis tilts down: -g*pitch
+    assert ay == pytest.approx(GRAVITY * 0.01) and ax == pytest.approx(-GRAVITY * 0.02)

@@ -13,7 +13,12 @@ Data file (``data/vehicle/*.json``), paths relative to the file
      "seat_point": [x, y, z]  (where ride comfort is read, chassis frame from the CG),
      "axles": {"front" | "rear": {"mass", "inertia", "track": m, "spring_track": m,
                                   "wheel_radius": m,
-                                  "tyre": {"stiffness": N/m, "damping": N*s/m},
+                                  "tyre": {"stiffness": N/m, "damping": N*s/m,
+                                           "lateral_stiffness": N/m, "lateral_damping": N*s/m,
+                                           "longitudinal_stiffness": N/m,
+                                           "longitudinal_damping": N*s/m}   (horizontal: optional),
+                                  "spring_lateral_stiffness": N/m   (per spring, optional),
+                                  "spring_roll_stiffness": N*m/rad  (per axle, optional),
                                   "damper": {"damping": N*s/m}   (optional, per side),
                                   "spring": {... as in a suspension file ...}}}}
 """
@@ -35,19 +40,34 @@ AXLES = ("front", "rear")
 
 @dataclass(frozen=True)
 class Tyre:
-    """Vertical tyre: radial stiffness [N/m] and damping [N·s/m]."""
+    """A tyre (one per side; twin tyres as one): radial stiffness [N/m] and damping [N·s/m]
+    (a force law with lift-off), and its linear horizontal stiffnesses [N/m] and dampings
+    [N·s/m] at the contact point, lateral (``y``) and longitudinal (``x``); 0: none."""
 
     stiffness: float
     damping: float = 0.0
+    lateral_stiffness: float = 0.0
+    lateral_damping: float = 0.0
+    longitudinal_stiffness: float = 0.0
+    longitudinal_damping: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "stiffness", number("tyre stiffness", self.stiffness, positive=True))
-        object.__setattr__(self, "damping", number("tyre damping", self.damping, nonneg=True))
+        for name in ("stiffness", "damping", "lateral_stiffness", "lateral_damping", "longitudinal_stiffness",
+                     "longitudinal_damping"):
+            value = number(f"tyre {name.replace('_', ' ')}", getattr(self, name), positive=name == "stiffness",
+                           nonneg=name != "stiffness")
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)
 class AxleSpec:
-    """One solid axle with its two leaf springs and two tyres."""
+    """One solid axle with its two leaf springs and two tyres.
+
+    ``spring_lateral_stiffness`` [N/m] per spring (0: laterally rigid), in series with the
+    tyre's lateral stiffness; ``spring_roll_stiffness`` [N·m/rad] the pair's roll stiffness
+    beyond their vertical rates, about the roll centre at the spring seats (the leaves' twist and
+    lateral bending); see :mod:`exleaf.descriptions.vehicle_small_angle`.
+    """
 
     body: RigidPart
     track: float
@@ -56,9 +76,13 @@ class AxleSpec:
     tyre: Tyre
     spring: SpringMount
     damper: float = 0.0
+    spring_lateral_stiffness: float = 0.0
+    spring_roll_stiffness: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "damper", number("damper [N*s/m]", self.damper, nonneg=True))
+        for name in ("spring_lateral_stiffness", "spring_roll_stiffness"):
+            object.__setattr__(self, name, number(name, getattr(self, name), nonneg=True))
 
 
 @dataclass(frozen=True)
@@ -107,20 +131,23 @@ def load_vehicle(path) -> VehicleSpec:
     for name in AXLES:
         a = d["axles"][name]
         where = f"axles.{name}"
-        check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring", "damper"},
-                    where)
+        check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring", "damper",
+                       "spring_lateral_stiffness", "spring_roll_stiffness"}, where)
         for key in ("track", "spring_track", "wheel_radius", "tyre", "spring"):
             if key not in a:
                 raise ExleafError(f"{where} needs '{key}'")
-        check_keys(a["tyre"], {"stiffness", "damping"}, f"{where}.tyre")
+        tyre_keys = ("lateral_stiffness", "lateral_damping", "longitudinal_stiffness", "longitudinal_damping")
+        check_keys(a["tyre"], {"stiffness", "damping", *tyre_keys}, f"{where}.tyre")
         axles[name] = AxleSpec(RigidPart.from_dict({"mass": a.get("mass"), "inertia": a.get("inertia")}, where),
                                number(f"{where}.track", a["track"], positive=True),
                                number(f"{where}.spring_track", a["spring_track"], positive=True),
                                number(f"{where}.wheel_radius", a["wheel_radius"], positive=True),
-                               Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0)),
+                               Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0),
+                                    *(a["tyre"].get(k, 0.0) for k in tyre_keys)),
                                spring_mount_from_dict(a["spring"], path.parent),
                                a.get("damper", {"damping": 0.0}).get("damping", 0.0)
-                               if isinstance(a.get("damper", {}), dict) else a["damper"])
+                               if isinstance(a.get("damper", {}), dict) else a["damper"],
+                               a.get("spring_lateral_stiffness", 0.0), a.get("spring_roll_stiffness", 0.0))
     seat = tuple(number("seat_point", v) for v in d.get("seat_point", [0.0, 0.0, 0.0]))
     if len(seat) != 3:
         raise ExleafError("seat_point needs [x, y, z] [m]")

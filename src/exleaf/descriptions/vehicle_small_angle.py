@@ -31,6 +31,33 @@ velocity-squared terms and the higher-order terms of the heights, all of the ord
 angles relative to what is kept (the truck rolls up to ±0.05 rad on ISO class C at 20 m/s).
 Nothing in the model turns with the angles, so it is linear in its coordinates: Newton
 converges in one iteration wherever the springs and tyres are linear.
+
+Horizontal and roll restraint
+-----------------------------
+The leaf springs' vertical rates act on the seat lifts and the tyres' radial rates on the wheel
+heights; the rest of the truck's stiffness is linear and constant
+(:attr:`SmallAngleModel.restraint_stiffness`, with :attr:`SmallAngleModel.restraint_damping`),
+so that every coordinate has one (:func:`linear_stiffness`, :func:`modes`):
+
+- each tyre's lateral and longitudinal stiffness and damping at its contact point (below the
+  wheel centre by the loaded radius, at half the track), whose horizontal motion is, to first
+  order, a fixed linear combination of the coordinates (:attr:`SmallAngleModel.contact_rows`):
+  they hold ``x``, ``y`` and the yaw, and the lateral ones the roll about a roll axis near the
+  ground instead of the centre of gravity;
+- the springs' lateral stiffness, in series with the tyre's lateral stiffness of the same side
+  (the axle follows the chassis sideways in this model: the guides are rigid, so the axle's
+  lateral mass moves with the chassis and the two compliances add);
+- the springs' roll stiffness beyond their vertical rates (the leaves' twist and lateral
+  bending), about the roll centre at the spring seats: a moment ``−k_roll·ρ`` on the axle's
+  roll ``ρ = (s_L − s_R)/(2 y_s)`` relative to the chassis, and its reaction on the chassis.
+
+Seat accelerations
+------------------
+The seat's vertical acceleration is evaluated to second order in the angles
+(:meth:`SmallAngleModel.point_acceleration`); its longitudinal and lateral ones to first order
+in the chassis frame, as an accelerometer on the seat reads them: with the weight's share that
+the tilt puts on those axes, ``−g·θ`` (x) and ``+g·φ`` (y)
+(:meth:`SmallAngleModel.point_horizontal_acceleration`).
 """
 
 from __future__ import annotations
@@ -67,6 +94,12 @@ class SmallAngleModel:
         ``{(axle, side): row}``: the wheel centre's height change [m] is ``row · q``.
     centre : ndarray (3,)
         The chassis' centre of gravity at rest [m] (front axle at ``x = 0``, ground at ``z = 0``).
+    restraint_stiffness, restraint_damping : ndarray (10, 10)
+        [N/m, N, N·m; N·s/m, …]: the tyres' horizontal and the springs' lateral and roll
+        restraint (module notes).
+    contact_rows : dict
+        ``{(axle, side): (2, 10) array}``: the tyre contact point's longitudinal and lateral
+        displacement [m] are ``rows @ q``.
     """
 
     mass_matrix: np.ndarray
@@ -75,6 +108,25 @@ class SmallAngleModel:
     seat_index: dict
     wheel_rows: dict
     centre: np.ndarray
+    restraint_stiffness: np.ndarray = None
+    restraint_damping: np.ndarray = None
+    contact_rows: dict = None
+
+    @property
+    def stiffness_matrix(self) -> np.ndarray:
+        """The constant stiffness of the model [N/m, N, N·m]: geometric plus restraint."""
+        return self.geometric_stiffness + self.restraint_stiffness
+
+    def point_horizontal_acceleration(self, point, q, q_tt) -> tuple:
+        """Longitudinal and lateral acceleration [m/s²] of a chassis point in the chassis frame,
+        to first order, with the tilt's share of the weight (module notes); per row of ``q``,
+        ``q_tt`` (…, 10).  ``point`` from the centre of gravity in the chassis frame [m]."""
+        q, q_tt = np.asarray(q, dtype=float), np.asarray(q_tt, dtype=float)
+        rows = np.zeros((2, len(COORDINATES)))
+        rows[:, 0:2] = np.eye(2)
+        rows[:, 3:6] = -_cross_matrix(np.asarray(point, dtype=float))[:2]
+        a = q_tt @ rows.T
+        return a[..., 0] - GRAVITY * q[..., 4], a[..., 1] + GRAVITY * q[..., 3]
 
     def point_row(self, point) -> np.ndarray:
         """Row [m per coordinate] of the height change of a chassis point, to first order.
@@ -137,7 +189,8 @@ def small_angle_model(spec: VehicleSpec) -> SmallAngleModel:
     gravity = -GRAVITY * ch.mass * L_c[2]
     # the axles' weights and the tyres' static loads, on lever arms turned with the chassis
     K = np.zeros((n, n))
-    wheel_rows = {}
+    K_r, C_r = np.zeros((n, n)), np.zeros((n, n))
+    wheel_rows, contact_rows = {}, {}
     for axle in AXLES:
         ax = spec.axles[axle]
         lever = np.array([x_axle[axle], 0.0, z_axle[axle]]) - centre   # centre of gravity -> axle centre
@@ -154,12 +207,69 @@ def small_angle_model(spec: VehicleSpec) -> SmallAngleModel:
         gravity -= GRAVITY * ax.body.mass * L_a[2]
         K[3:6, 3:6] += ax.body.mass * GRAVITY * height_hessian(lever)
         tyre_load = ax.tyre.stiffness * static_tyre_deflection(spec, axle)
+        tyre = ax.tyre
+        k_lat = _series(tyre.lateral_stiffness, ax.spring_lateral_stiffness)
+        K_r += ax.spring_roll_stiffness * np.outer(roll, roll)
         for side, sign in SIDES:
             to_wheel = lever + [0.0, sign * 0.5 * ax.track, 0.0]
             K[3:6, 3:6] -= tyre_load * height_hessian(to_wheel)
             wheel_rows[axle, side] = L_c[2] - _cross_matrix(to_wheel)[2] @ R_c + heave + sign * 0.5 * ax.track * roll
-    return SmallAngleModel(M, K, gravity, seat_index, wheel_rows, centre)
+            # the contact point: below the wheel centre by its height above the ground
+            rows = (L_a - _cross_matrix([0.0, sign * 0.5 * ax.track, -z_axle[axle]]) @ R_a)[:2]
+            contact_rows[axle, side] = rows
+            for row, k, c in ((rows[0], tyre.longitudinal_stiffness, tyre.longitudinal_damping),
+                              (rows[1], k_lat, tyre.lateral_damping)):
+                K_r += k * np.outer(row, row)
+                C_r += c * np.outer(row, row)
+    return SmallAngleModel(M, K, gravity, seat_index, wheel_rows, centre, K_r, C_r, contact_rows)
+
+
+def _series(k_tyre: float, k_spring: float) -> float:
+    """Stiffness [N/m] of a tyre and a spring in series; a spring of 0 is rigid."""
+    if k_spring <= 0.0 or k_tyre <= 0.0:
+        return k_tyre
+    return 1.0 / (1.0 / k_tyre + 1.0 / k_spring)
+
+
+def linear_stiffness(spec: VehicleSpec, model: SmallAngleModel, spring_rates: dict) -> np.ndarray:
+    """The truck's whole stiffness matrix [N/m, N, N·m] linearised at rest: the model's constant
+    one, each spring's rate on its seat lift and each tyre's radial stiffness on its wheel height.
+
+    ``spring_rates``: ``{axle: rate [N/m]}`` of one spring (e.g. the secant rate of
+    :func:`exleaf.descriptions.vehicle.static_ride`).
+    """
+    K = model.stiffness_matrix.copy()
+    for (axle, side), i in model.seat_index.items():
+        K[i, i] += float(spring_rates[axle])
+        w = model.wheel_rows[axle, side]
+        K += spec.axles[axle].tyre.stiffness * np.outer(w, w)
+    return K
+
+
+def modes(model: SmallAngleModel, stiffness: np.ndarray) -> list:
+    """Undamped modes of ``model``'s mass matrix on ``stiffness``, lowest first.
+
+    Returns
+    -------
+    list of dict
+        ``{"frequency_hz", "coordinate", "name", "shape"}``: the eigenvalues of ``M⁻¹K`` as
+        frequencies (``nan`` for a negative eigenvalue), the coordinate of :data:`COORDINATES`
+        with the largest share of the mode's kinetic energy, the coordinates with at least a
+        fifth of it joined by ``+`` (largest first), the mode shape (10,).
+    """
+    M = model.mass_matrix
+    lam, vec = np.linalg.eig(np.linalg.solve(M, stiffness))
+    order = np.argsort(lam.real)
+    out = []
+    for i in order:
+        shape = vec[:, i].real
+        energy = np.abs(shape * (M @ shape))
+        energy = energy / energy.sum()
+        big = [COORDINATES[j] for j in np.argsort(-energy) if energy[j] >= 0.2]
+        out.append({"frequency_hz": float(np.sqrt(lam[i].real) / (2 * np.pi)) if lam[i].real > 0 else float("nan"),
+                    "coordinate": COORDINATES[int(np.argmax(energy))], "name": " + ".join(big), "shape": shape})
+    return out
 
 
 __all__ = ["CHASSIS_COORDINATES", "COORDINATES", "SIDES", "SPRINGS", "SmallAngleModel", "height_hessian",
-           "small_angle_model"]
+           "linear_stiffness", "modes", "small_angle_model"]

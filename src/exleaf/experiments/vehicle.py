@@ -36,6 +36,7 @@ from .run_spec import decimate
 from ..errors import ExleafError
 from ..descriptions.suspension import connector_law, static_deflection
 from ..descriptions.vehicle import AXLES, Drive, load_vehicle, static_ride, vehicle_laws
+from ..descriptions.vehicle_small_angle import linear_stiffness, modes, small_angle_model
 from ..exudyn.vehicle import simulate_vehicle
 from ..paths import data_dir
 from ..validate import number
@@ -181,14 +182,19 @@ def build_laws(spec, connectors=CONNECTORS):
 
 
 def run_metrics(df, info, spec=None, points=None) -> dict:
-    """Ride and load metrics of one run: seat-point acceleration rms and Wk-weighted rms
-    [m/s²], hanger vertical force ranges and damage-equivalent loads [N], lift-off [s], cost,
+    """Ride and load metrics of one run: seat-point vertical acceleration rms and Wk-weighted rms
+    ``a_w`` [m/s²], the Wd-weighted longitudinal and lateral ones ``a_wx``, ``a_wy`` and the
+    vibration total values ``a_v`` (seat surface, health factors 1.4, 1.4, 1) and
+    ``a_v_comfort`` (comfort factors 1, 1, 1) of :func:`exleaf.analysis.ride.seat_vibration`, hanger vertical force ranges and damage-equivalent loads [N], lift-off [s], cost,
     and with ``spec`` and ``points``
     (:func:`exleaf.experiments.vehicle_stress.spring_stress_points`) the leaf stresses (``stress``:
     :func:`exleaf.experiments.vehicle_stress.run_stress`)."""
     fs = 1.0 / (df["time"].iloc[1] - df["time"].iloc[0])
     a = df["seat_acceleration"].to_numpy()
-    m = {"a_rms": ride.rms(a - a.mean()), "a_w": ride.weighted_rms(a, fs),
+    seat = ride.seat_vibration(df["seat_acceleration_x"].to_numpy(), df["seat_acceleration_y"].to_numpy(), a, fs)
+    m = {"a_rms": ride.rms(a - a.mean()), "a_w": seat["a_wz"], "a_wx": seat["a_wx"], "a_wy": seat["a_wy"],
+         "a_v": seat["a_v"], "a_v_comfort": ride.vibration_total_value(seat["a_wx"], seat["a_wy"], seat["a_wz"],
+                                                                       ride.SEAT_COMFORT_FACTORS),
          "lift_off_s": info["lift_off_s"], "real_time_factor": info["real_time_factor"],
          "real_time_factor_cpu": info["real_time_factor_cpu"], "wall_time_s": info["wall_time_s"]}
     if points is not None:
@@ -211,6 +217,15 @@ def run_metrics(df, info, spec=None, points=None) -> dict:
     return m
 
 
+def vehicle_modes(spec, static) -> list:
+    """The truck's ten undamped modes at rest, lowest first: ``[{"frequency_hz", "name"}]``
+    (:func:`exleaf.descriptions.vehicle_small_angle.modes` on the springs' secant rates of
+    ``static``, :func:`exleaf.descriptions.vehicle.static_ride`)."""
+    model = small_angle_model(spec)
+    K = linear_stiffness(spec, model, {axle: static[axle]["spring_rate"] for axle in AXLES})
+    return [{"frequency_hz": md["frequency_hz"], "name": md["name"]} for md in modes(model, K)]
+
+
 def run(config: Config = Config(), data=None) -> Result:
     """Drive every road of ``config`` with every connector (``data`` is not used: generated roads).
 
@@ -230,6 +245,7 @@ def run(config: Config = Config(), data=None) -> Result:
     epls = laws.get("epls/compiled") or laws.get("epls/python") or vehicle_laws(spec, "epls")
     metrics = {"vehicle": spec.name, "step_size_s": h, "notes": notes, "fitted": fitted,
                "static": static_ride(spec, epls), "parameter_files": parameter_files(), "runs": {}}
+    metrics["modes"] = vehicle_modes(spec, metrics["static"])
     points = spring_stress_points(spec)
     rows, frames = [], {}
     for rname, drive in drives.items():

@@ -42,7 +42,8 @@ def comparison_table(metrics, connectors, baseline: str = "epls_variable/python"
             rel = {k: (r[k] / base[k] - 1) * 100 if k in base else float("nan")
                    for k in ("a_w", "del_rear_axle_vertical_max")}
             rows.append({"road": rname, "connector": ck, "a_rms [m/s²]": r["a_rms"], "a_w [m/s²]": r["a_w"],
-                         "Δa_w [%]": rel["a_w"], "max hanger range [kN]": r["hanger_vertical_range_max"] / 1e3,
+                         "Δa_w [%]": rel["a_w"], "a_wx [m/s²]": r.get("a_wx", float("nan")),
+                         "a_wy [m/s²]": r.get("a_wy", float("nan")), "a_v [m/s²]": r.get("a_v", float("nan")), "max hanger range [kN]": r["hanger_vertical_range_max"] / 1e3,
                          "DEL rear [kN]": r["del_rear_axle_vertical_max"] / 1e3,
                          "ΔDEL rear [%]": rel["del_rear_axle_vertical_max"],
                          "DEL front [kN]": r["del_front_axle_vertical_max"] / 1e3, "lift-off [s]": r["lift_off_s"]})

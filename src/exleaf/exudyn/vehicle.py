@@ -4,7 +4,9 @@ A rigid chassis and two solid axles, each axle guided relative to the chassis so
 heave and roll are free, four leaf springs on hangers (one exleaf connector each, between the
 axle seat and the chassis, along the chassis' vertical axis; hanger forces from the hanger
 module), optional viscous shock absorbers beside the springs, and four tyres as vertical
-spring-dampers with lift-off.  The vehicle stands still in ``x`` while the road moves under it
+spring-dampers with lift-off, held horizontally by their linear lateral and longitudinal
+stiffness (with the springs' lateral and roll stiffness:
+:mod:`exleaf.descriptions.vehicle_small_angle`).  The vehicle stands still in ``x`` while the road moves under it
 at the driving speed: the front wheels see the profile at ``s = v·t``, the rear wheels at
 ``s = v·t − l`` (``l`` the wheelbase); the left and right wheels run on their own tracks.
 
@@ -189,7 +191,8 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
                                           initialCoordinates=[0.0] * n, initialCoordinates_t=[0.0] * n,
                                           name="vehicle"))
     mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=model.mass_matrix,
-                                       stiffnessMatrix=model.geometric_stiffness, forceVector=model.gravity.tolist()))
+                                       stiffnessMatrix=model.stiffness_matrix, dampingMatrix=model.restraint_damping,
+                                       forceVector=model.gravity.tolist()))
     # the wheel centres' heights: coordinates of their own, tied to the vehicle's by W q = w
     keys = list(model.wheel_rows)
     wheels = mbs.AddNode(ii.NodeGenericODE2(numberOfODE2Coordinates=len(keys), referenceCoordinates=[0.0] * len(keys),
@@ -276,8 +279,10 @@ def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-
     -------
     frame : pandas.DataFrame
         ``time``; ``seat_acceleration`` (vertical, at the seat point, to second order in the
-        angles) [m/s²], ``chassis_z`` (height of the centre of gravity) [m], ``pitch``,
-        ``roll`` [rad]; per spring ``<axle>_<side>_`` + ``deflection`` [m],
+        angles) [m/s²], ``seat_acceleration_x`` and ``seat_acceleration_y`` (longitudinal and
+        lateral in the chassis frame, with the tilt's share of the weight, to first order)
+        [m/s²], ``chassis_z`` (height of the centre of gravity) [m], ``y`` (its lateral
+        displacement) [m], ``roll``, ``pitch``, ``yaw`` [rad]; per spring ``<axle>_<side>_`` + ``deflection`` [m],
         ``force`` [N], ``front_vertical``, ``front_longitudinal``, ``rear_vertical``,
         ``rear_longitudinal`` [N] (forces on the chassis at its hangers); per tyre
         ``tyre_<axle>_<side>`` [N] (>= 0, 0 when lifted off).
@@ -345,8 +350,10 @@ def vehicle_frame(veh: Vehicle, end_time: float, period: float) -> pd.DataFrame:
     model = veh.model
     cols = {"time": clock,
             "seat_acceleration": model.point_acceleration(veh.spec.seat_point, q, q_t, q_tt),
+            **dict(zip(("seat_acceleration_x", "seat_acceleration_y"),
+                       model.point_horizontal_acceleration(veh.spec.seat_point, q, q_tt))),
             "chassis_z": model.centre[2] + model.point_height([0.0, 0.0, 0.0], q),
-            "roll": q[:, COORDINATES.index("roll")], "pitch": q[:, COORDINATES.index("pitch")]}
+            **{name: q[:, COORDINATES.index(name)] for name in ("y", "roll", "pitch", "yaw")}}
     for (axle, side), hs in veh.springs.items():
         p = f"{axle}_{side}_"
         delta = veh.initial["spring_deflection"][axle] - q[:, veh.model.seat_index[axle, side]]
