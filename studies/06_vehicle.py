@@ -3,31 +3,34 @@
 Question
     A 3D truck-like vehicle drives over ISO 8608 roads, a bump and a pothole.  How much do the connector kinds
     (EPLS, fixed and continuous loaded length, a network, a linear spring-damper, the Masing law of the stack's
-    small cycles) differ in seat acceleration (rms, ISO 2631-1 Wk), hanger force ranges, damage-equivalent loads and
-    leaf stress; does it run 20 s of road at >= 200x real time with compiled EPLS (50x continuous)?
+    small cycles) differ in seat acceleration (rms, ISO 2631-1 Wk; Wd laterally and longitudinally, the vibration
+    total value), hanger force ranges, damage-equivalent loads and leaf stress; does it run 20 s of road at >= 200x
+    real time with compiled EPLS (50x continuous)?
 
 Source
-    DESIGN.md validation ladder, stage 4; issues 7 and 15; ISO 8608, ISO 2631-1 (Wk), ASTM
+    DESIGN.md validation ladder, stage 4; ISO 8608, ISO 2631-1:1997 (Wk, Wd, vibration total value), ASTM
     E1049-85 (rainflow); Bereś 1987 (tyre enveloping); Gomes et al. 2025 (51CrV4 S-N line).
 
 Method
     1. ``data/vehicle/truck_4x2.json``: 9.8 t sprung mass; rear the multileaf, front the parabolic
        spring on their own hangers, EPLS parameters from their rig records (``identify_vehicle_springs``);
-       static deflections mid-range; linear dampers; small-angle coordinates (``vehicle_small_angle``).
+       static deflections mid-range; linear dampers; small-angle coordinates (``vehicle_small_angle``); tyres'
+       lateral and longitudinal stiffness, the springs' lateral and roll stiffness: every mode has a frequency.
     2. Connectors: ``epls`` and ``epls_variable`` (fixed and continuous loaded length; compiled and Python),
        ``network`` (rate-independent 3-15-1, gray-box: trained on the spring's EPLS outer loop and an EPLS random
        record), ``linear`` (k, c by least squares on it at 1.5 Hz), ``masing`` (compiled and Python: the fixed-length
-       EPLS band, a reversal curve with return-point memory fitted to the outer-loop and signal-1 rig records).
+       EPLS band, an extended Masing law: one reversal curve with return-point memory fitted to the outer-loop and
+       signal-1 rig records).
     3. Roads: ISO 8608 classes A-C over the whole band (independent tracks), 20 s at 10 and 20 m/s; a 50 mm x
        0.5 m bump at 10 m/s; a 60 mm x 0.8 m pothole (left) at 15 m/s; tyres enveloping over their contact
        length.  Beside them (compiled EPLS) the old input: random roads cut at 1 m, point-contact tyres.
-    4. Per run: seat-point acceleration rms and a_w, hanger vertical force ranges and DELs (Wöhler exponent 5,
-       1 Hz), lift-off time, main-leaf stress (static, largest, rainflow damage), real-time factor; a step-size
-       check (5 vs 2.5 ms) on class C.  Differences: against EPLS, continuous length (no high-fidelity vehicle).
+    4. Per run: seat-point acceleration rms and a_w, a_wx, a_wy, a_v, hanger vertical force ranges and DELs (Wöhler
+       exponent 5, 1 Hz), lift-off time, leaf stress (the hangers' split, with the nip: static, largest, rainflow
+       damage), real-time factor; a step-size check (5 vs 2.5 ms) on class C.  Differences: against EPLS, continuous length (no high-fidelity vehicle).
 
 Outputs (``results/vehicle/``)
-    ``ride_<road>.png``, ``spectra.png`` (hanger-force spectra, wheel hop marked), ``summary.png``, one CSV per
-    table, ``metrics.json``, ``README.md``; the real-time factors and wall times: ``timings.json`` (git-ignored).
+    ``ride_<road>.png``, ``spectra.png`` (hanger-force spectra, wheel hop marked), ``summary.png``,
+    ``stress_main_leaf.png``, one CSV per table, ``metrics.json``, ``README.md``; the real-time factors and wall times: ``timings.json`` (git-ignored).
 """
 
 from pathlib import Path
@@ -63,6 +66,7 @@ def main(argv=None) -> int:
         out.write_csv(df, f"{name}.csv")
     spectra_figure(result.curves, m["static"], out)
     summary_figure(m, keys, out)
+    stress_figure(tables["stress_profile"], m["stress"], out)
     out.write_metrics(m)
     out.write_page(page(m, keys, tables))
     print(f"wrote {out.folder}")
@@ -127,6 +131,26 @@ def summary_figure(metrics, keys, out):
     out.save_figure(fig, "summary.png")
 
 
+def stress_figure(profile, stress, out):
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.6), sharey=True)
+    for ax, (axle, df) in zip(axes, profile.groupby("axle", sort=False)):
+        s = df["s [mm]"]
+        for col, style in (("static, load only [MPa]", "C0--"), ("static with nip [MPa]", "C0-"),
+                           ("peak, load only [MPa]", "C3--"), ("peak with nip [MPa]", "C3-")):
+            ax.plot(s, df[col], style, lw=1.2, label=col.replace(" [MPa]", ""))
+        for limit, label in ((STATIC_LIMIT, "static limit"), (PEAK_LIMIT, "peak limit")):
+            ax.axhline(limit / 1e6, color="k", lw=0.7, ls=":")
+            ax.text(s.min(), limit / 1e6, f" {label} {limit / 1e6:.0f} MPa", fontsize=7, va="bottom")
+        st = stress[axle]
+        ax.set(xlabel="distance from the seat [mm] (rear hanger < 0 < front hanger)",
+               title=f"{axle} axle, {st['spring']} main leaf: front share {st['front_share']:.4f}, "
+                     f"peak seat force {-st['peak_force'] / 1e3:.1f} kN")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("main-leaf surface stress, tension face [MPa]")
+    axes[0].legend(fontsize=8)
+    out.save_figure(fig, "stress_main_leaf.png")
+
+
 def page(m, keys, tables):
     nets = ", ".join(f"{rec} {100 * x:.2f} %" for k, v in m["fitted"].items() if k.startswith("network_")
                      for rec, x in v.items()) or "no network"
@@ -146,7 +170,8 @@ def page(m, keys, tables):
                   band_table=markdown_table(tables["band_check"]) if "band_check" in tables else "(not run)",
                   steel=SPRING_STEEL.source, stress_table=markdown_table(tables["stress"]),
                   static_limit=STATIC_LIMIT / 1e6, peak_limit=PEAK_LIMIT / 1e6,
-                  redesign_table=markdown_table(tables["redesign"]),
+                  redesign_table=markdown_table(tables["redesign"]), limits_table=markdown_table(tables["stress_limits"]),
+                  modes=", ".join(f"{md['name']} {md['frequency_hz']:.2f} Hz" for md in m["modes"]),
                   targets="\n".join(f"- {line}" for line in vehicle_verdicts(m)))
     return PAGE.read_text().format(**values)
 

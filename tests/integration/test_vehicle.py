@@ -118,8 +118,11 @@ def test_connector_kinds_carry_the_lever_rule_share_and_agree_over_a_bump(spec, 
     linear, _ = veh.simulate_vehicle(spec, _laws(spec, "linear"), drive)
     assert peak == pytest.approx(-linear.front_left_force.min(), rel=0.06)
     if kind == "epls":
-        compiled, _ = veh.simulate_vehicle(spec, vdesc.vehicle_laws(spec, kind), drive, compiled=True)
-        assert np.max(np.abs(df.front_left_force - compiled.front_left_force)) < 1e-6 * np.ptp(df.front_left_force)
+        # compiled and Python connectors take different Newton iterates: they agree to the solver's
+        # tolerance (measured: 1.3e-6 of the range at the default 1e-6, 3.8e-9 at 1e-9)
+        python, _ = veh.simulate_vehicle(spec, vdesc.vehicle_laws(spec, kind), drive, tolerance=1e-9)
+        compiled, _ = veh.simulate_vehicle(spec, vdesc.vehicle_laws(spec, kind), drive, compiled=True, tolerance=1e-9)
+        assert np.max(np.abs(python.front_left_force - compiled.front_left_force)) < 1e-7 * np.ptp(df.front_left_force)
 
 
 def test_vehicle_file_errors(tmp_path):
