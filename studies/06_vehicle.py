@@ -142,9 +142,13 @@ def stress_figure(profile, stress, out):
             ax.axhline(limit / 1e6, color="k", lw=0.7, ls=":")
             ax.text(s.min(), limit / 1e6, f" {label} {limit / 1e6:.0f} MPa", fontsize=7, va="bottom")
         st = stress[axle]
-        ax.set(xlabel="distance from the seat [mm] (rear hanger < 0 < front hanger)",
-               title=f"{axle} axle, {st['spring']} main leaf: front share {st['front_share']:.4f}, "
-                     f"peak seat force {-st['peak_force'] / 1e3:.1f} kN")
+        for key, colour in (("static", "C0"), ("peak", "C3")):   # the largest of any leaf, with the nip
+            w = st[f"{key}_where"]
+            ax.plot((1 if w["side"] == "front" else -1) * 1e3 * w["s"], st[key] / 1e6, "o", color=colour, ms=5,
+                    label=f"{key}, largest of any leaf (leaf {w['leaf'] + 1})")
+        ax.set_xlabel("distance from the seat [mm] (rear hanger < 0 < front hanger)")
+        ax.set_title(f"{axle} axle, {st['spring']} main leaf\nfront share {st['front_share']:.4f}, "
+                     f"peak seat force {-st['peak_force'] / 1e3:.1f} kN", fontsize=9)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("main-leaf surface stress, tension face [MPa]")
     axes[0].legend(fontsize=8)
