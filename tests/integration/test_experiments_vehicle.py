@@ -75,6 +75,21 @@ def test_masing_connectors_run_in_the_vehicle_compiled_as_in_python():
     comparison = result.metrics["masing_vs_epls"]["ISO-B 10 m/s"]
     assert comparison["a_w"] == [epls["a_w"], python["a_w"]] and comparison["compiled_vs_python_max_rel"] < 2e-5
     assert list(result.tables["masing_vs_epls"]["road"]) == ["ISO-B 10 m/s"]
+    # the seat's horizontal vibration and the vibration total value of every run
+    for r in runs.values():
+        assert r["a_wx"] > 0 and r["a_wy"] > 0
+        assert r["a_v"] == pytest.approx(((1.4 * r["a_wx"]) ** 2 + (1.4 * r["a_wy"]) ** 2 + r["a_w"] ** 2) ** 0.5)
+    # leaf stress with the hangers' split and the nip: the rear clamp edge of the multi-leaf spring governs,
+    # a nipped leaf above the main leaf, and the nip adds to the load stress there
+    st = result.metrics["stress"]["rear"]
+    spec = load_vehicle(data_dir() / "vehicle" / "truck_4x2.json")
+    assert st["front_share"] == spec.axles["rear"].spring.geometry.front_share
+    assert st["peak_where"]["side"] == "rear" and st["peak_where"]["leaf"] > 0
+    assert st["peak"] > st["peak_load_only"] > st["peak_pinned"]
+    assert st["static_load_only"] > st["static_pinned"]
+    for r in runs.values():
+        assert r["stress"]["rear"]["max"] > r["stress"]["rear"]["max_load_only"]
+    assert set(result.tables["stress_profile"]["axle"]) == {"front", "rear"}
 
 
 def test_a_masing_connector_needs_its_parameter_file(tmp_path):

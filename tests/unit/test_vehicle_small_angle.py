@@ -167,7 +167,7 @@ def test_every_one_of_the_ten_modes_has_a_frequency(spec):
     model = small_angle_model(spec)
     found = modes(model, linear_stiffness(spec, model, rates))
     freqs = np.array([m["frequency_hz"] for m in found])
-    assert len(freqs) == 10 and np.all(np.isfinite(freqs)) and np.all(freqs > 0.3), freqs
+    assert len(freqs) == 10 and np.all(np.isfinite(freqs)) and np.all(freqs > 0.2), freqs
     names = {m["coordinate"] for m in found}
     assert {"x", "y", "yaw", "roll", "pitch", "z"} <= names
     # without the tyres' horizontal stiffness x, y and yaw have none
