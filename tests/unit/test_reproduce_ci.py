@@ -1,5 +1,5 @@
-"""CI runs the README's test command verbatim, then the suite on requirements-lock.txt, and the lock
-pins every declared dependency."""
+"""CI runs the README's test command verbatim, then the linter, the docs, the suite on
+requirements-lock.txt and on the installed wheel; the lock pins every declared dependency."""
 
 import re
 import subprocess
@@ -31,15 +31,16 @@ def test_ci_runs_the_readme_test_command_verbatim_then_the_lock():
     assert "set -euo pipefail" in CI
 
 
-def test_a_failure_of_either_run_fails_the_script(tmp_path):
-    """The status logic of .ci/run with the two runs replaced by true/false."""
-    body = CI[CI.index("newest=0"):]
-    for newest, locked, rc in (("true", "true", 0), ("false", "true", 1), ("true", "false", 1)):
-        script = re.sub(r"python3 -m venv \.venv &&.*", f"{newest} || newest=$?", body)
-        script = re.sub(r"python3 -m venv \.venv-lock &&.*\\\n.*", f"{locked} || locked=$?", script)
-        assert "venv" not in script.replace(".venv-lock", "").replace("requirements-lock", "")
-        r = subprocess.run(["bash", "-c", "set -euo pipefail\n" + script], capture_output=True, text=True)
-        assert r.returncode == rc, (newest, locked, r.stdout, r.stderr)
+def test_a_failure_of_any_step_fails_the_script():
+    """The status logic of .ci/run with every step replaced by true or false."""
+    body = CI[CI.index("# steps"):]
+    steps = re.findall(r"for step in ([a-z ]+); do", body)[0].split()
+    assert steps[0] == "newest" and "locked" in steps and "lint" in steps and "docs" in steps
+    for failing in [None, *steps]:
+        stubs = "".join(f"{s}() {{ {'false' if s == failing else 'true'}; }}\n" for s in steps)
+        r = subprocess.run(["bash", "-c", "set -euo pipefail\n" + stubs + body], capture_output=True, text=True)
+        assert r.returncode == (0 if failing is None else 1), (failing, r.stdout, r.stderr)
+        assert (f"{failing} FAILED" in r.stdout) if failing else ("FAILED" not in r.stdout)
 
 
 def test_the_lock_pins_every_declared_dependency_exactly():
