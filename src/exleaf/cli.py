@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 import warnings
@@ -54,6 +55,22 @@ def glue_signed_values(argv: list[str]) -> list[str]:
     return out
 
 
+#: Exit status after the reader of stdout went away (128 + SIGPIPE, as a shell reports it).
+BROKEN_PIPE_STATUS = 141
+
+
+def quiet_broken_pipe() -> int:
+    """stdout's reader closed the pipe (``exleaf studies --list | head -3``): point stdout at
+    the null device, so the interpreter's last flush raises nothing, and give
+    :data:`BROKEN_PIPE_STATUS`."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout without a file descriptor (tests)
+        pass
+    return BROKEN_PIPE_STATUS
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(glue_signed_values(list(sys.argv[1:] if argv is None else argv)))
@@ -70,6 +87,9 @@ def main(argv=None) -> int:
         warnings.showwarning = show
         try:
             result = args.func(args)
+            sys.stdout.flush()  # a closed pipe (exleaf ... | head) shows here, not at exit
+        except BrokenPipeError:
+            return quiet_broken_pipe()
         except ExleafError as e:
             print(f"exleaf: error: {e}", file=sys.stderr)
             return 2

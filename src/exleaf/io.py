@@ -12,13 +12,12 @@ import io as _io
 import os
 import sys
 import tempfile
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .errors import ExleafError, ExleafWarning
+from .errors import ExleafError
 
 
 def read_record(path, columns=("time", "displacement", "force")) -> pd.DataFrame:
@@ -67,25 +66,7 @@ def read_record(path, columns=("time", "displacement", "force")) -> pd.DataFrame
         df[c] = values.astype(float)
     if "time" in columns and len(df) > 1 and np.any(np.diff(df["time"].to_numpy()) <= 0):
         raise ExleafError(f"record {path}: time must increase strictly")
-    note = reversed_convention({c: df[c].to_numpy() for c in ("displacement", "force") if c in columns})
-    if note:
-        warnings.warn(f"record {path}: {note}", ExleafWarning, stacklevel=2)
     return df
-
-
-def reversed_convention(columns: dict) -> str | None:
-    """Why a record looks recorded with compression positive, or None.
-
-    ``columns``: ``{"displacement": [m], "force": [N]}`` (either or both).  Most samples
-    positive in one of them is the sign, as exleaf's convention has a loaded spring at
-    negative displacement and force.
-    """
-    positive = [name for name, v in columns.items() if np.mean(v > 0) > 0.5]
-    if not positive:
-        return None
-    return (f"{' and '.join(positive)} mostly positive; exleaf takes compression as negative (a loaded "
-            "spring has negative displacement and force): if your rig records compression as positive, "
-            "negate those columns")
 
 
 def check_output_file(path) -> Path | None:

@@ -9,7 +9,7 @@ from pathlib import Path
 from .errors import ExleafError
 
 
-def number(name: str, value, positive: bool = False, nonneg: bool = False) -> float:
+def number(name: str, value, positive: bool = False, nonneg: bool = False, text: bool = False) -> float:
     """``value`` as a finite float, or an :class:`ExleafError` naming ``name``.
 
     Parameters
@@ -17,10 +17,16 @@ def number(name: str, value, positive: bool = False, nonneg: bool = False) -> fl
     name : str
         What the value is, for the message.
     value : object
-        Anything ``float()`` takes.
+        A number (int, float, numpy scalar).  A string (``"1.3e6"`` in a parameter file) and a
+        boolean are refused: where a file or an object holds a number it must be one.
     positive, nonneg : bool
         Also require ``> 0`` or ``>= 0``.
+    text : bool
+        Also take a string that spells a number (command-line values).
     """
+    if isinstance(value, (bool, bytes)) or (isinstance(value, str) and not text):
+        raise ExleafError(f"{name} must be a number, got {value!r}"
+                          + (" (a string: write it without quotes)" if isinstance(value, str) else ""))
     try:
         v = float(value)
     except (TypeError, ValueError):

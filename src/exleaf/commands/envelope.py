@@ -4,7 +4,8 @@
 from __future__ import annotations
 
 from ..errors import ExleafError
-from ..params import EPLS_MODELS, Layout, params_from_dict, params_to_json
+from ..params import EPLS_MODELS, params_from_dict, params_to_json
+from .user_input import accepted, add_accept_option, check_record, check_stiffness, checked_layout
 
 COLUMNS = ("displacement", "loading_force", "unloading_force")
 
@@ -26,6 +27,7 @@ def register(sub) -> None:
     p.add_argument("--layout", help="hanger layout of the curves 'A,B' [m] (default: the seed's normal layout)")
     p.add_argument("--source", help="where the curves come from (default: the CSV's name)")
     p.add_argument("-o", "--output", help="parameter file to write (default: standard output)")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
@@ -33,6 +35,10 @@ def run(args) -> int:
     from ..io import read_record, write_output
 
     df = read_record(args.curves, columns=COLUMNS).sort_values("displacement")
+    for column in ("loading_force", "unloading_force"):
+        check_record(df["displacement"].to_numpy(), df[column].to_numpy(), f"curves {args.curves} ({column})",
+                     accepted(args))
+    check_stiffness(args.k, "-k", accepted(args))
     origin = df["displacement"] == 0.0
     if (df.loc[origin, ["loading_force", "unloading_force"]] != 0.0).any(axis=None):
         raise ExleafError(f"{args.curves}: a row at displacement 0 must have zero forces")
@@ -51,7 +57,7 @@ def run(args) -> int:
     if args.lift_off:
         d["lift_off"] = True
     if args.layout:
-        layout = Layout.parse(args.layout)
+        layout = checked_layout(args.layout, args)
         d["layout"] = {"a": layout.a, "b": layout.b}
     write_output(params_to_json(params_from_dict(d)), args.output)
     return 0

@@ -7,8 +7,10 @@ from __future__ import annotations
 import sys
 
 from ..errors import ExleafError
-from ..params import EPLS_MODELS, TRANSITIONS, Layout, params_to_json
+from ..params import EPLS_MODELS, TRANSITIONS, params_to_json
 from .layout_options import add_layout_options, apply_layout_law, record_layouts
+from ..analysis.record_checks import check_layout
+from .user_input import accepted, add_accept_option, checked_layout, read_checked_record
 
 
 def register(sub) -> None:
@@ -29,7 +31,8 @@ def register(sub) -> None:
     p.add_argument("--transition", choices=TRANSITIONS, default="linear",
                    help="elastic-nonlinear transition after yield: linear stiffness ramp (default) "
                         "or exponential approach (one length)")
-    p.add_argument("--layout", help="hanger layout of the record 'A,B' [m] (default: the seed's normal layout)")
+    p.add_argument("--layout", help="hanger layout of the record: a name of data/layouts.json (pos1, ...) or "
+                                    "'A,B' [m] (default: the seed's normal layout)")
     p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
     p.add_argument("-o", "--output", help="parameter file to write (default: standard output)")
     p.add_argument("--report", metavar="REPORT.json",
@@ -37,19 +40,26 @@ def register(sub) -> None:
                         "standard errors, at_bound) as JSON")
     add_layout_options(p)
     p.add_argument("-q", "--quiet", action="store_true", help="do not print the fit report on stderr")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from ..fit.identify import identify
-    from ..io import atomic_write_text, read_record, write_output
+    from ..io import atomic_write_text, write_output
 
-    path, layout = record_layouts(args)[0]
+    pairs = record_layouts(args)
+    path, layout = pairs[0]
     if args.layout:
         if args.layouts:
             raise ExleafError("give the record's layout by --layout or --layouts, not both")
-        layout = Layout.parse(args.layout)
-    df = read_record(path)
+        layout = checked_layout(args.layout, args)
+    for other, lay in pairs:
+        if lay is not None:
+            check_layout(lay.a, lay.b, f"--layouts {lay.a:g},{lay.b:g}", accepted(args))
+        if other != path:
+            read_checked_record(other, args)
+    df = read_checked_record(path, args)
     params, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
                               model=args.model, layout=layout, refine=not args.no_refine,
                               source=f"identified by exleaf from {path}", envelope=args.envelope,

@@ -102,7 +102,7 @@ def apply_layout_law(args, params):
 
 def _numbers(option: str, texts) -> tuple:
     """The numbers [m] of an option that takes several, or an :class:`ExleafError` naming it."""
-    return tuple(number(f"{option} value", t) for t in texts or ())
+    return tuple(number(f"{option} value", t, text=True) for t in texts or ())
 
 
 def _taper(text):

@@ -6,6 +6,7 @@ import sys
 
 from ..errors import ExleafError
 from ..io import write_csv
+from .user_input import add_accept_option, checked_layout
 
 
 def register(sub) -> None:
@@ -26,6 +27,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
     p.add_argument("--info", action="store_true", help="print model size, steps and run time on stderr")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
@@ -33,7 +35,6 @@ def run(args) -> int:
     from ..exudyn.leafstack import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
     from ..io import check_output_file
     from ..progress import Progress
-    from ..geometry.rig_layouts import get_layout
     from ..analysis.signals import named_signal
     from ..geometry.stack import load_spring
     from ..validate import check_spans
@@ -43,7 +44,7 @@ def run(args) -> int:
     if not fs > 0:
         raise ExleafError(f"--sample-rate must be positive, got {fs} Hz")
     spec = load_spring(args.spring)
-    layout = get_layout(args.layout)
+    layout = checked_layout(args.layout, args)
     check_spans(layout.a, layout.b, spec.clamp.half_length)
     samples = named_signal(args.signal, *spec.working_range, fs=fs, seed=args.seed).time.size
     what = f"rig {args.spring}, layout {args.layout}, signal {args.signal} ({samples} samples)"

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafWarning
-from ..params import Layout
+from .user_input import add_accept_option, checked_layout, read_checked_record
 
 ENGINES = ("core", "exudyn")
 #: The column the prediction is written to; the input's own columns stay as they are.
@@ -26,9 +26,12 @@ def register(sub) -> None:
     p.add_argument("model", help="model file (PARAMS.json from `exleaf identify`, or a network file)")
     p.add_argument("input", help="CSV with columns time, displacement")
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
-    p.add_argument("--layout", help="simulate at another hanger layout 'A,B' [m] (Eq. 3.8)")
+    p.add_argument("--layout", help="simulate at another hanger layout (Eq. 3.8): a name of data/layouts.json "
+                                    "(min, pos1, ..., as `exleaf rig` takes) or 'A,B' [m]")
     p.add_argument("--engine", choices=ENGINES, default="core",
                    help="core: the numpy law; exudyn: the connector on Exudyn's spring-only rig")
+    p.add_argument("-q", "--quiet", action="store_true", help="no warnings on stderr (errors still are)")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
@@ -66,17 +69,19 @@ def warn_outside(values: np.ndarray, name: str, unit: str, bounds) -> None:
 
 
 def run(args) -> int:
-    from ..io import check_output_file, read_record, write_csv
+    from ..io import check_output_file, write_csv
     from ..laws.registry import load_law
     from ..validate import check_spans
     from .train import warn_out_of_range
 
+    if args.quiet:
+        warnings.simplefilter("ignore", ExleafWarning)
     check_output_file(args.output)
-    layout = Layout.parse(args.layout) if args.layout else None
+    layout = checked_layout(args.layout, args) if args.layout else None
     if layout is not None:
         check_spans(layout.a, layout.b)
     law = load_law(args.model, layout=layout)
-    df = read_record(args.input, columns=("time", "displacement"))
+    df = read_checked_record(args.input, args, columns=("time", "displacement"))
     t = df["time"].to_numpy()
     x = df["displacement"].to_numpy()
     bounds = identified_range(args.model)

@@ -7,6 +7,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import ExleafError, ExleafWarning
+from .user_input import add_accept_option, read_checked_record
 
 #: Network kinds (the keys of :data:`exleaf.fit.training.KINDS`, kept here so that building the
 #: parser does not import the training code; a test checks that the two agree).
@@ -47,11 +48,12 @@ def register(sub) -> None:
     p.add_argument("--reversal-tolerance", default="auto",
                    help="turning-point dead band in m for the rate-independent kind, or 'auto': "
                         "4 x the displacement noise of the records (default auto)")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..io import check_output_file, read_record
+    from ..io import check_output_file
     from ..progress import Progress
     from ..fit.training import Record, TrainingOptions, train_network
 
@@ -74,7 +76,7 @@ def run(args) -> int:
         except ValueError:
             raise ExleafError(f"--reversal-tolerance takes a length in m or 'auto', got {tol!r}") from None
     def read(path):
-        df = read_record(path)
+        df = read_checked_record(path, args)
         return Record(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), Path(path).name)
 
     records = [read(path) for path in args.records]

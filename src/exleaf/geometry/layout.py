@@ -41,4 +41,4 @@ class Layout:
         parts = text.split(",")
         if len(parts) != 2:
             raise ExleafError(f"--layout takes two spacings 'A,B' in metres, got {text!r}")
-        return cls(*(number("layout spacing", p) for p in parts))
+        return cls(*(number("layout spacing", p, text=True) for p in parts))
