@@ -1,7 +1,9 @@
 """``exleaf studies [--data DIR] [--out DIR] [--only NAME ...] [--all] [-q]``: run the validation ladder.
 
-With ``--data`` the folder is checked before any study runs: every record a chosen study reads
-must be there and readable, else one line names all that are missing (exit status 2).  A
+With ``--data`` the folder is checked before any study runs (:mod:`exleaf.studykit.needs`): the
+studies it serves run, each other one is listed with the files it would need; a study named by
+``--only`` that it cannot serve, or a folder that serves none, is one line (exit status 2); every
+record read must be readable and plausible (:mod:`exleaf.analysis.record_checks`).  A
 user's results go to ``results-<folder name>/`` (or ``--out``), never over the committed
 ``results/``.  Progress goes to stderr (``-q``: none); stdout gets the results page's path.
 """
@@ -42,6 +44,8 @@ def register(sub) -> None:
     p.add_argument("--no-campaign", action="store_true",
                    help=f"skip the ladder campaign ({LADDER_CAMPAIGN} -> results/campaign_spring_only)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--accept-unusual", action="store_true",
+                   help="with --data: take records that look like mm, kN or compression positive as they are")
     p.set_defaults(func=run)
 
 
@@ -59,63 +63,12 @@ def _select(args):
 
 
 def records_read(study: str) -> list[str]:
-    """Names (without ``.csv``) of the records study ``study`` reads from a ``--data`` folder.
+    """Names (without ``.csv``) of the records study ``study`` must find in a ``--data`` folder:
+    its declaration (:func:`exleaf.studykit.needs.needs_of`), every alternative group included."""
+    from ..studykit.needs import needs_of
 
-    Taken from the configurations the studies run (each study runs its experiment's default
-    ``Config``); a study that reads no records (00 identification uses a user's records only
-    when they are there; 00 rig data, 05 and 06 read none) gives an empty list.
-    """
-    if study.startswith("01_"):
-        from ..experiments.spring_only import Config
-
-        c = Config()
-        return [f"{s}_{c.layout}_{sig}" for s, _ in c.cases for sig in c.signals]
-    if study.startswith("02_"):
-        from ..experiments.layouts import Config
-
-        c = Config()
-        return [f"{s}_{c.reference}_{c.signal}" for s, _ in c.cases]
-    if study.startswith("03_"):
-        from ..experiments.hanger import Config, record_name
-
-        c = Config()
-        return [record_name(s, r) for s in c.springs for r, _ in c.hanger_files]
-    if study.startswith("04_"):
-        from ..experiments.networks import Config
-        from ..experiments.networks.records import BASE_RECORDS
-
-        return [f"{Config().spring}_{n}" for n in BASE_RECORDS]
-    return []
-
-
-def check_data_folder(data, scripts) -> None:
-    """Refuse, in one line, a ``--data`` folder that lacks a record a chosen study reads.
-
-    Raises
-    ------
-    ExleafError
-        The folder does not exist, or misses records (all named, by study), or a record is
-        unreadable (its first problem).
-    """
-    from ..io import read_record
-
-    folder = Path(data)
-    if not folder.is_dir():
-        raise ExleafError(f"--data {data}: no such folder")
-    missing, covered = {}, []
-    for script in scripts:
-        names = records_read(script.stem)
-        lacking = [f"{n}.csv" for n in names if not (folder / f"{n}.csv").is_file()]
-        if lacking:
-            missing[script.stem] = lacking
-        else:
-            covered.append(script.stem)
-            for n in names:
-                read_record(folder / f"{n}.csv")
-    if missing:
-        listing = "; ".join(f"{stem} needs {', '.join(names)}" for stem, names in missing.items())
-        hint = f" (these run on it: --only {' '.join(covered)})" if covered else ""
-        raise ExleafError(f"--data {data} misses records: {listing}{hint}")
+    needs = needs_of(studies_dir() / f"{study}.py")
+    return list(dict.fromkeys([*needs.all, *(n for group in needs.any for n in group)]))
 
 
 def output_folder(args) -> Path:
@@ -153,13 +106,17 @@ def _run_ladder_campaign(results: Path, say) -> bool:
 def run(args) -> int:
     from ..studykit.report import write_results_page
 
+    from ..studykit.needs import studies_for_folder
+
     scripts = _select(args)
+    if args.data:  # the studies the folder serves; a named one it cannot serve stops everything
+        scripts, skipped = studies_for_folder(scripts, args.data, bool(args.only), args.accept_unusual)
+        for stem, why in skipped.items():
+            print(f"exleaf: skipped {stem}: {why}", file=sys.stderr)
     if args.list:
         for s in scripts:
             print(s.stem)
         return 0
-    if args.data:
-        check_data_folder(args.data, scripts)
     results = output_folder(args)
 
     def say(line: str) -> None:

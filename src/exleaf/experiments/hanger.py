@@ -39,6 +39,12 @@ MODULE_BEAMS = {"continuous": "stack", "continuous-layered": "layered", "continu
 LENGTH_MODELS = ("fixed", *MODULE_BEAMS, "continuous-rigL")
 
 
+#: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
+#: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
+NEEDS = {"all": ["{multileaf,parabolic}_normal_outer_R{0,50,100,200}"],
+         "columns": ["time", "displacement", "force", "front_contact_x", "rear_contact_x"]}
+
+
 @dataclass(frozen=True)
 class Config:
     """The hanger case.

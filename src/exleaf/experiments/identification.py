@@ -50,6 +50,11 @@ def identify_variant(time, displacement, force, variant: str, **options):
     return identify(time, displacement, force, **FIT_VARIANTS[variant], **options)
 
 
+#: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
+#: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
+NEEDS = {"any": ["multileaf_normal_{outer,random}", "parabolic_normal_{outer,random}"]}
+
+
 @dataclass(frozen=True)
 class Config:
     """The identification case.

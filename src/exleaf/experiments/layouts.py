@@ -57,6 +57,17 @@ def key(formulation: str, law: str) -> str:
     return f"{formulation}, {law}"
 
 
+#: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
+#: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
+#: The reference and the calibration layout of both springs; one more multi-leaf layout, as study
+#: 02 judges the calibrated law on layouts it was not calibrated on (with none its verdicts
+#: had nothing to judge, and a folder of normal-layout records crashed it: KeyError).
+NEEDS = {"all": ["{multileaf,parabolic}_{normal,min}_outer"],
+         "any": ["multileaf_pos1_outer", "multileaf_pos2_outer", "multileaf_pos3_outer",
+                 "multileaf_pos4_outer", "multileaf_pos5_outer"],
+         "optional": ["parabolic_{pos1,pos2,pos3,pos4,pos5}_outer"]}
+
+
 @dataclass(frozen=True)
 class Config:
     """The layouts case.

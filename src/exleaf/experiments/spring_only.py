@@ -30,6 +30,11 @@ from .identification import identify_variant
 ENGINES = ("core", "exudyn")
 
 
+#: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
+#: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
+NEEDS = {"all": ["{multileaf,parabolic}_normal_{outer,signal1,random}"]}
+
+
 @dataclass(frozen=True)
 class Config:
     """The spring-only case.

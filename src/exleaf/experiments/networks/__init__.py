@@ -39,6 +39,11 @@ VELOCITY, RATE_INDEPENDENT, RECURRENT, EPLS_LABEL = ("2-15-1 velocity input", "3
                                                      "recurrent 2x3-10-20-1", "EPLS (outer loop)")
 
 
+#: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
+#: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
+NEEDS = {"all": ["multileaf_normal_{outer,signal1,random}"]}
+
+
 @dataclass(frozen=True)
 class Config:
     """The network rung's case (defaults: study 04).
