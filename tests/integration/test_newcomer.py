@@ -58,24 +58,20 @@ def snapshot(folder: Path) -> dict:
 # -- item 1: studies --data checks the folder first, writes elsewhere ----------------------------------
 
 @pytest.mark.slow
-@pytest.mark.parametrize("present", [(), ("multileaf_normal_outer", "multileaf_normal_random")],
-                         ids=["empty", "partial"])
-def test_studies_refuse_an_incomplete_data_folder_fast_and_leave_results_alone(tmp_path, present):
+def test_studies_refuse_a_folder_that_serves_no_study_fast_and_leave_results_alone(tmp_path):
     data = tmp_path / "my_records"
     data.mkdir()
-    for name in present:
-        shutil.copy(RIG / f"{name}.csv", data)
+    shutil.copy(RIG / "multileaf_normal_outer.csv", data)  # 00 needs its random record beside it
     before = snapshot(ROOT / "results")
     t0 = time.perf_counter()
     r = exleaf("studies", "--data", data, cwd=tmp_path, timeout=60)
     elapsed = time.perf_counter() - t0
     line = one_error_line(r)
-    assert elapsed < 10
+    assert elapsed < 10 and "serves none of the studies" in line
     needed = {n for s in ("01_spring_only", "02_loaded_length", "03_hanger", "04_neural_network")
               for n in records_read(s)}
-    missing = sorted(needed - set(present))
+    missing = sorted(needed - {"multileaf_normal_outer"})
     assert missing and all(f"{n}.csv" in line for n in missing)
-    assert not any(f"needs {n}.csv" in line or f", {n}.csv" in line for n in present)
     assert snapshot(ROOT / "results") == before
     assert not (tmp_path / "results-my_records").exists()
 
@@ -162,14 +158,13 @@ def test_campaign_run_shows_its_progress_bar_on_stderr(tmp_path):
     assert r.returncode == 0 and r.stderr == ""
 
 
-def test_a_record_with_compression_positive_gets_a_warning_naming_the_convention(tmp_path):
+def test_a_record_with_compression_positive_is_refused_naming_the_convention(tmp_path):
     df = pd.read_csv(RIG / "multileaf_normal_outer.csv")[["time", "displacement", "force"]]
     df[["displacement", "force"]] *= -1
     rec = tmp_path / "tension.csv"
     df.to_csv(rec, index=False)
-    r = inproc("identify", rec, "--model", "elastic-linear", "-q", "-o", tmp_path / "p.json")
-    assert r.returncode == 0
-    assert r.stderr.count("exleaf: warning:") == 1 and "compression as negative" in r.stderr
+    line = one_error_line(inproc("identify", rec, "--model", "elastic-linear", "-q", "-o", tmp_path / "p.json"))
+    assert "compression as negative" in line and "--accept-unusual" in line
 
 
 def test_input_outside_the_identified_range_gets_a_warning(tmp_path):

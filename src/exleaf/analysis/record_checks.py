@@ -87,8 +87,10 @@ def record_problems(displacement, force=None) -> list[str]:
                 problems.append(f"force falls as displacement grows (slope {slope:.3g} N/m): one of the two "
                                 "columns has the other sign")
             elif not problems and not lo_k <= slope <= hi_k:
+                cause = ("likely force in kN or displacement in mm" if slope < lo_k <= 1000 * slope
+                         else "check the units of both columns")
                 problems.append(f"stiffness (slope of force on displacement) {slope:.3g} N/m is outside "
-                                f"{lo_k:.0e}..{hi_k:.0e} N/m: check the units of both columns")
+                                f"{lo_k:.0e}..{hi_k:.0e} N/m of a leaf spring: {cause}")
     flipped = reversed_convention({"displacement": x, "force": F})
     if flipped:
         problems.append(flipped)
