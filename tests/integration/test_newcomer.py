@@ -111,7 +111,7 @@ def test_simulate_keeps_the_measured_columns_and_adds_force_predicted(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("layout, message", [("0.001,0.001", "below|shorter than"),
+@pytest.mark.parametrize("layout, message", [("0.001,0.001", "below|shorter than|outside"),
                                              ("-0.5,0.4", "must be positive")])
 def test_absurd_layouts_are_refused_in_one_line(layout, message):
     import re

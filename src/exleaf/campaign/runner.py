@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import time
@@ -54,6 +55,9 @@ def _watch_runner(runner: int) -> None:
 
 
 def _init_worker(runner: int) -> None:
+    # Ctrl-C is the runner's to handle: a worker interrupted inside an Exudyn solve printed
+    # Exudyn's "STATIC SOLVER FAILED" banner on stdout; the runner stops the workers instead
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # the worker's parent is the fork server, which lives as long as its children do, so
     # the worker watches the runner itself
     threading.Thread(target=_watch_runner, args=(runner,), daemon=True).start()
@@ -91,6 +95,14 @@ class _LocalPool:
 
     def close(self) -> None:
         self.executor.shutdown(wait=True, cancel_futures=True)
+
+    def abort(self) -> None:
+        """Stop now (Ctrl-C): cancel what is queued and end the workers without waiting for
+        their runs (a run cut short is not saved, so a rerun resumes with it)."""
+        processes = list((getattr(self.executor, "_processes", None) or {}).values())
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
 
 
 class _DaskPool:
@@ -161,10 +173,14 @@ class ExecutorChoice:
     def open(self, workers: int | None = None):
         w = workers or self.workers
         pool = _LocalPool(w) if self.scheduler is None else _DaskPool(self.scheduler, w)
+        interrupted = False
         try:
             yield pool
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
         finally:
-            pool.close()
+            (pool.abort if interrupted and hasattr(pool, "abort") else pool.close)()
 
 
 # -- payloads ----------------------------------------------------------------------------------

@@ -25,6 +25,17 @@ MODEL_PARAMETERS = {
     "linear": ("k", "c"),
 }
 
+def scaled(name: str, value: float, factor: float) -> float:
+    """``value * factor``, except that a yield fraction stays inside (0, 1): scaled to 1 or
+    beyond it goes half way from ``value`` to 1 instead (a sensitivity run's ``+h`` step on a
+    spring identified at f_y = 0.994 asked for 1.004, which no EPLS has).  The sensitivity
+    table divides by the parameter values the runs used (:mod:`exleaf.campaign.analysis`)."""
+    v = value * factor
+    if name == "yield_fraction" and v >= 1.0 and value < 1.0:
+        return value + 0.5 * (1.0 - value)
+    return v
+
+
 def physics_params(spec: dict):
     """The physics-based parameters of a run at the record's layout.
 
@@ -44,7 +55,7 @@ def physics_params(spec: dict):
     if absolute:
         base = replace(base, **{n: float(v) for n, v in absolute.items()})
     if factors:
-        base = replace(base, **{n: float(getattr(base, n)) * float(f) for n, f in factors.items()})
+        base = replace(base, **{n: scaled(n, float(getattr(base, n)), float(f)) for n, f in factors.items()})
     layout = Layout(spec["layout"]["a"], spec["layout"]["b"])
     if layout != base.layout:
         base = base.with_layout(layout)
