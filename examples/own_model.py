@@ -46,7 +46,7 @@ ROAD_AMPLITUDE, ROAD_FREQUENCY = 0.015, 1.5      # [m], [Hz]
 END_TIME, STEP = 3.0, 1e-3                       # [s]
 
 
-def quarter_vehicle(law, x_static: float):
+def quarter_vehicle(law, x_static: float, end_time: float = END_TIME):
     """The model with ``law`` as its leaf spring, solved; returns time, deflection, force [s, m, N]."""
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -80,8 +80,8 @@ def quarter_vehicle(law, x_static: float):
                                                storeInternal=True))
     mbs.Assemble()
     ss = exu.SimulationSettings()
-    ss.timeIntegration.endTime = END_TIME
-    ss.timeIntegration.numberOfSteps = int(round(END_TIME / STEP))
+    ss.timeIntegration.endTime = end_time
+    ss.timeIntegration.numberOfSteps = int(round(end_time / STEP))
     ss.timeIntegration.verboseMode = 0
     ss.solution.file.write = False
     ss.solution.sensors.writePeriod = STEP
@@ -107,6 +107,7 @@ def small_network():
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="out", help="folder of the figure and the CSV (default out/)")
+    p.add_argument("--end-time", type=float, default=END_TIME, help=f"simulated time [s] (default {END_TIME:g})")
     args = p.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -117,7 +118,7 @@ def main(argv=None) -> int:
     rows = []
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for label, law in (("EPLS (compiled)", epls), ("rate-independent network 3-15-1 (compiled)", small_network())):
-        t, x, F = quarter_vehicle(law, x_static)
+        t, x, F = quarter_vehicle(law, x_static, args.end_time)
         hangers = chassis_attachment_forces(geometry, x, F)
         rows.append(pd.DataFrame({"model": label, "time": t, "deflection": x, "force": F,
                                   "front_vertical": hangers["front_vertical"],

@@ -398,8 +398,25 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
 
 # -- the whole campaign ------------------------------------------------------------------------
 
+def check_plan_records(plan: Plan, accept_unusual: bool = False) -> int:
+    """Refuse, before any run, a record of the plan that does not look like a leaf spring's
+    in SI units with compression negative (:func:`exleaf.analysis.record_checks.check_record`);
+    returns how many distinct records were checked."""
+    from ..analysis.record_checks import check_record
+
+    paths = set()
+    for run in plan.runs:
+        cases = run.paths.get("cases") if run.task == "optimise" else [run.paths]
+        paths.update(str(p["record"]) for p in cases or () if isinstance(p, dict) and "record" in p)
+    for path in sorted(paths):
+        rec = _record(path, Path(path).stat().st_mtime_ns)
+        check_record(rec["displacement"], rec["force"], f"record {path}", accept_unusual)
+    return len(paths)
+
+
 def run_campaign(campaign_file, folder=None, workers: int | None = None, scheduler: str | None = None,
-                 progress=None, retry_failed: bool = False, scaling=None, report: bool = True) -> dict:
+                 progress=None, retry_failed: bool = False, scaling=None, report: bool = True,
+                 accept_unusual: bool = False) -> dict:
     """Validate, expand, execute, tabulate and report a campaign file.
 
     Parameters
@@ -417,6 +434,8 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
         Worker counts for the throughput measurement (default: the campaign's ``scaling``).
     report : bool
         Write the HTML report and the Markdown summary.
+    accept_unusual : bool
+        Run on records that look like mm, kN or compression positive (:func:`check_plan_records`).
 
     Returns
     -------
@@ -425,6 +444,7 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
     """
     campaign = load_campaign(campaign_file)
     plan = expand(campaign)          # every input checked before any run
+    check_plan_records(plan, accept_unusual)
     folder = Path(folder) if folder else Path("campaign-results") / campaign.name
     choice = ExecutorChoice(workers, scheduler)
     session = execute_plan(plan, folder, choice, progress=progress, retry_failed=retry_failed)

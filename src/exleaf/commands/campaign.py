@@ -38,6 +38,8 @@ def register(sub) -> None:
     r.add_argument("-q", "--quiet", "--no-progress", dest="quiet", action="store_true",
                    help="no progress bar on stderr")
     r.add_argument("--check", action="store_true", help="only validate and count the runs")
+    r.add_argument("--accept-unusual", action="store_true",
+                   help="run on records that look like mm, kN or compression positive (refused by default)")
     r.set_defaults(func=run)
     rep = csub.add_parser("report", help="(re)write report.html and summary.md of a results folder")
     rep.add_argument("results", help="results folder of a campaign")
@@ -65,7 +67,7 @@ def run(args) -> int:
         check_output_folder(args.output)
     out = run_campaign(args.campaign, args.output, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.quiet, retry_failed=args.retry_failed,
-                       scaling=scaling)
+                       scaling=scaling, accept_unusual=args.accept_unusual)
     s = out["session"]
     rate = f", {s['runs_per_minute']:.1f} runs/min" if s["runs_per_minute"] else ""
     print(f"{out['runs']} runs in {out['folder']}: {s['runs']} executed now ({s['failed']} failed) on "

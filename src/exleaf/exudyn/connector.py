@@ -217,11 +217,11 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
     x0 : float
         Deflection [m] at the start; the law starts at rest there (``law.initial_state(x0)``).
     compiled : bool
-        Use the symbolic C++ force expression (EPLS laws, also with a continuous loaded
-        length: see :class:`_CompiledEPLS`; same results, less Python).
-        Use the symbolic C++ force expression (EPLS, the Masing law, :mod:`.masing_connector`,
-        and rate-independent and velocity networks with one hidden layer,
-        :mod:`.network_connector`; same results, less Python).
+        Use the symbolic C++ force expression instead of a Python user function: same
+        results, less Python per step.  Available for EPLS (also with a continuous loaded
+        length, :class:`_CompiledEPLS`), the Masing law (:mod:`.masing_connector`) and the
+        rate-independent and velocity networks with one hidden layer
+        (:mod:`.network_connector`); any other law refuses it.
     recommend_step : bool
         Let the post-Newton function ask for a smaller step so that the solver lands on a
         turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
@@ -241,7 +241,7 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         ``law`` lacks the state interface.
     ExleafError
         Wrong or mixed marker kinds, both or neither of ``markers`` and ``bodies``, a
-        ``compiled`` request for a law that is not EPLS, or non-finite numbers.
+        ``compiled`` request for a law without a compiled form, or non-finite numbers.
     """
     if not is_force_law(law):
         raise TypeError(f"{type(law).__name__} is not an exleaf force law: it needs state_size, "
