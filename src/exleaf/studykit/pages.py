@@ -11,6 +11,7 @@ leaves the committed files unchanged.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import os
 import sys
@@ -87,6 +88,13 @@ def study_args(description: str, argv=None, data_unused: str | None = None,
     args = p.parse_args(argv)
     if args.data and data_unused:
         print(f"note: --data is not used by this study: {data_unused}")
+    elif args.data:  # run as a script on a folder it cannot serve: one line, as `exleaf studies` says it
+        from .needs import lacking, needs_of
+
+        why = lacking(needs_of(inspect.stack()[1].filename), args.data)
+        if why:
+            print(f"exleaf: error: --data {args.data}: this study {why}", file=sys.stderr)
+            sys.exit(2)
     return args
 
 
