@@ -128,3 +128,31 @@ def test_a_closed_pipe_ends_quietly(tmp_path):
     r = subprocess.run(f"{sys.executable} -m exleaf.cli studies --list | true", shell=True, cwd=tmp_path,
                        capture_output=True, text=True, timeout=60)
     assert "Traceback" not in r.stderr and "BrokenPipe" not in r.stderr
+
+
+@pytest.mark.slow  # imports every experiment (Exudyn): about 5 s
+def test_the_declared_needs_follow_the_experiments_default_configs():
+    """NEEDS is a literal read without importing the experiment; it must name what its Config reads."""
+    from exleaf.experiments import hanger, identification, layouts, networks, spring_only
+    from exleaf.experiments.networks.records import BASE_RECORDS
+    from exleaf.geometry.rig_layouts import load_layouts
+    from exleaf.studykit.needs import needs_of
+
+    def needs(stem):
+        return needs_of(ROOT / "studies" / f"{stem}.py")
+
+    c = spring_only.Config()
+    assert set(needs("01_spring_only").all) == {f"{s}_{c.layout}_{sig}" for s, _ in c.cases for sig in c.signals}
+    c = hanger.Config()
+    assert set(needs("03_hanger").all) == {hanger.record_name(s, r) for s in c.springs for r, _ in c.hanger_files}
+    assert tuple(needs("03_hanger").columns) == hanger.RIG_COLUMNS
+    c = networks.Config()
+    assert set(needs("04_neural_network").all) == {f"{c.spring}_{n}" for n in BASE_RECORDS}
+    c = identification.Config()
+    assert {g for group in needs("00_identification").any for g in group} == {
+        f"{s}_normal_{sig}" for s in c.rig_springs for sig in ("outer", "random")}
+    c, n02 = layouts.Config(), needs("02_loaded_length")
+    springs = {s for s, _ in c.cases}
+    assert set(n02.all) == {f"{s}_{lay}_{c.signal}" for s in springs for lay in {c.reference, *c.calibration}}
+    every = {f"{s}_{lay}_{c.signal}" for s in springs for lay in load_layouts()}
+    assert set(n02.all) | {g for group in n02.any for g in group} | set(n02.optional) == every
