@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import time
@@ -54,6 +55,9 @@ def _watch_runner(runner: int) -> None:
 
 
 def _init_worker(runner: int) -> None:
+    # Ctrl-C is the runner's to handle: a worker interrupted inside an Exudyn solve printed
+    # Exudyn's "STATIC SOLVER FAILED" banner on stdout; the runner stops the workers instead
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # the worker's parent is the fork server, which lives as long as its children do, so
     # the worker watches the runner itself
     threading.Thread(target=_watch_runner, args=(runner,), daemon=True).start()
@@ -91,6 +95,14 @@ class _LocalPool:
 
     def close(self) -> None:
         self.executor.shutdown(wait=True, cancel_futures=True)
+
+    def abort(self) -> None:
+        """Stop now (Ctrl-C): cancel what is queued and end the workers without waiting for
+        their runs (a run cut short is not saved, so a rerun resumes with it)."""
+        processes = list((getattr(self.executor, "_processes", None) or {}).values())
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
 
 
 class _DaskPool:
@@ -161,10 +173,14 @@ class ExecutorChoice:
     def open(self, workers: int | None = None):
         w = workers or self.workers
         pool = _LocalPool(w) if self.scheduler is None else _DaskPool(self.scheduler, w)
+        interrupted = False
         try:
             yield pool
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
         finally:
-            pool.close()
+            (pool.abort if interrupted and hasattr(pool, "abort") else pool.close)()
 
 
 # -- payloads ----------------------------------------------------------------------------------
@@ -382,8 +398,25 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
 
 # -- the whole campaign ------------------------------------------------------------------------
 
+def check_plan_records(plan: Plan, accept_unusual: bool = False) -> int:
+    """Refuse, before any run, a record of the plan that does not look like a leaf spring's
+    in SI units with compression negative (:func:`exleaf.analysis.record_checks.check_record`);
+    returns how many distinct records were checked."""
+    from ..analysis.record_checks import check_record
+
+    paths = set()
+    for run in plan.runs:
+        cases = run.paths.get("cases") if run.task == "optimise" else [run.paths]
+        paths.update(str(p["record"]) for p in cases or () if isinstance(p, dict) and "record" in p)
+    for path in sorted(paths):
+        rec = _record(path, Path(path).stat().st_mtime_ns)
+        check_record(rec["displacement"], rec["force"], f"record {path}", accept_unusual)
+    return len(paths)
+
+
 def run_campaign(campaign_file, folder=None, workers: int | None = None, scheduler: str | None = None,
-                 progress=None, retry_failed: bool = False, scaling=None, report: bool = True) -> dict:
+                 progress=None, retry_failed: bool = False, scaling=None, report: bool = True,
+                 accept_unusual: bool = False) -> dict:
     """Validate, expand, execute, tabulate and report a campaign file.
 
     Parameters
@@ -401,6 +434,8 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
         Worker counts for the throughput measurement (default: the campaign's ``scaling``).
     report : bool
         Write the HTML report and the Markdown summary.
+    accept_unusual : bool
+        Run on records that look like mm, kN or compression positive (:func:`check_plan_records`).
 
     Returns
     -------
@@ -409,6 +444,7 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
     """
     campaign = load_campaign(campaign_file)
     plan = expand(campaign)          # every input checked before any run
+    check_plan_records(plan, accept_unusual)
     folder = Path(folder) if folder else Path("campaign-results") / campaign.name
     choice = ExecutorChoice(workers, scheduler)
     session = execute_plan(plan, folder, choice, progress=progress, retry_failed=retry_failed)

@@ -7,6 +7,7 @@ from __future__ import annotations
 from ..errors import ExleafError
 from ..laws.fancher import APPROACHES, MODEL as FANCHER_MODEL
 from ..params import EPLS_MODELS, Layout, params_from_dict, params_to_json
+from .user_input import accepted, add_accept_option, check_record, check_stiffness, checked_layout
 
 COLUMNS = ("displacement", "loading_force", "unloading_force")
 
@@ -37,6 +38,7 @@ def register(sub) -> None:
     p.add_argument("--layout", help="hanger layout of the curves 'A,B' [m] (default: the seed's normal layout)")
     p.add_argument("--source", help="where the curves come from (default: the CSV's name)")
     p.add_argument("-o", "--output", help="parameter file to write (default: standard output)")
+    add_accept_option(p)
     p.set_defaults(func=run)
 
 
@@ -51,6 +53,7 @@ def run(args) -> int:
             raise ExleafError(f"--{name} goes with --model fancher")
     if args.k is None:
         raise ExleafError("the EPLS models need the solid-beam stiffness -k [N/m]")
+    check_stiffness(args.k, "-k", accepted(args))
     origin = df["displacement"] == 0.0
     if (df.loc[origin, ["loading_force", "unloading_force"]] != 0.0).any(axis=None):
         raise ExleafError(f"{args.curves}: a row at displacement 0 must have zero forces")
@@ -69,9 +72,11 @@ def run(args) -> int:
     if args.lift_off:
         d["lift_off"] = True
     if args.layout:
-        layout = Layout.parse(args.layout)
+        layout = checked_layout(args.layout, args)
         d["layout"] = {"a": layout.a, "b": layout.b}
-    write_output(params_to_json(params_from_dict(d)), args.output)
+    params = params_from_dict(d)         # a table's own faults (order, monotony) are named first
+    _check_curves(args, df)
+    write_output(params_to_json(params), args.output)
     return 0
 
 
@@ -91,5 +96,13 @@ def _fancher(args, df, write_output) -> int:
     params = FancherParams(Table(x, df["loading_force"].tolist(), "loading"),
                            Table(x, df["unloading_force"].tolist(), "unloading"), args.beta,
                            args.approach or "closed-form", args.source or f"tabulated curves from {args.curves}")
+    _check_curves(args, df)
     write_output(params.to_json(), args.output)
     return 0
+
+
+def _check_curves(args, df) -> None:
+    """Refuse tables that look like mm, kN or compression positive (unless accepted)."""
+    for column in ("loading_force", "unloading_force"):
+        check_record(df["displacement"].to_numpy(), df[column].to_numpy(), f"curves {args.curves} ({column})",
+                     accepted(args))
