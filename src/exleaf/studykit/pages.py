@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -169,10 +170,121 @@ class StudyOutput:
         self.timings.update(timings)
         atomic_write_text(self.path("timings.json"), json.dumps(_jsonable(self.timings), indent=2) + "\n")
 
-    def write_page(self, markdown: str) -> Path:
+    def write_page(self, markdown: str, captions: dict | None = None) -> Path:
+        """Write the study page ``README.md``.
+
+        ``captions`` (``{file-name pattern: caption}``, :func:`read_captions`): append a
+        "Figures" section that shows every PNG of the folder with its caption
+        (:func:`figures_section`); a PNG without one is named on stderr and shown with
+        :data:`MISSING_CAPTION`, which the tests reject.
+        """
+        if captions is not None:
+            section, missing = figures_section(self.folder, captions)
+            for name in missing:
+                print(f"exleaf: warning: {self.name}: {name} has no caption", file=sys.stderr)
+            markdown = markdown.rstrip("\n") + "\n\n" + "\n".join(section)
         target = self.path("README.md")
         atomic_write_text(target, markdown)
         return target
+
+
+#: Why hanger forces are positive while the seat force is negative: for every page that shows both.
+SIGN_NOTE = ("Signs: the seat force is the axle's force on the spring, negative in compression (the seed's "
+             "convention, as in `exleaf rig`'s `force` column); the hanger forces are the hangers' forces on the "
+             "spring, vertical ones positive upwards. Carrying the load, the two vertical hanger forces are "
+             "therefore positive and add up to minus the seat force.")
+#: Caption of a PNG that its study names nowhere (a test fails on it).
+MISSING_CAPTION = "**no caption** (add one to the study's figure list)"
+_FIELD = re.compile(r"\{(\w+)\}")
+
+
+def read_captions(path) -> dict:
+    """A study's figure list: ``{file-name pattern: caption}`` from its bullets.
+
+    The file (``studies/pages/NN_figures.md``) has one bullet per figure,
+    ``- `loops_{spring}_{signal}.png`: caption``; a ``{field}`` in the pattern matches any part
+    of a file name, and the same ``{field}`` in the caption is filled with it.  A caption may
+    run on over the following indented lines.
+    """
+    captions, key = {}, None
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        bullet = re.match(r"- `([^`]+\.png)`:\s*(.*)", line)
+        if bullet:
+            key = bullet.group(1)
+            captions[key] = bullet.group(2).strip()
+        elif key and line.startswith((" ", "\t")) and line.strip():
+            captions[key] += " " + line.strip()
+        else:
+            key = None
+    return captions
+
+
+def caption_for(filename: str, captions: dict) -> tuple[int, str] | None:
+    """``(position of the pattern in captions, filled caption)`` for ``filename``, or ``None``."""
+    for k, (pattern, caption) in enumerate(captions.items()):
+        regex = "".join(f"(?P<{part}>.+?)" if i % 2 else re.escape(part)
+                        for i, part in enumerate(_FIELD.split(pattern)))
+        m = re.fullmatch(regex, filename)
+        if m:
+            fields = {name: value.replace("_", " ") for name, value in m.groupdict().items()}
+            return k, _FIELD.sub(lambda f: fields.get(f.group(1), f.group(0)), caption)
+    return None
+
+
+def figures_section(folder, captions: dict) -> tuple[list[str], list[str]]:
+    """The "Figures" section of a study page: every PNG in ``folder``, in the order of ``captions``.
+
+    Returns
+    -------
+    tuple
+        ``(Markdown lines, names of the PNGs without a caption)``.
+    """
+    found = {png.name: caption_for(png.name, captions) for png in Path(folder).glob("*.png")}
+    missing = sorted(name for name, c in found.items() if c is None)
+    order = sorted(found, key=lambda name: (found[name][0] if found[name] else len(captions), name))
+    lines = ["## Figures", ""]
+    for n, name in enumerate(order, 1):
+        caption = found[name][1] if found[name] else MISSING_CAPTION
+        lines += [f"![{name}]({name})", "", f"**Figure {n}** (`{name}`). {caption}", ""]
+    if not order:
+        lines += ["This study writes no figure.", ""]
+    return lines, missing
+
+
+def doc_markdown(doc: str) -> str:
+    """A study docstring as plain Markdown, for its page.
+
+    A numpy-style section (a title line at the margin, then an indented body) becomes a
+    paragraph that opens with ``**Title.**``; numbered or dashed items in a body become a
+    Markdown list; ````x```` becomes ```x```.  Left as they are, indented bodies after a blank
+    line render as code blocks.
+    """
+    blocks, block = [], []
+    for line in (doc or "").strip().splitlines():
+        if line.strip():
+            block.append(line.rstrip())
+        elif block:
+            blocks.append(block)
+            block = []
+    if block:
+        blocks.append(block)
+    out = []
+    for block in blocks:
+        title = None
+        if not block[0].startswith((" ", "\t")) and len(block) > 1 and block[1].startswith((" ", "\t")):
+            title, block = block[0].strip(), block[1:]
+        items = []
+        for line in block:
+            text = line.strip()
+            if re.match(r"(\d+\.|-)\s", text) or not items:
+                items.append(text)
+            else:
+                items[-1] += " " + text
+        lead = [] if re.match(r"(\d+\.|-)\s", items[0]) else [items.pop(0)]
+        if title:
+            lead = [f"**{title}.** " + (lead[0] if lead else "")]
+        out.append("\n".join([*(t.rstrip() for t in lead), *items]))
+    return "\n\n".join(re.sub(r"``([^`]+)``", r"`\1`", p) for p in out)
 
 
 def _jsonable(obj):
