@@ -4,7 +4,7 @@ Question
     Does the automatic identification of ``exleaf.fit.identify`` (seed §2.3.2 and §3.1, done by
     hand in the seed's Figs 3.12 and 3.20) give EPLS properties that predict a record the
     identification never saw, for springs that are not EPLS at all?  Which of the seed's
-    lines, curved envelopes and the exponential transition (issue 12) does it take, and what
+    lines, curved envelopes and the exponential transition does it take, and what
     does each fit report say it could not determine?
 
 Source
@@ -27,7 +27,7 @@ Outputs (``results/identification/``)
 import matplotlib.pyplot as plt
 
 from exleaf.experiments import identification
-from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = identification.Config()
 STYLES = ("C0--", "C3-", "C1-.", "C2:", "C4-")
@@ -93,14 +93,14 @@ def main(argv=None) -> int:
             notes += [f"- {name}, {variant}: {w}" for w in said]
         figures(out, name, result.curves[name])
     out.write_metrics(result.metrics)
-    page = ["# Study 00: identification from the outer loop", "", (__doc__ or "").strip(), "",
+    page = ["# Study 00b: identification from the outer loop", "", doc_markdown(__doc__), "",
             "Identified from the outer loop (the aside springs' with their sensor noise); the energy error is "
             "that of the energy dissipated per cycle (`exleaf.analysis.metrics.energy_error`), on the outer loop the "
             "fit saw and on the random record it did not.", "", *rows, "", "## Against the targets", "",
             *verdicts(result.metrics), "", "## Fit warnings", "",
             "What each fit report says it could not determine (parameters at a bound or undetermined):", "",
             *(notes or ["- none"]), ""]
-    out.write_page("\n".join(page))
+    out.write_page("\n".join(page), notes=study_notes(__file__))
     print("\n".join(rows + notes))
     return 0
 

@@ -30,7 +30,7 @@ from exleaf.io import atomic_write_text, write_csv
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
 from exleaf.geometry.stack import load_spring
-from exleaf.studykit.pages import StudyOutput, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, run_main, study_args, study_notes
 
 CONFIG = rig_data.Config()
 SPRINGS = CONFIG.springs
@@ -110,7 +110,7 @@ def main(argv=None) -> int:
         p.add_argument("--readme-only", action="store_true", help="rewrite README.md from metrics.json")))
     out = StudyOutput("leafstack", args.out)
     if args.readme_only:
-        out.write_page(readme(json.loads(out.path("metrics.json").read_text())))
+        out.write_page(readme(json.loads(out.path("metrics.json").read_text())), notes=study_notes(__file__))
         return 0
     result = rig_data.run(replace(CONFIG, only_normal=args.only_normal))
     (data_dir() / "rig").mkdir(parents=True, exist_ok=True)
@@ -121,7 +121,7 @@ def main(argv=None) -> int:
         return 0
     atomic_write_text(out.path("metrics.json"), json.dumps(result.metrics, indent=2, default=float) + "\n")
     figures(out, result)
-    out.write_page(readme(result.metrics))
+    out.write_page(readme(result.metrics), notes=study_notes(__file__))
     print("must show: " + ", ".join(f"{n} {'yes' if ok else 'NO'}" for n, ok in result.metrics["must_show"].items()))
     return 0
 
@@ -153,7 +153,7 @@ def readme(m: dict) -> str:
                f"{rates['multileaf_steps_40_vs_100_per_cycle']:.1e}", None),
               ("multileaf outer loop under 2 min", f"{rt['wall_time_s']:.1f} s", "multileaf_outer_under_120s")]
     lines = [
-        "# Study 00: the high-fidelity leaf-stack rig (reference datasets)", "",
+        "# Study 00a: rig data — the high-fidelity leaf-stack rig (reference records)", "",
         "Written by `studies/00_rig_data.py`; numbers from `metrics.json`.", "",
         "**What the model is.** Each leaf is a chain of Exudyn ANCF cable elements (geometrically nonlinear",
         "Euler-Bernoulli beams), built on its assembled arc, with a free curvature that differs by its nip; the clamp",
@@ -190,9 +190,7 @@ def readme(m: dict) -> str:
         "there. The 10 % band of Eq. 3.8 is missed by the physics of a clamped, graduated spring, not by the model:",
         "the spring was not re-tuned to hide it.", "",
         f"Parabolic outer loop: width {pb['width_relative']:.3f} of mean force, solid/layered "
-        f"{pb['solid_to_layered_unload']:.2f} after the unloading reversal.", "",
-        "Figures: `outer_loops_normal.png`, `signals_normal.png`, `layouts_multileaf.png`, `layouts_parabolic.png`,",
-        "`stiffness_vs_layout.png`, `rates_and_no_friction.png`, `hanger_contact_points.png`.", ""]
+        f"{pb['solid_to_layered_unload']:.2f} after the unloading reversal.", ""]
     return "\n".join(lines)
 
 

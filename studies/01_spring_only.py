@@ -29,7 +29,7 @@ import numpy as np
 
 from exleaf.experiments import spring_only
 from exleaf.analysis.metrics import transition_mask
-from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = spring_only.Config()
 STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": ("C3", "-", "elastic-nonlinear, linear ramp"),
@@ -185,13 +185,13 @@ def main(argv=None) -> int:
     out.write_metrics(metrics)
     out.write_csv(result.tables["curves"].iloc[::2], "curves.csv")  # decimated: results stay small
     source = "your records (--data)" if args.data else "the high-fidelity leaf-stack rig's records (data/rig)"
-    page = ["# Study 01: spring only", "", (__doc__ or "").strip(), "", f"Reference data: {source}.", "",
+    page = ["# Study 01: spring only", "", doc_markdown(__doc__), "", f"Reference data: {source}.", "",
             "Prediction: the EPLS connector on Exudyn's spring-only rig (static solver); "
             "`exudyn_vs_core_max_diff` in metrics.json is its largest difference to the core law.", "",
             "| spring | fit variant | signal | NRMSE | energy error | peak error | transition error | relative error |",
             "|---|---|---|---|---|---|---|---|", *rows, "", "## Against the targets", "", *verdicts, "",
             "## Fit warnings", "", "What each fit report says it could not determine:", "", *(warnings or ["- none"]), ""]
-    out.write_page("\n".join(page))
+    out.write_page("\n".join(page), notes=study_notes(__file__))
     print("\n".join(rows + verdicts))
     return 0
 

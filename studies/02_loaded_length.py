@@ -47,7 +47,7 @@ import numpy as np
 from exleaf.experiments import layouts
 from exleaf.experiments.layouts import CLAMP_ONLY, CONTINUOUS, GRADUATION_FORCED, WORKING, key
 from exleaf.geometry.rig_layouts import load_layouts
-from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = layouts.Config()
 PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("why", "tapered", "working")}
@@ -177,14 +177,14 @@ def main(argv=None) -> int:
     out.write_metrics(metrics)
     layouts_row = list(curves) if metrics else []
     source = "your records (--data)" if args.data else "the leaf-stack rig's records on R = 40 mm hangers (data/rig)"
-    page = ["# Study 02: loaded length", "", (__doc__ or "").strip(), "", f"Reference data: {source}.", "",
+    page = ["# Study 02: loaded length", "", doc_markdown(__doc__), "", f"Reference data: {source}.", "",
             "## Laws used", "", *[f"- {r.spring}: {r.label}" for r in result.tables["laws"].itertuples()], "",
             "## NRMSE [%] (energy error per cycle [%]) at each layout", "",
             f"| spring | model, law | {' | '.join(layouts_row)} | worst NRMSE | largest energy error |",
             "|---|---|" + "---|" * len(layouts_row) + "---|---|", *rows, "", "## Against the targets", "", *verdicts,
             "", "The other rows, reported beside them:", "", *reported,
             "", *why(metrics, result.tables["stiffness"], result.tables["laws"], result.tables["working"])]
-    out.write_page("\n".join(page))
+    out.write_page("\n".join(page), notes=study_notes(__file__))
     print("\n".join(rows + verdicts))
     return 0
 

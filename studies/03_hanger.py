@@ -62,7 +62,7 @@ import numpy as np
 import pandas as pd
 
 from exleaf.experiments import hanger
-from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG, LENGTH_MODELS = hanger.Config(), hanger.LENGTH_MODELS
 MODELS, CURVED = CONFIG.models, CONFIG.curved
@@ -184,9 +184,9 @@ def main(argv=None) -> int:
     verdict += ("\n\nDissipated energy per cycle (the brackets of the table) is not improved: the relative "
                 f"energy error of the identified EPLS is already large on the knife-edge record it was fitted to "
                 f"({knife}), and scaling the whole band by s(x) widens the predicted loop as the spring stiffens.")
-    page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + __doc__ +
+    page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + doc_markdown(__doc__) +
             "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n")
-    out.write_page(page)
+    out.write_page(page, notes=study_notes(__file__))
     print("\n".join(rows))
     print(verdict)
     return 0

@@ -31,7 +31,7 @@ import numpy as np
 from exleaf.experiments.networks import Config, run, verdicts
 from exleaf.experiments.seeds import spread_table
 from exleaf.studykit.figures import seed_spread_figure
-from exleaf.studykit.pages import StudyOutput, loop_axes, study_args
+from exleaf.studykit.pages import StudyOutput, loop_axes, study_args, study_notes
 
 PAGE = Path(__file__).parent / "pages" / "04_neural_network.md"
 STAND_IN_NOTE = ("\n> These numbers come from the stand-in, not from the leaf-stack rig. With an EPLS stand-in the "
@@ -166,7 +166,7 @@ def main(argv=None) -> int:
     for name in ("nrmse", "frequency", "neurons"):
         out.write_csv(result.tables[name], f"{name}.csv")
     out.write_metrics(result.metrics)
-    out.write_page(page(result.metrics))
+    out.write_page(page(result.metrics), notes=study_notes(__file__))
     print("\n".join([f"wrote {out.folder}"] + [f"  {'yes' if ok else 'NO '} {c}: {v}" for c, v, ok in verdicts(result.metrics)]))
     return 0
 

@@ -11,7 +11,7 @@ Question
 
 Source
     Seed chapter 3 (EPLS, §2.3 identification, §4 loaded length, §5 networks); the validation
-    ladder of DESIGN.md, stage 3; issue 7.
+    ladder, stage 3.
 
 Method
     1. Suspension: ``data/suspension/multileaf_rig.json`` (the multileaf spring of ``data/springs/multileaf.json``
@@ -58,7 +58,7 @@ from exleaf.experiments.seeds import spread_table
 from exleaf.experiments.suspension.verdicts import LABELS, cost_verdict, pct, reversal_curve_text, verdicts
 from exleaf.io import atomic_write_text
 from exleaf.studykit.figures import seed_spread_figure
-from exleaf.studykit.pages import StudyOutput, study_args
+from exleaf.studykit.pages import SIGN_NOTE, StudyOutput, doc_markdown, study_args, study_notes
 
 PAGE = Path(__file__).parent / "pages" / "05_simplified_suspension.md"
 COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "network2": "C5", "linear": "C3",
@@ -159,7 +159,7 @@ def main(argv=None) -> int:
     chassis_free_figure(result.curves["chassis_free"], result.curves["chassis_mass"], out)
     seed_spread_figure(out, result.metrics["seed_spread"], "Network connectors, five seeds: seat force, random record")
     out.write_metrics(result.metrics)
-    out.write_page(page(result.metrics, result.curves["chassis_mass"], result.texts))
+    out.write_page(page(result.metrics, result.curves["chassis_mass"], result.texts), notes=study_notes(__file__))
     print(f"wrote {out.folder}")
     return 0
 
@@ -183,7 +183,7 @@ def page(m, mass, texts):
     weight = mass * 9.81
     ev_free = fr["epls_variable+friction"]
     return PAGE.read_text().format(
-        doc=__doc__, m=m, hfm=m["hanger_friction_model"], split=m["hanger_split_model"], mu=m["reference"]["hanger_friction"], mass=mass,
+        doc=doc_markdown(__doc__), sign=SIGN_NOTE, m=m, hfm=m["hanger_friction_model"], split=m["hanger_split_model"], mu=m["reference"]["hanger_friction"], mass=mass,
         origins=", ".join(f"{k}: {v}" for k, v in m["reference"]["origin"].items()),
         sha=m["reference"]["spring_file_sha1_now"][:10], cost_verdict=cost_verdict(m), results_table="\n".join(rows), free_table="\n".join(free_rows),
         fit_rows="\n".join(f"| {LABELS[k]} | {pct(v)} |" for k, v in m["outer_fit_nrmse"].items()),

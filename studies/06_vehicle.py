@@ -39,7 +39,7 @@ from scipy.signal import welch
 from exleaf.experiments.vehicle import RTF_TARGETS, WOHLER, Config, run
 from exleaf.experiments.vehicle_verdicts import vehicle_verdicts
 from exleaf.geometry.leaf_stress import PEAK_LIMIT, SPRING_STEEL, STATIC_LIMIT
-from exleaf.studykit.pages import StudyOutput, markdown_table, study_args
+from exleaf.studykit.pages import StudyOutput, markdown_table, study_args, study_notes
 
 LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
           "epls_variable/compiled": "EPLS continuous length (compiled)", "network/python": "network 3-15-1",
@@ -64,7 +64,7 @@ def main(argv=None) -> int:
     spectra_figure(result.curves, m["static"], out)
     summary_figure(m, keys, out)
     out.write_metrics(m)
-    out.write_page(page(m, keys, tables))
+    out.write_page(page(m, keys, tables), notes=study_notes(__file__))
     print(f"wrote {out.folder}")
     for ck, f in m.get("real_time_factor_20s_ISO_B_20mps", {}).items():  # this run's, not on the page
         target = f" (target {RTF_TARGETS[ck]:g}x)" if ck in RTF_TARGETS else ""

@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from exleaf.experiments.windup import Config, lifted_hangers, run
-from exleaf.studykit.pages import StudyOutput, markdown_table, study_args
+from exleaf.studykit.pages import SIGN_NOTE, StudyOutput, doc_markdown, markdown_table, study_args, study_notes
 
 
 def main(argv=None) -> int:
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
     figure({case: result.curves[case] for case in ("brake", "traction")}, out)
     stack_figure(result.curves["stack"], out)
     out.write_metrics(m)
-    out.write_page(page(m, table, check))
+    out.write_page(page(m, table, check), notes=study_notes(__file__))
     print(f"wrote {out.folder}")
     return 0
 
@@ -110,7 +110,7 @@ def page(m, table, check):
     sources = " ".join(f"{a}: {p['source']}." for a, p in m["windup_law"].items())
     return f"""# Study 07: axle wind-up
 
-{__doc__}
+{doc_markdown(__doc__)}
 
 ## Wind-up laws
 
@@ -124,7 +124,7 @@ their tips, which the layered beam does not model).  {sources}
 ## Cases
 
 Angles in degrees (the pinion angle changes by the same), torques per spring [N·m], forces per
-spring on the chassis [N]; the truck stands {m['cases']['brake']['stop_s']:.2f} s after the start.
+spring on the chassis [N]; the truck stands {m['cases']['brake']['stop_s']:.2f} s after the start. {SIGN_NOTE}
 
 {markdown_table(table)}
 
@@ -148,7 +148,7 @@ NRMSE over the check's history (the cases' peak torques one after the other, ram
 down), against each leaf-stack channel's range; the simplified model gets the torque and
 the vertical seat force the stack measured.
 
-Target (issue 15): the simplified model within 10 % NRMSE of the leaf stack on the
+Target: the simplified model within 10 % NRMSE of the leaf stack on the
 longitudinal hanger forces under seat torque.
 
 {verdict(m)}

@@ -170,38 +170,71 @@ class StudyOutput:
         self.timings.update(timings)
         atomic_write_text(self.path("timings.json"), json.dumps(_jsonable(self.timings), indent=2) + "\n")
 
-    def write_page(self, markdown: str, captions: dict | None = None) -> Path:
+    def write_page(self, markdown: str, notes=None) -> Path:
         """Write the study page ``README.md``.
 
-        ``captions`` (``{file-name pattern: caption}``, :func:`read_captions`): append a
-        "Figures" section that shows every PNG of the folder with its caption
+        ``notes``: the study's summary file (``studies/pages/<script>_summary.md``,
+        :func:`read_notes`).  Its "At a glance" bullets go right under the page's title, and a
+        "Figures" section at the end shows every PNG of the folder with its caption
         (:func:`figures_section`); a PNG without one is named on stderr and shown with
         :data:`MISSING_CAPTION`, which the tests reject.
         """
-        if captions is not None:
+        if notes is not None:
+            glance, captions = read_notes(notes)
             section, missing = figures_section(self.folder, captions)
             for name in missing:
-                print(f"exleaf: warning: {self.name}: {name} has no caption", file=sys.stderr)
-            markdown = markdown.rstrip("\n") + "\n\n" + "\n".join(section)
+                print(f"exleaf: warning: {self.name}: {name} has no caption in {Path(notes).name}", file=sys.stderr)
+            markdown = with_glance(markdown, glance).rstrip("\n") + "\n\n" + "\n".join(section)
         target = self.path("README.md")
         atomic_write_text(target, markdown)
         return target
 
 
 #: Why hanger forces are positive while the seat force is negative: for every page that shows both.
-SIGN_NOTE = ("Signs: the seat force is the axle's force on the spring, negative in compression (the seed's "
-             "convention, as in `exleaf rig`'s `force` column); the hanger forces are the hangers' forces on the "
-             "spring, vertical ones positive upwards. Carrying the load, the two vertical hanger forces are "
-             "therefore positive and add up to minus the seat force.")
+SIGN_NOTE = ("Signs: the seat force follows the force law's convention, negative in compression (the "
+             "seed's third quadrant, as in the `force` column of `exleaf rig`). A hanger force is counted as the load "
+             "that hanger carries: vertical, positive when the spring presses on the chassis through it. Carrying "
+             "the spring, the two vertical hanger forces are therefore positive and add up to minus the seat force.")
 #: Caption of a PNG that its study names nowhere (a test fails on it).
 MISSING_CAPTION = "**no caption** (add one to the study's figure list)"
 _FIELD = re.compile(r"\{(\w+)\}")
 
 
+def study_notes(script) -> Path:
+    """The summary file of the study script ``script`` (its ``__file__``):
+    ``studies/pages/<script name>_summary.md``."""
+    script = Path(script)
+    return script.parent / "pages" / f"{script.stem}_summary.md"
+
+
+def read_notes(path) -> tuple[list[str], dict]:
+    """A study's summary file: ``(the "At a glance" bullets, {file-name pattern: caption})``."""
+    glance, heading = [], ""
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        if line.startswith("#"):
+            heading = line.lstrip("#").strip().lower()
+        elif heading == "at a glance" and line.startswith("- "):
+            glance.append(line[2:].strip())
+        elif heading == "at a glance" and line.startswith((" ", "\t")) and glance and line.strip():
+            glance[-1] += " " + line.strip()
+    return glance, read_captions(path)
+
+
+def with_glance(markdown: str, glance: list[str]) -> str:
+    """``markdown`` with an "At a glance" section (``glance``'s bullets, each opening with its
+    word before the colon in bold) right under its ``# `` title."""
+    if not glance:
+        return markdown
+    bullets = [re.sub(r"^([^:]{1,20}):", r"**\1:**", b) for b in glance]
+    lines = markdown.splitlines()
+    at = next((k + 1 for k, line in enumerate(lines) if line.startswith("# ")), 0)
+    return "\n".join([*lines[:at], "", "## At a glance", "", *(f"- {b}" for b in bullets), "", *lines[at:]])
+
+
 def read_captions(path) -> dict:
     """A study's figure list: ``{file-name pattern: caption}`` from its bullets.
 
-    The file (``studies/pages/NN_figures.md``) has one bullet per figure,
+    The file (``studies/pages/<script>_summary.md``) has one bullet per figure,
     ``- `loops_{spring}_{signal}.png`: caption``; a ``{field}`` in the pattern matches any part
     of a file name, and the same ``{field}`` in the caption is filled with it.  A caption may
     run on over the following indented lines.

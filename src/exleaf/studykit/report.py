@@ -167,9 +167,45 @@ def parse_outcomes(lines: list[str]) -> list[Outcome]:
     return found
 
 
+#: Sections of a study page that hold no outcome: its summary and its figure captions.
+NOT_OUTCOMES = ("at a glance", "figures")
+
+
+def page_sections(lines: list[str]) -> tuple[list[str], dict[str, list[str]]]:
+    """``(the page's lines without the sections of NOT_OUTCOMES, {those sections: their lines})``."""
+    kept, held, current = [], {}, None
+    for line in lines:
+        if line.startswith("## "):
+            name = line[3:].strip().lower()
+            current = name if name in NOT_OUTCOMES else None
+            if current:
+                held[current] = []
+                continue
+        (held[current] if current else kept).append(line)
+    return kept, held
+
+
+def _bullets(lines: list[str]) -> list[str]:
+    out = []
+    for line in lines:
+        if line.startswith("- "):
+            out.append(line[2:].strip())
+        elif out and line.startswith((" ", "\t")) and line.strip():
+            out[-1] += " " + line.strip()
+    return out
+
+
 def _section(lines: list[str], name: str) -> str | None:
-    """The indented paragraph under a line that is exactly ``name`` (numpy-docstring style)."""
+    """The paragraph ``**name.** ...`` (a docstring made Markdown), or the indented paragraph
+    under a line that is exactly ``name`` (numpy-docstring style)."""
     for k, line in enumerate(lines):
+        if line.startswith(f"**{name}.**"):
+            body = [line[len(name) + 5:].strip()]
+            for nxt in lines[k + 1:]:
+                if not nxt.strip() or nxt.startswith(("#", "- ", "|", "**")):
+                    break
+                body.append(nxt.strip())
+            return " ".join(b for b in body if b) or None
         if line.strip() == name:
             body = []
             for nxt in lines[k + 1:]:
@@ -185,7 +221,7 @@ def _first_paragraph(lines: list[str]) -> str | None:
     para = []
     for line in lines:
         s = line.strip()
-        if s.startswith("#") or _is_table_line(s) or s.lower().startswith(("written by", "produced by", "generated")):
+        if s.startswith(("#", "- ")) or _is_table_line(s) or s.lower().startswith(("written by", "produced by", "generated")):
             if para:
                 break
             continue
@@ -241,6 +277,7 @@ class StudySummary:
     question: str | None
     outcomes: list[Outcome]
     tables: list[Table]          # the tables with an outcome column, or the key-figure table
+    glance: list[str] = None     # the page's "At a glance" bullets ("Validated: ...", ...)
 
     def _counts(self) -> tuple[int, int]:
         rows = [_cell_outcome(row[t.outcome_column]) for t in self.tables if t.outcome_column is not None
@@ -263,7 +300,7 @@ class StudySummary:
 
 def summarise_study(folder: Path, studies: Path) -> StudySummary:
     """Read one study page (``folder/README.md``) into its front-page summary."""
-    lines = (folder / "README.md").read_text(encoding="utf-8").splitlines()
+    lines, held = page_sections((folder / "README.md").read_text(encoding="utf-8").splitlines())
     title = next((line[2:].strip() for line in lines if line.startswith("# ")), folder.name)
     question = _section(lines, "Question")
     if question is None:
@@ -274,7 +311,7 @@ def summarise_study(folder: Path, studies: Path) -> StudySummary:
     tables = parse_tables(lines)
     with_outcomes = [t for t in tables if t.outcome_column is not None]
     summary = StudySummary(folder.name, title, question and _one_line(question), parse_outcomes(lines),
-                           with_outcomes)
+                           with_outcomes, _bullets(held.get("at a glance", [])))
     if not summary.has_targets:
         summary.tables = tables[:1]
     return summary
@@ -284,6 +321,11 @@ def _study_lines(s: StudySummary, limit: int) -> list[str]:
     out = [f"## [{s.title}]({s.folder}/README.md)", ""]
     if s.question:
         out += [f"**Question.** {s.question}", ""]
+    glance = [g for g in s.glance or [] if not _plain(g).startswith("missing")]
+    missing = [g for g in s.glance or [] if _plain(g).startswith("missing")]
+    if s.has_targets:
+        glance.append(f"How well: {s.met} of {s.met + s.missed} targets met; each outcome below with its numbers.")
+    out += [f"- {_bold_lead(g)}" for g in glance + missing] + ([""] if glance or missing else [])
     if s.has_targets:
         out += [f"**Against its targets: {s.met} met, {s.missed} missed.**", ""]
         shown = s.outcomes[:limit]
@@ -297,6 +339,13 @@ def _study_lines(s: StudySummary, limit: int) -> list[str]:
     for table in s.tables:
         out += _table_lines(table, limit) + [""]
     return out
+
+
+def _bold_lead(text: str) -> str:
+    """``Validated: ...`` with the word before the colon in bold (once)."""
+    if text.startswith("**"):
+        return text
+    return re.sub(r"^([^:*]{1,20}):", r"**\1:**", text)
 
 
 def _campaign_lines(folder: Path, limit: int) -> list[str]:
@@ -325,9 +374,9 @@ def _campaign_lines(folder: Path, limit: int) -> list[str]:
 
 
 def _study_order(s: StudySummary):
-    """Studies by their number ("Study 03: ..."), then by folder."""
-    number = re.match(r"study\s+(\d+)", s.title, re.IGNORECASE)
-    return (int(number.group(1)) if number else 1000, s.folder)
+    """Studies by their number and letter ("Study 00a: ...", "Study 03: ..."), then by folder."""
+    number = re.match(r"study\s+(\d+)([a-z]?)\b", s.title, re.IGNORECASE)
+    return (int(number.group(1)) if number else 1000, number.group(2).lower() if number else "", s.folder)
 
 
 def build_results_page(results: Path, studies: Path | None = None, limit: int = 16) -> list[str]:
@@ -339,9 +388,14 @@ def build_results_page(results: Path, studies: Path | None = None, limit: int = 
     campaigns = [f for f in folders if (f / "summary.md").is_file()]
     while True:
         lines = ["# exleaf results", "",
-                 "Generated by `exleaf studies`; do not edit. One section per study: its question, its "
-                 "outcomes against its targets as its page states them, and a link to the page, where the "
-                 "figures and every metric table stay. Architecture: [docs/architecture.md](../docs/architecture.md).",
+                 "Generated by `exleaf studies`; do not edit. One section per study: the question it asks, what "
+                 "it validated, against what reference, how well (its targets, met or missed, each with the "
+                 "numbers its page reports) and what is missing. Every figure, with its caption, and every "
+                 "table are on the study's own page.", "",
+                 "No measured data of the seed's springs is available: \"rig\" means the high-fidelity "
+                 "leaf-stack model in Exudyn (leaves as beams with friction between them, on their hangers), "
+                 "whose records stand in for measurements. Architecture: "
+                 "[docs/architecture.md](../docs/architecture.md).",
                  "", "| study | met | missed |", "|---|---|---|"]
         for s in summaries:
             counts = (str(s.met), str(s.missed)) if s.has_targets else ("–", "–")
