@@ -1,4 +1,4 @@
-"""Study 00: identify EPLS from an outer loop and predict a random record.
+"""Study 00b: identify EPLS from an outer loop and predict a random record.
 
 Question
     Does the automatic identification of ``exleaf.fit.identify`` (seed §2.3.2 and §3.1, done by
@@ -30,14 +30,14 @@ from exleaf.experiments import identification
 from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = identification.Config()
-STYLES = ("C0--", "C3-", "C1-.", "C2:", "C4-")
-#: Issue 12: curved envelopes from a noisy outer loop (progressive aside spring; rig parabolic spring)
+STYLES = (("C0", "--", "o"), ("C3", "-", "s"), ("C1", "-.", "^"), ("C2", ":", "v"), ("C4", "-", "D"))
+#: Curved envelopes from a noisy outer loop (progressive aside spring; rig parabolic spring)
 TARGETS = {"progressive": ("random", 0.03), "parabolic": ("outer_fit", 0.015)}
 TARGET_ENERGY = 0.10
 
 
 def verdicts(metrics):
-    """Curved fits against the issue's targets: energy per outer cycle within ±10 % and an NRMSE bound."""
+    """Curved fits against their targets: energy per outer cycle within ±10 % and an NRMSE bound."""
     out = []
     for spring, (record, bound) in TARGETS.items():
         for variant, m in metrics.get(spring, {}).items():
@@ -51,26 +51,52 @@ def verdicts(metrics):
     return out
 
 
-def figures(out, name, curves):
+def reference_label(name, data):
+    """What the black line is: the leaf-stack rig model, your record, or an aside spring law."""
+    if name in CONFIG.rig_springs:
+        return "your record (--data)" if data else "rig model (leaf stack)"
+    return "aside spring law (with sensor noise)"
+
+
+def figures(out, name, curves, metrics, data=None):
+    """Outer loop (top left) and each variant's error against the reference (bottom left: the
+    series that overlap in a narrow loop are told apart there), NRMSE per variant on the fitted
+    and the unseen record (right); one legend right of the panels."""
     (so, Fo), (sr, Fr) = curves["outer"], curves["random"]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    fig_t, ax_t = plt.subplots(figsize=(11, 3.8))
-    ax_t.plot(sr.time, Fr / 1e3, "k", lw=1.0, label="measured")
-    axes[0].plot(so.displacement * 1e3, Fo / 1e3, "k", lw=1.0, label="measured")
-    axes[1].plot(sr.displacement * 1e3, Fr / 1e3, "k", lw=0.6, label="measured")
-    for (model, (Fp_o, Fp_r)), style in zip(curves["predicted"].items(), STYLES):
-        axes[0].plot(so.displacement * 1e3, Fp_o / 1e3, style, lw=1.0, label=f"EPLS {model}")
-        axes[1].plot(sr.displacement * 1e3, Fp_r / 1e3, style, lw=0.6, label=f"EPLS {model}")
-        ax_t.plot(sr.time, Fp_r / 1e3, style, lw=0.8, label=f"EPLS {model}")
-    loop_axes(axes[0], f"{name}: outer loop (identification record)")
-    loop_axes(axes[1], f"{name}: random input (unseen)")
-    for ax in axes:
-        ax.legend(fontsize=8)
-    ax_t.set_xlabel("time [s]")
-    ax_t.set_ylabel("force [kN]")
-    ax_t.set_title(f"{name}: force under random input, measured vs predicted")
-    ax_t.grid(True, alpha=0.3)
-    ax_t.legend(fontsize=8)
+    ref, x = reference_label(name, data), so.displacement * 1e3
+    fig = plt.figure(figsize=(13, 6.8))
+    grid = fig.add_gridspec(2, 2, height_ratios=[3, 2], width_ratios=[3, 2])
+    loop, err, bars = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[:, 1])
+    fig_t, ax_t = plt.subplots(2, 1, figsize=(12, 6), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    loop.plot(x, Fo / 1e3, "k", lw=1.4, label=ref)
+    ax_t[0].plot(sr.time, Fr / 1e3, "k", lw=1.2, label=ref)
+    for ax in (err, ax_t[1]):
+        ax.axhline(0.0, color="k", lw=0.8)
+    variants = list(curves["predicted"])
+    for i, ((model, (Fp_o, Fp_r)), (color, ls, mark)) in enumerate(zip(curves["predicted"].items(), STYLES)):
+        style = dict(color=color, ls=ls, marker=mark, markevery=0.06, ms=5, mfc="none")
+        loop.plot(x, Fp_o / 1e3, lw=0.9, label=f"EPLS {model}", **style)
+        err.plot(x, (Fp_o - Fo) / 1e3, lw=0.8, **style)
+        ax_t[0].plot(sr.time, Fp_r / 1e3, lw=0.8, label=f"EPLS {model}", **{**style, "markevery": 0.02})
+        ax_t[1].plot(sr.time, (Fp_r - Fr) / 1e3, lw=0.7, **{**style, "markevery": 0.02})
+        for dy, record, hatch in ((-0.2, "outer_fit", None), (0.2, "random", "//")):
+            bars.barh(i + dy, 100 * metrics[model][record]["nrmse"], 0.38, color=color, hatch=hatch,
+                      edgecolor="k", lw=0.5)
+    bars.barh([], [], color="w", edgecolor="k", label="outer loop (fitted)")
+    bars.barh([], [], color="w", edgecolor="k", hatch="//", label="random (unseen)")
+    bars.set_yticks(range(len(variants)), variants, fontsize=8)
+    bars.invert_yaxis()
+    bars.set(xlabel="NRMSE against the reference [%]", title="error per fit variant")
+    bars.legend(fontsize=8, loc="lower right")
+    loop_axes(loop, f"{name}: outer loop (identification record)").set_xlabel("")
+    err.set(xlabel="displacement [mm]", ylabel="prediction − reference [kN]")
+    ax_t[0].set(ylabel="force [kN]", title=f"{name}: force under random input (unseen), reference vs predicted")
+    ax_t[1].set(xlabel="time [s]", ylabel="prediction − reference [kN]")
+    for f, ax in ((fig, loop), (fig_t, ax_t[0])):
+        for a in f.axes:
+            a.grid(True, alpha=0.3)
+        f.tight_layout(rect=(0, 0, 0.8, 1))
+        f.legend(*ax.get_legend_handles_labels(), loc="upper left", bbox_to_anchor=(0.8, 0.97), fontsize=8)
     out.save_figure(fig, f"loops_{name}.png")
     out.save_figure(fig_t, f"random_{name}.png")
 
@@ -91,7 +117,7 @@ def main(argv=None) -> int:
                         f"{100 * m['outer_fit']['energy_error']:+.1f} % | {100 * m['random']['nrmse']:.2f} % | "
                         f"{100 * m['random']['energy_error']:+.1f} % | {len(said)} |")
             notes += [f"- {name}, {variant}: {w}" for w in said]
-        figures(out, name, result.curves[name])
+        figures(out, name, result.curves[name], by_variant, args.data)
     out.write_metrics(result.metrics)
     page = ["# Study 00b: identification from the outer loop", "", doc_markdown(__doc__), "",
             "Identified from the outer loop (the aside springs' with their sensor noise); the energy error is "

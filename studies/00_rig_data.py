@@ -1,4 +1,4 @@
-"""Study 00: the high-fidelity leaf-stack rig and its reference datasets.
+"""Study 00a: the high-fidelity leaf-stack rig and its reference datasets.
 
 Question
     No measured data of the seed's springs exist, so a detailed Exudyn model of each spring on

@@ -29,7 +29,7 @@ import numpy as np
 
 from exleaf.experiments import spring_only
 from exleaf.analysis.metrics import transition_mask
-from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
+from exleaf.studykit.pages import StudyOutput, doc_markdown, legend_outside, loop_axes, run_main, study_args, study_notes
 
 CONFIG = spring_only.Config()
 STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": ("C3", "-", "elastic-nonlinear, linear ramp"),
@@ -37,6 +37,7 @@ STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": 
          "elastic-linear-curve": ("C2", "-", "elastic-linear, curves"),
          "elastic-nonlinear-curve-exp": ("C4", ":", "elastic-nonlinear, curves, exp.")}
 IDENT, LINES = CONFIG.signals[0], ("elastic-nonlinear", "elastic-nonlinear-exp")  # record; transitions, lines
+ENERGY_WHY = "the seed judges EPLS by its force, and EPLS dissipates less than the stack in small inner cycles"
 TARGET_NRMSE, TARGET_ENERGY, TARGET_FIT_NRMSE = {"multileaf": 0.05, "parabolic": 0.03}, 0.10, 0.015
 
 
@@ -46,27 +47,24 @@ def figure_loops(out, spring, signal, df, preds):
     for model, F in preds.items():
         c, ls, name = STYLE[model]
         ax.plot(df["displacement"] * 1e3, F / 1e3, color=c, ls=ls, lw=0.9, label=f"EPLS {name} (Exudyn)")
-    loop_axes(ax, f"{spring}, {signal}: force–displacement")
-    ax.legend(fontsize=8)
+    legend_outside(loop_axes(ax, f"{spring}, {signal}: force–displacement"))
     out.save_figure(fig, f"loops_{spring}_{signal}.png")
 
 
 def figure_time(out, spring, signal, df, preds):
-    t = df["time"].to_numpy()
+    t, mask = df["time"].to_numpy(), transition_mask(df["displacement"].to_numpy())
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(11, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     a1.plot(t, df["force"] / 1e3, "k", lw=1.0, label="rig (reference)")
-    mask = transition_mask(df["displacement"].to_numpy())
     for model, F in preds.items():
         c, ls, name = STYLE[model]
         a1.plot(t, F / 1e3, color=c, ls=ls, lw=0.9, label=f"EPLS {name}")
-        a2.plot(t, (F - df["force"]) / 1e3, color=c, ls=ls, lw=0.8, label=f"{name} error")
+        a2.plot(t, (F - df["force"]) / 1e3, color=c, ls=ls, lw=0.8)
     a2.fill_between(t, 0, 1, where=mask, color="0.85", transform=a2.get_xaxis_transform(),
                     label="transition samples")
-    a1.set(ylabel="force [kN]", title=f"{spring}, {signal}: spring force (load cell) vs prediction")
-    a2.set(xlabel="time [s]", ylabel="error [kN]")
-    for a in (a1, a2):
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize=8, loc="best")
+    a1.set(ylabel="force [kN]", title=f"{spring}, {signal}: spring force, rig vs prediction")
+    a2.set(xlabel="time [s]", ylabel="prediction − rig [kN]")
+    a1.grid(True, alpha=0.3), a2.grid(True, alpha=0.3)
+    legend_outside(a1, a2)  # one legend for both panels, outside: it covered the error traces
     out.save_figure(fig, f"force_{spring}_{signal}.png")
 
 
@@ -105,7 +103,7 @@ def figure_compounding(out, spring, df, preds):
     a1.set(xlabel="time [s]", ylabel="force [kN]", title=f"{spring}, random: smallest cycles")
     a1.grid(True, alpha=0.3)
     loop_axes(a2, "the same stretch, force–displacement")
-    a1.legend(fontsize=8)  # the same lines on both sides
+    legend_outside(a2)  # the same lines on both sides
     out.save_figure(fig, f"compounding_{spring}.png")
 
 
@@ -170,8 +168,10 @@ def main(argv=None) -> int:
                             f"{100 * m['peak_error']:.2f} % | {100 * m['transition_error']:.2f} % | "
                             f"{100 * m['relative_error']:.2f} % |")
             worst = max(metrics[spring][model][s]["nrmse"] for s in CONFIG.signals)
+            e = sorted(100 * metrics[spring][model][s]["energy_error"] for s in CONFIG.signals)
             verdicts.append(f"- {spring}, {model}: worst NRMSE {100 * worst:.2f} % — target < {100 * TARGET_NRMSE[spring]:.0f}"
-                            f" % {'met' if worst < TARGET_NRMSE[spring] else '**missed**'}.")
+                            f" % {'met' if worst < TARGET_NRMSE[spring] else '**missed**'}; energy error {e[0]:+.0f} to {e[-1]:+.0f} % "
+                            f"(not a target: {ENERGY_WHY}).")
             warnings += [f"- {spring}, {model}: {w}" for w in fit["warnings"].split("; ") if w]
         curves = {sig: result.curves[(spring, sig)] for sig in CONFIG.signals}
         for sig, c in curves.items():

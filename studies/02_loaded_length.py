@@ -67,13 +67,17 @@ def figure_loops(out, spring, curves, shown):
     for (name, c), ax in zip(curves.items(), axes.flat):
         x = c["record"]["displacement"].to_numpy()
         ax.plot(x * 1e3, c["record"]["force"] / 1e3, "k", lw=1.0, label="rig")
-        for label, (k, ls, color) in shown.items():
-            ax.plot(x * 1e3, c["predicted"][k] / 1e3, ls=ls, lw=0.9, color=color, label=label)
+        for (label, (k, ls, color)), mark in zip(shown.items(), "osv^D<>"):
+            ax.plot(x * 1e3, c["predicted"][k] / 1e3, ls=ls, lw=0.9, color=color, label=label, marker=mark,
+                    markevery=0.1, ms=4, mfc="none")
         loop_axes(ax, f"{spring} {name} (L = {1000 * c['layout'].loaded_length:.0f} mm)")
-        ax.legend(fontsize=6)
-    for ax in list(axes.flat)[len(curves):]:
-        ax.set_visible(False)
+    spare = list(axes.flat)[len(curves):]   # one legend for all panels: in the spare panel, else right
+    for ax in spare:
+        ax.axis("off")
     fig.tight_layout()
+    handles = axes.flat[0].get_legend_handles_labels()
+    (spare[0].legend(*handles, loc="center", fontsize=9) if spare else
+     fig.legend(*handles, loc="upper left", bbox_to_anchor=(1.0, 0.95), fontsize=9))
     out.save_figure(fig, f"loops_{spring}.png")
 
 

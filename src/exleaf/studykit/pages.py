@@ -228,7 +228,10 @@ def with_glance(markdown: str, glance: list[str]) -> str:
     bullets = [re.sub(r"^([^:]{1,20}):", r"**\1:**", b) for b in glance]
     lines = markdown.splitlines()
     at = next((k + 1 for k, line in enumerate(lines) if line.startswith("# ")), 0)
-    return "\n".join([*lines[:at], "", "## At a glance", "", *(f"- {b}" for b in bullets), "", *lines[at:]])
+    rest = lines[at:]
+    while rest and not rest[0].strip():
+        rest = rest[1:]
+    return "\n".join([*lines[:at], "", "## At a glance", "", *(f"- {b}" for b in bullets), "", *rest])
 
 
 def read_captions(path) -> dict:
@@ -343,6 +346,19 @@ def markdown_table(df, digits: int = 4) -> str:
     lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
     return "\n".join(lines)
+
+
+def legend_outside(ax, *more_axes, fontsize: float = 8):
+    """One legend right of ``ax`` with the labelled lines of ``ax`` and ``more_axes`` (each label
+    once), so that no legend covers a trace."""
+    handles, labels = {}, []
+    for a in (ax, *more_axes):
+        for h, label in zip(*a.get_legend_handles_labels()):
+            if label not in handles:
+                handles[label] = h
+                labels.append(label)
+    return ax.legend([handles[k] for k in labels], labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                     borderaxespad=0.0, fontsize=fontsize)
 
 
 def loop_axes(ax, title: str = ""):
