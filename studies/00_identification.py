@@ -25,6 +25,7 @@ Outputs (``results/identification/``)
 """
 
 import matplotlib.pyplot as plt
+from matplotlib.patches import Patch
 
 from exleaf.experiments import identification
 from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
@@ -65,7 +66,7 @@ def figures(out, name, curves, metrics, data=None):
     (so, Fo), (sr, Fr) = curves["outer"], curves["random"]
     ref, x = reference_label(name, data), so.displacement * 1e3
     fig = plt.figure(figsize=(13, 6.8))
-    grid = fig.add_gridspec(2, 2, height_ratios=[3, 2], width_ratios=[3, 2])
+    grid = fig.add_gridspec(2, 2, height_ratios=[3, 2], width_ratios=[2, 1])
     loop, err, bars = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[:, 1])
     fig_t, ax_t = plt.subplots(2, 1, figsize=(12, 6), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     loop.plot(x, Fo / 1e3, "k", lw=1.4, label=ref)
@@ -82,12 +83,11 @@ def figures(out, name, curves, metrics, data=None):
         for dy, record, hatch in ((-0.2, "outer_fit", None), (0.2, "random", "//")):
             bars.barh(i + dy, 100 * metrics[model][record]["nrmse"], 0.38, color=color, hatch=hatch,
                       edgecolor="k", lw=0.5)
-    bars.barh([], [], color="w", edgecolor="k", label="outer loop (fitted)")
-    bars.barh([], [], color="w", edgecolor="k", hatch="//", label="random (unseen)")
+    bars.legend(handles=[Patch(facecolor="w", edgecolor="k", label="outer loop (fitted)"),
+                         Patch(facecolor="w", edgecolor="k", hatch="//", label="random (unseen)")], fontsize=8, loc="lower right")
     bars.set_yticks(range(len(variants)), variants, fontsize=8)
     bars.invert_yaxis()
     bars.set(xlabel="NRMSE against the reference [%]", title="error per fit variant")
-    bars.legend(fontsize=8, loc="lower right")
     loop_axes(loop, f"{name}: outer loop (identification record)").set_xlabel("")
     err.set(xlabel="displacement [mm]", ylabel="prediction − reference [kN]")
     ax_t[0].set(ylabel="force [kN]", title=f"{name}: force under random input (unseen), reference vs predicted")

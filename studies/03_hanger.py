@@ -68,7 +68,7 @@ CONFIG, LENGTH_MODELS = hanger.Config(), hanger.LENGTH_MODELS
 MODELS, CURVED = CONFIG.models, CONFIG.curved
 TARGET_CHANGE, TARGET_REDUCTION = CONFIG.target_change, CONFIG.target_reduction
 GEOMETRY_LABELS = {"continuous": ("-", "module, beam as built"), "continuous-layered": ("--", "module, layered EI"),
-                   "continuous-design": (":", "module, DESIGN formulas")}
+                   "continuous-design": (":", "module, pinned uniform beam")}
 
 
 def figures(out, spring, result):
@@ -162,8 +162,8 @@ def main(argv=None) -> int:
                 lay, rig_l, fixed = (m_s[f"{model}/{name}"][f"R={r}"] for name in ("continuous-layered",
                                                                                     "continuous-rigL", "fixed"))
                 if lay["loaded_length_change"] > TARGET_CHANGE and lay["error_reduction"] < TARGET_REDUCTION:
-                    notes.append(f"{spring}, {model}, R = {r} mm: the layered-EI geometry (first, a-priori "
-                                 f"choice) changes the fixed-length NRMSE by {-100 * lay['error_reduction']:+.0f} %.")
+                    notes.append(f"{spring}, {model}, R = {r} mm: the beam model chosen first (layered leaves) "
+                                 f"changes the fixed-length NRMSE by {-100 * lay['error_reduction']:+.0f} %.")
                 if rig_l["error_reduction"] < TARGET_REDUCTION and fixed["loaded_length_change"] > TARGET_CHANGE:
                     notes.append(f"{spring}, {model}, R = {r} mm: even with the rig's own spans the law "
                                  f"removes only {100 * rig_l['error_reduction']:.0f} %.")

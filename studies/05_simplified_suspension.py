@@ -58,11 +58,14 @@ from exleaf.experiments.seeds import spread_table
 from exleaf.experiments.suspension.verdicts import LABELS, cost_verdict, pct, reversal_curve_text, verdicts
 from exleaf.io import atomic_write_text
 from exleaf.studykit.figures import seed_spread_figure
-from exleaf.studykit.pages import SIGN_NOTE, StudyOutput, doc_markdown, study_args, study_notes
+from exleaf.studykit.pages import SIGN_NOTE, StudyOutput, doc_markdown, legend_outside, study_args, study_notes
 
 PAGE = Path(__file__).parent / "pages" / "05_simplified_suspension.md"
 COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "network2": "C5", "linear": "C3",
           "epls_variable+friction": "C1", "masing": "C6"}
+#: Line style and marker of each kind, so that the eight series of a panel can be told apart
+STYLES = {k: dict(ls=ls, marker=m, markevery=(0.011 * i, 0.09), ms=5, mfc="none") for i, (k, ls, m) in enumerate(zip(
+    COLORS, ("-", "--", "-.", ":", (0, (5, 1, 1, 1)), "-", "--", "-."), ("", "o", "s", "^", "v", "x", "D", "P")))}
 REF_NOTE = "its reference is the leaf stack in the same suspension, not a record"
 
 
@@ -71,9 +74,8 @@ def loops_figure(frames, name, out):
     for ax, sig, title in zip(axes, ("seat_force", "front_vertical", "rear_vertical"),
                               ("seat force", "front hanger, vertical", "rear hanger, vertical")):
         for kind, df in frames.items():
-            y = df[sig] / 1e3 * (-1 if sig == "seat_force" else 1)
-            ax.plot(df["seat_deflection"] * 1e3, y, color=COLORS[kind], lw=2.2 if kind == "reference" else 1.1,
-                    label=LABELS[kind])
+            ax.plot(df["seat_deflection"] * 1e3, df[sig] / 1e3 * (-1 if sig == "seat_force" else 1), color=COLORS[kind],
+                    lw=2.2 if kind == "reference" else 1.1, label=LABELS[kind], **STYLES[kind])
         ax.set(xlabel="seat deflection [mm]", ylabel=("compressive " if sig == "seat_force" else "") + "force [kN]",
                title=f"{title} ({name})")
         ax.grid(alpha=0.3)
@@ -93,11 +95,10 @@ def hangers_figure(frames, name, out):
         for kind, df in frames.items():
             y = df[sig] / 1e3
             off_scale |= {kind} if y.min() < lo or y.max() > hi else set()
-            ax.plot(df["time"], y, color=COLORS[kind], lw=2.0 if kind == "reference" else 1.0)
+            ax.plot(df["time"], y, color=COLORS[kind], lw=2.4 if kind == "reference" else 1.0, **STYLES[kind])
         ax.set(ylim=(lo, hi), ylabel=f"{sig.replace('_', ' ')} [kN]")
         ax.grid(alpha=0.3)
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
+    axes[1, 0].set_xlabel("time [s]"), axes[1, 1].set_xlabel("time [s]")
     fig.legend(axes[0, 0].get_lines(), [LABELS[k] + (" (off scale, clipped)" if k in off_scale else "") for k in frames],
                loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=3, fontsize=8)
     fig.suptitle(f"forces of the spring on the chassis at the hangers ({name} record)")
@@ -132,12 +133,11 @@ def chassis_free_figure(frames, mass, out):
         if kind in frames:
             df, lw = frames[kind], 1.6 if kind == "reference" else 0.9
             for ax, sig, scale in zip(axes, ("chassis_acceleration", "seat_force", "front_vertical"), (1, 1e3, 1e3)):
-                ax.plot(df["time"], df[sig] / scale, color=COLORS[kind], lw=lw, label=LABELS[kind])
+                ax.plot(df["time"], df[sig] / scale, color=COLORS[kind], lw=lw, label=LABELS[kind], **STYLES[kind])
     for ax, label in zip(axes, ("chassis acceleration [m/s²]", "seat force [kN]", "front hanger, vertical [kN]")):
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
+        ax.set_ylabel(label), ax.grid(alpha=0.3)
     axes[2].set_xlabel("time [s]")
-    axes[0].legend(fontsize=8, ncol=3)
+    legend_outside(axes[0])  # inside, it covered the peaks at 4-6 s
     fig.suptitle(f"chassis free on its own mass ({mass:g} kg), random record at the axle")
     out.save_figure(fig, "chassis_free.png")
 

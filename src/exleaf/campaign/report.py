@@ -51,15 +51,37 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 """
 
 _CSS = """
-body { font-family: sans-serif; margin: 2em; max-width: 1400px; }
-table { border-collapse: collapse; font-size: 12px; margin-bottom: 1.5em; }
+body { font-family: sans-serif; margin: 2em auto; padding: 0 1em; max-width: 1400px; }
+table { border-collapse: collapse; font-size: 12px; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
-th { background: #eee; cursor: pointer; position: sticky; top: 0; }
-td.t { text-align: left; }
+th { background: #eee; cursor: pointer; position: sticky; top: 0; white-space: nowrap; }
+td.t { text-align: left; max-width: 28em; overflow-wrap: anywhere; }
 tr.failed td { background: #fdd; }
-img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
-.wide { overflow-x: auto; max-height: 40em; }
+img { max-width: 100%; height: auto; border: 1px solid #ddd; margin: 0.5em 0; }
+.wide { overflow: auto; max-width: 100%; max-height: 40em; margin-bottom: 1.5em; border: 1px solid #eee; }
+pre { overflow-x: auto; white-space: pre-wrap; }
+p.note { color: #444; font-size: 13px; }
 """
+
+#: Dimensionless error columns (fractions of the force range or of the energy): shown in %
+#: in every table, as the figures show them.
+PERCENT_COLUMNS = (*METRICS, "fit_nrmse")
+
+
+def in_percent(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` with its error columns (:data:`PERCENT_COLUMNS`, also as ``mean <name>``) times 100
+    and named ``<name> [%]``: one unit for the NRMSE in tables and figures."""
+    if df is None or df.empty:
+        return df
+    renamed = {}
+    for c in df.columns:
+        base = c[5:] if isinstance(c, str) and c.startswith("mean ") else c
+        if base in PERCENT_COLUMNS and pd.api.types.is_numeric_dtype(df[c]):
+            renamed[c] = f"{c} [%]"
+    out = df.copy()
+    for c in renamed:
+        out[c] = 100 * out[c]
+    return out.rename(columns=renamed)
 
 
 def _fmt(v) -> str:
@@ -75,6 +97,7 @@ def _fmt(v) -> str:
 
 
 def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
+    df = in_percent(df)
     head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
     body = []
     for _, row in df.iterrows():
@@ -90,6 +113,7 @@ def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
 
 
 def _md_table(df: pd.DataFrame) -> str:
+    df = in_percent(df)
     if df.empty:
         return "(none)\n"
     lines = ["| " + " | ".join(str(c) for c in df.columns) + " |",
@@ -118,8 +142,11 @@ def _fig_accuracy(ev: pd.DataFrame):
         ax.set_ylabel("NRMSE [% of force range]")
         ax.set_title(spring)
         ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle("NRMSE per model and signal, mean over engines, layouts and parameters", fontsize=10)
-    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside right upper", fontsize=8)
+    # the title sits above the panels and the legend below them: on the right, a long legend
+    # narrowed the panels and covered the end of the title
+    fig.suptitle("NRMSE per model and signal\n(mean over engines, layouts and parameters)", fontsize=10)
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center", fontsize=8,
+               ncol=min(4, len(models)))
     return fig
 
 
@@ -134,7 +161,7 @@ def _fig_cost(ev: pd.DataFrame):
     ax.set_ylabel("NRMSE [% of force range]")
     ax.set_title("accuracy against computing cost")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return fig
 
 
@@ -147,7 +174,7 @@ def _fig_layouts(ev: pd.DataFrame):
     ax.set_ylabel("NRMSE [% of force range]")
     ax.set_title("accuracy across hanger layouts")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return fig
 
 
@@ -166,7 +193,7 @@ def _fig_loops(store: ResultStore, ev: pd.DataFrame):
     for ax, (row, res) in zip(axes.flat, picks):
         tr = res["trace"]
         ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["force"]), "k-", lw=1,
-                label="record")
+                label="reference record")
         ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["predicted"]), "C3--", lw=1,
                 label="model")
         ax.set_title(f"{row['model']}: {row['spring']} {row['layout']} {row['signal']}\n"
@@ -331,6 +358,9 @@ def write_report(folder) -> list[Path]:
              f"<p>{html.escape(manifest.get('description', ''))}</p>",
              f"<p>Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). "
              "Click a column header to sort.</p>",
+             '<p class="note">Errors (NRMSE, peak, maximum, transition, relative: of the reference\'s force '
+             "range; energy: of the recorded energy) are in % in every table, as in the figures. Wide tables "
+             "scroll inside their own box.</p>",
              "<h2>Throughput</h2>", _html_table(_sessions_table(sessions), None)]
     if not tp_rows.empty:
         parts += [f"<p>Scaling: {html.escape(throughput.get('method', ''))}.</p>", _html_table(tp_rows, None)]

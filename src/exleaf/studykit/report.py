@@ -181,6 +181,8 @@ def page_sections(lines: list[str]) -> tuple[list[str], dict[str, list[str]]]:
             if current:
                 held[current] = []
                 continue
+        elif current == "at a glance" and line.strip() and not line.startswith(("- ", " ", "\t")):
+            current = None                  # the glance is one list: the page goes on after it
         (held[current] if current else kept).append(line)
     return kept, held
 

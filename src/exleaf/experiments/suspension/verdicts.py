@@ -87,7 +87,7 @@ def verdicts(m: dict, signals) -> list:
     if "chassis_free_seat_within_4pct" in t:
         fr, met = m["chassis_free"], t["chassis_free_seat_within_4pct"]
         judged = [k for k in ("masing", "epls", "epls_variable") if k in met]
-        out.append("- **Chassis free: seat force within 4 % NRMSE of the leaf stack** (issue 15): "
+        out.append("- **Chassis free: seat force within 4 % NRMSE of the leaf stack**: "
                    + ", ".join(f"{LABELS[k]} {pct(fr[k]['seat_force']['nrmse'])}" for k in met) + " → "
                    + ", ".join(f"{LABELS[k]}: {'met' if met[k] else 'NOT met'}" for k in judged)
                    + " (the networks and the linear baseline carry no target here; why EPLS misses: "
