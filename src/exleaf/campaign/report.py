@@ -55,7 +55,8 @@ body { font-family: sans-serif; margin: 2em auto; padding: 0 1em; max-width: 140
 table { border-collapse: collapse; font-size: 12px; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
 th { background: #eee; cursor: pointer; position: sticky; top: 0; white-space: nowrap; }
-td.t { text-align: left; max-width: 28em; overflow-wrap: anywhere; }
+td.t { text-align: left; white-space: nowrap; }
+td.long { white-space: normal; min-width: 16em; max-width: 32em; overflow-wrap: break-word; }
 tr.failed td { background: #fdd; }
 img { max-width: 100%; height: auto; border: 1px solid #ddd; margin: 0.5em 0; }
 .wide { overflow: auto; max-width: 100%; max-height: 40em; margin-bottom: 1.5em; border: 1px solid #eee; }
@@ -106,7 +107,8 @@ def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
         for v in row:
             text = html.escape(_fmt(v))
             numeric = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-            cells.append(f'<td data-v="{text}">{text}</td>' if numeric else f'<td class="t">{text}</td>')
+            kind = "t long" if len(text) > 40 else "t"     # long text (errors, parameters) wraps at its spaces
+            cells.append(f'<td data-v="{text}">{text}</td>' if numeric else f'<td class="{kind}">{text}</td>')
         body.append(f"<tr{cls}>{''.join(cells)}</tr>")
     return (f'<div class="wide"><table class="sortable"><thead><tr>{head}</tr></thead>'
             f"<tbody>{''.join(body)}</tbody></table></div>")
@@ -300,7 +302,7 @@ def write_report(folder) -> list[Path]:
             figures.append(("layouts.png", "Accuracy across layouts", _fig_layouts(ev)))
         loops = _fig_loops(store, ev)
         if loops is not None:
-            figures.append(("loops.png", "Worst run of each model: measured and predicted loops", loops))
+            figures.append(("loops.png", "Worst run of each model: reference record and model loops", loops))
     if sens is not None and not sens.empty:
         figures.append(("sensitivity.png", "Local sensitivities", _fig_sensitivity(sens)))
     tp = _fig_throughput(throughput)
