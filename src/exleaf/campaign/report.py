@@ -16,6 +16,9 @@ import base64
 import html
 import io
 import math
+import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -25,6 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from ..errors import ExleafError  # noqa: E402
 from ..io import atomic_write_bytes, atomic_write_text  # noqa: E402
 from .analysis import sensitivity_table  # noqa: E402
 from .store import ResultStore  # noqa: E402
@@ -154,9 +158,11 @@ def _fig_accuracy(ev: pd.DataFrame):
 
 def _fig_cost(ev: pd.DataFrame):
     fig, ax = plt.subplots(figsize=(6, 4))
-    groups = ev.groupby(["model", "engine"] if "engine" in ev.columns else ["model"], dropna=False)
-    for key, sub in groups:
-        label = " / ".join(str(k) for k in (key if isinstance(key, tuple) else (key,)) if isinstance(k, str))
+    keys = [k for k in ("model", "stage", "engine") if k in ev.columns]
+    for key, sub in ev.groupby(keys, dropna=False):
+        named = dict(zip(keys, key if isinstance(key, tuple) else (key,)))
+        where = named.get("engine") if isinstance(named.get("engine"), str) else named.get("stage")
+        label = " / ".join(str(k) for k in (named["model"], where) if isinstance(k, str))
         ax.scatter(1e3 * sub["cost_s"], 100 * sub["nrmse"], label=label, s=14, alpha=0.8)
     ax.set_xscale("log")
     ax.set_xlabel("cost per run [ms] (simulation only)")
@@ -383,3 +389,48 @@ def write_report(folder) -> list[Path]:
     atomic_write_text(folder / "report.html", page)
     return [folder / "report.html", folder / "summary.md"] + [figures_dir / n for n, _, _ in images]
 
+
+
+#: Browsers tried, in order, for :func:`screenshot_report`.
+BROWSERS = ("chromium", "chromium-browser", "google-chrome")
+
+
+def _page_height(text: str, width: int) -> int:
+    """About the rendered height [px] of a report at ``width``: its figures at their scaled size
+    (read from the embedded PNGs), each table up to its scroll box, headings, text, the campaign file."""
+    import re
+    import struct
+
+    column = min(width, 1400) - 100
+    height = 300
+    for data in re.findall(r'src="data:image/png;base64,([^"]+)"', text):
+        w, h = struct.unpack(">II", base64.b64decode(data[:64])[16:24])
+        height += int(h * min(1.0, column / w)) + 80
+    for table in text.split("<table")[1:]:
+        height += min(19 * table.split("</table>")[0].count("<tr"), 660) + 100
+    pre = text.split("<pre>")[-1].split("</pre>")[0] if "<pre>" in text else ""
+    return min(20000, height + 18 * pre.count("\n") + 100)
+
+
+def screenshot_report(report_html, png, width: int = 1280, height: int | None = None) -> Path:
+    """Look at ``report.html`` as a reader would: headless Chromium at ``width`` px, the page
+    saved as ``png`` (its whole height, from the page's length unless ``height`` is given).
+
+    Raises :class:`exleaf.errors.ExleafError` when no Chromium is installed
+    (``apt-get install chromium``).
+    """
+    browser = next((shutil.which(b) for b in BROWSERS if shutil.which(b)), None)
+    if browser is None:
+        raise ExleafError("no Chromium to take the screenshot with (install it: apt-get install chromium)")
+    report_html, png = Path(report_html).resolve(), Path(png).resolve()
+    if height is None:
+        height = _page_height(report_html.read_text(encoding="utf-8"), width)
+    with tempfile.TemporaryDirectory() as profile:
+        cmd = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+               "--disable-background-networking", "--disable-component-update", "--disable-sync",
+               f"--user-data-dir={profile}", f"--window-size={width},{height}",
+               f"--screenshot={png}", report_html.as_uri()]
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if done.returncode != 0 or not png.is_file():
+        raise ExleafError(f"{Path(browser).name} wrote no screenshot: {done.stderr.strip().splitlines()[-1:]}")
+    return png

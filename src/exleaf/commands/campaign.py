@@ -41,6 +41,9 @@ def register(sub) -> None:
     r.set_defaults(func=run)
     rep = csub.add_parser("report", help="(re)write report.html and summary.md of a results folder")
     rep.add_argument("results", help="results folder of a campaign")
+    rep.add_argument("--screenshot", metavar="PNG", nargs="?", const="report.png",
+                     help="also look at report.html in headless Chromium (1280 px wide) and save the page as "
+                          "PNG (default: report.png in the results folder)")
     rep.set_defaults(func=report)
     st = csub.add_parser("stages", help="list the stages a campaign can run, one name a line",
                          description="The registered stages, one per rung of the validation ladder, in "
@@ -77,10 +80,13 @@ def run(args) -> int:
 def report(args) -> int:
     from pathlib import Path
 
-    from ..campaign.report import write_report
+    from ..campaign.report import screenshot_report, write_report
 
     files = write_report(Path(args.results))
     print(f"report: {files[0]}, summary: {files[1]}")
+    if args.screenshot:
+        target = Path(args.screenshot)
+        print(f"screenshot: {screenshot_report(files[0], target if target.is_absolute() or target.parent != Path('.') else Path(args.results) / target)}")
     return 0
 
 

@@ -13,7 +13,10 @@ def register(sub) -> None:
                        description="Drive the seat of the leaf-stack spring model (ANCF leaves, frictional "
                                    "leaf-to-leaf and hanger contact) through a rig signal, quasi-statically. "
                                    "Writes time, displacement, force and the hanger forces and contact points "
-                                   "(SI, compression negative).")
+                                   "(SI, compression negative). The hanger forces *_force_x, *_force_y are the "
+                                   "hangers' forces on the spring, y upwards: the vertical ones are positive while "
+                                   "the hangers carry the spring and add up to minus the seat's `force`, which is "
+                                   "negative in compression.")
     p.add_argument("spring", help="spring name in data/springs (multileaf, parabolic) or a JSON path")
     p.add_argument("--layout", default="normal",
                    help="hanger layout: min, pos1, pos2, pos3, normal, pos4, pos5, or 'A,B' in m")
