@@ -78,8 +78,9 @@ def figures(out, name, curves, metrics, data=None):
         style = dict(color=color, ls=ls, marker=mark, markevery=0.06, ms=5, mfc="none")
         loop.plot(x, Fp_o / 1e3, lw=0.9, label=f"EPLS {model}", **style)
         err.plot(x, (Fp_o - Fo) / 1e3, lw=0.8, **style)
-        ax_t[0].plot(sr.time, Fp_r / 1e3, lw=0.8, label=f"EPLS {model}", **{**style, "markevery": 0.02})
-        ax_t[1].plot(sr.time, (Fp_r - Fr) / 1e3, lw=0.7, **{**style, "markevery": 0.02})
+        sparse = {**style, "markevery": (i * len(sr) // 60, len(sr) // 12)}     # a few marks: the traces wiggle
+        ax_t[0].plot(sr.time, Fp_r / 1e3, lw=0.8, label=f"EPLS {model}", **sparse)
+        ax_t[1].plot(sr.time, (Fp_r - Fr) / 1e3, lw=0.7, **sparse)
         for dy, record, hatch in ((-0.2, "outer_fit", None), (0.2, "random", "//")):
             bars.barh(i + dy, 100 * metrics[model][record]["nrmse"], 0.38, color=color, hatch=hatch,
                       edgecolor="k", lw=0.5)

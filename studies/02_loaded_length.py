@@ -66,7 +66,7 @@ def figure_loops(out, spring, curves, shown):
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols, 3.2 * n_rows), squeeze=False)
     for (name, c), ax in zip(curves.items(), axes.flat):
         x = c["record"]["displacement"].to_numpy()
-        ax.plot(x * 1e3, c["record"]["force"] / 1e3, "k", lw=1.0, label="rig")
+        ax.plot(x * 1e3, c["record"]["force"] / 1e3, "k", lw=1.0, label="leaf-stack rig (reference)")
         for (label, (k, ls, color)), mark in zip(shown.items(), "osv^D<>"):
             ax.plot(x * 1e3, c["predicted"][k] / 1e3, ls=ls, lw=0.9, color=color, label=label, marker=mark,
                     markevery=0.1, ms=4, mfc="none")
