@@ -39,7 +39,7 @@ from scipy.signal import welch
 from exleaf.experiments.vehicle import RTF_TARGETS, WOHLER, Config, run
 from exleaf.experiments.vehicle_verdicts import vehicle_verdicts
 from exleaf.geometry.leaf_stress import PEAK_LIMIT, SPRING_STEEL, STATIC_LIMIT
-from exleaf.studykit.pages import StudyOutput, markdown_table, study_args, study_notes
+from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, study_args, study_notes
 
 LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
           "epls_variable/compiled": "EPLS continuous length (compiled)", "network/python": "network 3-15-1",
@@ -139,7 +139,7 @@ def page(m, keys, tables):
     masing = tables["masing_vs_epls"].set_index("road")     # from EPLS to the Masing law, per road
     spans = ", ".join(f"{c[1:-4]} {masing[c].min():+.1f} to {masing[c].max():+.1f} %" for c in masing.columns)
     agree = max(v.get("compiled_vs_python_max_rel", 0.0) for v in m["masing_vs_epls"].values())
-    values = dict(doc=__doc__, static_table=markdown_table(tables["static"]), sources=sources, step_txt=step_txt,
+    values = dict(doc=doc_markdown(__doc__), static_table=markdown_table(tables["static"]), sources=sources, step_txt=step_txt,
                   rtf_fixed=RTF_TARGETS["epls/compiled"], rtf_continuous=RTF_TARGETS["epls_variable/compiled"],
                   baseline=LABELS[BASELINE], wohler=WOHLER, nets=nets, notes=m["notes"] or "none", spans=spans,
                   comparison_table=markdown_table(tables["comparison"].replace({"connector": LABELS})), agree=agree,
