@@ -172,3 +172,29 @@ def test_line_limit_holds_for_a_study_with_many_outcomes(results):
 ])
 def test_count_outcomes(line, expected):
     assert count_outcomes(line) == expected
+
+
+def test_campaign_screenshot_shown_when_present(results):
+    assert "report.png" not in section(page_of(results), "Campaign spring_only")
+    (results / "campaign_spring_only" / "report.png").write_bytes(b"png")
+    assert "(campaign_spring_only/report.png)](campaign_spring_only/report.html)" in section(
+        page_of(results), "Campaign spring_only")
+
+
+def test_glance_shown_and_question_whole(results):
+    page = (results / "alpha" / "README.md").read_text().replace(
+        "# Study 01: alpha\n", "# Study 01: alpha\n\n## At a glance\n\n- Validated: alpha.\n- Missing: a missed word"
+        " that is no outcome.\n\nBody that follows.\n")
+    (results / "alpha" / "README.md").write_text(page)
+    alpha = section(page_of(results), "Study 01: alpha")
+    assert "- **Validated:** alpha." in alpha and "- **How well:** 4 of 8 targets met" in alpha
+    assert alpha.index("**How well:**") < alpha.index("**Missing:**")
+    assert "**Against its targets: 4 met, 4 missed.**" in alpha          # the glance counted nothing
+
+
+def test_two_studies_of_one_number_told_apart_and_ordered(results):
+    for name, title in (("zeta", "Study 00b: zeta"), ("eta", "Study 00a: eta")):
+        (results / name).mkdir()
+        (results / name / "README.md").write_text(f"# {title}\n\nWhat {name} asks.\n")
+    headings = [line.split("](")[0] for line in page_of(results).splitlines() if line.startswith("## ")]
+    assert headings[:3] == ["## [Study 00: gamma", "## [Study 00a: eta", "## [Study 00b: zeta"]

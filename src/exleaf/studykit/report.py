@@ -361,6 +361,10 @@ def _campaign_lines(folder: Path, limit: int) -> list[str]:
             out += [text, ""]
     out += [f"Links: [summary]({folder.name}/summary.md), [HTML report]({folder.name}/report.html), "
             f"[table]({folder.name}/runs.csv).", ""]
+    if (folder / "report.png").is_file():      # `exleaf campaign report DIR --screenshot`
+        out += [f"[![the HTML report as a 1280 px browser shows it]({folder.name}/report.png)]({folder.name}/report.html)",
+                "", "The HTML report as a 1280 px wide browser shows it (`exleaf campaign report "
+                f"{folder.name} --screenshot`).", ""]
     for k, line in enumerate(lines):
         if line.startswith("## Mean metrics"):
             means = parse_tables(lines[k + 1:])
