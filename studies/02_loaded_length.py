@@ -53,8 +53,9 @@ CONFIG = layouts.Config()
 PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("why", "tapered", "working")}
 #: The issue's targets: worst NRMSE of the multi-leaf spring (effective length at all seven
 #: layouts, calibrated at the five it was not calibrated on) and of the parabolic spring.
-TARGET_MULTILEAF = 0.04
-TARGET_PARABOLIC = 0.03
+TARGET_MULTILEAF, TARGET_PARABOLIC = 0.04, 0.03
+ENERGY_WHY = {"parabolic": "EPLS with straight lines makes the narrow curved loop too wide at every layout, study 01",
+              "multileaf": "the normal layout's straight-line fit already dissipates about +20 % (study 01); a layout law scales stiffness, not loop width"}
 LAW_STYLE = {"eq3.8": ("--", "C0"), f"effective-length {CLAMP_ONLY}": ((0, (1, 3)), "C1"),
              f"effective-length {GRADUATION_FORCED}": ((0, (1, 3)), "C5"),
              "effective-length": ("-.", "C1"), "clamped-stack": (":", "C2"), "calibrated": ("-", "C3")}
@@ -113,8 +114,8 @@ def verdicts_for(spring, metrics):
         skip = CONFIG.calibration if law == "calibrated" and spring != "parabolic" and fixed else ()
         w, e = worst(by_layout, skip), worst(by_layout, skip, "energy_error")
         where = "the five layouts it was not calibrated on" if skip else "all seven layouts"
-        line = (f"- {spring}, {k}: worst NRMSE at {where} {100 * w:.2f} %, "
-                f"largest energy error {100 * e:+.0f} %")
+        line = (f"- {spring}, {k}: worst NRMSE at {where} {100 * w:.2f} %, largest energy error {100 * e:+.0f} % "
+                f"(not a target: {ENERGY_WHY[spring]})")
         target = TARGET_PARABOLIC if spring == "parabolic" else TARGET_MULTILEAF
         # the effective-length target also with the rig's curved hangers (the spring file's own)
         on_hangers = spring != "parabolic" and law == "effective-length" and "(" not in formulation
