@@ -37,7 +37,7 @@ STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": 
          "elastic-linear-curve": ("C2", "-", "elastic-linear, curves"),
          "elastic-nonlinear-curve-exp": ("C4", ":", "elastic-nonlinear, curves, exp.")}
 IDENT, LINES = CONFIG.signals[0], ("elastic-nonlinear", "elastic-nonlinear-exp")  # record; transitions, lines
-ENERGY_WHY = "the seed judges EPLS by its force, and EPLS dissipates less than the stack in small inner cycles"
+ENERGY_WHY = "the seed judges EPLS by force; it under-dissipates in small cycles"
 TARGET_NRMSE, TARGET_ENERGY, TARGET_FIT_NRMSE = {"multileaf": 0.05, "parabolic": 0.03}, 0.10, 0.015
 
 

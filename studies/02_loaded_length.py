@@ -54,8 +54,8 @@ PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("w
 #: The issue's targets: worst NRMSE of the multi-leaf spring (effective length at all seven
 #: layouts, calibrated at the five it was not calibrated on) and of the parabolic spring.
 TARGET_MULTILEAF, TARGET_PARABOLIC = 0.04, 0.03
-ENERGY_WHY = {"parabolic": "EPLS with straight lines makes the narrow curved loop too wide at every layout, study 01",
-              "multileaf": "the normal layout's straight-line fit already dissipates about +20 % (study 01); a layout law scales stiffness, not loop width"}
+ENERGY_WHY = {"parabolic": "straight lines make the curved loop too wide at any layout, study 01",
+              "multileaf": "the loop width is the normal layout's fit, which no layout law changes"}
 LAW_STYLE = {"eq3.8": ("--", "C0"), f"effective-length {CLAMP_ONLY}": ((0, (1, 3)), "C1"),
              f"effective-length {GRADUATION_FORCED}": ((0, (1, 3)), "C5"),
              "effective-length": ("-.", "C1"), "clamped-stack": (":", "C2"), "calibrated": ("-", "C3")}
