@@ -55,7 +55,7 @@ PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("w
 #: layouts, calibrated at the five it was not calibrated on) and of the parabolic spring.
 TARGET_MULTILEAF, TARGET_PARABOLIC = 0.04, 0.03
 ENERGY_WHY = {"parabolic": "straight lines make the curved loop too wide at any layout, study 01",
-              "multileaf": "the loop width is the normal layout's fit, which no layout law changes"}
+              "multileaf": "the loop width comes from the normal layout's fit; a layout law only scales it"}
 LAW_STYLE = {"eq3.8": ("--", "C0"), f"effective-length {CLAMP_ONLY}": ((0, (1, 3)), "C1"),
              f"effective-length {GRADUATION_FORCED}": ((0, (1, 3)), "C5"),
              "effective-length": ("-.", "C1"), "clamped-stack": (":", "C2"), "calibrated": ("-", "C3")}
