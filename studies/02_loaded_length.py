@@ -47,14 +47,15 @@ import numpy as np
 from exleaf.experiments import layouts
 from exleaf.experiments.layouts import CLAMP_ONLY, CONTINUOUS, GRADUATION_FORCED, WORKING, key
 from exleaf.geometry.rig_layouts import load_layouts
-from exleaf.studykit.pages import StudyOutput, loop_axes, run_main, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = layouts.Config()
 PAGES = {name: Path(__file__).parent / "pages" / f"02_{name}.md" for name in ("why", "tapered", "working")}
 #: The issue's targets: worst NRMSE of the multi-leaf spring (effective length at all seven
 #: layouts, calibrated at the five it was not calibrated on) and of the parabolic spring.
-TARGET_MULTILEAF = 0.04
-TARGET_PARABOLIC = 0.03
+TARGET_MULTILEAF, TARGET_PARABOLIC = 0.04, 0.03
+ENERGY_WHY = {"parabolic": "straight lines make the curved loop too wide at any layout, study 01",
+              "multileaf": "the loop width comes from the normal layout's fit; a layout law only scales it"}
 LAW_STYLE = {"eq3.8": ("--", "C0"), f"effective-length {CLAMP_ONLY}": ((0, (1, 3)), "C1"),
              f"effective-length {GRADUATION_FORCED}": ((0, (1, 3)), "C5"),
              "effective-length": ("-.", "C1"), "clamped-stack": (":", "C2"), "calibrated": ("-", "C3")}
@@ -66,14 +67,18 @@ def figure_loops(out, spring, curves, shown):
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols, 3.2 * n_rows), squeeze=False)
     for (name, c), ax in zip(curves.items(), axes.flat):
         x = c["record"]["displacement"].to_numpy()
-        ax.plot(x * 1e3, c["record"]["force"] / 1e3, "k", lw=1.0, label="rig")
-        for label, (k, ls, color) in shown.items():
-            ax.plot(x * 1e3, c["predicted"][k] / 1e3, ls=ls, lw=0.9, color=color, label=label)
+        ax.plot(x * 1e3, c["record"]["force"] / 1e3, "k", lw=1.0, label="leaf-stack rig (reference)")
+        for (label, (k, ls, color)), mark in zip(shown.items(), "osv^D<>"):
+            ax.plot(x * 1e3, c["predicted"][k] / 1e3, ls=ls, lw=0.9, color=color, label=label, marker=mark,
+                    markevery=0.1, ms=4, mfc="none")
         loop_axes(ax, f"{spring} {name} (L = {1000 * c['layout'].loaded_length:.0f} mm)")
-        ax.legend(fontsize=6)
-    for ax in list(axes.flat)[len(curves):]:
-        ax.set_visible(False)
+    spare = list(axes.flat)[len(curves):]   # one legend for all panels: in the spare panel, else right
+    for ax in spare:
+        ax.axis("off")
     fig.tight_layout()
+    handles = axes.flat[0].get_legend_handles_labels()
+    (spare[0].legend(*handles, loc="center", fontsize=9) if spare else
+     fig.legend(*handles, loc="upper left", bbox_to_anchor=(1.0, 0.95), fontsize=9))
     out.save_figure(fig, f"loops_{spring}.png")
 
 
@@ -109,8 +114,8 @@ def verdicts_for(spring, metrics):
         skip = CONFIG.calibration if law == "calibrated" and spring != "parabolic" and fixed else ()
         w, e = worst(by_layout, skip), worst(by_layout, skip, "energy_error")
         where = "the five layouts it was not calibrated on" if skip else "all seven layouts"
-        line = (f"- {spring}, {k}: worst NRMSE at {where} {100 * w:.2f} %, "
-                f"largest energy error {100 * e:+.0f} %")
+        line = (f"- {spring}, {k}: worst NRMSE at {where} {100 * w:.2f} %, largest energy error {100 * e:+.0f} % "
+                f"(not a target: {ENERGY_WHY[spring]})")
         target = TARGET_PARABOLIC if spring == "parabolic" else TARGET_MULTILEAF
         # the effective-length target also with the rig's curved hangers (the spring file's own)
         on_hangers = spring != "parabolic" and law == "effective-length" and "(" not in formulation
@@ -177,14 +182,14 @@ def main(argv=None) -> int:
     out.write_metrics(metrics)
     layouts_row = list(curves) if metrics else []
     source = "your records (--data)" if args.data else "the leaf-stack rig's records on R = 40 mm hangers (data/rig)"
-    page = ["# Study 02: loaded length", "", (__doc__ or "").strip(), "", f"Reference data: {source}.", "",
+    page = ["# Study 02: loaded length", "", doc_markdown(__doc__), "", f"Reference data: {source}.", "",
             "## Laws used", "", *[f"- {r.spring}: {r.label}" for r in result.tables["laws"].itertuples()], "",
             "## NRMSE [%] (energy error per cycle [%]) at each layout", "",
             f"| spring | model, law | {' | '.join(layouts_row)} | worst NRMSE | largest energy error |",
             "|---|---|" + "---|" * len(layouts_row) + "---|---|", *rows, "", "## Against the targets", "", *verdicts,
             "", "The other rows, reported beside them:", "", *reported,
             "", *why(metrics, result.tables["stiffness"], result.tables["laws"], result.tables["working"])]
-    out.write_page("\n".join(page))
+    out.write_page("\n".join(page), notes=study_notes(__file__))
     print("\n".join(rows + verdicts))
     return 0
 

@@ -42,7 +42,7 @@ from scipy.signal import welch
 from exleaf.experiments.vehicle import RTF_TARGETS, WOHLER, Config, run
 from exleaf.experiments.vehicle_verdicts import vehicle_verdicts
 from exleaf.geometry.leaf_stress import PEAK_LIMIT, SPRING_STEEL, STATIC_LIMIT
-from exleaf.studykit.pages import StudyOutput, markdown_table, study_args
+from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, study_args, study_notes
 
 LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
           "epls_variable/compiled": "EPLS continuous length (compiled)", "network/python": "network 3-15-1",
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
     summary_figure(m, keys, out)
     stress_figure(tables["stress_profile"], m["stress"], out)
     out.write_metrics(m)
-    out.write_page(page(m, keys, tables))
+    out.write_page(page(m, keys, tables), notes=study_notes(__file__))
     print(f"wrote {out.folder}")
     for ck, f in m.get("real_time_factor_20s_ISO_B_20mps", {}).items():  # this run's, not on the page
         target = f" (target {RTF_TARGETS[ck]:g}x)" if ck in RTF_TARGETS else ""
@@ -167,7 +167,7 @@ def page(m, keys, tables):
     masing = tables["masing_vs_epls"].set_index("road")     # from EPLS to the Masing law, per road
     spans = ", ".join(f"{c[1:-4]} {masing[c].min():+.1f} to {masing[c].max():+.1f} %" for c in masing.columns)
     agree = max(v.get("compiled_vs_python_max_rel", 0.0) for v in m["masing_vs_epls"].values())
-    values = dict(doc=__doc__, static_table=markdown_table(tables["static"]), sources=sources, step_txt=step_txt,
+    values = dict(doc=doc_markdown(__doc__), static_table=markdown_table(tables["static"]), sources=sources, step_txt=step_txt,
                   rtf_fixed=RTF_TARGETS["epls/compiled"], rtf_continuous=RTF_TARGETS["epls_variable/compiled"],
                   baseline=LABELS[BASELINE], wohler=WOHLER, nets=nets, notes=m["notes"] or "none", spans=spans,
                   comparison_table=markdown_table(tables["comparison"].replace({"connector": LABELS})), agree=agree,

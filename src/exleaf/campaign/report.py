@@ -16,6 +16,9 @@ import base64
 import html
 import io
 import math
+import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -25,6 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from ..errors import ExleafError  # noqa: E402
 from ..io import atomic_write_bytes, atomic_write_text  # noqa: E402
 from .analysis import sensitivity_table  # noqa: E402
 from .store import ResultStore  # noqa: E402
@@ -51,15 +55,38 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 """
 
 _CSS = """
-body { font-family: sans-serif; margin: 2em; max-width: 1400px; }
-table { border-collapse: collapse; font-size: 12px; margin-bottom: 1.5em; }
+body { font-family: sans-serif; margin: 2em auto; padding: 0 1em; max-width: 1400px; }
+table { border-collapse: collapse; font-size: 12px; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
-th { background: #eee; cursor: pointer; position: sticky; top: 0; }
-td.t { text-align: left; }
+th { background: #eee; cursor: pointer; position: sticky; top: 0; white-space: nowrap; }
+td.t { text-align: left; white-space: nowrap; }
+td.long { white-space: normal; min-width: 16em; max-width: 32em; overflow-wrap: break-word; }
 tr.failed td { background: #fdd; }
-img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
-.wide { overflow-x: auto; max-height: 40em; }
+img { max-width: 100%; height: auto; border: 1px solid #ddd; margin: 0.5em 0; }
+.wide { overflow: auto; max-width: 100%; max-height: 40em; margin-bottom: 1.5em; border: 1px solid #eee; }
+pre { overflow-x: auto; white-space: pre-wrap; }
+p.note { color: #444; font-size: 13px; }
 """
+
+#: Dimensionless error columns (fractions of the force range or of the energy): shown in %
+#: in every table, as the figures show them.
+PERCENT_COLUMNS = (*METRICS, "fit_nrmse")
+
+
+def in_percent(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` with its error columns (:data:`PERCENT_COLUMNS`, also as ``mean <name>``) times 100
+    and named ``<name> [%]``: one unit for the NRMSE in tables and figures."""
+    if df is None or df.empty:
+        return df
+    renamed = {}
+    for c in df.columns:
+        base = c[5:] if isinstance(c, str) and c.startswith("mean ") else c
+        if base in PERCENT_COLUMNS and pd.api.types.is_numeric_dtype(df[c]):
+            renamed[c] = f"{c} [%]"
+    out = df.copy()
+    for c in renamed:
+        out[c] = 100 * out[c]
+    return out.rename(columns=renamed)
 
 
 def _fmt(v) -> str:
@@ -75,6 +102,7 @@ def _fmt(v) -> str:
 
 
 def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
+    df = in_percent(df)
     head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
     body = []
     for _, row in df.iterrows():
@@ -83,13 +111,15 @@ def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
         for v in row:
             text = html.escape(_fmt(v))
             numeric = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-            cells.append(f'<td data-v="{text}">{text}</td>' if numeric else f'<td class="t">{text}</td>')
+            kind = "t long" if len(text) > 40 else "t"     # long text (errors, parameters) wraps at its spaces
+            cells.append(f'<td data-v="{text}">{text}</td>' if numeric else f'<td class="{kind}">{text}</td>')
         body.append(f"<tr{cls}>{''.join(cells)}</tr>")
     return (f'<div class="wide"><table class="sortable"><thead><tr>{head}</tr></thead>'
             f"<tbody>{''.join(body)}</tbody></table></div>")
 
 
 def _md_table(df: pd.DataFrame) -> str:
+    df = in_percent(df)
     if df.empty:
         return "(none)\n"
     lines = ["| " + " | ".join(str(c) for c in df.columns) + " |",
@@ -118,23 +148,28 @@ def _fig_accuracy(ev: pd.DataFrame):
         ax.set_ylabel("NRMSE [% of force range]")
         ax.set_title(spring)
         ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle("NRMSE per model and signal, mean over engines, layouts and parameters", fontsize=10)
-    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside right upper", fontsize=8)
+    # the title sits above the panels and the legend below them: on the right, a long legend
+    # narrowed the panels and covered the end of the title
+    fig.suptitle("NRMSE per model and signal\n(mean over engines, layouts and parameters)", fontsize=10)
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center", fontsize=8,
+               ncol=min(4, len(models)))
     return fig
 
 
 def _fig_cost(ev: pd.DataFrame):
     fig, ax = plt.subplots(figsize=(6, 4))
-    groups = ev.groupby(["model", "engine"] if "engine" in ev.columns else ["model"], dropna=False)
-    for key, sub in groups:
-        label = " / ".join(str(k) for k in (key if isinstance(key, tuple) else (key,)) if isinstance(k, str))
+    keys = [k for k in ("model", "stage", "engine") if k in ev.columns]
+    for key, sub in ev.groupby(keys, dropna=False):
+        named = dict(zip(keys, key if isinstance(key, tuple) else (key,)))
+        where = named.get("engine") if isinstance(named.get("engine"), str) else named.get("stage")
+        label = " / ".join(str(k) for k in (named["model"], where) if isinstance(k, str))
         ax.scatter(1e3 * sub["cost_s"], 100 * sub["nrmse"], label=label, s=14, alpha=0.8)
     ax.set_xscale("log")
     ax.set_xlabel("cost per run [ms] (simulation only)")
     ax.set_ylabel("NRMSE [% of force range]")
     ax.set_title("accuracy against computing cost")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return fig
 
 
@@ -147,7 +182,7 @@ def _fig_layouts(ev: pd.DataFrame):
     ax.set_ylabel("NRMSE [% of force range]")
     ax.set_title("accuracy across hanger layouts")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return fig
 
 
@@ -166,7 +201,7 @@ def _fig_loops(store: ResultStore, ev: pd.DataFrame):
     for ax, (row, res) in zip(axes.flat, picks):
         tr = res["trace"]
         ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["force"]), "k-", lw=1,
-                label="record")
+                label="reference record")
         ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["predicted"]), "C3--", lw=1,
                 label="model")
         ax.set_title(f"{row['model']}: {row['spring']} {row['layout']} {row['signal']}\n"
@@ -273,7 +308,7 @@ def write_report(folder) -> list[Path]:
             figures.append(("layouts.png", "Accuracy across layouts", _fig_layouts(ev)))
         loops = _fig_loops(store, ev)
         if loops is not None:
-            figures.append(("loops.png", "Worst run of each model: measured and predicted loops", loops))
+            figures.append(("loops.png", "Worst run of each model: reference record and model loops", loops))
     if sens is not None and not sens.empty:
         figures.append(("sensitivity.png", "Local sensitivities", _fig_sensitivity(sens)))
     tp = _fig_throughput(throughput)
@@ -331,6 +366,9 @@ def write_report(folder) -> list[Path]:
              f"<p>{html.escape(manifest.get('description', ''))}</p>",
              f"<p>Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). "
              "Click a column header to sort.</p>",
+             '<p class="note">Errors (NRMSE, peak, maximum, transition, relative: of the reference\'s force '
+             "range; energy: of the recorded energy) are in % in every table, as in the figures. Wide tables "
+             "scroll inside their own box.</p>",
              "<h2>Throughput</h2>", _html_table(_sessions_table(sessions), None)]
     if not tp_rows.empty:
         parts += [f"<p>Scaling: {html.escape(throughput.get('method', ''))}.</p>", _html_table(tp_rows, None)]
@@ -351,3 +389,48 @@ def write_report(folder) -> list[Path]:
     atomic_write_text(folder / "report.html", page)
     return [folder / "report.html", folder / "summary.md"] + [figures_dir / n for n, _, _ in images]
 
+
+
+#: Browsers tried, in order, for :func:`screenshot_report`.
+BROWSERS = ("chromium", "chromium-browser", "google-chrome")
+
+
+def _page_height(text: str, width: int) -> int:
+    """About the rendered height [px] of a report at ``width``: its figures at their scaled size
+    (read from the embedded PNGs), each table up to its scroll box, headings, text, the campaign file."""
+    import re
+    import struct
+
+    column = min(width, 1400) - 100
+    height = 300
+    for data in re.findall(r'src="data:image/png;base64,([^"]+)"', text):
+        w, h = struct.unpack(">II", base64.b64decode(data[:64])[16:24])
+        height += int(h * min(1.0, column / w)) + 80
+    for table in text.split("<table")[1:]:
+        height += min(19 * table.split("</table>")[0].count("<tr"), 660) + 100
+    pre = text.split("<pre>")[-1].split("</pre>")[0] if "<pre>" in text else ""
+    return min(20000, height + 18 * pre.count("\n") + 100)
+
+
+def screenshot_report(report_html, png, width: int = 1280, height: int | None = None) -> Path:
+    """Look at ``report.html`` as a reader would: headless Chromium at ``width`` px, the page
+    saved as ``png`` (its whole height, from the page's length unless ``height`` is given).
+
+    Raises :class:`exleaf.errors.ExleafError` when no Chromium is installed
+    (``apt-get install chromium``).
+    """
+    browser = next((shutil.which(b) for b in BROWSERS if shutil.which(b)), None)
+    if browser is None:
+        raise ExleafError("no Chromium to take the screenshot with (install it: apt-get install chromium)")
+    report_html, png = Path(report_html).resolve(), Path(png).resolve()
+    if height is None:
+        height = _page_height(report_html.read_text(encoding="utf-8"), width)
+    with tempfile.TemporaryDirectory() as profile:
+        cmd = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+               "--disable-background-networking", "--disable-component-update", "--disable-sync",
+               f"--user-data-dir={profile}", f"--window-size={width},{height}",
+               f"--screenshot={png}", report_html.as_uri()]
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if done.returncode != 0 or not png.is_file():
+        raise ExleafError(f"{Path(browser).name} wrote no screenshot: {done.stderr.strip().splitlines()[-1:]}")
+    return png

@@ -14,6 +14,7 @@ import argparse
 import inspect
 import json
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -177,10 +178,157 @@ class StudyOutput:
         self.timings.update(timings)
         atomic_write_text(self.path("timings.json"), json.dumps(_jsonable(self.timings), indent=2) + "\n")
 
-    def write_page(self, markdown: str) -> Path:
+    def write_page(self, markdown: str, notes=None) -> Path:
+        """Write the study page ``README.md``.
+
+        ``notes``: the study's summary file (``studies/pages/<script>_summary.md``,
+        :func:`read_notes`).  Its "At a glance" bullets go right under the page's title, and a
+        "Figures" section at the end shows every PNG of the folder with its caption
+        (:func:`figures_section`); a PNG without one is named on stderr and shown with
+        :data:`MISSING_CAPTION`, which the tests reject.
+        """
+        if notes is not None:
+            glance, captions = read_notes(notes)
+            section, missing = figures_section(self.folder, captions)
+            for name in missing:
+                print(f"exleaf: warning: {self.name}: {name} has no caption in {Path(notes).name}", file=sys.stderr)
+            markdown = with_glance(markdown, glance).rstrip("\n") + "\n\n" + "\n".join(section)
         target = self.path("README.md")
         atomic_write_text(target, markdown)
         return target
+
+
+#: Why hanger forces are positive while the seat force is negative: for every page that shows both.
+SIGN_NOTE = ("Signs: the seat force follows the force law's convention, negative in compression (the "
+             "seed's third quadrant, as in the `force` column of `exleaf rig`). A hanger force is counted as the load "
+             "that hanger carries: vertical, positive when the spring presses on the chassis through it. Carrying "
+             "the spring, the two vertical hanger forces are therefore positive and add up to minus the seat force.")
+#: Caption of a PNG that its study names nowhere (a test fails on it).
+MISSING_CAPTION = "**no caption** (add one to the study's figure list)"
+_FIELD = re.compile(r"\{(\w+)\}")
+
+
+def study_notes(script) -> Path:
+    """The summary file of the study script ``script`` (its ``__file__``):
+    ``studies/pages/<script name>_summary.md``."""
+    script = Path(script)
+    return script.parent / "pages" / f"{script.stem}_summary.md"
+
+
+def read_notes(path) -> tuple[list[str], dict]:
+    """A study's summary file: ``(the "At a glance" bullets, {file-name pattern: caption})``."""
+    glance, heading = [], ""
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        if line.startswith("#"):
+            heading = line.lstrip("#").strip().lower()
+        elif heading == "at a glance" and line.startswith("- "):
+            glance.append(line[2:].strip())
+        elif heading == "at a glance" and line.startswith((" ", "\t")) and glance and line.strip():
+            glance[-1] += " " + line.strip()
+    return glance, read_captions(path)
+
+
+def with_glance(markdown: str, glance: list[str]) -> str:
+    """``markdown`` with an "At a glance" section (``glance``'s bullets, each opening with its
+    word before the colon in bold) right under its ``# `` title."""
+    if not glance:
+        return markdown
+    bullets = [re.sub(r"^([^:]{1,20}):", r"**\1:**", b) for b in glance]
+    lines = markdown.splitlines()
+    at = next((k + 1 for k, line in enumerate(lines) if line.startswith("# ")), 0)
+    rest = lines[at:]
+    while rest and not rest[0].strip():
+        rest = rest[1:]
+    return "\n".join([*lines[:at], "", "## At a glance", "", *(f"- {b}" for b in bullets), "", *rest])
+
+
+def read_captions(path) -> dict:
+    """A study's figure list: ``{file-name pattern: caption}`` from its bullets.
+
+    The file (``studies/pages/<script>_summary.md``) has one bullet per figure,
+    ``- `loops_{spring}_{signal}.png`: caption``; a ``{field}`` in the pattern matches any part
+    of a file name, and the same ``{field}`` in the caption is filled with it.  A caption may
+    run on over the following indented lines.
+    """
+    captions, key = {}, None
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        bullet = re.match(r"- `([^`]+\.png)`:\s*(.*)", line)
+        if bullet:
+            key = bullet.group(1)
+            captions[key] = bullet.group(2).strip()
+        elif key and line.startswith((" ", "\t")) and line.strip():
+            captions[key] += " " + line.strip()
+        else:
+            key = None
+    return captions
+
+
+def caption_for(filename: str, captions: dict) -> tuple[int, str] | None:
+    """``(position of the pattern in captions, filled caption)`` for ``filename``, or ``None``."""
+    for k, (pattern, caption) in enumerate(captions.items()):
+        regex = "".join(f"(?P<{part}>.+?)" if i % 2 else re.escape(part)
+                        for i, part in enumerate(_FIELD.split(pattern)))
+        m = re.fullmatch(regex, filename)
+        if m:
+            fields = {name: value.replace("_", " ") for name, value in m.groupdict().items()}
+            return k, _FIELD.sub(lambda f: fields.get(f.group(1), f.group(0)), caption)
+    return None
+
+
+def figures_section(folder, captions: dict) -> tuple[list[str], list[str]]:
+    """The "Figures" section of a study page: every PNG in ``folder``, in the order of ``captions``.
+
+    Returns
+    -------
+    tuple
+        ``(Markdown lines, names of the PNGs without a caption)``.
+    """
+    found = {png.name: caption_for(png.name, captions) for png in Path(folder).glob("*.png")}
+    missing = sorted(name for name, c in found.items() if c is None)
+    order = sorted(found, key=lambda name: (found[name][0] if found[name] else len(captions), name))
+    lines = ["## Figures", ""]
+    for n, name in enumerate(order, 1):
+        caption = found[name][1] if found[name] else MISSING_CAPTION
+        lines += [f"![{name}]({name})", "", f"**Figure {n}** (`{name}`). {caption}", ""]
+    if not order:
+        lines += ["This study writes no figure.", ""]
+    return lines, missing
+
+
+def doc_markdown(doc: str) -> str:
+    """A study docstring as plain Markdown, for its page.
+
+    A numpy-style section (a title line at the margin, then an indented body) becomes a
+    paragraph that opens with ``**Title.**``; numbered or dashed items in a body become a
+    Markdown list; ````x```` becomes ```x```.  Left as they are, indented bodies after a blank
+    line render as code blocks.
+    """
+    blocks, block = [], []
+    for line in (doc or "").strip().splitlines():
+        if line.strip():
+            block.append(line.rstrip())
+        elif block:
+            blocks.append(block)
+            block = []
+    if block:
+        blocks.append(block)
+    out = []
+    for block in blocks:
+        title = None
+        if not block[0].startswith((" ", "\t")) and len(block) > 1 and block[1].startswith((" ", "\t")):
+            title, block = block[0].strip(), block[1:]
+        items = []
+        for line in block:
+            text = line.strip()
+            if re.match(r"(\d+\.|-)\s", text) or not items:
+                items.append(text)
+            else:
+                items[-1] += " " + text
+        lead = [] if re.match(r"(\d+\.|-)\s", items[0]) else [items.pop(0)]
+        if title:
+            lead = [f"**{title}.** " + (lead[0] if lead else "")]
+        out.append("\n".join([*(t.rstrip() for t in lead), *items]))
+    return "\n\n".join(re.sub(r"``([^`]+)``", r"`\1`", p) for p in out)
 
 
 def _jsonable(obj):
@@ -206,6 +354,19 @@ def markdown_table(df, digits: int = 4) -> str:
     lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
     return "\n".join(lines)
+
+
+def legend_outside(ax, *more_axes, fontsize: float = 8):
+    """One legend right of ``ax`` with the labelled lines of ``ax`` and ``more_axes`` (each label
+    once), so that no legend covers a trace."""
+    handles, labels = {}, []
+    for a in (ax, *more_axes):
+        for h, label in zip(*a.get_legend_handles_labels()):
+            if label not in handles:
+                handles[label] = h
+                labels.append(label)
+    return ax.legend([handles[k] for k in labels], labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                     borderaxespad=0.0, fontsize=fontsize)
 
 
 def loop_axes(ax, title: str = ""):
