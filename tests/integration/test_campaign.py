@@ -339,7 +339,7 @@ def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
 
 
 def test_hanger_layout_runs_epls_with_continuous_loaded_length(folder):
-    from exleaf.geometry.hanger import load_geometry
+    from exleaf.geometry.hanger_files import load_geometry
     from exleaf.laws.epls_variable import EPLSVariable
     from exleaf.params import params_from_dict
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from exleaf.exudyn.leafstack import build_rig, run_rig, settle
-from exleaf.geometry.hanger import HangerProfile, Hangers, geometry_for_spring, load_hangers
+from exleaf.geometry.hanger import HangerProfile, Hangers
+from exleaf.geometry.hanger_files import geometry_for_spring, load_hangers
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
 from exleaf.geometry.stack import load_spring

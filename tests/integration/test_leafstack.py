@@ -200,7 +200,7 @@ def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
     clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
     from exleaf.exudyn.leafstack import run_rig
     from exleaf.analysis.loop_metrics import secant_stiffness
-    from exleaf.geometry.hanger import layered_bending_stiffness, solid_bending_stiffness
+    from exleaf.geometry.beam import layered_bending_stiffness, solid_bending_stiffness
     from exleaf.geometry.loaded_length import scale_stiffness_clamped_stack
 
     spec = load_spring("multileaf")

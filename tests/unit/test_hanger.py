@@ -13,8 +13,9 @@ from scipy.integrate import cumulative_trapezoid
 
 from exleaf.errors import ExleafError
 from exleaf.descriptions.suspension import chassis_attachment_forces
-from exleaf.geometry.hanger import (HangerGeometry, HangerProfile, Hangers, fit_vertical_share, geometry_from_dict, hangers_from_dict,
-                           load_geometry, load_hangers)
+from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
+from exleaf.geometry.hanger_files import geometry_from_dict, hangers_from_dict, load_geometry, load_hangers
+from exleaf.geometry.hanger_split import fit_vertical_share
 from exleaf.geometry.loaded_length import stiffness_ratio as stiffness_ratio_scalar
 from exleaf.geometry.loaded_length import stiffness_ratio_array as stiffness_ratio
 from exleaf.params import TABLE_3_4, Layout
@@ -397,7 +398,8 @@ def test_stiffer_centre_turns_the_ends_faster():
 def test_layered_stack_and_spring_geometry():
     from types import SimpleNamespace as NS
 
-    from exleaf.geometry.hanger import geometry_for_spring, layered_bending_stiffness
+    from exleaf.geometry.beam import layered_bending_stiffness
+    from exleaf.geometry.hanger_files import geometry_for_spring
 
     def leaf(half_length, t=0.01):
         return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t)
@@ -423,7 +425,8 @@ def test_layered_stack_and_spring_geometry():
 def test_tip_coupled_leaves():
     from types import SimpleNamespace as NS
 
-    from exleaf.geometry.hanger import beam_gains, geometry_for_spring, tip_coupled_response
+    from exleaf.geometry.beam import beam_gains, tip_coupled_response
+    from exleaf.geometry.hanger_files import geometry_for_spring
 
     def leaf(half_length, t=0.01, contact="full"):
         return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t, contact=contact)

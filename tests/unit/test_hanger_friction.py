@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exleaf.errors import ExleafError
-from exleaf.geometry.hanger import nip_preload
+from exleaf.geometry.beam import nip_preload
 from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from exleaf.geometry.stack import Leaf
 

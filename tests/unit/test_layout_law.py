@@ -9,7 +9,7 @@ import pytest
 
 from exleaf.commands.layout_options import add_layout_options, apply_layout_law, record_layouts
 from exleaf.errors import ExleafError
-from exleaf.geometry.hanger import layered_bending_stiffness, tip_coupled_stiffness
+from exleaf.geometry.beam import layered_bending_stiffness, tip_coupled_stiffness
 from exleaf.laws import EPLS, make_law
 from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.geometry.layout import Layout

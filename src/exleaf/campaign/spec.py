@@ -428,7 +428,7 @@ def load_campaign(path) -> Campaign:
         lt = lay_table.table(lname)
         if lt.has("hangers"):
             hpath = folder / lt.string("hangers")
-            from ..geometry.hanger import load_hangers
+            from ..geometry.hanger_files import load_hangers
             try:
                 hangers = load_hangers(hpath)
             except ExleafError as e:

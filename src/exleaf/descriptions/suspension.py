@@ -46,7 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from ..geometry.hanger import HangerGeometry, geometry_from_dict, hangers_from_value, stack_from_beam
+from ..geometry.hanger import HangerGeometry
+from ..geometry.hanger_files import geometry_from_dict, hangers_from_value, stack_from_beam
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
 from ..laws.masing import MODEL as MASING_MODEL, MasingParams

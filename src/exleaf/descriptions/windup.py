@@ -60,7 +60,7 @@ from scipy.optimize import brentq
 
 from .suspension import GRAVITY
 from ..errors import ExleafError
-from ..geometry.hanger import layered_bending_stiffness
+from ..geometry.beam import layered_bending_stiffness
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import ForceLaw
 
@@ -201,7 +201,7 @@ def hanger_forces(geometry, delta, seat_force, angle, torque, friction=None) -> 
     Parameters
     ----------
     geometry : HangerGeometry
-        The spring on its hangers (:func:`exleaf.geometry.hanger.geometry_for_spring`).
+        The spring on its hangers (:func:`exleaf.geometry.hanger_files.geometry_for_spring`).
     delta, seat_force : array_like
         Seat deflection [m] and seat force [N] (compression negative), in time order.
     angle, torque : array_like

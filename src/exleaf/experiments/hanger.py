@@ -5,7 +5,7 @@ length.  Both EPLS formulations are identified from the leaf-stack rig's outer l
 knife-edge hangers (R = 0), then predict the rig on circular hangers with the same parameters:
 ``fixed`` (plain EPLS), ``continuous`` (:class:`exleaf.laws.epls_variable.EPLSVariable` with
 the spans of the hanger module for the beam as the spring is built), ``continuous-layered``
-and ``continuous-design`` (other beams of :func:`exleaf.geometry.hanger.geometry_for_spring`) and
+and ``continuous-design`` (other beams of :func:`exleaf.geometry.hanger_files.geometry_for_spring`) and
 ``continuous-rigL`` (the spans the rig itself reports, :func:`rig_spans`).
 
 :func:`run` is study 03; :func:`stage` is the campaign stage ``hanger``.
@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import ExleafError
 from ..exudyn.leafstack import run_named
-from ..geometry.hanger import geometry_for_spring, load_hangers
+from ..geometry.hanger_files import geometry_for_spring, load_hangers
 from ..fit.identify import identify
 from ..io import read_record
 from ..laws import EPLS
@@ -34,7 +34,7 @@ from . import Result, record_path, stage_result
 
 #: Columns of a rig record on hangers: the contact points give the rig's own spans.
 RIG_COLUMNS = ("time", "displacement", "force", "front_contact_x", "rear_contact_x")
-#: Length model -> beam of :func:`exleaf.geometry.hanger.geometry_for_spring`.
+#: Length model -> beam of :func:`exleaf.geometry.hanger_files.geometry_for_spring`.
 MODULE_BEAMS = {"continuous": "stack", "continuous-layered": "layered", "continuous-design": "design"}
 LENGTH_MODELS = ("fixed", *MODULE_BEAMS, "continuous-rigL")
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..analysis import loop_metrics as lm
 from ..exudyn.leafstack import run_named, run_rig
-from ..geometry.hanger import layered_bending_stiffness, solid_bending_stiffness
+from ..geometry.beam import layered_bending_stiffness, solid_bending_stiffness
 from ..io import frame_to_csv_text
 from ..geometry.loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack
 from ..params import TABLE_3_4

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ExleafError
-from ..geometry.hanger import load_geometry
+from ..geometry.hanger_files import load_geometry
 from ..laws.registry import load_law, make_law
 from ..geometry.layout import Layout
 from ..params import params_from_dict

@@ -33,7 +33,7 @@ from ..analysis import ride
 from ..analysis import road
 from .run_spec import decimate
 from ..errors import ExleafError
-from ..geometry.hanger import fit_vertical_share
+from ..geometry.hanger_split import fit_vertical_share
 from ..fit.reversal import identify_reversal
 from ..fit.identify import identify
 from ..laws.epls_variable import EPLSVariable

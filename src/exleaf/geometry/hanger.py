@@ -36,7 +36,7 @@ moments ``EI_i(s)·(Δκ − nip_i)`` of the leaves reaching ``s`` sum to zero::
     Δκ(s) = Σ EI_i(s)·nip_i / Σ EI_i(s)        (outside the clamp; 0 inside it)
 
 which adds ``Δθ = ∫_0^a Δκ ds`` to the free end slope and ``Δz = −∫_0^a Δθ(s) ds`` to the free
-end height (:func:`nip_preload`; ``preload`` of :class:`HangerGeometry`).  For the leaf-stack
+end height (:func:`exleaf.geometry.beam.nip_preload`; ``preload`` of :class:`HangerGeometry`).  For the leaf-stack
 multi-leaf spring this is about 2.4° at the hangers.
 
 End slopes (beam theory)
@@ -67,7 +67,7 @@ of a cantilever of length ``a``, as symmetry demands.
 slope at the seat).  Each side is a cantilever of free length ``l = a − c`` (``b − c``) from the
 clamp to the hanger; a cantilever whose tip moves by ``Δ`` relative to its root turns its tip by
 ``3Δ/(2l)``, so ``Δθ_front = 3δ/(2(a − c))`` and ``Δθ_rear = 3δ/(2(b − c))``.  The two seat
-models agree for ``a = b``, ``c = 0``.  ``tests/test_hanger.py`` checks both against a
+models agree for ``a = b``, ``c = 0``.  ``tests/unit/test_hanger.py`` checks both against a
 numerical integration of the moment–curvature relation.  Both assume a uniform ``EI``; a leaf
 stack is stiffer near the seat, which turns the ends faster (a beam of uniform strength,
 ``EI ∝`` distance from the tip, turns them by ``2Δ/l``).
@@ -104,10 +104,12 @@ formulas leave it out.
 Varying bending stiffness
 -------------------------
 A leaf stack is stiffer near the seat.  Given ``EI(s)`` the same two beams are integrated
-numerically (:func:`beam_gains`); :func:`layered_bending_stiffness` gives the stack's ``EI(s)``
-with the leaves sliding freely on each other, and :func:`geometry_for_spring` builds the
-geometry of a spring described by :mod:`exleaf.geometry.stack` either as built (clamped seat, layered
-``EI``) or with DESIGN.md's formulas as written (pinned seat, uniform ``EI``).  The spans used in
+numerically (:func:`exleaf.geometry.beam.beam_gains`);
+:func:`exleaf.geometry.beam.layered_bending_stiffness` gives the stack's ``EI(s)`` with the
+leaves sliding freely on each other, and :func:`exleaf.geometry.hanger_files.geometry_for_spring`
+builds the geometry of a spring described by :mod:`exleaf.geometry.stack` either as built
+(clamped seat, layered ``EI``) or with the design formulas above as written (pinned seat,
+uniform ``EI``).  The spans used in
 the gains are the free-state ones throughout (linear theory).
 
 Hanger forces
@@ -121,24 +123,24 @@ forces share as the two cantilevers' stiffnesses, ``1/(a − c)³ : 1/(b − c)�
 beam, ``1/C(a) : 1/C(b)`` with ``C(l) = ∫_c^l (l − s)²/EI(s) ds`` for a given ``EI(s)``
 (:func:`exleaf.geometry.loaded_length.cantilever_compliance`), and the seat takes the moment.  A
 measured share (``vertical_share``: the front hanger's part of the vertical seat force, fitted to
-records with hanger forces) replaces the beam theory's where the stack's nips, partial leaf
+records with hanger forces,
+:func:`exleaf.geometry.hanger_split.fit_vertical_share`) replaces the beam theory's where the stack's nips, partial leaf
 contact and rolling contacts make it differ.
 """
+
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import ExleafError
-from .loaded_length import cantilever_compliance, stiffness_ratio_array
+from ..validate import number
+from .beam import beam_gains
 from .layout import Layout
-from ..paths import find_data_file
-from .stack import load_spring
-from ..validate import check_keys, number, read_json, read_json_object
+from .loaded_length import cantilever_compliance, stiffness_ratio_array
 
 HANGER_KINDS = ("flat", "arc")
 
@@ -146,6 +148,7 @@ SEAT_KINDS = ("pinned", "clamped")
 
 #: Largest free end slope accepted [rad]: beyond it the shallow-arch formulas mean nothing.
 MAX_FREE_SLOPE = 0.7
+
 
 
 @dataclass(frozen=True)
@@ -242,125 +245,6 @@ class Hangers:
                 "front": self.front.to_dict(), "rear": self.rear.to_dict()}
 
 
-def hangers_from_dict(d, name: str = "") -> Hangers:
-    """Build :class:`Hangers` from a JSON-like dict; unknown keys are refused.
-
-    Keys: ``layout`` ``{"a": m, "b": m}``, ``front`` and ``rear`` profiles
-    ``{"kind": "flat"|"arc", "radius": m}`` (or ``hangers`` for both at once), ``source``,
-    optional ``name`` and ``note``.
-    """
-    if not isinstance(d, dict):
-        raise ExleafError("hanger file must hold a JSON object")
-    unknown = sorted(set(d) - {"name", "source", "layout", "front", "rear", "hangers", "note"})
-    if unknown:
-        raise ExleafError(f"hanger file: unknown key(s) {', '.join(unknown)}")
-    lay = d.get("layout")
-    if not isinstance(lay, dict) or set(lay) != {"a", "b"}:
-        raise ExleafError("hanger file needs layout {\"a\": m, \"b\": m}")
-    if "hangers" in d:
-        if "front" in d or "rear" in d:
-            raise ExleafError("hanger file: give either 'hangers' or 'front' and 'rear'")
-        front = rear = HangerProfile.from_dict(d["hangers"], "hangers")
-    else:
-        if "front" not in d or "rear" not in d:
-            raise ExleafError("hanger file needs 'front' and 'rear' profiles (or 'hangers')")
-        front = HangerProfile.from_dict(d["front"], "front hanger")
-        rear = HangerProfile.from_dict(d["rear"], "rear hanger")
-    return Hangers(Layout(lay["a"], lay["b"]), front, rear, d.get("source", ""),
-                   str(d.get("name", name)))
-
-
-def load_hangers(path) -> Hangers:
-    """Read a hanger geometry JSON file (``data/hangers/*.json``)."""
-    path = Path(path)
-    d = read_json(path, "hanger file")
-    return hangers_from_dict(d, name=path.stem)
-
-
-def hangers_from_value(h, base: Path) -> Hangers:
-    """Hangers named in a description: a hanger file (path relative to ``base``, or a name in
-    ``data/hangers``) or the file's object inline."""
-    if isinstance(h, dict):
-        return hangers_from_dict(h, name="inline")
-    if not isinstance(h, str):
-        raise ExleafError("hangers must be a hanger file (path or name in data/hangers) or an inline object")
-    path = Path(base) / h
-    return load_hangers(path if path.is_file() else find_data_file(h, "hangers"))
-
-
-def geometry_from_dict(beam: dict, hangers: Hangers, base: Path) -> "HangerGeometry":
-    """The :class:`HangerGeometry` of a description's ``beam`` block on ``hangers``.
-
-    ``beam``: ``{"camber_radius": m (null: straight), "seat": "pinned"|"clamped",
-    "clamp_half_length": m}``, or ``{"stack": spring file, "beam": "stack"|"layered"|"design"}``
-    (:func:`geometry_for_spring`; the spring file's path relative to ``base`` or a name in
-    ``data/springs``); either may add ``"vertical_share"`` (clamped seat: the front hanger's
-    measured share of the vertical seat force).
-    """
-    check_keys(beam, {"camber_radius", "seat", "clamp_half_length", "stack", "beam", "vertical_share"}, "beam")
-    share = _vertical_share_value(beam.get("vertical_share"), base)
-    stack = stack_from_beam(beam, base)
-    if stack is not None:
-        return geometry_for_spring(stack, hangers, beam.get("beam", "stack"), vertical_share=share)
-    if "camber_radius" not in beam:
-        raise ExleafError("beam needs 'camber_radius' [m] (null: straight) or 'stack'")
-    return HangerGeometry(hangers, beam["camber_radius"], beam.get("seat", "pinned"),
-                          beam.get("clamp_half_length", 0.0), vertical_share=share)
-
-
-def _vertical_share_value(value, base: Path):
-    """A beam block's ``vertical_share``: a number, or a hanger-split file (relative to ``base``)
-    holding ``{"vertical_share": ..., "source": ...}`` (as
-    :func:`exleaf.experiments.vehicle.identify_vehicle_springs` writes them)."""
-    if value is None or not isinstance(value, str):
-        return value
-    d = read_json_object(Path(base) / value, "hanger split file")
-    check_keys(d, {"name", "vertical_share", "fit_nrmse", "source"}, "hanger split file")
-    if "vertical_share" not in d:
-        raise ExleafError(f"hanger split file {value} has no 'vertical_share'")
-    return d["vertical_share"]
-
-
-def fit_vertical_share(force, front_vertical, rear_vertical) -> tuple[float, float]:
-    """The front hanger's share of the vertical seat force that fits measured hanger forces.
-
-    Every split of a clamped seat gives ``front = share·V`` and ``rear = (1 − share)·V`` with
-    ``V = −force`` (the vertical hanger forces carry the seat force whatever their inclination),
-    so the least-squares share has a closed form.
-
-    Parameters
-    ----------
-    force : array_like
-        Seat force [N], compression negative.
-    front_vertical, rear_vertical : array_like
-        Measured vertical forces of the hangers [N] (positive carrying the spring).
-
-    Returns
-    -------
-    share : float
-    misfit : float
-        NRMSE of the two fitted vertical forces (rms error / range of each, the larger).
-    """
-    V = -np.asarray(force, dtype=float)
-    f, r = np.asarray(front_vertical, dtype=float), np.asarray(rear_vertical, dtype=float)
-    if V.shape != f.shape or V.shape != r.shape or V.size < 2:
-        raise ExleafError("fit_vertical_share needs seat and hanger force records of one length (>= 2 samples)")
-    # front − share·V and rear − (1 − share)·V: residual [f, r − V] − share·[V, −V]
-    share = float((np.dot(f, V) - np.dot(r - V, V)) / (2.0 * np.dot(V, V)))
-    misfit = max(float(np.sqrt(np.mean((f - share * V) ** 2)) / np.ptp(f)),
-                 float(np.sqrt(np.mean((r - (1.0 - share) * V) ** 2)) / np.ptp(r)))
-    return share, misfit
-
-
-def stack_from_beam(beam: dict, base: Path):
-    """The leaf-stack description a ``beam`` block names (``"stack"``: a spring file's path
-    relative to ``base`` or a name in ``data/springs``), or None when it names none."""
-    if "stack" not in beam:
-        return None
-    path = Path(base) / beam["stack"]
-    return load_spring(str(path) if path.is_file() else beam["stack"])
-
-
 @dataclass(frozen=True)
 class HangerState:
     """Geometry at a set of seat deflections (arrays of the shape of ``delta``).
@@ -403,20 +287,20 @@ class HangerGeometry:
         Radius ρ [m] of the free main leaf's arc, apex at the seat; ``None``: straight.
     seat : {"pinned", "clamped"}
         Seat boundary condition of the beam model (module notes): ``pinned`` is the beam of
-        Eq. 3.6 and DESIGN.md's end-slope formulas; ``clamped`` holds the slope over the clamp.
+        Eq. 3.6 and the module notes' end-slope formulas; ``clamped`` holds the slope over the clamp.
     clamp_half_length : float
         Half the clamped length c [m] (``clamped`` seat only), ``0 <= c < min(a, b)``.
     bending_stiffness : callable, optional
         ``EI(s)`` [N·m²] at distance ``s`` [m] from the seat, vectorised (a leaf stack: larger
         near the seat).  ``None``: uniform, and the closed forms of the module notes hold;
-        otherwise the same beam is integrated numerically (:func:`beam_gains`).
+        otherwise the same beam is integrated numerically (:func:`exleaf.geometry.beam.beam_gains`).
     response : tuple, optional
         ``((gain_front, gain_rear), (area_front, area_rear))`` from another beam computation
-        (e.g. :func:`tip_coupled_response`): ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] per side.
+        (e.g. :func:`exleaf.geometry.beam.tip_coupled_response`): ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] per side.
     preload : tuple, optional
         ``((dθ_front, dθ_rear), (dz_front, dz_rear))``: how the assembled, unloaded spring's
         ends depart from the built arc at the free spans, slope [rad] and height [m]
-        (:func:`nip_preload`); default none.
+        (:func:`exleaf.geometry.beam.nip_preload`); default none.
     vertical_share : float, optional
         The front hanger's share of the vertical seat force, ``0 < share < 1`` (``clamped`` seat
         only; a pinned seat's share follows from statics); ``None``: the cantilevers' stiffness
@@ -666,306 +550,3 @@ class HangerGeometry:
             Nr = -F * (1.0 - share) / nrz
         return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz),
                 "N_front": Nf, "N_rear": Nr, "seat_x": -(Nf * nfx + Nr * nrx)}
-
-
-def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_stiffness,
-               n: int = 4001):
-    """End-slope gains and deflection areas of the seat-loaded beam with a varying ``EI``.
-
-    The moment–curvature relation ``w'' = M/EI`` integrated numerically (trapezoidal rule) for
-    the same two beams as the closed forms: ``pinned`` (simply supported, point load at the
-    seat) and ``clamped`` (two cantilevers from the clamp's ends, ``c``, to the hangers).
-
-    Parameters
-    ----------
-    a, b : float
-        Front and rear spans [m].
-    seat : {"pinned", "clamped"}
-    clamp_half_length : float
-        c [m] (clamped only).
-    bending_stiffness : callable
-        ``EI(s)`` [N·m²], ``s`` the distance from the seat [m], vectorised, positive.
-    n : int
-        Grid points per side.
-
-    Returns
-    -------
-    ((gain_front, gain_rear), (area_front, area_rear))
-        ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] of each side.
-    """
-    from scipy.integrate import cumulative_trapezoid
-
-    def EI_on(s):
-        EI = np.asarray(bending_stiffness(s), dtype=float) * np.ones_like(s)
-        if not np.all(np.isfinite(EI)) or np.any(EI <= 0):
-            raise ExleafError("bending_stiffness must be positive and finite over the spans")
-        return EI
-
-    if seat == "clamped":
-        c = clamp_half_length
-        gains, areas = [], []
-        for span in (a, b):
-            s = np.linspace(c, span, n)
-            m = (span - s) / EI_on(s)              # curvature per unit tip force
-            slope = cumulative_trapezoid(m, s, initial=0.0)
-            D = cumulative_trapezoid(slope, s, initial=0.0)   # deflection relative to the root
-            gains.append(slope[-1] / D[-1])
-            areas.append(c + np.trapezoid(1.0 - D / D[-1], s))
-        return tuple(gains), tuple(areas)
-    L = a + b
-    u = np.concatenate([np.linspace(0.0, a, n), np.linspace(a, L, n)[1:]])  # from the front support
-    kappa = (b / L * u - np.clip(u - a, 0.0, None)) / EI_on(np.abs(a - u))
-    slope = cumulative_trapezoid(kappa, u, initial=0.0)
-    v = cumulative_trapezoid(slope, u, initial=0.0)
-    slope0 = -v[-1] / L
-    v, slope = v + slope0 * u, slope + slope0
-    delta = v[n - 1]
-    front, rear = u <= a, u >= a
-    return ((slope[0] / delta, -slope[-1] / delta),
-            (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
-
-
-def _leaf_thickness(leaf, s: np.ndarray) -> np.ndarray:
-    """Thickness [m] of ``leaf`` at distances ``s`` [m] (>= 0) from the seat; 0 beyond its end."""
-    t = np.array([leaf.thickness_at(float(si)) for si in s.ravel()]).reshape(s.shape)
-    return np.where(s <= leaf.half_length, t, 0.0)
-
-
-def layered_bending_stiffness(leaves, E: float):
-    """``EI(s)`` of a leaf stack whose leaves slide freely on each other (the layered beam).
-
-    The sum of the leaves' own ``E·w·t(s)³/12`` over the leaves that reach ``s``.
-
-    Parameters
-    ----------
-    leaves : sequence
-        Objects with ``half_length`` [m], ``width`` [m] and ``thickness_at(s)`` [m]
-        (:class:`exleaf.geometry.stack.Leaf`).
-    E : float
-        Young's modulus [Pa].
-
-    Returns
-    -------
-    callable
-        Vectorised ``EI(s)`` [N·m²], ``s`` the distance from the seat [m].
-    """
-    leaves = tuple(leaves)
-
-    def EI(s):
-        s = np.abs(np.asarray(s, dtype=float))
-        total = np.zeros_like(s)
-        for lf in leaves:
-            total += E * lf.width * _leaf_thickness(lf, s) ** 3 / 12.0
-        return total
-
-    return EI
-
-
-def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
-    """How far the nip of leaves touching along their length bends the assembled main leaf.
-
-    See the module notes (Free camber): ``Δκ(s) = Σ EI_i(s)·nip_i / Σ EI_i(s)`` over the leaves
-    reaching ``s``, zero inside the clamp; integrated once for the slope and twice for the height.
-
-    Parameters
-    ----------
-    leaves : sequence
-        Objects with ``half_length`` [m], ``width`` [m], ``thickness_at(s)`` [m] and ``nip``
-        [1/m] (:class:`exleaf.geometry.stack.Leaf`), all of one material.
-    clamp_half_length : float
-        Half the clamped length [m].
-    spans : sequence of float
-        Distances [m] from the seat at which to report (the free spans ``a``, ``b``).
-
-    Returns
-    -------
-    tuple
-        ``(slopes, heights)``: per span the extra end slope [rad] (steeper, ``> 0`` for a
-        positive nip) and the extra end height [m] (lower, ``< 0``).
-    """
-    leaves = tuple(leaves)
-    spans = [number("span", x) for x in spans]
-    s = np.linspace(0.0, max(spans), n)
-    weight = np.zeros_like(s)
-    weighted_nip = np.zeros_like(s)
-    for lf in leaves:
-        ei = lf.width * _leaf_thickness(lf, s) ** 3
-        weight += ei
-        weighted_nip += ei * float(getattr(lf, "nip", 0.0))
-    if np.any(weight <= 0.0):
-        raise ExleafError("nip_preload: a span reaches beyond every leaf")
-    dkappa = np.where(s > clamp_half_length, weighted_nip / weight, 0.0)
-    dtheta = np.concatenate([[0.0], np.cumsum(0.5 * (dkappa[1:] + dkappa[:-1]) * np.diff(s))])
-    dz = -np.concatenate([[0.0], np.cumsum(0.5 * (dtheta[1:] + dtheta[:-1]) * np.diff(s))])
-    return (tuple(float(np.interp(x, s, dtheta)) for x in spans),
-            tuple(float(np.interp(x, s, dz)) for x in spans))
-
-
-def solid_bending_stiffness(leaves, E: float):
-    """``EI(s)`` of a leaf stack whose leaves are stuck together (the solid beam).
-
-    ``E·w·T(s)³/12`` with ``T(s)`` the summed thickness of the leaves that reach ``s`` and ``w``
-    the main leaf's width (all leaves assumed as wide).  With :func:`layered_bending_stiffness`
-    it brackets a frictional stack: solid before the leaves slip, layered after.
-
-    Parameters
-    ----------
-    leaves : sequence
-        As for :func:`layered_bending_stiffness`.
-    E : float
-        Young's modulus [Pa].
-
-    Returns
-    -------
-    callable
-        Vectorised ``EI(s)`` [N·m²].
-    """
-    leaves = tuple(leaves)
-    width = float(leaves[0].width)
-
-    def EI(s):
-        s = np.abs(np.asarray(s, dtype=float))
-        total = np.zeros_like(s)
-        for lf in leaves:
-            total += _leaf_thickness(lf, s)
-        return E * width * total ** 3 / 12.0
-
-    return EI
-
-
-def tip_coupled_response(leaves, E: float, span: float, clamp_half_length: float, n: int = 2001):
-    """Gain and deflection area of one side of a stack whose leaves touch only at their tips.
-
-    A parabolic spring's leaves meet at the clamp and, through liners, at the tips of the
-    shorter leaves: between those points they bend independently, so their ``EI`` do not add
-    as in the layered beam.  Each leaf is a cantilever from the clamp's end ``c``, the main
-    leaf (0) loaded by the hanger at ``span`` and by leaf 1's tip, leaf ``k`` by its own tip
-    contact and by leaf ``k+1``'s tip; the tip contact forces follow from compatibility (the
-    leaves' deflections agree at every tip).  Tips may lie beyond the hanger.
-
-    Parameters
-    ----------
-    leaves : sequence
-        Main leaf first; objects with ``half_length``, ``width``, ``thickness_at(s)`` [m].
-    E : float
-        Young's modulus [Pa].
-    span : float
-        Distance from the seat to the hanger contact [m].
-    clamp_half_length : float
-        c [m].
-    n : int
-        Grid points of the numerical integration.
-
-    Returns
-    -------
-    (gain, area)
-        ``∂θ/∂δ`` [rad/m] at the hanger and ``∫ w dx / δ`` [m] from the seat to the hanger.
-    """
-    s, w, slope, _ = _tip_coupled(leaves, E, span, clamp_half_length, n)
-    D = float(np.interp(span, s, w))
-    gain = float(np.interp(span, s, slope)) / D
-    inside = s <= span
-    area = float(clamp_half_length) + np.trapezoid(1.0 - w[inside] / D, s[inside])
-    return gain, area
-
-
-def tip_coupled_stiffness(leaves, E: float, span: float, clamp_half_length: float, n: int = 2001) -> float:
-    """Hanger stiffness [N/m] of one side of a tip-coupled stack (:func:`tip_coupled_response`'s
-    beam): the hanger force per unit deflection of the hanger point relative to the clamp."""
-    return float(_tip_coupled(leaves, E, span, clamp_half_length, n)[3])
-
-
-def _tip_coupled(leaves, E, span, clamp_half_length, n):
-    """``(s, w, slope, P)`` of :func:`tip_coupled_response`'s beam for a unit hanger deflection:
-    the main leaf's deflection and slope on the grid ``s`` and the hanger force ``P``."""
-    from scipy.integrate import cumulative_trapezoid
-
-    leaves = tuple(leaves)
-    c = float(clamp_half_length)
-    tips = [float(lf.half_length) for lf in leaves]
-    s = np.linspace(c, max(tips + [span]), n)
-    EI = [np.array([E * lf.width * lf.thickness_at(float(si)) ** 3 / 12.0 for si in s]) for lf in leaves]
-
-    def unit(i, s_load):
-        """Deflection and slope of leaf i (relative to the clamp) under a unit load at s_load."""
-        kappa = np.clip(s_load - s, 0.0, None) / EI[i]
-        slope = cumulative_trapezoid(kappa, s, initial=0.0)
-        return cumulative_trapezoid(slope, s, initial=0.0), slope
-
-    def at(curve, where):
-        return float(np.interp(where, s, curve))
-
-    m = len(leaves)
-    # unknowns: hanger force P on the main leaf (up), tip forces Q_k of leaf k on leaf k-1 (down)
-    A = np.zeros((m, m))
-    rhs = np.zeros(m)
-    wP, _ = unit(0, span)
-    A[0, 0] = at(wP, span)
-    if m > 1:
-        A[0, 1] = -at(unit(0, tips[1])[0], span)
-    rhs[0] = 1.0                                    # unit relative deflection at the hanger
-    for k in range(1, m):
-        below = k - 1
-        if below == 0:
-            A[k, 0] += at(wP, tips[k])
-        else:
-            A[k, below] += at(unit(below, tips[below])[0], tips[k])
-        A[k, k] -= at(unit(below, tips[k])[0], tips[k])
-        A[k, k] -= at(unit(k, tips[k])[0], tips[k])
-        if k + 1 < m:
-            A[k, k + 1] += at(unit(k, tips[k + 1])[0], tips[k])
-    forces = np.linalg.solve(A, rhs)
-    w, slope = forces[0] * wP, forces[0] * unit(0, span)[1]
-    if m > 1:
-        w1, slope1 = unit(0, tips[1])
-        w, slope = w - forces[1] * w1, slope - forces[1] * slope1
-    return s, w, slope, forces[0]
-
-
-def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack",
-                        vertical_share: float | None = None) -> HangerGeometry:
-    """The hanger geometry of a leaf-stack spring description on a pair of hangers.
-
-    Parameters
-    ----------
-    spring : object
-        With ``camber_radius`` [m], ``clamp.half_length`` [m], ``leaves`` and ``material.E``
-        (:class:`exleaf.geometry.stack.SpringStack`).
-    hangers : Hangers
-    beam : {"stack", "layered", "design"}
-        ``stack``: the beam as the spring is built: a clamped seat (pinned if the clamp has no
-        length) and, if the leaves touch along their length, the layered stack's ``EI(s)`` and
-        the nip's preload of the free shape (:func:`nip_preload`), if they touch only at their
-        tips (``contact == "tip"``), :func:`tip_coupled_response` (its nip preload is not
-        modelled: the free shape is the built arc); ``layered``: the layered ``EI(s)`` and nip
-        preload whatever the contact; ``design``: DESIGN.md's formulas as written, a pinned
-        seat, uniform ``EI`` and the built arc.
-    vertical_share : float, optional
-        A measured front share of the vertical seat force (:class:`HangerGeometry`).
-    """
-    if beam == "design":
-        return HangerGeometry(hangers, spring.camber_radius, "pinned", vertical_share=vertical_share)
-    if beam not in ("stack", "layered"):
-        raise ExleafError(f"beam must be 'stack', 'layered' or 'design', got {beam!r}")
-    c = float(spring.clamp.half_length)
-    seat = "clamped" if c > 0 else "pinned"
-    kinds = {getattr(lf, "contact", "full") for lf in tuple(spring.leaves)[1:]}
-    lay = hangers.layout
-    if beam == "stack" and kinds == {"tip"}:
-        if seat != "clamped":
-            raise ExleafError("tip-coupled leaves need a clamp of some length (clamped seat)")
-        gf, af = tip_coupled_response(spring.leaves, spring.material.E, lay.a, c)
-        gr, ar = tip_coupled_response(spring.leaves, spring.material.E, lay.b, c)
-        return HangerGeometry(hangers, spring.camber_radius, seat, c, response=((gf, gr), (af, ar)),
-                              vertical_share=vertical_share)
-    if beam == "stack" and len(kinds) > 1:
-        raise ExleafError("a stack mixing full and tip contact is not modelled; use beam='layered'")
-    return HangerGeometry(hangers, spring.camber_radius, seat, c,
-                          bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E),
-                          preload=nip_preload(spring.leaves, c, (lay.a, lay.b)), vertical_share=vertical_share)
-
-
-def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",
-                  clamp_half_length: float = 0.0) -> HangerGeometry:
-    """A hanger file and the spring's camber radius [m] as a :class:`HangerGeometry`."""
-    return HangerGeometry(load_hangers(path), camber_radius, seat, clamp_half_length)

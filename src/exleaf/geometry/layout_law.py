@@ -38,7 +38,7 @@ spring's stiffness.  A parameter file names its law as ``"layout_law": {"kind": 
     (:class:`exleaf.geometry.leaf_taper.LeafTaper`: centre and end thickness, taper start and end) with
     the ``leaf_half_lengths``.  Such leaves touch only at the clamp and the tips of the shorter
     ones, so the side stiffness is the beam theory of those drawn leaves as cantilevers from the
-    clamp edge (``c = f·l_c/2``), coupled at the tips (:func:`exleaf.geometry.hanger.tip_coupled_stiffness`),
+    clamp edge (``c = f·l_c/2``), coupled at the tips (:func:`exleaf.geometry.beam.tip_coupled_stiffness`),
     ``k = k_side(a) + k_side(b)``: a tapered leaf's compliance ``∫ (l − s)² / EI(s) ds`` is not
     a power of its span, so no effective span of Eq. 3.8 carries it.  For one leaf this is the
     clamped-stack integral of that leaf; for a stack drawn as in its spring file it is the
@@ -49,7 +49,7 @@ spring's stiffness.  A parameter file names its law as ``"layout_law": {"kind": 
     parallel, ``k = k_side(a) + k_side(b)``.  Leaves touching along their length bend with the
     layered ``EI(s)`` (:func:`exleaf.geometry.loaded_length.cantilever_compliance`); leaves touching
     only at their tips (a parabolic spring) are solved as coupled cantilevers
-    (:func:`exleaf.geometry.hanger.tip_coupled_stiffness`).  Key ``stack``: a spring file of
+    (:func:`exleaf.geometry.beam.tip_coupled_stiffness`).  Key ``stack``: a spring file of
     ``data/springs`` (name or path).
 ``calibrated``
     The effective-length law with the ineffective length identified from records at two or
@@ -71,8 +71,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from .hanger import (HangerGeometry, Hangers, geometry_from_dict, hangers_from_value, layered_bending_stiffness,
-                     tip_coupled_stiffness)
+from .beam import layered_bending_stiffness, tip_coupled_stiffness
+from .hanger import HangerGeometry, Hangers
+from .hanger_files import geometry_from_dict, hangers_from_value
 from .layout import Layout
 from .leaf_taper import DrawnLeaf, LeafTaper, taper_from_dict
 from .loaded_length import cantilever_compliance, leaf_graduation_factor, stiffness_ratio, stiffness_ratio_array
@@ -393,7 +394,7 @@ class ContinuousLength:
 
     @cached_property
     def geometry(self) -> HangerGeometry:
-        """The hanger geometry (:func:`exleaf.geometry.hanger.geometry_from_dict`)."""
+        """The hanger geometry (:func:`exleaf.geometry.hanger_files.geometry_from_dict`)."""
         return geometry_from_dict(self.beam, self.hangers, ".")
 
     @property

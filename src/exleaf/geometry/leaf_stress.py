@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ExleafError
-from .hanger import layered_bending_stiffness
+from .beam import layered_bending_stiffness
 from ..analysis.ride import rainflow_cycles
 
 #: Design limits [Pa]: the static stress and the largest stress over the roads (issue 15).

@@ -21,7 +21,7 @@ centre and end portions; see the study 02 page for the sources).  The leaves of 
 spring are separated by liners and touch only at the clamp and at the tips of the shorter leaves.
 
 :meth:`LeafTaper.leaves` draws the leaves of a spring from this description and the leaf half
-lengths, for the tip-coupled beam theory of :func:`exleaf.geometry.hanger.tip_coupled_stiffness`.
+lengths, for the tip-coupled beam theory of :func:`exleaf.geometry.beam.tip_coupled_stiffness`.
 """
 
 from __future__ import annotations

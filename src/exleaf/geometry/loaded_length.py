@@ -143,7 +143,7 @@ def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_le
         Spans from the seat to the supports [m].
     bending_stiffness : callable
         ``EI(s)`` [N·m²], vectorised, ``s`` [m] from the seat
-        (e.g. :func:`exleaf.geometry.hanger.layered_bending_stiffness`).
+        (e.g. :func:`exleaf.geometry.beam.layered_bending_stiffness`).
     clamp_half_length : float
         ``c`` [m], ``0 <= c < min(a, b)``.
     n : int

@@ -27,7 +27,7 @@ import pandas as pd
 from ..run_spec import decimate
 from ...errors import ExleafError
 from ...descriptions.suspension import chassis_attachment_forces, load_suspension
-from ...geometry.hanger import fit_vertical_share
+from ...geometry.hanger_split import fit_vertical_share
 from ...exudyn.network_connector import can_compile
 from ...exudyn.suspension import simulate_suspension
 from ...analysis.metrics import all_metrics, nrmse
