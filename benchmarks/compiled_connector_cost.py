@@ -24,7 +24,8 @@ import argparse
 from functools import partial
 
 from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
-from exleaf.exudyn import connector
+from exleaf.exudyn import compiled_epls
+from exleaf.exudyn.connector_registry import spring_registry
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
 
 
@@ -34,18 +35,18 @@ def _trivial_expression(law, x_prev, branch):
 
 
 def _epls_with_trivial_expression(mbs, m_axle, m_chassis, x0):
-    real = connector._symbolic_epls
-    connector._symbolic_epls = _trivial_expression
+    real = compiled_epls._symbolic_epls
+    compiled_epls._symbolic_epls = _trivial_expression
     try:
         return VARIANTS["epls-elastic-linear"](mbs, m_axle, m_chassis, x0)
     finally:
-        connector._symbolic_epls = real
+        compiled_epls._symbolic_epls = real
 
 
 def _post_step(kind):
     """A post-step function of the given kind for the (single) compiled spring of ``mbs``."""
     def make(mbs):
-        registry = connector._registry(mbs)
+        registry = spring_registry(mbs)
         spring = registry._compiled_laws[0]
         read, offset = spring.reader(from_argument=True)
         set_x_prev = spring.set_x_prev

@@ -34,7 +34,7 @@ import exudyn as exu
 
 from exleaf.descriptions.vehicle import load_vehicle
 from exleaf.experiments.vehicle import RTF_ROAD, Config, build_laws, roads
-from exleaf.exudyn import connector
+from exleaf.exudyn.connector_registry import spring_registry
 from exleaf.exudyn.vehicle import build_vehicle, simulation_settings
 from exleaf.paths import data_dir
 
@@ -79,7 +79,7 @@ def _tolerance(rel):
 
 def _timed_post_step(clock):
     def change(mbs, veh, laws, ss):
-        inner = connector._registry(mbs).post_step   # the function add_leaf_spring installed
+        inner = spring_registry(mbs).post_step   # the function add_leaf_spring installed
         cpu = time.process_time
 
         def post_step(mbs_, t):

@@ -1,6 +1,7 @@
 r"""Compiled connector of the Masing law (:mod:`exleaf.laws.masing`).
 
-The pattern is that of the compiled EPLS connector (:mod:`exleaf.exudyn.connector`): a
+The pattern is that of the compiled EPLS connector (:mod:`exleaf.exudyn.compiled_epls`), on the
+base of :mod:`exleaf.exudyn.compiled_base`: a
 symbolic (C++) force expression reads named symbolic values, and the registry's post-step
 function, which Exudyn calls for accepted steps only, commits the history.
 
@@ -65,7 +66,7 @@ from ..errors import ExleafError
 from ..laws.epls import EPLS
 from ..laws.masing import Masing
 from ..laws.masing import branch_force, masing_step, push_turning_point   # the core law's own kernels
-from .network_connector import CompiledSpring
+from .compiled_base import CompiledSpring
 from .symbolic_envelopes import symbolic_envelopes
 
 #: Farther than any deflection [m] (closure points out of reach, the envelope's far turning point).

@@ -2,7 +2,8 @@
 network (:class:`~exleaf.laws.network.TurningPointNetwork`, :class:`CompiledNetwork`) and the
 velocity network (:class:`~exleaf.laws.network.VelocityNetwork`, :class:`CompiledVelocityNetwork`).
 
-The pattern is that of the compiled EPLS connector (:mod:`exleaf.exudyn.connector`): a
+The pattern is that of the compiled EPLS connector (:mod:`exleaf.exudyn.compiled_epls`), on the
+base of :mod:`exleaf.exudyn.compiled_base`: a
 symbolic (C++) force expression reads named ``exudyn.symbolic.Real`` s, and the registry's
 post-step function, which Exudyn calls for accepted steps only, commits the history.
 
@@ -94,13 +95,12 @@ second-layer neuron, which without shared subexpressions costs more than the Pyt
 
 from __future__ import annotations
 
-from functools import partial
-
 import exudyn as exu
 import numpy as np
 from numba import njit
 
 from ..laws.network import TurningPointNetwork, VelocityNetwork, horner
+from .compiled_base import CompiledSpring
 
 #: Farther than any deflection [m]: nothing ahead (the registry's fast path compares ``d·x``
 #: against it), or as the end of a window, negated, no window.
@@ -402,51 +402,6 @@ def symbolic_force(algebra: NetworkAlgebra, x_ext, d, B, C, window):
         return esym.IfThenElse(d * (x - x_ext) < -A.tol, reversed_at(x), on_branch)
 
     return force
-
-
-class CompiledSpring:
-    """What every compiled spring of a history law shares (networks here, the Masing law in
-    :mod:`exleaf.exudyn.masing_connector`): its symbolic force function and its readers."""
-
-    def _install(self, mbs, spring, read_output, force) -> None:
-        """Record ``force(x, t)`` as the connector's symbolic force function."""
-        from exudyn.advancedUtilities import CreateSymbolicUserFunction
-
-        arguments = []
-        if spring.kind == "coordinate":
-            # the connector's offset is the free length; as a constant, and left out when zero, it
-            # saves two expression nodes wherever x appears (Exudyn re-evaluates each appearance)
-            free_length = float(spring.free_length)
-
-            def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-                arguments.append((displacement, t))
-                return force(displacement - free_length if free_length else displacement, t)
-        else:
-            def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
-                arguments.append((deltaL, t))
-                return force(deltaL, t)
-        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
-                                                   spring.object)
-        mbs.SetObjectParameter(spring.object, "springForceUserFunction", self.symbolic)
-        self._argument = arguments[0][0].Evaluate
-        self._argument_time = arguments[0][1].Evaluate
-        self._argument_offset = spring.free_length if spring.kind == "coordinate" else 0.0
-        self._output = read_output
-        self._free_length = spring.free_length
-        self._mbs = mbs
-        self.read_time = self._argument_time
-
-    def reader(self, from_argument: bool):
-        """``(read, offset)``: the deflection is ``read() - offset`` [m] (as for compiled EPLS).
-
-        ``from_argument``: the force function's last arguments are those of the accepted step
-        (Newton solvers); otherwise the connector's output and the system time are read.
-        """
-        if from_argument:
-            self.read_time = self._argument_time
-            return self._argument, self._argument_offset
-        self.read_time = partial(self._mbs.systemData.GetTime, exu.ConfigurationType.Current)
-        return self._output, self._free_length
 
 
 class CompiledNetwork(CompiledSpring):
