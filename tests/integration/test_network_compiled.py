@@ -65,7 +65,7 @@ def test_window_polynomials_are_the_branch_force_within_their_tolerance(network)
     """Inside a window the connector evaluates a polynomial instead of the network: wherever the
     fit says it holds, it is the clipped branch force to its tolerance (clipped by the expression
     where the band may cut in), and narrower windows hold where wider ones do not."""
-    from exleaf.exudyn.network_connector import WINDOW_DEGREE, NetworkAlgebra
+    from exleaf.exudyn.network_windows import WINDOW_DEGREE, NetworkAlgebra
 
     if not isinstance(network, TurningPointNetwork):
         pytest.skip("windows are for the rate-independent network")
@@ -92,11 +92,11 @@ def test_window_polynomials_are_the_branch_force_within_their_tolerance(network)
 
 def test_compiled_rig_without_windows_equals_the_core_network(network, monkeypatch):
     """Where no polynomial fits, the expression evaluates the network itself (here: nowhere)."""
-    from exleaf.exudyn import network_connector
+    from exleaf.exudyn import network_windows
 
     if not isinstance(network, TurningPointNetwork):
         pytest.skip("windows are for the rate-independent network")
-    monkeypatch.setattr(network_connector, "WINDOW_TOLERANCE", 0.0)
+    monkeypatch.setattr(network_windows, "WINDOW_TOLERANCE", 0.0)
     sig = unseen_record()
     F_core = network.simulate(sig.displacement, sig.time)
     F = simulate_record(network, sig.time, sig.displacement, solver="dynamic", compiled=True)
