@@ -314,7 +314,9 @@ def test_shipped_campaigns_are_valid(path, tmp_path):
 
 
 def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
-    from exleaf.laws.network import MLP, TurningPointNetwork, save_network
+    from exleaf.laws.network import TurningPointNetwork
+    from exleaf.laws.network_files import save_network
+    from exleaf.laws.network_mlp import MLP
     from exleaf.laws.registry import load_law
 
     net = MLP((3, 2, 1), np.linspace(-1, 1, 11), [-0.08, -0.07, -8e4], [-0.01, 0.07, -1e4], -8e4, -1e4)

@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 
 from exleaf.laws import EPLS
-from exleaf.laws.network import TurningPointNetwork, load_network
+from exleaf.laws.network import TurningPointNetwork
+from exleaf.laws.network_files import load_network
 from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
 from exleaf.analysis.signals import outer_loop, signal1

@@ -8,7 +8,8 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
-from exleaf.laws.network import MLP, TurningPointNetwork
+from exleaf.laws.network import TurningPointNetwork
+from exleaf.laws.network_mlp import MLP
 from exleaf.params import EPLSParams
 from exleaf.analysis.signals import random_signal, signal1
 from exleaf.fit.training import Record, TrainingOptions, train_network

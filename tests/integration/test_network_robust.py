@@ -11,7 +11,9 @@ import pytest
 from exleaf.experiments.aside import ASIDE_SPRINGS
 from exleaf.errors import ExleafError
 from exleaf.laws.fancher import FancherSpring
-from exleaf.laws.network import MLP, ForceBand, TurningPointNetwork, load_network, save_network
+from exleaf.laws.network import ForceBand, TurningPointNetwork
+from exleaf.laws.network_files import load_network, save_network
+from exleaf.laws.network_mlp import MLP
 from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.fit.training import (FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band,
                              seed_spread, train_network)

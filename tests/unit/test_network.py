@@ -8,10 +8,10 @@ import pytest
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
 from exleaf.laws.base import ForceLaw
-from exleaf.laws.network import (MLP, RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork,
-                                 forward_and_jacobian, forward_scaled, load_network, n_parameters,
-                                 network_from_dict, parse_architecture, save_network,
-                                 smoothed_velocity, turning_point_inputs)
+from exleaf.laws.network import RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork
+from exleaf.laws.network_files import load_network, network_from_dict, save_network
+from exleaf.laws.network_inputs import smoothed_velocity, turning_point_inputs
+from exleaf.laws.network_mlp import MLP, forward_and_jacobian, forward_scaled, n_parameters, parse_architecture
 from exleaf.laws.registry import MODEL_NAMES, load_law
 from exleaf.params import EPLSParams
 from exleaf.analysis.signals import piecewise_linear, signal1

@@ -6,7 +6,9 @@ import pytest
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
 from exleaf.experiments import load_record
-from exleaf.laws.network import TurningPointNetwork, VelocityNetwork, forward_scaled, smoothed_velocity
+from exleaf.laws.network import TurningPointNetwork, VelocityNetwork
+from exleaf.laws.network_inputs import smoothed_velocity
+from exleaf.laws.network_mlp import forward_scaled
 from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
 from exleaf.analysis.signals import signal1, with_period_scaled

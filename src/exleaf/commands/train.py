@@ -79,7 +79,7 @@ def run(args) -> int:
 
     records = [read(path) for path in args.records]
     held_out = [read(path) for path in args.validate]
-    from ..laws.network import save_network
+    from ..laws.network_files import save_network
 
     with Progress(f"train {args.kind} on {', '.join(r.name for r in records)}", quiet=args.quiet):
         law, report = train_network(records, kind=args.kind, architecture=args.arch, options=options,

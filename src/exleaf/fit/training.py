@@ -48,10 +48,10 @@ from scipy.optimize import least_squares
 
 from ..errors import ExleafError
 from .noise import noise_std
-from ..laws.network import (MLP, ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
-                           RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork,
-                           forward_and_jacobian, forward_scaled, n_parameters, parse_architecture,
-                           recurrent_inputs, smoothed_velocity, turning_point_inputs)
+from ..laws.network import (ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
+                           RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork)
+from ..laws.network_inputs import recurrent_inputs, smoothed_velocity, turning_point_inputs
+from ..laws.network_mlp import MLP, forward_and_jacobian, forward_scaled, n_parameters, parse_architecture
 from ..analysis.metrics import nrmse
 
 #: ``--kind`` value -> (model name, default architecture)

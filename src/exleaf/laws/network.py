@@ -1,7 +1,7 @@
 r"""Neural-network leaf-spring models (seed §5), as force laws with explicit state.
 
 Three model kinds share one building block, a feed-forward multilayer perceptron
-(:class:`MLP`): ``N`` inputs, one or more ``tansig`` (``tanh``) hidden layers, one ``purelin``
+(:class:`~exleaf.laws.network_mlp.MLP`): ``N`` inputs, one or more ``tansig`` (``tanh``) hidden layers, one ``purelin``
 output; inputs and target scaled to ``[-1, 1]`` by their training ranges (the classic
 ``mapminmax``).  They differ in what they are fed.
 
@@ -53,388 +53,31 @@ Every network law reports the share of a force history outside its training forc
 (:meth:`NetworkLaw.out_of_range`); ``exleaf train`` and ``exleaf simulate`` warn on it.
 
 Models are stored as JSON (``model`` key, weights as lists of floats that round-trip
-exactly) or ``.npz`` (weights as arrays, the rest as a JSON string); never pickle.
-Model files of the three kinds are read by :mod:`exleaf.laws.registry`.
+exactly) or ``.npz`` (weights as arrays, the rest as a JSON string); never pickle
+(:mod:`exleaf.laws.network_files`).  Model files of the three kinds are read by
+:mod:`exleaf.laws.registry`.  The inputs computed from records are in
+:mod:`exleaf.laws.network_inputs`.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
 from ..errors import ExleafError
 from .base import ForceLaw, check_history
+from .network_inputs import check_tolerance, check_window, is_loading, smoothed_velocity, tp_update
+from .network_mlp import MLP, mlp_eval
 
 FORMAT_VERSION = 1
 MODEL_VELOCITY = "nn-velocity"
 MODEL_RECURRENT = "nn-recurrent"
 MODEL_RATE_INDEPENDENT = "nn-rate-independent"
 NETWORK_MODELS = (MODEL_VELOCITY, MODEL_RECURRENT, MODEL_RATE_INDEPENDENT)
-_MIN_RANGE = 1e-12  # an input constant over the training set is mapped as if its range were 1
 
 
-# --------------------------------------------------------------------------------------------
-# The multilayer perceptron
-# --------------------------------------------------------------------------------------------
-
-def n_parameters(sizes) -> int:
-    """Number of weights and biases of a network with layer sizes ``(n_in, h1, ..., 1)``."""
-    return int(sum(a * b + b for a, b in zip(sizes[:-1], sizes[1:])))
-
-
-def parse_architecture(text: str) -> tuple:
-    """``"2-15-1"`` -> ``(2, 15, 1)``; one output, at least one hidden layer."""
-    try:
-        sizes = tuple(int(p) for p in str(text).split("-"))
-    except ValueError:
-        raise ExleafError(f"architecture must look like 2-15-1, got {text!r}") from None
-    if len(sizes) < 3 or any(s < 1 for s in sizes):
-        raise ExleafError(f"architecture needs inputs, hidden layer(s) and one output, e.g. 2-15-1; got {text!r}")
-    if sizes[-1] != 1:
-        raise ExleafError(f"networks have one output (the force); got {text!r}")
-    return sizes
-
-
-@dataclass(frozen=True, eq=False)
-class MLP:
-    """Feed-forward network: tansig hidden layers, purelin output, ``mapminmax`` scaling.
-
-    Attributes
-    ----------
-    sizes : tuple of int
-        Layer sizes ``(n_in, h1, ..., 1)``.
-    theta : numpy.ndarray
-        Weights and biases, layer by layer: the weight matrix (``n_out x n_in``, row major)
-        then the bias vector.
-    input_min, input_max : numpy.ndarray
-        Training range of each input (units of the input); mapped to ``[-1, 1]``.
-    output_min, output_max : float
-        Training range of the output [N]; ``[-1, 1]`` is mapped back to it.
-    """
-
-    sizes: tuple
-    theta: np.ndarray
-    input_min: np.ndarray
-    input_max: np.ndarray
-    output_min: float
-    output_max: float
-
-    def __post_init__(self):
-        sizes = tuple(int(s) for s in self.sizes)
-        if len(sizes) < 3 or any(s < 1 for s in sizes) or sizes[-1] != 1:
-            raise ExleafError(f"bad network layer sizes {sizes}")
-        theta = np.ascontiguousarray(self.theta, dtype=float)
-        if theta.shape != (n_parameters(sizes),):
-            raise ExleafError(f"network {'-'.join(map(str, sizes))} needs {n_parameters(sizes)} "
-                              f"weights and biases, got {theta.size}")
-        lo = np.ascontiguousarray(self.input_min, dtype=float).reshape(-1)
-        hi = np.ascontiguousarray(self.input_max, dtype=float).reshape(-1)
-        if lo.shape != (sizes[0],) or hi.shape != (sizes[0],):
-            raise ExleafError(f"network input ranges need {sizes[0]} values each")
-        for name, arr in (("weights", theta), ("input range", lo), ("input range", hi),
-                          ("output range", np.array([self.output_min, self.output_max], dtype=float))):
-            if not np.all(np.isfinite(arr)):
-                raise ExleafError(f"network {name} contain NaN or infinite values")
-        if np.any(hi < lo) or self.output_max < self.output_min:
-            raise ExleafError("network ranges need min <= max")
-        hi = np.where(hi - lo < _MIN_RANGE, lo + 1.0, hi)
-        out_max = self.output_max if self.output_max - self.output_min >= _MIN_RANGE else self.output_min + 1.0
-        object.__setattr__(self, "sizes", sizes)
-        object.__setattr__(self, "theta", theta)
-        object.__setattr__(self, "input_min", lo)
-        object.__setattr__(self, "input_max", hi)
-        object.__setattr__(self, "output_min", float(self.output_min))
-        object.__setattr__(self, "output_max", float(out_max))
-        object.__setattr__(self, "_sizes_arr", np.array(sizes, dtype=np.int64))
-
-    @property
-    def architecture(self) -> str:
-        return "-".join(str(s) for s in self.sizes)
-
-    def scale_inputs(self, U) -> np.ndarray:
-        """Inputs (``n x n_in``, physical units) mapped to ``[-1, 1]``."""
-        return 2.0 * (np.asarray(U, dtype=float) - self.input_min) / (self.input_max - self.input_min) - 1.0
-
-    def unscale_output(self, y) -> np.ndarray:
-        """Scaled output back to newtons."""
-        return self.output_min + 0.5 * (np.asarray(y) + 1.0) * (self.output_max - self.output_min)
-
-    def scale_output(self, F) -> np.ndarray:
-        return 2.0 * (np.asarray(F, dtype=float) - self.output_min) / (self.output_max - self.output_min) - 1.0
-
-    def with_theta(self, theta) -> "MLP":
-        return MLP(self.sizes, theta, self.input_min, self.input_max, self.output_min, self.output_max)
-
-    def __call__(self, U) -> np.ndarray:
-        """Output [N] for inputs ``U`` (``n x n_in`` or one row of ``n_in``)."""
-        U = np.asarray(U, dtype=float)
-        single = U.ndim == 1
-        y = forward_scaled(self.sizes, self.theta, self.scale_inputs(np.atleast_2d(U)))
-        F = self.unscale_output(y)
-        return float(F[0]) if single else F
-
-    def eval_one(self, u: np.ndarray) -> float:
-        """Output [N] for one input vector, compiled (the per-step path)."""
-        return _mlp_eval(u, self._sizes_arr, self.theta, self.input_min, self.input_max,
-                         self.output_min, self.output_max)
-
-    def to_dict(self, with_theta: bool = True) -> dict:
-        d = {"architecture": self.architecture,
-             "input_min": self.input_min.tolist(), "input_max": self.input_max.tolist(),
-             "output_min": self.output_min, "output_max": self.output_max}
-        if with_theta:
-            d["theta"] = self.theta.tolist()
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict, theta=None) -> "MLP":
-        if not isinstance(d, dict):
-            raise ExleafError("network entry must be a JSON object")
-        missing = [k for k in ("architecture", "input_min", "input_max", "output_min", "output_max")
-                   if k not in d]
-        if theta is None and "theta" not in d:
-            missing.append("theta")
-        if missing:
-            raise ExleafError(f"network entry misses {', '.join(missing)}")
-        try:
-            return cls(parse_architecture(d["architecture"]), d["theta"] if theta is None else theta,
-                       d["input_min"], d["input_max"], d["output_min"], d["output_max"])
-        except (TypeError, ValueError) as e:
-            if isinstance(e, ExleafError):
-                raise
-            raise ExleafError(f"bad network entry: {e}") from None
-
-
-def _dot(A, W):
-    """``A @ W.T``, summed over the inputs in a fixed order with elementwise operations.
-
-    BLAS and ``einsum`` kernels pick their summation order by memory alignment and thread
-    state, so the same training could give weights that differ in the last bits, which
-    Levenberg-Marquardt then amplifies; elementwise products and sums are exactly rounded
-    whatever the layout, which makes training bitwise reproducible.
-    """
-    Z = A[:, :1] * W[:, 0]
-    for i in range(1, A.shape[1]):
-        Z += A[:, i:i + 1] * W[:, i]
-    return Z
-
-
-def _dot_transposed(D, W):
-    """``D @ W`` in the same fixed order (backpropagation through a layer)."""
-    Z = D[:, :1] * W[0]
-    for j in range(1, D.shape[1]):
-        Z += D[:, j:j + 1] * W[j]
-    return Z
-
-
-def forward_scaled(sizes, theta, A) -> np.ndarray:
-    """Vectorised forward pass in scaled units: ``A`` (``n x n_in``) -> output (``n``)."""
-    p = 0
-    n_layers = len(sizes) - 1
-    for layer, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
-        W = theta[p:p + n_in * n_out].reshape(n_out, n_in)
-        b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
-        p += n_in * n_out + n_out
-        Z = _dot(A, W) + b
-        A = np.tanh(Z) if layer < n_layers - 1 else Z
-    return A[:, 0]
-
-
-def forward_and_jacobian(sizes, theta, A0):
-    """Scaled output and its Jacobian with respect to ``theta`` (``n x n_params``), by backprop."""
-    n = A0.shape[0]
-    acts = [A0]
-    Ws = []
-    p = 0
-    n_layers = len(sizes) - 1
-    for layer, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
-        W = theta[p:p + n_in * n_out].reshape(n_out, n_in)
-        b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
-        p += n_in * n_out + n_out
-        Ws.append(W)
-        Z = _dot(acts[-1], W) + b
-        acts.append(np.tanh(Z) if layer < n_layers - 1 else Z)
-    J = np.empty((n, p))
-    delta = np.ones((n, 1))
-    for layer in range(n_layers - 1, -1, -1):
-        n_in, n_out = sizes[layer], sizes[layer + 1]
-        p -= n_in * n_out + n_out
-        a_prev = acts[layer]
-        J[:, p:p + n_in * n_out] = (delta[:, :, None] * a_prev[:, None, :]).reshape(n, n_out * n_in)
-        J[:, p + n_in * n_out:p + n_in * n_out + n_out] = delta
-        if layer > 0:
-            delta = _dot_transposed(delta, Ws[layer]) * (1.0 - a_prev * a_prev)
-    return acts[-1][:, 0], J
-
-
-@njit(cache=True)
-def _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi):
-    n0 = sizes[0]
-    a = np.empty(n0)
-    for i in range(n0):
-        a[i] = 2.0 * (u[i] - in_lo[i]) / (in_hi[i] - in_lo[i]) - 1.0
-    p = 0
-    n_layers = sizes.size - 1
-    for layer in range(n_layers):
-        n_in = sizes[layer]
-        n_out = sizes[layer + 1]
-        z = np.empty(n_out)
-        for j in range(n_out):
-            s = theta[p + n_in * n_out + j]
-            for i in range(n_in):
-                s += theta[p + j * n_in + i] * a[i]
-            z[j] = np.tanh(s) if layer < n_layers - 1 else s
-        p += n_in * n_out + n_out
-        a = z
-    return out_lo + 0.5 * (a[0] + 1.0) * (out_hi - out_lo)
-
-
-# --------------------------------------------------------------------------------------------
-# Inputs computed from records (the training side); the laws below reproduce them step by step
-# --------------------------------------------------------------------------------------------
-
-def smoothed_velocity(x, t, window: int = 4) -> np.ndarray:
-    """Causal velocity input [m/s]: trailing ``window``-point average of backward differences.
-
-    The record is taken to start at rest (the raw velocity before the first sample is zero),
-    exactly as :class:`VelocityNetwork` starts from its initial state.
-
-    Parameters
-    ----------
-    x : array_like
-        Displacement [m].
-    t : array_like
-        Time [s], strictly increasing.
-    window : int
-        Number of backward differences averaged (4: the seed's §5.1.1; 1: none).
-
-    Returns
-    -------
-    numpy.ndarray
-    """
-    x, t = check_history(x, t)
-    window = _check_window(window)
-    raw = np.zeros_like(x)
-    raw[1:] = np.diff(x) / np.diff(t)
-    v = raw.copy()
-    for k in range(1, min(window, x.size)):  # same summation order as the step-by-step law
-        v[k:] += raw[:-k]
-    return v / window
-
-
-def turning_point_inputs(x, F, reversal_tolerance: float = 0.0):
-    """Last turning point before each sample, from a measured record (teacher forcing).
-
-    The same rule as :class:`TurningPointNetwork`, with the measured force in place of the
-    network's own.
-
-    Parameters
-    ----------
-    x : array_like
-        Displacement [m].
-    F : array_like
-        Measured force [N].
-    reversal_tolerance : float
-        Back-motion [m] from the branch extreme that counts as a reversal.
-
-    Returns
-    -------
-    x_tp, F_tp : numpy.ndarray
-        Turning point displacement [m] and force [N] in effect at each sample.
-    """
-    x = np.ascontiguousarray(x, dtype=float)
-    F = np.ascontiguousarray(F, dtype=float)
-    if x.shape != F.shape:
-        raise ExleafError("displacement and force histories differ in length")
-    tol = _check_tolerance(reversal_tolerance)
-    return _turning_points(x, F, tol)
-
-
-@njit(cache=True)
-def _turning_points(x, F, tol):
-    n = x.size
-    x_tp = np.empty(n)
-    F_tp = np.empty(n)
-    s = np.empty(5)
-    s[0] = x[0]
-    s[1] = 0.0
-    s[2] = 0.0
-    s[3] = 0.0
-    s[4] = 1.0 if x[0] > 0.0 else -1.0
-    for i in range(n):
-        xe, Fe, xt, Ft, d = s[0], s[1], s[2], s[3], s[4]
-        xt, Ft, d, ahead = _tp_update(x[i], xe, Fe, xt, Ft, d, tol)
-        x_tp[i] = xt
-        F_tp[i] = Ft
-        if ahead:
-            xe, Fe = x[i], F[i]
-        s[0], s[1], s[2], s[3], s[4] = xe, Fe, xt, Ft, d
-    return x_tp, F_tp
-
-
-@njit(cache=True, inline="always")
-def _tp_update(x, x_ext, F_ext, x_tp, F_tp, d, tol):
-    """Reversal rule: returns ``(x_tp, F_tp, d, ahead)``; ``ahead`` if ``x`` is the new extreme."""
-    if d * (x - x_ext) < -tol:
-        return x_ext, F_ext, -d, True
-    return x_tp, F_tp, d, d * (x - x_ext) >= 0.0
-
-
-def recurrent_inputs(x, F, k0: float):
-    """Inputs and branch of the recurrent pair along a measured record (teacher forcing).
-
-    Returns
-    -------
-    U : numpy.ndarray
-        ``n x 3``: ``x_n`` [m], ``|x_n - x_{n-1}|`` [m], measured ``F_{n-1}`` [N]
-        (``k0·x_0`` before the first sample).
-    loading : numpy.ndarray of bool
-        Branch of each sample.
-    """
-    x = np.ascontiguousarray(x, dtype=float)
-    F = np.ascontiguousarray(F, dtype=float)
-    x_prev = np.concatenate([[x[0]], x[:-1]])
-    F_prev = np.concatenate([[k0 * x[0]], F[:-1]])
-    loading = _loading_flags(x, x_prev)
-    return np.column_stack([x, np.abs(x - x_prev), F_prev]), loading
-
-
-@njit(cache=True)
-def _loading_flags(x, x_prev):
-    out = np.empty(x.size, dtype=np.bool_)
-    flag = True
-    for i in range(x.size):
-        flag = _is_loading(x[i], x_prev[i], flag)
-        out[i] = flag
-    return out
-
-
-@njit(cache=True, inline="always")
-def _is_loading(x, x_prev, previous):
-    dx = x - x_prev
-    if dx == 0.0:
-        return previous
-    return dx * (x + x_prev) > 0.0  # |x| grows
-
-
-def _check_window(window) -> int:
-    if isinstance(window, bool) or int(window) != window or int(window) < 1:
-        raise ExleafError(f"velocity window must be a positive integer, got {window!r}")
-    return int(window)
-
-
-def _check_tolerance(tol) -> float:
-    tol = float(tol)
-    if not np.isfinite(tol) or tol < 0:
-        raise ExleafError(f"reversal tolerance must be a non-negative length in m, got {tol}")
-    return tol
-
-
-# --------------------------------------------------------------------------------------------
 # The three laws
 # --------------------------------------------------------------------------------------------
 
@@ -490,7 +133,7 @@ def _velocity_force(x, t, state, window, sizes, theta, in_lo, in_hi, out_lo, out
             if dtk > 0.0:
                 u[1] += (state[k] - state[k + 1]) / dtk
         u[1] /= window
-        return _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi), state.copy()
+        return mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi), state.copy()
     v = (x - state[0]) / dt
     for k in range(window - 1):
         dtk = state[window + k] - state[window + k + 1]
@@ -499,7 +142,7 @@ def _velocity_force(x, t, state, window, sizes, theta, in_lo, in_hi, out_lo, out
     u = np.empty(2)
     u[0] = x
     u[1] = v / window
-    F = _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
+    F = mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
     new = np.empty(2 * window)
     new[0] = x
     new[window] = t
@@ -542,7 +185,7 @@ class VelocityNetwork(NetworkLaw):
         if net.sizes[0] != 2:
             raise ExleafError(f"nn-velocity needs a network with 2 inputs, got {net.architecture}")
         self.net = net
-        self.velocity_window = _check_window(velocity_window)
+        self.velocity_window = check_window(velocity_window)
         self.state_size = 2 * self.velocity_window
         self.name = f"nn-velocity {net.architecture}"
         self._args = (self.velocity_window, net._sizes_arr, net.theta, net.input_min, net.input_max,
@@ -581,18 +224,18 @@ def horner(coeffs, x):
 
 @njit(cache=True)
 def _tp_force(x, state, tol, lower, upper, sizes, theta, in_lo, in_hi, out_lo, out_hi):
-    x_tp, F_tp, d, ahead = _tp_update(x, state[0], state[1], state[2], state[3], state[4], tol)
+    x_tp, F_tp, d, ahead = tp_update(x, state[0], state[1], state[2], state[3], state[4], tol)
     u = np.empty(3)
     c = state[5]
     if x_tp != state[2] or F_tp != state[3]:  # a reversal: anchor the new branch at its turning point
         u[0] = x_tp
         u[1] = 0.0
         u[2] = F_tp
-        c = F_tp - _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
+        c = F_tp - mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
     u[0] = x
     u[1] = x - x_tp
     u[2] = F_tp
-    F = c + _mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
+    F = c + mlp_eval(u, sizes, theta, in_lo, in_hi, out_lo, out_hi)
     if lower.size:  # the force band: max with the lower bound, then min with the upper one
         F = min(max(F, horner(lower, x)), horner(upper, x))
     new = np.empty(6)
@@ -701,7 +344,7 @@ class TurningPointNetwork(NetworkLaw):
         if force_band is not None and not isinstance(force_band, ForceBand):
             raise ExleafError("force_band must be a ForceBand")
         self.net = net
-        self.reversal_tolerance = _check_tolerance(reversal_tolerance)
+        self.reversal_tolerance = check_tolerance(reversal_tolerance)
         self.force_band = force_band
         self.name = f"nn-rate-independent {net.architecture}"
         band = (_NO_BAND, _NO_BAND) if force_band is None else (force_band.lower, force_band.upper)
@@ -783,15 +426,15 @@ class RecurrentNetworkPair(NetworkLaw):
 def _recurrent_force(x, state, sL, thL, loL, hiL, oloL, ohiL, sU, thU, loU, hiU, oloU, ohiU):
     if x == state[0]:  # no motion: the force stays (keeps the law idempotent at rest)
         return state[1], state.copy()
-    loading = _is_loading(x, state[0], state[2] > 0.5)
+    loading = is_loading(x, state[0], state[2] > 0.5)
     u = np.empty(3)
     u[0] = x
     u[1] = abs(x - state[0])
     u[2] = state[1]
     if loading:
-        F = _mlp_eval(u, sL, thL, loL, hiL, oloL, ohiL)
+        F = mlp_eval(u, sL, thL, loL, hiL, oloL, ohiL)
     else:
-        F = _mlp_eval(u, sU, thU, loU, hiU, oloU, ohiU)
+        F = mlp_eval(u, sU, thU, loU, hiU, oloU, ohiU)
     new = np.empty(3)
     new[0] = x
     new[1] = F
@@ -811,97 +454,3 @@ def _recurrent_simulate(x, state, sL, thL, loL, hiL, oloL, ohiL, sU, thU, loU, h
 
 # --------------------------------------------------------------------------------------------
 # Files
-# --------------------------------------------------------------------------------------------
-
-_SPEC_KEYS = {
-    MODEL_VELOCITY: {"velocity_window"},
-    MODEL_RATE_INDEPENDENT: {"reversal_tolerance", "force_band"},
-    MODEL_RECURRENT: {"k0", "sample_interval"},
-}
-_NET_NAMES = {MODEL_VELOCITY: ("network",), MODEL_RATE_INDEPENDENT: ("network",),
-              MODEL_RECURRENT: ("loading", "unloading")}
-_COMMON_KEYS = {"model", "format", "inputs", "networks", "source", "training"}
-
-
-def network_from_dict(d: dict, thetas: dict | None = None) -> NetworkLaw:
-    """Build a network law from its JSON dict (``thetas`` overrides weights, for ``.npz``)."""
-    if not isinstance(d, dict):
-        raise ExleafError("network file must hold a JSON object")
-    model = d.get("model")
-    if model not in NETWORK_MODELS:
-        raise ExleafError(f"unknown network model {model!r}; known: {', '.join(NETWORK_MODELS)}")
-    if d.get("format", FORMAT_VERSION) != FORMAT_VERSION:
-        raise ExleafError(f"network file format {d.get('format')!r} not supported (expected {FORMAT_VERSION})")
-    unknown = sorted(set(d) - _COMMON_KEYS - _SPEC_KEYS[model])
-    if unknown:
-        raise ExleafError(f"unknown key(s) for model {model!r}: {', '.join(unknown)}")
-    entries = d.get("networks")
-    if not isinstance(entries, dict) or set(entries) != set(_NET_NAMES[model]):
-        raise ExleafError(f"model {model!r} needs networks {', '.join(_NET_NAMES[model])}")
-    thetas = thetas or {}
-    nets = {k: MLP.from_dict(entries[k], thetas.get(k)) for k in _NET_NAMES[model]}
-    meta = {"source": d.get("source", ""), "training": d.get("training") or {}}
-    if model == MODEL_VELOCITY:
-        return VelocityNetwork(nets["network"], d.get("velocity_window", 4), **meta)
-    if model == MODEL_RATE_INDEPENDENT:
-        band = d.get("force_band")
-        return TurningPointNetwork(nets["network"], d.get("reversal_tolerance", 0.0), **meta,
-                                   force_band=None if band is None else ForceBand.from_dict(band))
-    if "k0" not in d:
-        raise ExleafError("nn-recurrent file misses k0")
-    return RecurrentNetworkPair(nets["loading"], nets["unloading"], d["k0"], d.get("sample_interval"), **meta)
-
-
-def save_network(law: NetworkLaw, path) -> None:
-    """Write a network law to ``path``: ``.json`` (weights as lists) or ``.npz`` (arrays).
-
-    Both are written atomically; ``.npz`` holds only float arrays and one JSON string, so it
-    loads with ``allow_pickle=False``.
-    """
-    from ..io import atomic_write_text
-
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".json":
-        atomic_write_text(path, json.dumps(law.to_dict(), indent=1) + "\n")
-    elif suffix == ".npz":
-        _write_npz(law, path)
-    else:
-        raise ExleafError(f"network files end in .json or .npz, got {path.name!r}")
-
-
-def _write_npz(law: NetworkLaw, path: Path) -> None:
-    import io as _io
-
-    from ..io import atomic_write_bytes
-
-    d = law.to_dict()
-    arrays = {}
-    for name, entry in d["networks"].items():
-        arrays[f"theta_{name}"] = np.asarray(entry.pop("theta"), dtype=float)
-    arrays["meta_json"] = np.array(json.dumps(d))
-    buf = _io.BytesIO()
-    np.savez(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def load_network(path) -> NetworkLaw:
-    """Read a network law from a ``.json`` or ``.npz`` file (never unpickles)."""
-    path = Path(path)
-    if not path.is_file():
-        raise ExleafError(f"network file not found: {path}")
-    if path.suffix.lower() == ".npz":
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                d = json.loads(str(z["meta_json"]))
-                thetas = {k[len("theta_"):]: z[k] for k in z.files if k.startswith("theta_")}
-        except (OSError, ValueError, KeyError) as e:
-            raise ExleafError(f"cannot read network file {path}: {e}") from None
-        return network_from_dict(d, thetas)
-    try:
-        d = json.loads(path.read_text())
-    except json.JSONDecodeError as e:
-        raise ExleafError(f"broken JSON in {path}: {e.msg} at line {e.lineno}") from None
-    except OSError as e:
-        raise ExleafError(f"cannot read network file {path}: {e.strerror}") from None
-    return network_from_dict(d)

@@ -26,7 +26,8 @@ from .epls import EPLS
 from .epls_variable import EPLSVariable
 from .linear import LinearSpring
 from .masing import MODEL as MASING_MODEL, Masing, MasingParams
-from .network import NETWORK_MODELS, load_network, network_from_dict
+from .network import NETWORK_MODELS
+from .network_files import load_network, network_from_dict
 
 #: Every ``model`` value a model file may hold.
 MODEL_NAMES = MODELS + (MASING_MODEL,) + NETWORK_MODELS

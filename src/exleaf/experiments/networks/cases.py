@@ -18,7 +18,8 @@ import pandas as pd
 
 from ...errors import ExleafError
 from ...laws import EPLS
-from ...laws.network import VelocityNetwork, smoothed_velocity
+from ...laws.network import VelocityNetwork
+from ...laws.network_inputs import smoothed_velocity
 from ...analysis.metrics import nrmse
 from ...analysis.signals import random_signal
 from ...fit.training import TrainingOptions, fit_mlp, graybox_records, train_network
