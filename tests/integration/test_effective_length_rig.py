@@ -8,7 +8,7 @@ clamp edge, so the whole clamp is inactive (``exleaf.geometry.layout_law.RIGID_C
 import numpy as np
 import pytest
 
-from exleaf.exudyn.leafstack import run_rig
+from exleaf.exudyn.leafstack_run import run_rig
 from exleaf.geometry.layout_law import RIGID_CLAMP_FACTOR, LayoutLaw
 from exleaf.geometry.rig_layouts import load_layouts
 from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack

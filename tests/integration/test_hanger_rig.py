@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from exleaf.exudyn.leafstack import build_rig, run_rig, settle
+from exleaf.exudyn.leafstack import build_rig
+from exleaf.exudyn.leafstack_run import run_rig, settle
 from exleaf.geometry.hanger import HangerProfile, Hangers
 from exleaf.geometry.hanger_files import geometry_for_spring, load_hangers
 from exleaf.params import TABLE_3_4

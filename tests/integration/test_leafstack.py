@@ -84,7 +84,7 @@ def _outer(spec, fs=1.0, cycles=2):
 @pytest.mark.exudyn
 @pytest.mark.parametrize("layout", [TABLE_3_4["normal"], TABLE_3_4["min"], Layout(0.53, 0.30)])
 def test_one_leaf_on_knife_edges_matches_beam_theory(layout):
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = _one_leaf()
     t = np.linspace(0.0, 1.0, 6)
@@ -101,7 +101,7 @@ def test_one_leaf_on_knife_edges_matches_beam_theory(layout):
 @pytest.fixture(scope="module")
 def multileaf_outer():
     """The committed reference record's run: multileaf, normal layout, outer loop (~15 s)."""
-    from exleaf.exudyn.leafstack import run_named
+    from exleaf.exudyn.leafstack_run import run_named
 
     return run_named("multileaf", "normal", "outer", return_info=True)
 
@@ -149,7 +149,7 @@ def test_rig_statics_seat_force_balances_hanger_forces(multileaf_outer):
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_no_friction_no_hysteresis():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import loop_area
 
     spec = load_spring("multileaf").with_interleaf_friction(0.0)
@@ -163,7 +163,7 @@ def test_no_friction_no_hysteresis():
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import loop_width
 
     spec = load_spring("parabolic")
@@ -178,7 +178,7 @@ def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import secant_stiffness
 
     spec = load_spring("multileaf")
@@ -198,7 +198,7 @@ def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
 def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
     """At min the multi-leaf spring misses Eq. 3.8 (issue 4, study 00); beam theory of the
     clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import secant_stiffness
     from exleaf.geometry.beam import layered_bending_stiffness, solid_bending_stiffness
     from exleaf.geometry.loaded_length import scale_stiffness_clamped_stack
@@ -222,7 +222,7 @@ def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
 def test_rate_does_not_matter_quasi_static():
     """outer_f10 runs ten times faster and, as named_signal builds it, with ten times as many
     samples per cycle: the same loop at equal phase means neither rate nor step size matters."""
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.signals import named_signal
 
     spec = load_spring("parabolic")
@@ -237,7 +237,7 @@ def test_rate_does_not_matter_quasi_static():
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_non_convergence_names_the_load_step():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("parabolic")
     t = np.arange(8.0)
@@ -250,7 +250,7 @@ def test_non_convergence_names_the_load_step():
 def test_noise_and_sample_rate():
     from dataclasses import replace
 
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = replace(_one_leaf(), element_length=0.15)     # a coarse beam: the noise does not care
     t = np.linspace(0.0, 2.0, 5)
@@ -267,7 +267,7 @@ def test_noise_and_sample_rate():
 
 
 def test_rig_rejects_bad_signal():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     with pytest.raises(ExleafError, match="increase"):
         run_rig(_one_leaf(), NORMAL, [0.0, 0.0, 1.0], [0.0, -0.001, -0.002])
@@ -292,7 +292,7 @@ def test_spring_description_does_not_import_exudyn():
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_cli_writes_a_rig_record(tmp_path):
-    from exleaf.exudyn.leafstack import COLUMNS
+    from exleaf.exudyn.leafstack_run import COLUMNS
     from exleaf.io import read_record
 
     out = tmp_path / "rec.csv"

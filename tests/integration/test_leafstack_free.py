@@ -23,7 +23,7 @@ def test_static_sag_is_the_loading_branch_at_the_chassis_weight():
     """Two independent paths to the same point: the free chassis settled by its weight (held,
     then released under force control, hangers moving) and the fixed-hanger rig driven by the
     seat's displacement; the rig's loading curve crosses -m g where the chassis comes to rest."""
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.exudyn.leafstack_free import build_free_chassis, settle_weight
 
     spec = load_spring("multileaf")

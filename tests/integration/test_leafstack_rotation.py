@@ -24,7 +24,7 @@ def _one_leaf(clamp=0.05):
 
 @pytest.mark.exudyn
 def test_turned_clamp_of_one_leaf_matches_beam_theory():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = _one_leaf()
     theta = np.array([0.0, 0.0, 0.002, 0.004, 0.002, 0.0, -0.002, -0.004])
@@ -44,7 +44,7 @@ def test_turned_clamp_of_one_leaf_matches_beam_theory():
 
 @pytest.mark.exudyn
 def test_no_rotation_leaves_the_rig_as_it_was():
-    from exleaf.exudyn.leafstack import COLUMNS, run_rig
+    from exleaf.exudyn.leafstack_run import COLUMNS, run_rig
 
     spec = replace(_one_leaf(), hangers=RigHangers(0.04, ContactLaw(0.1, 5e8, 1e8)))
     t = np.arange(5, dtype=float)
@@ -58,7 +58,7 @@ def test_no_rotation_leaves_the_rig_as_it_was():
 
 
 def test_rotation_refusals():
-    from exleaf.exudyn.leafstack import run_rig
+    from exleaf.exudyn.leafstack_run import run_rig
 
     t = np.arange(3, dtype=float)
     with pytest.raises(ExleafError, match="clamp at least one element"):

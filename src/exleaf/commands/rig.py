@@ -30,7 +30,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..exudyn.leafstack import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
+    from ..exudyn.leafstack_run import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
     from ..io import check_output_file
     from ..progress import Progress
     from ..geometry.rig_layouts import get_layout

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from ..exudyn.leafstack import run_named
+from ..exudyn.leafstack_run import run_named
 from ..geometry.hanger_files import geometry_for_spring, load_hangers
 from ..fit.identify import identify
 from ..io import read_record

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis import loop_metrics as lm
-from ..exudyn.leafstack import run_named, run_rig
+from ..exudyn.leafstack_run import run_named, run_rig
 from ..geometry.beam import layered_bending_stiffness, solid_bending_stiffness
 from ..io import frame_to_csv_text
 from ..geometry.loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack
@@ -58,7 +58,7 @@ class Config:
 
 def dataset(spring: str, layout: str, signal: str):
     """One reference record: ``(file name, DataFrame, info)``; ``info`` is the rig's
-    (:func:`exleaf.exudyn.leafstack.run_named`) with ``rows`` and the CSV's size ``file_kB``."""
+    (:func:`exleaf.exudyn.leafstack_run.run_named`) with ``rows`` and the CSV's size ``file_kB``."""
     name = f"{spring}_{layout}_{signal}.csv"
     df, info = run_named(spring, layout, signal, return_info=True)
     size_kB = round(len(frame_to_csv_text(df).encode()) / 1024, 1)

@@ -7,7 +7,7 @@ and is driven by the seat torque of a 0.5 g stop from 60 km/h and of a 0.2 g lau
 (:func:`exleaf.descriptions.windup.brake_stop`, :func:`~exleaf.descriptions.windup.traction_launch`); the solve is
 :func:`exleaf.exudyn.windup.simulate_windup`, the hanger forces the hanger split with the couple
 (:func:`exleaf.descriptions.windup.hanger_forces`).  The check (:func:`stack_check`): the leaf stack on its
-rig (:func:`exleaf.exudyn.leafstack.run_rig`) at the spring's static deflection, its clamp
+rig (:func:`exleaf.exudyn.leafstack_run.run_rig`) at the spring's static deflection, its clamp
 turned quasi-statically through the brake (and launch) torque, against the simplified model
 under the torque and vertical seat force the stack measured.  Study 07.  No campaign stage yet.
 """
@@ -22,7 +22,7 @@ import pandas as pd
 from ..descriptions.suspension import chassis_attachment_forces, static_deflection
 from ..descriptions.vehicle import AXLES, load_vehicle
 from ..errors import ExleafError
-from ..exudyn.leafstack import run_rig
+from ..exudyn.leafstack_run import run_rig
 from ..exudyn.windup import simulate_windup
 from ..geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from ..laws import EPLS

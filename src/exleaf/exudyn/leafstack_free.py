@@ -79,8 +79,9 @@ from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional, MarkerBo
 from ..errors import ExleafError
 from ..params import Layout
 from ..geometry.stack import SpringStack
-from . import leafstack as _leafstack
-from .leafstack import LeafStackRig, _node_index, _static_settings, build_rig, checked_run_input, settle
+from . import leafstack_run as _leafstack_run
+from .leafstack import LeafStackRig, build_rig, node_index
+from .leafstack_run import checked_run_input, settle, static_settings
 from .leafstack_contact import hanger_force, station_force, unclip
 from ..descriptions.suspension import GRAVITY
 from .suspension import SEAT_DROP
@@ -190,8 +191,8 @@ class _Committer:
         self.starting = True
         rig = fr.rig
         self.dynamic = dynamic
-        self.st_idx = [_node_index(rig, st.nodes) for st in rig.stations]
-        self.hg_idx = {k: _node_index(rig, h.nodes) for k, h in rig.hangers.items()}
+        self.st_idx = [node_index(rig, st.nodes) for st in rig.stations]
+        self.hg_idx = {k: node_index(rig, h.nodes) for k, h in rig.hangers.items()}
         self.rows = []
         self.commits = 0
         self.error = ""
@@ -318,7 +319,7 @@ def _from_current(mbs) -> None:
 def _static(fr, rec, steps, duration, what):
     _from_current(fr.rig.mbs)
     rec.starting = True
-    ss = _static_settings(steps, duration)
+    ss = static_settings(steps, duration)
     ss.staticSolver.useLoadFactor = False
     try:
         ok = fr.rig.mbs.SolveStatic(ss)
@@ -339,7 +340,7 @@ def _dynamic_settings(steps: int, end_time: float, spectral_radius: float, toler
     ti.endTime = float(end_time)
     ti.adaptiveStep = True
     ti.minimumStepSize = 1e-3 * float(end_time) / steps
-    ti.verboseMode = _leafstack.VERBOSE
+    ti.verboseMode = _leafstack_run.VERBOSE
     ti.generalizedAlpha.spectralRadius = float(spectral_radius)
     ti.newton.relativeTolerance = float(tolerance)
     ti.newton.absoluteTolerance = 1.0

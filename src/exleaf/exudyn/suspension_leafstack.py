@@ -4,7 +4,7 @@ What it is, and what it is not
 ------------------------------
 The simplified suspension (:mod:`.suspension`) with its chassis fixed is a rig: the actuator
 sets the axle, the axle is the spring's seat, the hangers sit on the (fixed) chassis.  The
-leaf-stack model (:func:`exleaf.exudyn.leafstack.run_rig`) is exactly that arrangement: its
+leaf-stack model (:func:`exleaf.exudyn.leafstack_run.run_rig`) is exactly that arrangement: its
 seat is clamped to the driven coordinate (the axle) and its hangers are fixed circles (the
 chassis).  It is quasi-static: leaf inertia plays no part, and the axle's mass does not enter
 the hanger forces when the axle's motion is prescribed.  So for ``chassis="fixed"`` the
@@ -53,7 +53,7 @@ def leafstack_suspension(spring_file, layout: Layout, t, x, hanger_radius: float
         The rig's info (model size, load steps, ``wall_time_s``).
     """
     from ..geometry.stack import load_spring
-    from .leafstack import run_rig
+    from .leafstack_run import run_rig
 
     spec = load_spring(str(spring_file))
     t = np.asarray(t, dtype=float)
@@ -65,7 +65,7 @@ def leafstack_suspension(spring_file, layout: Layout, t, x, hanger_radius: float
 
 
 def rig_to_suspension(df: pd.DataFrame) -> pd.DataFrame:
-    """A leaf-stack rig frame (:data:`exleaf.exudyn.leafstack.COLUMNS`) in suspension columns."""
+    """A leaf-stack rig frame (:data:`exleaf.exudyn.leafstack_run.COLUMNS`) in suspension columns."""
     return pd.DataFrame({
         "time": df["time"].to_numpy(), "seat_deflection": df["displacement"].to_numpy(),
         "seat_force": df["force"].to_numpy(),
