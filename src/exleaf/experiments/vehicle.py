@@ -37,6 +37,7 @@ from ..geometry.hanger_split import fit_vertical_share
 from ..fit.reversal import identify_reversal
 from ..fit.identify import identify
 from ..laws.epls_variable import EPLSVariable
+from ..laws.kinds import VEHICLE_CONNECTORS
 from ..io import atomic_write_text
 from ..geometry.leaf_stress import PEAK_LIMIT, redesign, stress_factors, stress_summary
 from ..geometry.layout_law import continuous_length_from_dict
@@ -54,8 +55,7 @@ from .suspension.connectors import MASING_RECORDS, train_turning_point_network
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
-CONNECTORS = ("epls/compiled", "epls/python", "epls_variable/compiled", "epls_variable/python", "masing/compiled",
-              "masing/python", "linear/python", "network/python")
+CONNECTORS = tuple(kind.value for kind in VEHICLE_CONNECTORS)
 #: Wavelength band of the random roads [cycles/m]: the whole ISO 8608 band; the tyres envelop
 #: the short waves (:func:`exleaf.analysis.road.enveloped`).
 BAND = road.ISO_BAND
