@@ -1,6 +1,6 @@
 """Experiments: one function per rung of the validation ladder, shared by studies and campaigns.
 
-Layer 3 of DESIGN.md ("Layout"): above the pure core and the Exudyn adapter, below the faces
+Layer 3 of the architecture (``docs/architecture.md``): above the pure core and the Exudyn adapter, below the faces
 (CLI, campaigns, studies, reports).  An experiment computes; it draws no figure, writes no
 file and prints nothing.  The studies (``studies/NN_*.py``) are thin pages around one
 ``run`` call; the campaign stages (``exleaf campaign stages``) call ``stage``.
@@ -55,30 +55,52 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Union
 
 from ..io import read_record
 from ..paths import data_dir
 
-@dataclass
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    import numpy
+    import pandas
+
+JSONValue = Union[float, int, str, bool, None, list, dict]
+"""A value of ``metrics.json``: a number, a string, a flag, or a list or dict of such values."""
+
+Curve = Union["pandas.DataFrame", "Mapping[str, numpy.ndarray]"]
+"""A history or loop that a figure draws: a DataFrame, or named arrays of one length (SI units)."""
+
+
+@dataclass(frozen=True)
 class Result:
     """What an experiment returns (see the module docstring).
 
+    The object is frozen (an experiment fills the four mappings, nobody swaps them), and each
+    mapping is typed.
+
     Attributes
     ----------
-    metrics : dict
-        Nested ``{...: {metric: float}}``, the study's ``metrics.json``.
-    tables : dict
-        Name -> :class:`pandas.DataFrame` (tables the study writes or shows).
-    curves : dict
-        Name -> DataFrame or dict of arrays (histories and loops the figures draw), SI units.
-    texts : dict
-        File name -> text written as it is (identified parameter files, ...).
+    metrics : dict of str to JSONValue
+        Nested ``{...: {metric: float}}``, exactly the study's ``metrics.json``.
+    tables : dict of str to pandas.DataFrame
+        Tables the study writes or shows, by name.
+    curves : dict of str to Curve
+        Histories and loops the figures draw, by name, SI units.
+    texts : dict of str to str
+        File name -> text the study writes as it is (identified parameter files, ...).
     """
 
-    metrics: dict = field(default_factory=dict)
-    tables: dict = field(default_factory=dict)
-    curves: dict = field(default_factory=dict)
-    texts: dict = field(default_factory=dict)
+    metrics: dict[str, JSONValue] = field(default_factory=dict)
+    tables: dict[str, "pandas.DataFrame"] = field(default_factory=dict)
+    curves: dict[str, Curve] = field(default_factory=dict)
+    texts: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name in ("metrics", "tables", "curves", "texts"):
+            if not isinstance(getattr(self, name), dict):
+                raise TypeError(f"Result.{name} must be a dict, got {type(getattr(self, name)).__name__}")
 
 
 def stage_result(metrics: dict, cost_s: float, row: dict | None = None, trace: dict | None = None) -> dict:

@@ -223,6 +223,6 @@ def run(config: Config = Config(), data=None) -> Result:
         "rates_within_1pct": all(v <= 0.01 for k, v in rate_diff.items() if "outer_f" in k),
         "multileaf_outer_under_120s": bool(metrics["runtime_multileaf_outer"]["wall_time_s"] < 120),
     }
-    result.metrics = metrics
+    result.metrics.update(metrics)
     result.curves.update(layouts=lay_recs, rates=rate_recs, no_friction=d0, radius=rad)
     return result
