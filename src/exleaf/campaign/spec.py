@@ -1,8 +1,9 @@
 """The campaign file: TOML in, a validated :class:`Campaign` out, errors naming the line.
 
 A campaign file (Python 3.11's :mod:`tomllib` reads it) has these tables; every key is
-checked, an unknown key or an impossible value stops the campaign before any run, with
-``FILE:LINE: key.path: message``.  Paths are relative to the campaign file.
+checked (the types and ranges by the schema of :mod:`exleaf.campaign.schema`, what depends on
+several keys or on other files here), an unknown key or an impossible value stops the campaign
+before any run, with ``FILE:LINE: key.path: message``.  Paths are relative to the campaign file.
 
 ``[campaign]``
     ``name`` (required; letters, digits, ``_``, ``-``), ``description``, ``records`` (folder
@@ -47,7 +48,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,13 +60,12 @@ from ..errors import ExleafError
 from ..params import Layout
 from ..geometry.rig_layouts import load_layouts
 from .lines import KeyLines, format_path
+from .schema import (NAME, CampaignFile, SchemaProblem, checked, choice_of, choices_of, known_keys, unknown_key,
+                     validate_document)
 from .stages import get_stage
 from .tasks import METRICS, MODEL_PARAMETERS, MODELS
 
-_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-_REQUIRED = object()
 PARAMETER_NAMES = sorted({n for names in MODEL_PARAMETERS.values() for n in names})
-OPTIMISERS = ("Nelder-Mead", "Powell")
 
 
 class CampaignError(ExleafError):
@@ -185,95 +184,6 @@ def located_error(file, lines: KeyLines | None, path, message: str) -> CampaignE
     return CampaignError(f"{where}: {key}: {message}" if key else f"{where}: {message}")
 
 
-class _Table:
-    """A TOML table being read: typed access by key, then a check for unknown keys."""
-
-    def __init__(self, data, path: tuple, ctx):
-        self.path = path
-        self.ctx = ctx
-        if not isinstance(data, dict):
-            raise ctx.error(path, f"must be a table, got {type(data).__name__}")
-        self.data = data
-        self.used: set = set()
-
-    def error(self, key, message) -> CampaignError:
-        return self.ctx.error(self.path + ((key,) if key is not None else ()), message)
-
-    def has(self, key) -> bool:
-        return key in self.data
-
-    def get(self, key, default=_REQUIRED):
-        self.used.add(key)
-        if key not in self.data:
-            if default is _REQUIRED:
-                raise self.error(None, f"missing required key {key!r}")
-            return default
-        return self.data[key]
-
-    def string(self, key, default=_REQUIRED, choices=None, name=False) -> str:
-        v = self.get(key, default)
-        if v is default and default is not _REQUIRED:
-            return v
-        if not isinstance(v, str):
-            raise self.error(key, f"must be a string, got {v!r}")
-        if choices is not None and v not in choices:
-            raise self.error(key, f"unknown value {v!r}; choose from {', '.join(choices)}")
-        if name and not _NAME.match(v):
-            raise self.error(key, f"{v!r} is not a valid name (letters, digits, '_', '-', '.')")
-        return v
-
-    def strings(self, key, default=_REQUIRED, choices=None) -> tuple:
-        v = self.get(key, default)
-        if v is default and default is not _REQUIRED:
-            return tuple(v)
-        values = [v] if isinstance(v, str) else v
-        if not isinstance(values, list) or not values or not all(isinstance(s, str) for s in values):
-            raise self.error(key, f"must be a string or a non-empty list of strings, got {v!r}")
-        if len(set(values)) != len(values):
-            raise self.error(key, f"lists a value twice: {values!r}")
-        if choices is not None:
-            bad = [s for s in values if s not in choices]
-            if bad:
-                raise self.error(key, f"unknown value {bad[0]!r}; choose from {', '.join(choices)}")
-        return tuple(values)
-
-    def number(self, key, default=_REQUIRED, low=None, high=None, integer=False, open_low=False):
-        v = self.get(key, default)
-        if v is default and default is not _REQUIRED:
-            return v
-        ok_type = isinstance(v, int) if integer else isinstance(v, (int, float))
-        if isinstance(v, bool) or not ok_type or not math.isfinite(v):
-            raise self.error(key, f"must be {'an integer' if integer else 'a finite number'}, got {v!r}")
-        if low is not None and (v <= low if open_low else v < low) or high is not None and v > high:
-            raise self.error(key, f"must lie in {'(' if open_low else '['}{low}, {high}], got {v!r}")
-        return v
-
-    def boolean(self, key, default=_REQUIRED) -> bool:
-        v = self.get(key, default)
-        if not isinstance(v, bool):
-            raise self.error(key, f"must be true or false, got {v!r}")
-        return v
-
-    def table(self, key, default=_REQUIRED) -> "_Table":
-        v = self.get(key, default)
-        return _Table(v, self.path + (key,), self.ctx)
-
-    def finish(self) -> None:
-        unknown = [k for k in self.data if k not in self.used]
-        if unknown:
-            known = ", ".join(sorted(self.used)) or "none"
-            raise self.error(unknown[0], f"unknown key {unknown[0]!r} in "
-                                         f"{format_path(self.path) or 'the top level'} (known: {known})")
-
-
-class _Context:
-    def __init__(self, path, lines):
-        self.path, self.lines = path, lines
-
-    def error(self, key_path, message):
-        return located_error(self.path, self.lines, key_path, message)
-
-
 def check_parameter(name: str, value, factor: bool = False) -> str | None:
     """Why a parameter value is impossible, or None (checked where the campaign names it)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -289,33 +199,26 @@ def check_parameter(name: str, value, factor: bool = False) -> str | None:
     return None
 
 
-def _sweep(table: _Table, key, factor: bool) -> dict:
+def _sweep(where: tuple, values: dict, factor: bool) -> dict:
     """``{name: (values...)}`` from a ``parameters``/``factors`` table, each value checked."""
-    if not table.has(key):
-        table.get(key, None)
-        return {}
-    sub = table.table(key)
     out = {}
-    for name in list(sub.data):
-        raw = sub.get(name)
-        values = raw if isinstance(raw, list) else [raw]
-        if not values:
-            raise sub.error(name, "is an empty list")
+    for name, raw in values.items():
+        listed = raw if isinstance(raw, list) else [raw]
+        if not listed:
+            raise SchemaProblem(where + (name,), "is an empty list")
         if name not in PARAMETER_NAMES:
-            raise sub.error(name, f"unknown parameter {name!r}; known: {', '.join(PARAMETER_NAMES)}")
-        for v in values:
+            raise SchemaProblem(where + (name,), f"unknown parameter {name!r}; known: {', '.join(PARAMETER_NAMES)}")
+        for v in listed:
             problem = check_parameter(name, v, factor)
             if problem:
-                raise sub.error(name, problem)
-        out[name] = tuple(float(v) for v in values)
-    sub.finish()
-    absolute = not factor
-    if absolute:
-        _check_order(sub, out)
+                raise SchemaProblem(where + (name,), problem)
+        out[name] = tuple(float(v) for v in listed)
+    if not factor:
+        _check_order(where, out)
     return out
 
 
-def _check_order(sub: _Table, values: dict) -> None:
+def _check_order(where: tuple, values: dict) -> None:
     """Absolute stiffnesses given together must satisfy k > k_L >= k_UL in every combination."""
     pairs = [("k", "k_L", lambda a, b: a > b, "k > k_L"), ("k_L", "k_UL", lambda a, b: a >= b, "k_L >= k_UL"),
              ("k", "k_UL", lambda a, b: a > b, "k > k_UL")]
@@ -324,37 +227,44 @@ def _check_order(sub: _Table, values: dict) -> None:
             for a in values[hi]:
                 for b in values[lo]:
                     if not ok(a, b):
-                        raise sub.error(lo, f"impossible combination: need {text}, got {hi}={a:g}, {lo}={b:g}")
+                        raise SchemaProblem(where + (lo,), f"impossible combination: need {text}, got {hi}={a:g}, {lo}={b:g}")
 
 
-def _stage_options(table: _Table, stage_name: str, sweep: bool) -> tuple[str, dict]:
+def _stage_options(where: tuple, table, sweep: bool) -> tuple[str, dict]:
+    """The stage a run table names and its options (``sweep``: each a tuple of values)."""
     try:
-        stage = get_stage(stage_name)
+        stage = get_stage(table.stage)
     except ExleafError as e:
-        raise table.error("stage", str(e)) from None
+        raise SchemaProblem(where + ("stage",), str(e)) from None
+    given = table.options
+    for key in given:
+        if key not in stage.options:
+            raise unknown_key(where + (key,), known_keys(where) + list(stage.options))
     options = {}
     for opt, (allowed, default) in stage.options.items():
-        if sweep and allowed:
-            options[opt] = table.strings(opt, (default,), choices=allowed)
+        if opt not in given:
+            options[opt] = (default,) if sweep else default
+        elif sweep and allowed:
+            options[opt] = checked(choices_of(*allowed), given[opt], where + (opt,))
         elif sweep:
-            v = table.get(opt, default)
+            v = given[opt]
             options[opt] = tuple(v) if isinstance(v, list) else (v,)
         else:
-            options[opt] = table.string(opt, default, choices=allowed) if allowed else table.get(opt, default)
+            options[opt] = checked(choice_of(*allowed), given[opt], where + (opt,)) if allowed else given[opt]
     return stage.name, options
 
 
-def _model(table: _Table, key, value: str, ctx_folder: Path, springs) -> str:
+def _model(where: tuple, value: str, folder: Path, springs) -> str:
     """A model name or a model file (checked to exist for every spring)."""
     if value in MODELS:
         return value
     if not (value.endswith(".json") or value.endswith(".npz")):
-        raise table.error(key, f"unknown model {value!r}: give one of {', '.join(MODELS)} or a model file "
-                               "(.json, .npz)")
+        raise SchemaProblem(where, f"unknown model {value!r}: give one of {', '.join(MODELS)} or a model file "
+                                   "(.json, .npz)")
     for spring in springs:
-        path = ctx_folder / value.format(spring=spring)
+        path = folder / value.format(spring=spring)
         if not path.is_file():
-            raise table.error(key, f"model file not found: {path}")
+            raise SchemaProblem(where, f"model file not found: {path}")
     return value
 
 
@@ -389,184 +299,153 @@ def load_campaign(path) -> Campaign:
     except tomllib.TOMLDecodeError as e:
         raise CampaignError(f"{path}: invalid TOML: {e}") from None
     lines = KeyLines(text)
-    ctx = _Context(path, lines)
-    folder = path.parent
-    top = _Table(data, (), ctx)
-
-    head = top.table("campaign")
-    name = head.string("name", name=True)
-    description = head.string("description", "")
-    records = Path(os.path.normpath(folder / head.string("records", ".")))
-    if not records.is_dir():
-        raise head.error("records", f"records folder not found: {records}")
-    pattern = head.string("pattern", "{spring}_{layout}_{signal}.csv")
     try:
-        pattern.format(spring="s", layout="l", signal="g")
+        return _campaign(path, text, lines, validate_document(data))
+    except SchemaProblem as problem:
+        raise located_error(path, lines, problem.path, problem.message) from None
+
+
+def _campaign(path: Path, text: str, lines: KeyLines, doc: CampaignFile) -> Campaign:
+    """The :class:`Campaign` of a schema-valid file, after the checks that span keys and files."""
+    folder = path.parent
+    head = doc.campaign
+    records = Path(os.path.normpath(folder / head.records))
+    if not records.is_dir():
+        raise SchemaProblem(("campaign", "records"), f"records folder not found: {records}")
+    try:
+        head.pattern.format(spring="s", layout="l", signal="g")
     except (KeyError, IndexError, ValueError) as e:
-        raise head.error("pattern", f"bad pattern {pattern!r}: use {{spring}}, {{layout}}, {{signal}} ({e})") from None
-    trace_points = head.number("trace_points", 200, low=0, high=100000, integer=True)
-    scaling = head.get("scaling", [])
-    if not isinstance(scaling, list) or not all(isinstance(w, int) and not isinstance(w, bool) and w >= 1
-                                                for w in scaling):
-        raise head.error("scaling", f"must be a list of worker counts >= 1, got {scaling!r}")
-    scaling_sample = head.number("scaling_sample", 24, low=1, high=100000, integer=True)
-    head.finish()
+        raise SchemaProblem(("campaign", "pattern"), f"bad pattern {head.pattern!r}: use {{spring}}, {{layout}}, "
+                                                     f"{{signal}} ({e})") from None
+    layouts = _layouts(folder, doc.layouts)
+    springs = _springs(folder, doc.springs)
 
-    ident = top.table("identification", {})
-    identify_signal = ident.string("signal", "outer")
-    identify_layout = ident.string("layout", "normal")
-    refine = ident.boolean("refine", True)
-    ident.finish()
-
-    layouts = {n: LayoutChoice(n, lay) for n, lay in load_layouts().items()}
-    lay_table = top.table("layouts", {})
-    for lname in list(lay_table.data):
-        if lname in layouts:
-            raise lay_table.error(lname, f"{lname!r} is a layout of data/layouts.json already; choose another name")
-        if not _NAME.match(lname):
-            raise lay_table.error(lname, f"{lname!r} is not a valid name")
-        lt = lay_table.table(lname)
-        if lt.has("hangers"):
-            hpath = folder / lt.string("hangers")
-            from ..geometry.hanger_files import load_hangers
-            try:
-                hangers = load_hangers(hpath)
-            except ExleafError as e:
-                raise lt.error("hangers", str(e)) from None
-            layouts[lname] = LayoutChoice(lname, hangers.layout, hpath)
-        else:
-            a = lt.number("a", low=0, high=100, open_low=True)
-            b = lt.number("b", low=0, high=100, open_low=True)
-            layouts[lname] = LayoutChoice(lname, Layout(a, b))
-        lt.finish()
-    lay_table.finish()
-
-    springs = {}
-    spring_table = top.table("springs", {})
-    for sname in list(spring_table.data):
-        st = spring_table.table(sname)
-        params = {}
-        if st.has("params"):
-            pt = st.table("params")
-            for model in list(pt.data):
-                if model not in MODEL_PARAMETERS:
-                    raise pt.error(model, f"unknown model {model!r}; known: {', '.join(MODEL_PARAMETERS)}")
-                ppath = folder / pt.string(model)
-                _check_params_file(pt, model, ppath)
-                params[model] = ppath
-            pt.finish()
-        sig = lay = None
-        if st.has("identification"):
-            it = st.table("identification")
-            sig = it.string("signal", None)
-            lay = it.string("layout", None)
-            it.finish()
-        springs[sname] = SpringChoice(
-            sname, params, sig, lay,
-            camber_radius=st.number("camber_radius", None, low=0, high=1e6, open_low=True),
-            seat=st.string("seat", "pinned", choices=("pinned", "clamped")),
-            clamp_half_length=st.number("clamp_half_length", 0.0, low=0, high=10))
-        st.finish()
-    spring_table.finish()
-
-    def layout_name(table, key, value):
+    def layout_name(where, value):
         if value not in layouts:
-            raise table.error(key, f"unknown layout {value!r}; known: {', '.join(layouts)}")
+            raise SchemaProblem(where, f"unknown layout {value!r}; known: {', '.join(layouts)}")
         return value
 
     for s in springs.values():
-        if s.identify_layout is not None and s.identify_layout not in layouts:
-            raise ctx.error(("springs", s.name, "identification", "layout"),
-                            f"unknown layout {s.identify_layout!r}; known: {', '.join(layouts)}")
-    if identify_layout not in layouts:
-        raise ident.error("layout", f"unknown layout {identify_layout!r}; known: {', '.join(layouts)}")
+        if s.identify_layout is not None:
+            layout_name(("springs", s.name, "identification", "layout"), s.identify_layout)
+    ident = doc.identification
+    layout_name(("identification", "layout"), ident.layout)
 
     groups = []
-    run_list = top.get("runs", [])
-    if not isinstance(run_list, list):
-        raise top.error("runs", "must be an array of tables: [[runs]]")
-    for i, raw in enumerate(run_list):
-        g = _Table(raw, ("runs", i), ctx)
-        stage, options = _stage_options(g, g.string("stage"), sweep=True)
-        g_springs = g.strings("springs")
-        g_layouts = tuple(layout_name(g, "layouts", v) for v in g.strings("layouts", ("normal",)))
-        g_signals = g.strings("signals")
-        g_models = tuple(_model(g, "models", m, folder, g_springs) for m in g.strings("models"))
-        parameters = _sweep(g, "parameters", factor=False)
-        factors = _sweep(g, "factors", factor=True)
-        _check_applicable(g, g_models, parameters, factors)
-        label = g.string("name", f"runs[{i}]")
-        g.finish()
-        groups.append(RunGroup(("runs", i), label, stage, options, g_springs, g_layouts, g_signals,
+    for i, g in enumerate(doc.runs):
+        where = ("runs", i)
+        stage, options = _stage_options(where, g, sweep=True)
+        g_layouts = tuple(layout_name(where + ("layouts",), v) for v in g.layouts)
+        g_models = tuple(_model(where + ("models",), m, folder, g.springs) for m in g.models)
+        parameters = _sweep(where + ("parameters",), g.parameters, factor=False)
+        factors = _sweep(where + ("factors",), g.factors, factor=True)
+        _check_applicable(where, g_models, parameters, factors)
+        label = f"runs[{i}]" if g.name is None else g.name
+        groups.append(RunGroup(where, label, stage, options, g.springs, g_layouts, g.signals,
                                g_models, parameters, factors))
 
+    model_names = tuple(MODEL_PARAMETERS)
     sensitivities = []
-    for i, raw in enumerate(_array(top, "sensitivity")):
-        s = _Table(raw, ("sensitivity", i), ctx)
-        stage, options = _stage_options(s, s.string("stage"), sweep=False)
-        spring = s.string("spring")
-        model = s.string("model", choices=tuple(MODEL_PARAMETERS))
-        metric = s.string("metric", "nrmse", choices=METRICS)
-        names = s.strings("parameters", MODEL_PARAMETERS[model], choices=MODEL_PARAMETERS[model])
-        sensitivities.append(SensitivitySpec(
-            ("sensitivity", i), stage, options, spring, layout_name(s, "layout", s.string("layout", "normal")),
-            s.string("signal"), model, metric, names, float(s.number("step", 0.01, low=0, high=0.5, open_low=True))))
-        s.finish()
+    for i, s in enumerate(doc.sensitivity):
+        where = ("sensitivity", i)
+        stage, options = _stage_options(where, s, sweep=False)
+        model = checked(choice_of(*model_names), s.model, where + ("model",))
+        metric = checked(choice_of(*METRICS), s.metric, where + ("metric",))
+        names = _parameter_names(where, s.parameters, model)
+        sensitivities.append(SensitivitySpec(where, stage, options, s.spring, layout_name(where + ("layout",), s.layout),
+                                             s.signal, model, metric, names, float(s.step)))
 
     optimisations = []
-    for i, raw in enumerate(_array(top, "optimise")):
-        o = _Table(raw, ("optimise", i), ctx)
-        stage, options = _stage_options(o, o.string("stage"), sweep=False)
-        model = o.string("model", choices=tuple(MODEL_PARAMETERS))
+    for i, o in enumerate(doc.optimise):
+        where = ("optimise", i)
+        stage, options = _stage_options(where, o, sweep=False)
+        model = checked(choice_of(*model_names), o.model, where + ("model",))
         optimisations.append(OptimiseSpec(
-            ("optimise", i), stage, options, o.string("spring"),
-            tuple(layout_name(o, "layouts", v) for v in o.strings("layouts", ("normal",))),
-            o.strings("signals"), model, o.string("metric", "nrmse", choices=METRICS),
-            o.strings("parameters", MODEL_PARAMETERS[model], choices=MODEL_PARAMETERS[model]),
-            o.string("method", "Nelder-Mead", choices=OPTIMISERS),
-            int(o.number("max_evaluations", 200, low=1, high=100000, integer=True))))
-        o.finish()
-    top.get("sensitivity", None)
-    top.get("optimise", None)
-    top.finish()
+            where, stage, options, o.spring, tuple(layout_name(where + ("layouts",), v) for v in o.layouts),
+            o.signals, model, checked(choice_of(*METRICS), o.metric, where + ("metric",)),
+            _parameter_names(where, o.parameters, model), o.method, int(o.max_evaluations)))
     if not groups and not sensitivities and not optimisations:
         raise CampaignError(f"{path}: the campaign has no [[runs]], [[sensitivity]] or [[optimise]] table")
 
-    return Campaign(path=path, text=text, name=name, description=description, records=records,
-                    pattern=pattern, trace_points=int(trace_points), scaling=tuple(scaling),
-                    scaling_sample=int(scaling_sample), identify_signal=identify_signal,
-                    identify_layout=identify_layout, refine=refine, layouts=layouts, springs=springs,
+    return Campaign(path=path, text=text, name=head.name, description=head.description, records=records,
+                    pattern=head.pattern, trace_points=int(head.trace_points), scaling=tuple(head.scaling),
+                    scaling_sample=int(head.scaling_sample), identify_signal=ident.signal,
+                    identify_layout=ident.layout, refine=ident.refine, layouts=layouts, springs=springs,
                     groups=tuple(groups), sensitivities=tuple(sensitivities),
                     optimisations=tuple(optimisations), lines=lines)
 
 
-def _array(top: _Table, key) -> list:
-    v = top.data.get(key, [])
-    if not isinstance(v, list):
-        raise top.error(key, f"must be an array of tables: [[{key}]]")
-    return v
+def _layouts(folder: Path, tables: dict) -> dict:
+    """The rig's layouts and the file's ``[layouts.NAME]``: name -> :class:`LayoutChoice`."""
+    layouts = {n: LayoutChoice(n, lay) for n, lay in load_layouts().items()}
+    for lname, lt in tables.items():
+        where = ("layouts", lname)
+        if lname in layouts:
+            raise SchemaProblem(where, f"{lname!r} is a layout of data/layouts.json already; choose another name")
+        if not NAME.match(lname):
+            raise SchemaProblem(where, f"{lname!r} is not a valid name")
+        if lt.hangers is not None:
+            spans = [k for k in ("a", "b") if getattr(lt, k) is not None]
+            if spans:
+                raise unknown_key(where + (spans[0],), ["hangers"])
+            from ..geometry.hanger_files import load_hangers
+            hpath = folder / lt.hangers
+            try:
+                hangers = load_hangers(hpath)
+            except ExleafError as e:
+                raise SchemaProblem(where + ("hangers",), str(e)) from None
+            layouts[lname] = LayoutChoice(lname, hangers.layout, hpath)
+        else:
+            for k in ("a", "b"):
+                if getattr(lt, k) is None:
+                    raise SchemaProblem(where, f"missing required key {k!r}")
+            layouts[lname] = LayoutChoice(lname, Layout(lt.a, lt.b))
+    return layouts
 
 
-def _check_applicable(g: _Table, models, parameters, factors) -> None:
+def _springs(folder: Path, tables: dict) -> dict:
+    """The file's ``[springs.NAME]``: name -> :class:`SpringChoice` (parameter files checked)."""
+    springs = {}
+    for sname, st in tables.items():
+        params = {}
+        for model, file in st.params.items():
+            where = ("springs", sname, "params", model)
+            if model not in MODEL_PARAMETERS:
+                raise SchemaProblem(where, f"unknown model {model!r}; known: {', '.join(MODEL_PARAMETERS)}")
+            params[model] = folder / file
+            _check_params_file(where, model, params[model])
+        ident = st.identification
+        springs[sname] = SpringChoice(
+            sname, params, None if ident is None else ident.signal, None if ident is None else ident.layout,
+            camber_radius=st.camber_radius, seat=st.seat, clamp_half_length=st.clamp_half_length)
+    return springs
+
+
+def _parameter_names(where: tuple, given, model: str) -> tuple:
+    """The EPLS parameters a sensitivity or optimisation names (default: all of ``model``'s)."""
+    known = MODEL_PARAMETERS[model]
+    return tuple(known) if given is None else checked(choices_of(*known), list(given), where + ("parameters",))
+
+
+def _check_applicable(where: tuple, models, parameters, factors) -> None:
     """Every parameter of a group must belong to every physics model of the group."""
     for key, values in (("parameters", parameters), ("factors", factors)):
         for name in values:
             for m in models:
                 if m not in MODEL_PARAMETERS:
-                    raise g.ctx.error(g.path + (key, name), f"{name} needs a physics-based model; "
-                                                            f"{m!r} is a model file")
+                    raise SchemaProblem(where + (key, name), f"{name} needs a physics-based model; "
+                                                             f"{m!r} is a model file")
                 if name not in MODEL_PARAMETERS[m]:
-                    raise g.ctx.error(g.path + (key, name), f"{name} does not apply to model {m!r} "
-                                                            f"(has {', '.join(MODEL_PARAMETERS[m])})")
+                    raise SchemaProblem(where + (key, name), f"{name} does not apply to model {m!r} "
+                                                             f"(has {', '.join(MODEL_PARAMETERS[m])})")
 
 
-def _check_params_file(table: _Table, model: str, path: Path) -> None:
+def _check_params_file(where: tuple, model: str, path: Path) -> None:
     from ..params import load_params
 
     try:
         params = load_params(path)
     except ExleafError as e:
-        raise table.error(model, str(e)) from None
+        raise SchemaProblem(where, str(e)) from None
     if params.model != model:
-        raise table.error(model, f"{path} holds a {params.model!r} model, not {model!r}")
-
+        raise SchemaProblem(where, f"{path} holds a {params.model!r} model, not {model!r}")
