@@ -148,11 +148,10 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
     x0 : float
         Deflection [m] at the start; the law starts at rest there (``law.initial_state(x0)``).
     compiled : bool
-        Use the symbolic C++ force expression (EPLS laws, also with a continuous loaded
-        length: see :class:`~exleaf.exudyn.compiled_epls.CompiledEPLS`; same results, less Python).
-        Use the symbolic C++ force expression (EPLS, the Masing law, :mod:`.masing_connector`,
-        and rate-independent and velocity networks with one hidden layer,
-        :mod:`.network_connector`; same results, less Python).
+        Use the symbolic C++ force expression (same results, less Python): EPLS, also with a
+        continuous loaded length (:mod:`.compiled_epls`), the Masing law
+        (:mod:`.masing_connector`), and rate-independent and velocity networks with one hidden
+        layer (:mod:`.network_connector`).
     recommend_step : bool
         Let the post-Newton function ask for a smaller step so that the solver lands on a
         turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
