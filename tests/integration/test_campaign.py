@@ -314,7 +314,9 @@ def test_shipped_campaigns_are_valid(path, tmp_path):
 
 
 def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
-    from exleaf.laws.network import MLP, TurningPointNetwork, save_network
+    from exleaf.laws.network import TurningPointNetwork
+    from exleaf.laws.network_files import save_network
+    from exleaf.laws.network_mlp import MLP
     from exleaf.laws.registry import load_law
 
     net = MLP((3, 2, 1), np.linspace(-1, 1, 11), [-0.08, -0.07, -8e4], [-0.01, 0.07, -1e4], -8e4, -1e4)
@@ -339,7 +341,7 @@ def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
 
 
 def test_hanger_layout_runs_epls_with_continuous_loaded_length(folder):
-    from exleaf.geometry.hanger import load_geometry
+    from exleaf.geometry.hanger_files import load_geometry
     from exleaf.laws.epls_variable import EPLSVariable
     from exleaf.params import params_from_dict
 

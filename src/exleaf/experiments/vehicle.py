@@ -51,8 +51,7 @@ from .vehicle_tables import band_table, comparison_table, masing_table, static_t
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
-CONNECTORS = ("epls/compiled", "epls/python", "epls_variable/compiled", "epls_variable/python", "masing/compiled",
-              "masing/python", "linear/python", "network/python")
+CONNECTORS = tuple(kind.value for kind in VEHICLE_CONNECTORS)
 #: Wavelength band of the random roads [cycles/m]: the whole ISO 8608 band; the tyres envelop
 #: the short waves (:func:`exleaf.analysis.road.enveloped`).
 BAND = road.ISO_BAND

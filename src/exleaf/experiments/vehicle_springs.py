@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from ..fit.identify import identify
 from ..fit.reversal import identify_reversal
-from ..geometry.hanger import fit_vertical_share
+from ..geometry.hanger_split import fit_vertical_share
 from ..geometry.layout_law import continuous_length_from_dict
 from ..geometry.stack import load_spring
 from ..laws.epls_variable import EPLSVariable
@@ -91,7 +91,7 @@ def identify_vehicle_springs(data=None) -> dict:
     fixed-length parameters would otherwise count twice); ``<spring>_masing``, the Masing law in
     the fixed-length band (:func:`masing_file`); and ``<spring>_hanger_split``, the
     front hanger's share of the vertical seat force fitted to the same record's hanger forces
-    (``data/hanger_splits/<spring>.json``, the vehicle's hanger split: :func:`exleaf.geometry.hanger.fit_vertical_share`).
+    (``data/hanger_splits/<spring>.json``, the vehicle's hanger split: :func:`exleaf.geometry.hanger_split.fit_vertical_share`).
 
     Parameters
     ----------
@@ -129,7 +129,7 @@ def identify_vehicle_springs(data=None) -> dict:
         texts[f"{spring}_hanger_split"] = json.dumps({
             "name": spring, "vertical_share": round(share, 10), "fit_nrmse": round(misfit, 10),
             "source": "the front hanger's share of the vertical seat force, least squares "
-                      f"(exleaf.geometry.hanger.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
+                      f"(exleaf.geometry.hanger_split.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
                       f"(identified by {IDENTIFIED_BY})"}, indent=2) + "\n"
     return texts
 

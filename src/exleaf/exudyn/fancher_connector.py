@@ -61,7 +61,7 @@ import numpy as np
 from numba import njit
 
 from ..laws.fancher import Fancher, fancher_step, segment_ahead, table_value
-from .network_connector import CompiledSpring
+from .compiled_base import CompiledSpring
 
 #: Farther than any deflection [m] (no knot ahead).
 _FAR = 1e30

@@ -20,7 +20,7 @@ governs: for the vehicle's multi-leaf spring, whose fitted front share (0.43) is
 pinned seat's ``b/L`` (0.48), the rear cantilever.
 
 The leaves present at ``s`` bend with one curvature (the layered beam of
-:func:`exleaf.geometry.hanger.layered_bending_stiffness`), so they share the moment in proportion to
+:func:`exleaf.geometry.beam.layered_bending_stiffness`), so they share the moment in proportion to
 their ``E·I``, and leaf ``i``'s surface stress is ``σ_i = M·E·t_i/(2·EI_stack(s))``.  For leaves of
 one thickness ``t`` this is the textbook ``σ = 6·M/(n·w·t²)``.  Leaves that touch only at
 their tips (parabolic springs) do not share one curvature between the tips; the layered share
@@ -33,7 +33,7 @@ Assembly stress (the nip)
 A leaf's nip is extra free curvature (:mod:`exleaf.geometry.stack`): clamped together, the
 leaves are bent away from their free shapes and are stressed with no load.  Leaves touching
 along their length share one curvature change (the free shape of
-:func:`exleaf.geometry.hanger.nip_preload`), ``Δκ(s) = Σ EI_i·nip_i / Σ EI_i`` over the leaves
+:func:`exleaf.geometry.beam.nip_preload`), ``Δκ(s) = Σ EI_i·nip_i / Σ EI_i`` over the leaves
 reaching ``s`` outside the clamp, so leaf ``i`` is bent by ``Δκ − nip_i`` from its own free
 shape and carries ``σ_i = E·t_i·(nip_i − Δκ)/2`` on the load's tension face: the main leaf (no
 nip) is bent further than it wants, against the load (negative), the leaves of more than the
@@ -72,7 +72,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ExleafError
-from .hanger import layered_bending_stiffness
+from .beam import layered_bending_stiffness
 from ..analysis.ride import rainflow_cycles
 
 #: Design limits [Pa]: the static stress and the largest stress over the roads.

@@ -28,7 +28,8 @@ from .epls_variable import EPLSVariable
 from .fancher import MODEL as FANCHER_MODEL, Fancher, FancherParams
 from .linear import LinearSpring
 from .masing import MODEL as MASING_MODEL, Masing, MasingParams
-from .network import NETWORK_MODELS, load_network, network_from_dict
+from .network import NETWORK_MODELS
+from .network_files import load_network, network_from_dict
 
 #: Every ``model`` value a model file may hold.
 MODEL_NAMES = MODELS + (MASING_MODEL, FANCHER_MODEL) + NETWORK_MODELS
