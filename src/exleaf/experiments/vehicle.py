@@ -49,6 +49,7 @@ from .vehicle_stress import limits_table, redesign_table, run_stress, spring_str
     stress_profile, stress_table
 from .vehicle_tables import band_table, comparison_table, masing_table, static_table
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
+from ..laws.kinds import VEHICLE_CONNECTORS
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
 CONNECTORS = tuple(kind.value for kind in VEHICLE_CONNECTORS)
