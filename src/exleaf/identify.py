@@ -18,8 +18,18 @@ without noise), and then refines them:
    point is the initial state) and all properties are adjusted together by bounded least
    squares on the force residual of the whole record, from the best of the features and a
    small grid of starts (a record logged at a few samples per reversal has features too
-   coarse to trust).  Curved envelopes (``envelope="curve"``) start from the fitted lines.
-5. Report (:mod:`exleaf.fit.report`): NRMSE and dissipated-energy error, noise, standard
+   coarse to trust).
+5. Settling (:func:`_settle_yield`): a yield fraction that the record does not determine
+   (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value) is settled
+   at the limit its fit approached, ``f_y = 1``, the model without an elastic branch (which the
+   record supports as well: along the valley towards it the force residual barely changes),
+   and the other parameters are refitted.  Left free, the least squares would stop anywhere
+   in that valley, wherever rounding took it.
+6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
+   of yield fractions and transition lengths; every coordinate carries a weak prior towards
+   the fitted lines (:data:`CURVE_PRIOR`), so a knot force the record does not reach stays
+   where the lines put it instead of drifting with rounding.
+7. Report (:mod:`exleaf.fit.report`): NRMSE and dissipated-energy error, noise, standard
    errors from the least-squares Jacobian, parameters at a bound.
 
 The result is an :class:`~exleaf.params.EPLSParams` and a :class:`~exleaf.fit.report.FitReport`.
@@ -28,6 +38,7 @@ The result is an :class:`~exleaf.params.EPLSParams` and a :class:`~exleaf.fit.re
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -36,10 +47,11 @@ from .errors import ExleafError
 from .fit.coordinates import Coordinates, knots_over
 from .fit.features import branches, initial_estimates
 from .fit.noise import bounded_by_residual, monotone_path, noise_std
-from .fit.report import FitReport, standard_errors
+from .fit.report import UNDETERMINED, FitReport, standard_errors
 from .laws.epls import EPLS, make_state
 from .metrics import energy_error, nrmse, turning_indices
 from .params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
+from .transforms import logit
 
 ENVELOPES = ("line", "curve")
 
@@ -52,6 +64,21 @@ _START_GRID = {"k_ratio": (1.5, 2.5, 4.0), "yield_fraction": (0.6, 0.8, 0.9, 0.9
 
 #: how many of the best starts the least squares runs from (the best result is kept)
 _SOLVED_STARTS = 4
+
+#: ... of a curved-envelope fit
+_SOLVED_CURVE_STARTS = 3
+
+#: convergence tolerances of every least-squares solve: tight, so that a determined optimum is
+#: reached to well below 1e-6 relative whatever the linear-algebra kernel's rounding
+_TOLERANCES = {"ftol": 1e-12, "xtol": 1e-12, "gtol": 1e-12}
+
+#: weight of the curved fit's prior towards the fitted lines: moving a coordinate by one unit
+#: (a factor e on a slope or a gap's odds) costs as much as an RMS force error of this fraction
+#: of the record's force range
+CURVE_PRIOR = 1e-4
+
+#: the yield fraction a settled fit holds: no elastic branch
+SETTLED_YIELD = 1.0
 
 
 def _check_options(model, envelope, transition, knots):
@@ -118,9 +145,11 @@ class _Problem:
     ``z = [θ, δ]``: the coordinates θ of the law and the measured force at that turning point's
     correction ``δ`` (in 1 % of the force range).  The law starts at the turning point; a
     single noisy sample there would offset the whole first branch, so its force is fitted too.
+    With ``prior`` (coordinates θ_ref) the objective also holds the rows
+    ``CURVE_PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
     """
 
-    def __init__(self, coords, path, F, i0, d_before, layout):
+    def __init__(self, coords, path, F, i0, d_before, layout, prior=None):
         self.coords, self.layout = coords, layout
         self.x = path[i0:]
         self.F = F[i0:]
@@ -128,6 +157,8 @@ class _Problem:
         self.force_unit = 0.01 * float(np.ptp(F))
         self.lower = np.append(coords.lower, -np.inf)
         self.upper = np.append(coords.upper, np.inf)
+        self.prior = None if prior is None else np.asarray(prior, dtype=float)
+        self.prior_weight = CURVE_PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
 
     def simulate(self, params, delta=0.0):
         F0 = self.F[0] + delta * self.force_unit
@@ -136,8 +167,15 @@ class _Problem:
     def residual(self, z):
         return self.simulate(self.coords.params(z[:-1], self.layout), z[-1]) - self.F
 
+    def objective(self, z):
+        r = self.residual(z)
+        if self.prior is None:
+            return r
+        return np.concatenate([r, self.prior_weight * (z[:-1] - self.prior)])
+
     def cost(self, z) -> float:
-        return float(np.sum(self.residual(z) ** 2))
+        """Sum of squares of :meth:`objective`."""
+        return float(np.sum(self.objective(z) ** 2))
 
     def reported(self, z) -> dict:
         return self.coords.reported(z[:-1])
@@ -153,9 +191,57 @@ class _Problem:
             cols.append((self.residual(up) - self.residual(dn)) / (up[i] - dn[i]))
         return np.column_stack(cols)
 
-    def solve(self, z0):
-        return least_squares(self.residual, z0, bounds=(self.lower, self.upper),
-                             method="trf", x_scale=1.0, diff_step=1e-4)
+    def solve(self, z0, polish: bool = True):
+        """Bounded least squares from ``z0`` (the solution's ``z``); ``polish``: with
+        :data:`_TOLERANCES`, else with scipy's default tolerances."""
+        return least_squares(self.objective, z0, bounds=(self.lower, self.upper), method="trf",
+                             x_scale=1.0, diff_step=1e-4, **(_TOLERANCES if polish else {})).x
+
+    def best_of(self, starts, count):
+        """The best of the solutions from the ``count`` best of ``starts`` (ranked by
+        :meth:`cost`), polished."""
+        ranked = sorted(starts, key=self.cost)[:count]
+        return self.solve(min((self.solve(z0, polish=False) for z0 in ranked), key=self.cost))
+
+
+def _settle_yield(line, problem, z, problem_of, settled):
+    """Step 5 of the module docstring: the ``(coordinates, problem, z)`` to go on with; a
+    settled yield fraction is recorded in ``settled["yield_fraction"]`` with the rule."""
+    values = line.values(z[:-1])
+    fy = float(values["yield_fraction"])
+    se = standard_errors(problem.reported, z, problem.jacobian(z), problem.residual(z))["yield_fraction"]
+    if se <= UNDETERMINED * fy or fy <= 0.5:
+        return line, problem, z
+    fixed = Coordinates(line.model, "line", line.transition, span=line.span, fixed_yield=SETTLED_YIELD)
+    fixed_problem = problem_of(fixed)
+    z_fixed = fixed_problem.solve(np.append(fixed.theta(values), z[-1]))
+    rms_free = np.sqrt(problem.cost(z) / problem.F.size)
+    rms_fixed = np.sqrt(fixed_problem.cost(z_fixed) / problem.F.size)
+    settled["yield_fraction"] = (
+        f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {fy:.4g}): "
+        f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), the other "
+        f"parameters refitted; rms force error {rms_free:.6g} N free, {rms_fixed:.6g} N settled")
+    return fixed, fixed_problem, z_fixed
+
+
+def _curve_starts(coords, z_lines, span):
+    """Starts of a curved fit: the fitted lines, and the same with each yield fraction and
+    transition length of :data:`_START_GRID` that the coordinates fit."""
+    options = []
+    if "yield_fraction" in coords.names:
+        options.append((coords.names.index("yield_fraction"), [logit(f) for f in _START_GRID["yield_fraction"]]))
+    if "transition_length" in coords.names:
+        options.append((coords.names.index("transition_length"), [np.log(f * span) for f in _START_GRID["length"]]))
+    starts = [z_lines]
+    for combo in itertools.product(*[[None, *vals] for _, vals in options]):
+        if all(c is None for c in combo):
+            continue
+        z0 = z_lines.copy()
+        for (i, _), c in zip(options, combo):
+            if c is not None:
+                z0[i] = c
+        starts.append(z0)
+    return starts
 
 
 def _energy_error(F, F_fit, path, i0) -> float:
@@ -224,27 +310,33 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     est = _sanitised(est, notes)
     i0, d_before = int(all_branches[1].start), all_branches[0].direction
 
+    def problem_of(coords, prior=None):
+        return _Problem(coords, path, F, i0, d_before, layout, prior)
+
     line = Coordinates(model, "line", transition, span=span)
-    problem = _Problem(line, path, F, i0, d_before, layout)
+    problem = problem_of(line)
     features = dict(est)
     if transition == "exponential":
         features["transition_length"] = 0.03 * span
         methods["transition_length"] = "started from 3 % of the displacement span"
     z = np.append(line.theta(features), 0.0)
     refined = False
+    settled: dict[str, str] = {}
     if refine:
-        starts = sorted((np.append(line.theta(v), 0.0) for v in _starts(est, model, transition, span)),
-                        key=problem.cost)
-        best = min((problem.solve(z0) for z0 in starts[:_SOLVED_STARTS]), key=lambda s: s.cost)
-        if best.cost < problem.cost(z):
-            z, refined = best.x, True
+        starts = [np.append(line.theta(v), 0.0) for v in _starts(est, model, transition, span)]
+        best = problem.best_of(starts, _SOLVED_STARTS)
+        if problem.cost(best) < problem.cost(z):
+            z, refined = best, True
+        if model == "elastic-nonlinear":
+            line, problem, z = _settle_yield(line, problem, z, problem_of, settled)
     coords = line
     if envelope == "curve":
-        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span)
-        problem = _Problem(coords, path, F, i0, d_before, layout)
+        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span,
+                             fixed_yield=line.fixed_yield)
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
+        problem = problem_of(coords, prior=z[:-1] if refine else None)
         if refine:
-            z = problem.solve(z).x
+            z = problem.best_of(_curve_starts(coords, z, span), _SOLVED_CURVE_STARTS)
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
     src = source or f"identified by exleaf ({model}) from a record of {x.size} samples"
     theta = z[:-1]
@@ -252,6 +344,15 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     F_fit = problem.simulate(params, z[-1])
     residual = F_fit - problem.F
     errors = standard_errors(problem.reported, z, problem.jacobian(z), residual)
+    if problem.prior is not None:
+        values = coords.reported(theta)
+        for name, se in errors.items():
+            if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
+                settled[name] = ("not determined by the record: held near the fitted lines by the curved "
+                                 f"fit's weak prior (weight {CURVE_PRIOR:g} of the force range per unit "
+                                 "coordinate)")
+    if "yield_fraction" in settled and "yield_fraction" in methods:
+        methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
     parameters = {}
     for name, value in coords.reported(theta).items():
@@ -267,7 +368,7 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
         n_samples=int(x.size), n_turning_points=int(tps.size), n_major_branches=int(n_major),
         noise_displacement=bounded_by_residual(sigma_x, residual, gain=softest),
         noise_force=bounded_by_residual(sigma_F, residual),
-        at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes,
+        at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes, settled=settled,
         identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
                           "force": [float(np.min(F)), float(np.max(F))]})
     return params, report

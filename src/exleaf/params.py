@@ -52,7 +52,8 @@ class EPLSParams:
         Layered-beam stiffness while unloading [N/m]; ``k > k_L >= k_UL > 0``.  With an
         ``envelope``: the unloading curve's secant, as ``k_L``.
     yield_fraction : float or None
-        Unloading yield fraction f_y of Eq. 3.4, ``0 < f_y < 1``; required by the
+        Unloading yield fraction f_y of Eq. 3.4, ``0 < f_y <= 1`` (``1``: no elastic branch,
+        the transition leaves the turning point at the solid-beam slope); required by the
         elastic-nonlinear formulation, ignored (and stored as ``None``) by the elastic-linear.
     layout : Layout
         Hanger layout at which the properties hold.
@@ -113,8 +114,8 @@ class EPLSParams:
             if self.yield_fraction is None:
                 raise ExleafError("elastic-nonlinear needs yield_fraction")
             fy = number("yield_fraction", self.yield_fraction)
-            if not 0.0 < fy < 1.0:
-                raise ExleafError(f"yield_fraction must lie in (0, 1), got {fy}")
+            if not 0.0 < fy <= 1.0:
+                raise ExleafError(f"yield_fraction must lie in (0, 1], got {fy}")
             object.__setattr__(self, "yield_fraction", fy)
         else:
             object.__setattr__(self, "yield_fraction", None)

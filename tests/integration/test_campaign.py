@@ -115,7 +115,7 @@ inline = { a = 1, b = 2 }
 
 @pytest.mark.parametrize("bad, needle, expect", [
     ('enginee = "core"', "enginee", "unknown key 'enginee'"),
-    ('parameters.yield_fraction = [0.9, 1.5]', "yield_fraction", "yield_fraction must lie in (0, 1), got 1.5"),
+    ('parameters.yield_fraction = [0.9, 1.5]', "yield_fraction", "yield_fraction must lie in (0, 1], got 1.5"),
     ('factors.k_L = [0.0]', "k_L", "factor for k_L must be positive"),
     ('parameters = { k = 1e6, k_L = 2e6 }', "parameters", "need k > k_L"),
     ('engine = "abaqus"', "engine", "unknown value 'abaqus'"),

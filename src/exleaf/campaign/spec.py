@@ -284,8 +284,8 @@ def check_parameter(name: str, value, factor: bool = False) -> str | None:
         return f"{name} must be a positive stiffness, got {value} N/m"
     if name == "c" and value < 0:
         return f"damping c must be non-negative, got {value} N*s/m"
-    if name == "yield_fraction" and not 0 < value < 1:
-        return f"yield_fraction must lie in (0, 1), got {value}"
+    if name == "yield_fraction" and not 0 < value <= 1:
+        return f"yield_fraction must lie in (0, 1], got {value}"
     return None
 
 

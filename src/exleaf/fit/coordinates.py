@@ -11,7 +11,8 @@ meets a refused parameter set:
   (:func:`unloading_forces`): the unloading curve is then monotone, flatter than ``k``, inside
   the loading one at every knot, and its outermost segment no steeper than the loading one,
   as :class:`~exleaf.envelope.Envelope` requires;
-- elastic-nonlinear: ``logit f_y``; an exponential transition also ``log(transition length)``.
+- elastic-nonlinear: ``logit f_y`` (none when the yield fraction is fixed, ``fixed_yield``); an
+  exponential transition also ``log(transition length)``.
 
 The bounds keep the sigmoids away from 0 and 1; a parameter whose coordinate ends within
 :data:`BOUND_MARGIN` of a bound is *at a bound* (the record pushed it to a limit of the model).
@@ -105,10 +106,14 @@ class Coordinates:
     span : float
         Displacement span of the record [m]: the transition length lies in
         ``[1e-4, 1]·span``.
+    fixed_yield : float, optional
+        Elastic-nonlinear: a yield fraction in (0, 1] that is held, not fitted.
     """
 
-    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0):
+    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0,
+                 fixed_yield=None):
         self.model, self.envelope, self.transition = model, envelope, transition
+        self.fixed_yield = None if fixed_yield is None else float(fixed_yield)
         self.knots = None if knots is None else np.asarray(knots, dtype=float)
         self.span = float(span)
         if envelope == "line":
@@ -121,9 +126,10 @@ class Coordinates:
             lo = [-np.inf] + [-_FRACTION] * (2 * m)
             hi = [np.inf] + [_FRACTION] * (2 * m)
         if model == "elastic-nonlinear":
-            names.append("yield_fraction")
-            lo.append(-_YIELD)
-            hi.append(_YIELD)
+            if self.fixed_yield is None:
+                names.append("yield_fraction")
+                lo.append(-_YIELD)
+                hi.append(_YIELD)
             if transition == "exponential":
                 names.append("transition_length")
                 lo.append(np.log(1e-4 * self.span))
@@ -149,9 +155,13 @@ class Coordinates:
                  "unloading": unloading_forces(self.knots, F_L, k, expit(th[1 + m:1 + 2 * m]))}
             i = 1 + 2 * m
         if self.model == "elastic-nonlinear":
-            v["yield_fraction"] = expit(th[i])
+            if self.fixed_yield is None:
+                v["yield_fraction"] = expit(th[i])
+                i += 1
+            else:
+                v["yield_fraction"] = self.fixed_yield
             if self.transition == "exponential":
-                v["transition_length"] = np.exp(th[i + 1])
+                v["transition_length"] = np.exp(th[i])
         return v
 
     def theta(self, values) -> np.ndarray:
@@ -170,7 +180,8 @@ class Coordinates:
             th = [np.log(k), *logit(np.clip(s_L / k, 1e-4, 1 - 1e-4)),
                   *logit(gap_fractions(self.knots, F_L, F_UL, k))]
         if self.model == "elastic-nonlinear":
-            th.append(logit(values["yield_fraction"]))
+            if self.fixed_yield is None:
+                th.append(logit(min(values["yield_fraction"], 1 - 1e-12)))
             if self.transition == "exponential":
                 th.append(np.log(values["transition_length"]))
         th = np.array(th, dtype=float)

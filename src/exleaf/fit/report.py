@@ -97,6 +97,9 @@ class FitReport:
         it a prediction is an extrapolation (``exleaf simulate`` warns).
     notes : list of str
         Anything the user should know (corrections made, weak features).
+    settled : dict
+        ``{name: rule}``: parameters the record does not determine, and the stated rule that
+        gave them their value (:mod:`exleaf.identify`); they are not reported as undetermined.
     """
 
     model: str
@@ -115,11 +118,13 @@ class FitReport:
     refined: bool
     identified_range: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    settled: dict = field(default_factory=dict)
 
     def undetermined(self) -> list[str]:
-        """Parameters whose standard error exceeds :data:`UNDETERMINED` of their value."""
+        """Parameters whose standard error exceeds :data:`UNDETERMINED` of their value and
+        that no rule settled."""
         return [n for n, p in self.parameters.items()
-                if not p["std_error"] <= UNDETERMINED * abs(p["value"])]
+                if not p["std_error"] <= UNDETERMINED * abs(p["value"]) and n not in self.settled]
 
     def warnings(self) -> list[str]:
         """One line per parameter at a bound or not determined by the record."""
@@ -144,7 +149,7 @@ class FitReport:
 
     def report_json(self) -> str:
         """The ``--report`` file: ``nrmse``, ``energy_error``, ``noise``, ``parameters``
-        (``value``, ``std_error``) and ``at_bound``; non-finite numbers as ``null``."""
+        (``value``, ``std_error``), ``at_bound`` and ``settled``; non-finite numbers as ``null``."""
         def finite(v):
             return v if math.isfinite(v) else None
         d = {"model": self.model, "envelope": self.envelope, "transition": self.transition,
@@ -152,7 +157,7 @@ class FitReport:
              "noise": {"displacement": self.noise_displacement, "force": self.noise_force},
              "parameters": {n: {"value": p["value"], "std_error": finite(p["std_error"])}
                             for n, p in self.parameters.items()},
-             "at_bound": list(self.at_bound), "warnings": self.warnings()}
+             "at_bound": list(self.at_bound), "settled": dict(self.settled), "warnings": self.warnings()}
         return json.dumps(d, indent=2) + "\n"
 
     def summary(self) -> str:
@@ -170,6 +175,7 @@ class FitReport:
             se_text = "inf" if math.isinf(se) else f"{se:.3g}"
             how = f"  (initial {p['initial']:.6g}; {p['method']})" if "method" in p else ""
             lines.append(f"  {name:26s} {p['value']:.6g} ± {se_text}{how}")
+        lines += [f"  settled: {n}: {rule}" for n, rule in self.settled.items()]
         lines += [f"  warning: {w}" for w in self.warnings()]
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)

@@ -56,7 +56,9 @@ Elastic-nonlinear (Table 3.3)
     own ``F_tp``; if the solid line meets the envelope before ``F_y`` (``g ≤ 0``), the branch is
     elastic-linear.  Hence elastic-linear is the elastic-nonlinear law with a yield fraction
     small enough that ``g ≤ 0`` on every branch, and the transition shrinks continuously to
-    that limit.  Every force is finally clipped to the band, which collapses at ``x = 0``.
+    that limit.  At the other end, ``f_y = 1`` has no elastic branch: the transition starts at
+    the turning point (the linear one with the slope ``k``).  Every force is finally clipped to
+    the band, which collapses at ``x = 0``.
 
 Lift-off (``lift_off``): a spring resting on hangers carries no tension; it gives ``F = 0`` for
 ``x > 0``, while the state keeps the force of the law, so the history goes on and a return
