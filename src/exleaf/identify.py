@@ -19,12 +19,13 @@ without noise), and then refines them:
    squares on the force residual of the whole record, from the best of the features and a
    small grid of starts (a record logged at a few samples per reversal has features too
    coarse to trust).
-5. Settling (:func:`_settle_yield`): a yield fraction that the record does not determine
-   (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value) is settled
-   at the limit its fit approached, ``f_y = 1``, the model without an elastic branch (which the
-   record supports as well: along the valley towards it the force residual barely changes),
-   and the other parameters are refitted.  Left free, the least squares would stop anywhere
-   in that valley, wherever rounding took it.
+5. Settling (:func:`_settle_yield`): a yield fraction above 0.5 that the record does not
+   determine (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value)
+   is settled at the limit its fit approached, ``f_y = 1``, the model without an elastic
+   branch, if the record supports that as well (the sum of squared force residuals rises by
+   at most ``s²``, one residual variance: within one standard error); the other parameters
+   are refitted.  Left free, the least squares would stop anywhere in that flat valley,
+   wherever rounding took it.  The report's ``settled`` says what was done.
 6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
    of yield fractions and transition lengths; every coordinate carries a weak prior towards
    the fitted lines (:data:`CURVE_PRIOR`), so a knot force the record does not reach stays
@@ -215,12 +216,16 @@ def _settle_yield(line, problem, z, problem_of, settled):
     fixed = Coordinates(line.model, "line", line.transition, span=line.span, fixed_yield=SETTLED_YIELD)
     fixed_problem = problem_of(fixed)
     z_fixed = fixed_problem.solve(np.append(fixed.theta(values), z[-1]))
-    rms_free = np.sqrt(problem.cost(z) / problem.F.size)
-    rms_fixed = np.sqrt(fixed_problem.cost(z_fixed) / problem.F.size)
+    cost_free, cost_fixed = problem.cost(z), fixed_problem.cost(z_fixed)
+    s2 = cost_free / max(problem.F.size - z.size, 1)
+    if cost_fixed - cost_free > s2:
+        return line, problem, z
+    n = problem.F.size
     settled["yield_fraction"] = (
         f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {fy:.4g}): "
-        f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), the other "
-        f"parameters refitted; rms force error {rms_free:.6g} N free, {rms_fixed:.6g} N settled")
+        f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
+        f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.6g} N "
+        f"free, {np.sqrt(cost_fixed / n):.6g} N settled")
     return fixed, fixed_problem, z_fixed
 
 
