@@ -20,8 +20,8 @@ without noise), and then refines them:
    small grid of starts (a record logged at a few samples per reversal has features too
    coarse to trust).
 5. Settling (:func:`_settle_yield`): a yield fraction above 0.5 that the record does not
-   determine (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value)
-   is settled at the limit its fit approached, ``f_y = 1``, the model without an elastic
+   determine (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value,
+   or its coordinate at the upper bound) is settled at the limit its fit approached, ``f_y = 1``, the model without an elastic
    branch, if the record supports that as well (the sum of squared force residuals rises by
    at most ``s²``, one residual variance: within one standard error); the other parameters
    are refitted.  Left free, the least squares would stop anywhere in that flat valley,
@@ -211,7 +211,8 @@ def _settle_yield(line, problem, z, problem_of, settled):
     values = line.values(z[:-1])
     fy = float(values["yield_fraction"])
     se = standard_errors(problem.reported, z, problem.jacobian(z), problem.residual(z))["yield_fraction"]
-    if se <= UNDETERMINED * fy or fy <= 0.5:
+    at_upper = "yield_fraction" in line.at_bound(z[:-1]) and fy > 0.5
+    if (se <= UNDETERMINED * fy and not at_upper) or fy <= 0.5:
         return line, problem, z
     fixed = Coordinates(line.model, "line", line.transition, span=line.span, fixed_yield=SETTLED_YIELD)
     fixed_problem = problem_of(fixed)
@@ -221,8 +222,10 @@ def _settle_yield(line, problem, z, problem_of, settled):
     if cost_fixed - cost_free > s2:
         return line, problem, z
     n = problem.F.size
+    why = ("at the upper bound of its coordinate" if at_upper else
+           f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {fy:.4g})")
     settled["yield_fraction"] = (
-        f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {fy:.4g}): "
+        f"{why}: "
         f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
         f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.6g} N "
         f"free, {np.sqrt(cost_fixed / n):.6g} N settled")

@@ -192,3 +192,58 @@ def test_every_coordinate_vector_is_a_valid_curved_spring_and_round_trips(model,
         back = coords.theta(coords.values(theta))
         assert np.allclose(coords.values(back)["unloading"], coords.values(theta)["unloading"], rtol=1e-6)
         assert np.allclose(coords.values(back)["loading"], coords.values(theta)["loading"], rtol=1e-6)
+
+
+def no_elastic_branch_record(seed=0):
+    """A spring whose transition leaves the turning point (f_y = 1), with noise: a free fit
+    of the yield fraction runs into a flat valley towards 1."""
+    sig = KINDS["random, dense"]
+    truth = EPLSParams("elastic-nonlinear", **{**TRUE, "yield_fraction": 1.0})
+    F = EPLS(truth).simulate(sig.displacement)
+    rng = np.random.default_rng(seed)
+    return sig.time, sig.displacement, F + rng.normal(0, 0.002 * float(np.ptp(F)), F.size)
+
+
+def test_an_undetermined_yield_fraction_is_settled_at_one_and_reported():
+    t, x, F = no_elastic_branch_record()
+    p, report = identify(t, x, F, "elastic-nonlinear")
+    assert p.yield_fraction == 1.0
+    assert "yield_fraction" in report.settled and "set to 1" in report.settled["yield_fraction"]
+    assert "settled: yield_fraction" in report.summary()
+    assert report.undetermined() == [] and report.warnings() == []
+    assert json.loads(report.report_json())["settled"] == report.settled
+    for name in ("k", "k_L", "k_UL"):
+        se = report.parameters[name]["std_error"]
+        assert abs(report.parameters[name]["value"] - TRUE[name]) < 4 * se + 1e-3 * TRUE[name], name
+
+
+def test_a_settled_fit_does_not_depend_on_the_starting_grid(monkeypatch):
+    import exleaf.identify as ident
+
+    t, x, F = no_elastic_branch_record()
+    fits = []
+    for grid in (ident._START_GRID, {**ident._START_GRID, "k_ratio": (1.2, 6.0), "yield_fraction": (0.3, 0.7)}):
+        monkeypatch.setattr(ident, "_START_GRID", grid)
+        p, report = identify(t, x, F, "elastic-nonlinear")
+        fits.append((p, report))
+    (a, ra), (b, rb) = fits
+    assert set(ra.settled) == set(rb.settled) == {"yield_fraction"}
+    for name in ("k", "k_L", "k_UL"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), rel=1e-6), name
+
+
+def test_a_curved_fit_settles_what_the_record_does_not_reach_and_does_not_depend_on_the_start(monkeypatch):
+    import exleaf.identify as ident
+
+    t, x, F, _ = truth_record(KINDS["outer, dense"], sF_fraction=0.002, seed=2)
+    fits = []
+    for count in (ident._SOLVED_CURVE_STARTS, 1):
+        monkeypatch.setattr(ident, "_SOLVED_CURVE_STARTS", count)
+        p, report = identify(t, x, F, "elastic-nonlinear", envelope="curve", transition="exponential")
+        assert not any("not determined" in w for w in report.warnings())
+        assert all(ident.CURVE_PRIOR is not None and "weak prior" in rule
+                   for name, rule in report.settled.items() if name != "yield_fraction")
+        fits.append(report)
+    a, b = fits
+    for name, pa in a.parameters.items():
+        assert pa["value"] == pytest.approx(b.parameters[name]["value"], rel=1e-6), name
