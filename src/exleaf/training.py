@@ -40,6 +40,7 @@ seed's Fig. 3.36) gets zero residuals appended, which does not change the object
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, replace
 from typing import NamedTuple
 
@@ -436,6 +437,28 @@ def auto_reversal_tolerance(records) -> float:
     return 4.0 * max(noise_std(r.displacement) for r in records)
 
 
+def _polyfit(x, y, degree: int) -> np.ndarray:
+    """Least-squares polynomial coefficients (highest power first, as :func:`numpy.polyfit`),
+    from the normal equations in ``x / max|x|`` summed with :func:`math.fsum` and solved by
+    elimination with partial pivoting: no linear-algebra library, so the same samples give
+    the same bits whatever the machine's kernels."""
+    scale = float(np.max(np.abs(x))) or 1.0
+    u = np.asarray(x, dtype=float) / scale
+    powers = [u ** j for j in range(2 * degree + 1)]
+    n = degree + 1
+    A = [[math.fsum(powers[i + j]) for j in range(n)] + [math.fsum(powers[i] * y)] for i in range(n)]
+    for col in range(n):
+        pivot = max(range(col, n), key=lambda r: abs(A[r][col]))
+        A[col], A[pivot] = A[pivot], A[col]
+        for r in range(col + 1, n):
+            f = A[r][col] / A[col][col]
+            A[r] = [a - f * b for a, b in zip(A[r], A[col])]
+    c = [0.0] * n
+    for i in range(n - 1, -1, -1):
+        c[i] = (A[i][n] - math.fsum(A[i][j] * c[j] for j in range(i + 1, n))) / A[i][i]
+    return np.array([c[j] / scale ** j for j in range(n - 1, -1, -1)])
+
+
 def enclosing_band(records, degree: int = 2) -> ForceBand:
     """The band between two polynomials in ``x`` that holds every sample of the records.
 
@@ -458,11 +481,11 @@ def enclosing_band(records, degree: int = 2) -> ForceBand:
     F = np.concatenate([r.force for r in records])
     if x.size <= 2 * (degree + 1):
         raise ExleafError(f"a force band of degree {degree} needs more than {2 * (degree + 1)} samples")
-    middle = np.polyfit(x, F, degree)
+    middle = _polyfit(x, F, degree)
     above = F >= np.polyval(middle, x)
     bounds = []
     for side, pick in ((-1, ~above), (1, above)):
-        c = np.polyfit(x[pick], F[pick], degree) if pick.sum() > degree else middle.copy()
+        c = _polyfit(x[pick], F[pick], degree) if pick.sum() > degree else middle.copy()
         gap = F - np.polyval(c, x)
         c[-1] += gap.max() if side > 0 else gap.min()
         bounds.append(c)

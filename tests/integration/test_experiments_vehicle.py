@@ -8,10 +8,24 @@ import pytest
 from exleaf.descriptions.vehicle import load_vehicle, static_ride, vehicle_laws
 from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
-from exleaf.experiments.vehicle import (STAGE_CONFIG, VEHICLE_SPRINGS, Config, identify_vehicle_springs, run, stage,
-                                       vehicle_data_file)
+from exleaf.experiments.vehicle import (SAME_FIT, STAGE_CONFIG, VEHICLE_SPRINGS, Config, identification_mismatches,
+                                       identify_vehicle_springs, run, stage, vehicle_data_file)
 from exleaf.metrics import nrmse
 from exleaf.paths import data_dir
+
+
+def test_a_parameter_file_matches_its_identification_within_the_fit_tolerances():
+    fresh = {"k": 1.0e6, "source": "rig", "fit": {"parameters": {"k": {"value": 1.0e6, "std_error": 5.0e3}},
+                                                   "at_bound": [], "refined": True}}
+    near = json.loads(json.dumps(fresh))
+    near["k"] *= 1 + 0.1 * SAME_FIT
+    near["fit"]["parameters"]["k"]["std_error"] *= 1 + 100 * SAME_FIT
+    assert identification_mismatches(near, fresh) == []
+    far = json.loads(json.dumps(near))
+    far["k"] *= 1 + 10 * SAME_FIT
+    far["fit"]["refined"] = False
+    assert identification_mismatches(far, fresh) == ["k", "fit.refined"]
+    assert identification_mismatches({**fresh, "extra": 1}, fresh) == ["(keys)"]
 
 
 def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_records():
@@ -20,21 +34,22 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
                           for k in ("epls", "epls_variable", "masing", "hanger_split")}
     for stem, text in texts.items():
         shipped = json.loads(vehicle_data_file(stem).read_text())
-        assert shipped == json.loads(text), stem
+        assert identification_mismatches(shipped, json.loads(text)) == [], stem
         assert f"data/rig/{stem.split('_')[0]}_normal_outer.csv" in shipped["source"]
     spec = load_vehicle(data_dir() / "vehicle" / "truck_4x2.json")
     # rear springs are the multi-leaf spring, front springs the parabolic one, stack and parameters alike
     for axle, spring in (("rear", "multileaf"), ("front", "parabolic")):
         mount = spec.axles[axle].spring
         assert mount.stack.name == spring and spring in mount.params.source
-        assert mount.geometry.front_share == json.loads(texts[f"{spring}_hanger_split"])["vertical_share"]
+        assert mount.geometry.front_share == pytest.approx(json.loads(texts[f"{spring}_hanger_split"])["vertical_share"],
+                                                           rel=SAME_FIT)
         assert "continuous loaded length" in mount.params_variable.source
         # the Masing law: the fixed-length EPLS band, its reversal curve fitted to the outer loop and signal 1
         masing = json.loads(texts[f"{spring}_masing"])
         assert masing["band"] == {k: v for k, v in json.loads(texts[f"{spring}_epls"]).items() if k != "fit"}
         assert f"data/rig/{spring}_normal_signal1.csv" in masing["source"]
         assert replace(mount.masing.band, source="") == replace(mount.params, source="")
-        assert mount.masing.reversal_force == masing["reversal_force"]
+        assert mount.masing.reversal_force == pytest.approx(masing["reversal_force"], rel=SAME_FIT)
         assert all(v < 0.05 for v in masing["fit"]["nrmse"])
         # on the rig's random record, fitted to neither, the Masing law is closer than EPLS
         rnd = load_record(f"{spring}_normal_random")

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass, replace
 
@@ -189,13 +190,55 @@ def vehicle_data_file(stem: str):
     return data_dir() / "params" / f"{stem}.json"
 
 
+#: relative tolerance of a number in a parameter file against its fresh identification: a
+#: determined fit reproduces to about 1e-7 across linear-algebra kernels
+SAME_FIT = 1e-6
+
+#: ... of a standard error (a statistic from a finite-difference Jacobian)
+SAME_STD_ERROR = 1e-3
+
+
+def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
+    """Where the parameter file ``shipped`` differs from the fresh identification ``fresh``.
+
+    Both are parsed JSON.  Text, flags and structure must be equal; a number must agree within
+    :data:`SAME_FIT` relative (:data:`SAME_STD_ERROR` for a ``std_error``), with an absolute
+    floor of 1e-12 in its unit.
+
+    Returns
+    -------
+    list of str
+        Key paths (``"fit.parameters.k.value"``) that differ; empty when the file is the
+        identification.
+    """
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if number(shipped) and number(fresh):
+        rel = SAME_STD_ERROR if where.endswith("std_error") else SAME_FIT
+        return [] if math.isclose(shipped, fresh, rel_tol=rel, abs_tol=1e-12) else [where]
+    if isinstance(shipped, dict) and isinstance(fresh, dict):
+        if set(shipped) != set(fresh):
+            return [where or "(keys)"]
+        return [m for key in shipped
+                for m in identification_mismatches(shipped[key], fresh[key], f"{where}.{key}" if where else key)]
+    if isinstance(shipped, list) and isinstance(fresh, list):
+        if len(shipped) != len(fresh):
+            return [where]
+        return [m for i, (a, b) in enumerate(zip(shipped, fresh))
+                for m in identification_mismatches(a, b, f"{where}[{i}]")]
+    return [] if shipped == fresh else [where]
+
+
 def parameter_files() -> dict:
-    """``{file stem: {"file", "equals_identification", "source"}}`` of the vehicle's parameter files."""
+    """``{file stem: {"file", "equals_identification", "source"}}`` of the vehicle's parameter
+    files; ``equals_identification``: the file is its fresh identification within
+    :func:`identification_mismatches`' tolerances."""
     out = {}
     for stem, text in identify_vehicle_springs().items():
         path = vehicle_data_file(stem)
-        shipped = path.read_text() if path.is_file() else ""
-        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": shipped == text,
+        same = path.is_file() and not identification_mismatches(json.loads(path.read_text()), json.loads(text))
+        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": same,
                      "source": json.loads(text)["source"]}
     return out
 

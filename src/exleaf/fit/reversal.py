@@ -79,8 +79,11 @@ def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = 
     starts = [np.clip(z0, lower, upper) for z0 in ([0.05, 0.003, 0.0, 0.1, 2.5], [0.2, 0.003, 0.5, 0.1, 1.5],
                                                    [0.2, 0.01, 1.0, 0.2, 1.0], [0.05, 0.003, 2.0, 0.2, 0.5],
                                                    [0.5, 0.01, 0.5, 0.5, 1.5])]
-    best = min((least_squares(residual, z0, bounds=(lower, upper),
-                              x_scale=np.array([0.1, 0.01, 0.5, 0.1, 1.0])) for z0 in starts), key=lambda r: r.cost)
+    x_scale = np.array([0.1, 0.01, 0.5, 0.1, 1.0])
+    best = min((least_squares(residual, z0, bounds=(lower, upper), x_scale=x_scale) for z0 in starts),
+               key=lambda r: r.cost)
+    # polished with tight tolerances, so the optimum does not depend on the kernel's rounding
+    best = least_squares(residual, best.x, bounds=(lower, upper), x_scale=x_scale, ftol=1e-12, xtol=1e-12, gtol=1e-12)
     params = params_of(best.x, source)
     fitted = Masing(params)
     return params, [nrmse(F, fitted.simulate(x)) for x, F in data]
