@@ -223,12 +223,12 @@ def _settle_yield(line, problem, z, problem_of, settled):
         return line, problem, z
     n = problem.F.size
     why = ("at the upper bound of its coordinate" if at_upper else
-           f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {fy:.4g})")
+           f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})")
     settled["yield_fraction"] = (
         f"{why}: "
         f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
-        f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.6g} N "
-        f"free, {np.sqrt(cost_fixed / n):.6g} N settled")
+        f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.4g} N "
+        f"free, {np.sqrt(cost_fixed / n):.4g} N settled")
     return fixed, fixed_problem, z_fixed
 
 
