@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
@@ -23,10 +24,21 @@ def test_invalid_stiffness_refused(kwargs, message):
         EPLSParams("elastic-linear", **kwargs)
 
 
-@pytest.mark.parametrize("fy", [0.0, 1.0, -0.2, 1.5, None])
-def test_yield_fraction_must_lie_in_open_unit_interval(fy):
+@pytest.mark.parametrize("fy", [0.0, 1.0 + 1e-12, -0.2, 1.5, None])
+def test_yield_fraction_must_lie_in_the_half_open_unit_interval(fy):
     with pytest.raises(ExleafError, match="yield_fraction"):
         EPLSParams("elastic-nonlinear", k=2e6, k_L=1e6, k_UL=0.8e6, yield_fraction=fy)
+
+
+def test_a_yield_fraction_of_one_has_no_elastic_branch():
+    """The force leaves a turning point on the transition at once: slope k, then bending away."""
+    from exleaf.laws import EPLS
+
+    law = EPLS(EPLSParams("elastic-nonlinear", k=2e6, k_L=1e6, k_UL=0.8e6, yield_fraction=1.0))
+    x = np.concatenate([np.linspace(0.0, -0.1, 101), np.linspace(-0.1, -0.09, 101)[1:]])
+    F = law.simulate(x)
+    slopes = np.diff(F[100:]) / np.diff(x[100:])
+    assert slopes[0] == pytest.approx(2e6, rel=0.02) and np.all(np.diff(slopes) <= 1e-6 * 2e6)
 
 
 def test_unknown_model_and_bad_layout():
