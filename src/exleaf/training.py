@@ -18,6 +18,9 @@ The algorithm is the classic ``trainlm`` recipe (seed §5.1, Hagan et al. 1996):
   free-run error on the training records (teacher-forced errors do not show instability).
   All seeds and errors are recorded in the report, so a run can be repeated exactly: the same
   seed gives the same weights, whatever ran before in the process (see :func:`_lm_run`).
+  Nothing on the way calls the linear-algebra library: the layers sum in a fixed order
+  (:func:`exleaf.laws.network.forward_scaled`), MINPACK has its own QR, and the force band is
+  fitted by :func:`_polyfit`; so the weights do not depend on the BLAS kernel either.
 - the rate-independent network is trained in its anchored form (see
   :class:`~exleaf.laws.network.TurningPointNetwork`), ``F = F_tp + net(u) - net(u_tp)``, and
   its force is clipped into the band of the training records' envelopes
