@@ -151,3 +151,13 @@ def test_auto_reversal_tolerance_follows_the_displacement_noise():
     assert law.reversal_tolerance == pytest.approx(4 * 2e-5, rel=0.3)
     with pytest.raises(ExleafError, match="auto"):
         train_network([rec], "rate-independent", reversal_tolerance="often")
+
+
+def test_the_force_band_polynomial_is_the_least_squares_fit():
+    from exleaf.training import _polyfit
+
+    rng = np.random.default_rng(5)
+    x = rng.uniform(-0.1, -0.02, 400)
+    y = 4e5 * x + 3e6 * x ** 2 + rng.normal(0.0, 50.0, x.size)
+    for degree in (1, 2, 3):
+        np.testing.assert_allclose(_polyfit(x, y, degree), np.polyfit(x, y, degree), rtol=1e-8)
