@@ -26,10 +26,12 @@ without noise), and then refines them:
    at most ``s²``, one residual variance: within one standard error); the other parameters
    are refitted.  Left free, the least squares would stop anywhere in that flat valley,
    wherever rounding took it.  The report's ``settled`` says what was done.
+   A fit that still leaves a parameter undetermined is refitted with a weak prior
+   (:data:`PRIOR`) on every coordinate towards the loop features (step 3): a band edge the
+   record never reaches then stays at its feature instead of drifting with rounding.
 6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
-   of yield fractions and transition lengths; every coordinate carries a weak prior towards
-   the fitted lines (:data:`CURVE_PRIOR`), so a knot force the record does not reach stays
-   where the lines put it instead of drifting with rounding.
+   of yield fractions and transition lengths; every coordinate carries the weak prior towards
+   the fitted lines, so a knot force the record does not reach stays where the lines put it.
 7. Report (:mod:`exleaf.fit.report`): NRMSE and dissipated-energy error, noise, standard
    errors from the least-squares Jacobian, parameters at a bound.
 
@@ -73,10 +75,10 @@ _SOLVED_CURVE_STARTS = 3
 #: reached to well below 1e-6 relative whatever the linear-algebra kernel's rounding
 _TOLERANCES = {"ftol": 1e-12, "xtol": 1e-12, "gtol": 1e-12}
 
-#: weight of the curved fit's prior towards the fitted lines: moving a coordinate by one unit
+#: weight of a fit's prior (towards the fitted lines, or the loop features): moving a coordinate by one unit
 #: (a factor e on a slope or a gap's odds) costs as much as an RMS force error of this fraction
 #: of the record's force range
-CURVE_PRIOR = 1e-4
+PRIOR = 1e-4
 
 #: the yield fraction a settled fit holds: no elastic branch
 SETTLED_YIELD = 1.0
@@ -147,7 +149,7 @@ class _Problem:
     correction ``δ`` (in 1 % of the force range).  The law starts at the turning point; a
     single noisy sample there would offset the whole first branch, so its force is fitted too.
     With ``prior`` (coordinates θ_ref) the objective also holds the rows
-    ``CURVE_PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
+    ``PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
     """
 
     def __init__(self, coords, path, F, i0, d_before, layout, prior=None):
@@ -159,7 +161,8 @@ class _Problem:
         self.lower = np.append(coords.lower, -np.inf)
         self.upper = np.append(coords.upper, np.inf)
         self.prior = None if prior is None else np.asarray(prior, dtype=float)
-        self.prior_weight = CURVE_PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
+        self.prior_of = "the prior's centre"
+        self.prior_weight = PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
 
     def simulate(self, params, delta=0.0):
         F0 = self.F[0] + delta * self.force_unit
@@ -203,6 +206,13 @@ class _Problem:
         :meth:`cost`), polished."""
         ranked = sorted(starts, key=self.cost)[:count]
         return self.solve(min((self.solve(z0, polish=False) for z0 in ranked), key=self.cost))
+
+
+def _undetermined(problem, z) -> bool:
+    """Whether a reported parameter's standard error exceeds ``UNDETERMINED`` of its value."""
+    values = problem.reported(z)
+    errors = standard_errors(problem.reported, z, problem.jacobian(z), problem.residual(z))
+    return any(not errors[n] <= UNDETERMINED * abs(v) for n, v in values.items())
 
 
 def _settle_yield(line, problem, z, problem_of, settled):
@@ -337,12 +347,17 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
             z, refined = best, True
         if model == "elastic-nonlinear":
             line, problem, z = _settle_yield(line, problem, z, problem_of, settled)
+        if _undetermined(problem, z):
+            problem = problem_of(line, prior=line.theta(features))
+            problem.prior_of = "its loop feature"
+            z = problem.solve(z)
     coords = line
     if envelope == "curve":
         coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span,
                              fixed_yield=line.fixed_yield)
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
         problem = problem_of(coords, prior=z[:-1] if refine else None)
+        problem.prior_of = "the fitted lines"
         if refine:
             z = problem.best_of(_curve_starts(coords, z, span), _SOLVED_CURVE_STARTS)
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
@@ -356,9 +371,8 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
         values = coords.reported(theta)
         for name, se in errors.items():
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
-                settled[name] = ("not determined by the record: held near the fitted lines by the curved "
-                                 f"fit's weak prior (weight {CURVE_PRIOR:g} of the force range per unit "
-                                 "coordinate)")
+                settled[name] = (f"not determined by the record: settled by a weak prior towards "
+                                 f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
     if "yield_fraction" in settled and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL

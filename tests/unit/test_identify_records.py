@@ -241,7 +241,7 @@ def test_a_curved_fit_settles_what_the_record_does_not_reach_and_does_not_depend
         monkeypatch.setattr(ident, "_SOLVED_CURVE_STARTS", count)
         p, report = identify(t, x, F, "elastic-nonlinear", envelope="curve", transition="exponential")
         assert not any("not determined" in w for w in report.warnings())
-        assert all(ident.CURVE_PRIOR is not None and "weak prior" in rule
+        assert all("weak prior" in rule
                    for name, rule in report.settled.items() if name != "yield_fraction")
         fits.append(report)
     a, b = fits
