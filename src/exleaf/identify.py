@@ -373,7 +373,7 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
                 settled[name] = (f"not determined by the record: settled by a weak prior towards "
                                  f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
-    if "yield_fraction" in settled and "yield_fraction" in methods:
+    if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
     parameters = {}

@@ -128,12 +128,13 @@ def test_any_record_kind_gives_the_parameters(kind, noisy):
     assert p.yield_fraction == pytest.approx(TRUE["yield_fraction"], abs=0.02)
 
 
-def test_a_yield_fraction_the_record_cannot_see_is_flagged():
+def test_a_yield_fraction_the_record_cannot_see_is_settled_by_the_prior_and_said_so():
     """At five samples per reversal of an outer loop every sample misses the transition."""
     t, x, F, _ = truth_record(KINDS["outer, coarse"])
     _, report = identify(t, x, F, "elastic-nonlinear")
     assert report.parameters["yield_fraction"]["std_error"] > 0.5 * report.parameters["yield_fraction"]["value"]
-    assert any(w.startswith("yield_fraction is not determined") for w in report.warnings())
+    assert "weak prior towards its loop feature" in report.settled["yield_fraction"]
+    assert "settled: yield_fraction: not determined by the record" in report.summary()
     assert math.isfinite(report.parameters["k_L"]["std_error"])
 
 
@@ -142,10 +143,10 @@ def test_a_parameter_on_its_bound_is_reported():
     sig = KINDS["random, dense"]
     F = EPLS(EPLSParams("elastic-linear", k=2.6e6, k_L=1e6, k_UL=0.8e6)).simulate(sig.displacement)
     _, report = identify(sig.time, sig.displacement, F, "elastic-nonlinear")
-    flagged = set(report.at_bound) | set(report.undetermined())
+    flagged = set(report.at_bound) | set(report.undetermined()) | set(report.settled)
     assert "yield_fraction" in flagged
-    assert any("yield_fraction" in w for w in report.warnings())
-    assert "yield_fraction" in report.summary()
+    assert any("yield_fraction" in line for line in report.summary().splitlines()
+               if line.startswith(("  warning:", "  settled:")))
 
 
 def test_report_json_has_the_documented_fields():
@@ -247,3 +248,16 @@ def test_a_curved_fit_settles_what_the_record_does_not_reach_and_does_not_depend
     a, b = fits
     for name, pa in a.parameters.items():
         assert pa["value"] == pytest.approx(b.parameters[name]["value"], rel=1e-6), name
+
+
+@pytest.mark.parametrize("name, model", [("multileaf_normal_outer", "elastic-nonlinear"),
+                                         ("parabolic_normal_outer", "elastic-nonlinear"),
+                                         ("parabolic_normal_outer", "elastic-linear")])
+def test_rig_outer_loops_leave_nothing_undetermined_and_say_what_a_rule_settled(name, model):
+    df = read_record(data_dir() / "rig" / f"{name}.csv")
+    _, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), model)
+    assert report.undetermined() == [] and not any("not determined" in w for w in report.warnings())
+    for param, rule in report.settled.items():
+        se = report.parameters[param]["std_error"]
+        assert not se <= 0.5 * abs(report.parameters[param]["value"]) or "set to 1" in rule
+        assert "set to 1" in rule or "weak prior towards its loop feature" in rule
