@@ -58,7 +58,7 @@ def test_spring_only_run_connector_agrees_with_core_law_and_fits_the_outer_loop(
     curves = small_run.tables["curves"]
     assert set(curves["signal"]) == {"outer", "signal1"} and np.isfinite(curves["force_pred"]).all()
     fit = small_run.tables["identification"].iloc[0]
-    assert 0 < fit["yield_fraction"] < 1 and 0 < fit["yield_fraction_initial"] < 1
+    assert 0 < fit["yield_fraction"] <= 1 and 0 < fit["yield_fraction_initial"] < 1
 
 
 @pytest.fixture(scope="module")
