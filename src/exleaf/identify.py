@@ -148,11 +148,11 @@ class _Problem:
     ``z = [θ, δ]``: the coordinates θ of the law and the measured force at that turning point's
     correction ``δ`` (in 1 % of the force range).  The law starts at the turning point; a
     single noisy sample there would offset the whole first branch, so its force is fitted too.
-    With ``prior`` (coordinates θ_ref) the objective also holds the rows
-    ``PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
+    With ``prior`` (coordinates θ_ref; ``prior_of`` says what they are) the objective also
+    holds the rows ``PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
     """
 
-    def __init__(self, coords, path, F, i0, d_before, layout, prior=None):
+    def __init__(self, coords, path, F, i0, d_before, layout, prior=None, prior_of=""):
         self.coords, self.layout = coords, layout
         self.x = path[i0:]
         self.F = F[i0:]
@@ -161,7 +161,7 @@ class _Problem:
         self.lower = np.append(coords.lower, -np.inf)
         self.upper = np.append(coords.upper, np.inf)
         self.prior = None if prior is None else np.asarray(prior, dtype=float)
-        self.prior_of = "the prior's centre"
+        self.prior_of = prior_of
         self.prior_weight = PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
 
     def simulate(self, params, delta=0.0):
@@ -328,8 +328,8 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     est = _sanitised(est, notes)
     i0, d_before = int(all_branches[1].start), all_branches[0].direction
 
-    def problem_of(coords, prior=None):
-        return _Problem(coords, path, F, i0, d_before, layout, prior)
+    def problem_of(coords, prior=None, prior_of=""):
+        return _Problem(coords, path, F, i0, d_before, layout, prior, prior_of)
 
     line = Coordinates(model, "line", transition, span=span)
     problem = problem_of(line)
@@ -348,16 +348,14 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
         if model == "elastic-nonlinear":
             line, problem, z = _settle_yield(line, problem, z, problem_of, settled)
         if _undetermined(problem, z):
-            problem = problem_of(line, prior=line.theta(features))
-            problem.prior_of = "its loop feature"
+            problem = problem_of(line, line.theta(features), "its loop feature")
             z = problem.solve(z)
     coords = line
     if envelope == "curve":
         coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span,
                              fixed_yield=line.fixed_yield)
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
-        problem = problem_of(coords, prior=z[:-1] if refine else None)
-        problem.prior_of = "the fitted lines"
+        problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
             z = problem.best_of(_curve_starts(coords, z, span), _SOLVED_CURVE_STARTS)
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
