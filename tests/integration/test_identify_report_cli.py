@@ -59,15 +59,17 @@ def test_curved_exponential_fit_writes_a_loadable_parameter_file(tmp_path, coars
     assert d["nrmse"] < 0.01
 
 
-def test_a_yield_fraction_at_its_bound_is_warned_about(tmp_path):
-    """An elastic-linear spring identified as elastic-nonlinear: no frictional yield in the record."""
+def test_a_yield_fraction_the_record_has_no_sign_of_is_reported(tmp_path):
+    """An elastic-linear spring identified as elastic-nonlinear: no frictional yield in the record,
+    so the yield fraction is warned about or settled by a stated rule."""
     sig = random_signal(-0.1, -0.02, duration=200, fs=25, seed=3)
     F = EPLS(EPLSParams("elastic-linear", k=2.6e6, k_L=1e6, k_UL=0.8e6)).simulate(sig.displacement)
     path = tmp_path / "linear.csv"
     pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(path, index=False)
     r = exleaf("identify", path, "--model", "elastic-nonlinear", "-o", tmp_path / "p.json")
     assert r.returncode == 0, r.stderr
-    assert any(line.strip().startswith("warning: yield_fraction") for line in r.stderr.splitlines())
+    assert any(line.strip().startswith(("warning: yield_fraction", "settled: yield_fraction"))
+               for line in r.stderr.splitlines())
 
 
 @pytest.mark.parametrize("args, message", [
