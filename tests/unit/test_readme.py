@@ -97,7 +97,9 @@ def test_readme_commands_and_python_snippet_run_as_written(fresh_folder):
 @pytest.mark.slow  # a subprocess that compiles the network's kernels: about 10 s
 def test_the_python_snippet_runs_on_a_network_file_too(fresh_folder):
     """ "any model file": the snippet once read ``law.params``, which a network has not."""
-    from exleaf.laws.network import MLP, VelocityNetwork, n_parameters, save_network
+    from exleaf.laws.network import VelocityNetwork
+    from exleaf.laws.network_files import save_network
+    from exleaf.laws.network_mlp import MLP, n_parameters
 
     import numpy as np
 

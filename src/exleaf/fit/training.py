@@ -18,6 +18,9 @@ The algorithm is the classic ``trainlm`` recipe (seed §5.1, Hagan et al. 1996):
   free-run error on the training records (teacher-forced errors do not show instability).
   All seeds and errors are recorded in the report, so a run can be repeated exactly: the same
   seed gives the same weights, whatever ran before in the process (see :func:`_lm_run`).
+  Nothing on the way calls the linear-algebra library: the layers sum in a fixed order
+  (:func:`exleaf.laws.network.forward_scaled`), MINPACK has its own QR, and the force band is
+  fitted by :func:`_polyfit`; so the weights do not depend on the BLAS kernel either.
 - the rate-independent network is trained in its anchored form (see
   :class:`~exleaf.laws.network.TurningPointNetwork`), ``F = F_tp + net(u) - net(u_tp)``, and
   its force is clipped into the band of the training records' envelopes
@@ -46,6 +49,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import ExleafError
+from .force_band import enclosing_band
 from .noise import noise_std
 from ..laws.network import (ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
                            RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork)
@@ -433,39 +437,6 @@ def auto_reversal_tolerance(records) -> float:
     does not read a coarse record's curvature as noise) finds in each record; the largest counts.
     """
     return 4.0 * max(noise_std(r.displacement) for r in records)
-
-
-def enclosing_band(records, degree: int = 2) -> ForceBand:
-    """The band between two polynomials in ``x`` that holds every sample of the records.
-
-    A polynomial of ``degree`` is fitted to all samples; the samples above it (the branch
-    nearer the origin in the third quadrant) and below it get a polynomial each, which is
-    then shifted until no sample lies outside.  Where the loop is wider than elsewhere the
-    band is loose, never tight: it bounds the force, it does not model it.
-
-    Parameters
-    ----------
-    records : sequence of Record
-    degree : int
-        Polynomial degree of both bounds (2: room for progressive envelopes).
-
-    Returns
-    -------
-    ForceBand
-    """
-    x = np.concatenate([r.displacement for r in records])
-    F = np.concatenate([r.force for r in records])
-    if x.size <= 2 * (degree + 1):
-        raise ExleafError(f"a force band of degree {degree} needs more than {2 * (degree + 1)} samples")
-    middle = np.polyfit(x, F, degree)
-    above = F >= np.polyval(middle, x)
-    bounds = []
-    for side, pick in ((-1, ~above), (1, above)):
-        c = np.polyfit(x[pick], F[pick], degree) if pick.sum() > degree else middle.copy()
-        gap = F - np.polyval(c, x)
-        c[-1] += gap.max() if side > 0 else gap.min()
-        bounds.append(c)
-    return ForceBand(*bounds)
 
 
 #: Training seeds of a five-seed spread: each run tries ``restarts`` initialisations from its
