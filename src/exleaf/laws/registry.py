@@ -2,13 +2,14 @@
 
 - :func:`make_law`: a parameter object (:class:`~exleaf.params.EPLSParams`,
   :class:`~exleaf.params.LinearParams`, :class:`~exleaf.laws.masing.MasingParams` or
-  :class:`~exleaf.laws.fancher.FancherParams`) gives its
+  :class:`~exleaf.laws.fancher.FancherParams` or
+  :class:`~exleaf.laws.friction.FrictionParams`) gives its
   law; with a hanger geometry (given, or the
   parameters' own ``continuous_length``) an EPLS spring gets its continuous loaded length
   (:class:`~exleaf.laws.epls_variable.EPLSVariable`, the stiffness ratio from the
   parameters' layout law).
 - :func:`law_from_dict`: a model description as a model file holds it (``model`` key:
-  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing``, ``fancher`` or a network kind).
+  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing``, ``fancher``, ``exudyn-friction`` or a network kind).
 - :func:`load_law`: a model file (``.json``, or ``.npz`` for a network with array weights),
   optionally carried to another hanger layout (Eq. 3.8; physics-based models only).
 
@@ -26,13 +27,14 @@ from ..validate import read_json
 from .epls import EPLS
 from .epls_variable import EPLSVariable
 from .fancher import MODEL as FANCHER_MODEL, Fancher, FancherParams
+from .friction import MODEL as FRICTION_MODEL, ExudynFriction, FrictionParams
 from .linear import LinearSpring
 from .masing import MODEL as MASING_MODEL, Masing, MasingParams
 from .network import NETWORK_MODELS
 from .network_files import load_network, network_from_dict
 
 #: Every ``model`` value a model file may hold.
-MODEL_NAMES = MODELS + (MASING_MODEL, FANCHER_MODEL) + NETWORK_MODELS
+MODEL_NAMES = MODELS + (MASING_MODEL, FANCHER_MODEL, FRICTION_MODEL) + NETWORK_MODELS
 
 
 def make_law(params, geometry=None):
@@ -40,7 +42,7 @@ def make_law(params, geometry=None):
 
     Parameters
     ----------
-    params : EPLSParams, LinearParams, MasingParams or FancherParams
+    params : EPLSParams, LinearParams, MasingParams, FancherParams or FrictionParams
     geometry : object with ``spans(x) -> (a, b)``, optional
         Hanger geometry (e.g. :class:`exleaf.geometry.hanger.HangerGeometry`): the EPLS spring's loaded
         length follows the hanger contacts; ``params`` hold at ``params.layout``.  Default:
@@ -48,7 +50,7 @@ def make_law(params, geometry=None):
 
     Returns
     -------
-    EPLS, EPLSVariable, LinearSpring, Masing or Fancher
+    EPLS, EPLSVariable, LinearSpring, Masing, Fancher or ExudynFriction
     """
     if geometry is None and isinstance(params, EPLSParams) and params.continuous_length is not None:
         if params.continuous_length.layout != params.layout:
@@ -66,6 +68,8 @@ def make_law(params, geometry=None):
         return Masing(params)
     if isinstance(params, FancherParams):
         return Fancher(params)
+    if isinstance(params, FrictionParams):
+        return ExudynFriction(params)
     raise TypeError(f"no force law for {type(params).__name__}")
 
 
@@ -88,6 +92,9 @@ def law_from_dict(d: dict, layout: Layout | None = None, base="."):
     if model == FANCHER_MODEL:  # tables measured at one layout: no layout law
         _refuse_layout(layout, "a Fancher law")
         return Fancher(FancherParams.from_dict(d))
+    if model == FRICTION_MODEL:  # no layout law
+        _refuse_layout(layout, "an Exudyn friction law")
+        return ExudynFriction(FrictionParams.from_dict(d))
     if model in NETWORK_MODELS:
         _refuse_layout(layout, repr(model))
         return network_from_dict(d)
