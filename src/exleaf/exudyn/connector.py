@@ -22,7 +22,9 @@ law, whose history is published into named symbols after every accepted step: EP
 through :mod:`.network_connector`, the Masing law through :mod:`.masing_connector` and the tabulated
 exponential law through :mod:`.fancher_connector`, all on
 the base of :mod:`.compiled_base`.  The registry of an ``mbs``'s springs and the functions that
-commit them are in :mod:`.connector_registry`.
+commit them are in :mod:`.connector_registry`.  The Exudyn friction law (:mod:`exleaf.laws.friction`)
+with ``compiled=True`` is Exudyn's own native connector (:mod:`.friction_connector`): no Python runs
+in a step.
 
 Exudyn allows one post-Newton and one post-step function per ``mbs``; :func:`add_leaf_spring`
 installs :func:`post_newton` (when a Python spring or a step recommendation needs it) and
@@ -45,6 +47,7 @@ from ..laws.epls import EPLS, branch_force, make_state
 from ..laws.epls_variable import EPLSVariable
 from .connector_registry import SpringEntry, spring_registry
 from .fancher_connector import can_compile_fancher
+from .friction_connector import add_native_friction, is_native_friction, native_law_state
 from .masing_connector import can_compile_masing
 from .network_connector import can_compile
 
@@ -98,9 +101,12 @@ class LeafSpring:
         for EPLS ``x_prev`` and ``F_prev`` are the current deflection and the branch force
         there, a compiled network spring gives the state it published.
         """
-        if not self.compiled:
+        if not self.compiled or is_native_friction(self.law):
             ltg = mbs.systemData.GetNodeLTGData(self.data_node)
-            return np.asarray(mbs.systemData.GetDataCoordinates(exu.ConfigurationType.Current))[ltg]
+            data = np.asarray(mbs.systemData.GetDataCoordinates(exu.ConfigurationType.Current))[ltg]
+            if self.compiled:       # Exudyn's native friction connector: its own data node
+                return native_law_state(data, self.deflection(mbs), self.law, self.free_length)
+            return data
         published = next(e for e in spring_registry(mbs).compiled if e.spring is self).compiled
         if not isinstance(self.law, (EPLS, EPLSVariable)):   # a network or Masing law: the state it published
             return np.array(published.state)
@@ -153,7 +159,9 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         Use the symbolic C++ force expression (same results, less Python): EPLS, also with a
         continuous loaded length (:mod:`.compiled_epls`), the Masing law
         (:mod:`.masing_connector`), the tabulated exponential law (:mod:`.fancher_connector`), and rate-independent and velocity networks with one hidden
-        layer (:mod:`.network_connector`).
+        layer (:mod:`.network_connector`).  For the Exudyn friction law: Exudyn's native
+        ``ObjectConnectorCoordinateSpringDamperExt`` (:mod:`.friction_connector`; coordinate
+        markers, dynamic solver).
     recommend_step : bool
         Let the post-Newton function ask for a smaller step so that the solver lands on a
         turning point of the deflection (and on the kinks of an elastic-linear EPLS law).
@@ -181,8 +189,9 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
     if (markers is None) == (bodies is None):
         raise ExleafError("give either markers=[m0, m1] or bodies=[b0, b1], not both or neither")
     if compiled and not (isinstance(law, (EPLS, EPLSVariable)) or can_compile(law) or can_compile_masing(law)
-                         or can_compile_fancher(law)):
-        raise ExleafError(f"compiled=True needs an EPLS law (fixed or continuous length), a Masing or Fancher law or a "
+                         or can_compile_fancher(law) or is_native_friction(law)):
+        raise ExleafError(f"compiled=True needs an EPLS law (fixed or continuous length), a Masing, Fancher or Exudyn "
+                          f"friction law or a "
                           f"rate-independent or velocity network with one hidden layer, got {getattr(law, 'name', type(law).__name__)}")
     free_length = number("free_length", free_length)
     x0 = number("x0", x0)
@@ -198,6 +207,14 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
     s0 = np.asarray(law.initial_state(x0, 0.0), dtype=float)
     if s0.shape != (law.state_size,):
         raise ExleafError(f"law.initial_state returned shape {s0.shape}, expected ({law.state_size},)")
+    if compiled and is_native_friction(law):
+        if kind != "coordinate" or recommend_step:
+            raise ExleafError("Exudyn's native friction connector needs two coordinate markers (or bodies with an "
+                              "axis) and no recommend_step")
+        obj, data_node = add_native_friction(mbs, law, markers, free_length, x0, name)
+        spring = LeafSpring(obj, data_node, markers, kind, free_length, True, law)
+        registry.add(SpringEntry(mbs, spring, spring_id, False, s0))
+        return spring
     data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=law.state_size,
                                                initialCoordinates=s0.tolist(),
                                                name=f"{name}:state"))

@@ -47,6 +47,7 @@ from ..laws.epls_variable import EPLSVariable
 from .compiled_base import KINKED, TURNED, next_symbol_id
 from .compiled_epls import CompiledEPLS, envelope_segments, solid_meets_envelopes
 from .fancher_connector import CompiledFancher, can_compile_fancher
+from .friction_connector import is_native_friction
 from .masing_connector import CompiledMasing, can_compile_masing
 from .network_connector import compiled_network
 
@@ -80,6 +81,8 @@ class SpringEntry:
         elif spring.compiled and can_compile_masing(spring.law):
             self.compiled = CompiledMasing(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED,
                                            KINKED)
+        elif spring.compiled and is_native_friction(spring.law):
+            pass                        # Exudyn's own connector: nothing to commit from Python
         elif spring.compiled and can_compile_fancher(spring.law):
             self.compiled = CompiledFancher(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED,
                                             KINKED)
@@ -131,7 +134,7 @@ class SpringRegistry:
     def add(self, entry: SpringEntry):
         self.springs.append(entry)
         self.python = [e for e in self.springs if not e.spring.compiled]
-        self.compiled = [e for e in self.springs if e.spring.compiled]
+        self.compiled = [e for e in self.springs if e.compiled is not None]
         self._compiled_laws = [e.compiled for e in self.compiled]
         self.restart()
         self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
