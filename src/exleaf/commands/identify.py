@@ -1,7 +1,8 @@
 """``exleaf identify RECORD.csv [MORE.csv ...] --model MODEL [--envelope line|curve]
 [--transition linear|exponential] [--layout A,B | --layouts A1,B1 A2,B2 ...] [--layout-law KIND]
 [--clamp-length M] [--leaf-half-lengths M ...] [--taper TC,TE,S1] [-o PARAMS.json] [--report REPORT.json]``
-and ``exleaf identify RECORD.csv --model fancher [--approach closed-form|integrated] [--knots N]``."""
+and ``exleaf identify RECORD.csv --model fancher [--approach closed-form|integrated] [--knots N]``
+and ``exleaf identify RECORD.csv --model exudyn-friction``."""
 
 from __future__ import annotations
 
@@ -26,9 +27,10 @@ def register(sub) -> None:
     p.add_argument("record", nargs="+",
                    help="CSV(s) with columns time, displacement, force; the first is identified, the others "
                         "(with --layouts) calibrate a layout law")
-    p.add_argument("--model", choices=EPLS_MODELS + ("fancher",), required=True,
+    p.add_argument("--model", choices=EPLS_MODELS + ("fancher", "exudyn-friction"), required=True,
                    help="EPLS formulation, or fancher: the tabulated exponential law (loading and unloading "
-                        "tables and a decay length; Fancher et al., SAE 800905)")
+                        "tables and a decay length; Fancher et al., SAE 800905), or exudyn-friction: Exudyn's "
+                        "native friction spring (stiffness, offset, friction force, sticking stiffness)")
     p.add_argument("--approach", choices=("closed-form", "integrated"),
                    help="fancher: Fancher's closed form from the turning point (default) or the decay integrated "
                         "along the path")
@@ -59,6 +61,8 @@ def run(args) -> int:
 
     if args.model == "fancher":
         return _fancher(args)
+    if args.model == "exudyn-friction":
+        return _friction(args)
     if args.approach is not None:
         raise ExleafError("--approach goes with --model fancher")
     pairs = record_layouts(args)
@@ -106,6 +110,33 @@ def _fancher(args) -> int:
                                       approach=args.approach or "closed-form",
                                       knots=FANCHER_KNOTS if args.knots is None else args.knots,
                                       refine=not args.no_refine, source=f"identified by exleaf from {path}")
+    if args.report:
+        atomic_write_text(args.report, report.report_json())
+    write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
+    if not args.quiet:
+        print(report.summary(), file=sys.stderr)
+    return 0
+
+
+def _friction(args) -> int:
+    """``--model exudyn-friction``: the four parameters of Exudyn's native friction spring
+    (:func:`exleaf.fit.friction.identify_friction`)."""
+    from ..fit.friction import identify_friction
+    from ..io import atomic_write_text, read_record, write_output
+
+    given = [name for name, on in (("--envelope", args.envelope != "line"), ("--transition", args.transition != "linear"),
+                                   ("--approach", args.approach is not None), ("--knots", args.knots is not None),
+                                   ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
+                                   ("--layout-law", bool(getattr(args, "layout_law", None))))
+             if on]
+    if given:
+        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model exudyn-friction")
+    if len(args.record) > 1:
+        raise ExleafError("--model exudyn-friction identifies one record")
+    path = args.record[0]
+    df = read_record(path)
+    params, report = identify_friction(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
+                                       refine=not args.no_refine, source=f"identified by exleaf from {path}")
     if args.report:
         atomic_write_text(args.report, report.report_json())
     write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
