@@ -49,6 +49,18 @@ def bench_fancher(approach: str):
                                  Table(x, tuple(p.k_UL * v for v in x), "unloading"), 0.004, approach,
                                  "exleaf bench: the EPLS bench spring's lines as tables"))
 
+
+def bench_friction():
+    """The benchmark spring as Exudyn's native friction spring (:mod:`exleaf.laws.friction`): the
+    mean of the EPLS bench spring's lines ``(k_L + k_UL)/2``, a 3 kN slider (the lines' half band at
+    -40 mm) and a sticking stiffness ``k`` less that, so that a reversal starts with the solid slope."""
+    from ..laws.friction import ExudynFriction, FrictionParams
+
+    p = BENCH_PARAMS["elastic-linear"]
+    k = 0.5 * (p.k_L + p.k_UL)
+    return ExudynFriction(FrictionParams(k, 0.0, 3.0e3, p.k - k,
+                                         "exleaf bench: the EPLS bench spring's lines as a friction spring"))
+
 #: name -> builder(mbs, m_axle, m_chassis, x0) -> spring
 VARIANTS: dict[str, Callable] = {}
 #: names that are not run by default (reference rows, slow paths)
@@ -84,6 +96,12 @@ def _fancher(approach: str, compiled: bool):
     return build
 
 
+def _friction(compiled: bool):
+    def build(mbs, m_axle, m_chassis, x0):
+        return add_leaf_spring(mbs, bench_friction(), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+    return build
+
+
 def _network(kind: str, compiled: bool = False):
     def build(mbs, m_axle, m_chassis, x0):
         return add_leaf_spring(mbs, bench_network(kind), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
@@ -115,6 +133,9 @@ register_variant("epls-elastic-nonlinear-python", _epls("elastic-nonlinear", com
 register_variant("fancher-closed-form", _fancher("closed-form", compiled=True))
 register_variant("fancher-integrated", _fancher("integrated", compiled=True))
 register_variant("fancher-closed-form-python", _fancher("closed-form", compiled=False), default=False)
+# Exudyn's own friction spring (CoordinateSpringDamperExt), and the same law as a Python force function
+register_variant("exudyn-friction-native", _friction(compiled=True))
+register_variant("exudyn-friction-python", _friction(compiled=False), default=False)
 register_variant("nn-velocity-2-15-1", _network("velocity", compiled=True))
 register_variant("nn-velocity-2-15-1-python", _network("velocity"), default=False)
 register_variant("nn-rate-independent-3-15-1", _network("rate-independent", compiled=True))
