@@ -1,5 +1,6 @@
 """Force laws in numpy only: EPLS (both formulations), linear baseline, Masing, the tabulated
-exponential law of Fancher et al. (SAE 800905), networks.
+exponential law of Fancher et al. (SAE 800905), Exudyn's native friction spring (a Jenkins element
+beside a linear spring), networks.
 
 Nothing in this package imports Exudyn.  Laws are built from parameters, model dicts and
 model files by :mod:`exleaf.laws.registry` (:func:`make_law`, :func:`load_law`).
