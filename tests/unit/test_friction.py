@@ -149,3 +149,24 @@ def test_identification_refuses_a_record_without_a_reversal():
     x = np.linspace(-0.01, -0.08, 50)
     with pytest.raises(ExleafError, match="no loop"):
         identify_friction(np.arange(50.0), x, 7e5 * x)
+
+
+def test_a_suspension_description_names_an_exudyn_friction_parameter_file(tmp_path):
+    """``spring.params_friction`` of a suspension (or vehicle) file gives the connector kind
+    ``exudyn-friction``; a file of another model there is refused."""
+    from exleaf.descriptions.suspension import CONNECTOR_KINDS, connector_law, spring_mount_from_dict
+    from exleaf.paths import data_dir
+    from exleaf.validate import read_json_object
+
+    assert "exudyn-friction" in CONNECTOR_KINDS
+    folder = data_dir() / "suspension"
+    block = read_json_object(folder / "multileaf_rig.json")["spring"]
+    (tmp_path / "friction.json").write_text(P.to_json())
+    mount = spring_mount_from_dict(dict(block, params_friction=str(tmp_path / "friction.json")), folder)
+    law = connector_law(mount, "exudyn-friction")
+    assert isinstance(law, ExudynFriction) and law.params == P
+    with pytest.raises(ExleafError, match="connector 'exudyn-friction' needs Exudyn friction parameters"):
+        connector_law(spring_mount_from_dict(block, folder), "exudyn-friction")
+    (tmp_path / "linear.json").write_text(json.dumps({"model": "linear", "k": 1e6}))
+    with pytest.raises(ExleafError, match="must be an Exudyn friction parameter file"):
+        spring_mount_from_dict(dict(block, params_friction=str(tmp_path / "linear.json")), folder)

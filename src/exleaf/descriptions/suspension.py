@@ -28,6 +28,7 @@ Data file (``data/suspension/*.json``), paths relative to the file
                 "params_variable": "../params/y.json",   # optional, for epls_variable
                 "params_masing": "../params/z.json",     # optional, for masing (at the hangers' layout)
                 "params_fancher": "../params/w.json",    # optional, for fancher (tables at the hangers' layout)
+                "params_friction": "../params/v.json",   # optional, for exudyn-friction (at the hangers' layout)
                 "linear": {"k": N/m, "c": N*s/m},        # optional baseline
                 "network": "path/to/model.json",          # optional trained network
                 "hangers": "../hangers/x.json" | {...},    # hanger file or inline
@@ -52,13 +53,14 @@ from ..geometry.hanger_files import geometry_from_dict, hangers_from_value, stac
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
 from ..laws.fancher import MODEL as FANCHER_MODEL, FancherParams
+from ..laws.friction import MODEL as FRICTION_MODEL, FrictionParams
 from ..laws.masing import MODEL as MASING_MODEL, MasingParams
 from ..laws.registry import load_law, make_law
 from ..params import EPLSParams, LinearParams, load_params
 from ..validate import check_keys, number, read_json_object
 
 GRAVITY = 9.81
-CONNECTOR_KINDS = ("epls", "epls_variable", "linear", "network", "masing", "fancher")
+CONNECTOR_KINDS = ("epls", "epls_variable", "linear", "network", "masing", "fancher", "exudyn-friction")
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,10 @@ class SpringMount:
         The tabulated exponential law of the connector ``fancher`` (``spring.params_fancher``:
         :mod:`exleaf.laws.fancher`, tables measured at the hangers' layout); ``None``: no such
         connector.
+    friction : FrictionParams or None
+        Exudyn's native friction spring for the connector ``exudyn-friction``
+        (``spring.params_friction``: :mod:`exleaf.laws.friction`, identified at the hangers'
+        layout); ``None``: no such connector.
     """
 
     params: EPLSParams
@@ -125,6 +131,7 @@ class SpringMount:
     params_variable: EPLSParams | None = None
     masing: MasingParams | None = None
     fancher: FancherParams | None = None
+    friction: FrictionParams | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "hanger_friction", HangerFriction.from_value(self.hanger_friction))
@@ -139,8 +146,8 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
 
     Relative paths are resolved against ``base`` (the data file's folder).
     """
-    check_keys(d, {"params", "params_variable", "params_masing", "params_fancher", "linear", "network", "hangers",
-                   "beam", "hanger_friction", "note"}, "spring")
+    check_keys(d, {"params", "params_variable", "params_masing", "params_fancher", "params_friction", "linear",
+                   "network", "hangers", "beam", "hanger_friction", "note"}, "spring")
     for key in ("params", "hangers", "beam"):
         if key not in d:
             raise ExleafError(f"spring block needs '{key}'")
@@ -165,7 +172,19 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
                               source=d["linear"].get("source", "data file"))
     network = base / d["network"] if "network" in d else None
     fancher = _fancher_params(base / d["params_fancher"]) if "params_fancher" in d else None
-    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher)
+    friction = _friction_params(base / d["params_friction"]) if "params_friction" in d else None
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher,
+                       friction)
+
+
+def _friction_params(path: Path) -> FrictionParams:
+    """The Exudyn friction parameter file ``spring.params_friction`` (no layout law: it holds at the
+    hangers' layout)."""
+    d = read_json_object(path, "Exudyn friction parameter file")
+    if d.get("model") != FRICTION_MODEL:
+        raise ExleafError(f"spring.params_friction must be an Exudyn friction parameter file (model "
+                          f"{FRICTION_MODEL!r}), {path} holds {d.get('model')!r}")
+    return FrictionParams.from_dict(d)
 
 
 def _fancher_params(path: Path) -> FancherParams:
@@ -225,13 +244,14 @@ def connector_law(mount: SpringMount, kind: str, params=None):
     Parameters
     ----------
     mount : SpringMount
-    kind : {"epls", "epls_variable", "linear", "network", "masing", "fancher"}
+    kind : {"epls", "epls_variable", "linear", "network", "masing", "fancher", "exudyn-friction"}
         ``epls``: EPLS at the hangers' free layout (fixed loaded length); ``epls_variable``:
         EPLS whose loaded length follows the hanger contacts (:class:`EPLSVariable`);
         ``linear``: the linear spring-damper; ``network``: the trained network file;
         ``masing``: the Masing law of ``spring.params_masing``; ``fancher``: the tabulated
-        exponential law of ``spring.params_fancher``.
-    params : EPLSParams, LinearParams, MasingParams, FancherParams or force law, optional
+        exponential law of ``spring.params_fancher``; ``exudyn-friction``: Exudyn's native friction
+        spring of ``spring.params_friction`` (with ``compiled=True`` the connector is Exudyn's own).
+    params : EPLSParams, LinearParams, MasingParams, FancherParams, FrictionParams or force law, optional
         Override the data file's parameters (e.g. freshly identified ones); a force law is
         used as it is.
     """
@@ -261,6 +281,12 @@ def connector_law(mount: SpringMount, kind: str, params=None):
         p = mount.fancher if params is None else params
         if not isinstance(p, FancherParams):
             raise ExleafError("connector 'fancher' needs Fancher parameters (spring.params_fancher in the data file)")
+        return make_law(p)
+    if kind == "exudyn-friction":
+        p = mount.friction if params is None else params
+        if not isinstance(p, FrictionParams):
+            raise ExleafError("connector 'exudyn-friction' needs Exudyn friction parameters (spring.params_friction "
+                              "in the data file)")
         return make_law(p)
     if mount.network is None:
         raise ExleafError("connector 'network' needs spring.network (a trained model file)")
