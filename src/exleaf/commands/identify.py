@@ -122,7 +122,7 @@ def _friction(args) -> int:
     """``--model exudyn-friction``: the four parameters of Exudyn's native friction spring
     (:func:`exleaf.fit.friction.identify_friction`)."""
     from ..fit.friction import identify_friction
-    from ..io import atomic_write_text, read_record, write_output
+    from ..io import atomic_write_text, write_output
 
     given = [name for name, on in (("--envelope", args.envelope != "line"), ("--transition", args.transition != "linear"),
                                    ("--approach", args.approach is not None), ("--knots", args.knots is not None),
@@ -134,7 +134,7 @@ def _friction(args) -> int:
     if len(args.record) > 1:
         raise ExleafError("--model exudyn-friction identifies one record")
     path = args.record[0]
-    df = read_record(path)
+    df = read_checked_record(path, args)
     params, report = identify_friction(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
                                        refine=not args.no_refine, source=f"identified by exleaf from {path}")
     if args.report:
