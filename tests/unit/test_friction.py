@@ -170,3 +170,23 @@ def test_a_suspension_description_names_an_exudyn_friction_parameter_file(tmp_pa
     (tmp_path / "linear.json").write_text(json.dumps({"model": "linear", "k": 1e6}))
     with pytest.raises(ExleafError, match="must be an Exudyn friction parameter file"):
         spring_mount_from_dict(dict(block, params_friction=str(tmp_path / "linear.json")), folder)
+
+
+def test_on_the_rig_records_the_friction_spring_predicts_better_than_epls_lines():
+    """Identified on the multi-leaf outer loop, judged on the two records it has not seen
+    (``benchmarks/friction_baseline.md`` has the whole table)."""
+    from exleaf.analysis.metrics import nrmse
+    from exleaf.fit.identify import identify
+    from exleaf.io import read_record
+    from exleaf.paths import data_dir
+
+    rig = data_dir() / "rig"
+    outer = read_record(rig / "multileaf_normal_outer.csv")
+    args = (outer["time"].to_numpy(), outer["displacement"].to_numpy(), outer["force"].to_numpy())
+    friction = make_law(identify_friction(*args)[0])
+    lines = make_law(identify(*args, model="elastic-linear")[0])
+    for signal in ("signal1", "random"):
+        rec = read_record(rig / f"multileaf_normal_{signal}.csv")
+        x, F = rec["displacement"].to_numpy(), rec["force"].to_numpy()
+        e_friction, e_lines = nrmse(F, friction.simulate(x)), nrmse(F, lines.simulate(x))
+        assert e_friction < 0.03 and e_friction < 0.9 * e_lines, (signal, e_friction, e_lines)
