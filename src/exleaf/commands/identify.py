@@ -124,7 +124,8 @@ def _friction(args) -> int:
     from ..fit.friction import identify_friction
     from ..io import atomic_write_text, write_output
 
-    given = [name for name, on in (("--envelope", args.envelope != "line"), ("--transition", args.transition != "linear"),
+    given = [name for name, on in (("--envelope", args.envelope != "line"),
+                                   ("--transition", args.transition != "linear"),
                                    ("--approach", args.approach is not None), ("--knots", args.knots is not None),
                                    ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
                                    ("--layout-law", bool(getattr(args, "layout_law", None))))

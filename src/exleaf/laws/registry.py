@@ -9,7 +9,8 @@
   (:class:`~exleaf.laws.epls_variable.EPLSVariable`, the stiffness ratio from the
   parameters' layout law).
 - :func:`law_from_dict`: a model description as a model file holds it (``model`` key:
-  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing``, ``fancher``, ``exudyn-friction`` or a network kind).
+  ``elastic-linear``, ``elastic-nonlinear``, ``linear``, ``masing``, ``fancher``, ``exudyn-friction`` or a
+  network kind).
 - :func:`load_law`: a model file (``.json``, or ``.npz`` for a network with array weights),
   optionally carried to another hanger layout (Eq. 3.8; physics-based models only).
 
