@@ -7,7 +7,7 @@ calls it for such a law with ``compiled=True``.  No Python runs in a step: this 
 an Exudyn user would reach for, at its own cost.
 
 What the native connector computes (bristle model, ``frictionProportionalZone = 0``)
------------------------------------------------------------------------------------
+------------------------------------------------------------------------------------
 With the relative coordinate ``q = q1 − q0`` and its rate ``v``, the force is
 ``k·(q − offset) + d·v + f``, and the friction force ``f`` comes from a data node of three
 coordinates: the friction mode (0 sticking, else the slip force with its sign), the last
