@@ -26,10 +26,10 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 
 from exleaf.experiments import rig_data, vehicle_springs
+from exleaf.geometry.stack import load_spring
 from exleaf.io import atomic_write_text, write_csv
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
-from exleaf.geometry.stack import load_spring
 from exleaf.studykit.pages import StudyOutput, run_main, study_args, study_notes
 
 CONFIG = rig_data.Config()
@@ -116,7 +116,8 @@ def main(argv=None) -> int:
     (data_dir() / "rig").mkdir(parents=True, exist_ok=True)
     for name, df in result.tables.items():
         write_csv(df, data_dir() / "rig" / name)
-    for path, text in vehicle_springs.spring_files().items(): atomic_write_text(path, text)  # the vehicle's files
+    for path, text in vehicle_springs.spring_files().items():  # the vehicle's files
+        atomic_write_text(path, text)
     if args.only_normal:
         return 0
     atomic_write_text(out.path("metrics.json"), json.dumps(result.metrics, indent=2, default=float) + "\n")

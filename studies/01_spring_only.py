@@ -27,8 +27,8 @@ Outputs (``results/spring_only/``)
 import matplotlib.pyplot as plt
 import numpy as np
 
-from exleaf.experiments import spring_only
 from exleaf.analysis.metrics import transition_mask
+from exleaf.experiments import spring_only
 from exleaf.studykit.pages import StudyOutput, doc_markdown, legend_outside, loop_axes, run_main, study_args, study_notes
 
 CONFIG = spring_only.Config()

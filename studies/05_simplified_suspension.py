@@ -53,8 +53,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from exleaf.experiments.suspension import FREE_SIGNALS, HANGER_SIGNALS, SIGNALS, Config, run
 from exleaf.experiments.seeds import spread_table
+from exleaf.experiments.suspension import FREE_SIGNALS, HANGER_SIGNALS, SIGNALS, Config, run
 from exleaf.experiments.suspension.verdicts import LABELS, cost_verdict, pct, reversal_curve_text, verdicts
 from exleaf.io import atomic_write_text
 from exleaf.studykit.figures import seed_spread_figure
@@ -183,8 +183,8 @@ def page(m, mass, texts):
     weight = mass * 9.81
     ev_free = fr["epls_variable+friction"]
     return PAGE.read_text().format(
-        doc=doc_markdown(__doc__), sign=SIGN_NOTE, m=m, hfm=m["hanger_friction_model"], split=m["hanger_split_model"], mu=m["reference"]["hanger_friction"], mass=mass,
-        origins=", ".join(f"{k}: {v}" for k, v in m["reference"]["origin"].items()),
+        doc=doc_markdown(__doc__), sign=SIGN_NOTE, m=m, hfm=m["hanger_friction_model"], split=m["hanger_split_model"],
+        mu=m["reference"]["hanger_friction"], mass=mass, origins=", ".join(f"{k}: {v}" for k, v in m["reference"]["origin"].items()),
         sha=m["reference"]["spring_file_sha1_now"][:10], cost_verdict=cost_verdict(m), results_table="\n".join(rows), free_table="\n".join(free_rows),
         fit_rows="\n".join(f"| {LABELS[k]} | {pct(v)} |" for k, v in m["outer_fit_nrmse"].items()),
         linear=json.loads(texts["params_linear.json"]), verdict="\n".join(verdicts(m, SIGNALS)),

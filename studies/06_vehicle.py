@@ -26,11 +26,13 @@ Method
        length.  Beside them (compiled EPLS) the old input: random roads cut at 1 m, point-contact tyres.
     4. Per run: seat-point acceleration rms and a_w, a_wx, a_wy, a_v, hanger vertical force ranges and DELs (Wöhler
        exponent 5, 1 Hz), lift-off time, leaf stress (the hangers' split, with the nip: static, largest, rainflow
-       damage), real-time factor; a step-size check (5 vs 2.5 ms) on class C.  Differences: against EPLS, continuous length (no high-fidelity vehicle).
+       damage), real-time factor; a step-size check (5 vs 2.5 ms) on class C.  Differences: against EPLS, continuous
+       length (no high-fidelity vehicle).
 
 Outputs (``results/vehicle/``)
     ``ride_<road>.png``, ``spectra.png`` (hanger-force spectra, wheel hop marked), ``summary.png``,
-    ``stress_main_leaf.png``, one CSV per table, ``metrics.json``, ``README.md``; the real-time factors and wall times: ``timings.json`` (git-ignored).
+    ``stress_main_leaf.png``, one CSV per table, ``metrics.json``, ``README.md``; the real-time factors and wall
+    times: ``timings.json`` (git-ignored).
 """
 
 from pathlib import Path
