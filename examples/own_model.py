@@ -34,7 +34,7 @@ from exudyn import itemInterface as ii  # noqa: E402
 from exleaf.descriptions.suspension import chassis_attachment_forces  # noqa: E402
 from exleaf.exudyn import add_leaf_spring  # noqa: E402
 from exleaf.fit.training import Record, TrainingOptions, train_network  # noqa: E402
-from exleaf.geometry.hanger import geometry_for_spring, load_hangers  # noqa: E402
+from exleaf.geometry.hanger_files import geometry_for_spring, load_hangers  # noqa: E402
 from exleaf.geometry.stack import load_spring  # noqa: E402
 from exleaf.laws.registry import load_law  # noqa: E402
 

@@ -9,8 +9,8 @@ from exleaf.analysis.metrics import nrmse
 from exleaf.descriptions.vehicle import load_vehicle, static_ride, vehicle_laws
 from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
-from exleaf.experiments.vehicle import STAGE_CONFIG, VEHICLE_SPRINGS, Config, identify_vehicle_springs, run, stage, vehicle_data_file
-from exleaf.experiments.vehicle_springs import SAME_FIT, identification_mismatches
+from exleaf.experiments.vehicle import STAGE_CONFIG, Config, run, stage
+from exleaf.experiments.vehicle_springs import SAME_FIT, VEHICLE_SPRINGS, identification_mismatches, identify_vehicle_springs, vehicle_data_file
 from exleaf.paths import data_dir
 
 
