@@ -100,6 +100,10 @@ class FitReport:
     settled : dict
         ``{name: rule}``: parameters the record does not determine, and the stated rule that
         gave them their value (:mod:`exleaf.fit.identify`); they are not reported as undetermined.
+    covariance : dict or None
+        The parameters' covariance (:func:`exleaf.fit.covariance.covariance_block`:
+        ``parameters``, ``matrix`` in SI units squared, and the fit's ``coordinates``); None:
+        not computed (then ``to_dict`` leaves it out).
     """
 
     model: str
@@ -119,6 +123,7 @@ class FitReport:
     identified_range: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     settled: dict = field(default_factory=dict)
+    covariance: dict | None = None
 
     def undetermined(self) -> list[str]:
         """Parameters whose standard error exceeds :data:`UNDETERMINED` of their value and
@@ -140,8 +145,11 @@ class FitReport:
         return out
 
     def to_dict(self) -> dict:
-        """All fields, JSON-ready (an infinite standard error becomes ``null``)."""
+        """All fields, JSON-ready (an infinite standard error becomes ``null``; no ``covariance``
+        key when it was not computed)."""
         d = asdict(self)
+        if d["covariance"] is None:
+            del d["covariance"]
         for p in d["parameters"].values():
             if not math.isfinite(p["std_error"]):
                 p["std_error"] = None
