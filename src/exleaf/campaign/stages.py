@@ -87,6 +87,14 @@ def _drop_solver_of_core(options: dict) -> dict:
     return dict(options, solver=None) if options["engine"] == "core" else options
 
 
+def _uncertainty_options(options: dict) -> dict:
+    # a law's nominal run has no draw; a draw's law is the drawn one (EPLS, fixed loaded length)
+    return dict(options, draw=-1) if options["source"] == "law" else dict(options, law="epls")
+
+
+#: roads of the uncertainty stage (the random roads of the vehicle rung)
+_UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
+
 for _stage in (
     Stage(
         "spring-only",
@@ -120,6 +128,22 @@ for _stage in (
         "networks",
         ImportedStage("exleaf.experiments.networks:stage"),
         description="neural-network springs (seed §5) trained and validated on the rig's records",
+    ),
+    Stage(
+        "uncertainty",
+        ImportedStage("exleaf.experiments.uncertainty:stage"),
+        options={
+            "source": (("parameters", "law"), "parameters"),
+            "law": (("epls", "epls_variable", "masing", "fancher"), "epls"),
+            "draw": (None, 0),
+            "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
+            "duration": (None, 10.0),
+            "seed": (None, 2027),
+            "max_nrmse": (None, 0.05),
+        },
+        description="the truck's ride and damage for one parameter draw of both springs (from their fit "
+        "covariance) or one law's nominal parameters, on one road",
+        normalise=_uncertainty_options,
     ),
 ):
     register_stage(_stage)

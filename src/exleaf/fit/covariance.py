@@ -28,7 +28,7 @@ from scipy.optimize import least_squares
 from scipy.stats import chi2
 
 from ..errors import ExleafError
-from ..analysis.metrics import turning_indices
+from ..analysis.metrics import nrmse, turning_indices
 from .coordinates import Coordinates
 from .features import branches
 from .noise import monotone_path, noise_std
@@ -156,6 +156,8 @@ class ParameterCovariance:
     misfit : callable, optional
         ``θ -> (Σr²(θ) − Σr²(θ̂)) / s²``: how much worse than the fit a θ explains the record,
         in units of the residual variance (what :func:`draw_epls` checks).
+    record_nrmse : callable, optional
+        ``θ -> NRMSE`` of the law of θ on the record (:func:`exleaf.analysis.metrics.nrmse`).
     """
 
     coordinates: Coordinates
@@ -166,6 +168,7 @@ class ParameterCovariance:
     cov: np.ndarray
     layout: object
     misfit: object = None
+    record_nrmse: object = None
 
     @property
     def std_errors(self) -> dict:
@@ -241,8 +244,11 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     def misfit(t):
         return (problem.cost(np.append(t, delta)) - cost0) / s2
 
+    def record_nrmse(t):
+        return nrmse(problem.F, problem.residual(np.append(t, delta)) + problem.F)
+
     return ParameterCovariance(coords, theta, cov_theta, names, np.array([reported[n] for n in names]), cov,
-                               params.layout, misfit)
+                               params.layout, misfit, record_nrmse)
 
 
 def draw_theta(theta, cov_theta, n: int, seed: int, lower=None, upper=None, accept=None) -> np.ndarray:
