@@ -12,12 +12,14 @@ sources: the parameter deviations ``d_i = m_i − m₀`` and the law values ``m_
 ``var_p + var_ℓ`` (the two taken as independent); and the *total* band, the quantiles of every
 sum ``m_ℓ + d_i`` (each law carrying the parameter deviations of the drawn one: a first-order
 assumption, the deviations taken to be alike across laws).  :func:`coverage` counts a reference
-inside its band.  Pure numpy.
+inside its band; :func:`spread_table` does it per road and metric for a table of runs.  Pure
+numpy and pandas.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 #: quantiles of the band [%]
 LOW, HIGH = 5.0, 95.0
@@ -96,4 +98,61 @@ def coverage(flags) -> float:
     return float(f.mean()) if f.size else np.nan
 
 
-__all__ = ["HIGH", "LOW", "band", "coverage", "inside", "spread"]
+def spread_table(runs, drawn_law: str, reference: str, metrics) -> tuple:
+    """Bands per road and metric and the reference's coverage.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        One row per run with ``source`` (``"parameters"`` for a drawn set, ``"law"`` for a law's
+        nominal parameters), ``law``, ``road``, ``admitted`` (the law fits the records within the
+        stated NRMSE) and the metrics.
+    drawn_law : str
+        The law whose parameters were drawn (its nominal run centres the deviations).
+    reference : str
+        The law left out of the band and checked against it.
+    metrics : sequence of str
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        Per road and metric: ``nominal`` (the drawn law's nominal run), the parameter, law and
+        total bands (``*_median``, ``*_p5``, ``*_p95``; laws also min and max), the variance
+        shares, the laws in the band, the reference value and whether it lies in the total band
+        (``inside``) and in the parameter band (``inside_parameters``).  SI units.
+    coverage : dict
+        ``total`` and ``parameters``: share of roads × metrics with the reference inside;
+        ``cases``; ``reference``; ``laws``.
+    """
+    out = []
+    draws = runs[runs["source"] == "parameters"]
+    laws = runs[(runs["source"] == "law") & runs["admitted"].astype(bool)]
+    for road in dict.fromkeys(runs["road"]):
+        d = draws[draws["road"] == road]
+        lw = laws[laws["road"] == road]
+        band_laws = lw[lw["law"] != reference]
+        ref = lw[lw["law"] == reference]
+        nom = lw[lw["law"] == drawn_law]
+        for metric in metrics:
+            s = spread(d[metric], float(nom[metric].iloc[0]) if len(nom) else None, band_laws[metric])
+            r = float(ref[metric].iloc[0]) if len(ref) else np.nan
+            out.append({"road": road, "metric": metric,
+                        "nominal": float(nom[metric].iloc[0]) if len(nom) else np.nan,
+                        **{f"{k}_{q}": s[k][name] for k in ("parameters", "laws", "total")
+                           for q, name in (("median", "median"), ("p5", "low"), ("p95", "high"))},
+                        "laws_min": s["laws"]["min"], "laws_max": s["laws"]["max"],
+                        "share_parameters": s["share_parameters"], "share_laws": s["share_laws"],
+                        "n_draws": s["n_parameters"], "laws_in_band": "+".join(band_laws["law"]),
+                        "reference": reference, "reference_value": r,
+                        "inside": inside(r, s["total"]["low"], s["total"]["high"]),
+                        "inside_parameters": inside(r, s["parameters"]["low"], s["parameters"]["high"])})
+    table = pd.DataFrame(out)
+    has_ref = table["reference_value"].notna() if len(table) else pd.Series(dtype=bool)
+    cover = {"reference": reference, "cases": int(has_ref.sum()),
+             "total": coverage(table.loc[has_ref, "inside"]) if len(table) else np.nan,
+             "parameters": coverage(table.loc[has_ref, "inside_parameters"]) if len(table) else np.nan,
+             "laws": sorted(set(laws["law"]) - {reference})}
+    return table, cover
+
+
+__all__ = ["HIGH", "LOW", "band", "coverage", "inside", "spread", "spread_table"]

@@ -250,56 +250,8 @@ def run(config: Config = Config(), data=None) -> Result:
 
 
 def summary(runs: pd.DataFrame, reference: str = REFERENCE_LAW, metrics=METRICS) -> tuple[pd.DataFrame, dict]:
-    """Bands per road and metric and the reference's coverage.
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        One row per run with ``source``, ``law``, ``road``, ``admitted`` and the metrics.
-    reference : str
-        The law left out of the band and checked against it.
-    metrics : sequence of str
-
-    Returns
-    -------
-    table : pandas.DataFrame
-        Per road and metric: ``nominal`` (the drawn law's nominal run), the parameter, law and
-        total bands (``*_median``, ``*_p5``, ``*_p95``; laws also min and max), the variance
-        shares, the laws in the band, the reference value and whether it lies in the total band
-        (``inside``) and in the parameter band (``inside_parameters``).  SI units.
-    coverage : dict
-        ``total`` and ``parameters``: share of roads × metrics with the reference inside;
-        ``cases``; ``reference``; ``laws``.
-    """
-    out = []
-    draws = runs[runs["source"] == "parameters"]
-    laws = runs[(runs["source"] == "law") & runs["admitted"].astype(bool)]
-    for road in dict.fromkeys(runs["road"]):
-        d = draws[draws["road"] == road]
-        lw = laws[laws["road"] == road]
-        band_laws = lw[lw["law"] != reference]
-        ref = lw[lw["law"] == reference]
-        nom = lw[lw["law"] == DRAWN_LAW]
-        for metric in metrics:
-            s = spread_.spread(d[metric], float(nom[metric].iloc[0]) if len(nom) else None, band_laws[metric])
-            r = float(ref[metric].iloc[0]) if len(ref) else np.nan
-            out.append({"road": road, "metric": metric,
-                        "nominal": float(nom[metric].iloc[0]) if len(nom) else np.nan,
-                        **{f"{k}_{q}": s[k][name] for k in ("parameters", "laws", "total")
-                           for q, name in (("median", "median"), ("p5", "low"), ("p95", "high"))},
-                        "laws_min": s["laws"]["min"], "laws_max": s["laws"]["max"],
-                        "share_parameters": s["share_parameters"], "share_laws": s["share_laws"],
-                        "n_draws": s["n_parameters"], "laws_in_band": "+".join(band_laws["law"]),
-                        "reference": reference, "reference_value": r,
-                        "inside": spread_.inside(r, s["total"]["low"], s["total"]["high"]),
-                        "inside_parameters": spread_.inside(r, s["parameters"]["low"], s["parameters"]["high"])})
-    table = pd.DataFrame(out)
-    has_ref = table["reference_value"].notna() if len(table) else pd.Series(dtype=bool)
-    cover = {"reference": reference, "cases": int(has_ref.sum()),
-             "total": spread_.coverage(table.loc[has_ref, "inside"]) if len(table) else np.nan,
-             "parameters": spread_.coverage(table.loc[has_ref, "inside_parameters"]) if len(table) else np.nan,
-             "laws": sorted(set(laws["law"]) - {reference})}
-    return table, cover
+    """:func:`exleaf.analysis.spread.spread_table` of the runs, the drawn law :data:`DRAWN_LAW`."""
+    return spread_.spread_table(runs, DRAWN_LAW, reference, metrics)
 
 
 def stage(spec: dict) -> dict:

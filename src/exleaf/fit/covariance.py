@@ -27,8 +27,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.stats import chi2
 
-from ..errors import ExleafError
 from ..analysis.metrics import nrmse, turning_indices
+from ..errors import ExleafError
 from .coordinates import Coordinates
 from .features import branches
 from .noise import monotone_path, noise_std
@@ -204,7 +204,7 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
         Curved envelopes or a variable loaded length (not covered), a record without a loop,
         or parameters the record does not determine.
     """
-    from .identify import _Problem   # the identification's own residual
+    from .identify import _Problem  # the identification's own residual
 
     if params.envelope is not None or params.continuous_length is not None:
         raise ExleafError("epls_covariance covers straight envelopes at a fixed loaded length")
@@ -297,7 +297,8 @@ def draw_theta(theta, cov_theta, n: int, seed: int, lower=None, upper=None, acce
     return out
 
 
-def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", level: float | None = RECORD_LEVEL) -> list:
+def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "",
+              level: float | None = RECORD_LEVEL) -> list:
     """``n`` EPLS parameter sets drawn from ``cov``, reproducible by ``seed``.
 
     The draws are :func:`draw_theta` in the fit's coordinates (so every set is valid).  With
@@ -333,5 +334,5 @@ def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", lev
     return [c.params(t, cov.layout, source) for t in thetas]
 
 
-__all__ = ["MAX_REDRAWS", "RECORD_LEVEL", "ParameterCovariance", "RANK_TOLERANCE", "covariance_block", "covariance_from_jacobian",
-           "delta_method", "draw_epls", "draw_theta", "epls_covariance"]
+__all__ = ["MAX_REDRAWS", "RECORD_LEVEL", "ParameterCovariance", "RANK_TOLERANCE", "covariance_block",
+           "covariance_from_jacobian", "delta_method", "draw_epls", "draw_theta", "epls_covariance"]
