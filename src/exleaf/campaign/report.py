@@ -259,7 +259,7 @@ def _save(fig, folder: Path, name: str) -> bytes:
 def _by_model(ev: pd.DataFrame) -> pd.DataFrame:
     keys = [k for k in ("stage", "engine", "solver", "model") if k in ev.columns]
     g = ev.groupby(keys, dropna=False)
-    out = g[list(METRICS)].mean()
+    out = g[[m for m in METRICS if m in ev.columns]].mean()
     out.columns = [f"mean {c}" for c in out.columns]
     out["runs"] = g.size()
     out["mean cost [ms]"] = 1e3 * g["cost_s"].mean()
@@ -295,7 +295,7 @@ def write_report(folder) -> list[Path]:
     sessions = store.sessions()
 
     figures = []
-    if not ev.empty and ev["nrmse"].notna().any():
+    if not ev.empty and "nrmse" in ev.columns and ev["nrmse"].notna().any():
         figures.append(("accuracy.png", "Accuracy per model and signal", _fig_accuracy(ev)))
         if ev["cost_s"].notna().any():
             figures.append(("cost.png", "Accuracy against cost", _fig_cost(ev)))
@@ -309,6 +309,10 @@ def write_report(folder) -> list[Path]:
     tp = _fig_throughput(throughput)
     if tp is not None:
         figures.append(("throughput.png", "Throughput against workers", tp))
+    from .uncertainty_report import uncertainty_outputs
+
+    extra_files, extra_figures = uncertainty_outputs(folder, table)
+    figures += extra_figures
     images = [(name, title, _save(fig, figures_dir, name)) for name, title, fig in figures]
 
     counts = table["status"].value_counts().to_dict()
@@ -422,7 +426,7 @@ def write_report(folder) -> list[Path]:
         f"</title><style>{_CSS}</style></head><body>{''.join(parts)}<script>{_SORT_JS}</script></body></html>"
     )
     atomic_write_text(folder / "report.html", page)
-    return [folder / "report.html", folder / "summary.md"] + [figures_dir / n for n, _, _ in images]
+    return [folder / "report.html", folder / "summary.md"] + [figures_dir / n for n, _, _ in images] + extra_files
 
 
 #: Browsers tried, in order, for :func:`screenshot_report`.

@@ -1,0 +1,145 @@
+"""The campaign report's part for the ``uncertainty`` stage: bands per road, shares, coverage, a figure.
+
+From the runs of the stage (one row per parameter draw or law, per road) it writes
+
+* ``uncertainty.csv``: per road and metric the parameter, law and total bands (median, 5 and
+  95 %), the variance shares of the two sources and the reference law's value with whether it
+  lies in the band (:func:`exleaf.analysis.spread.spread_table`; SI units);
+* ``uncertainty_coverage.json``: the share of roads × metrics with the reference inside the
+  band, for the total band and for the parameter band alone;
+* the figure ``figures/uncertainty.png`` (one panel per metric, in % of the drawn law's nominal
+  run; per road the parameter band and the laws side by side, the total band behind them, the
+  reference as a cross, the parameters' variance share above), which
+  :func:`exleaf.campaign.report.write_report` puts in the HTML report.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from ..analysis.spread import spread_table
+from ..io import atomic_write_text, frame_to_csv_text
+
+STAGE = "uncertainty"
+#: the law left out of the band and checked against it (EPLS with a continuous loaded length)
+REFERENCE = "epls_variable"
+#: target share of roads × metrics with the reference inside the 5–95 % band
+TARGET = 0.85
+
+
+def metric_scale(name: str) -> tuple[float, str]:
+    """``(factor, unit)`` that turns a metric of the stage into the figure's unit."""
+    if name.startswith("a_"):
+        return 1.0, "m/s²"
+    if name.startswith("del_"):
+        return 1e-3, "kN"
+    if name.startswith("stress"):
+        return 1e-6, "MPa"
+    if name.startswith("damage"):
+        return 1e9, "1e-9"
+    return 1.0, ""
+
+
+def stage_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The stage's finished runs of a campaign table (empty when there are none)."""
+    if "stage" not in table.columns:
+        return table.iloc[0:0]
+    ok = table[(table["stage"] == STAGE) & (table["status"] == "ok")].copy()
+    if not ok.empty:
+        ok["admitted"] = ok["admitted"].astype(str).str.lower().isin(("true", "1", "1.0"))
+    return ok
+
+
+def metrics_of(runs: pd.DataFrame) -> list[str]:
+    """The stage's metrics present in ``runs``, in the stage's order."""
+    head = [m for m in ("a_w", "a_v") if m in runs.columns]
+    dels = [c for c in runs.columns if c.startswith("del_") and c.count("_") == 3]
+    tail = [c for c in ("stress_max_front", "stress_max_rear", "damage_front", "damage_rear") if c in runs.columns]
+    return head + dels + tail
+
+
+def figure(summary: pd.DataFrame, runs: pd.DataFrame, reference: str = REFERENCE):
+    """One panel per metric, each value in % of the drawn law's nominal run on its road: per road
+    the parameter band (blue: median and 5–95 %), the laws' values (orange dots over their
+    range), the total band (grey) and the reference (black cross); above each road the
+    parameters' share of the variance.  The nominal values are in the panel titles."""
+    metrics = list(dict.fromkeys(summary["metric"]))
+    roads = list(dict.fromkeys(summary["road"]))
+    cols = 4
+    rows = math.ceil(len(metrics) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.0 * cols, 2.8 * rows), squeeze=False)
+    x = np.arange(len(roads))
+    laws = runs[(runs["source"] == "law") & runs["admitted"] & (runs["law"] != reference)]
+    for ax, metric in zip(axes.flat, metrics):
+        f, unit = metric_scale(metric)
+        s = summary[summary["metric"] == metric].set_index("road").loc[roads]
+        nom = s["nominal"].to_numpy(dtype=float)
+
+        def pct(v, nom=nom):
+            return 100.0 * (np.asarray(v, dtype=float) / nom - 1.0)
+
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        lo, hi = pct(s["total_p5"]), pct(s["total_p95"])
+        ax.bar(x, hi - lo, bottom=lo, width=0.7, color="0.88", label="total 5–95 %")
+        med = pct(s["parameters_median"])
+        ax.errorbar(x - 0.15, med, yerr=[med - pct(s["parameters_p5"]), pct(s["parameters_p95"]) - med],
+                    fmt="o", color="tab:blue", capsize=3, ms=4, label="parameters 5–95 %")
+        ax.vlines(x + 0.15, pct(s["laws_min"]), pct(s["laws_max"]), color="tab:orange", lw=2)
+        for i, road in enumerate(roads):
+            v = laws.loc[laws["road"] == road, metric].to_numpy(dtype=float)
+            ax.plot(np.full(v.size, i + 0.15), 100.0 * (v / nom[i] - 1.0), "o", color="tab:orange", ms=3,
+                    label="laws" if i == 0 else None)
+        ax.plot(x, pct(s["reference_value"]), "x", color="k", ms=7, mew=2, label=f"reference ({reference})")
+        top = np.nanmax(np.concatenate([hi, pct(s["reference_value"]), pct(s["laws_max"])]))
+        for i, share in enumerate(s["share_parameters"].to_numpy(dtype=float)):
+            ax.text(i, top, f"p {100 * share:.0f} %" if np.isfinite(share) else "", ha="center", va="bottom",
+                    fontsize=7, color="tab:blue")
+        nominal = ", ".join(f"{f * v:.3g}" for v in nom)
+        ax.set_title(f"{metric}: nominal {nominal} {unit}", fontsize=8)
+        ax.set_ylabel("vs nominal [%]", fontsize=7)
+        ax.set_xticks(x)
+        ax.set_xticklabels([r.replace(" m/s", "") for r in roads], fontsize=7)
+        ax.tick_params(axis="y", labelsize=7)
+        ax.margins(y=0.18)
+    for ax in list(axes.flat)[len(metrics):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig
+
+
+def uncertainty_outputs(folder, table: pd.DataFrame, reference: str = REFERENCE) -> tuple[list, list]:
+    """Write ``uncertainty.csv`` and ``uncertainty_coverage.json`` into ``folder``.
+
+    Returns
+    -------
+    files : list of Path
+    figures : list of ``(name, title, figure)``
+        For the report to save and show (empty without runs of the stage).
+    """
+    runs = stage_runs(table)
+    if runs.empty:
+        return [], []
+    folder = Path(folder)
+    drawn = runs.loc[runs["source"] == "parameters", "law"]
+    summary, cover = spread_table(runs, drawn.iloc[0] if len(drawn) else "epls", reference, metrics_of(runs))
+    cover = dict(cover, target=TARGET, met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
+                 draws=int(runs["source"].eq("parameters").sum() // max(runs["road"].nunique(), 1)),
+                 roads=list(dict.fromkeys(runs["road"])))
+    atomic_write_text(folder / "uncertainty.csv", frame_to_csv_text(summary))
+    atomic_write_text(folder / "uncertainty_coverage.json", json.dumps(cover, indent=2, default=float) + "\n")
+    title = (f"Uncertainty: parameter draws and laws per road; reference {reference} inside the total band on "
+             f"{100 * cover['total']:.0f} % of {cover['cases']} roads × metrics (target {100 * TARGET:.0f} %)")
+    return [folder / "uncertainty.csv", folder / "uncertainty_coverage.json"], \
+        [("uncertainty.png", title, figure(summary, runs, reference))]
+
+
+__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs",
+           "uncertainty_outputs"]
