@@ -39,6 +39,7 @@ import numpy as np
 from ..analysis.metrics import energy_error, nrmse, turning_indices
 from ..errors import ExleafError
 from ..laws.fancher import APPROACHES, Fancher, FancherParams, Table, _simulate, kernel_arrays
+from .covariance import covariance_block, covariance_from_jacobian, delta_method
 from .noise import bounded_by_residual, monotone_path, noise_std
 from .report import FitReport, standard_errors
 
@@ -329,18 +330,24 @@ class _Problem:
         return z, cost
 
 
-def _standard_errors(problem, z) -> dict:
+def _standard_errors(problem, z) -> tuple[dict, dict]:
     """:func:`exleaf.fit.report.standard_errors` of the fit, through the ``p × p`` factor ``R`` of
     the Jacobian (``RᵀR = JᵀJ``, by ``einsum`` and an eigendecomposition; the SVD of the thin
     Jacobian is what a threaded BLAS makes slow) and the residual scaled so that the
-    estimator's ``Σr²/(n − p)`` stays that of the whole residual."""
+    estimator's ``Σr²/(n − p)`` stays that of the whole residual; and the covariance block of the
+    reported parameters and of θ (:func:`exleaf.fit.covariance.covariance_block`, the fitted
+    force at the first turning point marginalised out)."""
     r = problem.residual(z)
     J = problem.jacobian(z, r)
     n, p = J.shape
     w, V = np.linalg.eigh(np.einsum("ij,ik->jk", J, J))
     R = np.sqrt(np.clip(w, 0.0, None))[:, None] * V.T
     scaled = r * math.sqrt(1.0 / max(n - p, 1))
-    return standard_errors(problem.reported, z, R, scaled)
+    cov_z = covariance_from_jacobian(R, scaled)
+    names, cov = delta_method(problem.reported, z, cov_z)
+    theta_names = [f"theta[{i}]" for i in range(p - 1)]
+    block = covariance_block(names, cov, theta_names, z[:-1], cov_z[:-1, :-1])
+    return standard_errors(problem.reported, z, R, scaled), block
 
 
 def identify_fancher(
@@ -423,7 +430,7 @@ def identify_fancher(
 
     F_fit = problem.simulate(params, z[-1], x=xs, F0=Fs[0])
     residual = F_fit - Fs
-    errors = _standard_errors(problem, z)
+    errors, covariance = _standard_errors(problem, z)
     parameters = {name: {"value": value, "std_error": errors[name]} for name, value in coords.reported(theta).items()}
     slopes = np.concatenate([params.loading.arrays()[2], params.unloading.arrays()[2]])
     report = FitReport(
@@ -443,5 +450,6 @@ def identify_fancher(
         refined=refined,
         notes=notes,
         identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
+        covariance=covariance,
     )
     return params, report
