@@ -19,12 +19,13 @@ from scipy.optimize import least_squares
 
 from ..analysis.metrics import nrmse
 from ..errors import ExleafError
+from .covariance import covariance_block, covariance_from_jacobian
 from ..laws.epls import EPLS
 from ..laws.masing import DEPTH, Masing, MasingParams
 from ..params import EPLSParams
 
 
-def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = DEPTH):
+def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = DEPTH, covariance: bool = False):
     """Fit the reversal curve of a Masing law in the band of ``band`` to force records.
 
     Parameters
@@ -38,12 +39,20 @@ def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = 
         Text for the parameters' ``source``.
     depth : int
         Turning-point stack depth of the law.
+    covariance : bool
+        Also return the reversal parameters' covariance.
 
     Returns
     -------
     params : MasingParams
     fit_nrmse : list of float
         The fitted law's force NRMSE on each record.
+    covariance : dict
+        With ``covariance``: :func:`exleaf.fit.covariance.covariance_block` of ``reversal_force``,
+        ``reversal_length``, ``slow_force``, ``slow_length`` [N, m] and ``reversal_stiffness``
+        [N/m], from the least-squares Jacobian of the records' residuals (each record's force in
+        its own range); ``parameters_at_bound`` lists those that ended on a bound of the fit
+        (their linearised covariance is not a fair measure).
     """
     data = [(np.asarray(x, dtype=float), np.asarray(F, dtype=float)) for x, F in records]
     if not data or any(x.ndim != 1 or x.shape != F.shape or x.size < 3 for x, F in data):
@@ -92,4 +101,12 @@ def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = 
     best = least_squares(residual, best.x, bounds=(lower, upper), x_scale=x_scale, ftol=1e-12, xtol=1e-12, gtol=1e-12)
     params = params_of(best.x, source)
     fitted = Masing(params)
-    return params, [nrmse(F, fitted.simulate(x)) for x, F in data]
+    fit = [nrmse(F, fitted.simulate(x)) for x, F in data]
+    if not covariance:
+        return params, fit
+    names = ["reversal_force", "reversal_length", "slow_force", "slow_length", "reversal_stiffness"]
+    cov = covariance_from_jacobian(best.jac, best.fun) * np.outer(scale, scale)
+    block = covariance_block(names, cov)
+    block["parameters_at_bound"] = [n for n, z, lo, hi in zip(names, best.x, lower, upper)
+                                    if z - lo < 1e-6 * (hi - lo) or hi - z < 1e-6 * (hi - lo)]
+    return params, fit, block
