@@ -75,8 +75,8 @@ def test_epls_draws_are_valid_springs_that_explain_the_record_and_match_the_repo
     assert draws[0] == draw_epls(cov, 20, seed=11)[0]
     for p in draws:
         assert p.k > p.k_L > p.k_UL > 0
-        if p.model == "elastic-nonlinear":
-            assert 0 < p.yield_fraction < 1
+        if p.model == "elastic-nonlinear":       # the multileaf's: settled at 1 (no elastic branch), held
+            assert 0 < p.yield_fraction < 1 or p.yield_fraction == params.yield_fraction == 1.0
         th = cov.coordinates.theta({"k": p.k, "k_L": p.k_L, "k_UL": p.k_UL,
                                     **({"yield_fraction": p.yield_fraction} if p.model == "elastic-nonlinear" else {})})
         assert cov.record_nrmse(th) < 2 * cov.record_nrmse(cov.theta)

@@ -186,6 +186,10 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     The residual is the identification's (:func:`exleaf.fit.identify.identify`: the law run
     from the record's first turning point, whose measured force is a fitted nuisance), at
     ``params`` rather than refitted, so a parameter file gets the covariance of its own values.
+    A yield fraction the identification settled at 1 (no elastic branch, the report's
+    ``settled``) is held there: it has no variance and every draw keeps it.  The weak prior an
+    identification may add for an undetermined coordinate is not part of the residual: the
+    covariance is the record's alone.
 
     Parameters
     ----------
@@ -204,7 +208,7 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
         Curved envelopes or a variable loaded length (not covered), a record without a loop,
         or parameters the record does not determine.
     """
-    from .identify import _Problem  # the identification's own residual
+    from .identify import SETTLED_YIELD, _Problem  # the identification's own residual
 
     if params.envelope is not None or params.continuous_length is not None:
         raise ExleafError("epls_covariance covers straight envelopes at a fixed loaded length")
@@ -220,7 +224,10 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     found = branches(path, tps)
     i0, d_before = int(found[1].start), found[0].direction
     transition = params.transition if params.model == "elastic-nonlinear" else "linear"
-    coords = Coordinates(params.model, "line", transition, span=span)
+    # a yield fraction the identification settled at its limit (1: no elastic branch) is held
+    settled = params.model == "elastic-nonlinear" and params.yield_fraction >= SETTLED_YIELD
+    coords = Coordinates(params.model, "line", transition, span=span,
+                         fixed_yield=params.yield_fraction if settled else None)
     values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
     if params.model == "elastic-nonlinear":
         values["yield_fraction"] = params.yield_fraction
