@@ -14,6 +14,9 @@ import json
 import math
 from dataclasses import replace
 
+import numpy as np
+
+from ..fit.covariance import epls_covariance
 from ..fit.identify import identify
 from ..fit.reversal import identify_reversal
 from ..geometry.hanger_split import fit_vertical_share
@@ -75,15 +78,16 @@ def masing_file(spring: str, band, outer, data=None) -> str:
         where = record_path(name, data)
         names.append(f"data/rig/{where.name}" if data is None else str(where))
         records.append((df["displacement"].to_numpy(), df["force"].to_numpy()))
-    params, fit = identify_reversal(
+    params, fit, covariance = identify_reversal(
         band,
         records,
         source=f"identified by {IDENTIFIED_BY}: band the "
         f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
         f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)",
+        covariance=True,
     )
     d = json.loads(params.to_json())
-    d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit]}
+    d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit], "covariance": covariance}
     return json.dumps(d, indent=2) + "\n"
 
 
@@ -122,6 +126,8 @@ def identify_vehicle_springs(data=None) -> dict:
         fixed, report = identify(
             t, x, F, model, layout=TABLE_3_4["normal"], source=f"identified by {IDENTIFIED_BY} ({model}, fixed loaded length) {what}"
         )
+        if report.covariance is None:
+            report.covariance = epls_covariance(t, x, F, fixed).block()
         texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": report.to_dict()})
         xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
         variable, report = identify(
@@ -132,6 +138,8 @@ def identify_vehicle_springs(data=None) -> dict:
             layout=TABLE_3_4["normal"],
             source=f"identified by {IDENTIFIED_BY} ({model}, continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
         )
+        if report.covariance is None:
+            report.covariance = epls_covariance(t, xi, F, variable).block()
         variable = replace(variable, continuous_length=continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params"))
         texts[f"{spring}_epls_variable"] = params_to_json(variable, {"fit": report.to_dict()})
         texts[f"{spring}_masing"] = masing_file(spring, fixed, df, data)
@@ -169,12 +177,27 @@ SAME_FIT = 1e-6
 SAME_STD_ERROR = 1e-3
 
 
+def _covariance_mismatches(shipped, fresh, where: str) -> list[str]:
+    try:
+        a = np.array(shipped, dtype=float)
+        b = np.array(fresh, dtype=float)
+    except (TypeError, ValueError):
+        return [where]
+    if a.shape != b.shape or a.ndim != 2 or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return [where]
+    scale = np.sqrt(np.abs(np.outer(np.diag(b), np.diag(b))))
+    bad = np.abs(np.nan_to_num(a) - np.nan_to_num(b)) > SAME_STD_ERROR * scale + 1e-300
+    return [f"{where}[{i}][{j}]" for i, j in zip(*np.nonzero(bad))]
+
+
 def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
     """Where the parameter file ``shipped`` differs from the fresh identification ``fresh``.
 
     Both are parsed JSON.  Text, flags and structure must be equal; a number must agree within
     :data:`SAME_FIT` relative (:data:`SAME_STD_ERROR` for a ``std_error``), with an absolute
-    floor of 1e-12 in its unit.
+    floor of 1e-12 in its unit; a covariance matrix (``...covariance.matrix``, and its
+    coordinates' ``matrix``) entry by entry within :data:`SAME_STD_ERROR` of
+    ``sqrt(C_ii C_jj)`` (a near-zero correlation has no relative precision).
 
     Returns
     -------
@@ -189,6 +212,8 @@ def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
     if number(shipped) and number(fresh):
         rel = SAME_STD_ERROR if where.endswith("std_error") else SAME_FIT
         return [] if math.isclose(shipped, fresh, rel_tol=rel, abs_tol=1e-12) else [where]
+    if where.endswith("matrix") and "covariance" in where and isinstance(shipped, list) and isinstance(fresh, list):
+        return _covariance_mismatches(shipped, fresh, where)
     if isinstance(shipped, dict) and isinstance(fresh, dict):
         if set(shipped) != set(fresh):
             return [where or "(keys)"]
