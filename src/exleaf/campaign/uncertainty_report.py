@@ -6,7 +6,8 @@ From the runs of the stage (one row per parameter draw or law, per road) it writ
   95 %), the variance shares of the two sources and the reference law's value with whether it
   lies in the band (:func:`exleaf.analysis.spread.spread_table`; SI units);
 * ``uncertainty_coverage.json``: the share of roads × metrics with the reference inside the
-  band, for the total band and for the parameter band alone;
+  band, for the total band and for the parameter band alone; and the same with each other law
+  that fits the records as the reference in turn (``by_reference``);
 * the figure ``figures/uncertainty.png`` (one panel per metric, in % of the drawn law's nominal
   run; per road the parameter band and the laws side by side, the total band behind them, the
   reference as a cross, the parameters' variance share above), which
@@ -133,6 +134,13 @@ def uncertainty_outputs(folder, table: pd.DataFrame, reference: str = REFERENCE)
     cover = dict(cover, target=TARGET, met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
                  draws=int(runs["source"].eq("parameters").sum() // max(runs["road"].nunique(), 1)),
                  roads=list(dict.fromkeys(runs["road"])))
+    # every other admitted law as the reference in turn (left out of the band each time)
+    others = sorted(set(runs.loc[(runs["source"] == "law") & runs["admitted"], "law"]) - set(drawn))
+    cover["by_reference"] = {}
+    for law in others:
+        _, c = spread_table(runs, drawn.iloc[0] if len(drawn) else "epls", law, metrics_of(runs))
+        cover["by_reference"][law] = {"total": c["total"], "parameters": c["parameters"], "cases": c["cases"],
+                                      "laws": c["laws"]}
     atomic_write_text(folder / "uncertainty.csv", frame_to_csv_text(summary))
     atomic_write_text(folder / "uncertainty_coverage.json", json.dumps(cover, indent=2, default=float) + "\n")
     title = (f"Uncertainty: parameter draws and laws per road; reference {reference} inside the total band on "
