@@ -36,8 +36,7 @@ models = ["{params}/{{spring}}_epls.json"]
 
 def campaign_file(tmp_path, name="tiny"):
     path = tmp_path / f"{name}.toml"
-    path.write_text(f'[campaign]\nname = "{name}"\nrecords = "{data_dir() / "rig"}"\ntrace_points = 0\n'
-                    + RUNS.format(params=data_dir() / "params"))
+    path.write_text(f'[campaign]\nname = "{name}"\nrecords = "{data_dir() / "rig"}"\ntrace_points = 0\n' + RUNS.format(params=data_dir() / "params"))
     return path
 
 
@@ -51,7 +50,7 @@ def test_the_stage_on_a_tiny_case_writes_bands_shares_and_coverage(tmp_path):
     assert out["runs"] == 6 and out["failed"] == 0
     table = deterministic(tmp_path / "local")
     draws = table[table["source"] == "parameters"]
-    assert draws["law"].eq("epls").all() and draws["a_w"].nunique() == 3     # three different springs
+    assert draws["law"].eq("epls").all() and draws["a_w"].nunique() == 3  # three different springs
     laws = table[table["source"] == "law"].set_index("law")
     assert laws["draw"].eq(-1).all() and laws["admitted"].all() and (laws["nrmse"] < 0.05).all()
     summary = pd.read_csv(tmp_path / "local" / "uncertainty.csv")
@@ -73,10 +72,8 @@ def test_a_dask_cluster_with_two_workers_gives_the_local_table(tmp_path):
     distributed = pytest.importorskip("distributed")
     path = campaign_file(tmp_path)
     run_campaign(path, tmp_path / "local", workers=2, progress=False)
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
         dask = run_campaign(path, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
     assert dask["session"]["executor"].startswith("dask") and dask["failed"] == 0
     pd.testing.assert_frame_equal(deterministic(tmp_path / "local"), deterministic(tmp_path / "dask"))
-    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "local" / "uncertainty.csv"),
-                                  pd.read_csv(tmp_path / "dask" / "uncertainty.csv"))
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "local" / "uncertainty.csv"), pd.read_csv(tmp_path / "dask" / "uncertainty.csv"))

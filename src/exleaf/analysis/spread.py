@@ -81,10 +81,17 @@ def spread(parameter_values, nominal: float | None, law_values, low: float = LOW
     s = vp + vl
     laws = band(lv, low, high)
     laws.update(min=float(lv.min()) if lv.size else np.nan, max=float(lv.max()) if lv.size else np.nan)
-    return {"parameters": band(p, low, high), "laws": laws, "total": band(total, low, high),
-            "var_parameters": vp, "var_laws": vl,
-            "share_parameters": vp / s if s > 0 else np.nan, "share_laws": vl / s if s > 0 else np.nan,
-            "n_parameters": int(p.size), "n_laws": int(lv.size)}
+    return {
+        "parameters": band(p, low, high),
+        "laws": laws,
+        "total": band(total, low, high),
+        "var_parameters": vp,
+        "var_laws": vl,
+        "share_parameters": vp / s if s > 0 else np.nan,
+        "share_laws": vl / s if s > 0 else np.nan,
+        "n_parameters": int(p.size),
+        "n_laws": int(lv.size),
+    }
 
 
 def inside(value: float, lo: float, hi: float) -> bool:
@@ -136,22 +143,37 @@ def spread_table(runs, drawn_law: str, reference: str, metrics) -> tuple:
         for metric in metrics:
             s = spread(d[metric], float(nom[metric].iloc[0]) if len(nom) else None, band_laws[metric])
             r = float(ref[metric].iloc[0]) if len(ref) else np.nan
-            out.append({"road": road, "metric": metric,
-                        "nominal": float(nom[metric].iloc[0]) if len(nom) else np.nan,
-                        **{f"{k}_{q}": s[k][name] for k in ("parameters", "laws", "total")
-                           for q, name in (("median", "median"), ("p5", "low"), ("p95", "high"))},
-                        "laws_min": s["laws"]["min"], "laws_max": s["laws"]["max"],
-                        "share_parameters": s["share_parameters"], "share_laws": s["share_laws"],
-                        "n_draws": s["n_parameters"], "laws_in_band": "+".join(band_laws["law"]),
-                        "reference": reference, "reference_value": r,
-                        "inside": inside(r, s["total"]["low"], s["total"]["high"]),
-                        "inside_parameters": inside(r, s["parameters"]["low"], s["parameters"]["high"])})
+            out.append(
+                {
+                    "road": road,
+                    "metric": metric,
+                    "nominal": float(nom[metric].iloc[0]) if len(nom) else np.nan,
+                    **{
+                        f"{k}_{q}": s[k][name]
+                        for k in ("parameters", "laws", "total")
+                        for q, name in (("median", "median"), ("p5", "low"), ("p95", "high"))
+                    },
+                    "laws_min": s["laws"]["min"],
+                    "laws_max": s["laws"]["max"],
+                    "share_parameters": s["share_parameters"],
+                    "share_laws": s["share_laws"],
+                    "n_draws": s["n_parameters"],
+                    "laws_in_band": "+".join(band_laws["law"]),
+                    "reference": reference,
+                    "reference_value": r,
+                    "inside": inside(r, s["total"]["low"], s["total"]["high"]),
+                    "inside_parameters": inside(r, s["parameters"]["low"], s["parameters"]["high"]),
+                }
+            )
     table = pd.DataFrame(out)
     has_ref = table["reference_value"].notna() if len(table) else pd.Series(dtype=bool)
-    cover = {"reference": reference, "cases": int(has_ref.sum()),
-             "total": coverage(table.loc[has_ref, "inside"]) if len(table) else np.nan,
-             "parameters": coverage(table.loc[has_ref, "inside_parameters"]) if len(table) else np.nan,
-             "laws": sorted(set(laws["law"]) - {reference})}
+    cover = {
+        "reference": reference,
+        "cases": int(has_ref.sum()),
+        "total": coverage(table.loc[has_ref, "inside"]) if len(table) else np.nan,
+        "parameters": coverage(table.loc[has_ref, "inside_parameters"]) if len(table) else np.nan,
+        "laws": sorted(set(laws["law"]) - {reference}),
+    }
     return table, cover
 
 

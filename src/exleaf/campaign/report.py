@@ -393,11 +393,16 @@ def write_report(folder) -> list[Path]:
         md += [f"... and {len(fails) - 50} more (see runs.csv).", ""]
     if extra_files:
         cover = store.read_json("uncertainty_coverage.json") or {}
-        md += ["## Uncertainty", "", f"Bands per road and metric: `uncertainty.csv`; the reference "
-               f"{cover.get('reference')} (left out of the band) inside the total 5–95 % band on "
-               f"{100 * cover.get('total', float('nan')):.0f} % of {cover.get('cases')} roads × metrics "
-               f"(target {100 * cover.get('target', float('nan')):.0f} %), inside the parameter band alone on "
-               f"{100 * cover.get('parameters', float('nan')):.0f} %: `uncertainty_coverage.json`.", ""]
+        md += [
+            "## Uncertainty",
+            "",
+            f"Bands per road and metric: `uncertainty.csv`; the reference "
+            f"{cover.get('reference')} (left out of the band) inside the total 5–95 % band on "
+            f"{100 * cover.get('total', float('nan')):.0f} % of {cover.get('cases')} roads × metrics "
+            f"(target {100 * cover.get('target', float('nan')):.0f} %), inside the parameter band alone on "
+            f"{100 * cover.get('parameters', float('nan')):.0f} %: `uncertainty_coverage.json`.",
+            "",
+        ]
     md += ["Figures: " + ", ".join(f"`figures/{n}`" for n, _, _ in images), ""] if images else []
     atomic_write_text(folder / "summary.md", "\n".join(md))
 

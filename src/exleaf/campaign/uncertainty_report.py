@@ -89,18 +89,24 @@ def figure(summary: pd.DataFrame, runs: pd.DataFrame, reference: str = REFERENCE
         lo, hi = pct(s["total_p5"]), pct(s["total_p95"])
         ax.bar(x, hi - lo, bottom=lo, width=0.7, color="0.88", label="total 5–95 %")
         med = pct(s["parameters_median"])
-        ax.errorbar(x - 0.15, med, yerr=[med - pct(s["parameters_p5"]), pct(s["parameters_p95"]) - med],
-                    fmt="o", color="tab:blue", capsize=3, ms=4, label="parameters 5–95 %")
+        ax.errorbar(
+            x - 0.15,
+            med,
+            yerr=[med - pct(s["parameters_p5"]), pct(s["parameters_p95"]) - med],
+            fmt="o",
+            color="tab:blue",
+            capsize=3,
+            ms=4,
+            label="parameters 5–95 %",
+        )
         ax.vlines(x + 0.15, pct(s["laws_min"]), pct(s["laws_max"]), color="tab:orange", lw=2)
         for i, road in enumerate(roads):
             v = laws.loc[laws["road"] == road, metric].to_numpy(dtype=float)
-            ax.plot(np.full(v.size, i + 0.15), 100.0 * (v / nom[i] - 1.0), "o", color="tab:orange", ms=3,
-                    label="laws" if i == 0 else None)
+            ax.plot(np.full(v.size, i + 0.15), 100.0 * (v / nom[i] - 1.0), "o", color="tab:orange", ms=3, label="laws" if i == 0 else None)
         ax.plot(x, pct(s["reference_value"]), "x", color="k", ms=7, mew=2, label=f"reference ({reference})")
         top = np.nanmax(np.concatenate([hi, pct(s["reference_value"]), pct(s["laws_max"])]))
         for i, share in enumerate(s["share_parameters"].to_numpy(dtype=float)):
-            ax.text(i, top, f"p {100 * share:.0f} %" if np.isfinite(share) else "", ha="center", va="bottom",
-                    fontsize=7, color="tab:blue")
+            ax.text(i, top, f"p {100 * share:.0f} %" if np.isfinite(share) else "", ha="center", va="bottom", fontsize=7, color="tab:blue")
         nominal = ", ".join(f"{f * v:.3g}" for v in nom)
         ax.set_title(f"{metric}: nominal {nominal} {unit}", fontsize=8)
         ax.set_ylabel("vs nominal [%]", fontsize=7)
@@ -108,7 +114,7 @@ def figure(summary: pd.DataFrame, runs: pd.DataFrame, reference: str = REFERENCE
         ax.set_xticklabels([r.replace(" m/s", "") for r in roads], fontsize=7)
         ax.tick_params(axis="y", labelsize=7)
         ax.margins(y=0.18)
-    for ax in list(axes.flat)[len(metrics):]:
+    for ax in list(axes.flat)[len(metrics) :]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
@@ -131,23 +137,26 @@ def uncertainty_outputs(folder, table: pd.DataFrame, reference: str = REFERENCE)
     folder = Path(folder)
     drawn = runs.loc[runs["source"] == "parameters", "law"]
     summary, cover = spread_table(runs, drawn.iloc[0] if len(drawn) else "epls", reference, metrics_of(runs))
-    cover = dict(cover, target=TARGET, met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
-                 draws=int(runs["source"].eq("parameters").sum() // max(runs["road"].nunique(), 1)),
-                 roads=list(dict.fromkeys(runs["road"])))
+    cover = dict(
+        cover,
+        target=TARGET,
+        met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
+        draws=int(runs["source"].eq("parameters").sum() // max(runs["road"].nunique(), 1)),
+        roads=list(dict.fromkeys(runs["road"])),
+    )
     # every other admitted law as the reference in turn (left out of the band each time)
     others = sorted(set(runs.loc[(runs["source"] == "law") & runs["admitted"], "law"]) - set(drawn))
     cover["by_reference"] = {}
     for law in others:
         _, c = spread_table(runs, drawn.iloc[0] if len(drawn) else "epls", law, metrics_of(runs))
-        cover["by_reference"][law] = {"total": c["total"], "parameters": c["parameters"], "cases": c["cases"],
-                                      "laws": c["laws"]}
+        cover["by_reference"][law] = {"total": c["total"], "parameters": c["parameters"], "cases": c["cases"], "laws": c["laws"]}
     atomic_write_text(folder / "uncertainty.csv", frame_to_csv_text(summary))
     atomic_write_text(folder / "uncertainty_coverage.json", json.dumps(cover, indent=2, default=float) + "\n")
-    title = (f"Uncertainty: parameter draws and laws per road; reference {reference} inside the total band on "
-             f"{100 * cover['total']:.0f} % of {cover['cases']} roads × metrics (target {100 * TARGET:.0f} %)")
-    return [folder / "uncertainty.csv", folder / "uncertainty_coverage.json"], \
-        [("uncertainty.png", title, figure(summary, runs, reference))]
+    title = (
+        f"Uncertainty: parameter draws and laws per road; reference {reference} inside the total band on "
+        f"{100 * cover['total']:.0f} % of {cover['cases']} roads × metrics (target {100 * TARGET:.0f} %)"
+    )
+    return [folder / "uncertainty.csv", folder / "uncertainty_coverage.json"], [("uncertainty.png", title, figure(summary, runs, reference))]
 
 
-__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs",
-           "uncertainty_outputs"]
+__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs", "uncertainty_outputs"]

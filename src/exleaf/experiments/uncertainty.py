@@ -57,10 +57,8 @@ AXLE_SPRINGS = {"front": "parabolic", "rear": "multileaf"}
 #: Random roads of :func:`exleaf.experiments.vehicle.roads` the rung accepts.
 ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
 #: Metrics of a run, in the order of the tables and the figure.
-HANGERS = tuple(f"{axle}_{side}_{hanger}" for axle in AXLES for side in ("left", "right")
-                for hanger in ("front", "rear"))
-METRICS = ("a_w", "a_v", *(f"del_{h}" for h in HANGERS), "stress_max_front", "stress_max_rear",
-           "damage_front", "damage_rear")
+HANGERS = tuple(f"{axle}_{side}_{hanger}" for axle in AXLES for side in ("left", "right") for hanger in ("front", "rear"))
+METRICS = ("a_w", "a_v", *(f"del_{h}" for h in HANGERS), "stress_max_front", "stress_max_rear", "damage_front", "damage_rear")
 #: Vehicle file of the rung, relative to ``data/``.
 VEHICLE = "vehicle/truck_4x2.json"
 
@@ -176,8 +174,7 @@ def nominal_laws(law: str) -> tuple[dict, dict]:
     laws, row = {}, {}
     for axle in AXLES:
         mount = spec.axles[axle].spring
-        laws[axle] = connector_law(mount, "fancher", _fancher(axle)[0]) if law == "fancher" \
-            else connector_law(mount, law)
+        laws[axle] = connector_law(mount, "fancher", _fancher(axle)[0]) if law == "fancher" else connector_law(mount, law)
         row[f"nrmse_{axle}"] = law_nrmse(law, axle)
     return laws, row
 
@@ -201,8 +198,7 @@ def drive(laws: dict, road: str, duration: float, step_size: float = 5e-3) -> di
     return out
 
 
-def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float,
-            step_size: float = 5e-3) -> tuple[dict, dict]:
+def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, step_size: float = 5e-3) -> tuple[dict, dict]:
     """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``) or a law's
     nominal parameters (``source="law"``) on one road.  ``row``: the run's identity, the
     laws' fit NRMSE and whether it is ``admitted`` (NRMSE at most ``max_nrmse`` on both springs)."""
@@ -218,8 +214,14 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
     else:
         raise ExleafError(f"unknown source {source!r}; known: parameters, law")
     worst = max(row[f"nrmse_{a}"] for a in AXLES)
-    row.update(source=source, law=law, draw=int(draw) if source == "parameters" else -1, road=road,
-               duration_s=float(duration), admitted=bool(worst <= float(max_nrmse)))
+    row.update(
+        source=source,
+        law=law,
+        draw=int(draw) if source == "parameters" else -1,
+        road=road,
+        duration_s=float(duration),
+        admitted=bool(worst <= float(max_nrmse)),
+    )
     metrics = drive(laws, road, duration, step_size)
     metrics["nrmse"] = worst
     return metrics, row
@@ -265,12 +267,26 @@ def stage(spec: dict) -> dict:
     """
     o = spec["options"]
     t0 = time.perf_counter()
-    metrics, row = one_run(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]),
-                           float(o["max_nrmse"]))
+    metrics, row = one_run(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
     row = {k: v for k, v in row.items() if k not in ("source", "law", "draw", "road")}
     return stage_result(metrics, time.perf_counter() - t0, row=row)
 
 
-__all__ = ["AXLE_SPRINGS", "Config", "DRAWN_LAW", "LAWS", "METRICS", "REFERENCE_LAW", "ROADS", "drive",
-           "drawn_laws", "law_nrmse", "nominal_laws", "one_run", "run", "spring_covariance", "stage",
-           "summary"]
+__all__ = [
+    "AXLE_SPRINGS",
+    "Config",
+    "DRAWN_LAW",
+    "LAWS",
+    "METRICS",
+    "REFERENCE_LAW",
+    "ROADS",
+    "drive",
+    "drawn_laws",
+    "law_nrmse",
+    "nominal_laws",
+    "one_run",
+    "run",
+    "spring_covariance",
+    "stage",
+    "summary",
+]

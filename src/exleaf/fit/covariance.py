@@ -61,7 +61,7 @@ def covariance_from_jacobian(jac, residual) -> np.ndarray:
     jac = np.asarray(jac, dtype=float)
     residual = np.asarray(residual, dtype=float)
     n, p = jac.shape
-    s2 = float(np.sum(residual ** 2)) / max(n - p, 1)
+    s2 = float(np.sum(residual**2)) / max(n - p, 1)
     _, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv.max() * RANK_TOLERANCE if sv.size and sv.max() > 0 else np.zeros(sv.size, bool)
     v = vt[keep].T
@@ -122,13 +122,13 @@ def covariance_block(names, cov, coordinate_names=None, theta=None, cov_theta=No
         ``{"parameters": names, "matrix": rows}`` (SI units squared; ``None`` where not
         determined), and with the coordinates ``"coordinates": {"names", "theta", "matrix"}``.
     """
+
     def rows(m):
         return [[float(v) if math.isfinite(v) else None for v in row] for row in np.asarray(m, dtype=float)]
 
     block = {"parameters": list(names), "matrix": rows(cov)}
     if coordinate_names is not None:
-        block["coordinates"] = {"names": list(coordinate_names), "theta": [float(t) for t in theta],
-                                "matrix": rows(cov_theta)}
+        block["coordinates"] = {"names": list(coordinate_names), "theta": [float(t) for t in theta], "matrix": rows(cov_theta)}
     return block
 
 
@@ -226,8 +226,7 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     transition = params.transition if params.model == "elastic-nonlinear" else "linear"
     # a yield fraction the identification settled at its limit (1: no elastic branch) is held
     settled = params.model == "elastic-nonlinear" and params.yield_fraction >= SETTLED_YIELD
-    coords = Coordinates(params.model, "line", transition, span=span,
-                         fixed_yield=params.yield_fraction if settled else None)
+    coords = Coordinates(params.model, "line", transition, span=span, fixed_yield=params.yield_fraction if settled else None)
     values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
     if params.model == "elastic-nonlinear":
         values["yield_fraction"] = params.yield_fraction
@@ -254,8 +253,7 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     def record_nrmse(t):
         return nrmse(problem.F, problem.residual(np.append(t, delta)) + problem.F)
 
-    return ParameterCovariance(coords, theta, cov_theta, names, np.array([reported[n] for n in names]), cov,
-                               params.layout, misfit, record_nrmse)
+    return ParameterCovariance(coords, theta, cov_theta, names, np.array([reported[n] for n in names]), cov, params.layout, misfit, record_nrmse)
 
 
 def draw_theta(theta, cov_theta, n: int, seed: int, lower=None, upper=None, accept=None) -> np.ndarray:
@@ -304,8 +302,7 @@ def draw_theta(theta, cov_theta, n: int, seed: int, lower=None, upper=None, acce
     return out
 
 
-def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "",
-              level: float | None = RECORD_LEVEL) -> list:
+def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", level: float | None = RECORD_LEVEL) -> list:
     """``n`` EPLS parameter sets drawn from ``cov``, reproducible by ``seed``.
 
     The draws are :func:`draw_theta` in the fit's coordinates (so every set is valid).  With
@@ -337,9 +334,20 @@ def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "",
 
         def accept(t):
             return cov.misfit(t) <= limit
+
     thetas = draw_theta(cov.theta, cov.cov_theta, n, seed, c.lower, c.upper, accept)
     return [c.params(t, cov.layout, source) for t in thetas]
 
 
-__all__ = ["MAX_REDRAWS", "RECORD_LEVEL", "ParameterCovariance", "RANK_TOLERANCE", "covariance_block",
-           "covariance_from_jacobian", "delta_method", "draw_epls", "draw_theta", "epls_covariance"]
+__all__ = [
+    "MAX_REDRAWS",
+    "RECORD_LEVEL",
+    "ParameterCovariance",
+    "RANK_TOLERANCE",
+    "covariance_block",
+    "covariance_from_jacobian",
+    "delta_method",
+    "draw_epls",
+    "draw_theta",
+    "epls_covariance",
+]

@@ -19,10 +19,10 @@ from scipy.optimize import least_squares
 
 from ..analysis.metrics import nrmse
 from ..errors import ExleafError
-from .covariance import covariance_block, covariance_from_jacobian
 from ..laws.epls import EPLS
 from ..laws.masing import DEPTH, Masing, MasingParams
 from ..params import EPLSParams
+from .covariance import covariance_block, covariance_from_jacobian
 
 
 def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = DEPTH, covariance: bool = False):
@@ -107,6 +107,5 @@ def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = 
     names = ["reversal_force", "reversal_length", "slow_force", "slow_length", "reversal_stiffness"]
     cov = covariance_from_jacobian(best.jac, best.fun) * np.outer(scale, scale)
     block = covariance_block(names, cov)
-    block["parameters_at_bound"] = [n for n, z, lo, hi in zip(names, best.x, lower, upper)
-                                    if z - lo < 1e-6 * (hi - lo) or hi - z < 1e-6 * (hi - lo)]
+    block["parameters_at_bound"] = [n for n, z, lo, hi in zip(names, best.x, lower, upper) if z - lo < 1e-6 * (hi - lo) or hi - z < 1e-6 * (hi - lo)]
     return params, fit, block
