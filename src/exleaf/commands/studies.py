@@ -130,7 +130,21 @@ def _run_ladder_campaign(results: Path, say) -> bool:
         say(f"   campaign: FAILED ({e})")
         return False
     say(f"   campaign: {result['runs']} runs, {result['failed']} failed, in {time.perf_counter() - t0:.1f} s")
+    _screenshot_campaign_report(results / "campaign_spring_only", say)
     return result["failed"] == 0
+
+
+def _screenshot_campaign_report(folder: Path, say) -> None:
+    """The campaign's HTML report as a reader sees it at 1280 px (``report.png``, shown on the front
+    page); skipped with one line where no Chromium is installed."""
+    from ..campaign.report import screenshot_report
+
+    if not (folder / "report.html").is_file():
+        return
+    try:
+        screenshot_report(folder / "report.html", folder / "report.png")
+    except ExleafError as e:
+        say(f"   campaign report screenshot skipped: {e}")
 
 
 def _run_studies(args, scripts, results: Path, say) -> list[str]:
