@@ -23,7 +23,8 @@ from typing import Callable, TypeVar
 import numpy as np
 
 from ..errors import ExleafError
-from ..exudyn.bench_model import QuarterVehicle, SolveTiming, add_native_spring, time_quarter_vehicle
+from ..exudyn.bench_model import (QuarterVehicle, SolveTiming, add_native_friction_spring, add_native_spring,
+                                  time_quarter_vehicle)
 from ..exudyn.connector import add_leaf_spring
 from ..laws import EPLS
 from ..params import EPLSParams
@@ -35,6 +36,9 @@ BENCH_PARAMS = {
     for model in ("elastic-linear", "elastic-nonlinear")
 }
 NATIVE = "native-linear"
+#: Slip force [N] of the ``native-friction`` row (Exudyn's own friction spring; its stiffness is
+#: the bench spring's ``k_L``, its sticking stiffness ten times that).
+NATIVE_FRICTION_FORCE = 1.0e3
 
 
 def bench_fancher(approach: str):
@@ -69,6 +73,11 @@ def register_variant(name: str, builder: Callable, default: bool = True) -> None
 
 def _native(mbs, m_axle, m_chassis, x0):
     return add_native_spring(mbs, m_axle, m_chassis, BENCH_PARAMS["elastic-linear"].k_L)
+
+
+def _native_friction(mbs, m_axle, m_chassis, x0):
+    return add_native_friction_spring(mbs, m_axle, m_chassis, BENCH_PARAMS["elastic-linear"].k_L,
+                                      NATIVE_FRICTION_FORCE, x0)
 
 
 def _epls(model: str, compiled: bool):
@@ -107,6 +116,8 @@ def bench_network(kind: str):
 
 
 register_variant(NATIVE, _native)
+# Exudyn's own stick-slip spring: what a hysteretic connector costs without any Python call
+register_variant("native-friction", _native_friction)
 register_variant("epls-elastic-linear", _epls("elastic-linear", compiled=True))
 register_variant("epls-elastic-nonlinear", _epls("elastic-nonlinear", compiled=True))
 # reference rows, run by name: the Python force function

@@ -150,3 +150,37 @@ def time_quarter_vehicle(add_spring, vehicle: QuarterVehicle, leaf_k_L: float, s
     del model
     it = mbs.sys["dynamicSolver"].it
     return SolveTiming(cpu, wall, it.newtonStepsCount / steps, it.newtonJacobiCount / steps)
+
+
+def add_native_friction_spring(mbs, m_axle, m_chassis, stiffness: float, friction_force: float,
+                               x0: float = 0.0, sticking_factor: float = 10.0):
+    """Exudyn's own friction spring (``ObjectConnectorCoordinateSpringDamperExt``) between the two
+    coordinate markers: a linear spring beside bristle-type stick-slip friction (a reference for
+    the cost of a hysteretic connector that needs no Python call).
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    m_axle, m_chassis : int
+        Coordinate markers; the deflection is ``q_chassis − q_axle`` [m].
+    stiffness : float
+        Spring stiffness [N/m].
+    friction_force : float
+        Slip force [N]: its dynamic part ``(1 − ε)·F`` and a static offset ``ε·F``, ε = 1e-3 (with
+        no offset every reversal jumps by twice the slip force).
+    x0 : float
+        Deflection at the start [m], the first sticking position.
+    sticking_factor : float
+        Sticking stiffness as a multiple of ``stiffness`` [-].
+
+    Returns
+    -------
+    int
+        The connector's object number.
+    """
+    eps = 1e-3
+    node = mbs.AddNode(ii.NodeGenericData(initialCoordinates=[0.0, float(x0), 0.0], numberOfDataCoordinates=3))
+    return mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamperExt(
+        markerNumbers=[m_axle, m_chassis], nodeNumber=node, stiffness=stiffness, damping=0.0,
+        dynamicFrictionForce=friction_force * (1.0 - eps), staticFrictionOffsetForce=friction_force * eps,
+        stickingStiffness=sticking_factor * stiffness, frictionProportionalZone=0.0))
