@@ -118,6 +118,11 @@ class CompiledSpring:
         self.read_time = partial(self._mbs.systemData.GetTime, exu.ConfigurationType.Current)
         return self._output, self._free_length
 
+    def start_solve(self, clock, settings) -> None:
+        """At the first post-step of a solve: ``clock[0]`` is the time [s] of the post-step in
+        progress from now on, ``settings`` Exudyn's simulation settings (or None).  Nothing by
+        default."""
+
     def publish_from_state(self, state) -> None:
         """Publish the law state vector ``state`` (the committed history starts there)."""
         raise NotImplementedError

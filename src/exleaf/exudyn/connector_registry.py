@@ -215,6 +215,8 @@ class SpringRegistry:
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
         self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c)
                             for c in self._compiled_laws]
+        for c in self._compiled_laws:
+            c.start_solve(self._clock, settings)
 
     def _events(self, mbs, t, step):
         # The springs' stiffness changed: a modified Newton's old Jacobian would cost an extra

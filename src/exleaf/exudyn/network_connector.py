@@ -56,6 +56,8 @@ second-layer neuron, which without shared subexpressions costs more than the Pyt
 
 from __future__ import annotations
 
+from collections import deque
+
 import exudyn as exu
 import numpy as np
 
@@ -251,17 +253,32 @@ class CompiledVelocityNetwork(CompiledSpring):
 
     The smoothed velocity of the law is ``u = ((x − x_1)/(t − t_1) + P)/w`` with ``x_1, t_1`` the
     last committed sample and ``P`` the sum of the ``w − 1`` committed backward differences
-    before it; these three are published after every accepted step, and the network is
-    ``δ + Σ_j g_j·tanh(a_j·x + c_j·(w·u) + e_j)`` with the input scaling folded into the
-    constants.  The whole state changes every step, so every step goes through
-    :meth:`commit_event` (:attr:`hot` is set so that the registry's fast path never applies),
-    and the data node keeps its initial state: read the state from :attr:`state`.
+    before it, and the network is ``δ + Σ_j g_j·tanh(a_j·x + c_j·(w·u) + e_j)`` with the input
+    scaling folded into the constants.  The whole state changes every step, so every step goes
+    through :meth:`commit_event` (:attr:`hot` is set so that the registry's fast path never
+    applies), and the data node keeps its initial state: read the state from :attr:`state`.
+
+    What is published after every accepted step
+    -------------------------------------------
+    - a named Vector ``[x_1, t_1, P, U, t_next]``: the sample, the sum of differences, the last
+      input ``U`` (for an evaluation at ``t_1`` itself, such as a sensor read after the
+      post-step) and the time the next step is predicted to end at (:meth:`start_solve`);
+    - two named Reals ``k = 1/(t_next − t_1)`` [1/s] and ``m = P − k·x_1`` [m/s], so that at
+      ``t = t_next`` the input is ``w·u = k·x + m``.
+
+    The expression evaluates, at ``t = t_next`` (every evaluation of a fixed-step solve),
+    ``g_j·tanh(c_j·((k + a_j/c_j)·x + m + e_j/c_j))`` per neuron: fourteen expression nodes
+    where the general form, ``(x − x_1)/(t − t_1) + P`` written out in every neuron (Exudyn's
+    expression trees share no subexpression), takes about twice as many.  At any other time
+    (adaptive steps, explicit stages, a rejected step) it evaluates that general form, at
+    ``t = t_1`` the input ``U``.  Both are the law's arithmetic up to round-off.
     """
 
     def __init__(self, mbs, spring, s0, read_output, uid: int, kinked: int):
         esym = exu.symbolic
         self._kinked = kinked
         self._steps = 1
+        self._jacobian_steps = VELOCITY_JACOBIAN_STEPS
         law = spring.law
         net = law.net
         self.law = law
@@ -273,64 +290,119 @@ class CompiledVelocityNetwork(CompiledSpring):
         half_span = 0.5 * (net.output_max - net.output_min)
         g = (half_span * v).tolist()
         delta = net.output_min + half_span * (b_out + 1.0)
-        self.x1_symbol = esym.Real(f"exleafVelocityNetwork{uid}x1", 0.0)
-        self.t1_symbol = esym.Real(f"exleafVelocityNetwork{uid}t1", 0.0)
-        self.P_symbol = esym.Real(f"exleafVelocityNetwork{uid}P", 0.0)
-        self.U_symbol = esym.Real(f"exleafVelocityNetwork{uid}U", 0.0)
-        self.set_x_prev = self.x1_symbol.SetValue
+        name = f"exleafVelocityNetwork{uid}"
+        self.history_symbol = esym.Vector(f"{name}history", [0.0, 0.0, 0.0, 0.0, -_FAR])
+        self.k_symbol = esym.Real(f"{name}k", 0.0)
+        self.m_symbol = esym.Real(f"{name}m", 0.0)
+        self._set_history = self.history_symbol.SetVector
+        self._set_k = self.k_symbol.SetValue
+        self._set_m = self.m_symbol.SetValue
+        self.set_x_prev = None      # never called: the fast path never applies
         self.hot = [_FAR, 1.0, -_FAR]
+        #: the time of the post-step in progress [s] (the registry's clock, :meth:`start_solve`)
+        self._clock = [0.0]
+        self._schedule = None
         self.publish_from_state(s0)
-        x1, t1, P, U = self.x1_symbol, self.t1_symbol, self.P_symbol, self.U_symbol
+        V, k, m = self.history_symbol, self.k_symbol, self.m_symbol
 
-        def force(x, t):
-            # w times the velocity input; at the time of the last sample (a sensor read after the
-            # post-step, or the first call) that sample's own
-            dt = t - t1
-            u = esym.IfThenElse(dt > 0.0, (x - x1) / dt + P, U)
-            F = g[0] * esym.tanh(a[0] * x + c[0] * u + e[0])
+        def neurons(argument):
+            F = g[0] * esym.tanh(argument(0))
             for j in range(1, len(a)):
-                F = F + g[j] * esym.tanh(a[j] * x + c[j] * u + e[j])
+                F = F + g[j] * esym.tanh(argument(j))
             return F + delta
 
+        def force(x, t):
+            def at_next(j):     # k·x + m is w·u at t = t_next
+                if c[j] == 0.0:
+                    return a[j] * x + e[j]
+                return c[j] * ((k + a[j] / c[j]) * x + m + e[j] / c[j])
+
+            general = neurons(lambda j: a[j] * x + c[j] * ((x - V[0]) / (t - V[1]) + V[2]) + e[j])
+            at_sample = neurons(lambda j: a[j] * x + c[j] * V[3] + e[j])
+            return esym.IfThenElse(t == V[4], neurons(at_next), esym.IfThenElse(t > V[1], general, at_sample))
+
         self._install(mbs, spring, read_output, force)
+
+    def start_solve(self, clock, settings) -> None:
+        """At the first post-step of a solve: read the time of the post-step from ``clock[0]``
+        [s], and predict step ends from ``settings`` (Exudyn's simulation settings, or None):
+        with fixed steps Exudyn ends step ``n`` at ``start + n·h``; otherwise (adaptive steps,
+        static solves) the next step is taken to be as long as the last one."""
+        self._clock = clock
+        self._schedule = None
+        if settings is not None:
+            ti = settings.timeIntegration
+            if not ti.adaptiveStep and ti.numberOfSteps > 0 and ti.endTime > ti.startTime:
+                h = (ti.endTime - ti.startTime) / ti.numberOfSteps
+                self._schedule = (float(ti.startTime), h, 1.0 / h)
+
+    def _next_time(self, t: float, t_last: float) -> float:
+        """The predicted end [s] of the step after the one that ended at ``t`` (the one before
+        ended at ``t_last``); any guess is exact, a good one saves the general expression."""
+        if self._schedule is not None:
+            t0, h, inverse = self._schedule
+            return t0 + (round((t - t0) * inverse) + 1) * h
+        return t + (t - t_last) if t > t_last else t + 1.0
 
     def publish_from_state(self, state) -> None:
         """Publish the law state ``[x_1 .. x_w, t_1 .. t_w]`` (at rest there, as after a solve's start)."""
         w = self.window
         state = [float(v) for v in state]
-        self._xs, self._ts = state[:w], state[w:]
-        self._diffs = [(self._xs[k] - self._xs[k + 1]) / (self._ts[k] - self._ts[k + 1])
-                       if self._ts[k] - self._ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)]
-        self._publish(sum(self._diffs))    # at the time of the last sample the law sees these only
+        xs, ts = state[:w], state[w:]
+        diffs = [(xs[k] - xs[k + 1]) / (ts[k] - ts[k + 1]) if ts[k] - ts[k + 1] > 0.0 else 0.0
+                 for k in range(w - 1)]
+        self._xs, self._ts = deque(xs, maxlen=w), deque(ts, maxlen=w)
+        self._diffs = deque(diffs, maxlen=max(w - 1, 1))
+        if w == 1:      # no committed differences: the input is the last difference alone
+            self._diffs.clear()
+        # at the time of the last sample the law sees these differences only
+        P = sum(self._diffs)
+        self._publish(P, P, self._next_time(ts[0], ts[1] if w > 1 else ts[0] - 1.0))
 
-    def _publish(self, last_input: float) -> None:
-        self._P = sum(self._diffs)
-        self.x1_symbol.SetValue(self._xs[0])
-        self.t1_symbol.SetValue(self._ts[0])
-        self.P_symbol.SetValue(self._P)
-        self.U_symbol.SetValue(last_input)
+    def _publish(self, P: float, last_input: float, t_next: float) -> None:
+        self._P = P
+        x1, t1 = self._xs[0], self._ts[0]
+        k = 1.0 / (t_next - t1)
+        self._set_history([x1, t1, P, last_input, t_next])
+        self._set_k(k)
+        self._set_m(P - k * x1)
 
     @property
     def state(self):
         """The committed law state ``[x_1 .. x_w, t_1 .. t_w]``."""
-        return self._xs + self._ts
+        return list(self._xs) + list(self._ts)
 
     def commit_event(self, x: float, ahead: float) -> int:
         """Commit the accepted sample ``(x, t)``: shift the state as the core law does."""
-        t = self.read_time()
-        dt = t - self._ts[0]
+        t = self._clock[0]
+        ts = self._ts
+        t_last = ts[0]
+        dt = t - t_last
         if dt <= 0.0:       # no time has passed: the core law keeps its state
             return 0
-        d = (x - self._xs[0]) / dt
+        xs, diffs = self._xs, self._diffs
+        d = (x - xs[0]) / dt
         last_input = d + self._P
-        for history, value in ((self._xs, x), (self._ts, t), (self._diffs, d)):
-            history.insert(0, value)
-            history.pop()
-        self._publish(last_input)
+        xs.appendleft(x)
+        ts.appendleft(t)
+        if self.window > 1:
+            diffs.appendleft(d)
+        self._P = P = sum(diffs)
+        # inline _next_time and _publish: this runs after every accepted step
+        schedule = self._schedule
+        if schedule is not None:
+            t0, h, inverse = schedule
+            t_next = t0 + (round((t - t0) * inverse) + 1) * h
+        else:
+            t_next = t + dt
+        k = 1.0 / (t_next - t)
+        self._set_history([x, t, P, last_input, t_next])
+        self._set_k(k)
+        self._set_m(P - k * x)
         # the stiffness through the velocity input drifts from step to step: a Jacobian every
         # few steps saves Newton iterations (the first one was taken at rest, without that input)
         self._steps -= 1
         if self._steps <= 0:
-            self._steps = VELOCITY_JACOBIAN_STEPS
+            self._steps = self._jacobian_steps
             return self._kinked
         return 0
