@@ -5,6 +5,7 @@ Only the shape and the bookkeeping are tested here; speed is measured by running
 
 import json
 
+import numpy as np
 import pytest
 
 pytest.importorskip("exudyn")
@@ -78,3 +79,31 @@ def test_cli_refuses_bad_arguments(capfd):
     assert main(["bench", "--masing"]) == 2          # the Masing kinds are the vehicle bench's
     _, err = capfd.readouterr()
     assert err.count("exleaf: error:") == 3 and "--masing goes with --vehicle" in err
+
+
+def test_native_friction_row_runs_and_is_a_friction_spring():
+    """The ``native-friction`` row (Exudyn's own stick-slip spring, the reference for a
+    hysteretic connector without a Python call) is a default row, runs, and its force is the
+    spring's plus a friction force within the slip force."""
+    import exudyn as exu
+    from exudyn import itemInterface as ii
+
+    from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
+
+    assert "native-friction" in bench.VARIANTS and "native-friction" not in bench.OPTIONAL
+    report = bench.run_bench(steps=500, repeats=1, variants=["native-friction"])
+    row = report["results"]["native-friction"]
+    assert row["seconds"] > 0 and row["ratio_to_native"] > 0 and row["newton_per_step"] >= 1
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    spring = build_quarter_vehicle(mbs, bench.VARIANTS["native-friction"], QuarterVehicle(),
+                                   bench.BENCH_PARAMS["elastic-linear"].k_L)["spring"]
+    OV = exu.OutputVariableType
+    sensors = [mbs.AddSensor(ii.SensorObject(objectNumber=spring, storeInternal=True, outputVariableType=v))
+               for v in (OV.Displacement, OV.Force)]
+    mbs.Assemble()
+    solve_quarter_vehicle(mbs, 20000, 1e-4)
+    x, F = (mbs.GetSensorStoredData(s)[:, 1] for s in sensors)
+    friction = F - bench.BENCH_PARAMS["elastic-linear"].k_L * x
+    assert np.max(np.abs(friction)) <= 1.001 * bench.NATIVE_FRICTION_FORCE
+    assert np.ptp(friction) > 1.5 * bench.NATIVE_FRICTION_FORCE     # it slips both ways

@@ -252,3 +252,36 @@ def test_compiled_networks_and_epls_share_one_system():
     for law, x, sensor in zip(laws, records, sensors):
         F_core = law.simulate(x, sig.time)
         assert np.max(np.abs(mbs.GetSensorStoredData(sensor)[:, 1] - F_core)) <= 1e-9 * np.max(np.abs(F_core))
+
+
+def test_velocity_network_predicts_the_fixed_step_ends(network):
+    """In a fixed-step solve the velocity connector's published next step end is the one the
+    solver reaches (its short expression, ``k·x + m``, is then the one evaluated), and ``k`` and
+    ``m`` are the law's input ``(x − x_1)/(t − t_1) + P`` as a line in ``x``."""
+    from exleaf.exudyn.connector_registry import spring_registry
+
+    if isinstance(network, TurningPointNetwork):
+        pytest.skip("the rate-independent network has no velocity input")
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    items = build_quarter_vehicle(mbs, lambda mbs, m_axle, m_chassis, x0: add_leaf_spring(
+        mbs, network, markers=[m_axle, m_chassis], x0=x0, compiled=True), QuarterVehicle(), SPRING.params.k_L)
+    times = []
+    compiled = spring_registry(mbs)._compiled_laws[0]
+    post_step = spring_registry(mbs).post_step
+
+    def recording_post_step(mbs, t):
+        result = post_step(mbs, t)
+        times.append((t, compiled.history_symbol.Evaluate()[4]))
+        return result
+
+    mbs.Assemble()
+    mbs.SetPostStepUserFunction(recording_post_step)
+    solve_quarter_vehicle(mbs, 2000, 1e-4)
+    t, t_next = np.array(times[1:]).T
+    np.testing.assert_array_equal(t_next[:-1], t[1:])           # bit for bit
+    x1, t1, P, _, t_n = compiled.history_symbol.Evaluate()
+    k, m = compiled.k_symbol.Evaluate(), compiled.m_symbol.Evaluate()
+    for x in (x1 - 1e-5, x1, x1 + 1e-5):
+        assert k * x + m == pytest.approx((x - x1) / (t_n - t1) + P, rel=1e-12, abs=1e-12)
+    assert items["spring"].state(mbs)[0] == x1
