@@ -9,7 +9,9 @@ at a time to a compiled spring whose force is just ``k_L·x`` (wrong physics, a 
 - ``... + read``             that function reading the deflection (the force argument),
 - ``... + read + publish``   and publishing it as ``x_prev`` (one ``SetValue``),
 - ``k_L·x + post-step``      the connector's real post-step function,
-- ``EPLS <model>``           the shipped connector (real post-step and expression).
+- ``EPLS <model>``           the shipped connector (real post-step and expression),
+- ``native friction spring``  Exudyn's own stick-slip spring (``exleaf bench``'s
+  ``native-friction`` row): what a hysteretic connector costs without a Python call.
 
 Differences between neighbouring rows are the cost of one piece.  Times are CPU time, the
 best of ``--rounds`` interleaved rounds (the machine is shared); ratios are to the native
@@ -86,7 +88,8 @@ def main():
     ap.add_argument("--steps", type=int, default=50_000)
     ap.add_argument("--rounds", type=int, default=7)
     args = ap.parse_args()
-    cases = {"native linear spring": (VARIANTS["native-linear"], None), **CASES}
+    cases = {"native linear spring": (VARIANTS["native-linear"], None),
+             "native friction spring": (VARIANTS["native-friction"], None), **CASES}
     k_L = BENCH_PARAMS["elastic-linear"].k_L
     best = best_of_rounds({name: partial(time_quarter_vehicle, builder, QuarterVehicle(), k_L, args.steps, 1e-4,
                                          adjust=adjust)

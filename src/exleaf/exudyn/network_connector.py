@@ -32,26 +32,30 @@ its usual spacing rule: about 1.2 iterations per step in the bench vehicle.
 
 What it costs
 -------------
-Measured in the bench vehicle (``python benchmarks/network_connector_cost.py --rounds 5``, three
-runs; CPU time, native spring 1.0 µs per step): the 3-15-1 2.56-2.82× native, against 3.1-3.5×
-with the network in every evaluation (the expression before windows) and 26-30× for the Python
-force function; the number of neurons hardly matters any more (3-1-1 2.2-2.4×, 3-30-1 2.7-2.85×).
-The post-step, fits and commits with a trivial expression cost 2.2-2.3× (EPLS elastic-linear
-2.1× in all); the rest is the 1.24 Newton iterations per step (an iteration costs about 0.75 µs
-here) and the Python calls at kinks and at window ends.
+The rate-independent connector's post-step and commits cost about what the compiled EPLS
+connector's do; the rest is its Newton iterations (the polynomial's slope varies along a
+branch) and the Python calls at kinks and at window ends.  The figures, and how to re-measure
+them (``python benchmarks/network_connector_cost.py``), are on the adapter page
+(``docs/exudyn_adapter.md``, "Measured costs").
 
 The velocity network
 --------------------
-Its state (the last ``w`` displacements and times) changes every step, so the post-step
-publishes four Reals per step: the last sample ``x_1, t_1``, the sum ``P`` of the committed
-differences and the last input (for an evaluation at ``t_1`` itself, such as a sensor read
-after the post-step).  The expression evaluates ``(x − x_1)/(t − t_1) + P`` inside every neuron
-(Exudyn's expression trees do not share a subexpression: one referenced 100 times cost as 100
-copies), and the velocity input makes the stiffness drift from step to step, so it asks for
-a Jacobian every :data:`VELOCITY_JACOBIAN_STEPS` steps (3.9 Newton iterations per step without,
-2.1 with).  The 2-15-1 costs about 8× native against 25× in Python.  The recurrent pair is not
-compiled: its second hidden layer would reference every first-layer neuron once per
-second-layer neuron, which without shared subexpressions costs more than the Python function.
+Its state (the last ``w`` displacements and times) changes every step, so every accepted step
+publishes it: one named Vector ``[x_1, t_1, P, U, t_next]`` (the last sample, the sum ``P`` of
+the committed differences, the last input ``U`` for an evaluation at ``t_1`` itself, the
+predicted end of the next step) and two named Reals ``k = 1/(t_next − t_1)`` and
+``m = P − k·x_1`` (:class:`CompiledVelocityNetwork`).  At ``t = t_next`` the expression's
+velocity input is the line ``k·x + m``; Exudyn's expression trees share no subexpression (one
+referenced 100 times costs as 100 copies), so writing ``(x − x_1)/(t − t_1) + P`` into every
+neuron cost twice the nodes.  With fixed steps the prediction is exact and every evaluation
+takes the short form; otherwise the general form is evaluated, with the same result up to
+round-off.  The velocity input makes the stiffness drift from step to step, so the connector
+asks for a Jacobian every :data:`VELOCITY_JACOBIAN_STEPS` steps.  This network is stiff in its
+velocity input (at a step of 0.1 ms a change of the deflection by 1e-7 m moves a neuron's
+argument by about 0.5 in the bench's network), so Newton needs about two iterations per step
+whatever the Jacobian: most of what the connector costs.  The recurrent pair is not compiled:
+its second hidden layer would reference every first-layer neuron once per second-layer neuron,
+which without shared subexpressions costs more than the Python function.
 """
 
 from __future__ import annotations
