@@ -281,7 +281,8 @@ class CompiledVelocityNetwork(CompiledSpring):
     def __init__(self, mbs, spring, s0, read_output, uid: int, kinked: int):
         esym = exu.symbolic
         self._kinked = kinked
-        self._steps = 1
+        self._step_cell = [1]       # steps to the next Jacobian signal
+        self._P_cell = [0.0]        # the sum of the committed differences
         self._jacobian_steps = VELOCITY_JACOBIAN_STEPS
         law = spring.law
         net = law.net
@@ -339,6 +340,7 @@ class CompiledVelocityNetwork(CompiledSpring):
             if not ti.adaptiveStep and ti.numberOfSteps > 0 and ti.endTime > ti.startTime:
                 h = (ti.endTime - ti.startTime) / ti.numberOfSteps
                 self._schedule = (float(ti.startTime), h, 1.0 / h)
+        self._make_commit()
 
     def _next_time(self, t: float, t_last: float) -> float:
         """The predicted end [s] of the step after the one that ended at ``t`` (the one before
@@ -362,9 +364,10 @@ class CompiledVelocityNetwork(CompiledSpring):
         # at the time of the last sample the law sees these differences only
         P = sum(self._diffs)
         self._publish(P, P, self._next_time(ts[0], ts[1] if w > 1 else ts[0] - 1.0))
+        self._make_commit()
 
     def _publish(self, P: float, last_input: float, t_next: float) -> None:
-        self._P = P
+        self._P_cell[0] = P
         x1, t1 = self._xs[0], self._ts[0]
         k = 1.0 / (t_next - t1)
         self._set_history([x1, t1, P, last_input, t_next])
@@ -377,36 +380,48 @@ class CompiledVelocityNetwork(CompiledSpring):
         return list(self._xs) + list(self._ts)
 
     def commit_event(self, x: float, ahead: float) -> int:
-        """Commit the accepted sample ``(x, t)``: shift the state as the core law does."""
-        t = self._clock[0]
-        ts = self._ts
-        t_last = ts[0]
-        dt = t - t_last
-        if dt <= 0.0:       # no time has passed: the core law keeps its state
+        """Commit the accepted sample ``(x, t)`` (``t`` the registry's clock): shift the state as
+        the core law does, publish it; the registry's kink flag every
+        :data:`VELOCITY_JACOBIAN_STEPS` steps, else 0.  (Replaced per instance by the closure of
+        :meth:`_make_commit`, the same steps with fewer look-ups.)"""
+        return self._make_commit()(x, ahead)
+
+    def _make_commit(self):
+        """``commit_event`` as a closure over this spring's state (it runs after every accepted
+        step), installed as the instance's ``commit_event``; made again when the state or the
+        clock is replaced."""
+        clock, schedule = self._clock, self._schedule
+        xs, ts, diffs = self._xs, self._ts, self._diffs
+        P_cell, steps = self._P_cell, self._step_cell
+        set_history, set_k, set_m = self._set_history, self._set_k, self._set_m
+        kinked, jacobian_steps, shift_diffs = self._kinked, self._jacobian_steps, self.window > 1
+        t0, h, inverse = schedule if schedule is not None else (0.0, 0.0, 0.0)
+
+        def commit_event(x, ahead):
+            t = clock[0]
+            t_last = ts[0]
+            dt = t - t_last
+            if dt <= 0.0:       # no time has passed: the core law keeps its state
+                return 0
+            d = (x - xs[0]) / dt
+            last_input = d + P_cell[0]
+            xs.appendleft(x)
+            ts.appendleft(t)
+            if shift_diffs:
+                diffs.appendleft(d)
+            P_cell[0] = P = sum(diffs)
+            t_next = t0 + (round((t - t0) * inverse) + 1) * h if h else t + dt
+            k = 1.0 / (t_next - t)
+            set_history([x, t, P, last_input, t_next])
+            set_k(k)
+            set_m(P - k * x)
+            # the stiffness through the velocity input drifts from step to step: a Jacobian every
+            # few steps saves Newton iterations (the first one was taken at rest, without it)
+            steps[0] -= 1
+            if steps[0] <= 0:
+                steps[0] = jacobian_steps
+                return kinked
             return 0
-        xs, diffs = self._xs, self._diffs
-        d = (x - xs[0]) / dt
-        last_input = d + self._P
-        xs.appendleft(x)
-        ts.appendleft(t)
-        if self.window > 1:
-            diffs.appendleft(d)
-        self._P = P = sum(diffs)
-        # inline _next_time and _publish: this runs after every accepted step
-        schedule = self._schedule
-        if schedule is not None:
-            t0, h, inverse = schedule
-            t_next = t0 + (round((t - t0) * inverse) + 1) * h
-        else:
-            t_next = t + dt
-        k = 1.0 / (t_next - t)
-        self._set_history([x, t, P, last_input, t_next])
-        self._set_k(k)
-        self._set_m(P - k * x)
-        # the stiffness through the velocity input drifts from step to step: a Jacobian every
-        # few steps saves Newton iterations (the first one was taken at rest, without that input)
-        self._steps -= 1
-        if self._steps <= 0:
-            self._steps = self._jacobian_steps
-            return self._kinked
-        return 0
+
+        self.commit_event = commit_event
+        return commit_event
