@@ -187,9 +187,9 @@ class SpringRegistry:
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
             # compiled path costs; the usual step of a spring is the two lines after ``if``.
-            if t <= clock[0]:               # a new solve: pick the deflection readers again
+            last = clock[0]
+            if t <= last:                   # a new solve: pick the deflection readers again
                 choose_readers(mbs)
-            step = t - clock[0]
             clock[0] = t
             events = 0
             for read, offset, hot, set_x_prev, spring in commits:
@@ -202,7 +202,7 @@ class SpringRegistry:
                 else:
                     events |= spring.commit_event(x, ahead)
             if events:
-                events_happened(mbs, t, step)
+                events_happened(mbs, t, t - last)
             return True
 
         return post_step
