@@ -80,8 +80,10 @@ _FAR = 1e30
 STIFFNESS_CHANGE = 0.02
 #: Points of a window at which the slope of its polynomial is checked for such changes.
 _SEARCH_POINTS = 32
-#: Steps between the Jacobians a velocity network asks for.
-VELOCITY_JACOBIAN_STEPS = 30
+#: Steps between the Jacobians a velocity network asks for (the registry grants one only when
+#: the last was at least ``JACOBIAN_SIGNAL_MIN_GAP`` steps back): in the bench vehicle 10 to 15
+#: saved Newton iterations against 30 and 60 (fewer Jacobians), at about equal cost for 10 and 15.
+VELOCITY_JACOBIAN_STEPS = 15
 #: Window widths, in fractions of the training range: the first, the widest, and how much
 #: wider than the last one the next is tried (it is halved until the polynomial fits).
 _WINDOW_FIRST, _WINDOW_WIDEST, _WINDOW_GROWTH, _WINDOW_HALVINGS = 1 / 64, 1 / 8, 1.25, 12
