@@ -264,8 +264,8 @@ class CompiledVelocityNetwork(CompiledSpring):
     through :meth:`commit_event` (:attr:`hot` is set so that the registry's fast path never
     applies), and the data node keeps its initial state: read the state from :attr:`state`.
 
-    What is published after every accepted step
-    -------------------------------------------
+    Published after every accepted step:
+
     - a named Vector ``[x_1, t_1, P, U, t_next]``: the sample, the sum of differences, the last
       input ``U`` (for an evaluation at ``t_1`` itself, such as a sensor read after the
       post-step) and the time the next step is predicted to end at (:meth:`start_solve`);
@@ -273,11 +273,25 @@ class CompiledVelocityNetwork(CompiledSpring):
       ``t = t_next`` the input is ``w·u = k·x + m``.
 
     The expression evaluates, at ``t = t_next`` (every evaluation of a fixed-step solve),
-    ``g_j·tanh(c_j·((k + a_j/c_j)·x + m + e_j/c_j))`` per neuron: fourteen expression nodes
+    ``g_j·tanh(c_j·((k + a_j/c_j)·x + m + e_j/c_j))`` per neuron: about fifteen expression nodes
     where the general form, ``(x − x_1)/(t − t_1) + P`` written out in every neuron (Exudyn's
     expression trees share no subexpression), takes about twice as many.  At any other time
     (adaptive steps, explicit stages, a rejected step) it evaluates that general form, at
     ``t = t_1`` the input ``U``.  Both are the law's arithmetic up to round-off.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    spring : LeafSpring
+        The connector; its law is a :class:`VelocityNetwork` with one hidden layer.
+    s0 : array_like
+        Initial law state ``[x_1 .. x_w, t_1 .. t_w]`` (deflections [m], times [s]).
+    read_output : callable
+        Reads the connector's deflection output (explicit solvers).
+    uid : int
+        Unique number for the symbol names of this spring.
+    kinked : int
+        What :meth:`commit_event` returns when it asks for a Jacobian (the registry's flag).
     """
 
     def __init__(self, mbs, spring, s0, read_output, uid: int, kinked: int):
