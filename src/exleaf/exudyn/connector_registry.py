@@ -190,9 +190,9 @@ class SpringRegistry:
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
             # compiled path costs; the usual step of a spring is the two lines after ``if``.
-            if t <= clock[0]:               # a new solve: pick the deflection readers again
+            last = clock[0]
+            if t <= last:                   # a new solve: pick the deflection readers again
                 choose_readers(mbs)
-            step = t - clock[0]
             clock[0] = t
             events = 0
             for read, offset, hot, set_x_prev, spring in commits:
@@ -205,7 +205,7 @@ class SpringRegistry:
                 else:
                     events |= spring.commit_event(x, ahead)
             if events:
-                events_happened(mbs, t, step)
+                events_happened(mbs, t, t - last)
             return True
 
         return post_step
@@ -218,6 +218,8 @@ class SpringRegistry:
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
         self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c)
                             for c in self._compiled_laws]
+        for c in self._compiled_laws:
+            c.start_solve(self._clock, settings)
 
     def _events(self, mbs, t, step):
         # The springs' stiffness changed: a modified Newton's old Jacobian would cost an extra
