@@ -10,8 +10,8 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from exleaf.experiments import bench  # noqa: E402
 from exleaf.cli import main  # noqa: E402
+from exleaf.experiments import bench  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
 
@@ -33,9 +33,8 @@ def test_ratios_order_the_known_costs_and_match_separate_timings():
     assert compiled > 1.2 and python > 2.5 * compiled
     for row in rows.values():
         assert row["steps_per_s"] * row["seconds"] == pytest.approx(steps)
-        assert row["wall_seconds"] > 0                 # CPU time counts; wall-clock time is shown
-    apart = {name: min(bench.time_variant(name, steps, report["step_size"]).cpu for _ in range(2))
-             for name in (bench.NATIVE, names[1])}
+        assert row["wall_seconds"] > 0  # CPU time counts; wall-clock time is shown
+    apart = {name: min(bench.time_variant(name, steps, report["step_size"]).cpu for _ in range(2)) for name in (bench.NATIVE, names[1])}
     assert apart[names[1]] / apart[bench.NATIVE] == pytest.approx(python, rel=0.5)
 
 
@@ -54,7 +53,7 @@ def test_registered_variant_gets_its_own_row():
     try:
         report = bench.run_bench(steps=200, repeats=1, variants=["test-python-linear"])
         assert set(report["results"]) == {"native-linear", "test-python-linear"}
-        assert calls and all(x0 < 0 for x0 in calls)   # the leaf starts compressed by the chassis
+        assert calls and all(x0 < 0 for x0 in calls)  # the leaf starts compressed by the chassis
         assert "test-python-linear" not in bench.run_bench(steps=50, repeats=1)["results"]
     finally:
         bench.VARIANTS.pop("test-python-linear", None)
@@ -76,7 +75,7 @@ def test_cli_json_is_one_object_on_stdout(capfd):
 def test_cli_refuses_bad_arguments(capfd):
     assert main(["bench", "--steps", "0"]) == 2
     assert main(["bench", "--variant", "no-such-spring"]) == 2
-    assert main(["bench", "--masing"]) == 2          # the Masing kinds are the vehicle bench's
+    assert main(["bench", "--masing"]) == 2  # the Masing kinds are the vehicle bench's
     _, err = capfd.readouterr()
     assert err.count("exleaf: error:") == 3 and "--masing goes with --vehicle" in err
 
@@ -96,14 +95,12 @@ def test_native_friction_row_runs_and_is_a_friction_spring():
     assert row["seconds"] > 0 and row["ratio_to_native"] > 0 and row["newton_per_step"] >= 1
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
-    spring = build_quarter_vehicle(mbs, bench.VARIANTS["native-friction"], QuarterVehicle(),
-                                   bench.BENCH_PARAMS["elastic-linear"].k_L)["spring"]
+    spring = build_quarter_vehicle(mbs, bench.VARIANTS["native-friction"], QuarterVehicle(), bench.BENCH_PARAMS["elastic-linear"].k_L)["spring"]
     OV = exu.OutputVariableType
-    sensors = [mbs.AddSensor(ii.SensorObject(objectNumber=spring, storeInternal=True, outputVariableType=v))
-               for v in (OV.Displacement, OV.Force)]
+    sensors = [mbs.AddSensor(ii.SensorObject(objectNumber=spring, storeInternal=True, outputVariableType=v)) for v in (OV.Displacement, OV.Force)]
     mbs.Assemble()
     solve_quarter_vehicle(mbs, 20000, 1e-4)
     x, F = (mbs.GetSensorStoredData(s)[:, 1] for s in sensors)
     friction = F - bench.BENCH_PARAMS["elastic-linear"].k_L * x
     assert np.max(np.abs(friction)) <= 1.001 * bench.NATIVE_FRICTION_FORCE
-    assert np.ptp(friction) > 1.5 * bench.NATIVE_FRICTION_FORCE     # it slips both ways
+    assert np.ptp(friction) > 1.5 * bench.NATIVE_FRICTION_FORCE  # it slips both ways

@@ -67,8 +67,7 @@ import numpy as np
 
 from ..laws.network import TurningPointNetwork, VelocityNetwork
 from .compiled_base import CompiledSpring
-from .network_windows import (WINDOW_DEGREE, NetworkAlgebra, hidden_layer, polynomial_slope, stiffness_changes,
-                              symbolic_force)
+from .network_windows import WINDOW_DEGREE, NetworkAlgebra, hidden_layer, polynomial_slope, stiffness_changes, symbolic_force
 
 #: Farther than any deflection [m]: nothing ahead (the registry's fast path compares ``d·x``
 #: against it), or as the end of a window, negated, no window.
@@ -138,9 +137,12 @@ class CompiledNetwork(CompiledSpring):
         self.C_symbol = esym.Real(f"{name}C", 0.0)
         self.B_symbols = tuple(esym.Real(f"{name}B{j}", 0.0) for j in range(n))
         self._degree = WINDOW_DEGREE
-        self.window_symbols = (tuple(esym.Real(f"{name}P{k}", 0.0) for k in range(self._degree + 1)),
-                               esym.Real(f"{name}m", 0.0), esym.Real(f"{name}end", -_FAR),
-                               esym.Real(f"{name}clip", 1.0))
+        self.window_symbols = (
+            tuple(esym.Real(f"{name}P{k}", 0.0) for k in range(self._degree + 1)),
+            esym.Real(f"{name}m", 0.0),
+            esym.Real(f"{name}end", -_FAR),
+            esym.Real(f"{name}clip", 1.0),
+        )
         P, m, end, must_clip = self.window_symbols
         self._set_window = (tuple(s.SetValue for s in P), m.SetValue, end.SetValue, must_clip.SetValue)
         self._set_B = tuple(s.SetValue for s in self.B_symbols)
@@ -148,8 +150,7 @@ class CompiledNetwork(CompiledSpring):
         self.hot = [0.0, 1.0, _FAR]
         self._rel = STIFFNESS_CHANGE
         self.publish_from_state(s0)
-        force = symbolic_force(self.algebra, self.x_ext_symbol, self.d_symbol, self.B_symbols, self.C_symbol,
-                               self.window_symbols)
+        force = symbolic_force(self.algebra, self.x_ext_symbol, self.d_symbol, self.B_symbols, self.C_symbol, self.window_symbols)
         self._install(mbs, spring, read_output, lambda x, t: force(x))
 
     def set_branch(self, x_tp: float, F_tp: float, d: float) -> None:
@@ -161,12 +162,12 @@ class CompiledNetwork(CompiledSpring):
         self.C_symbol.SetValue(self._C)
         self.d_symbol.SetValue(float(d))
         self.hot[1] = float(d)
-        self._c = F_tp - self.law.net.eval_one(np.array([x_tp, 0.0, F_tp]))    # as the core law has it
+        self._c = F_tp - self.law.net.eval_one(np.array([x_tp, 0.0, F_tp]))  # as the core law has it
 
     def publish_from_state(self, state) -> None:
         """Publish the law state ``[x_ext, F_ext, x_tp, F_tp, d, c]``."""
         x_ext, _, x_tp, F_tp, d, _ = (float(v) for v in state)
-        self._width = _WINDOW_FIRST * self.algebra.span     # windows as in the first solve
+        self._width = _WINDOW_FIRST * self.algebra.span  # windows as in the first solve
         self.set_branch(x_tp, F_tp, d)
         self._move_to(x_ext)
 
@@ -191,7 +192,7 @@ class CompiledNetwork(CompiledSpring):
                 break
             width *= 0.5
         set_P, set_m, set_end, set_clip = self._set_window
-        if not fits:    # the expression evaluates the network itself up to the next try
+        if not fits:  # the expression evaluates the network itself up to the next try
             self._window_end = d * start + self._width
             set_end(-_FAR)
             self._kinks = []
@@ -204,7 +205,7 @@ class CompiledNetwork(CompiledSpring):
         self._window_end = end = d * start + width
         set_end(end)
         self._width = min(width * _WINDOW_GROWTH, _WINDOW_WIDEST * self.algebra.span)
-        if self._k_ref is None:     # a new branch: the stiffness at its start
+        if self._k_ref is None:  # a new branch: the stiffness at its start
             self._k_ref = polynomial_slope(P, x - m)
         kinks, self._k_ref = stiffness_changes(P, m, x, d, end, self._k_ref, self._rel, _SEARCH_POINTS)
         self._kinks = kinks.tolist()
@@ -297,8 +298,8 @@ class CompiledVelocityNetwork(CompiledSpring):
     def __init__(self, mbs, spring, s0, read_output, uid: int, kinked: int):
         esym = exu.symbolic
         self._kinked = kinked
-        self._step_cell = [1]       # steps to the next Jacobian signal
-        self._P_cell = [0.0]        # the sum of the committed differences
+        self._step_cell = [1]  # steps to the next Jacobian signal
+        self._P_cell = [0.0]  # the sum of the committed differences
         self._jacobian_steps = VELOCITY_JACOBIAN_STEPS
         law = spring.law
         net = law.net
@@ -318,7 +319,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         self._set_history = self.history_symbol.SetVector
         self._set_k = self.k_symbol.SetValue
         self._set_m = self.m_symbol.SetValue
-        self.set_x_prev = None      # never called: the fast path never applies
+        self.set_x_prev = None  # never called: the fast path never applies
         self.hot = [_FAR, 1.0, -_FAR]
         #: the time of the post-step in progress [s] (the registry's clock, :meth:`start_solve`)
         self._clock = [0.0]
@@ -333,7 +334,7 @@ class CompiledVelocityNetwork(CompiledSpring):
             return F + delta
 
         def force(x, t):
-            def at_next(j):     # k·x + m is w·u at t = t_next
+            def at_next(j):  # k·x + m is w·u at t = t_next
                 if c[j] == 0.0:
                     return a[j] * x + e[j]
                 return c[j] * ((k + a[j] / c[j]) * x + m + e[j] / c[j])
@@ -371,11 +372,10 @@ class CompiledVelocityNetwork(CompiledSpring):
         w = self.window
         state = [float(v) for v in state]
         xs, ts = state[:w], state[w:]
-        diffs = [(xs[k] - xs[k + 1]) / (ts[k] - ts[k + 1]) if ts[k] - ts[k + 1] > 0.0 else 0.0
-                 for k in range(w - 1)]
+        diffs = [(xs[k] - xs[k + 1]) / (ts[k] - ts[k + 1]) if ts[k] - ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)]
         self._xs, self._ts = deque(xs, maxlen=w), deque(ts, maxlen=w)
         self._diffs = deque(diffs, maxlen=max(w - 1, 1))
-        if w == 1:      # no committed differences: the input is the last difference alone
+        if w == 1:  # no committed differences: the input is the last difference alone
             self._diffs.clear()
         # at the time of the last sample the law sees these differences only
         P = sum(self._diffs)
@@ -417,7 +417,7 @@ class CompiledVelocityNetwork(CompiledSpring):
             t = clock[0]
             t_last = ts[0]
             dt = t - t_last
-            if dt <= 0.0:       # no time has passed: the core law keeps its state
+            if dt <= 0.0:  # no time has passed: the core law keeps its state
                 return 0
             d = (x - xs[0]) / dt
             last_input = d + P_cell[0]
