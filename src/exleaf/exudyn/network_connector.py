@@ -32,29 +32,35 @@ its usual spacing rule: about 1.2 iterations per step in the bench vehicle.
 
 What it costs
 -------------
-Measured in the bench vehicle (``python benchmarks/network_connector_cost.py --rounds 5``, three
-runs; CPU time, native spring 1.0 µs per step): the 3-15-1 2.56-2.82× native, against 3.1-3.5×
-with the network in every evaluation (the expression before windows) and 26-30× for the Python
-force function; the number of neurons hardly matters any more (3-1-1 2.2-2.4×, 3-30-1 2.7-2.85×).
-The post-step, fits and commits with a trivial expression cost 2.2-2.3× (EPLS elastic-linear
-2.1× in all); the rest is the 1.24 Newton iterations per step (an iteration costs about 0.75 µs
-here) and the Python calls at kinks and at window ends.
+The rate-independent connector's post-step and commits cost about what the compiled EPLS
+connector's do; the rest is its Newton iterations (the polynomial's slope varies along a
+branch) and the Python calls at kinks and at window ends.  The figures, and how to re-measure
+them (``python benchmarks/network_connector_cost.py``), are on the adapter page
+(``docs/exudyn_adapter.md``, "Measured costs").
 
 The velocity network
 --------------------
-Its state (the last ``w`` displacements and times) changes every step, so the post-step
-publishes four Reals per step: the last sample ``x_1, t_1``, the sum ``P`` of the committed
-differences and the last input (for an evaluation at ``t_1`` itself, such as a sensor read
-after the post-step).  The expression evaluates ``(x − x_1)/(t − t_1) + P`` inside every neuron
-(Exudyn's expression trees do not share a subexpression: one referenced 100 times cost as 100
-copies), and the velocity input makes the stiffness drift from step to step, so it asks for
-a Jacobian every :data:`VELOCITY_JACOBIAN_STEPS` steps (3.9 Newton iterations per step without,
-2.1 with).  The 2-15-1 costs about 8× native against 25× in Python.  The recurrent pair is not
-compiled: its second hidden layer would reference every first-layer neuron once per
-second-layer neuron, which without shared subexpressions costs more than the Python function.
+Its state (the last ``w`` displacements and times) changes every step, so every accepted step
+publishes it: one named Vector ``[x_1, t_1, P, U, t_next]`` (the last sample, the sum ``P`` of
+the committed differences, the last input ``U`` for an evaluation at ``t_1`` itself, the
+predicted end of the next step) and two named Reals ``k = 1/(t_next − t_1)`` and
+``m = P − k·x_1`` (:class:`CompiledVelocityNetwork`).  At ``t = t_next`` the expression's
+velocity input is the line ``k·x + m``; Exudyn's expression trees share no subexpression (one
+referenced 100 times costs as 100 copies), so writing ``(x − x_1)/(t − t_1) + P`` into every
+neuron cost twice the nodes.  With fixed steps the prediction is exact and every evaluation
+takes the short form; otherwise the general form is evaluated, with the same result up to
+round-off.  The velocity input makes the stiffness drift from step to step, so the connector
+asks for a Jacobian every :data:`VELOCITY_JACOBIAN_STEPS` steps.  This network is stiff in its
+velocity input (at a step of 0.1 ms a change of the deflection by 1e-7 m moves a neuron's
+argument by about 0.5 in the bench's network), so Newton needs about two iterations per step
+whatever the Jacobian: most of what the connector costs.  The recurrent pair is not compiled:
+its second hidden layer would reference every first-layer neuron once per second-layer neuron,
+which without shared subexpressions costs more than the Python function.
 """
 
 from __future__ import annotations
+
+from collections import deque
 
 import exudyn as exu
 import numpy as np
@@ -73,8 +79,10 @@ _FAR = 1e30
 STIFFNESS_CHANGE = 0.02
 #: Points of a window at which the slope of its polynomial is checked for such changes.
 _SEARCH_POINTS = 32
-#: Steps between the Jacobians a velocity network asks for.
-VELOCITY_JACOBIAN_STEPS = 30
+#: Steps between the Jacobians a velocity network asks for (the registry grants one only when
+#: the last was at least ``JACOBIAN_SIGNAL_MIN_GAP`` steps back): in the bench vehicle 10 to 15
+#: saved Newton iterations against 30 and 60 (fewer Jacobians), at about equal cost for 10 and 15.
+VELOCITY_JACOBIAN_STEPS = 15
 #: Window widths, in fractions of the training range: the first, the widest, and how much
 #: wider than the last one the next is tried (it is halved until the polynomial fits).
 _WINDOW_FIRST, _WINDOW_WIDEST, _WINDOW_GROWTH, _WINDOW_HALVINGS = 1 / 64, 1 / 8, 1.25, 12
@@ -252,17 +260,47 @@ class CompiledVelocityNetwork(CompiledSpring):
 
     The smoothed velocity of the law is ``u = ((x − x_1)/(t − t_1) + P)/w`` with ``x_1, t_1`` the
     last committed sample and ``P`` the sum of the ``w − 1`` committed backward differences
-    before it; these three are published after every accepted step, and the network is
-    ``δ + Σ_j g_j·tanh(a_j·x + c_j·(w·u) + e_j)`` with the input scaling folded into the
-    constants.  The whole state changes every step, so every step goes through
-    :meth:`commit_event` (:attr:`hot` is set so that the registry's fast path never applies),
-    and the data node keeps its initial state: read the state from :attr:`state`.
+    before it, and the network is ``δ + Σ_j g_j·tanh(a_j·x + c_j·(w·u) + e_j)`` with the input
+    scaling folded into the constants.  The whole state changes every step, so every step goes
+    through :meth:`commit_event` (:attr:`hot` is set so that the registry's fast path never
+    applies), and the data node keeps its initial state: read the state from :attr:`state`.
+
+    Published after every accepted step:
+
+    - a named Vector ``[x_1, t_1, P, U, t_next]``: the sample, the sum of differences, the last
+      input ``U`` (for an evaluation at ``t_1`` itself, such as a sensor read after the
+      post-step) and the time the next step is predicted to end at (:meth:`start_solve`);
+    - two named Reals ``k = 1/(t_next − t_1)`` [1/s] and ``m = P − k·x_1`` [m/s], so that at
+      ``t = t_next`` the input is ``w·u = k·x + m``.
+
+    The expression evaluates, at ``t = t_next`` (every evaluation of a fixed-step solve),
+    ``g_j·tanh(c_j·((k + a_j/c_j)·x + m + e_j/c_j))`` per neuron: about fifteen expression nodes
+    where the general form, ``(x − x_1)/(t − t_1) + P`` written out in every neuron (Exudyn's
+    expression trees share no subexpression), takes about twice as many.  At any other time
+    (adaptive steps, explicit stages, a rejected step) it evaluates that general form, at
+    ``t = t_1`` the input ``U``.  Both are the law's arithmetic up to round-off.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    spring : LeafSpring
+        The connector; its law is a :class:`VelocityNetwork` with one hidden layer.
+    s0 : array_like
+        Initial law state ``[x_1 .. x_w, t_1 .. t_w]`` (deflections [m], times [s]).
+    read_output : callable
+        Reads the connector's deflection output (explicit solvers).
+    uid : int
+        Unique number for the symbol names of this spring.
+    kinked : int
+        What :meth:`commit_event` returns when it asks for a Jacobian (the registry's flag).
     """
 
     def __init__(self, mbs, spring, s0, read_output, uid: int, kinked: int):
         esym = exu.symbolic
         self._kinked = kinked
-        self._steps = 1
+        self._step_cell = [1]  # steps to the next Jacobian signal
+        self._P_cell = [0.0]  # the sum of the committed differences
+        self._jacobian_steps = VELOCITY_JACOBIAN_STEPS
         law = spring.law
         net = law.net
         self.law = law
@@ -274,65 +312,132 @@ class CompiledVelocityNetwork(CompiledSpring):
         half_span = 0.5 * (net.output_max - net.output_min)
         g = (half_span * v).tolist()
         delta = net.output_min + half_span * (b_out + 1.0)
-        self.x1_symbol = esym.Real(f"exleafVelocityNetwork{uid}x1", 0.0)
-        self.t1_symbol = esym.Real(f"exleafVelocityNetwork{uid}t1", 0.0)
-        self.P_symbol = esym.Real(f"exleafVelocityNetwork{uid}P", 0.0)
-        self.U_symbol = esym.Real(f"exleafVelocityNetwork{uid}U", 0.0)
-        self.set_x_prev = self.x1_symbol.SetValue
+        name = f"exleafVelocityNetwork{uid}"
+        self.history_symbol = esym.Vector(f"{name}history", [0.0, 0.0, 0.0, 0.0, -_FAR])
+        self.k_symbol = esym.Real(f"{name}k", 0.0)
+        self.m_symbol = esym.Real(f"{name}m", 0.0)
+        self._set_history = self.history_symbol.SetVector
+        self._set_k = self.k_symbol.SetValue
+        self._set_m = self.m_symbol.SetValue
+        self.set_x_prev = None  # never called: the fast path never applies
         self.hot = [_FAR, 1.0, -_FAR]
+        #: the time of the post-step in progress [s] (the registry's clock, :meth:`start_solve`)
+        self._clock = [0.0]
+        self._schedule = None
         self.publish_from_state(s0)
-        x1, t1, P, U = self.x1_symbol, self.t1_symbol, self.P_symbol, self.U_symbol
+        V, k, m = self.history_symbol, self.k_symbol, self.m_symbol
 
-        def force(x, t):
-            # w times the velocity input; at the time of the last sample (a sensor read after the
-            # post-step, or the first call) that sample's own
-            dt = t - t1
-            u = esym.IfThenElse(dt > 0.0, (x - x1) / dt + P, U)
-            F = g[0] * esym.tanh(a[0] * x + c[0] * u + e[0])
+        def neurons(argument):
+            F = g[0] * esym.tanh(argument(0))
             for j in range(1, len(a)):
-                F = F + g[j] * esym.tanh(a[j] * x + c[j] * u + e[j])
+                F = F + g[j] * esym.tanh(argument(j))
             return F + delta
 
+        def force(x, t):
+            def at_next(j):  # k·x + m is w·u at t = t_next
+                if c[j] == 0.0:
+                    return a[j] * x + e[j]
+                return c[j] * ((k + a[j] / c[j]) * x + m + e[j] / c[j])
+
+            general = neurons(lambda j: a[j] * x + c[j] * ((x - V[0]) / (t - V[1]) + V[2]) + e[j])
+            at_sample = neurons(lambda j: a[j] * x + c[j] * V[3] + e[j])
+            return esym.IfThenElse(t == V[4], neurons(at_next), esym.IfThenElse(t > V[1], general, at_sample))
+
         self._install(mbs, spring, read_output, force)
+
+    def start_solve(self, clock, settings) -> None:
+        """At the first post-step of a solve: read the time of the post-step from ``clock[0]``
+        [s], and predict step ends from ``settings`` (Exudyn's simulation settings, or None):
+        with fixed steps Exudyn ends step ``n`` at ``start + n·h``; otherwise (adaptive steps,
+        static solves) the next step is taken to be as long as the last one."""
+        self._clock = clock
+        self._schedule = None
+        if settings is not None:
+            ti = settings.timeIntegration
+            if not ti.adaptiveStep and ti.numberOfSteps > 0 and ti.endTime > ti.startTime:
+                h = (ti.endTime - ti.startTime) / ti.numberOfSteps
+                self._schedule = (float(ti.startTime), h, 1.0 / h)
+        self._make_commit()
+
+    def _next_time(self, t: float, t_last: float) -> float:
+        """The predicted end [s] of the step after the one that ended at ``t`` (the one before
+        ended at ``t_last``); any guess is exact, a good one saves the general expression."""
+        if self._schedule is not None:
+            t0, h, inverse = self._schedule
+            return t0 + (round((t - t0) * inverse) + 1) * h
+        return t + (t - t_last) if t > t_last else t + 1.0
 
     def publish_from_state(self, state) -> None:
         """Publish the law state ``[x_1 .. x_w, t_1 .. t_w]`` (at rest there, as after a solve's start)."""
         w = self.window
         state = [float(v) for v in state]
-        self._xs, self._ts = state[:w], state[w:]
-        self._diffs = [
-            (self._xs[k] - self._xs[k + 1]) / (self._ts[k] - self._ts[k + 1]) if self._ts[k] - self._ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)
-        ]
-        self._publish(sum(self._diffs))  # at the time of the last sample the law sees these only
+        xs, ts = state[:w], state[w:]
+        diffs = [(xs[k] - xs[k + 1]) / (ts[k] - ts[k + 1]) if ts[k] - ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)]
+        self._xs, self._ts = deque(xs, maxlen=w), deque(ts, maxlen=w)
+        self._diffs = deque(diffs, maxlen=max(w - 1, 1))
+        if w == 1:  # no committed differences: the input is the last difference alone
+            self._diffs.clear()
+        # at the time of the last sample the law sees these differences only
+        P = sum(self._diffs)
+        self._publish(P, P, self._next_time(ts[0], ts[1] if w > 1 else ts[0] - 1.0))
+        self._make_commit()
 
-    def _publish(self, last_input: float) -> None:
-        self._P = sum(self._diffs)
-        self.x1_symbol.SetValue(self._xs[0])
-        self.t1_symbol.SetValue(self._ts[0])
-        self.P_symbol.SetValue(self._P)
-        self.U_symbol.SetValue(last_input)
+    def _publish(self, P: float, last_input: float, t_next: float) -> None:
+        self._P_cell[0] = P
+        x1, t1 = self._xs[0], self._ts[0]
+        k = 1.0 / (t_next - t1)
+        self._set_history([x1, t1, P, last_input, t_next])
+        self._set_k(k)
+        self._set_m(P - k * x1)
 
     @property
     def state(self):
         """The committed law state ``[x_1 .. x_w, t_1 .. t_w]``."""
-        return self._xs + self._ts
+        return list(self._xs) + list(self._ts)
 
     def commit_event(self, x: float, ahead: float) -> int:
-        """Commit the accepted sample ``(x, t)``: shift the state as the core law does."""
-        t = self.read_time()
-        dt = t - self._ts[0]
-        if dt <= 0.0:  # no time has passed: the core law keeps its state
+        """Commit the accepted sample ``(x, t)`` (``t`` the registry's clock): shift the state as
+        the core law does, publish it; the registry's kink flag every
+        :data:`VELOCITY_JACOBIAN_STEPS` steps, else 0.  (Replaced per instance by the closure of
+        :meth:`_make_commit`, the same steps with fewer look-ups.)"""
+        return self._make_commit()(x, ahead)
+
+    def _make_commit(self):
+        """``commit_event`` as a closure over this spring's state (it runs after every accepted
+        step), installed as the instance's ``commit_event``; made again when the state or the
+        clock is replaced."""
+        clock, schedule = self._clock, self._schedule
+        xs, ts, diffs = self._xs, self._ts, self._diffs
+        P_cell, steps = self._P_cell, self._step_cell
+        set_history, set_k, set_m = self._set_history, self._set_k, self._set_m
+        kinked, jacobian_steps, shift_diffs = self._kinked, self._jacobian_steps, self.window > 1
+        t0, h, inverse = schedule if schedule is not None else (0.0, 0.0, 0.0)
+
+        def commit_event(x, ahead):
+            t = clock[0]
+            t_last = ts[0]
+            dt = t - t_last
+            if dt <= 0.0:  # no time has passed: the core law keeps its state
+                return 0
+            d = (x - xs[0]) / dt
+            last_input = d + P_cell[0]
+            xs.appendleft(x)
+            ts.appendleft(t)
+            if shift_diffs:
+                diffs.appendleft(d)
+            P_cell[0] = P = sum(diffs)
+            t_next = t0 + (round((t - t0) * inverse) + 1) * h if h else t + dt
+            k = 1.0 / (t_next - t)
+            set_history([x, t, P, last_input, t_next])
+            set_k(k)
+            set_m(P - k * x)
+            # the stiffness through the velocity input drifts from step to step: a Jacobian every
+            # few steps saves Newton iterations (the first one was taken at rest, without it)
+            steps[0] -= 1
+            if steps[0] <= 0:
+                steps[0] = jacobian_steps
+                return kinked
             return 0
-        d = (x - self._xs[0]) / dt
-        last_input = d + self._P
-        for history, value in ((self._xs, x), (self._ts, t), (self._diffs, d)):
-            history.insert(0, value)
-            history.pop()
-        self._publish(last_input)
-        # the stiffness through the velocity input drifts from step to step: a Jacobian every
-        # few steps saves Newton iterations (the first one was taken at rest, without that input)
-        self._steps -= 1
-        if self._steps <= 0:
-            self._steps = VELOCITY_JACOBIAN_STEPS
-            return self._kinked
-        return 0
+
+        self.commit_event = commit_event
+        return commit_event
