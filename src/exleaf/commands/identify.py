@@ -2,10 +2,12 @@
 [--transition linear|exponential] [--layout A,B | --layouts A1,B1 A2,B2 ...] [--layout-law KIND]
 [--clamp-length M] [--leaf-half-lengths M ...] [--taper TC,TE,S1] [-o PARAMS.json] [--report REPORT.json]``
 and ``exleaf identify RECORD.csv --model fancher [--approach closed-form|integrated] [--knots N]``
-and ``exleaf identify RECORD.csv --model exudyn-friction``."""
+and ``exleaf identify RECORD.csv --model exudyn-friction``
+and ``exleaf identify RECORD.csv --model auto`` (every law kind, the best on a held-out part kept)."""
 
 from __future__ import annotations
 
+import json
 import sys
 
 from ..errors import ExleafError
@@ -27,10 +29,12 @@ def register(sub) -> None:
     p.add_argument("record", nargs="+",
                    help="CSV(s) with columns time, displacement, force; the first is identified, the others "
                         "(with --layouts) calibrate a layout law")
-    p.add_argument("--model", choices=EPLS_MODELS + ("fancher", "exudyn-friction"), required=True,
+    p.add_argument("--model", choices=EPLS_MODELS + ("fancher", "exudyn-friction", "auto"), required=True,
                    help="EPLS formulation, or fancher: the tabulated exponential law (loading and unloading "
                         "tables and a decay length; Fancher et al., SAE 800905), or exudyn-friction: Exudyn's "
-                        "native friction spring (stiffness, offset, friction force, sticking stiffness)")
+                        "native friction spring (stiffness, offset, friction force, sticking stiffness), or auto: "
+                        "every law kind fitted on the first 70 %% of the record and checked on the rest, the "
+                        "best refitted on the whole record and written, its table in fit.auto")
     p.add_argument("--approach", choices=("closed-form", "integrated"),
                    help="fancher: Fancher's closed form from the turning point (default) or the decay integrated "
                         "along the path")
@@ -63,6 +67,8 @@ def run(args) -> int:
         return _fancher(args)
     if args.model == "exudyn-friction":
         return _friction(args)
+    if args.model == "auto":
+        return _auto(args)
     if args.approach is not None:
         raise ExleafError("--approach goes with --model fancher")
     pairs = record_layouts(args)
@@ -143,4 +149,32 @@ def _friction(args) -> int:
     write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
     if not args.quiet:
         print(report.summary(), file=sys.stderr)
+    return 0
+
+
+def _auto(args) -> int:
+    """``--model auto``: every law kind, the best on the held-out part (:func:`exleaf.fit.auto.identify_auto`)."""
+    from ..fit.auto import identify_auto, params_json, table_text
+    from ..io import atomic_write_text, write_output
+
+    given = [name for name, on in (("--envelope", args.envelope != "line"),
+                                   ("--transition", args.transition != "linear"),
+                                   ("--approach", args.approach is not None), ("--knots", args.knots is not None),
+                                   ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
+                                   ("--layout-law", bool(getattr(args, "layout_law", None))),
+                                   ("--no-refine", args.no_refine))
+             if on]
+    if given:
+        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model auto")
+    if len(args.record) > 1:
+        raise ExleafError("--model auto identifies one record")
+    path = args.record[0]
+    df = read_checked_record(path, args)
+    params, fit = identify_auto(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
+                                source=f"identified by exleaf (auto) from {path}")
+    if args.report:
+        atomic_write_text(args.report, json.dumps(fit, indent=2) + "\n")
+    write_output(params_json(params, fit), args.output)
+    if not args.quiet:
+        print(table_text(fit), file=sys.stderr)
     return 0
