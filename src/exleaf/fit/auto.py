@@ -156,7 +156,7 @@ def choose(rows) -> str:
     return min(tied, key=lambda r: (r["parameters"], r["nrmse_held_out"], order.index(r["law"])))["law"]
 
 
-def identify_auto(time, displacement, force, source: str | None = None, candidates=None):
+def identify_auto(time, displacement, force, source: str | None = None, candidates=None, fits: dict | None = None):
     """Fit every law kind on the first part of a record, check it on the rest, keep the best.
 
     Parameters
@@ -171,6 +171,8 @@ def identify_auto(time, displacement, force, source: str | None = None, candidat
         Text for the parameters' ``source`` field.
     candidates : sequence of str, optional
         Names of :data:`CANDIDATES` to try (default: all, in that order).
+    fits : dict, optional
+        Filled with ``{name: parameters}`` of every candidate fitted on the fit part.
 
     Returns
     -------
@@ -204,18 +206,20 @@ def identify_auto(time, displacement, force, source: str | None = None, candidat
     src = source or f"identified by exleaf (auto) from a record of {x.size} samples"
     s, held_out = split_index(x)
     path, _ = monotone_path(x, tol=6.0 * noise_std(x))
-    rows, fits, epls_fits = {}, {}, {}
+    rows, fits_of, epls_fits = {}, {}, {}
     for name in names:
         try:
             cand = _fit(name, t[:s], x[:s], F[:s], src, epls_fits)
         except ExleafError as err:
             rows[name] = {"law": name, "error": str(err)}
             continue
-        fits[name] = cand
+        fits_of[name] = cand
         rows[name] = _row(name, cand, path, F, s, held_out)
         if CANDIDATES[name][0] == "epls":
             epls_fits[name] = (cand, rows[name]["nrmse_fit"])
     table = [rows[n] for n in CANDIDATES if n in rows]
+    if fits is not None:
+        fits.update({n: c.params for n, c in fits_of.items()})
     winner = choose(table)
     if held_out:
         refit_epls = {}
@@ -225,7 +229,7 @@ def identify_auto(time, displacement, force, source: str | None = None, candidat
                 refit_epls[n] = (c, nrmse(F, make_law(c.params).simulate(path)))
         final = _fit(winner, t, x, F, src, refit_epls)
     else:
-        final = fits[winner]
+        final = fits_of[winner]
     F_final = make_law(final.params).simulate(path)
     refit = {"on": "whole record" if held_out else "whole record (nothing held out)",
              "nrmse": nrmse(F, F_final)}
