@@ -19,7 +19,8 @@ Data
 Outputs (``results/identification/``)
     ``loops_<spring>.png`` measured vs predicted loops, ``random_<spring>.png`` force time
     histories, ``params_<spring>_<variant>.json``, ``metrics.json`` shaped
-    ``{spring: {variant: {"outer_fit": {...}, "random": {...}}}}``.  Fit variants:
+    ``{spring: {variant: {"outer_fit": {...}, "random": {...}}}}``, ``closest_law.csv`` (every law
+    kind from the rig outer loop on every rig record: NRMSE, energy error).  Fit variants:
     elastic-linear, elastic-nonlinear (lines, linear transition), ``-exp`` (exponential
     transition), ``-curve`` (curved envelopes).
 """
@@ -50,6 +51,33 @@ def verdicts(metrics):
                        f"{100 * error:.2f} % — target ±{100 * TARGET_ENERGY:.0f} % at NRMSE <= {100 * bound:.1f} % "
                        f"{'met' if ok else '**missed**'}.")
     return out
+
+
+def closest_section(result):
+    """The closest-law table (every law from the rig outer loop on every rig record) and its verdict."""
+    if "closest_law" not in result.tables or result.tables["closest_law"].empty:
+        return []
+    tab, picks = result.tables["closest_law"], result.tables["auto_pick"]
+    laws = list(dict.fromkeys(tab["law"]))
+    rows = ["| spring | record | " + " | ".join(laws) + " | closest |", "|---|---|" + "---|" * (len(laws) + 1)]
+    beaten = []
+    for (spring, record), g in tab.groupby(["spring", "record"], sort=False):
+        by = g.set_index("law")
+        cells = [f"{100 * by.nrmse[l]:.2f} % / {100 * by.energy_error[l]:+.1f} %" for l in laws]
+        rows.append(f"| {spring} | {record} | " + " | ".join(cells) + f" | {by.nrmse.idxmin()} |")
+        v, f = by.loc["EPLS, vehicle file"], by.loc["native friction spring"]
+        if not (v.nrmse < f.nrmse and abs(v.energy_error) < abs(f.energy_error)):
+            beaten.append(f"{spring} {record}")
+    verdict = ("on every record" if not beaten else "not on every record: not on " + ", ".join(beaten))
+    auto = [f"- `--model auto` on the {r.spring} outer loop would pick **{r.winner}** (held-out NRMSE "
+            f"{100 * r.nrmse_held_out:.2f} %); the data chain writes {r.vehicle_file} (unchanged)."
+            for r in picks.itertuples()]
+    return ["## Which law is closest to the leaf stack", "",
+            "Each law identified from the rig outer loop (the vehicle's EPLS is its file `data/params/<spring>_epls.json`; "
+            "the EPLS variant from the outer loop is the one `exleaf.fit.auto.choose` takes on that loop). Cells: "
+            "NRMSE / energy error per cycle.", "", *rows, "",
+            f"The vehicle's EPLS beats the native friction spring on NRMSE and on the energy error {verdict}.", "",
+            *auto, ""]
 
 
 def reference_label(name, data):
@@ -120,11 +148,13 @@ def main(argv=None) -> int:
             notes += [f"- {name}, {variant}: {w}" for w in said]
         figures(out, name, result.curves[name], by_variant, args.data)
     out.write_metrics(result.metrics)
+    if "closest_law" in result.tables:
+        out.write_csv(result.tables["closest_law"], "closest_law.csv")
     page = ["# Study 00b: identification from the outer loop", "", doc_markdown(__doc__), "",
             "Identified from the outer loop (the aside springs' with their sensor noise); the energy error is "
             "that of the energy dissipated per cycle (`exleaf.analysis.metrics.energy_error`), on the outer loop the "
             "fit saw and on the random record it did not.", "", *rows, "", "## Against the targets", "",
-            *verdicts(result.metrics), "", "## Fit warnings", "",
+            *verdicts(result.metrics), "", *closest_section(result), "## Fit warnings", "",
             "What each fit report says it could not determine (parameters at a bound or undetermined):", "",
             *(notes or ["- none"]), ""]
     out.write_page("\n".join(page), notes=study_notes(__file__))

@@ -18,9 +18,12 @@ import pandas as pd
 
 from .aside import ASIDE_SPRINGS, aside_record
 from ..errors import ExleafError
+from ..fit.auto import CANDIDATES, choose, fit_kind, identify_auto
 from ..fit.identify import identify
 from ..laws import EPLS
+from ..laws.registry import load_law, make_law
 from ..analysis.metrics import all_metrics
+from ..paths import data_dir
 from ..params import params_to_json
 from ..analysis.signals import Signal
 from . import Result, load_record, record_path
@@ -67,11 +70,14 @@ class Config:
         Springs whose ``<spring>_normal_outer`` and ``_random`` records are used when both exist.
     source : str
         Who identified the parameters (the start of their ``source`` field).
+    closest : bool
+        Also compare every law kind with the leaf stack on every rig record (:func:`closest_law`).
     """
 
     models: tuple = tuple(FIT_VARIANTS)
     rig_springs: tuple = ("multileaf", "parabolic")
     source: str = "exleaf study 00"
+    closest: bool = True
 
 
 def records(config: Config, data=None):
@@ -118,4 +124,59 @@ def run(config: Config = Config(), data=None) -> Result:
             result.curves[name]["predicted"][variant] = (Fp_o, Fp_r)
             warnings += [{"spring": name, "variant": variant, "warning": w} for w in report.warnings()]
     result.tables["warnings"] = pd.DataFrame(warnings, columns=["spring", "variant", "warning"])
+    if config.closest and not data:
+        result.tables["closest_law"], result.tables["auto_pick"] = closest_law(config)
     return result
+
+
+#: The rig records every law is checked on (the first one is the one identified from).
+CLOSEST_RECORDS = ("outer", "signal1", "random")
+
+
+def closest_law(config: Config = Config()):
+    """Every law kind identified from the leaf-stack rig's outer loop, checked on every rig record.
+
+    Laws: the vehicle's EPLS (``data/params/<spring>_epls.json``, as the data chain writes it), the
+    EPLS variant that :func:`exleaf.fit.auto.choose` takes on the outer loop among the six of
+    :data:`exleaf.fit.auto.CANDIDATES`, the Masing law in that variant's band, Fancher's law and
+    Exudyn's native friction spring (each fitted on the whole outer loop by
+    :func:`exleaf.fit.auto.fit_kind`).
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        One row per spring, record and law: ``spring``, ``record``, ``law``, ``detail`` (the
+        variant or file), ``nrmse``, ``energy_error`` (per cycle; NaN without a complete cycle).
+    picks : pandas.DataFrame
+        Per spring what ``--model auto`` picks from the outer loop (``winner``, its held-out NRMSE).
+    """
+    rows, picks = [], []
+    for spring in config.rig_springs:
+        if not all(record_path(f"{spring}_normal_{r}").is_file() for r in CLOSEST_RECORDS):
+            continue
+        recs = {r: load_record(f"{spring}_normal_{r}") for r in CLOSEST_RECORDS}
+        o = recs["outer"]
+        t, x, F = o["time"].to_numpy(), o["displacement"].to_numpy(), o["force"].to_numpy()
+        src = f"{config.source} from the {spring} rig outer loop"
+        epls = {n: fit_kind(n, t, x, F, src) for n, (kind, _) in CANDIDATES.items() if kind == "epls"}
+        table = [{"law": n, "nrmse_held_out": all_metrics(F, make_law(p).simulate(x), x)["nrmse"],
+                  "parameters": k} for n, (p, k) in epls.items()]
+        best = choose(table)
+        vehicle_file = data_dir() / "params" / f"{spring}_epls.json"
+        laws = [("EPLS, vehicle file", vehicle_file.name, load_law(vehicle_file)),
+                ("EPLS, from the outer loop", best, make_law(epls[best][0])),
+                ("Masing", "band: best EPLS variant", make_law(fit_kind("masing", t, x, F, src)[0])),
+                ("Fancher", "closed form", make_law(fit_kind("fancher", t, x, F, src)[0])),
+                ("native friction spring", "exudyn-friction", make_law(fit_kind("exudyn-friction", t, x, F, src)[0]))]
+        for record, df in recs.items():
+            xr, Fr = df["displacement"].to_numpy(), df["force"].to_numpy()
+            for law, detail, model in laws:
+                m = all_metrics(Fr, model.simulate(xr), xr)
+                rows.append({"spring": spring, "record": record, "law": law, "detail": detail,
+                             "nrmse": m["nrmse"], "energy_error": m["energy_error"]})
+        _, fit = identify_auto(t, x, F, source=src)
+        won = {r["law"]: r for r in fit["auto"]["table"]}[fit["auto"]["winner"]]
+        picks.append({"spring": spring, "winner": fit["auto"]["winner"], "nrmse_held_out": won["nrmse_held_out"],
+                      "vehicle_file": load_law(vehicle_file).params.model})
+    return (pd.DataFrame(rows, columns=["spring", "record", "law", "detail", "nrmse", "energy_error"]),
+            pd.DataFrame(picks, columns=["spring", "winner", "nrmse_held_out", "vehicle_file"]))

@@ -114,6 +114,39 @@ def _fit(name: str, time, x, F, source: str, epls_fits: dict | None = None) -> _
     return _Candidate(params, report, len(report.parameters), sorted(set(report.undetermined()) | set(report.at_bound)))
 
 
+def fit_kind(name: str, time, displacement, force, source: str = ""):
+    """One candidate of :data:`CANDIDATES` identified on a whole record, as ``--model auto`` fits it.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`CANDIDATES`; ``"masing"`` first fits the EPLS candidates and takes the band
+        of the one with the lowest NRMSE on the record.
+    time, displacement, force : array_like
+        The record [s], [m], [N] (compression negative).
+    source : str
+        Text for the parameters' ``source`` field.
+
+    Returns
+    -------
+    params : EPLSParams, MasingParams, FancherParams or FrictionParams
+    n_parameters : int
+        The law's number of fitted parameters (Masing: its band's and five).
+    """
+    if name not in CANDIDATES:
+        raise ExleafError(f"unknown candidate law {name!r}; known: {', '.join(CANDIDATES)}")
+    t, x, F = (np.asarray(a, dtype=float) for a in (time, displacement, force))
+    bands = {}
+    if CANDIDATES[name][0] == "masing":
+        path, _ = monotone_path(x, tol=6.0 * noise_std(x))
+        for n, (kind, _) in CANDIDATES.items():
+            if kind == "epls":
+                c = _fit(n, t, x, F, source)
+                bands[n] = (c, nrmse(F, make_law(c.params).simulate(path)))
+    cand = _fit(name, t, x, F, source, bands)
+    return cand.params, cand.n_parameters
+
+
 def split_index(x) -> tuple[int, bool]:
     """Where the fit part ends (exclusive) and whether anything is held out (module notes)."""
     n = len(x)
@@ -285,5 +318,5 @@ def table_text(fit: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["CANDIDATES", "COST_PER_STEP", "FIT_SHARE", "TIE", "choose", "identify_auto", "params_json",
+__all__ = ["CANDIDATES", "COST_PER_STEP", "FIT_SHARE", "TIE", "choose", "fit_kind", "identify_auto", "params_json",
            "split_index", "table_text"]
