@@ -68,9 +68,9 @@ def main(argv=None) -> int:
         so, Fo, _ = outer
         p_o, fit_o = identify_auto(so.time, so.displacement, Fo)
         n_o, e_o = scores(p_o, fresh, outer)
-        rows.append(f"| {name} | auto → {fit_o['auto']['winner']} | outer loop | "
-                    f"{100 * {r['law']: r for r in fit_o['auto']['table']}[fit_o['auto']['winner']]['nrmse_held_out']:.2f} % | "
-                    f"{100 * n_o:.2f} % | {100 * e_o:+.1f} % | {len(fit_o['auto']['table'])} candidates |")
+        won = {r["law"]: r for r in fit_o["auto"]["table"]}[fit_o["auto"]["winner"]]
+        rows.append(f"| {name} | auto → {fit_o['auto']['winner']} | outer loop | {100 * won['nrmse_held_out']:.2f} % | "
+                    f"{100 * n_o:.2f} % | {100 * e_o:+.1f} % | {won['parameters']} |")
         for law in CANDIDATES:
             r = table.get(law)
             if law not in fits:

@@ -73,7 +73,8 @@ def closest_section(result):
             f"{100 * r.nrmse_held_out:.2f} %); the data chain writes {r.vehicle_file} (unchanged)."
             for r in picks.itertuples()]
     return ["## Which law is closest to the leaf stack", "",
-            "Each law identified from the rig outer loop (the vehicle's EPLS is its file `data/params/<spring>_epls.json`; "
+            "Each law identified from the rig outer loop (the vehicle's EPLS is its file "
+            "`data/params/<spring>_epls.json`; "
             "the EPLS variant from the outer loop is the one `exleaf.fit.auto.choose` takes on that loop). Cells: "
             "NRMSE / energy error per cycle.", "", *rows, "",
             f"The vehicle's EPLS beats the native friction spring on NRMSE and on the energy error {verdict}.", "",

@@ -16,17 +16,17 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from .aside import ASIDE_SPRINGS, aside_record
+from ..analysis.metrics import all_metrics
+from ..analysis.signals import Signal
 from ..errors import ExleafError
 from ..fit.auto import CANDIDATES, choose, fit_kind, identify_auto
 from ..fit.identify import identify
 from ..laws import EPLS
 from ..laws.registry import load_law, make_law
-from ..analysis.metrics import all_metrics
-from ..paths import data_dir
 from ..params import params_to_json
-from ..analysis.signals import Signal
+from ..paths import data_dir
 from . import Result, load_record, record_path
+from .aside import ASIDE_SPRINGS, aside_record
 
 #: Fit variants by name: the options of :func:`exleaf.fit.identify.identify` (formulation, envelope
 #: lines or curves, linear or exponential transition of elastic-nonlinear).
