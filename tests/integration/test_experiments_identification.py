@@ -10,7 +10,8 @@ from exleaf.experiments import identification, load_record
 
 @pytest.fixture(scope="module")
 def rig_run():
-    config = identification.Config(models=("elastic-linear", "elastic-linear-curve"), rig_springs=("parabolic",))
+    config = identification.Config(models=("elastic-linear", "elastic-linear-curve"), rig_springs=("parabolic",),
+                                   closest=False)
     return identification.run(config)
 
 
@@ -39,3 +40,15 @@ def test_identify_variant_takes_the_variants_options_and_refuses_an_unknown_one(
     assert np.isfinite(report.energy_error)
     with pytest.raises(ExleafError, match="unknown fit variant 'elastic-cubic'; known: elastic-linear"):
         identification.identify_variant(t, x, F, "elastic-cubic")
+
+
+def test_closest_law_checks_every_law_kind_on_every_rig_record():
+    table, picks = identification.closest_law(identification.Config(rig_springs=("parabolic",)))
+    assert set(table["record"]) == set(identification.CLOSEST_RECORDS)
+    assert list(dict.fromkeys(table["law"])) == ["EPLS, vehicle file", "EPLS, from the outer loop", "Masing",
+                                                 "Fancher", "native friction spring"]
+    assert len(table) == 15 and np.all(np.isfinite(table["nrmse"]))
+    # every law fitted to the outer loop follows it far closer than the seed's lines of the vehicle file
+    outer = table[table.record == "outer"].set_index("law")
+    assert outer.nrmse.drop("EPLS, vehicle file").max() < outer.nrmse["EPLS, vehicle file"]
+    assert list(picks["spring"]) == ["parabolic"] and picks["winner"].iloc[0] in identification.CANDIDATES
