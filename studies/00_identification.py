@@ -60,15 +60,18 @@ def closest_section(result):
     tab, picks = result.tables["closest_law"], result.tables["auto_pick"]
     laws = list(dict.fromkeys(tab["law"]))
     rows = ["| spring | record | " + " | ".join(laws) + " | closest |", "|---|---|" + "---|" * (len(laws) + 1)]
-    beaten = []
+    wins = {"NRMSE": [], "energy": []}
     for (spring, record), g in tab.groupby(["spring", "record"], sort=False):
         by = g.set_index("law")
-        cells = [f"{100 * by.nrmse[l]:.2f} % / {100 * by.energy_error[l]:+.1f} %" for l in laws]
+        cells = [f"{100 * by.nrmse[law]:.2f} % / {100 * by.energy_error[law]:+.1f} %" for law in laws]
         rows.append(f"| {spring} | {record} | " + " | ".join(cells) + f" | {by.nrmse.idxmin()} |")
         v, f = by.loc["EPLS, vehicle file"], by.loc["native friction spring"]
-        if not (v.nrmse < f.nrmse and abs(v.energy_error) < abs(f.energy_error)):
-            beaten.append(f"{spring} {record}")
-    verdict = ("on every record" if not beaten else "not on every record: not on " + ", ".join(beaten))
+        wins["NRMSE"].append(v.nrmse < f.nrmse)
+        wins["energy"].append(abs(v.energy_error) < abs(f.energy_error))
+    n = len(wins["NRMSE"])
+    both = all(wins["NRMSE"]) and all(wins["energy"])
+    verdict = (f"{'yes' if both else 'no'}: it has the lower NRMSE on {sum(wins['NRMSE'])} of {n} records and the "
+               f"smaller energy error on {sum(wins['energy'])} of {n}")
     auto = [f"- `--model auto` on the {r.spring} outer loop would pick **{r.winner}** (held-out NRMSE "
             f"{100 * r.nrmse_held_out:.2f} %); the data chain writes {r.vehicle_file} (unchanged)."
             for r in picks.itertuples()]
@@ -77,7 +80,8 @@ def closest_section(result):
             "`data/params/<spring>_epls.json`; "
             "the EPLS variant from the outer loop is the one `exleaf.fit.auto.choose` takes on that loop). Cells: "
             "NRMSE / energy error per cycle.", "", *rows, "",
-            f"The vehicle's EPLS beats the native friction spring on NRMSE and on the energy error {verdict}.", "",
+            f"Does the vehicle's EPLS (the data chain's files) beat the native friction spring on NRMSE and energy "
+            f"on every record? {verdict}.", "",
             *auto, ""]
 
 
