@@ -24,6 +24,8 @@ from exleaf.fit.auto import CANDIDATES, identify_auto
 from exleaf.laws.registry import make_law
 
 FS, DURATION = 25.0, 100.0
+#: NRMSE bounds of the auto winner on the fresh random record: multi-leaf-like and progressive-slip springs, trailer
+TARGETS = {"iwan-multileaf": 0.03, "boucwen-progressive": 0.03, "trailer": 0.015}
 
 
 def records(name):
@@ -79,8 +81,11 @@ def main(argv=None) -> int:
             n_r, e_r = scores(fits[law], fresh, outer)
             rows.append(f"| {name} | {law} | random (first 70 %) | {100 * r['nrmse_held_out']:.2f} % | "
                         f"{100 * n_r:.2f} % | {100 * e_r:+.1f} % | {r['parameters']} |")
+        target = "" if name not in TARGETS else (f"; target <= {100 * TARGETS[name]:.1f} % "
+                                                  f"{'met' if n_auto <= TARGETS[name] else '**missed**'}")
         summary.append(f"- {name}: auto picks **{winner}**, NRMSE {100 * n_auto:.2f} % on a fresh random record "
-                       f"(energy error of the outer cycle {100 * e_auto:+.1f} %; {cpu:.0f} s CPU for the auto fit)")
+                       f"(energy error of the outer cycle {100 * e_auto:+.1f} %; {cpu:.0f} s CPU for the auto fit)"
+                       + target)
         print(summary[-1], flush=True)
     text = ["# Identification benchmark: test springs of families exleaf was not tuned on", "",
             "`python benchmarks/identification_families.py` (the springs kept aside, "
@@ -91,6 +96,8 @@ def main(argv=None) -> int:
             "the auto winner is refitted on the whole record. Checked against the spring's noise-free force: "
             "NRMSE on a fresh random record (seed 1), energy dissipated per cycle on the outer loop (two cycles "
             "over the stroke). The second auto row identifies from the noisy outer loop instead.", "",
+            "The parameters column of the outer-loop auto row is the winner's count; cost per step of each "
+            "kind: `exleaf.fit.auto.COST_PER_STEP` (static figures from `exleaf bench`).", "",
             *summary, "", *rows, ""]
     with open(args.out, "w") as fh:
         fh.write("\n".join(text))
