@@ -108,3 +108,11 @@ def test_sine_records_and_bouc_wen_bound():
     z = (F / spring.k - spring.alpha * sig.displacement) / (1.0 - spring.alpha)
     assert np.max(np.abs(z)) <= spring.z_max * (1 + 1e-6)
     assert set(springs.ASIDE) <= set(springs.TEST_SPRINGS)
+
+
+def test_cli_auto_refuses_the_options_of_one_law(tmp_path, capsys):
+    t, x, F = epls_record(duration=20.0)
+    rec = tmp_path / "rec.csv"
+    pd.DataFrame({"time": t, "displacement": x, "force": F}).to_csv(rec, index=False)
+    assert cli_main(["identify", str(rec), "--model", "auto", "--envelope", "curve"]) == 2
+    assert "--envelope do(es) not apply to --model auto" in capsys.readouterr().err
