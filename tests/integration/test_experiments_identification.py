@@ -10,8 +10,7 @@ from exleaf.experiments import identification, load_record
 
 @pytest.fixture(scope="module")
 def rig_run():
-    config = identification.Config(models=("elastic-linear", "elastic-linear-curve"), rig_springs=("parabolic",),
-                                   closest=False)
+    config = identification.Config(models=("elastic-linear", "elastic-linear-curve"), rig_springs=("parabolic",), closest=False)
     return identification.run(config)
 
 
@@ -45,8 +44,7 @@ def test_identify_variant_takes_the_variants_options_and_refuses_an_unknown_one(
 def test_closest_law_checks_every_law_kind_on_every_rig_record():
     table, picks = identification.closest_law(identification.Config(rig_springs=("parabolic",)))
     assert set(table["record"]) == set(identification.CLOSEST_RECORDS)
-    assert list(dict.fromkeys(table["law"])) == ["EPLS, vehicle file", "EPLS, from the outer loop", "Masing",
-                                                 "Fancher", "native friction spring"]
+    assert list(dict.fromkeys(table["law"])) == ["EPLS, vehicle file", "EPLS, from the outer loop", "Masing", "Fancher", "native friction spring"]
     assert len(table) == 15 and np.all(np.isfinite(table["nrmse"]))
     # every law fitted to the outer loop follows it far closer than the seed's lines of the vehicle file
     outer = table[table.record == "outer"].set_index("law")

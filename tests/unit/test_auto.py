@@ -50,10 +50,12 @@ def test_auto_picks_fancher_or_an_equally_good_law_on_a_fancher_spring():
 
 
 def test_choice_prefers_fewer_parameters_within_the_tie():
-    rows = [{"law": "fancher", "nrmse_held_out": 0.0100, "parameters": 25},
-            {"law": "elastic-nonlinear", "nrmse_held_out": 0.0100 * (1 + 0.5 * TIE), "parameters": 4},
-            {"law": "exudyn-friction", "nrmse_held_out": 0.05, "parameters": 4},
-            {"law": "masing", "error": "failed"}]
+    rows = [
+        {"law": "fancher", "nrmse_held_out": 0.0100, "parameters": 25},
+        {"law": "elastic-nonlinear", "nrmse_held_out": 0.0100 * (1 + 0.5 * TIE), "parameters": 4},
+        {"law": "exudyn-friction", "nrmse_held_out": 0.05, "parameters": 4},
+        {"law": "masing", "error": "failed"},
+    ]
     assert choose(rows) == "elastic-nonlinear"
     rows[1]["nrmse_held_out"] = 0.0100 * (1 + 3 * TIE)
     assert choose(rows) == "fancher"
@@ -63,7 +65,7 @@ def test_split_of_an_outer_loop_and_a_short_record():
     sig, _, _ = springs.test_record("iwan-uniform", "outer")
     s, held = split_index(sig.displacement)
     assert held and s == round(0.7 * len(sig.displacement))
-    x = np.linspace(-0.1, -0.02, 40)          # no reversal at all: nothing held out
+    x = np.linspace(-0.1, -0.02, 40)  # no reversal at all: nothing held out
     assert split_index(x) == (40, False)
 
 
@@ -95,11 +97,11 @@ def test_test_springs_are_reproducible_and_dissipate_their_loop_area(name):
     bounds = cycle_bounds(x)
     assert bounds
     for i, j in bounds:
-        e = work(x[i:j + 1], F[i:j + 1])
-        assert e > 0                                          # a passive spring dissipates
-        assert e == pytest.approx(-loop_area(x[i:j + 1], F[i:j + 1]), rel=1e-9)   # clockwise loop
+        e = work(x[i : j + 1], F[i : j + 1])
+        assert e > 0  # a passive spring dissipates
+        assert e == pytest.approx(-loop_area(x[i : j + 1], F[i : j + 1]), rel=1e-9)  # clockwise loop
     assert dissipated_energy_per_cycle(x, F) > 0
-    assert np.all(np.diff(F) * np.diff(x) >= -1e-9 * np.ptp(F) * np.ptp(x))   # positive tangent stiffness
+    assert np.all(np.diff(F) * np.diff(x) >= -1e-9 * np.ptp(F) * np.ptp(x))  # positive tangent stiffness
 
 
 def test_sine_records_and_bouc_wen_bound():

@@ -90,8 +90,7 @@ def records(config: Config, data=None):
             pair = []
             for sig in ("outer", "random"):
                 df = load_record(f"{spring}_normal_{sig}", data)
-                pair.append((Signal(df["time"].to_numpy(), df["displacement"].to_numpy(), sig),
-                             df["force"].to_numpy()))
+                pair.append((Signal(df["time"].to_numpy(), df["displacement"].to_numpy(), sig), df["force"].to_numpy()))
             yield spring, pair[0], pair[1], "leaf-stack rig record" if not data else "user record"
 
 
@@ -114,13 +113,11 @@ def run(config: Config = Config(), data=None) -> Result:
         result.metrics[name] = {}
         result.curves[name] = {"outer": (so, Fo), "random": (sr, Fr), "predicted": {}}
         for variant in config.models:
-            params, report = identify_variant(so.time, so.displacement, Fo, variant,
-                                              source=f"{config.source} from {name} outer loop ({what})")
+            params, report = identify_variant(so.time, so.displacement, Fo, variant, source=f"{config.source} from {name} outer loop ({what})")
             result.texts[f"params_{name}_{variant}.json"] = params_to_json(params, {"fit": report.to_dict()})
             Fp_o = EPLS(params).simulate(so.displacement)
             Fp_r = EPLS(params).simulate(sr.displacement)
-            result.metrics[name][variant] = {"outer_fit": all_metrics(Fo, Fp_o, so.displacement),
-                                             "random": all_metrics(Fr, Fp_r, sr.displacement)}
+            result.metrics[name][variant] = {"outer_fit": all_metrics(Fo, Fp_o, so.displacement), "random": all_metrics(Fr, Fp_r, sr.displacement)}
             result.curves[name]["predicted"][variant] = (Fp_o, Fp_r)
             warnings += [{"spring": name, "variant": variant, "warning": w} for w in report.warnings()]
     result.tables["warnings"] = pd.DataFrame(warnings, columns=["spring", "variant", "warning"])
@@ -159,24 +156,34 @@ def closest_law(config: Config = Config()):
         t, x, F = o["time"].to_numpy(), o["displacement"].to_numpy(), o["force"].to_numpy()
         src = f"{config.source} from the {spring} rig outer loop"
         epls = {n: fit_kind(n, t, x, F, src) for n, (kind, _) in CANDIDATES.items() if kind == "epls"}
-        table = [{"law": n, "nrmse_held_out": all_metrics(F, make_law(p).simulate(x), x)["nrmse"],
-                  "parameters": k} for n, (p, k) in epls.items()]
+        table = [{"law": n, "nrmse_held_out": all_metrics(F, make_law(p).simulate(x), x)["nrmse"], "parameters": k} for n, (p, k) in epls.items()]
         best = choose(table)
         vehicle_file = data_dir() / "params" / f"{spring}_epls.json"
-        laws = [("EPLS, vehicle file", vehicle_file.name, load_law(vehicle_file)),
-                ("EPLS, from the outer loop", best, make_law(epls[best][0])),
-                ("Masing", "band: best EPLS variant", make_law(fit_kind("masing", t, x, F, src)[0])),
-                ("Fancher", "closed form", make_law(fit_kind("fancher", t, x, F, src)[0])),
-                ("native friction spring", "exudyn-friction", make_law(fit_kind("exudyn-friction", t, x, F, src)[0]))]
+        laws = [
+            ("EPLS, vehicle file", vehicle_file.name, load_law(vehicle_file)),
+            ("EPLS, from the outer loop", best, make_law(epls[best][0])),
+            ("Masing", "band: best EPLS variant", make_law(fit_kind("masing", t, x, F, src)[0])),
+            ("Fancher", "closed form", make_law(fit_kind("fancher", t, x, F, src)[0])),
+            ("native friction spring", "exudyn-friction", make_law(fit_kind("exudyn-friction", t, x, F, src)[0])),
+        ]
         for record, df in recs.items():
             xr, Fr = df["displacement"].to_numpy(), df["force"].to_numpy()
             for law, detail, model in laws:
                 m = all_metrics(Fr, model.simulate(xr), xr)
-                rows.append({"spring": spring, "record": record, "law": law, "detail": detail,
-                             "nrmse": m["nrmse"], "energy_error": m["energy_error"]})
+                rows.append(
+                    {"spring": spring, "record": record, "law": law, "detail": detail, "nrmse": m["nrmse"], "energy_error": m["energy_error"]}
+                )
         _, fit = identify_auto(t, x, F, source=src)
         won = {r["law"]: r for r in fit["auto"]["table"]}[fit["auto"]["winner"]]
-        picks.append({"spring": spring, "winner": fit["auto"]["winner"], "nrmse_held_out": won["nrmse_held_out"],
-                      "vehicle_file": load_law(vehicle_file).params.model})
-    return (pd.DataFrame(rows, columns=["spring", "record", "law", "detail", "nrmse", "energy_error"]),
-            pd.DataFrame(picks, columns=["spring", "winner", "nrmse_held_out", "vehicle_file"]))
+        picks.append(
+            {
+                "spring": spring,
+                "winner": fit["auto"]["winner"],
+                "nrmse_held_out": won["nrmse_held_out"],
+                "vehicle_file": load_law(vehicle_file).params.model,
+            }
+        )
+    return (
+        pd.DataFrame(rows, columns=["spring", "record", "law", "detail", "nrmse", "energy_error"]),
+        pd.DataFrame(picks, columns=["spring", "winner", "nrmse_held_out", "vehicle_file"]),
+    )

@@ -105,9 +105,13 @@ def _fancher_spring(beta: float, gap_share: float, stiffening: float) -> Fancher
     mid, half = -0.06, 0.05
     middle = 0.8e6 * x + 0.8e6 * stiffening * half * ((x - mid) / half) ** 3 / 3.0
     gap = 1000.0 + gap_share * np.abs(middle)
-    return FancherParams(Table(tuple(x), tuple(middle - 0.5 * gap), "loading"),
-                         Table(tuple(x), tuple(middle + 0.5 * gap), "unloading"), beta, "closed-form",
-                         f"exleaf test spring: stiffening ends, narrow band, beta {1e3 * beta:g} mm")
+    return FancherParams(
+        Table(tuple(x), tuple(middle - 0.5 * gap), "loading"),
+        Table(tuple(x), tuple(middle + 0.5 * gap), "unloading"),
+        beta,
+        "closed-form",
+        f"exleaf test spring: stiffening ends, narrow band, beta {1e3 * beta:g} mm",
+    )
 
 
 def _iwan(n: int, k_total: float, share: float, median: float, spread: float, seed: int) -> IwanSpring:
@@ -136,21 +140,23 @@ class TestSpring:
 
 #: The test springs by name.
 TEST_SPRINGS = {
-    "fancher-b1": TestSpring("fancher", "stiffening ends (+40 %), gap 3 % + 1 kN, beta 1 mm",
-                             _fancher_spring(0.001, 0.03, 0.4)),
-    "fancher-b3": TestSpring("fancher", "stiffening ends (+60 %), gap 5 % + 1 kN, beta 3 mm",
-                             _fancher_spring(0.003, 0.05, 0.6)),
-    "fancher-b8": TestSpring("fancher", "stiffening ends (+80 %), gap 4 % + 1 kN, beta 8 mm",
-                             _fancher_spring(0.008, 0.04, 0.8)),
-    "iwan-uniform": TestSpring("iwan", "20 Jenkins elements, 40 % of 0.9 MN/m, slip after 6 mm x e^(0.5 N(0,1))",
-                               _iwan(20, 0.9e6, 0.4, 0.006, 0.5, seed=1)),
-    "iwan-multileaf": TestSpring("iwan",
-                                 "multi-leaf-like: 40 elements, 60 % of 1.0 MN/m, slip after 10 mm x e^(0.8 N(0,1))",
-                                 _iwan(40, 1.0e6, 0.6, 0.010, 0.8, seed=2)),
-    "boucwen-soft": TestSpring("bouc-wen", "k 0.8 MN/m, alpha 0.85, n 1, z_max 5 mm",
-                               BoucWenSpring(k=0.8e6, alpha=0.85, A=1.0, beta=100.0, gamma=100.0, n=1.0)),
-    "boucwen-progressive": TestSpring("bouc-wen", "progressive slip: k 1.0 MN/m, alpha 0.8, n 0.6, z_max 8 mm",
-                                      BoucWenSpring(k=1.0e6, alpha=0.8, A=1.0, beta=12.0, gamma=6.0, n=0.6)),
+    "fancher-b1": TestSpring("fancher", "stiffening ends (+40 %), gap 3 % + 1 kN, beta 1 mm", _fancher_spring(0.001, 0.03, 0.4)),
+    "fancher-b3": TestSpring("fancher", "stiffening ends (+60 %), gap 5 % + 1 kN, beta 3 mm", _fancher_spring(0.003, 0.05, 0.6)),
+    "fancher-b8": TestSpring("fancher", "stiffening ends (+80 %), gap 4 % + 1 kN, beta 8 mm", _fancher_spring(0.008, 0.04, 0.8)),
+    "iwan-uniform": TestSpring(
+        "iwan", "20 Jenkins elements, 40 % of 0.9 MN/m, slip after 6 mm x e^(0.5 N(0,1))", _iwan(20, 0.9e6, 0.4, 0.006, 0.5, seed=1)
+    ),
+    "iwan-multileaf": TestSpring(
+        "iwan", "multi-leaf-like: 40 elements, 60 % of 1.0 MN/m, slip after 10 mm x e^(0.8 N(0,1))", _iwan(40, 1.0e6, 0.6, 0.010, 0.8, seed=2)
+    ),
+    "boucwen-soft": TestSpring(
+        "bouc-wen", "k 0.8 MN/m, alpha 0.85, n 1, z_max 5 mm", BoucWenSpring(k=0.8e6, alpha=0.85, A=1.0, beta=100.0, gamma=100.0, n=1.0)
+    ),
+    "boucwen-progressive": TestSpring(
+        "bouc-wen",
+        "progressive slip: k 1.0 MN/m, alpha 0.8, n 0.6, z_max 8 mm",
+        BoucWenSpring(k=1.0e6, alpha=0.8, A=1.0, beta=12.0, gamma=6.0, n=0.6),
+    ),
 }
 
 #: Springs kept out of development (fixed before any result was seen): the benchmark reports on these.
@@ -171,8 +177,7 @@ def test_signal(kind: str, seed: int = 0, fs: float = 25.0, duration: float = 10
     raise ValueError(f"test-spring records are 'outer', 'sine' or 'random', not {kind!r}")
 
 
-def test_record(name: str, kind: str, seed: int = 0, noise: bool = True, fs: float = 25.0,
-                duration: float = 100.0):
+def test_record(name: str, kind: str, seed: int = 0, noise: bool = True, fs: float = 25.0, duration: float = 100.0):
     """A record ``(Signal, force [N], force without noise [N])`` of test spring ``name``.
 
     Parameters

@@ -55,18 +55,22 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 import exudyn as exu
-from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoint2DSlope1,
-                                  NodePointGround, ObjectANCFCable2D, ObjectConnectorCoordinate,
-                                  ObjectGenericODE2)
+import numpy as np
+from exudyn.itemInterface import (
+    MarkerNodeCoordinate,
+    NodeGenericODE2,
+    NodePoint2DSlope1,
+    NodePointGround,
+    ObjectANCFCable2D,
+    ObjectConnectorCoordinate,
+    ObjectGenericODE2,
+)
 
 from ..errors import ExleafError
-from ..params import Layout
 from ..geometry.stack import SpringStack
+from ..params import Layout
 from .leafstack_contact import hanger_force, station_force
-
 
 #: Half-width of the main-leaf stretch a hanger contact searches [m].
 HANGER_REACH = 0.12
@@ -98,7 +102,7 @@ class _Hanger:
     kt: float
     mu: float
     cx: float = 0.0
-    cy: float = -1e3      # far away until placed
+    cy: float = -1e3  # far away until placed
     active: bool = False
     q_prev: list = field(default_factory=list)
     Ft_prev: float = 0.0
@@ -124,8 +128,12 @@ class LeafStackRig:
     @property
     def info(self) -> dict:
         """Model size: leaves, elements, ODE2 coordinates, contact stations."""
-        return {"leaves": len(self.leaf_nodes), "elements": sum(len(n) - 1 for n in self.leaf_nodes),
-                "ode2_coordinates": self.n_ode2, "contact_stations": len(self.stations)}
+        return {
+            "leaves": len(self.leaf_nodes),
+            "elements": sum(len(n) - 1 for n in self.leaf_nodes),
+            "ode2_coordinates": self.n_ode2,
+            "contact_stations": len(self.stations),
+        }
 
 
 def _leaf_geometry(spec: SpringStack):
@@ -143,8 +151,9 @@ def _node_coords(rho, phi, y_centre):
     return [rho * math.sin(phi), y_centre + rho * math.cos(phi), math.cos(phi), -math.sin(phi)]
 
 
-def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = None,
-              hanger_friction: float | None = None, seat_rotation: bool = False) -> LeafStackRig:
+def build_rig(
+    spec: SpringStack, layout: Layout, hanger_radius: float | None = None, hanger_friction: float | None = None, seat_rotation: bool = False
+) -> LeafStackRig:
     """Build the Exudyn model of the spring on the rig (not yet solved).
 
     Parameters
@@ -176,8 +185,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     main_s = spec.leaves[0].half_length
     for name, span in (("a", layout.a), ("b", layout.b)):
         if span + HANGER_REACH * 0.5 > main_s:
-            raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger "
-                              f"(main leaf half length {main_s} m)")
+            raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger (main leaf half length {main_s} m)")
     n_clamp = int(round(spec.clamp.half_length / spec.element_length))
     if seat_rotation and n_clamp == 0:
         raise ExleafError("a seat rotation needs a clamp at least one element long (the clamp is a pin)")
@@ -187,31 +195,34 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     mbs = SC.AddSystem()
     n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
-    n_seat = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
-                                         initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+    n_seat = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
     m_seat = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat, coordinate=0))
     drive = {"t": np.array([0.0, 1.0]), "u": np.array([0.0, 0.0]), "theta": np.array([0.0, 0.0])}
 
     def seat_offset(mbs_, t, item, offset):
         return float(np.interp(t, drive["t"], drive["u"]))
 
-    seat_constraint = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat],
-                                                              offsetUserFunction=seat_offset))
+    seat_constraint = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat], offsetUserFunction=seat_offset))
     E, dens = spec.material.E, spec.material.density
     leaf_nodes = []
     for i, (lf, r_i, K) in enumerate(zip(spec.leaves, rho, counts)):
-        nodes = [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=_node_coords(r_i, k * dphi, y_c)))
-                 for k in range(-K, K + 1)]
+        nodes = [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=_node_coords(r_i, k * dphi, y_c))) for k in range(-K, K + 1)]
         ell = r_i * dphi
         for e in range(2 * K):
             s_mid = abs((e - K + 0.5) * ell)
             t = lf.thickness_at(s_mid * spec.element_length / ell)
-            A, I = lf.width * t, lf.width * t ** 3 / 12.0
-            mbs.AddObject(ObjectANCFCable2D(nodeNumbers=[nodes[e], nodes[e + 1]], length=ell,
-                                            massPerLength=dens * A, bendingStiffness=E * I,
-                                            axialStiffness=E * A,
-                                            referenceCurvature=-(1.0 / r_i + lf.nip),
-                                            useReducedOrderIntegration=0))
+            A, I = lf.width * t, lf.width * t**3 / 12.0
+            mbs.AddObject(
+                ObjectANCFCable2D(
+                    nodeNumbers=[nodes[e], nodes[e + 1]],
+                    length=ell,
+                    massPerLength=dens * A,
+                    bendingStiffness=E * I,
+                    axialStiffness=E * A,
+                    referenceCurvature=-(1.0 / r_i + lf.nip),
+                    useReducedOrderIntegration=0,
+                )
+            )
         # clamp
         for k in range(-n_clamp, n_clamp + 1):
             node = nodes[k + K]
@@ -221,8 +232,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                 m0 = m_seat if c == 1 else m_ground
                 if seat_rotation:
                     ref = _node_coords(r_i, k * dphi, y_c)
-                    mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m],
-                                                            offsetUserFunction=_rotated_offset(drive, ref, c)))
+                    mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m], offsetUserFunction=_rotated_offset(drive, ref, c)))
                 else:
                     mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m]))
         leaf_nodes.append(nodes)
@@ -243,8 +253,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                 y_up = (rho[i] - rho[i - 1]) - y_lo
             n_lo, n_up = leaf_nodes[i - 1][k + K_lo], leaf_nodes[i][k + K_up]
             ref = np.array(_node_coords(rho[i - 1], k * dphi, y_c) + _node_coords(rho[i], k * dphi, y_c))
-            st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness,
-                          spec.interleaf.tangential_stiffness, mu)
+            st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness, spec.interleaf.tangential_stiffness, mu)
 
             def uf(mbs_, t, item, q, q_t, st=st):
                 qa = [a + b for a, b in zip(q, st.ref)]
@@ -263,22 +272,19 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         nodes = tuple(leaf_nodes[0][k + K0] for k in ks)
         ref = np.concatenate([_node_coords(rho[0], k * dphi, y_c) for k in ks])
         hc = spec.hangers.contact
-        hg = _Hanger(name, 0, nodes, ref, ell0, 0.5 * spec.leaves[0].thickness_at(abs(x_h)), R,
-                     hc.normal_stiffness, hc.tangential_stiffness, mu_h)
+        hg = _Hanger(name, 0, nodes, ref, ell0, 0.5 * spec.leaves[0].thickness_at(abs(x_h)), R, hc.normal_stiffness, hc.tangential_stiffness, mu_h)
         hg.q_prev = list(ref)
 
         def huf(mbs_, t, item, q, q_t, hg=hg):
             if not hg.active:
                 return [0.0] * len(q)
             qa = [a + b for a, b in zip(q, hg.ref)]
-            return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
-                                hg.q_prev, hg.Ft_prev)[0]
+            return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev)[0]
 
         hg.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), forceUserFunction=huf))
         hangers[name] = hg
 
-    rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat,
-                       seat_rotation=seat_rotation)
+    rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat, seat_rotation=seat_rotation)
     mbs.Assemble()
     rig.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
     return rig

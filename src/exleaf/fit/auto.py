@@ -67,8 +67,7 @@ CANDIDATES = {
     "elastic-nonlinear-exp": ("epls", {"model": "elastic-nonlinear", "transition": "exponential"}),
     "elastic-linear-curve": ("epls", {"model": "elastic-linear", "envelope": "curve"}),
     "elastic-nonlinear-curve": ("epls", {"model": "elastic-nonlinear", "envelope": "curve"}),
-    "elastic-nonlinear-curve-exp": ("epls", {"model": "elastic-nonlinear", "envelope": "curve",
-                                             "transition": "exponential"}),
+    "elastic-nonlinear-curve-exp": ("epls", {"model": "elastic-nonlinear", "envelope": "curve", "transition": "exponential"}),
     "masing": ("masing", {}),
     "fancher": ("fancher", {"approach": "closed-form"}),
     "exudyn-friction": ("friction", {}),
@@ -78,9 +77,15 @@ CANDIDATES = {
 #: ``exleaf bench --json --steps 30000 --repeats 2``, Exudyn 1.13.6, two shared cores; the curved
 #: envelopes and the Masing connector from the figures quoted in docs/exudyn_adapter.md).
 COST_PER_STEP = {
-    "elastic-linear": 2.09, "elastic-nonlinear": 2.40, "elastic-nonlinear-exp": 2.40,
-    "elastic-linear-curve": 2.25, "elastic-nonlinear-curve": 2.8, "elastic-nonlinear-curve-exp": 2.8,
-    "masing": 2.7, "fancher": 2.42, "exudyn-friction": 1.43,
+    "elastic-linear": 2.09,
+    "elastic-nonlinear": 2.40,
+    "elastic-nonlinear-exp": 2.40,
+    "elastic-linear-curve": 2.25,
+    "elastic-nonlinear-curve": 2.8,
+    "elastic-nonlinear-curve-exp": 2.8,
+    "masing": 2.7,
+    "fancher": 2.42,
+    "exudyn-friction": 1.43,
 }
 
 
@@ -109,8 +114,7 @@ def _fit(name: str, time, x, F, source: str, epls_fits: dict | None = None) -> _
         band = epls_fits[band_name][0]
         path, _ = monotone_path(x, tol=6.0 * noise_std(x))
         params, _ = identify_reversal(band.params, [(path, F)], source=f"{source}; band: {band_name}")
-        return _Candidate(params, None, band.n_parameters + 5,
-                          [f"band: {u}" for u in band.undetermined])
+        return _Candidate(params, None, band.n_parameters + 5, [f"band: {u}" for u in band.undetermined])
     return _Candidate(params, report, len(report.parameters), sorted(set(report.undetermined()) | set(report.at_bound)))
 
 
@@ -172,10 +176,16 @@ def _row(name, cand, path, F, s, held_out):
     fit_nrmse = nrmse(F[:s], F_pred[:s])
     check = nrmse(F[s:], F_pred[s:]) if held_out else fit_nrmse
     energy, on = _energy(F, F_pred, path, s if held_out else len(path))
-    return {"law": name, "nrmse_fit": fit_nrmse, "nrmse_held_out": check,
-            "energy_error": energy if math.isfinite(energy) else None, "energy_on": on,
-            "parameters": cand.n_parameters, "undetermined": list(cand.undetermined),
-            "cost_per_step": COST_PER_STEP[name]}
+    return {
+        "law": name,
+        "nrmse_fit": fit_nrmse,
+        "nrmse_held_out": check,
+        "energy_error": energy if math.isfinite(energy) else None,
+        "energy_on": on,
+        "parameters": cand.n_parameters,
+        "undetermined": list(cand.undetermined),
+        "cost_per_step": COST_PER_STEP[name],
+    }
 
 
 def choose(rows) -> str:
@@ -264,19 +274,25 @@ def identify_auto(time, displacement, force, source: str | None = None, candidat
     else:
         final = fits_of[winner]
     F_final = make_law(final.params).simulate(path)
-    refit = {"on": "whole record" if held_out else "whole record (nothing held out)",
-             "nrmse": nrmse(F, F_final)}
+    refit = {"on": "whole record" if held_out else "whole record (nothing held out)", "nrmse": nrmse(F, F_final)}
     e = energy_error(F, F_final, path)
     refit["energy_error"] = e if math.isfinite(e) else None
-    auto = {"winner": winner,
-            "split": {"fitted_samples": int(s), "held_out_samples": int(x.size - s) if held_out else 0,
-                      "rule": (f"fitted on the first {100 * FIT_SHARE:.0f} % of the samples, checked on the rest"
-                               if held_out else "fewer than two turning points in the first "
-                               f"{100 * FIT_SHARE:.0f} %: fitted and checked on the whole record")},
-            "choice": f"lowest held-out NRMSE; within {100 * TIE:g} % (or {TIE_ABSOLUTE:g} of the force "
-                      "range) the fewer parameters",
-            "cost_per_step_unit": "CPU time per step / Exudyn's native linear spring (exleaf bench, static figure)",
-            "table": table, "refit": refit}
+    auto = {
+        "winner": winner,
+        "split": {
+            "fitted_samples": int(s),
+            "held_out_samples": int(x.size - s) if held_out else 0,
+            "rule": (
+                f"fitted on the first {100 * FIT_SHARE:.0f} % of the samples, checked on the rest"
+                if held_out
+                else f"fewer than two turning points in the first {100 * FIT_SHARE:.0f} %: fitted and checked on the whole record"
+            ),
+        },
+        "choice": f"lowest held-out NRMSE; within {100 * TIE:g} % (or {TIE_ABSOLUTE:g} of the force range) the fewer parameters",
+        "cost_per_step_unit": "CPU time per step / Exudyn's native linear spring (exleaf bench, static figure)",
+        "table": table,
+        "refit": refit,
+    }
     if final.report is not None:
         fit = final.report.to_dict()
     else:
@@ -305,18 +321,20 @@ def table_text(fit: dict) -> str:
             continue
         e = "n/a" if r["energy_error"] is None else f"{100 * r['energy_error']:+.1f}%"
         mark = " <- winner" if r["law"] == auto["winner"] else ""
-        lines.append(f"{r['law']:28s} {100 * r['nrmse_fit']:8.2f}% {100 * r['nrmse_held_out']:8.2f}% {e:>8s}  "
-                     f"{r['parameters']:3d}  {r['cost_per_step']:4.2f}x  {', '.join(r['undetermined']) or '-'}{mark}")
+        lines.append(
+            f"{r['law']:28s} {100 * r['nrmse_fit']:8.2f}% {100 * r['nrmse_held_out']:8.2f}% {e:>8s}  "
+            f"{r['parameters']:3d}  {r['cost_per_step']:4.2f}x  {', '.join(r['undetermined']) or '-'}{mark}"
+        )
     sp = auto["split"]
-    lines.append(f"split: {sp['rule']} ({sp['fitted_samples']} fitted, {sp['held_out_samples']} held out); "
-                 f"energy error per cycle on the held-out cycles, else the whole record; cost: "
-                 f"{auto['cost_per_step_unit']}")
+    lines.append(
+        f"split: {sp['rule']} ({sp['fitted_samples']} fitted, {sp['held_out_samples']} held out); "
+        f"energy error per cycle on the held-out cycles, else the whole record; cost: "
+        f"{auto['cost_per_step_unit']}"
+    )
     ref = auto["refit"]
     e = "n/a" if ref["energy_error"] is None else f"{100 * ref['energy_error']:+.1f} %"
-    lines.append(f"winner {auto['winner']} ({auto['choice']}), refitted on the {ref['on']}: NRMSE "
-                 f"{100 * ref['nrmse']:.2f} %, energy error {e}")
+    lines.append(f"winner {auto['winner']} ({auto['choice']}), refitted on the {ref['on']}: NRMSE {100 * ref['nrmse']:.2f} %, energy error {e}")
     return "\n".join(lines)
 
 
-__all__ = ["CANDIDATES", "COST_PER_STEP", "FIT_SHARE", "TIE", "choose", "fit_kind", "identify_auto", "params_json",
-           "split_index", "table_text"]
+__all__ = ["CANDIDATES", "COST_PER_STEP", "FIT_SHARE", "TIE", "choose", "fit_kind", "identify_auto", "params_json", "split_index", "table_text"]
