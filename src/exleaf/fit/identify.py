@@ -49,10 +49,10 @@ from scipy.optimize import least_squares
 from ..errors import ExleafError
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
-from .noise import bounded_by_residual, monotone_path, noise_std
+from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std, turning_indices
 from .report import UNDETERMINED, FitReport, standard_errors
 from ..laws.epls import EPLS, make_state
-from ..analysis.metrics import energy_error, nrmse, turning_indices
+from ..analysis.metrics import nrmse, work
 from ..analysis.transforms import logit
 from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 
@@ -82,6 +82,43 @@ PRIOR = 1e-4
 
 #: the yield fraction a settled fit holds: no elastic branch
 SETTLED_YIELD = 1.0
+
+#: a record of more samples than this is fitted on a reduced record (:func:`reduced_indices`);
+#: every committed rig record has at most 2 002, and on them nothing changes
+LONG_RECORD = 50_000
+
+#: samples of the reduced record (besides every reversal of the path, which it always keeps)
+REDUCED_SAMPLES = 6_000
+
+
+def path_reversals(path) -> np.ndarray:
+    """Indices where the path's direction changes: the first sample of each extreme (of its
+    plateau, where the monotone path is flat there)."""
+    dx = np.diff(path)
+    moving = np.flatnonzero(dx != 0.0)
+    if moving.size < 2:
+        return np.empty(0, dtype=int)
+    sign = np.sign(dx[moving])
+    return moving[np.flatnonzero(sign[1:] != sign[:-1])] + 1
+
+
+def reduced_indices(path, count: int = REDUCED_SAMPLES, keep=()) -> np.ndarray:
+    """Sorted sample indices of a reduced record: every ``m``-th sample (``m`` so that about
+    ``count`` remain), every reversal of ``path`` (:func:`path_reversals`), the ends and
+    ``keep``.
+
+    EPLS is rate independent and its force at a sample is a function of the displacement and
+    of the turning point its branch left (:func:`exleaf.laws.epls.branch_force`): simulated
+    on the reduced path, which holds every reversal, the law gives at each kept sample exactly
+    the force it gives there on the whole path.  The reduced least squares is the whole
+    record's on a uniform subsample (plus the reversals), so its optimum is the whole
+    record's up to the sampling scatter of the residual, which shrinks as the record grows.
+    """
+    n = int(np.asarray(path).size)
+    step = max(1, n // max(int(count), 1))
+    idx = np.concatenate([np.arange(0, n, step), path_reversals(path), [0, n - 1],
+                          np.asarray(keep, dtype=int)])
+    return np.unique(idx)
 
 
 def _check_options(model, envelope, transition, knots):
@@ -265,8 +302,19 @@ def _curve_starts(coords, z_lines, span):
 def _energy_error(F, F_fit, path, i0) -> float:
     """:func:`exleaf.analysis.metrics.energy_error` of the fit (from sample ``i0`` on) over the record's
     cycles; the record before ``i0`` is kept (as measured) so that the first turning point can
-    bound a cycle."""
-    return energy_error(F, np.concatenate([F[:i0], F_fit]), path)
+    bound a cycle.  The same cycles and sums, with the compiled :func:`~exleaf.fit.noise.turning_indices`."""
+    path = np.asarray(path, dtype=float)
+    F_pred = np.concatenate([F[:i0], F_fit])
+    idx = turning_indices(path, tol=0.01 * float(np.ptp(path)))
+    minima = [i for i in idx if (i > 0 and path[i] <= path[i - 1])]
+    bounds = list(zip(minima[:-1], minima[1:]))
+    if not bounds:
+        return float("nan")
+    e_ref = float(np.mean([work(path[a:b + 1], F[a:b + 1]) for a, b in bounds]))
+    e_pred = float(np.mean([work(path[a:b + 1], F_pred[a:b + 1]) for a, b in bounds]))
+    if not np.isfinite(e_ref) or e_ref == 0:
+        return float("nan")
+    return float((e_pred - e_ref) / abs(e_ref))
 
 
 def identify(time, displacement, force, model: str = "elastic-linear", layout: Layout | None = None,
@@ -314,13 +362,21 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     layout = layout or TABLE_3_4["normal"]
     notes: list[str] = []
     span = float(np.ptp(x))
-    sigma_x, sigma_F = noise_std(x), noise_std(F)
+    long = x.size > LONG_RECORD
+    sigma_x, sigma_F = (long_noise_std(x), long_noise_std(F)) if long else (noise_std(x), noise_std(F))
 
     path, _ = monotone_path(x, tol=6.0 * sigma_x)
     if np.any(path != x):
         notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone "
                      "between reversals larger than the noise")
     tps = turning_indices(path, tol=max(8.0 * sigma_x, 0.05 * span))
+    whole = None
+    if long:     # fitted on a reduced record; reported on the whole one (reduced_indices)
+        keep = reduced_indices(path, REDUCED_SAMPLES, tps)
+        whole = (path, F, keep)
+        path, F, tps = path[keep], F[keep], np.searchsorted(keep, tps)
+        notes.append(f"long record ({x.size} samples): fitted on {keep.size} of them (every "
+                     f"{max(1, x.size // REDUCED_SAMPLES)}th and every reversal), reported on all")
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
     all_branches = branches(path, tps)
@@ -365,12 +421,21 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     F_fit = problem.simulate(params, z[-1])
     residual = F_fit - problem.F
     errors = standard_errors(problem.reported, z, problem.jacobian(z), residual)
-    if problem.prior is not None:
+    fitted = problem
+    if whole is not None:
+        path, F, keep = whole
+        scale = math.sqrt(residual.size / (F.size - keep[i0]))   # JᵀJ grows with the samples
+        errors = {n: e * scale for n, e in errors.items()}
+        i0 = int(keep[i0])
+        problem = problem_of(coords)
+        F_fit = problem.simulate(params, z[-1])
+        residual = F_fit - problem.F
+    if fitted.prior is not None:
         values = coords.reported(theta)
         for name, se in errors.items():
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
                 settled[name] = (f"not determined by the record: settled by a weak prior towards "
-                                 f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
+                                 f"{fitted.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
     if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
