@@ -56,6 +56,13 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..fit.blas import single_thread
+
+    with single_thread():     # every identification's least squares on one BLAS thread (fit/blas.py)
+        return _run(args)
+
+
+def _run(args) -> int:
     from ..fit.identify import DEFAULT_KNOTS, identify
     from ..io import atomic_write_text, write_output
 

@@ -133,7 +133,8 @@ def initial_estimates(x, F, all_branches, sigma_F, model, notes):
         Number of major branches.
     """
     later = all_branches[1:]
-    major = [b for b in later if b.travel >= 0.5 * max(br.travel for br in later)]
+    longest = max(br.travel for br in later)
+    major = [b for b in later if b.travel >= 0.5 * longest]
     loading = [b for b in major if b.loading]
     unloading = [b for b in major if not b.loading]
     if not loading or not unloading:

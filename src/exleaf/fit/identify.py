@@ -47,6 +47,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import ExleafError
+from .blas import single_thread
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
 from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std, turning_indices
@@ -320,7 +321,8 @@ def _energy_error(F, F_fit, path, i0) -> float:
 def identify(time, displacement, force, model: str = "elastic-linear", layout: Layout | None = None,
              refine: bool = True, source: str | None = None, envelope: str = "line",
              transition: str = "linear", knots: int = DEFAULT_KNOTS):
-    """Identify EPLS properties from a record.
+    """Identify EPLS properties from a record (on one linear-algebra thread,
+    :func:`exleaf.fit.blas.single_thread`).
 
     Parameters
     ----------
@@ -357,6 +359,11 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     ExleafError
         Unknown option, bad arrays, or a record without a complete loop.
     """
+    with single_thread():
+        return _identify(time, displacement, force, model, layout, refine, source, envelope, transition, knots)
+
+
+def _identify(time, displacement, force, model, layout, refine, source, envelope, transition, knots):
     _check_options(model, envelope, transition, knots)
     x, F = _check_record(time, displacement, force)
     layout = layout or TABLE_3_4["normal"]
