@@ -51,6 +51,9 @@ def register(sub) -> None:
                         "standard errors, at_bound) as JSON")
     add_layout_options(p)
     p.add_argument("-q", "--quiet", action="store_true", help="do not print the fit report on stderr")
+    p.add_argument("--accept-poor-fit", action="store_true",
+                   help="write an EPLS fit whose dissipated energy misses the record's by more than 10 %% "
+                        "although the record's band stands clear of its noise (otherwise: exit 2, nothing written)")
     add_accept_option(p)
     p.set_defaults(func=run)
 
@@ -89,6 +92,9 @@ def _run(args) -> int:
                               source=f"identified by exleaf from {path}", envelope=args.envelope,
                               transition=args.transition,
                               knots=DEFAULT_KNOTS if args.knots is None else args.knots)
+    if report.poor_fit and not args.accept_poor_fit:
+        raise ExleafError(f"poor fit ({args.model}, {args.envelope} envelopes): {report.poor_fit}; "
+                          "--accept-poor-fit writes it anyway")
     params = apply_layout_law(args, params)
     if args.report:
         atomic_write_text(args.report, report.report_json())

@@ -84,6 +84,21 @@ PRIOR = 1e-4
 #: the yield fraction a settled fit holds: no elastic branch
 SETTLED_YIELD = 1.0
 
+#: a fit whose dissipated energy per cycle misses the record's by more than this fraction, while
+#: the record's band stands clear of its force noise (:data:`BAND_CLEAR`), is a poor fit: a curved
+#: fit is then refitted with the energy in the least squares (:data:`ENERGY_WEIGHT`), and one that
+#: still misses is reported (:attr:`~exleaf.fit.report.FitReport.poor_fit`; ``exleaf identify``
+#: exits non-zero unless ``--accept-poor-fit``)
+ENERGY_MISS = 0.10
+
+#: the record's band stands clear of its noise when its mean height (energy per cycle over the
+#: cycle's displacement travel) is at least this many force-noise standard deviations
+BAND_CLEAR = 5.0
+
+#: weight of the energy row of a refit: missing the record's energy per cycle by a fraction ``e``
+#: costs as much as an RMS force error of ``ENERGY_WEIGHT·e`` of the record's force range
+ENERGY_WEIGHT = 0.1
+
 #: a record of more samples than this is fitted on a reduced record (:func:`reduced_indices`);
 #: every committed rig record has at most 2 002, and on them nothing changes
 LONG_RECORD = 50_000
@@ -190,7 +205,7 @@ class _Problem:
     holds the rows ``PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
     """
 
-    def __init__(self, coords, path, F, i0, d_before, layout, prior=None, prior_of=""):
+    def __init__(self, coords, path, F, i0, d_before, layout, prior=None, prior_of="", energy=False):
         self.coords, self.layout = coords, layout
         self.x = path[i0:]
         self.F = F[i0:]
@@ -201,6 +216,13 @@ class _Problem:
         self.prior = None if prior is None else np.asarray(prior, dtype=float)
         self.prior_of = prior_of
         self.prior_weight = PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
+        self.energy = False
+        if energy:    # over the record's cycles, the record before i0 as measured (_energy_error)
+            self.path, self.i0, self.cycles = np.asarray(path, dtype=float), int(i0), cycles(path)
+            E_ref = cycle_energy(self.path, np.asarray(F, dtype=float), self.cycles) if self.cycles.size else 0.0
+            self.energy = E_ref != 0.0
+            if self.energy:
+                self.energy_weight = ENERGY_WEIGHT * float(np.ptp(F)) * np.sqrt(self.F.size) / abs(E_ref)
 
     def simulate(self, params, delta=0.0):
         F0 = self.F[0] + delta * self.force_unit
@@ -211,9 +233,13 @@ class _Problem:
 
     def objective(self, z):
         r = self.residual(z)
-        if self.prior is None:
-            return r
-        return np.concatenate([r, self.prior_weight * (z[:-1] - self.prior)])
+        rows = [r]
+        if self.energy:    # (E_fit − E_ref) from the residual: E is linear in the force
+            rows.append([self.energy_weight * cycle_energy(self.path, np.concatenate([np.zeros(self.i0), r]),
+                                                           self.cycles)])
+        if self.prior is not None:
+            rows.append(self.prior_weight * (z[:-1] - self.prior))
+        return rows[0] if len(rows) == 1 else np.concatenate(rows)
 
     def cost(self, z) -> float:
         """Sum of squares of :meth:`objective`."""
@@ -298,6 +324,28 @@ def _curve_starts(coords, z_lines, span):
                 z0[i] = c
         starts.append(z0)
     return starts
+
+
+def cycles(path) -> np.ndarray:
+    """``(start, stop)`` index pairs of the complete cycles of ``path``, as
+    :func:`exleaf.analysis.metrics.cycle_bounds` finds them (compiled turning points)."""
+    path = np.asarray(path, dtype=float)
+    idx = turning_indices(path, tol=0.01 * float(np.ptp(path)))
+    minima = [i for i in idx if (i > 0 and path[i] <= path[i - 1])]
+    return np.array(list(zip(minima[:-1], minima[1:])), dtype=int).reshape(-1, 2)
+
+
+def cycle_energy(path, F, bounds) -> float:
+    """Mean ``∮ F dx`` [J] over the cycles ``bounds`` (trapezoidal, as
+    :func:`exleaf.analysis.metrics.work`)."""
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (F[1:] + F[:-1]) * np.diff(path))])
+    return float(np.mean(w[bounds[:, 1]] - w[bounds[:, 0]]))
+
+
+def band_height(path, F, bounds) -> float:
+    """The record's mean band height [N]: its energy per cycle over the cycles' mean travel."""
+    travel = np.mean([np.ptp(path[a:b + 1]) for a, b in bounds])
+    return abs(cycle_energy(path, F, bounds)) / travel if travel > 0 else 0.0
 
 
 def _energy_error(F, F_fit, path, i0) -> float:
@@ -391,8 +439,8 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
     est = _sanitised(est, notes)
     i0, d_before = int(all_branches[1].start), all_branches[0].direction
 
-    def problem_of(coords, prior=None, prior_of=""):
-        return _Problem(coords, path, F, i0, d_before, layout, prior, prior_of)
+    def problem_of(coords, prior=None, prior_of="", energy=False):
+        return _Problem(coords, path, F, i0, d_before, layout, prior, prior_of, energy)
 
     line = Coordinates(model, "line", transition, span=span)
     problem = problem_of(line)
@@ -420,7 +468,20 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
         problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
-            z = problem.best_of(_curve_starts(coords, z, span), _SOLVED_CURVE_STARTS)
+            z_lines = z
+            z = problem.best_of(_curve_starts(coords, z_lines, span), _SOLVED_CURVE_STARTS)
+            miss = _energy_error(F, problem.simulate(coords.params(z[:-1], layout), z[-1]), path, i0)
+            record_cycles = cycles(path)
+            if (abs(miss) > ENERGY_MISS and record_cycles.size
+                    and band_height(path, F, record_cycles) >= BAND_CLEAR * sigma_F):
+                with_energy = problem_of(coords, z_lines[:-1], "the fitted lines", energy=True)
+                z_e = with_energy.best_of(_curve_starts(coords, z_lines, span) + [z], _SOLVED_CURVE_STARTS)
+                miss_e = _energy_error(F, with_energy.simulate(coords.params(z_e[:-1], layout), z_e[-1]), path, i0)
+                if abs(miss_e) < abs(miss):
+                    notes.append(f"the force fit missed the dissipated energy by {100 * miss:+.1f} %: refitted with "
+                                 f"the energy per cycle in the least squares (weight {ENERGY_WEIGHT:g}), "
+                                 f"{100 * miss_e:+.1f} %")
+                    z, problem = z_e, with_energy
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
     src = source or f"identified by exleaf ({model}) from a record of {x.size} samples"
     theta = z[:-1]
@@ -452,10 +513,18 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
         if name in methods:
             parameters[name].update(initial=float(features[name]), method=methods[name]
                                     + ("; refined by least squares" if refined else ""))
+    energy = _energy_error(F, F_fit, path, i0)
+    poor = ""
+    record_cycles = cycles(path)
+    if refine and record_cycles.size and abs(energy) > ENERGY_MISS:
+        band = band_height(path, F, record_cycles)
+        if band >= BAND_CLEAR * sigma_F:
+            poor = (f"dissipated energy per cycle {100 * energy:+.1f} % off the record's, whose band "
+                    f"(mean height {band:.4g} N) stands clear of its force noise ({sigma_F:.3g} N)")
     report = FitReport(
         model=model, envelope=envelope, transition=transition if model == "elastic-nonlinear" else "none",
         parameters=parameters, nrmse=nrmse(problem.F, F_fit),
-        energy_error=_energy_error(F, F_fit, path, i0),
+        energy_error=energy,
         rms_residual=float(np.sqrt(np.mean(residual ** 2))),
         n_samples=int(x.size), n_turning_points=int(tps.size), n_major_branches=int(n_major),
         noise_displacement=bounded_by_residual(sigma_x, residual, gain=softest),
@@ -463,4 +532,5 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
         at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes, settled=settled,
         identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
                           "force": [float(np.min(F)), float(np.max(F))]})
+    report.poor_fit = poor
     return params, report

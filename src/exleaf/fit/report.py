@@ -119,6 +119,9 @@ class FitReport:
     identified_range: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     settled: dict = field(default_factory=dict)
+    #: why the fit is poor (:data:`exleaf.fit.identify.ENERGY_MISS`), empty when it is not; not
+    #: a field: the parameter files' ``fit`` stays as it was, the ``--report`` file carries it
+    poor_fit = ""
 
     def undetermined(self) -> list[str]:
         """Parameters whose standard error exceeds :data:`UNDETERMINED` of their value and
@@ -158,6 +161,8 @@ class FitReport:
              "parameters": {n: {"value": p["value"], "std_error": finite(p["std_error"])}
                             for n, p in self.parameters.items()},
              "at_bound": list(self.at_bound), "settled": dict(self.settled), "warnings": self.warnings()}
+        if self.poor_fit:
+            d["poor_fit"] = self.poor_fit
         return json.dumps(d, indent=2) + "\n"
 
     def summary(self) -> str:
@@ -177,5 +182,6 @@ class FitReport:
             lines.append(f"  {name:26s} {p['value']:.6g} ± {se_text}{how}")
         lines += [f"  settled: {n}: {rule}" for n, rule in self.settled.items()]
         lines += [f"  warning: {w}" for w in self.warnings()]
+        lines += [f"  poor fit: {self.poor_fit}"] if self.poor_fit else []
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)
