@@ -106,3 +106,25 @@ def test_identified_range_is_written_and_simulate_warns_beyond_it(tmp_path, coar
     assert "outside the range" not in exleaf("simulate", params, inside, "-o", tmp_path / "a.csv").stderr
     r = exleaf("simulate", params, deep, "-o", tmp_path / "b.csv")
     assert r.returncode == 0 and "outside the range the model was identified on" in r.stderr
+
+
+def test_a_poor_fit_exits_2_with_one_line_unless_accepted(tmp_path):
+    """The trailer spring's noisy outer loop, straight envelopes: the loop's energy is missed by
+    about +90 %, a failed fit; --accept-poor-fit writes it (issue 23)."""
+    from exleaf.experiments.trailer import trailer_record
+
+    sig, F, _ = trailer_record("outer")
+    rec = tmp_path / "trailer.csv"
+    pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(rec, index=False)
+    out = tmp_path / "p.json"
+    r = exleaf("identify", rec, "--model", "elastic-nonlinear", "-o", out)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and "poor fit" in lines[0] and "--accept-poor-fit" in lines[0]
+    assert not out.exists()
+    r = exleaf("identify", rec, "--model", "elastic-nonlinear", "-o", out, "--accept-poor-fit",
+               "--report", tmp_path / "rep.json")
+    assert r.returncode == 0 and out.is_file() and "poor fit:" in r.stderr
+    import json
+    assert "dissipated energy" in json.loads((tmp_path / "rep.json").read_text())["poor_fit"]
+    r = exleaf("identify", rec, "--model", "elastic-nonlinear", "--envelope", "curve", "-o", out, "-q")
+    assert r.returncode == 0

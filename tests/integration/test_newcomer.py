@@ -125,7 +125,7 @@ def test_absurd_layouts_are_refused_in_one_line(layout, message):
 
 def test_outputs_that_are_folders_or_in_missing_folders_are_one_line(tmp_path):
     rec = RIG / "multileaf_normal_outer.csv"
-    for argv in (["simulate", PARAMS, rec], ["identify", rec, "--model", "elastic-linear"],
+    for argv in (["simulate", PARAMS, rec], ["identify", rec, "--model", "elastic-linear", "--accept-poor-fit"],
                  ["rig", "multileaf"], ["train", rec]):
         assert "is a folder" in one_error_line(inproc(*argv, "-o", tmp_path))
         assert "does not exist" in one_error_line(inproc(*argv, "-o", tmp_path / "nope" / "x.json"))

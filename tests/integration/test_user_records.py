@@ -76,7 +76,7 @@ def test_identify_refuses_a_record_in_mm_kn_or_with_flipped_signs(tmp_path, scal
     out = tmp_path / "p.json"
     line = one_error_line(inproc("identify", rec, "--model", "elastic-linear", "-q", "-o", out))
     assert words in line and "--accept-unusual" in line and not out.exists()
-    r = inproc("identify", rec, "--model", "elastic-linear", "-q", "-o", out, "--accept-unusual")
+    r = inproc("identify", rec, "--model", "elastic-linear", "-q", "-o", out, "--accept-unusual", "--accept-poor-fit")
     assert r.returncode == 0 and out.is_file()
 
 
