@@ -32,8 +32,24 @@ without noise), and then refines them:
 6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
    of yield fractions and transition lengths; every coordinate carries the weak prior towards
    the fitted lines, so a knot force the record does not reach stays where the lines put it.
+   A curved fit whose dissipated energy per cycle misses the record's by more than
+   :data:`ENERGY_MISS` while the record's band stands clear of its force noise
+   (:data:`BAND_CLEAR`) is refitted from the same starts with the energy per cycle as one more
+   row of the least squares (:data:`ENERGY_WEIGHT`), and the refit is kept if it misses less.
 7. Report (:mod:`exleaf.fit.report`): NRMSE and dissipated-energy error, noise, standard
-   errors from the least-squares Jacobian, parameters at a bound.
+   errors from the least-squares Jacobian, parameters at a bound; a fit that still misses the
+   energy by more than :data:`ENERGY_MISS` with the band clear of the noise is a *poor fit*
+   (``FitReport.poor_fit``; ``exleaf identify`` exits 2 unless ``--accept-poor-fit``).
+
+A record of more than :data:`LONG_RECORD` samples (a densely logged rig record: 600 000
+samples for ten minutes at 1 kHz) is fitted on a reduced record (:func:`reduced_indices`):
+about :data:`REDUCED_SAMPLES` evenly spaced samples of the monotone path and every reversal
+of it, on which the law gives exactly the whole path's force at every kept sample; its noise
+comes from four chunks of the record (:func:`exleaf.fit.noise.long_noise_std`).  The fit's
+NRMSE, energy error and residual are then those of the whole record, and the standard errors
+are scaled to its samples.  Shorter records, every committed rig record among them (at most
+2 002 samples), are fitted as they are.  The least squares runs on one BLAS thread
+(:mod:`exleaf.fit.blas`).
 
 The result is an :class:`~exleaf.params.EPLSParams` and a :class:`~exleaf.fit.report.FitReport`.
 """
