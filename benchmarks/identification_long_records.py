@@ -4,7 +4,8 @@ kind, beside ``exleaf simulate`` of the same record, each in its own process und
 ``/usr/bin/time`` (CPU = user + sys, max RSS), in the same session so that the ratios compare
 like with like on a shared machine.
 
-    PYTHONPATH=src python benchmarks/identification_long_records.py [--duration 600] [--out benchmarks/identification_long_records.md]
+    PYTHONPATH=src python benchmarks/identification_long_records.py [--duration 600] \
+        [--out benchmarks/identification_long_records.md]
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from long_record import long_record, write_csv  # noqa: E402
 #: model kinds: (name, identify options)
 KINDS = [("EPLS elastic-linear, lines", ["--model", "elastic-linear"]),
          ("EPLS elastic-nonlinear, lines, linear", ["--model", "elastic-nonlinear"]),
-         ("EPLS elastic-nonlinear, lines, exponential", ["--model", "elastic-nonlinear", "--transition", "exponential"]),
+         ("EPLS elastic-nonlinear, lines, exponential",
+          ["--model", "elastic-nonlinear", "--transition", "exponential"]),
          ("EPLS elastic-linear, curves", ["--model", "elastic-linear", "--envelope", "curve"]),
          ("EPLS elastic-nonlinear, curves, linear", ["--model", "elastic-nonlinear", "--envelope", "curve"]),
          ("EPLS elastic-nonlinear, curves, exponential", ["--model", "elastic-nonlinear", "--envelope", "curve",

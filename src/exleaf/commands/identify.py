@@ -61,7 +61,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..fit.blas import single_thread
 
-    with single_thread():     # every identification's least squares on one BLAS thread (fit/blas.py)
+    with single_thread():     # every identification on one BLAS thread (fit/blas.py), --model auto's too
         return _run(args)
 
 
