@@ -21,20 +21,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from long_record import long_record, write_csv  # noqa: E402
 
 #: model kinds: (name, identify options)
-KINDS = [("EPLS elastic-linear, lines", ["--model", "elastic-linear"]),
-         ("EPLS elastic-nonlinear, lines, linear", ["--model", "elastic-nonlinear"]),
-         ("EPLS elastic-nonlinear, lines, exponential",
-          ["--model", "elastic-nonlinear", "--transition", "exponential"]),
-         ("EPLS elastic-linear, curves", ["--model", "elastic-linear", "--envelope", "curve"]),
-         ("EPLS elastic-nonlinear, curves, linear", ["--model", "elastic-nonlinear", "--envelope", "curve"]),
-         ("EPLS elastic-nonlinear, curves, exponential", ["--model", "elastic-nonlinear", "--envelope", "curve",
-                                                          "--transition", "exponential"]),
-         ("fancher", ["--model", "fancher"]),
-         ("exudyn-friction", ["--model", "exudyn-friction"])]
+KINDS = [
+    ("EPLS elastic-linear, lines", ["--model", "elastic-linear"]),
+    ("EPLS elastic-nonlinear, lines, linear", ["--model", "elastic-nonlinear"]),
+    ("EPLS elastic-nonlinear, lines, exponential", ["--model", "elastic-nonlinear", "--transition", "exponential"]),
+    ("EPLS elastic-linear, curves", ["--model", "elastic-linear", "--envelope", "curve"]),
+    ("EPLS elastic-nonlinear, curves, linear", ["--model", "elastic-nonlinear", "--envelope", "curve"]),
+    ("EPLS elastic-nonlinear, curves, exponential", ["--model", "elastic-nonlinear", "--envelope", "curve", "--transition", "exponential"]),
+    ("fancher", ["--model", "fancher"]),
+    ("exudyn-friction", ["--model", "exudyn-friction"]),
+]
 
 #: the issue's figures before this change (another session, the same kind of record)
-BEFORE = {"EPLS elastic-linear, lines": "334 s, 474 MB",
-          "EPLS elastic-nonlinear, curves, exponential": "202 s, 951 MB"}
+BEFORE = {"EPLS elastic-linear, lines": "334 s, 474 MB", "EPLS elastic-nonlinear, curves, exponential": "202 s, 951 MB"}
 
 
 def timed(argv) -> tuple[float, float, str]:
@@ -63,19 +62,27 @@ def main() -> None:
             nrmse = re.search(r"NRMSE ([\d.]+) %", err)
             cpu_s, rss_s, _ = timed([*exe, "simulate", str(params), str(rec), "-q", "-o", str(Path(tmp) / "sim.csv")])
             rows.append((name, cpu_i, rss_i, cpu_s, rss_s, nrmse[1] + " %" if nrmse else "-"))
-            print(f"{name}: identify {cpu_i:.1f} s {rss_i:.0f} MB, simulate {cpu_s:.1f} s {rss_s:.0f} MB, "
-                  f"ratios {cpu_i / cpu_s:.2f} / {rss_i / rss_s:.2f}", flush=True)
-    lines = ["# Identification of a long record", "",
-             f"Made by `benchmarks/identification_long_records.py`: a {args.duration:g} s random record of the "
-             f"multi-leaf spring's EPLS law at 1 kHz ({x.size} samples, 20 µm and 0.3 % noise; "
-             "`benchmarks/long_record.py`), `exleaf identify` of each model kind and `exleaf simulate` of its result "
-             "on the same record, each a process of its own (CPU = user + sys, max RSS), on a shared two-core machine.",
-             "", "| model | samples | identify CPU s | identify RSS MB | simulate CPU s | simulate RSS MB | "
-             "CPU ratio | RSS ratio | NRMSE | before (issue 23) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+            print(
+                f"{name}: identify {cpu_i:.1f} s {rss_i:.0f} MB, simulate {cpu_s:.1f} s {rss_s:.0f} MB, "
+                f"ratios {cpu_i / cpu_s:.2f} / {rss_i / rss_s:.2f}",
+                flush=True,
+            )
+    lines = [
+        "# Identification of a long record",
+        "",
+        f"Made by `benchmarks/identification_long_records.py`: a {args.duration:g} s random record of the "
+        f"multi-leaf spring's EPLS law at 1 kHz ({x.size} samples, 20 µm and 0.3 % noise; "
+        "`benchmarks/long_record.py`), `exleaf identify` of each model kind and `exleaf simulate` of its result "
+        "on the same record, each a process of its own (CPU = user + sys, max RSS), on a shared two-core machine.",
+        "",
+        "| model | samples | identify CPU s | identify RSS MB | simulate CPU s | simulate RSS MB | "
+        "CPU ratio | RSS ratio | NRMSE | before (issue 23) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, ci, ri, cs, rs, nr in rows:
-        lines.append(f"| {name} | {x.size} | {ci:.1f} | {ri:.0f} | {cs:.1f} | {rs:.0f} | {ci / cs:.2f} | "
-                     f"{ri / rs:.2f} | {nr} | {BEFORE.get(name, '')} |")
+        lines.append(
+            f"| {name} | {x.size} | {ci:.1f} | {ri:.0f} | {cs:.1f} | {rs:.0f} | {ci / cs:.2f} | {ri / rs:.2f} | {nr} | {BEFORE.get(name, '')} |"
+        )
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

@@ -20,8 +20,7 @@ from exleaf.paths import data_dir
 NOISE_X, NOISE_F = 20e-6, 0.003
 
 
-def long_record(duration: float = 600.0, fs: float = 1000.0, seed: int = 0, noise: bool = True,
-                law_file=None):
+def long_record(duration: float = 600.0, fs: float = 1000.0, seed: int = 0, noise: bool = True, law_file=None):
     """``(time, displacement, force)`` of the record (module docstring)."""
     law = load_law(law_file or data_dir() / "params" / "multileaf_epls.json")
     sig = random_signal(-0.080, -0.010, duration=duration, fs=fs, cutoff=3.0, seed=seed)
@@ -36,6 +35,7 @@ def long_record(duration: float = 600.0, fs: float = 1000.0, seed: int = 0, nois
 
 def write_csv(path, t, x, F) -> None:
     import pandas as pd
+
     pd.DataFrame({"time": t, "displacement": x, "force": F}).to_csv(path, index=False)
 
 

@@ -13,8 +13,7 @@ from exleaf.params import EPLSParams, TABLE_3_4
 
 
 def _medium_record(n_seconds=30.0, seed=3):
-    law = EPLS(EPLSParams("elastic-nonlinear", k=1.4e6, k_L=6.9e5, k_UL=5.4e5, yield_fraction=0.8,
-                          layout=TABLE_3_4["normal"]))
+    law = EPLS(EPLSParams("elastic-nonlinear", k=1.4e6, k_L=6.9e5, k_UL=5.4e5, yield_fraction=0.8, layout=TABLE_3_4["normal"]))
     sig = random_signal(-0.080, -0.010, duration=n_seconds, fs=1000.0, cutoff=3.0, seed=seed)
     rng = np.random.default_rng(seed)
     F = law.simulate(sig.displacement)
@@ -48,7 +47,7 @@ def test_the_long_record_path_equals_the_plain_path_on_a_medium_record(monkeypat
     assert fast_report.nrmse == pytest.approx(plain_report.nrmse, rel=1e-2)
     assert fast_report.energy_error == pytest.approx(plain_report.energy_error, abs=3e-3)
     assert fast_report.n_samples == plain_report.n_samples == x.size
-    for name, p in plain_report.parameters.items():   # standard errors of the whole record
+    for name, p in plain_report.parameters.items():  # standard errors of the whole record
         assert fast_report.parameters[name]["std_error"] == pytest.approx(p["std_error"], rel=0.3), name
 
 
@@ -56,15 +55,14 @@ def test_the_long_record_path_equals_the_plain_path_on_a_medium_record(monkeypat
 def test_the_energy_term_keeps_a_curved_fit_from_collapsing_the_loop(monkeypatch):
     sig, F, _ = trailer_record("outer")
     # two knots: the curves are too stiff in shape to follow the trailer's band by force alone
-    monkeypatch.setattr(ident, "ENERGY_MISS", np.inf)          # the force-only fit
+    monkeypatch.setattr(ident, "ENERGY_MISS", np.inf)  # the force-only fit
     _, force_only = ident.identify(sig.time, sig.displacement, F, model="elastic-linear", envelope="curve", knots=2)
     monkeypatch.setattr(ident, "ENERGY_MISS", 0.10)
     _, with_energy = ident.identify(sig.time, sig.displacement, F, model="elastic-linear", envelope="curve", knots=2)
     assert force_only.energy_error > 0.5 and not force_only.poor_fit
-    assert abs(with_energy.energy_error) < 0.25 and any("energy per cycle in the least squares" in n
-                                                        for n in with_energy.notes)
+    assert abs(with_energy.energy_error) < 0.25 and any("energy per cycle in the least squares" in n for n in with_energy.notes)
     assert with_energy.nrmse < 1.3 * force_only.nrmse
-    assert "dissipated energy" in with_energy.poor_fit      # still more than 10 % off: reported
+    assert "dissipated energy" in with_energy.poor_fit  # still more than 10 % off: reported
 
 
 def test_a_curved_fit_of_the_trailer_spring_is_not_poor():

@@ -87,25 +87,63 @@ def _drop_solver_of_core(options: dict) -> dict:
     return dict(options, solver=None) if options["engine"] == "core" else options
 
 
+def _uncertainty_options(options: dict) -> dict:
+    # a law's nominal run has no draw; a draw's law is the drawn one (EPLS, fixed loaded length)
+    return dict(options, draw=-1) if options["source"] == "law" else dict(options, law="epls")
+
+
+#: roads of the uncertainty stage (the random roads of the vehicle rung)
+_UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
+
 for _stage in (
-    Stage("spring-only", ImportedStage("exleaf.experiments.spring_only:stage"),
-          options={"engine": (("core", "exudyn"), "core"), "solver": (("static", "dynamic"), "static")},
-          description="the spring alone on the test rig (seed Chapter 2): record displacement in, force out",
-          normalise=_drop_solver_of_core),
-    Stage("layouts", ImportedStage("exleaf.experiments.layouts:stage"),
-          options={"layout_law": (("eq3.8", "effective-length", "clamped-stack"), "eq3.8")},
-          description="parameters identified at one layout carried to the run's layout by a layout law "
-                      "(seed §4: Eq. 3.8, effective length, clamped stack)"),
-    Stage("hanger", ImportedStage("exleaf.experiments.hanger:stage"),
-          options={"radius_mm": (("50", "100", "200"), "100")},
-          description="curved hangers: EPLS with a fixed and a continuously changing loaded length against "
-                      "the leaf-stack rig (seed §4.3)"),
-    Stage("suspension", ImportedStage("exleaf.experiments.suspension:stage"),
-          description="the simplified suspension (spring, hangers, axle, chassis) against the leaf-stack "
-                      "suspension"),
-    Stage("vehicle", ImportedStage("exleaf.experiments.vehicle:stage"),
-          description="the vehicle on a road: ride and the cost of each connector kind"),
-    Stage("networks", ImportedStage("exleaf.experiments.networks:stage"),
-          description="neural-network springs (seed §5) trained and validated on the rig's records"),
+    Stage(
+        "spring-only",
+        ImportedStage("exleaf.experiments.spring_only:stage"),
+        options={"engine": (("core", "exudyn"), "core"), "solver": (("static", "dynamic"), "static")},
+        description="the spring alone on the test rig (seed Chapter 2): record displacement in, force out",
+        normalise=_drop_solver_of_core,
+    ),
+    Stage(
+        "layouts",
+        ImportedStage("exleaf.experiments.layouts:stage"),
+        options={"layout_law": (("eq3.8", "effective-length", "clamped-stack"), "eq3.8")},
+        description="parameters identified at one layout carried to the run's layout by a layout law "
+        "(seed §4: Eq. 3.8, effective length, clamped stack)",
+    ),
+    Stage(
+        "hanger",
+        ImportedStage("exleaf.experiments.hanger:stage"),
+        options={"radius_mm": (("50", "100", "200"), "100")},
+        description="curved hangers: EPLS with a fixed and a continuously changing loaded length against the leaf-stack rig (seed §4.3)",
+    ),
+    Stage(
+        "suspension",
+        ImportedStage("exleaf.experiments.suspension:stage"),
+        description="the simplified suspension (spring, hangers, axle, chassis) against the leaf-stack suspension",
+    ),
+    Stage(
+        "vehicle", ImportedStage("exleaf.experiments.vehicle:stage"), description="the vehicle on a road: ride and the cost of each connector kind"
+    ),
+    Stage(
+        "networks",
+        ImportedStage("exleaf.experiments.networks:stage"),
+        description="neural-network springs (seed §5) trained and validated on the rig's records",
+    ),
+    Stage(
+        "uncertainty",
+        ImportedStage("exleaf.experiments.uncertainty:stage"),
+        options={
+            "source": (("parameters", "law"), "parameters"),
+            "law": (("epls", "epls_variable", "masing", "fancher"), "epls"),
+            "draw": (None, 0),
+            "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
+            "duration": (None, 10.0),
+            "seed": (None, 2027),
+            "max_nrmse": (None, 0.05),
+        },
+        description="the truck's ride and damage for one parameter draw of both springs (from their fit "
+        "covariance) or one law's nominal parameters, on one road",
+        normalise=_uncertainty_options,
+    ),
 ):
     register_stage(_stage)

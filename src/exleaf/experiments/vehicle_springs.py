@@ -14,6 +14,9 @@ import json
 import math
 from dataclasses import replace
 
+import numpy as np
+
+from ..fit.covariance import epls_covariance
 from ..fit.identify import identify
 from ..fit.reversal import identify_reversal
 from ..geometry.hanger_split import fit_vertical_share
@@ -42,10 +45,14 @@ def rig_continuous_length(spring: str) -> dict:
     """The ``continuous_length`` block (a parameter file's form) of ``spring``'s rig records: its
     stack, named as in ``data/springs``, on its own hangers at the normal layout."""
     lay = TABLE_3_4["normal"]
-    return {"hangers": {"layout": {"a": lay.a, "b": lay.b},
-                        "hangers": {"kind": "arc", "radius": load_spring(spring).hangers.radius},
-                        "source": f"the hangers of data/springs/{spring}.json at the normal layout"},
-            "beam": {"stack": spring}}
+    return {
+        "hangers": {
+            "layout": {"a": lay.a, "b": lay.b},
+            "hangers": {"kind": "arc", "radius": load_spring(spring).hangers.radius},
+            "source": f"the hangers of data/springs/{spring}.json at the normal layout",
+        },
+        "beam": {"stack": spring},
+    }
 
 
 def rig_geometry(spring: str):
@@ -71,12 +78,16 @@ def masing_file(spring: str, band, outer, data=None) -> str:
         where = record_path(name, data)
         names.append(f"data/rig/{where.name}" if data is None else str(where))
         records.append((df["displacement"].to_numpy(), df["force"].to_numpy()))
-    params, fit = identify_reversal(
-        band, records, source=f"identified by {IDENTIFIED_BY}: band the "
-                              f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
-                              f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)")
+    params, fit, covariance = identify_reversal(
+        band,
+        records,
+        source=f"identified by {IDENTIFIED_BY}: band the "
+        f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
+        f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)",
+        covariance=True,
+    )
     d = json.loads(params.to_json())
-    d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit]}
+    d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit], "covariance": covariance}
     return json.dumps(d, indent=2) + "\n"
 
 
@@ -111,27 +122,42 @@ def identify_vehicle_springs(data=None) -> dict:
         t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
         where = record_path(name, data)
         where = f"data/rig/{where.name}" if data is None else str(where)
-        what = (f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to "
-                f"{1e3 * x.max():.0f} mm, normal layout)")
-        fixed, report = identify(t, x, F, model, layout=TABLE_3_4["normal"],
-                                 source=f"identified by {IDENTIFIED_BY} "
-                                        f"({model}, fixed loaded length) {what}")
+        what = f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to {1e3 * x.max():.0f} mm, normal layout)"
+        fixed, report = identify(
+            t, x, F, model, layout=TABLE_3_4["normal"], source=f"identified by {IDENTIFIED_BY} ({model}, fixed loaded length) {what}"
+        )
+        if report.covariance is None:
+            report.covariance = epls_covariance(t, x, F, fixed).block()
         texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": report.to_dict()})
         xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
-        variable, report = identify(t, xi, F, model, layout=TABLE_3_4["normal"],
-                                    source=f"identified by {IDENTIFIED_BY} "
-                                           f"({model}, continuous loaded length: on xi = s(x) x of the spring's "
-                                           f"hangers) {what}")
-        variable = replace(variable, continuous_length=continuous_length_from_dict(
-            rig_continuous_length(spring), data_dir() / "params"))
+        variable, report = identify(
+            t,
+            xi,
+            F,
+            model,
+            layout=TABLE_3_4["normal"],
+            source=f"identified by {IDENTIFIED_BY} ({model}, continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
+        )
+        if report.covariance is None:
+            report.covariance = epls_covariance(t, xi, F, variable).block()
+        variable = replace(variable, continuous_length=continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params"))
         texts[f"{spring}_epls_variable"] = params_to_json(variable, {"fit": report.to_dict()})
         texts[f"{spring}_masing"] = masing_file(spring, fixed, df, data)
         share, misfit = fit_vertical_share(F, df["front_force_y"].to_numpy(), df["rear_force_y"].to_numpy())
-        texts[f"{spring}_hanger_split"] = json.dumps({
-            "name": spring, "vertical_share": round(share, 10), "fit_nrmse": round(misfit, 10),
-            "source": "the front hanger's share of the vertical seat force, least squares "
-                      f"(exleaf.geometry.hanger_split.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
-                      f"(identified by {IDENTIFIED_BY})"}, indent=2) + "\n"
+        texts[f"{spring}_hanger_split"] = (
+            json.dumps(
+                {
+                    "name": spring,
+                    "vertical_share": round(share, 10),
+                    "fit_nrmse": round(misfit, 10),
+                    "source": "the front hanger's share of the vertical seat force, least squares "
+                    f"(exleaf.geometry.hanger_split.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
+                    f"(identified by {IDENTIFIED_BY})",
+                },
+                indent=2,
+            )
+            + "\n"
+        )
     return texts
 
 
@@ -139,7 +165,7 @@ def vehicle_data_file(stem: str):
     """Where the vehicle keeps the file ``stem`` of :func:`identify_vehicle_springs`: parameter files in
     ``data/params/<stem>.json``, hanger splits in ``data/hanger_splits/<spring>.json``."""
     if stem.endswith("_hanger_split"):
-        return data_dir() / "hanger_splits" / f"{stem[:-len('_hanger_split')]}.json"
+        return data_dir() / "hanger_splits" / f"{stem[: -len('_hanger_split')]}.json"
     return data_dir() / "params" / f"{stem}.json"
 
 
@@ -151,12 +177,27 @@ SAME_FIT = 1e-6
 SAME_STD_ERROR = 1e-3
 
 
+def _covariance_mismatches(shipped, fresh, where: str) -> list[str]:
+    try:
+        a = np.array(shipped, dtype=float)
+        b = np.array(fresh, dtype=float)
+    except (TypeError, ValueError):
+        return [where]
+    if a.shape != b.shape or a.ndim != 2 or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return [where]
+    scale = np.sqrt(np.abs(np.outer(np.diag(b), np.diag(b))))
+    bad = np.abs(np.nan_to_num(a) - np.nan_to_num(b)) > SAME_STD_ERROR * scale + 1e-300
+    return [f"{where}[{i}][{j}]" for i, j in zip(*np.nonzero(bad))]
+
+
 def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
     """Where the parameter file ``shipped`` differs from the fresh identification ``fresh``.
 
     Both are parsed JSON.  Text, flags and structure must be equal; a number must agree within
     :data:`SAME_FIT` relative (:data:`SAME_STD_ERROR` for a ``std_error``), with an absolute
-    floor of 1e-12 in its unit.
+    floor of 1e-12 in its unit; a covariance matrix (``...covariance.matrix``, and its
+    coordinates' ``matrix``) entry by entry within :data:`SAME_STD_ERROR` of
+    ``sqrt(C_ii C_jj)`` (a near-zero correlation has no relative precision).
 
     Returns
     -------
@@ -164,22 +205,23 @@ def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
         Key paths (``"fit.parameters.k.value"``) that differ; empty when the file is the
         identification.
     """
+
     def number(v):
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
     if number(shipped) and number(fresh):
         rel = SAME_STD_ERROR if where.endswith("std_error") else SAME_FIT
         return [] if math.isclose(shipped, fresh, rel_tol=rel, abs_tol=1e-12) else [where]
+    if where.endswith("matrix") and "covariance" in where and isinstance(shipped, list) and isinstance(fresh, list):
+        return _covariance_mismatches(shipped, fresh, where)
     if isinstance(shipped, dict) and isinstance(fresh, dict):
         if set(shipped) != set(fresh):
             return [where or "(keys)"]
-        return [m for key in shipped
-                for m in identification_mismatches(shipped[key], fresh[key], f"{where}.{key}" if where else key)]
+        return [m for key in shipped for m in identification_mismatches(shipped[key], fresh[key], f"{where}.{key}" if where else key)]
     if isinstance(shipped, list) and isinstance(fresh, list):
         if len(shipped) != len(fresh):
             return [where]
-        return [m for i, (a, b) in enumerate(zip(shipped, fresh))
-                for m in identification_mismatches(a, b, f"{where}[{i}]")]
+        return [m for i, (a, b) in enumerate(zip(shipped, fresh)) for m in identification_mismatches(a, b, f"{where}[{i}]")]
     return [] if shipped == fresh else [where]
 
 
@@ -191,8 +233,7 @@ def parameter_files() -> dict:
     for stem, text in identify_vehicle_springs().items():
         path = vehicle_data_file(stem)
         same = path.is_file() and not identification_mismatches(json.loads(path.read_text()), json.loads(text))
-        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": same,
-                     "source": json.loads(text)["source"]}
+        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": same, "source": json.loads(text)["source"]}
     return out
 
 
@@ -202,5 +243,14 @@ def spring_files(data=None) -> dict:
     return {vehicle_data_file(stem): text for stem, text in identify_vehicle_springs(data).items()}
 
 
-__all__ = ["IDENTIFIED_BY", "VEHICLE_SPRINGS", "identify_vehicle_springs", "masing_file", "parameter_files",
-           "rig_continuous_length", "rig_geometry", "spring_files", "vehicle_data_file"]
+__all__ = [
+    "IDENTIFIED_BY",
+    "VEHICLE_SPRINGS",
+    "identify_vehicle_springs",
+    "masing_file",
+    "parameter_files",
+    "rig_continuous_length",
+    "rig_geometry",
+    "spring_files",
+    "vehicle_data_file",
+]

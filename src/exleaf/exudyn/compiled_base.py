@@ -89,11 +89,12 @@ class CompiledSpring:
                 arguments.append((displacement, t))
                 return force(displacement - free_length if free_length else displacement, t)
         else:
+
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
                 arguments.append((deltaL, t))
                 return force(deltaL, t)
-        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
-                                                   spring.object)
+
+        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction", spring.object)
         mbs.SetObjectParameter(spring.object, "springForceUserFunction", self.symbolic)
         self._argument = arguments[0][0].Evaluate
         self._argument_time = arguments[0][1].Evaluate
@@ -117,6 +118,11 @@ class CompiledSpring:
             return self._argument, self._argument_offset
         self.read_time = partial(self._mbs.systemData.GetTime, exu.ConfigurationType.Current)
         return self._output, self._free_length
+
+    def start_solve(self, clock, settings) -> None:
+        """At the first post-step of a solve: ``clock[0]`` is the time [s] of the post-step in
+        progress from now on, ``settings`` Exudyn's simulation settings (or None).  Nothing by
+        default."""
 
     def publish_from_state(self, state) -> None:
         """Publish the law state vector ``state`` (the committed history starts there)."""

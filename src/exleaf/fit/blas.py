@@ -22,8 +22,7 @@ import ctypes
 def _openblas_libraries() -> list:
     try:
         with open("/proc/self/maps", encoding="utf-8", errors="replace") as f:
-            paths = {line.split()[-1] for line in f if "openblas" in line.split()[-1].lower()
-                     and ".so" in line.split()[-1]}
+            paths = {line.split()[-1] for line in f if "openblas" in line.split()[-1].lower() and ".so" in line.split()[-1]}
     except OSError:
         return []
     libs = []
@@ -33,10 +32,8 @@ def _openblas_libraries() -> list:
         except OSError:
             continue
         for prefix in ("scipy_", ""):
-            get = getattr(lib, f"{prefix}openblas_get_num_threads64_", None) or \
-                getattr(lib, f"{prefix}openblas_get_num_threads", None)
-            put = getattr(lib, f"{prefix}openblas_set_num_threads64_", None) or \
-                getattr(lib, f"{prefix}openblas_set_num_threads", None)
+            get = getattr(lib, f"{prefix}openblas_get_num_threads64_", None) or getattr(lib, f"{prefix}openblas_get_num_threads", None)
+            put = getattr(lib, f"{prefix}openblas_set_num_threads64_", None) or getattr(lib, f"{prefix}openblas_set_num_threads", None)
             if get is not None and put is not None:
                 get.restype = ctypes.c_int
                 put.argtypes = [ctypes.c_int]

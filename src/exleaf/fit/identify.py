@@ -79,8 +79,7 @@ ENVELOPES = ("line", "curve")
 DEFAULT_KNOTS = 6
 
 #: starting points tried besides the loop features: k/k_L, f_y, transition length / span
-_START_GRID = {"k_ratio": (1.5, 2.5, 4.0), "yield_fraction": (0.6, 0.8, 0.9, 0.97),
-               "length": (0.01, 0.03, 0.1)}
+_START_GRID = {"k_ratio": (1.5, 2.5, 4.0), "yield_fraction": (0.6, 0.8, 0.9, 0.97), "length": (0.01, 0.03, 0.1)}
 
 #: how many of the best starts the least squares runs from (the best result is kept)
 _SOLVED_STARTS = 4
@@ -148,8 +147,7 @@ def reduced_indices(path, count: int = REDUCED_SAMPLES, keep=()) -> np.ndarray:
     """
     n = int(np.asarray(path).size)
     step = max(1, n // max(int(count), 1))
-    idx = np.concatenate([np.arange(0, n, step), path_reversals(path), [0, n - 1],
-                          np.asarray(keep, dtype=int)])
+    idx = np.concatenate([np.arange(0, n, step), path_reversals(path), [0, n - 1], np.asarray(keep, dtype=int)])
     return np.unique(idx)
 
 
@@ -186,8 +184,7 @@ def _sanitised(est, notes):
     est = dict(est)
     for key in ("k_L", "k_UL", "k"):
         if est[key] <= 0:
-            raise ExleafError(f"identification found a non-positive {key} ({est[key]:.4g}); "
-                              "is the record in compression-negative convention?")
+            raise ExleafError(f"identification found a non-positive {key} ({est[key]:.4g}); is the record in compression-negative convention?")
     if est["k_UL"] > est["k_L"]:
         notes.append(f"fitted k_UL {est['k_UL']:.4g} exceeded k_L {est['k_L']:.4g}; both set to their mean")
         est["k_L"] = est["k_UL"] = 0.5 * (est["k_L"] + est["k_UL"])
@@ -233,7 +230,7 @@ class _Problem:
         self.prior_of = prior_of
         self.prior_weight = PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
         self.energy = False
-        if energy:    # over the record's cycles, the record before i0 as measured (_energy_error)
+        if energy:  # over the record's cycles, the record before i0 as measured (_energy_error)
             self.path, self.i0, self.cycles = np.asarray(path, dtype=float), int(i0), cycles(path)
             E_ref = cycle_energy(self.path, np.asarray(F, dtype=float), self.cycles) if self.cycles.size else 0.0
             self.energy = E_ref != 0.0
@@ -250,9 +247,8 @@ class _Problem:
     def objective(self, z):
         r = self.residual(z)
         rows = [r]
-        if self.energy:    # (E_fit − E_ref) from the residual: E is linear in the force
-            rows.append([self.energy_weight * cycle_energy(self.path, np.concatenate([np.zeros(self.i0), r]),
-                                                           self.cycles)])
+        if self.energy:  # (E_fit − E_ref) from the residual: E is linear in the force
+            rows.append([self.energy_weight * cycle_energy(self.path, np.concatenate([np.zeros(self.i0), r]), self.cycles)])
         if self.prior is not None:
             rows.append(self.prior_weight * (z[:-1] - self.prior))
         return rows[0] if len(rows) == 1 else np.concatenate(rows)
@@ -278,8 +274,9 @@ class _Problem:
     def solve(self, z0, polish: bool = True):
         """Bounded least squares from ``z0`` (the solution's ``z``); ``polish``: with
         :data:`_TOLERANCES`, else with scipy's default tolerances."""
-        return least_squares(self.objective, z0, bounds=(self.lower, self.upper), method="trf",
-                             x_scale=1.0, diff_step=1e-4, **(_TOLERANCES if polish else {})).x
+        return least_squares(
+            self.objective, z0, bounds=(self.lower, self.upper), method="trf", x_scale=1.0, diff_step=1e-4, **(_TOLERANCES if polish else {})
+        ).x
 
     def best_of(self, starts, count):
         """The best of the solutions from the ``count`` best of ``starts`` (ranked by
@@ -312,13 +309,17 @@ def _settle_yield(line, problem, z, problem_of, settled):
     if cost_fixed - cost_free > s2:
         return line, problem, z
     n = problem.F.size
-    why = ("at the upper bound of its coordinate" if at_upper else
-           f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})")
+    why = (
+        "at the upper bound of its coordinate"
+        if at_upper
+        else f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})"
+    )
     settled["yield_fraction"] = (
         f"{why}: "
         f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
         f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.4g} N "
-        f"free, {np.sqrt(cost_fixed / n):.4g} N settled")
+        f"free, {np.sqrt(cost_fixed / n):.4g} N settled"
+    )
     return fixed, fixed_problem, z_fixed
 
 
@@ -360,7 +361,7 @@ def cycle_energy(path, F, bounds) -> float:
 
 def band_height(path, F, bounds) -> float:
     """The record's mean band height [N]: its energy per cycle over the cycles' mean travel."""
-    travel = np.mean([np.ptp(path[a:b + 1]) for a, b in bounds])
+    travel = np.mean([np.ptp(path[a : b + 1]) for a, b in bounds])
     return abs(cycle_energy(path, F, bounds)) / travel if travel > 0 else 0.0
 
 
@@ -375,16 +376,25 @@ def _energy_error(F, F_fit, path, i0) -> float:
     bounds = list(zip(minima[:-1], minima[1:]))
     if not bounds:
         return float("nan")
-    e_ref = float(np.mean([work(path[a:b + 1], F[a:b + 1]) for a, b in bounds]))
-    e_pred = float(np.mean([work(path[a:b + 1], F_pred[a:b + 1]) for a, b in bounds]))
+    e_ref = float(np.mean([work(path[a : b + 1], F[a : b + 1]) for a, b in bounds]))
+    e_pred = float(np.mean([work(path[a : b + 1], F_pred[a : b + 1]) for a, b in bounds]))
     if not np.isfinite(e_ref) or e_ref == 0:
         return float("nan")
     return float((e_pred - e_ref) / abs(e_ref))
 
 
-def identify(time, displacement, force, model: str = "elastic-linear", layout: Layout | None = None,
-             refine: bool = True, source: str | None = None, envelope: str = "line",
-             transition: str = "linear", knots: int = DEFAULT_KNOTS):
+def identify(
+    time,
+    displacement,
+    force,
+    model: str = "elastic-linear",
+    layout: Layout | None = None,
+    refine: bool = True,
+    source: str | None = None,
+    envelope: str = "line",
+    transition: str = "linear",
+    knots: int = DEFAULT_KNOTS,
+):
     """Identify EPLS properties from a record (on one linear-algebra thread,
     :func:`exleaf.fit.blas.single_thread`).
 
@@ -438,16 +448,17 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
 
     path, _ = monotone_path(x, tol=6.0 * sigma_x)
     if np.any(path != x):
-        notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone "
-                     "between reversals larger than the noise")
+        notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone between reversals larger than the noise")
     tps = turning_indices(path, tol=max(8.0 * sigma_x, 0.05 * span))
     whole = None
-    if long:     # fitted on a reduced record; reported on the whole one (reduced_indices)
+    if long:  # fitted on a reduced record; reported on the whole one (reduced_indices)
         keep = reduced_indices(path, REDUCED_SAMPLES, tps)
         whole = (path, F, keep)
         path, F, tps = path[keep], F[keep], np.searchsorted(keep, tps)
-        notes.append(f"long record ({x.size} samples): fitted on {keep.size} of them (every "
-                     f"{max(1, x.size // REDUCED_SAMPLES)}th and every reversal), reported on all")
+        notes.append(
+            f"long record ({x.size} samples): fitted on {keep.size} of them (every "
+            f"{max(1, x.size // REDUCED_SAMPLES)}th and every reversal), reported on all"
+        )
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
     all_branches = branches(path, tps)
@@ -479,8 +490,7 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
             z = problem.solve(z)
     coords = line
     if envelope == "curve":
-        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span,
-                             fixed_yield=line.fixed_yield)
+        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span, fixed_yield=line.fixed_yield)
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
         problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
@@ -488,15 +498,16 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
             z = problem.best_of(_curve_starts(coords, z_lines, span), _SOLVED_CURVE_STARTS)
             miss = _energy_error(F, problem.simulate(coords.params(z[:-1], layout), z[-1]), path, i0)
             record_cycles = cycles(path)
-            if (abs(miss) > ENERGY_MISS and record_cycles.size
-                    and band_height(path, F, record_cycles) >= BAND_CLEAR * sigma_F):
+            if abs(miss) > ENERGY_MISS and record_cycles.size and band_height(path, F, record_cycles) >= BAND_CLEAR * sigma_F:
                 with_energy = problem_of(coords, z_lines[:-1], "the fitted lines", energy=True)
                 z_e = with_energy.best_of(_curve_starts(coords, z_lines, span) + [z], _SOLVED_CURVE_STARTS)
                 miss_e = _energy_error(F, with_energy.simulate(coords.params(z_e[:-1], layout), z_e[-1]), path, i0)
                 if abs(miss_e) < abs(miss):
-                    notes.append(f"the force fit missed the dissipated energy by {100 * miss:+.1f} %: refitted with "
-                                 f"the energy per cycle in the least squares (weight {ENERGY_WEIGHT:g}), "
-                                 f"{100 * miss_e:+.1f} %")
+                    notes.append(
+                        f"the force fit missed the dissipated energy by {100 * miss:+.1f} %: refitted with "
+                        f"the energy per cycle in the least squares (weight {ENERGY_WEIGHT:g}), "
+                        f"{100 * miss_e:+.1f} %"
+                    )
                     z, problem = z_e, with_energy
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
     src = source or f"identified by exleaf ({model}) from a record of {x.size} samples"
@@ -508,7 +519,7 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
     fitted = problem
     if whole is not None:
         path, F, keep = whole
-        scale = math.sqrt(residual.size / (F.size - keep[i0]))   # JᵀJ grows with the samples
+        scale = math.sqrt(residual.size / (F.size - keep[i0]))  # JᵀJ grows with the samples
         errors = {n: e * scale for n, e in errors.items()}
         i0 = int(keep[i0])
         problem = problem_of(coords)
@@ -518,8 +529,10 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
         values = coords.reported(theta)
         for name, se in errors.items():
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
-                settled[name] = (f"not determined by the record: settled by a weak prior towards "
-                                 f"{fitted.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
+                settled[name] = (
+                    f"not determined by the record: settled by a weak prior towards "
+                    f"{fitted.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)"
+                )
     if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
@@ -527,26 +540,35 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
     for name, value in coords.reported(theta).items():
         parameters[name] = {"value": value, "std_error": errors[name]}
         if name in methods:
-            parameters[name].update(initial=float(features[name]), method=methods[name]
-                                    + ("; refined by least squares" if refined else ""))
+            parameters[name].update(initial=float(features[name]), method=methods[name] + ("; refined by least squares" if refined else ""))
     energy = _energy_error(F, F_fit, path, i0)
     poor = ""
     record_cycles = cycles(path)
     if refine and record_cycles.size and abs(energy) > ENERGY_MISS:
         band = band_height(path, F, record_cycles)
         if band >= BAND_CLEAR * sigma_F:
-            poor = (f"dissipated energy per cycle {100 * energy:+.1f} % off the record's, whose band "
-                    f"(mean height {band:.4g} N) stands clear of its force noise ({sigma_F:.3g} N)")
+            poor = (
+                f"dissipated energy per cycle {100 * energy:+.1f} % off the record's, whose band "
+                f"(mean height {band:.4g} N) stands clear of its force noise ({sigma_F:.3g} N)"
+            )
     report = FitReport(
-        model=model, envelope=envelope, transition=transition if model == "elastic-nonlinear" else "none",
-        parameters=parameters, nrmse=nrmse(problem.F, F_fit),
+        model=model,
+        envelope=envelope,
+        transition=transition if model == "elastic-nonlinear" else "none",
+        parameters=parameters,
+        nrmse=nrmse(problem.F, F_fit),
         energy_error=energy,
-        rms_residual=float(np.sqrt(np.mean(residual ** 2))),
-        n_samples=int(x.size), n_turning_points=int(tps.size), n_major_branches=int(n_major),
+        rms_residual=float(np.sqrt(np.mean(residual**2))),
+        n_samples=int(x.size),
+        n_turning_points=int(tps.size),
+        n_major_branches=int(n_major),
         noise_displacement=bounded_by_residual(sigma_x, residual, gain=softest),
         noise_force=bounded_by_residual(sigma_F, residual),
-        at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes, settled=settled,
-        identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
-                          "force": [float(np.min(F)), float(np.max(F))]})
+        at_bound=coords.at_bound(theta) if refine else [],
+        refined=refined,
+        notes=notes,
+        settled=settled,
+        identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
+    )
     report.poor_fit = poor
     return params, report
