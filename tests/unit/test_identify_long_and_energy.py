@@ -9,7 +9,7 @@ import exleaf.fit.identify as ident
 from exleaf.analysis.signals import random_signal
 from exleaf.experiments.trailer import trailer_record
 from exleaf.laws.epls import EPLS, make_state
-from exleaf.params import EPLSParams, TABLE_3_4
+from exleaf.params import TABLE_3_4, EPLSParams
 
 
 def _medium_record(n_seconds=30.0, seed=3):

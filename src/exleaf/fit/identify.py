@@ -62,16 +62,16 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..analysis.metrics import nrmse, work
+from ..analysis.transforms import logit
 from ..errors import ExleafError
+from ..laws.epls import EPLS, make_state
+from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 from .blas import single_thread
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
 from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std, turning_indices
 from .report import UNDETERMINED, FitReport, standard_errors
-from ..laws.epls import EPLS, make_state
-from ..analysis.metrics import nrmse, work
-from ..analysis.transforms import logit
-from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 
 ENVELOPES = ("line", "curve")
 
