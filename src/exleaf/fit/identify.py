@@ -32,8 +32,24 @@ without noise), and then refines them:
 6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
    of yield fractions and transition lengths; every coordinate carries the weak prior towards
    the fitted lines, so a knot force the record does not reach stays where the lines put it.
+   A curved fit whose dissipated energy per cycle misses the record's by more than
+   :data:`ENERGY_MISS` while the record's band stands clear of its force noise
+   (:data:`BAND_CLEAR`) is refitted from the same starts with the energy per cycle as one more
+   row of the least squares (:data:`ENERGY_WEIGHT`), and the refit is kept if it misses less.
 7. Report (:mod:`exleaf.fit.report`): NRMSE and dissipated-energy error, noise, standard
-   errors from the least-squares Jacobian, parameters at a bound.
+   errors from the least-squares Jacobian, parameters at a bound; a fit that still misses the
+   energy by more than :data:`ENERGY_MISS` with the band clear of the noise is a *poor fit*
+   (``FitReport.poor_fit``; ``exleaf identify`` exits 2 unless ``--accept-poor-fit``).
+
+A record of more than :data:`LONG_RECORD` samples (a densely logged rig record: 600 000
+samples for ten minutes at 1 kHz) is fitted on a reduced record (:func:`reduced_indices`):
+about :data:`REDUCED_SAMPLES` evenly spaced samples of the monotone path and every reversal
+of it, on which the law gives exactly the whole path's force at every kept sample; its noise
+comes from four chunks of the record (:func:`exleaf.fit.noise.long_noise_std`).  The fit's
+NRMSE, energy error and residual are then those of the whole record, and the standard errors
+are scaled to its samples.  Shorter records, every committed rig record among them (at most
+2 002 samples), are fitted as they are.  The least squares runs on one BLAS thread
+(:mod:`exleaf.fit.blas`).
 
 The result is an :class:`~exleaf.params.EPLSParams` and a :class:`~exleaf.fit.report.FitReport`.
 """
@@ -46,14 +62,15 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..analysis.metrics import energy_error, nrmse, turning_indices
+from ..analysis.metrics import nrmse, work
 from ..analysis.transforms import logit
 from ..errors import ExleafError
 from ..laws.epls import EPLS, make_state
 from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
+from .blas import single_thread
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
-from .noise import bounded_by_residual, monotone_path, noise_std
+from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std, turning_indices
 from .report import UNDETERMINED, FitReport, standard_errors
 
 ENVELOPES = ("line", "curve")
@@ -81,6 +98,57 @@ PRIOR = 1e-4
 
 #: the yield fraction a settled fit holds: no elastic branch
 SETTLED_YIELD = 1.0
+
+#: a fit whose dissipated energy per cycle misses the record's by more than this fraction, while
+#: the record's band stands clear of its force noise (:data:`BAND_CLEAR`), is a poor fit: a curved
+#: fit is then refitted with the energy in the least squares (:data:`ENERGY_WEIGHT`), and one that
+#: still misses is reported (:attr:`~exleaf.fit.report.FitReport.poor_fit`; ``exleaf identify``
+#: exits non-zero unless ``--accept-poor-fit``)
+ENERGY_MISS = 0.10
+
+#: the record's band stands clear of its noise when its mean height (energy per cycle over the
+#: cycle's displacement travel) is at least this many force-noise standard deviations
+BAND_CLEAR = 5.0
+
+#: weight of the energy row of a refit: missing the record's energy per cycle by a fraction ``e``
+#: costs as much as an RMS force error of ``ENERGY_WEIGHT·e`` of the record's force range
+ENERGY_WEIGHT = 0.1
+
+#: a record of more samples than this is fitted on a reduced record (:func:`reduced_indices`);
+#: every committed rig record has at most 2 002, and on them nothing changes
+LONG_RECORD = 50_000
+
+#: samples of the reduced record (besides every reversal of the path, which it always keeps)
+REDUCED_SAMPLES = 6_000
+
+
+def path_reversals(path) -> np.ndarray:
+    """Indices where the path's direction changes: the first sample of each extreme (of its
+    plateau, where the monotone path is flat there)."""
+    dx = np.diff(path)
+    moving = np.flatnonzero(dx != 0.0)
+    if moving.size < 2:
+        return np.empty(0, dtype=int)
+    sign = np.sign(dx[moving])
+    return moving[np.flatnonzero(sign[1:] != sign[:-1])] + 1
+
+
+def reduced_indices(path, count: int = REDUCED_SAMPLES, keep=()) -> np.ndarray:
+    """Sorted sample indices of a reduced record: every ``m``-th sample (``m`` so that about
+    ``count`` remain), every reversal of ``path`` (:func:`path_reversals`), the ends and
+    ``keep``.
+
+    EPLS is rate independent and its force at a sample is a function of the displacement and
+    of the turning point its branch left (:func:`exleaf.laws.epls.branch_force`): simulated
+    on the reduced path, which holds every reversal, the law gives at each kept sample exactly
+    the force it gives there on the whole path.  The reduced least squares is the whole
+    record's on a uniform subsample (plus the reversals), so its optimum is the whole
+    record's up to the sampling scatter of the residual, which shrinks as the record grows.
+    """
+    n = int(np.asarray(path).size)
+    step = max(1, n // max(int(count), 1))
+    idx = np.concatenate([np.arange(0, n, step), path_reversals(path), [0, n - 1], np.asarray(keep, dtype=int)])
+    return np.unique(idx)
 
 
 def _check_options(model, envelope, transition, knots):
@@ -150,7 +218,7 @@ class _Problem:
     holds the rows ``PRIOR·range(F)·sqrt(n)·(θ − θ_ref)``.
     """
 
-    def __init__(self, coords, path, F, i0, d_before, layout, prior=None, prior_of=""):
+    def __init__(self, coords, path, F, i0, d_before, layout, prior=None, prior_of="", energy=False):
         self.coords, self.layout = coords, layout
         self.x = path[i0:]
         self.F = F[i0:]
@@ -161,6 +229,13 @@ class _Problem:
         self.prior = None if prior is None else np.asarray(prior, dtype=float)
         self.prior_of = prior_of
         self.prior_weight = PRIOR * float(np.ptp(F)) * np.sqrt(self.F.size)
+        self.energy = False
+        if energy:  # over the record's cycles, the record before i0 as measured (_energy_error)
+            self.path, self.i0, self.cycles = np.asarray(path, dtype=float), int(i0), cycles(path)
+            E_ref = cycle_energy(self.path, np.asarray(F, dtype=float), self.cycles) if self.cycles.size else 0.0
+            self.energy = E_ref != 0.0
+            if self.energy:
+                self.energy_weight = ENERGY_WEIGHT * float(np.ptp(F)) * np.sqrt(self.F.size) / abs(E_ref)
 
     def simulate(self, params, delta=0.0):
         F0 = self.F[0] + delta * self.force_unit
@@ -171,9 +246,12 @@ class _Problem:
 
     def objective(self, z):
         r = self.residual(z)
-        if self.prior is None:
-            return r
-        return np.concatenate([r, self.prior_weight * (z[:-1] - self.prior)])
+        rows = [r]
+        if self.energy:  # (E_fit − E_ref) from the residual: E is linear in the force
+            rows.append([self.energy_weight * cycle_energy(self.path, np.concatenate([np.zeros(self.i0), r]), self.cycles)])
+        if self.prior is not None:
+            rows.append(self.prior_weight * (z[:-1] - self.prior))
+        return rows[0] if len(rows) == 1 else np.concatenate(rows)
 
     def cost(self, z) -> float:
         """Sum of squares of :meth:`objective`."""
@@ -265,11 +343,44 @@ def _curve_starts(coords, z_lines, span):
     return starts
 
 
+def cycles(path) -> np.ndarray:
+    """``(start, stop)`` index pairs of the complete cycles of ``path``, as
+    :func:`exleaf.analysis.metrics.cycle_bounds` finds them (compiled turning points)."""
+    path = np.asarray(path, dtype=float)
+    idx = turning_indices(path, tol=0.01 * float(np.ptp(path)))
+    minima = [i for i in idx if (i > 0 and path[i] <= path[i - 1])]
+    return np.array(list(zip(minima[:-1], minima[1:])), dtype=int).reshape(-1, 2)
+
+
+def cycle_energy(path, F, bounds) -> float:
+    """Mean ``∮ F dx`` [J] over the cycles ``bounds`` (trapezoidal, as
+    :func:`exleaf.analysis.metrics.work`)."""
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (F[1:] + F[:-1]) * np.diff(path))])
+    return float(np.mean(w[bounds[:, 1]] - w[bounds[:, 0]]))
+
+
+def band_height(path, F, bounds) -> float:
+    """The record's mean band height [N]: its energy per cycle over the cycles' mean travel."""
+    travel = np.mean([np.ptp(path[a : b + 1]) for a, b in bounds])
+    return abs(cycle_energy(path, F, bounds)) / travel if travel > 0 else 0.0
+
+
 def _energy_error(F, F_fit, path, i0) -> float:
     """:func:`exleaf.analysis.metrics.energy_error` of the fit (from sample ``i0`` on) over the record's
     cycles; the record before ``i0`` is kept (as measured) so that the first turning point can
-    bound a cycle."""
-    return energy_error(F, np.concatenate([F[:i0], F_fit]), path)
+    bound a cycle.  The same cycles and sums, with the compiled :func:`~exleaf.fit.noise.turning_indices`."""
+    path = np.asarray(path, dtype=float)
+    F_pred = np.concatenate([F[:i0], F_fit])
+    idx = turning_indices(path, tol=0.01 * float(np.ptp(path)))
+    minima = [i for i in idx if (i > 0 and path[i] <= path[i - 1])]
+    bounds = list(zip(minima[:-1], minima[1:]))
+    if not bounds:
+        return float("nan")
+    e_ref = float(np.mean([work(path[a : b + 1], F[a : b + 1]) for a, b in bounds]))
+    e_pred = float(np.mean([work(path[a : b + 1], F_pred[a : b + 1]) for a, b in bounds]))
+    if not np.isfinite(e_ref) or e_ref == 0:
+        return float("nan")
+    return float((e_pred - e_ref) / abs(e_ref))
 
 
 def identify(
@@ -284,7 +395,8 @@ def identify(
     transition: str = "linear",
     knots: int = DEFAULT_KNOTS,
 ):
-    """Identify EPLS properties from a record.
+    """Identify EPLS properties from a record (on one linear-algebra thread,
+    :func:`exleaf.fit.blas.single_thread`).
 
     Parameters
     ----------
@@ -321,17 +433,32 @@ def identify(
     ExleafError
         Unknown option, bad arrays, or a record without a complete loop.
     """
+    with single_thread():
+        return _identify(time, displacement, force, model, layout, refine, source, envelope, transition, knots)
+
+
+def _identify(time, displacement, force, model, layout, refine, source, envelope, transition, knots):
     _check_options(model, envelope, transition, knots)
     x, F = _check_record(time, displacement, force)
     layout = layout or TABLE_3_4["normal"]
     notes: list[str] = []
     span = float(np.ptp(x))
-    sigma_x, sigma_F = noise_std(x), noise_std(F)
+    long = x.size > LONG_RECORD
+    sigma_x, sigma_F = (long_noise_std(x), long_noise_std(F)) if long else (noise_std(x), noise_std(F))
 
     path, _ = monotone_path(x, tol=6.0 * sigma_x)
     if np.any(path != x):
         notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone between reversals larger than the noise")
     tps = turning_indices(path, tol=max(8.0 * sigma_x, 0.05 * span))
+    whole = None
+    if long:  # fitted on a reduced record; reported on the whole one (reduced_indices)
+        keep = reduced_indices(path, REDUCED_SAMPLES, tps)
+        whole = (path, F, keep)
+        path, F, tps = path[keep], F[keep], np.searchsorted(keep, tps)
+        notes.append(
+            f"long record ({x.size} samples): fitted on {keep.size} of them (every "
+            f"{max(1, x.size // REDUCED_SAMPLES)}th and every reversal), reported on all"
+        )
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
     all_branches = branches(path, tps)
@@ -339,8 +466,8 @@ def identify(
     est = _sanitised(est, notes)
     i0, d_before = int(all_branches[1].start), all_branches[0].direction
 
-    def problem_of(coords, prior=None, prior_of=""):
-        return _Problem(coords, path, F, i0, d_before, layout, prior, prior_of)
+    def problem_of(coords, prior=None, prior_of="", energy=False):
+        return _Problem(coords, path, F, i0, d_before, layout, prior, prior_of, energy)
 
     line = Coordinates(model, "line", transition, span=span)
     problem = problem_of(line)
@@ -367,7 +494,21 @@ def identify(
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
         problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
-            z = problem.best_of(_curve_starts(coords, z, span), _SOLVED_CURVE_STARTS)
+            z_lines = z
+            z = problem.best_of(_curve_starts(coords, z_lines, span), _SOLVED_CURVE_STARTS)
+            miss = _energy_error(F, problem.simulate(coords.params(z[:-1], layout), z[-1]), path, i0)
+            record_cycles = cycles(path)
+            if abs(miss) > ENERGY_MISS and record_cycles.size and band_height(path, F, record_cycles) >= BAND_CLEAR * sigma_F:
+                with_energy = problem_of(coords, z_lines[:-1], "the fitted lines", energy=True)
+                z_e = with_energy.best_of(_curve_starts(coords, z_lines, span) + [z], _SOLVED_CURVE_STARTS)
+                miss_e = _energy_error(F, with_energy.simulate(coords.params(z_e[:-1], layout), z_e[-1]), path, i0)
+                if abs(miss_e) < abs(miss):
+                    notes.append(
+                        f"the force fit missed the dissipated energy by {100 * miss:+.1f} %: refitted with "
+                        f"the energy per cycle in the least squares (weight {ENERGY_WEIGHT:g}), "
+                        f"{100 * miss_e:+.1f} %"
+                    )
+                    z, problem = z_e, with_energy
         methods["k"] = methods["k"] + "; curved envelopes started from the fitted lines"
     src = source or f"identified by exleaf ({model}) from a record of {x.size} samples"
     theta = z[:-1]
@@ -375,13 +516,22 @@ def identify(
     F_fit = problem.simulate(params, z[-1])
     residual = F_fit - problem.F
     errors = standard_errors(problem.reported, z, problem.jacobian(z), residual)
-    if problem.prior is not None:
+    fitted = problem
+    if whole is not None:
+        path, F, keep = whole
+        scale = math.sqrt(residual.size / (F.size - keep[i0]))  # JᵀJ grows with the samples
+        errors = {n: e * scale for n, e in errors.items()}
+        i0 = int(keep[i0])
+        problem = problem_of(coords)
+        F_fit = problem.simulate(params, z[-1])
+        residual = F_fit - problem.F
+    if fitted.prior is not None:
         values = coords.reported(theta)
         for name, se in errors.items():
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
                 settled[name] = (
                     f"not determined by the record: settled by a weak prior towards "
-                    f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)"
+                    f"{fitted.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)"
                 )
     if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
@@ -391,13 +541,23 @@ def identify(
         parameters[name] = {"value": value, "std_error": errors[name]}
         if name in methods:
             parameters[name].update(initial=float(features[name]), method=methods[name] + ("; refined by least squares" if refined else ""))
+    energy = _energy_error(F, F_fit, path, i0)
+    poor = ""
+    record_cycles = cycles(path)
+    if refine and record_cycles.size and abs(energy) > ENERGY_MISS:
+        band = band_height(path, F, record_cycles)
+        if band >= BAND_CLEAR * sigma_F:
+            poor = (
+                f"dissipated energy per cycle {100 * energy:+.1f} % off the record's, whose band "
+                f"(mean height {band:.4g} N) stands clear of its force noise ({sigma_F:.3g} N)"
+            )
     report = FitReport(
         model=model,
         envelope=envelope,
         transition=transition if model == "elastic-nonlinear" else "none",
         parameters=parameters,
         nrmse=nrmse(problem.F, F_fit),
-        energy_error=_energy_error(F, F_fit, path, i0),
+        energy_error=energy,
         rms_residual=float(np.sqrt(np.mean(residual**2))),
         n_samples=int(x.size),
         n_turning_points=int(tps.size),
@@ -410,4 +570,5 @@ def identify(
         settled=settled,
         identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
     )
+    report.poor_fit = poor
     return params, report
