@@ -42,10 +42,22 @@ sense of fixed supports is ``R = 0`` here.  Radii from 0 to 0.3 m were run on bo
 at 1 m the contact search leaves the modelled stretch of the main leaf and the run stops with an
 error.
 
+Eye and shackle ends (``ends=`` a :class:`exleaf.geometry.shackle.Shackle`): instead of the
+hangers, the main leaf's two end nodes hang from a *chassis*, a rigid body of three coordinates
+(horizontal position, vertical position, rotation about the unloaded seat point) whose vertical
+position is held and whose other two are free, so that relative to the chassis the clamped seat
+is pushed vertically and is free to slide and turn (an axle located only by its spring; the
+chassis turns about the seat's vertical line, so the seat transmits no couple).  The
+fixed eye is a stiff penalty spring (:data:`PIN_STIFFNESS`) between the main leaf's end node
+and a chassis point, position only (the leaf turns freely in its eye); the shackle is a stiff
+spring of the shackle's length between the other end node and a chassis pin, placed at the
+shackle's design angle from the settled, unloaded spring's end, free to swing.  No friction in
+the eye or shackle bushes.
+
 Limits: contact only at stations (one per element length), stations paired on radial lines
 (slips of a few mm against a 50 mm station spacing), Coulomb friction with one coefficient
-(no static/dynamic difference, no wear, no liner compliance beyond the penalty), no leaf eyes
-or shackles, plane model (no twist, no lateral motion).
+(no static/dynamic difference, no wear, no liner compliance beyond the penalty), frictionless
+eye and shackle pins, plane model (no twist, no lateral motion).
 
 How the rig is solved and what it records: :mod:`exleaf.exudyn.leafstack_run`.
 """
@@ -70,6 +82,10 @@ from .leafstack_contact import hanger_force, station_force
 
 #: Half-width of the main-leaf stretch a hanger contact searches [m].
 HANGER_REACH = 0.12
+#: Penalty stiffness of the eye pin and of the shackle link [N/m] (40 kN: 20 µm).
+PIN_STIFFNESS = 2e9
+#: Stiffness holding the chassis' free coordinates while the unloaded spring settles [N/m, N·m].
+SETTLE_HOLD = 1e8
 
 
 @dataclass
@@ -105,6 +121,65 @@ class _Hanger:
 
 
 @dataclass
+class _Pins:
+    """Eye and shackle ends: the chassis node and the penalty springs of its two pins."""
+
+    shackle: object          # exleaf.geometry.shackle.Shackle
+    item: int
+    chassis_node: int
+    end_nodes: dict          # {"front": node, "rear": node}
+    ref: np.ndarray          # reference coordinates [chassis (3), rear end node (4), front end node (4)]
+    eye_point: np.ndarray = field(default_factory=lambda: np.zeros(2))     # on the chassis, at X=Z=Θ=0
+    shackle_pin: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    active: bool = False
+
+    def forces(self, qa):
+        """Generalised forces on ``[chassis, rear node, front node]`` and the pin forces.
+
+        Returns ``(Q, info)``; ``info``: ``{"front": (fx, fz), "rear": (fx, fz)}`` the pins'
+        forces on the spring (rig frame), ``tension`` [N], ``angle`` [rad] from the chassis'
+        vertical (positive: the eye outboard of the pin), ``chassis`` ``(X, Θ)``.
+        """
+        X, Z, th = qa[0], qa[1], qa[2]
+        cs, sn = math.cos(th), math.sin(th)
+        nodes = {"rear": qa[3:5], "front": qa[7:9]}
+        Q = [0.0] * 11
+        if not self.active:
+            Q[0], Q[2] = -SETTLE_HOLD * X, -SETTLE_HOLD * th
+            return Q, None
+        eye_end = "front" if self.shackle.end == "rear" else "rear"
+        out = {}
+        for end, p in ((eye_end, self.eye_point), (self.shackle.end, self.shackle_pin)):
+            # the chassis slides by X along its own x and turns by th about the seat's line x = 0
+            ax = cs * (p[0] + X) - sn * p[1]
+            az = sn * (p[0] + X) + cs * p[1]
+            px, pz = ax, Z + az
+            rx, rz = nodes[end]
+            if end == eye_end:
+                fx, fz = PIN_STIFFNESS * (px - rx), PIN_STIFFNESS * (pz - rz)
+            else:
+                dx, dz = rx - px, rz - pz
+                ln = math.hypot(dx, dz)
+                T = PIN_STIFFNESS * (ln - self.shackle.length)
+                fx, fz = -T * dx / ln, -T * dz / ln
+                # angle in the chassis frame: eye relative to pin, rotated back by -th
+                ux, uz = cs * dx + sn * dz, -sn * dx + cs * dz
+                out["tension"] = T
+                out["angle"] = math.atan2(self.shackle.outboard * ux, self.shackle.side * uz)
+            out[end] = (fx, fz)
+            i = 3 if end == "rear" else 7
+            Q[i] += fx
+            Q[i + 1] += fz
+            # the force on the chassis is -f: generalised forces on X (along the chassis' x),
+            # Z and th (its moment about (0, Z))
+            Q[0] -= cs * fx + sn * fz
+            Q[1] -= fz
+            Q[2] -= ax * fz - az * fx
+        out["chassis"] = (X, th)
+        return Q, out
+
+
+@dataclass
 class LeafStackRig:
     """An assembled Exudyn rig model (see :func:`build_rig`)."""
 
@@ -120,6 +195,7 @@ class LeafStackRig:
     seat_node: int = -1
     n_ode2: int = 0
     seat_rotation: bool = False
+    pins: _Pins | None = None
 
     @property
     def info(self) -> dict:
@@ -144,7 +220,7 @@ def _node_coords(rho, phi, y_centre):
 
 
 def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = None,
-              hanger_friction: float | None = None, seat_rotation: bool = False) -> LeafStackRig:
+              hanger_friction: float | None = None, seat_rotation: bool = False, ends=None) -> LeafStackRig:
     """Build the Exudyn model of the spring on the rig (not yet solved).
 
     Parameters
@@ -161,11 +237,23 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         Let the rig also turn the clamp about the seat point by ``drive["theta"]`` [rad]
         (counter-clockwise in the rig frame: the front end up), a rigid rotation of every
         clamped node's position and slope; needs a clamp of at least one element.
+    ends : Shackle, optional
+        Hang the main leaf's ends from an eye and a shackle (:class:`exleaf.geometry.shackle.Shackle`)
+        instead of resting it on hangers (the module notes); ``layout`` is then unused.
 
     Returns
     -------
     LeafStackRig
     """
+    if ends is not None:
+        from ..geometry.shackle import Shackle
+
+        if not isinstance(ends, Shackle):
+            raise ExleafError("ends must be an exleaf.geometry.shackle.Shackle (eye and shackle) or None (hangers)")
+        if seat_rotation:
+            raise ExleafError("a prescribed seat rotation and eye-and-shackle ends are not combined "
+                              "(the seat turns freely on its eyes)")
+        layout = Layout(spec.leaves[0].half_length, spec.leaves[0].half_length)   # not used: ends at the leaf's ends
     R = spec.hangers.radius if hanger_radius is None else float(hanger_radius)
     if not (math.isfinite(R) and R >= 0):
         raise ExleafError(f"hanger radius must be >= 0 m, got {hanger_radius}")
@@ -174,7 +262,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         raise ExleafError(f"hanger friction must be >= 0, got {hanger_friction}")
     rho, dphi, counts = _leaf_geometry(spec)
     main_s = spec.leaves[0].half_length
-    for name, span in (("a", layout.a), ("b", layout.b)):
+    for name, span in (() if ends is not None else (("a", layout.a), ("b", layout.b))):
         if span + HANGER_REACH * 0.5 > main_s:
             raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger "
                               f"(main leaf half length {main_s} m)")
@@ -256,7 +344,10 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     hangers = {}
     K0 = counts[0]
     ell0 = rho[0] * dphi
-    for name, x_h in (("front", layout.a), ("rear", -layout.b)):
+    pins = None
+    if ends is not None:
+        pins = _add_pins(mbs, ends, leaf_nodes[0], m_ground)
+    for name, x_h in (() if ends is not None else (("front", layout.a), ("rear", -layout.b))):
         k_c = int(round(x_h / ell0))
         reach = int(math.ceil((HANGER_REACH + 0.2 * R) / ell0))  # a large radius lets the contact travel
         ks = list(range(max(-K0, k_c - reach), min(K0, k_c + reach) + 1))
@@ -278,10 +369,29 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         hangers[name] = hg
 
     rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat,
-                       seat_rotation=seat_rotation)
+                       seat_rotation=seat_rotation, pins=pins)
     mbs.Assemble()
     rig.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
     return rig
+
+
+def _add_pins(mbs, shackle, main_nodes, m_ground) -> _Pins:
+    """The chassis node (X, Z, Θ; Z held), and the eye and shackle penalty springs on the main
+    leaf's end nodes (pins placed by :func:`exleaf.exudyn.leafstack_run.settle`)."""
+    n_ch = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[0.0, 0.0, 0.0],
+                                       initialCoordinates_t=[0.0, 0.0, 0.0], numberOfODE2Coordinates=3))
+    m_z = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ch, coordinate=1))
+    mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_z]))
+    rear, front = main_nodes[0], main_nodes[-1]
+    ref = np.concatenate([[0.0, 0.0, 0.0], mbs.GetNodeParameter(rear, "referenceCoordinates"),
+                          mbs.GetNodeParameter(front, "referenceCoordinates")])
+    pins = _Pins(shackle, 0, n_ch, {"front": front, "rear": rear}, ref)
+
+    def uf(mbs_, t, item, q, q_t, pins=pins):
+        return pins.forces([a + b for a, b in zip(q, pins.ref)])[0]
+
+    pins.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_ch, rear, front], forceUserFunction=uf))
+    return pins
 
 
 def _rotated_offset(drive: dict, ref, c: int):

@@ -34,6 +34,8 @@ from .leafstack_contact import hanger_force, station_force, surface_point, uncli
 VERBOSE = 0
 COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
            "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
+#: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
+PIN_COLUMNS = ("shackle_angle", "shackle_tension", "chassis_x", "chassis_rotation")
 
 
 def static_settings(n_steps: int, duration: float):
@@ -70,6 +72,11 @@ class _Recorder:
         self.rows = []
         self.st_idx = [node_index(rig, st.nodes) for st in rig.stations]
         self.hg_idx = {k: node_index(rig, h.nodes) for k, h in rig.hangers.items()}
+        if rig.pins is not None:
+            p = rig.pins
+            i0 = rig.mbs.GetNodeODE2Index(p.chassis_node)
+            self.pin_idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [p.end_nodes["rear"],
+                                                                                   p.end_nodes["front"]])])
         self.record = False
         self.last_t = -math.inf
         self.error = ""
@@ -96,14 +103,34 @@ class _Recorder:
                 px = py = fx = fy = 0.0
             hg.q_prev = qa
             out[name] = (fx, fy, px, py)
+        pin_row = ()
+        if self.rig.pins is not None:
+            out, pin_row = self._pins(q)
         if self.record:
             F = mbs.GetObjectOutput(self.rig.seat_constraint, exu.OutputVariableType.Force)
             row = (t + self.t_offset, F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2])
+            row += pin_row
             if self.rig.seat_rotation:
                 row += self._seat_rotation_and_torque(t, out)
             self.rows.append(row)
         self.last_t = t
         return True
+
+    def _pins(self, q):
+        """Eye and shackle ends: ``out`` as the hangers give it (pin forces on the spring in the
+        chassis frame, end x in the rig frame) and the row's extra values (:data:`PIN_COLUMNS`)."""
+        pins = self.rig.pins
+        qa = list(q[self.pin_idx] + pins.ref)
+        if not pins.active:
+            return {"front": (0.0, 0.0, qa[7], qa[8]), "rear": (0.0, 0.0, qa[3], qa[4])}, (0.0,) * 4
+        _, info = pins.forces(qa)
+        X, th = info["chassis"]
+        cs, sn = math.cos(th), math.sin(th)
+        out = {}
+        for end, i in (("rear", 3), ("front", 7)):
+            fx, fz = info[end]
+            out[end] = (cs * fx + sn * fz, -sn * fx + cs * fz, qa[i], qa[i + 1])
+        return out, (info["angle"], info["tension"], X, th)
 
     def _seat_rotation_and_torque(self, t, out):
         """The clamp's rotation [rad] and the couple the seat puts on the spring [N·m]
@@ -144,6 +171,8 @@ def settle(rig: LeafStackRig) -> None:
         _solve(rig, 2, 1.0)
     q = mbs.systemData.GetODE2Coordinates()
     mbs.systemData.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Initial)
+    if rig.pins is not None:
+        _place_pins(rig, q)
     for name, hg in rig.hangers.items():
         x_target = rig.layout.a if name == "front" else -rig.layout.b
         qa = list(q[node_index(rig, hg.nodes)] + hg.ref)
@@ -174,6 +203,36 @@ def settle(rig: LeafStackRig) -> None:
         hg.Ft_prev = 0.0
 
 
+def _place_pins(rig: LeafStackRig, q) -> None:
+    """Put the eye pin at the settled main leaf's fixed-eye end node and the shackle's chassis
+    pin a shackle length from the other end node at the design angle; activate them."""
+    pins = rig.pins
+    i0 = rig.mbs.GetNodeODE2Index(pins.chassis_node)
+    idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [pins.end_nodes["rear"], pins.end_nodes["front"]])])
+    qa = q[idx] + pins.ref
+    if abs(qa[0]) > 1e-9 or abs(qa[2]) > 1e-9:
+        raise ExleafError("leaf-stack rig: the chassis moved while the unloaded spring settled")
+    ends = {"rear": np.array(qa[3:5]), "front": np.array(qa[7:9])}
+    sh = pins.shackle
+    eye_end = "front" if sh.end == "rear" else "rear"
+    pins.eye_point = ends[eye_end]
+    pins.shackle_pin = ends[sh.end] - sh.length * np.array(sh.direction(sh.angle), dtype=float)
+    pins.active = True
+
+
+def unloaded_ends(rig: LeafStackRig) -> dict:
+    """The settled, unloaded spring's main-leaf end nodes ``{"front": (x, z), "rear": (x, z)}``
+    [m], rig frame (after :func:`settle`): the eye centres of an eye-and-shackle rig."""
+    q = rig.mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial)
+    out = {}
+    for end, k in (("rear", 0), ("front", -1)):
+        n = rig.leaf_nodes[0][k]
+        i = rig.mbs.GetNodeODE2Index(n)
+        ref = rig.mbs.GetNodeParameter(n, "referenceCoordinates")
+        out[end] = (float(q[i] + ref[0]), float(q[i + 1] + ref[1]))
+    return out
+
+
 def checked_run_input(spec, layout: Layout, time, displacement):
     """``(SpringStack, t, x)`` for a run, or an :class:`ExleafError` naming what is wrong.
 
@@ -197,7 +256,7 @@ def checked_run_input(spec, layout: Layout, time, displacement):
 
 def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius: float | None = None,
             friction: float | None = None, noise=None, sample_rate: float | None = None,
-            seed: int = 0, return_info: bool = False, seat_rotation=None):
+            seed: int = 0, return_info: bool = False, seat_rotation=None, ends=None):
     """Drive the seat of the leaf-stack model through a displacement history (quasi-static).
 
     Parameters
@@ -224,6 +283,14 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         Rotation of the clamp about the seat point at each sample [rad], counter-clockwise in
         the rig frame (the front end up): the spring wound up by its seat, as an axle's brake
         torque winds it in a vehicle (where the spring is the rig's upside down).
+    ends : Shackle, optional
+        Hang the spring on an eye and a shackle (:class:`exleaf.geometry.shackle.Shackle`)
+        instead of its hangers (:mod:`exleaf.exudyn.leafstack`); ``layout`` is then unused.
+        The ``front_*``/``rear_*`` force columns are the pins' forces on the spring in the
+        chassis frame, ``*_contact_x`` the end nodes' x, and the columns :data:`PIN_COLUMNS`
+        follow: the shackle's angle from the vertical [rad] (positive: eye outboard of its
+        pin), its tension [N], the chassis' horizontal position [m] and rotation [rad]
+        relative to the seat's clamp.
 
     Returns
     -------
@@ -250,7 +317,7 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         theta = np.interp(tn, t, theta)
         t = tn
     wall0 = _time.perf_counter()
-    rig = build_rig(spec, layout, hanger_radius, friction, seat_rotation=rotates)
+    rig = build_rig(spec, layout, hanger_radius, friction, seat_rotation=rotates, ends=ends)
     settle(rig)
     # ramp from the unloaded spring to the signal's first value, then the signal itself;
     # the solver's quasi-time runs over both, one load step per sample
@@ -286,8 +353,9 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
     # one row per signal sample (adaptive sub-steps dropped by interpolation on time)
     cols = {}
     for j, name in enumerate(("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y",
-                              "front_contact_x", "rear_contact_x") + (("seat_rotation", "seat_torque") if rotates
-                                                                      else ())):
+                              "front_contact_x", "rear_contact_x")
+                   + (PIN_COLUMNS if ends is not None else ())
+                   + (("seat_rotation", "seat_torque") if rotates else ())):
         cols[name] = np.interp(t, rows[:, 0], rows[:, j + 1])
     df = pd.DataFrame({"time": t, "displacement": x, **cols})
     df["loaded_length"] = df["front_contact_x"] - df["rear_contact_x"]
@@ -309,7 +377,7 @@ DEFAULT_NOISE = (30.0, 2e-5)
 
 
 def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hanger_friction=None,
-              sample_rate: float = RIG_SAMPLE_RATE, seed: int = 0, return_info: bool = False):
+              sample_rate: float = RIG_SAMPLE_RATE, seed: int = 0, return_info: bool = False, ends=None):
     """The rig record of a named spring, layout and signal (what ``exleaf rig`` writes).
 
     Parameters
@@ -330,6 +398,8 @@ def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hange
         per second, the same per cycle).
     seed : int
         Seed of the random signal and of the noise.
+    ends : Shackle, optional
+        Eye and shackle ends instead of the hangers (:func:`run_rig`).
     """
     from ..geometry.rig_layouts import get_layout
     from ..analysis.signals import named_signal
@@ -339,4 +409,4 @@ def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hange
     lay = layout if isinstance(layout, Layout) else get_layout(layout)
     sig = named_signal(signal, *spec.working_range, fs=sample_rate, seed=seed)
     return run_rig(spec, lay, sig.time, sig.displacement, hanger_radius=hanger_radius,
-                   friction=hanger_friction, noise=noise, seed=seed, return_info=return_info)
+                   friction=hanger_friction, noise=noise, seed=seed, return_info=return_info, ends=ends)
