@@ -86,6 +86,11 @@ HANGER_REACH = 0.12
 PIN_STIFFNESS = 2e9
 #: Stiffness holding the chassis' free coordinates while the unloaded spring settles [N/m, N·m].
 SETTLE_HOLD = 1e8
+#: Stiffness on the chassis' horizontal position [N/m] and rotation [N·m/rad] once loaded (0: free).
+CHASSIS_HOLD = (0.0, 0.0)
+#: Eye and shackle ends: the clamp slides on a free seat coordinate and the chassis' horizontal
+#: position is held (True), or the chassis slides (False).
+SEAT_SLIDES = True
 
 
 @dataclass
@@ -132,6 +137,8 @@ class _Pins:
     eye_point: np.ndarray = field(default_factory=lambda: np.zeros(2))     # on the chassis, at X=Z=Θ=0
     shackle_pin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     active: bool = False
+    seat_x_node: int = -1
+    seat_x_hold: int = -1
 
     def forces(self, qa):
         """Generalised forces on ``[chassis, rear node, front node]`` and the pin forces.
@@ -175,6 +182,8 @@ class _Pins:
             Q[0] -= cs * fx + sn * fz
             Q[1] -= fz
             Q[2] -= ax * fz - az * fx
+        Q[0] -= (SETTLE_HOLD if SEAT_SLIDES else CHASSIS_HOLD[0]) * X
+        Q[2] -= CHASSIS_HOLD[1] * th
         out["chassis"] = (X, th)
         return Q, out
 
@@ -279,6 +288,14 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                                          initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
     m_seat = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat, coordinate=0))
     drive = {"t": np.array([0.0, 1.0]), "u": np.array([0.0, 0.0]), "theta": np.array([0.0, 0.0])}
+    m_seat_x, n_seat_x = m_ground, -1
+    if ends is not None and SEAT_SLIDES:
+        # the clamp slides horizontally on a free seat coordinate (eye and shackle ends)
+        n_seat_x = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
+                                               initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+        m_seat_x = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat_x, coordinate=0))
+        # held while the unloaded spring settles (no pins yet), released when the pins are placed
+        seat_x_hold = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat_x]))
 
     def seat_offset(mbs_, t, item, offset):
         return float(np.interp(t, drive["t"], drive["u"]))
@@ -306,7 +323,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
             coords = (0, 1) if n_clamp == 0 else (0, 1, 2, 3)
             for c in coords:
                 m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
-                m0 = m_seat if c == 1 else m_ground
+                m0 = m_seat if c == 1 else (m_seat_x if c == 0 else m_ground)
                 if seat_rotation:
                     ref = _node_coords(r_i, k * dphi, y_c)
                     mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m],
@@ -347,6 +364,8 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     pins = None
     if ends is not None:
         pins = _add_pins(mbs, ends, leaf_nodes[0], m_ground)
+        pins.seat_x_node = n_seat_x
+        pins.seat_x_hold = seat_x_hold if SEAT_SLIDES else -1
     for name, x_h in (() if ends is not None else (("front", layout.a), ("rear", -layout.b))):
         k_c = int(round(x_h / ell0))
         reach = int(math.ceil((HANGER_REACH + 0.2 * R) / ell0))  # a large radius lets the contact travel

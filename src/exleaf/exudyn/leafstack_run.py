@@ -218,6 +218,8 @@ def _place_pins(rig: LeafStackRig, q) -> None:
     pins.eye_point = ends[eye_end]
     pins.shackle_pin = ends[sh.end] - sh.length * np.array(sh.direction(sh.angle), dtype=float)
     pins.active = True
+    if not isinstance(pins.seat_x_hold, int):
+        rig.mbs.SetObjectParameter(pins.seat_x_hold, "activeConnector", False)
 
 
 def unloaded_ends(rig: LeafStackRig) -> dict:
