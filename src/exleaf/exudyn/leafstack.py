@@ -86,11 +86,6 @@ HANGER_REACH = 0.12
 PIN_STIFFNESS = 2e9
 #: Stiffness holding the chassis' free coordinates while the unloaded spring settles [N/m, N·m].
 SETTLE_HOLD = 1e8
-#: Stiffness on the chassis' horizontal position [N/m] and rotation [N·m/rad] once loaded (0: free).
-CHASSIS_HOLD = (0.0, 0.0)
-#: Eye and shackle ends: the clamp slides on a free seat coordinate and the chassis' horizontal
-#: position is held (True), or the chassis slides (False).
-SEAT_SLIDES = True
 
 
 @dataclass
@@ -133,34 +128,37 @@ class _Pins:
     item: int
     chassis_node: int
     end_nodes: dict          # {"front": node, "rear": node}
-    ref: np.ndarray          # reference coordinates [chassis (3), rear end node (4), front end node (4)]
+    ref: np.ndarray          # reference coordinates [chassis (3), rear end node (4), front end node (4), seat x]
     eye_point: np.ndarray = field(default_factory=lambda: np.zeros(2))     # on the chassis, at X=Z=Θ=0
     shackle_pin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     active: bool = False
     seat_x_node: int = -1
-    seat_x_hold: int = -1
+    seat_x_hold: object = None
 
     def forces(self, qa):
-        """Generalised forces on ``[chassis, rear node, front node]`` and the pin forces.
+        """Generalised forces on ``[chassis (3), rear node (4), front node (4), seat x (1)]`` and
+        the pin forces.
 
-        Returns ``(Q, info)``; ``info``: ``{"front": (fx, fz), "rear": (fx, fz)}`` the pins'
-        forces on the spring (rig frame), ``tension`` [N], ``angle`` [rad] from the chassis'
-        vertical (positive: the eye outboard of the pin), ``chassis`` ``(X, Θ)``.
+        The chassis (held horizontally at ``X``) turns by ``th`` about the point ``(x_s, Z)`` on
+        the vertical line of the seat (``x_s`` the clamp's horizontal position), so that the
+        seat transmits no couple.  Returns ``(Q, info)``; ``info``: ``{"front": (fx, fz),
+        "rear": (fx, fz)}`` the pins' forces on the spring (rig frame), ``tension`` [N],
+        ``angle`` [rad] from the chassis' vertical (positive: the eye outboard of the pin),
+        ``chassis`` ``(x_s, th)``.
         """
-        X, Z, th = qa[0], qa[1], qa[2]
+        X, Z, th, xs = qa[0], qa[1], qa[2], qa[11]
         cs, sn = math.cos(th), math.sin(th)
         nodes = {"rear": qa[3:5], "front": qa[7:9]}
-        Q = [0.0] * 11
+        Q = [0.0] * 12
         if not self.active:
             Q[0], Q[2] = -SETTLE_HOLD * X, -SETTLE_HOLD * th
             return Q, None
         eye_end = "front" if self.shackle.end == "rear" else "rear"
         out = {}
         for end, p in ((eye_end, self.eye_point), (self.shackle.end, self.shackle_pin)):
-            # the chassis slides by X along its own x and turns by th about the seat's line x = 0
-            ax = cs * (p[0] + X) - sn * p[1]
-            az = sn * (p[0] + X) + cs * p[1]
-            px, pz = ax, Z + az
+            ax = cs * (p[0] + X - xs) - sn * p[1]
+            az = sn * (p[0] + X - xs) + cs * p[1]
+            px, pz = xs + ax, Z + az
             rx, rz = nodes[end]
             if end == eye_end:
                 fx, fz = PIN_STIFFNESS * (px - rx), PIN_STIFFNESS * (pz - rz)
@@ -177,14 +175,14 @@ class _Pins:
             i = 3 if end == "rear" else 7
             Q[i] += fx
             Q[i + 1] += fz
-            # the force on the chassis is -f: generalised forces on X (along the chassis' x),
-            # Z and th (its moment about (0, Z))
+            # the force on the chassis is -f; dP/dX = R e_x, dP/dZ = e_z, dP/dth = (-az, ax),
+            # dP/dx_s = e_x - R e_x
             Q[0] -= cs * fx + sn * fz
             Q[1] -= fz
             Q[2] -= ax * fz - az * fx
-        Q[0] -= (SETTLE_HOLD if SEAT_SLIDES else CHASSIS_HOLD[0]) * X
-        Q[2] -= CHASSIS_HOLD[1] * th
-        out["chassis"] = (X, th)
+            Q[11] -= (1.0 - cs) * fx - sn * fz
+        Q[0] -= SETTLE_HOLD * X
+        out["chassis"] = (xs, th)
         return Q, out
 
 
@@ -289,7 +287,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     m_seat = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat, coordinate=0))
     drive = {"t": np.array([0.0, 1.0]), "u": np.array([0.0, 0.0]), "theta": np.array([0.0, 0.0])}
     m_seat_x, n_seat_x = m_ground, -1
-    if ends is not None and SEAT_SLIDES:
+    if ends is not None:
         # the clamp slides horizontally on a free seat coordinate (eye and shackle ends)
         n_seat_x = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
                                                initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
@@ -363,9 +361,8 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     ell0 = rho[0] * dphi
     pins = None
     if ends is not None:
-        pins = _add_pins(mbs, ends, leaf_nodes[0], m_ground)
-        pins.seat_x_node = n_seat_x
-        pins.seat_x_hold = seat_x_hold if SEAT_SLIDES else -1
+        pins = _add_pins(mbs, ends, leaf_nodes[0], m_ground, n_seat_x)
+        pins.seat_x_hold = seat_x_hold
     for name, x_h in (() if ends is not None else (("front", layout.a), ("rear", -layout.b))):
         k_c = int(round(x_h / ell0))
         reach = int(math.ceil((HANGER_REACH + 0.2 * R) / ell0))  # a large radius lets the contact travel
@@ -394,22 +391,23 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     return rig
 
 
-def _add_pins(mbs, shackle, main_nodes, m_ground) -> _Pins:
-    """The chassis node (X, Z, Θ; Z held), and the eye and shackle penalty springs on the main
-    leaf's end nodes (pins placed by :func:`exleaf.exudyn.leafstack_run.settle`)."""
+def _add_pins(mbs, shackle, main_nodes, m_ground, n_seat_x) -> _Pins:
+    """The chassis node (X, Z, Θ; Z held, X held by a stiff spring), and the eye and shackle
+    penalty springs on the main leaf's end nodes (pins placed by
+    :func:`exleaf.exudyn.leafstack_run.settle`); ``n_seat_x``: the clamp's horizontal coordinate."""
     n_ch = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[0.0, 0.0, 0.0],
                                        initialCoordinates_t=[0.0, 0.0, 0.0], numberOfODE2Coordinates=3))
     m_z = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ch, coordinate=1))
     mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_z]))
     rear, front = main_nodes[0], main_nodes[-1]
     ref = np.concatenate([[0.0, 0.0, 0.0], mbs.GetNodeParameter(rear, "referenceCoordinates"),
-                          mbs.GetNodeParameter(front, "referenceCoordinates")])
-    pins = _Pins(shackle, 0, n_ch, {"front": front, "rear": rear}, ref)
+                          mbs.GetNodeParameter(front, "referenceCoordinates"), [0.0]])
+    pins = _Pins(shackle, 0, n_ch, {"front": front, "rear": rear}, ref, seat_x_node=n_seat_x)
 
     def uf(mbs_, t, item, q, q_t, pins=pins):
         return pins.forces([a + b for a, b in zip(q, pins.ref)])[0]
 
-    pins.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_ch, rear, front], forceUserFunction=uf))
+    pins.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_ch, rear, front, n_seat_x], forceUserFunction=uf))
     return pins
 
 

@@ -35,7 +35,7 @@ VERBOSE = 0
 COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
            "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
-PIN_COLUMNS = ("shackle_angle", "shackle_tension", "chassis_x", "chassis_rotation")
+PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
 
 
 def static_settings(n_steps: int, duration: float):
@@ -76,7 +76,8 @@ class _Recorder:
             p = rig.pins
             i0 = rig.mbs.GetNodeODE2Index(p.chassis_node)
             self.pin_idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [p.end_nodes["rear"],
-                                                                                   p.end_nodes["front"]])])
+                                                                                   p.end_nodes["front"]]),
+                                           [rig.mbs.GetNodeODE2Index(p.seat_x_node)]])
         self.record = False
         self.last_t = -math.inf
         self.error = ""
@@ -208,7 +209,8 @@ def _place_pins(rig: LeafStackRig, q) -> None:
     pin a shackle length from the other end node at the design angle; activate them."""
     pins = rig.pins
     i0 = rig.mbs.GetNodeODE2Index(pins.chassis_node)
-    idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [pins.end_nodes["rear"], pins.end_nodes["front"]])])
+    idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [pins.end_nodes["rear"], pins.end_nodes["front"]]),
+                          [rig.mbs.GetNodeODE2Index(pins.seat_x_node)]])
     qa = q[idx] + pins.ref
     if abs(qa[0]) > 1e-9 or abs(qa[2]) > 1e-9:
         raise ExleafError("leaf-stack rig: the chassis moved while the unloaded spring settled")
@@ -218,7 +220,7 @@ def _place_pins(rig: LeafStackRig, q) -> None:
     pins.eye_point = ends[eye_end]
     pins.shackle_pin = ends[sh.end] - sh.length * np.array(sh.direction(sh.angle), dtype=float)
     pins.active = True
-    if not isinstance(pins.seat_x_hold, int):
+    if pins.seat_x_hold is not None:
         rig.mbs.SetObjectParameter(pins.seat_x_hold, "activeConnector", False)
 
 
@@ -291,8 +293,8 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         The ``front_*``/``rear_*`` force columns are the pins' forces on the spring in the
         chassis frame, ``*_contact_x`` the end nodes' x, and the columns :data:`PIN_COLUMNS`
         follow: the shackle's angle from the vertical [rad] (positive: eye outboard of its
-        pin), its tension [N], the chassis' horizontal position [m] and rotation [rad]
-        relative to the seat's clamp.
+        pin), its tension [N], the seat's horizontal position [m] and the chassis' rotation
+        [rad] relative to the seat's clamp.
 
     Returns
     -------
