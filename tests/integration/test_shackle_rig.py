@@ -1,0 +1,79 @@
+"""The leaf-stack rig on an eye and a shackle, and EPLS with the shackle's loaded length against it."""
+
+import math
+
+import numpy as np
+import pytest
+
+from exleaf.errors import ExleafError
+from exleaf.exudyn.leafstack_run import PIN_COLUMNS, run_rig
+from exleaf.geometry.shackle import Shackle
+from exleaf.params import Layout
+
+pytestmark = pytest.mark.exudyn
+
+SHACKLE = Shackle("rear", 0.1, math.radians(10.0), "compression")
+
+
+def _short_loop(n=16, lo=-0.04, hi=-0.01):
+    t = 0.2 * np.arange(n)
+    x = lo + (hi - lo) * 0.5 * (1 + np.cos(2 * np.pi * t / t[-1]))
+    return t, x
+
+
+@pytest.fixture(scope="module")
+def rig_record():
+    t, x = _short_loop()
+    return run_rig("multileaf", Layout(0.51, 0.478), t, x, ends=SHACKLE)
+
+
+@pytest.fixture(scope="module")
+def geometry():
+    from exleaf.experiments.shackle import rig_geometry
+
+    return rig_geometry("multileaf", SHACKLE)
+
+
+def test_rig_with_eye_and_shackle_runs_and_balances(rig_record):
+    df = rig_record
+    assert set(PIN_COLUMNS) <= set(df.columns)
+    assert np.all(df["force"] < 0)                     # compressed throughout
+    # the pins hold the spring up and balance the seat force; no net horizontal force
+    vertical = df["front_force_y"] + df["rear_force_y"]
+    assert np.allclose(vertical, -df["force"], rtol=2e-3, atol=5.0)
+    assert np.allclose(df["front_force_x"] + df["rear_force_x"], 0.0, atol=5.0 + 2e-3 * df["force"].abs().max())
+    # a compression shackle pushes, and it swings outboard as the spring is compressed
+    assert np.all(df["shackle_tension"] < 0)
+    i_lo = int(np.argmin(df["displacement"]))
+    assert df["shackle_angle"][i_lo] > df["shackle_angle"][0] > SHACKLE.angle
+
+
+def test_geometry_follows_the_rig(rig_record, geometry):
+    df = rig_record
+    x = df["displacement"].to_numpy()
+    st = geometry.state(x)
+    assert np.max(np.abs(st.angle - df["shackle_angle"])) < math.radians(1.0)
+    assert np.max(np.abs(st.loaded_length - df["loaded_length"])) < 1.5e-3
+    pf = geometry.pin_forces(x, df["force"].to_numpy())
+    for key, col in (("eye_z", "front_force_y"), ("shackle_z", "rear_force_y"),
+                     ("eye_x", "front_force_x"), ("shackle_x", "rear_force_x")):
+        err = np.max(np.abs(pf[key] - df[col])) / np.ptp(df[col])
+        assert err < 0.05, key
+
+
+def test_epls_with_the_shackle_length_within_five_percent(rig_record, geometry):
+    """Identified on the short loop and predicting it back (the full outer -> random
+    comparison is the experiment's, recorded in results/shackle)."""
+    from exleaf.experiments.shackle import compare
+
+    cmp = compare(rig_record, rig_record, geometry)
+    for key, value in cmp.metrics["continuous"].items():
+        assert value < 0.05, key
+
+
+def test_bad_ends_refused():
+    t, x = _short_loop(3)
+    with pytest.raises(ExleafError, match="Shackle"):
+        run_rig("multileaf", Layout(0.51, 0.478), t, x, ends="shackle")
+    with pytest.raises(ExleafError, match="not combined"):
+        run_rig("multileaf", Layout(0.51, 0.478), t, x, ends=SHACKLE, seat_rotation=np.zeros(3))
