@@ -155,3 +155,29 @@ def test_bad_file_and_deflection_refused():
         g.angle(np.nan)
     with pytest.raises(ExleafError, match="finite"):
         g.pin_forces(-0.01, np.inf)
+
+
+def test_parameter_file_with_eye_and_shackle_length(tmp_path):
+    from exleaf.laws.epls_variable import EPLSVariable
+    from exleaf.laws.registry import load_law
+
+    d = {"model": "elastic-linear", "k": 3e6, "k_L": 7e5, "k_UL": 5.5e5,
+         "layout": {"a": 0.57951, "b": 0.57951},
+         "continuous_length": {"eye_shackle": "eye_shackle_multileaf"}}
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps(d))
+    law = load_law(f)
+    assert isinstance(law, EPLSVariable)
+    assert law.ratio(0.0) == pytest.approx(1.0, abs=1e-6)
+    assert law.ratio(-0.06) < 1.0
+    # written back, read again: the same law
+    from exleaf.params import params_to_json
+
+    g = tmp_path / "q.json"
+    g.write_text(params_to_json(law.params))
+    again = load_law(g)
+    assert again.ratio(-0.06) == pytest.approx(law.ratio(-0.06))
+    d["continuous_length"] = {"eye_shackle": "eye_shackle_multileaf", "hangers": "knife_normal"}
+    f.write_text(json.dumps(d))
+    with pytest.raises(ExleafError, match="either 'eye_shackle'"):
+        load_law(f)

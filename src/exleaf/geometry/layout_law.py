@@ -76,6 +76,7 @@ from .hanger import HangerGeometry, Hangers
 from .hanger_files import geometry_from_dict, hangers_from_value
 from .layout import Layout
 from .leaf_taper import DrawnLeaf, LeafTaper, taper_from_dict
+from .shackle import EyeShackleGeometry, eye_shackle_from_dict, load_eye_shackle
 from .loaded_length import cantilever_compliance, leaf_graduation_factor, stiffness_ratio, stiffness_ratio_array
 from .stack import load_spring
 from ..validate import check_keys, number
@@ -377,29 +378,39 @@ class ContinuousLength:
          "beam": {"camber_radius": m, "seat": "pinned"|"clamped", "clamp_half_length": m}
                  | {"stack": "multileaf", "beam": "stack"|"layered"|"design"}}
 
+    or, for a spring on an eye and a swinging shackle (:mod:`exleaf.geometry.shackle`)::
+
+        {"eye_shackle": "eye_shackle_multileaf" | "../hangers/x.json" | {inline eye-and-shackle file}}
+
     The EPLS law of such parameters is :class:`exleaf.laws.epls_variable.EPLSVariable` on
     :attr:`geometry`, its stiffness ratio ``s(x)`` from the parameters' layout law.
 
     Attributes
     ----------
-    hangers : Hangers
-        Profiles and free spans (the layout where ``s = 1``).
-    beam : dict
+    hangers : Hangers or None
+        Profiles and free spans (the layout where ``s = 1``); None on eye and shackle.
+    beam : dict or None
         The ``beam`` block; a stack file is named by its path, or by its name when it is one of
         ``data/springs``.
+    eye_shackle : EyeShackleGeometry or None
+        The eye-and-shackle ends instead of hangers (its unloaded spans are where ``s = 1``).
     """
 
-    hangers: Hangers
-    beam: dict
+    hangers: Hangers | None
+    beam: dict | None
+    eye_shackle: EyeShackleGeometry | None = None
 
     @cached_property
-    def geometry(self) -> HangerGeometry:
-        """The hanger geometry (:func:`exleaf.geometry.hanger_files.geometry_from_dict`)."""
+    def geometry(self):
+        """The hanger geometry (:func:`exleaf.geometry.hanger_files.geometry_from_dict`), or the
+        :class:`~exleaf.geometry.shackle.EyeShackleGeometry`."""
+        if self.eye_shackle is not None:
+            return self.eye_shackle
         return geometry_from_dict(self.beam, self.hangers, ".")
 
     @property
     def layout(self) -> Layout:
-        return self.hangers.layout
+        return self.eye_shackle.layout if self.eye_shackle is not None else self.hangers.layout
 
     def working_layout(self, deflection: float) -> Layout:
         """The fixed layout of the hanger contacts at seat deflection ``deflection`` [m].
@@ -417,16 +428,34 @@ class ContinuousLength:
         """The same hanger profiles and beam with the hangers moved to ``layout``."""
         if layout == self.layout:
             return self
+        if self.eye_shackle is not None:
+            raise ExleafError("an eye-and-shackle spring's spans are fixed by its eyes; it cannot move to "
+                              f"layout a = {layout.a:g} m, b = {layout.b:g} m")
         moved = Hangers(layout, self.hangers.front, self.hangers.rear, self.hangers.source, self.hangers.name)
         return ContinuousLength(moved, self.beam)
 
     def to_dict(self) -> dict:
+        if self.eye_shackle is not None:
+            return {"eye_shackle": self.eye_shackle.to_dict()}
         return {"hangers": self.hangers.to_dict(), "beam": dict(self.beam)}
 
 
 def continuous_length_from_dict(d, base=".") -> ContinuousLength:
     """Read a parameter file's ``continuous_length`` block (``base``: the file's folder)."""
-    check_keys(d, {"hangers", "beam"}, "continuous_length")
+    check_keys(d, {"hangers", "beam", "eye_shackle"}, "continuous_length")
+    if "eye_shackle" in d:
+        if "hangers" in d or "beam" in d:
+            raise ExleafError("continuous_length: give either 'eye_shackle' or 'hangers' and 'beam'")
+        v = d["eye_shackle"]
+        if isinstance(v, dict):
+            g = eye_shackle_from_dict(v, name="inline")
+        elif isinstance(v, str):
+            path = Path(base) / v
+            g = load_eye_shackle(path if path.is_file() else v)
+        else:
+            raise ExleafError("eye_shackle must be an eye-and-shackle file (path or name in data/hangers) "
+                              "or an inline object")
+        return ContinuousLength(None, None, g)
     if "hangers" not in d or "beam" not in d:
         raise ExleafError("continuous_length needs 'hangers' (a hanger file or inline) and 'beam'")
     beam = dict(d["beam"]) if isinstance(d["beam"], dict) else d["beam"]
