@@ -10,7 +10,7 @@ from exleaf.exudyn.leafstack_run import PIN_COLUMNS, run_rig
 from exleaf.geometry.shackle import Shackle
 from exleaf.params import Layout
 
-pytestmark = pytest.mark.exudyn
+pytestmark = [pytest.mark.exudyn, pytest.mark.slow]
 
 SHACKLE = Shackle("rear", 0.1, math.radians(10.0), "compression")
 

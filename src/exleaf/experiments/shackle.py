@@ -135,3 +135,85 @@ def compare(identification, prediction, geometry: EyeShackleGeometry, model: str
         predicted[name] = _predict(law, geometry, x1)
         metrics[name] = _scores(predicted[name], prediction, cols)
     return ShackleComparison(params, metrics, fit_metrics, predicted)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The eye-and-shackle case.
+
+    Attributes
+    ----------
+    spring : str
+        A spring of ``data/springs``.
+    shackles : tuple of Shackle
+        Shackles to run (each its own rig records).
+    identify_on, predict : str
+        Rig signals (:func:`exleaf.analysis.signals.named_signal`) to identify on and to predict.
+    models : tuple of str
+        EPLS formulations.
+    target : float
+        NRMSE bound on the predicted seat force and pin forces.
+    """
+
+    spring: str = "multileaf"
+    shackles: tuple = (Shackle("rear", 0.1, 0.17453292519943295, "compression"),
+                       Shackle("rear", 0.1, 0.17453292519943295, "tension"))
+    identify_on: str = "outer"
+    predict: str = "random"
+    models: tuple = ("elastic-nonlinear", "elastic-linear")
+    target: float = 0.05
+
+
+def record(spring: str, shackle: Shackle, signal: str, folder=None):
+    """The rig record of ``spring`` on ``shackle`` for ``signal``: read from
+    ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (about a minute per
+    record on a free core) and written there."""
+    import pandas as pd
+
+    from ..exudyn.leafstack_run import run_named
+
+    path = None
+    if folder is not None:
+        from pathlib import Path
+
+        path = Path(folder) / f"rig_{spring}_{shackle.kind}_{signal}.csv"
+        if path.is_file():
+            return pd.read_csv(path)
+    df = run_named(spring, "normal", signal, ends=shackle)
+    if path is not None:
+        df.to_csv(path, index=False)
+    return df
+
+
+def run(config: Config = Config(), folder=None) -> dict:
+    """Metrics ``{kind: {model: {"identified": {length model: {...}}, "predicted": {...}}}}`` and
+    the geometry's own check against the rig (``"statics"``: pin forces from the rig's seat
+    force; ``"kinematics"``: largest shackle-angle [deg] and loaded-length [mm] errors)."""
+    out = {}
+    for sh in config.shackles:
+        g = rig_geometry(config.spring, sh)
+        ident = record(config.spring, sh, config.identify_on, folder)
+        pred = record(config.spring, sh, config.predict, folder)
+        x = ident["displacement"].to_numpy()
+        st = g.state(x)
+        pf = g.pin_forces(x, ident["force"].to_numpy())
+        cols = pin_columns(sh)
+        case = {"kinematics": {"angle_error_deg": float(np.degrees(np.max(np.abs(st.angle - ident["shackle_angle"])))),
+                               "loaded_length_error_mm": float(1e3 * np.max(np.abs(st.loaded_length
+                                                                                    - ident["loaded_length"]))),
+                               "loaded_length_change_mm": float(1e3 * np.ptp(ident["loaded_length"]))},
+                "statics": {k: nrmse(ident[c].to_numpy(), pf[k]) for k, c in cols.items()}}
+        for model in config.models:
+            cmp = compare(ident, pred, g, model=model)
+            case[model] = {"identified": cmp.fit_metrics, "predicted": cmp.metrics,
+                           "params": {k: p.to_dict() for k, p in cmp.params.items()}}
+        out[f"{sh.end}_{sh.kind}"] = case
+    return out
+
+
+if __name__ == "__main__":      # python -m exleaf.experiments.shackle [FOLDER]
+    import json
+    import sys
+
+    folder = sys.argv[1] if len(sys.argv) > 1 else None
+    print(json.dumps(run(folder=folder), indent=1, default=float))
