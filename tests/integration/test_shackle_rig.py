@@ -15,9 +15,9 @@ pytestmark = [pytest.mark.exudyn, pytest.mark.slow]
 SHACKLE = Shackle("rear", 0.1, math.radians(10.0), "compression")
 
 
-def _short_loop(n=16, lo=-0.04, hi=-0.01):
+def _short_loop(n=33, lo=-0.04, hi=-0.01, cycles=2):
     t = 0.2 * np.arange(n)
-    x = lo + (hi - lo) * 0.5 * (1 + np.cos(2 * np.pi * t / t[-1]))
+    x = lo + (hi - lo) * 0.5 * (1 + np.cos(2 * np.pi * cycles * t / t[-1]))
     return t, x
 
 
@@ -72,7 +72,7 @@ def test_epls_with_the_shackle_length_within_five_percent(rig_record, geometry):
 
 
 def test_bad_ends_refused():
-    t, x = _short_loop(3)
+    t, x = _short_loop(3, cycles=1)
     with pytest.raises(ExleafError, match="Shackle"):
         run_rig("multileaf", Layout(0.51, 0.478), t, x, ends="shackle")
     with pytest.raises(ExleafError, match="not combined"):
