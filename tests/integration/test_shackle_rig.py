@@ -63,7 +63,7 @@ def test_geometry_follows_the_rig(rig_record, geometry):
 
 def test_epls_with_the_shackle_length_within_five_percent(rig_record, geometry):
     """Identified on the short loop and predicting it back (the full outer -> random
-    comparison is the experiment's, recorded in results/shackle)."""
+    comparison is the experiment's, recorded in data/shackle)."""
     from exleaf.experiments.shackle import compare
 
     cmp = compare(rig_record, rig_record, geometry)

@@ -309,7 +309,7 @@ def test_vectorised_ratio_is_eq_3_8():
 # --- data files and validation ---------------------------------------------------------------------
 
 def test_data_files_load_with_sources():
-    files = sorted(DATA.glob("*.json"))
+    files = sorted(p for p in DATA.glob("*.json") if not p.stem.startswith("eye_shackle"))
     assert {"flat_normal", "knife_normal", "arc_R50_normal", "arc_R100_normal", "arc_R200_normal"} <= \
         {p.stem for p in files}
     for p in files:

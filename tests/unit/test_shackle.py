@@ -181,3 +181,11 @@ def test_parameter_file_with_eye_and_shackle_length(tmp_path):
     f.write_text(json.dumps(d))
     with pytest.raises(ExleafError, match="either 'eye_shackle'"):
         load_law(f)
+
+
+def test_an_eye_and_shackle_file_is_not_a_hanger_file():
+    from exleaf.geometry.hanger_files import load_hangers
+    from exleaf.paths import data_dir
+
+    with pytest.raises(ExleafError, match="eye-and-shackle file"):
+        load_hangers(data_dir() / "hangers" / "eye_shackle_multileaf.json")
