@@ -77,3 +77,28 @@ def test_bad_ends_refused():
         run_rig("multileaf", Layout(0.51, 0.478), t, x, ends="shackle")
     with pytest.raises(ExleafError, match="not combined"):
         run_rig("multileaf", Layout(0.51, 0.478), t, x, ends=SHACKLE, seat_rotation=np.zeros(3))
+
+
+def test_exudyn_connector_with_the_shackle_length():
+    """EPLS with the shackle's loaded length in the Exudyn connector (Python path) gives the
+    law's force; the compiled path needs s(x) over -250..100 mm, past the spring's flat
+    point, and refuses with one error line."""
+    import pandas as pd
+
+    from exleaf.exudyn.rig import simulate_record
+    from exleaf.fit.identify import identify
+    from exleaf.geometry.shackle import load_eye_shackle
+    from exleaf.laws.epls_variable import EPLSVariable
+    from exleaf.paths import data_dir
+
+    g = load_eye_shackle("eye_shackle_multileaf")
+    o = pd.read_csv(data_dir() / "shackle" / "rig_multileaf_compression_outer.csv")
+    probe = EPLSVariable(identify(o.time, o.displacement, o.force, "elastic-linear", layout=g.layout)[0], g)
+    p, _ = identify(o.time, probe.xi(o.displacement.to_numpy()), o.force, "elastic-linear", layout=g.layout)
+    law = EPLSVariable(p, g)
+    t, x = o.time.to_numpy()[:60], o.displacement.to_numpy()[:60]
+    F = law.simulate(x)
+    Fe = simulate_record(law, t, x)
+    assert np.max(np.abs(Fe - F)) < 1e-9 * np.ptp(F)
+    with pytest.raises(ExleafError, match="past straight"):
+        simulate_record(law, t, x, compiled=True)

@@ -8,8 +8,13 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.geometry.layout import Layout
-from exleaf.geometry.shackle import (EyeShackleGeometry, Shackle, eye_shackle_from_dict, load_eye_shackle,
-                                     shackle_from_dict)
+from exleaf.geometry.shackle import (
+    EyeShackleGeometry,
+    Shackle,
+    eye_shackle_from_dict,
+    load_eye_shackle,
+    shackle_from_dict,
+)
 
 
 def geometry(kind="compression", end="rear", angle=10.0, a=0.58, b=0.55, drop=(0.13, 0.12), length=0.1):

@@ -31,7 +31,8 @@ def hangers_from_dict(d, name: str = "") -> Hangers:
     if not isinstance(d, dict):
         raise ExleafError("hanger file must hold a JSON object")
     if d.get("kind") == "eye_shackle":
-        raise ExleafError("this is an eye-and-shackle file (exleaf.geometry.shackle.load_eye_shackle), not hangers")
+        raise ExleafError("this is an eye-and-shackle file (exleaf.geometry.shackle.load_eye_shackle), "
+                          "not hangers")
     unknown = sorted(set(d) - {"name", "source", "layout", "front", "rear", "hangers", "note"})
     if unknown:
         raise ExleafError(f"hanger file: unknown key(s) {', '.join(unknown)}")

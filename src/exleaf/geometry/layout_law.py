@@ -401,7 +401,7 @@ class ContinuousLength:
     eye_shackle: EyeShackleGeometry | None = None
 
     @cached_property
-    def geometry(self):
+    def geometry(self) -> HangerGeometry | EyeShackleGeometry:
         """The hanger geometry (:func:`exleaf.geometry.hanger_files.geometry_from_dict`), or the
         :class:`~exleaf.geometry.shackle.EyeShackleGeometry`."""
         if self.eye_shackle is not None:
