@@ -34,6 +34,9 @@ from .leafstack_contact import hanger_force, station_force, surface_point, uncli
 VERBOSE = 0
 COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
            "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
+#: Largest shackle angle from the vertical the rig accepts [deg]; beyond it the solver has put
+#: the shackle over centre (seen once with a tension shackle on a 13 mm load step).
+MAX_SHACKLE_SWING = 75.0
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
 
@@ -125,6 +128,10 @@ class _Recorder:
         if not pins.active:
             return {"front": (0.0, 0.0, qa[7], qa[8]), "rear": (0.0, 0.0, qa[3], qa[4])}, (0.0,) * 4
         _, info = pins.forces(qa)
+        if abs(info["angle"]) > math.radians(MAX_SHACKLE_SWING):
+            self.error = (f"the shackle swung to {math.degrees(info['angle']):.0f} deg from the vertical "
+                          "(a load step too large: the solver found the shackle over centre)")
+            raise ExleafError(self.error)
         X, th = info["chassis"]
         cs, sn = math.cos(th), math.sin(th)
         out = {}
