@@ -24,13 +24,17 @@ def shipped_packages() -> list[str]:
     names = []
     for package, folder in SHIPPED.items():
         names.append(package)
-        names += [f"{package}.{'.'.join(d.relative_to(here / folder).parts)}"
-                  for d in sorted((here / folder).rglob("*"))
-                  if d.is_dir() and not any(p.startswith(("_", ".")) for p in d.relative_to(here).parts)]
+        names += [
+            f"{package}.{'.'.join(d.relative_to(here / folder).parts)}"
+            for d in sorted((here / folder).rglob("*"))
+            if d.is_dir() and not any(p.startswith(("_", ".")) for p in d.relative_to(here).parts)
+        ]
     return names
 
 
 shipped = shipped_packages()
-setup(packages=find_packages("src") + shipped,
-      package_dir={"": "src", **SHIPPED},
-      package_data={"exleaf": ["py.typed"], **{p: SHIPPED_FILES for p in shipped}})
+setup(
+    packages=find_packages("src") + shipped,
+    package_dir={"": "src", **SHIPPED},
+    package_data={"exleaf": ["py.typed"], **{p: SHIPPED_FILES for p in shipped}},
+)

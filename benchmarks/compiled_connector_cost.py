@@ -25,8 +25,8 @@ from functools import partial
 
 from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
 from exleaf.exudyn import compiled_epls
-from exleaf.exudyn.connector_registry import spring_registry
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
+from exleaf.exudyn.connector_registry import spring_registry
 
 
 def _trivial_expression(law, x_prev, branch):
@@ -45,6 +45,7 @@ def _epls_with_trivial_expression(mbs, m_axle, m_chassis, x0):
 
 def _post_step(kind):
     """A post-step function of the given kind for the (single) compiled spring of ``mbs``."""
+
     def make(mbs):
         registry = spring_registry(mbs)
         spring = registry._compiled_laws[0]
@@ -54,19 +55,23 @@ def _post_step(kind):
             mbs.SetPostStepUserFunction(0)
             return
         if kind == "empty":
+
             def post_step(mbs, t):
                 return True
         elif kind == "read":
+
             def post_step(mbs, t):
                 read() - offset
                 return True
         elif kind == "read+publish":
+
             def post_step(mbs, t):
                 set_x_prev(read() - offset)
                 return True
         else:
             return
         mbs.SetPostStepUserFunction(post_step)
+
     return make
 
 
@@ -88,9 +93,13 @@ def main():
     args = ap.parse_args()
     cases = {"native linear spring": (VARIANTS["native-linear"], None), **CASES}
     k_L = BENCH_PARAMS["elastic-linear"].k_L
-    best = best_of_rounds({name: partial(time_quarter_vehicle, builder, QuarterVehicle(), k_L, args.steps, 1e-4,
-                                         adjust=adjust)
-                           for name, (builder, adjust) in cases.items()}, args.rounds)
+    best = best_of_rounds(
+        {
+            name: partial(time_quarter_vehicle, builder, QuarterVehicle(), k_L, args.steps, 1e-4, adjust=adjust)
+            for name, (builder, adjust) in cases.items()
+        },
+        args.rounds,
+    )
     native = best["native linear spring"].cpu
     print(f"{args.steps} steps of 1e-4 s, best of {args.rounds} rounds (CPU time)")
     print(f"{'variant':34s} {'us/step':>8s} {'extra us':>9s} {'x native':>9s} {'Newton/step':>12s}")

@@ -35,8 +35,7 @@ def models(sig, F):
         out[f"fancher {approach}"] = (make_law(params), time.process_time() - c)
     for transition in ("linear", "exponential"):
         c = time.process_time()
-        params, _ = identify(sig.time, sig.displacement, F, model="elastic-nonlinear", envelope="curve",
-                             transition=transition)
+        params, _ = identify(sig.time, sig.displacement, F, model="elastic-nonlinear", envelope="curve", transition=transition)
         out[f"EPLS curved, {transition} transition"] = (make_law(params), time.process_time() - c)
     return out
 
@@ -45,31 +44,42 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="write the markdown tables here too")
     args = ap.parse_args()
-    lines = ["# The Fancher law on the trailer spring", "",
-             "Made by `benchmarks/fancher_identification.py`. Identified on the noisy outer loop; NRMSE of "
-             "the force range, against the noisy record / against the noise-free truth.", "",
-             "| model | CPU s | outer energy (record) | outer energy (truth) | random 1 | random 2 | random 3 |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# The Fancher law on the trailer spring",
+        "",
+        "Made by `benchmarks/fancher_identification.py`. Identified on the noisy outer loop; NRMSE of "
+        "the force range, against the noisy record / against the noise-free truth.",
+        "",
+        "| model | CPU s | outer energy (record) | outer energy (truth) | random 1 | random 2 | random 3 |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for approach in ("closed-form",):
         sig, F_noisy, _ = trailer_record("outer", approach=approach)
         clean, _, F_outer = trailer_record("outer", approach=approach, noise=False)
-        randoms = [(trailer_record("random", seed=s, approach=approach),
-                    trailer_record("random", seed=s, approach=approach, noise=False)) for s in (1, 2, 3)]
+        randoms = [
+            (trailer_record("random", seed=s, approach=approach), trailer_record("random", seed=s, approach=approach, noise=False)) for s in (1, 2, 3)
+        ]
         for name, (law, cpu) in models(sig, F_noisy).items():
-            row = [name, f"{cpu:.1f}",
-                   f"{100 * energy_error(F_noisy, law.simulate(sig.displacement), sig.displacement):+.1f} %",
-                   f"{100 * energy_error(F_outer, law.simulate(clean.displacement), clean.displacement):+.1f} %"]
+            row = [
+                name,
+                f"{cpu:.1f}",
+                f"{100 * energy_error(F_noisy, law.simulate(sig.displacement), sig.displacement):+.1f} %",
+                f"{100 * energy_error(F_outer, law.simulate(clean.displacement), clean.displacement):+.1f} %",
+            ]
             for (r, F_r, _), (rc, _, F_true) in randoms:
-                row.append(f"{100 * nrmse(F_r, law.simulate(r.displacement)):.2f} % / "
-                           f"{100 * nrmse(F_true, law.simulate(rc.displacement)):.2f} %")
+                row.append(f"{100 * nrmse(F_r, law.simulate(r.displacement)):.2f} % / {100 * nrmse(F_true, law.simulate(rc.displacement)):.2f} %")
             lines.append("| " + " | ".join(row) + " |")
     lines += ["", "## 600 000 samples", "", "| record | CPU s | wall s | NRMSE of the fit | beta [mm] |", "|---|---|---|---|---|"]
-    for name, (sig, F, _) in (("outer loop at 24 kHz", trailer_record("outer", fs=24000.0)),
-                              ("random input, 6000 s at 100 Hz", trailer_record("random", seed=9, duration=6000.0))):
+    for name, (sig, F, _) in (
+        ("outer loop at 24 kHz", trailer_record("outer", fs=24000.0)),
+        ("random input, 6000 s at 100 Hz", trailer_record("random", seed=9, duration=6000.0)),
+    ):
         c, w = time.process_time(), time.perf_counter()
         params, report = identify_fancher(sig.time, sig.displacement, F)
-        lines.append(f"| {name} ({sig.time.size} samples) | {time.process_time() - c:.1f} | "
-                     f"{time.perf_counter() - w:.1f} | {100 * report.nrmse:.2f} % | {1e3 * params.beta:.3f} |")
+        lines.append(
+            f"| {name} ({sig.time.size} samples) | {time.process_time() - c:.1f} | "
+            f"{time.perf_counter() - w:.1f} | {100 * report.nrmse:.2f} % | {1e3 * params.beta:.3f} |"
+        )
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

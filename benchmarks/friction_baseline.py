@@ -37,8 +37,7 @@ SIGNALS = ("outer", "signal1", "random")
 MODELS = {
     "exudyn-friction": ["--model", "exudyn-friction"],
     "EPLS elastic-linear, lines": ["--model", "elastic-linear"],
-    "EPLS curved, exponential transition": ["--model", "elastic-nonlinear", "--envelope", "curve",
-                                            "--transition", "exponential"],
+    "EPLS curved, exponential transition": ["--model", "elastic-nonlinear", "--envelope", "curve", "--transition", "exponential"],
 }
 
 
@@ -65,8 +64,7 @@ def native(model: Path, rec: Path) -> float:
     from exleaf.exudyn.rig import simulate_record
 
     df = pd.read_csv(rec)
-    F = simulate_record(load_law(model), df["time"].to_numpy(), df["displacement"].to_numpy(),
-                        solver="dynamic", compiled=True)
+    F = simulate_record(load_law(model), df["time"].to_numpy(), df["displacement"].to_numpy(), solver="dynamic", compiled=True)
     return nrmse(df["force"].to_numpy(), F)
 
 
@@ -74,14 +72,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="write the markdown table here too")
     args = ap.parse_args()
-    lines = ["# Exudyn's native friction spring against EPLS on the rig records", "",
-             "Made by `benchmarks/friction_baseline.py`. Identified on `<spring>_normal_outer.csv` by "
-             "`exleaf identify`, predicted by `exleaf simulate` (core engine) unless marked; NRMSE of the "
-             "record's force range (`exleaf.analysis.metrics.nrmse`). `outer` is the fit itself.", "",
-             "| spring | model | identify CPU s (warm) | outer (fit) | signal1 | random |", "|---|---|---|---|---|---|"]
+    lines = [
+        "# Exudyn's native friction spring against EPLS on the rig records",
+        "",
+        "Made by `benchmarks/friction_baseline.py`. Identified on `<spring>_normal_outer.csv` by "
+        "`exleaf identify`, predicted by `exleaf simulate` (core engine) unless marked; NRMSE of the "
+        "record's force range (`exleaf.analysis.metrics.nrmse`). `outer` is the fit itself.",
+        "",
+        "| spring | model | identify CPU s (warm) | outer (fit) | signal1 | random |",
+        "|---|---|---|---|---|---|",
+    ]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        for options in MODELS.values():     # compile the numba kernels before anything is timed
+        for options in MODELS.values():  # compile the numba kernels before anything is timed
             run_cli("identify", record(SPRINGS[-1], "outer"), *options, "-o", tmp / "warm.json", "-q")
         for spring in SPRINGS:
             for name, options in MODELS.items():
@@ -90,12 +93,14 @@ def main() -> None:
                 run_cli("identify", record(spring, "outer"), *options, "-o", model, "-q")
                 cpu = time.process_time() - c
                 errors = [predicted(model, record(spring, s), tmp / "pred.csv") for s in SIGNALS]
-                lines.append(f"| {spring} | {name} | {cpu:.1f} | " + " | ".join(f"{100 * e:.2f} %" for e in errors)
-                             + " |")
+                lines.append(f"| {spring} | {name} | {cpu:.1f} | " + " | ".join(f"{100 * e:.2f} %" for e in errors) + " |")
                 if options[1] == "exudyn-friction":
                     errors = [native(model, record(spring, s)) for s in SIGNALS]
-                    lines.append(f"| {spring} | {name}, Exudyn's native connector (dynamic solver) | | "
-                                 + " | ".join(f"{100 * e:.2f} %" for e in errors) + " |")
+                    lines.append(
+                        f"| {spring} | {name}, Exudyn's native connector (dynamic solver) | | "
+                        + " | ".join(f"{100 * e:.2f} %" for e in errors)
+                        + " |"
+                    )
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

@@ -17,18 +17,18 @@ from pathlib import Path
 
 import numpy as np
 
+from exleaf.analysis.metrics import energy_error, nrmse, transition_error
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
-from exleaf.fit.noise import order_spreads
 from exleaf.fit.identify import identify
+from exleaf.fit.noise import order_spreads
 from exleaf.io import atomic_write_text, read_record
 from exleaf.laws import EPLS
-from exleaf.analysis.metrics import energy_error, nrmse, transition_error
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
-COARSE_FS = 2.0      # Hz: about three samples per reversal of the aside random records
-RIG_FS = 5.0         # Hz: about seven, as the rig logs
+COARSE_FS = 2.0  # Hz: about three samples per reversal of the aside random records
+RIG_FS = 5.0  # Hz: about seven, as the rig logs
 TRUTH = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 KINDS = {
     "outer, dense (500/rev)": outer_loop(-0.1, -0.02, cycles=2, fs=50),
@@ -56,19 +56,25 @@ def rig(name):
 
 
 def noise_table(lines):
-    lines += ["## 1. Noise estimates (Build 1)", "",
-              "EPLS truth records, the aside (Fancher, not EPLS) springs and the rig's leaf stack; "
-              "'second difference' is the estimator before issue 12, 'orders 2-16' the one before "
-              "this change.", "",
-              "| record | true σ_x | σ_x estimated | orders 2-16 | second difference | true σ_F | σ_F estimated |",
-              "|---|---|---|---|---|---|---|"]
+    lines += [
+        "## 1. Noise estimates (Build 1)",
+        "",
+        "EPLS truth records, the aside (Fancher, not EPLS) springs and the rig's leaf stack; "
+        "'second difference' is the estimator before issue 12, 'orders 2-16' the one before "
+        "this change.",
+        "",
+        "| record | true σ_x | σ_x estimated | orders 2-16 | second difference | true σ_F | σ_F estimated |",
+        "|---|---|---|---|---|---|---|",
+    ]
     ok = True
 
     def row(label, sx, x, report, sF="0"):
         spreads = order_spreads(x, max_order=16)
-        lines.append(f"| {label} | {sx * 1e6:.0f} µm | {report.noise_displacement * 1e6:.3g} µm | "
-                     f"{spreads[1:].min() * 1e6:.3g} µm | {spreads[1] * 1e6:.3g} µm | {sF} | "
-                     f"{report.noise_force:.3g} N |")
+        lines.append(
+            f"| {label} | {sx * 1e6:.0f} µm | {report.noise_displacement * 1e6:.3g} µm | "
+            f"{spreads[1:].min() * 1e6:.3g} µm | {spreads[1] * 1e6:.3g} µm | {sF} | "
+            f"{report.noise_force:.3g} N |"
+        )
         return report.noise_displacement < 5e-6 if sx == 0 else 0.5 < report.noise_displacement / sx < 2
 
     rng = np.random.default_rng(5)
@@ -84,24 +90,30 @@ def noise_table(lines):
         ok &= row(f"rig {name} (noise-free, 7/rev)", 0.0, x, identify(t, x, F, "elastic-linear")[1])
     coarse_rig = rig("multileaf_normal_random")
     every_2nd = [a[::2] for a in coarse_rig]
-    ok &= row("rig multileaf_normal_random, every 2nd sample (3.5/rev)", 0.0, every_2nd[1],
-              identify(*every_2nd, "elastic-linear")[1])
+    ok &= row("rig multileaf_normal_random, every 2nd sample (3.5/rev)", 0.0, every_2nd[1], identify(*every_2nd, "elastic-linear")[1])
     for name in ("multileaf-like", "progressive"):
         for noisy in (False, True):
             sig, F = aside_record(name, "random", noise=noisy, fs=COARSE_FS)
             for label, opts in (("EL line", SETUPS["EL line"]), ("ENL curve, exp.", SETUPS["ENL curve, exp."])):
                 _, r = identify(sig.time, sig.displacement, F, **opts)
-                ok &= row(f"aside {name} random at {COARSE_FS:g} Hz, 3/rev ({'10 µm, 50 N' if noisy else 'noise-free'}), "
-                          f"fitted {label}", 1e-5 if noisy else 0.0, sig.displacement, r, "50 N" if noisy else "0")
-    lines += ["", f"Target (noise-free < 5 µm, noisy within a factor 2), every row above: "
-              f"**{'met' if ok else 'MISSED'}**.", ""]
+                ok &= row(
+                    f"aside {name} random at {COARSE_FS:g} Hz, 3/rev ({'10 µm, 50 N' if noisy else 'noise-free'}), fitted {label}",
+                    1e-5 if noisy else 0.0,
+                    sig.displacement,
+                    r,
+                    "50 N" if noisy else "0",
+                )
+    lines += ["", f"Target (noise-free < 5 µm, noisy within a factor 2), every row above: **{'met' if ok else 'MISSED'}**.", ""]
     ok &= unseen_noise_rows(lines)
     beyond = identify(*[a[::3] for a in coarse_rig], "elastic-linear")[1]
-    lines += [f"Beyond the limit: the same rig record at every 3rd sample (about 2.3 samples per reversal, "
-              f"noise-free) gives {beyond.noise_displacement * 1e6:.3g} µm. There the signal's own content at the "
-              "Nyquist frequency is as large as that much white noise, and the displacement alone cannot tell them "
-              "apart; the force channel cannot either, for a spring the fitted law does not describe exactly "
-              "(the estimate is then an upper bound: at most what the law's residual allows).", ""]
+    lines += [
+        f"Beyond the limit: the same rig record at every 3rd sample (about 2.3 samples per reversal, "
+        f"noise-free) gives {beyond.noise_displacement * 1e6:.3g} µm. There the signal's own content at the "
+        "Nyquist frequency is as large as that much white noise, and the displacement alone cannot tell them "
+        "apart; the force channel cannot either, for a spring the fitted law does not describe exactly "
+        "(the estimate is then an upper bound: at most what the law's residual allows).",
+        "",
+    ]
     return ok
 
 
@@ -120,34 +132,49 @@ def unseen_noise_rows(lines):
                 else:
                     worst_free = max(worst_free, r.noise_displacement)
     ok = worst_free < 5e-6 and 0.5 < min(ratios) and max(ratios) < 2
-    lines += [f"Records not looked at while designing the estimator (aside springs, random signal seeds "
-              f"{seeds.start + 7}-{seeds.stop + 6} at {COARSE_FS:g} Hz, 3/rev, fitted EL line, "
-              f"{len(ratios)} noise-free and {len(ratios)} with 10 µm / 50 N): worst noise-free estimate "
-              f"{worst_free * 1e6:.3g} µm; noisy estimates {min(ratios):.2f}-{max(ratios):.2f} times the true σ: "
-              f"**{'met' if ok else 'MISSED'}**.", ""]
+    lines += [
+        f"Records not looked at while designing the estimator (aside springs, random signal seeds "
+        f"{seeds.start + 7}-{seeds.stop + 6} at {COARSE_FS:g} Hz, 3/rev, fitted EL line, "
+        f"{len(ratios)} noise-free and {len(ratios)} with 10 µm / 50 N): worst noise-free estimate "
+        f"{worst_free * 1e6:.3g} µm; noisy estimates {min(ratios):.2f}-{max(ratios):.2f} times the true σ: "
+        f"**{'met' if ok else 'MISSED'}**.",
+        "",
+    ]
     return ok
 
 
-FY_SEEDS = range(100, 120)       #: the f_y check's noise seeds (100-104 were the first stop's)
-FY_UNSEEN = range(300, 310)      #: seeds not looked at before the table was written
+FY_SEEDS = range(100, 120)  #: the f_y check's noise seeds (100-104 were the first stop's)
+FY_UNSEEN = range(300, 310)  #: seeds not looked at before the table was written
 
 
 def yield_fraction_table(lines):
-    lines += ["## 2. Yield fraction under 0.1 mm displacement and 1 % force noise", "",
-              f"EPLS truth records (f_y = 0.88), {len(FY_SEEDS)} noise seeds ({FY_SEEDS.start}-{FY_SEEDS.stop - 1}) "
-              f"and {len(FY_UNSEEN)} more not looked at before ({FY_UNSEEN.start}-{FY_UNSEEN.stop - 1}). "
-              "'std error' is the one the fit report gives (the linearised information bound: no unbiased "
-              "method has a smaller spread); 'spread' is the standard deviation of f_y over the seeds; "
-              "'flagged': the fit report warns that f_y is at a bound or not determined. The "
-              "last row identifies the rig-like record from its exact displacement (force noise only): the "
-              "best any treatment of the displacement noise (errors in variables, weights, turning points "
-              "from the noise-aware path) could reach. 'at the bound': the chance that an unbiased estimator "
-              "whose spread is the std error (normal errors) keeps every one of the seeds within 0.05.", "",
-              "| record | samples | mean f_y | spread | std error | worst error | worst, unseen seeds | "
-              "beyond 0.05 | all within 0.05, at the bound |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "## 2. Yield fraction under 0.1 mm displacement and 1 % force noise",
+        "",
+        f"EPLS truth records (f_y = 0.88), {len(FY_SEEDS)} noise seeds ({FY_SEEDS.start}-{FY_SEEDS.stop - 1}) "
+        f"and {len(FY_UNSEEN)} more not looked at before ({FY_UNSEEN.start}-{FY_UNSEEN.stop - 1}). "
+        "'std error' is the one the fit report gives (the linearised information bound: no unbiased "
+        "method has a smaller spread); 'spread' is the standard deviation of f_y over the seeds; "
+        "'flagged': the fit report warns that f_y is at a bound or not determined. The "
+        "last row identifies the rig-like record from its exact displacement (force noise only): the "
+        "best any treatment of the displacement noise (errors in variables, weights, turning points "
+        "from the noise-aware path) could reach. 'at the bound': the chance that an unbiased estimator "
+        "whose spread is the std error (normal errors) keeps every one of the seeds within 0.05.",
+        "",
+        "| record | samples | mean f_y | spread | std error | worst error | worst, unseen seeds | beyond 0.05 | all within 0.05, at the bound |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     met = {}
-    cases = [(kind, True) for kind in ("outer, dense (500/rev)", "sine cycles (100/rev)", "random, dense (30/rev)",
-                                       "random, rig-like (7/rev)", "random, coarse (3/rev)")]
+    cases = [
+        (kind, True)
+        for kind in (
+            "outer, dense (500/rev)",
+            "sine cycles (100/rev)",
+            "random, dense (30/rev)",
+            "random, rig-like (7/rev)",
+            "random, coarse (3/rev)",
+        )
+    ]
     cases.append(("random, rig-like (7/rev)", False))
     for kind, noisy_x in cases:
         sig = KINDS[kind]
@@ -167,33 +194,43 @@ def yield_fraction_table(lines):
         if noisy_x:
             met[kind] = max(worst, unseen) <= 0.05
         label = kind if noisy_x else f"{kind}, exact displacement"
-        lines.append(f"| {label} | {sig.displacement.size} | {np.mean(list(fys.values())):.3f} | "
-                     f"{np.std(list(fys.values())):.3f} | {np.mean(ses):.3f} | {worst:.3f} | {unseen:.3f} | "
-                     f"{sum(e > 0.05 for e in err.values())} of {len(err)} "
-                     f"({sum(e > 0.05 and s in flagged for s, e in err.items())} flagged) | "
-                     f"{100 * erf(0.05 / (np.mean(ses) * sqrt(2.0))) ** len(err):.0f} % |")
+        lines.append(
+            f"| {label} | {sig.displacement.size} | {np.mean(list(fys.values())):.3f} | "
+            f"{np.std(list(fys.values())):.3f} | {np.mean(ses):.3f} | {worst:.3f} | {unseen:.3f} | "
+            f"{sum(e > 0.05 for e in err.values())} of {len(err)} "
+            f"({sum(e > 0.05 and s in flagged for s, e in err.items())} flagged) | "
+            f"{100 * erf(0.05 / (np.mean(ses) * sqrt(2.0))) ** len(err):.0f} % |"
+        )
     ok = all(met.values())
     short = [k for k, v in met.items() if not v]
-    lines += ["", f"Target (within 0.05 on every seed): **{'met' if ok else 'MISSED'}**; met on {sum(met.values())} of "
-              f"{len(met)} record kinds{' (missed: ' + ', '.join(short) + ')' if short else ''}. On the "
-              "601-sample records the std error (the information bound) is about 0.02, so 0.05 is only 2.5 of "
-              "it, and the spread over the seeds is as large: a seed or two in 30 falls beyond 0.05, with the exact "
-              "displacement as well (last row), so no treatment of the displacement noise can meet the target "
-              "there. A longer record does (the spread falls as one over the square root of the samples: the "
-              "dense records above); a prior would, but this identification uses none. On the dense records the "
-              "mean lies 0.012-0.014 below the truth: a bias of the displacement noise (the input of the law is "
-              "noisy), 1-2 spreads there, well inside the target.", ""]
+    lines += [
+        "",
+        f"Target (within 0.05 on every seed): **{'met' if ok else 'MISSED'}**; met on {sum(met.values())} of "
+        f"{len(met)} record kinds{' (missed: ' + ', '.join(short) + ')' if short else ''}. On the "
+        "601-sample records the std error (the information bound) is about 0.02, so 0.05 is only 2.5 of "
+        "it, and the spread over the seeds is as large: a seed or two in 30 falls beyond 0.05, with the exact "
+        "displacement as well (last row), so no treatment of the displacement noise can meet the target "
+        "there. A longer record does (the spread falls as one over the square root of the samples: the "
+        "dense records above); a prior would, but this identification uses none. On the dense records the "
+        "mean lies 0.012-0.014 below the truth: a bias of the displacement noise (the input of the law is "
+        "noisy), 1-2 spreads there, well inside the target.",
+        "",
+    ]
     return ok
 
 
 def aside_table(lines):
-    lines += ["## 3. Identified from a random record, predicting springs never seen", "",
-              f"Aside springs ({', '.join(ASIDE_SPRINGS)}), identification record: random input logged "
-              f"at {COARSE_FS:g} Hz (about three samples per reversal) and {RIG_FS:g} Hz (about seven), "
-              "clean or with sensor noise (10 µm, 50 N). Predicted: the outer loop and another random "
-              "record (other seed, 25 Hz). NRMSE; energy = error of the energy dissipated per outer cycle.", "",
-              "| spring | logged | noise | identified as | fit NRMSE | outer NRMSE | outer energy | "
-              "other random NRMSE | warnings |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "## 3. Identified from a random record, predicting springs never seen",
+        "",
+        f"Aside springs ({', '.join(ASIDE_SPRINGS)}), identification record: random input logged "
+        f"at {COARSE_FS:g} Hz (about three samples per reversal) and {RIG_FS:g} Hz (about seven), "
+        "clean or with sensor noise (10 µm, 50 N). Predicted: the outer loop and another random "
+        "record (other seed, 25 Hz). NRMSE; energy = error of the energy dissipated per outer cycle.",
+        "",
+        "| spring | logged | noise | identified as | fit NRMSE | outer NRMSE | outer energy | other random NRMSE | warnings |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     best = {}
     for name in ASIDE_SPRINGS:
         outer, F_outer = aside_record(name, "outer", noise=False)
@@ -208,29 +245,37 @@ def aside_table(lines):
                     e_o, e_r = nrmse(F_outer, Fo), nrmse(F_other, Fr)
                     key = (name, fs, noisy)
                     best[key] = min(best.get(key, np.inf), max(e_o, e_r))
-                    lines.append(f"| {name} | {fs:g} Hz ({sig.displacement.size} samples) | "
-                                 f"{'yes' if noisy else 'no'} | {label} | {pct(r.nrmse)} | {pct(e_o)} | "
-                                 f"{pct(energy_error(F_outer, Fo, outer.displacement), True)} | {pct(e_r)} | "
-                                 f"{len(r.warnings())} |")
+                    lines.append(
+                        f"| {name} | {fs:g} Hz ({sig.displacement.size} samples) | "
+                        f"{'yes' if noisy else 'no'} | {label} | {pct(r.nrmse)} | {pct(e_o)} | "
+                        f"{pct(energy_error(F_outer, Fo, outer.displacement), True)} | {pct(e_r)} | "
+                        f"{len(r.warnings())} |"
+                    )
     ok = all(v <= 0.03 for v in best.values())
-    lines += ["", f"Target (the best identification of each case within 3 % on both): "
-              f"**{'met' if ok else 'MISSED'}** (worst case {pct(max(best.values()))}).", ""]
+    lines += [
+        "",
+        f"Target (the best identification of each case within 3 % on both): **{'met' if ok else 'MISSED'}** (worst case {pct(max(best.values()))}).",
+        "",
+    ]
     return ok
 
 
 def progressive_table(lines):
     name = "progressive"
-    lines += ["## 4. Curved envelopes on a progressive spring, from a noisy outer loop", "",
-              "Identification record: the aside spring's outer loop (25 Hz) with the aside sensor noise "
-              "(10 µm, 50 N) or heavier noise (0.1 mm, 1 % of the force range); predicted: its random "
-              "record (noise-free truth); energy: dissipated per outer cycle against the noise-free outer loop.", "",
-              "| noise | identified as | fit NRMSE | outer energy | random NRMSE | warnings |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        "## 4. Curved envelopes on a progressive spring, from a noisy outer loop",
+        "",
+        "Identification record: the aside spring's outer loop (25 Hz) with the aside sensor noise "
+        "(10 µm, 50 N) or heavier noise (0.1 mm, 1 % of the force range); predicted: its random "
+        "record (noise-free truth); energy: dissipated per outer cycle against the noise-free outer loop.",
+        "",
+        "| noise | identified as | fit NRMSE | outer energy | random NRMSE | warnings |",
+        "|---|---|---|---|---|---|",
+    ]
     clean, F_clean = aside_record(name, "outer", noise=False)
     rand, F_rand = aside_record(name, "random", noise=False)
     rng = np.random.default_rng(9)
-    heavy = (clean.displacement + rng.normal(0, 1e-4, F_clean.size),
-             F_clean + rng.normal(0, 0.01 * np.ptp(F_clean), F_clean.size))
+    heavy = (clean.displacement + rng.normal(0, 1e-4, F_clean.size), F_clean + rng.normal(0, 0.01 * np.ptp(F_clean), F_clean.size))
     sig, F = aside_record(name, "outer", noise=True)
     ok = True
     for noise, (x, Fm) in (("10 µm, 50 N", (sig.displacement, F)), ("0.1 mm, 1 %", heavy)):
@@ -240,19 +285,22 @@ def progressive_table(lines):
             e_r = nrmse(F_rand, EPLS(p).simulate(rand.displacement))
             if "curve" in label:
                 ok &= e_r <= 0.03 and abs(e_en) <= 0.10
-            lines.append(f"| {noise} | {label} | {pct(r.nrmse)} | {pct(e_en, True)} | {pct(e_r)} | "
-                         f"{len(r.warnings())} |")
+            lines.append(f"| {noise} | {label} | {pct(r.nrmse)} | {pct(e_en, True)} | {pct(e_r)} | {len(r.warnings())} |")
     lines += ["", f"Target (curve: random within 3 %, energy within ±10 %): **{'met' if ok else 'MISSED'}**.", ""]
     return ok
 
 
 def rig_prediction_table(lines):
-    lines += ["## 3b. The rig's leaf-stack springs, identified from their random record", "",
-              "Not Fancher springs: the records of the leaf-stack model (data/rig, noise-free, logged "
-              "once per load step: 601 samples, about seven per reversal). Identified from "
-              "`<spring>_normal_random`; predicted: the outer loop and signal 1.", "",
-              "| spring | identified as | fit NRMSE | outer NRMSE | outer energy | signal1 NRMSE | warnings |",
-              "|---|---|---|---|---|---|---|"]
+    lines += [
+        "## 3b. The rig's leaf-stack springs, identified from their random record",
+        "",
+        "Not Fancher springs: the records of the leaf-stack model (data/rig, noise-free, logged "
+        "once per load step: 601 samples, about seven per reversal). Identified from "
+        "`<spring>_normal_random`; predicted: the outer loop and signal 1.",
+        "",
+        "| spring | identified as | fit NRMSE | outer NRMSE | outer energy | signal1 NRMSE | warnings |",
+        "|---|---|---|---|---|---|---|",
+    ]
     worst = {}
     for spring in ("multileaf", "parabolic"):
         t, x, F = rig(f"{spring}_normal_random")
@@ -262,19 +310,25 @@ def rig_prediction_table(lines):
             e = {n: nrmse(Fo, EPLS(p).simulate(xo)) for n, (_, xo, Fo) in others.items()}
             _, xo, Fo = others["outer"]
             worst[(spring, label)] = max(e.values())
-            lines.append(f"| {spring} | {label} | {pct(r.nrmse)} | {pct(e['outer'])} | "
-                         f"{pct(energy_error(Fo, EPLS(p).simulate(xo), xo), True)} | {pct(e['signal1'])} | "
-                         f"{len(r.warnings())} |")
+            lines.append(
+                f"| {spring} | {label} | {pct(r.nrmse)} | {pct(e['outer'])} | "
+                f"{pct(energy_error(Fo, EPLS(p).simulate(xo), xo), True)} | {pct(e['signal1'])} | "
+                f"{len(r.warnings())} |"
+            )
     ok = all(min(v for (s, _), v in worst.items() if s == spring) <= 0.03 for spring in ("multileaf", "parabolic"))
-    lines += ["", f"Within 3 % on both predicted records (best identification per spring): "
-              f"**{'met' if ok else 'MISSED'}**.", ""]
+    lines += ["", f"Within 3 % on both predicted records (best identification per spring): **{'met' if ok else 'MISSED'}**.", ""]
     return ok
 
 
 def rig_parabolic_table(lines):
-    lines += ["## 5. The rig's parabolic outer loop (data/rig/parabolic_normal_outer.csv)", "",
-              "Energy error and NRMSE of the fit on the record.", "",
-              "| identified as | NRMSE | energy error | at bound |", "|---|---|---|---|"]
+    lines += [
+        "## 5. The rig's parabolic outer loop (data/rig/parabolic_normal_outer.csv)",
+        "",
+        "Energy error and NRMSE of the fit on the record.",
+        "",
+        "| identified as | NRMSE | energy error | at bound |",
+        "|---|---|---|---|",
+    ]
     t, x, F = rig("parabolic_normal_outer")
     ok = False
     for label, opts in (("EL curve", dict(model="elastic-linear", envelope="curve")), *SETUPS.items()):
@@ -300,7 +354,7 @@ def transition_figure(x, F, fitted, path):
         a -= 1
     while b < x.size - 1 and close[b + 1]:
         b += 1
-    near = slice(a, b + 1)      # the contiguous stretch through the deepest reversal
+    near = slice(a, b + 1)  # the contiguous stretch through the deepest reversal
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot(1e3 * x[near], 1e-3 * F[near], "k.", ms=4, label="record (leaf stack)")
     for label, Ff in fitted.items():
@@ -315,32 +369,41 @@ def transition_figure(x, F, fitted, path):
 
 
 def rig_multileaf_table(lines, out_folder):
-    lines += ["## 6. The rig's multi-leaf records: transition", "",
-              "Identified from multileaf_normal_outer; transition error (exleaf.analysis.metrics.transition_error) "
-              "on each record.", "",
-              "| identified as | f_y | at bound | outer | random | signal1 |", "|---|---|---|---|---|---|"]
+    lines += [
+        "## 6. The rig's multi-leaf records: transition",
+        "",
+        "Identified from multileaf_normal_outer; transition error (exleaf.analysis.metrics.transition_error) on each record.",
+        "",
+        "| identified as | f_y | at bound | outer | random | signal1 |",
+        "|---|---|---|---|---|---|",
+    ]
     t, x, F = rig("multileaf_normal_outer")
     others = {n: rig(f"multileaf_normal_{n}") for n in ("outer", "random", "signal1")}
     errs, fy_free, fitted = {}, {}, {}
-    for label, opts in (("EL line", dict(model="elastic-linear")),
-                        ("ENL line, linear", dict(model="elastic-nonlinear")),
-                        ("ENL line, exp.", dict(model="elastic-nonlinear", transition="exponential")),
-                        ("ENL curve, exp.", SETUPS["ENL curve, exp."])):
+    for label, opts in (
+        ("EL line", dict(model="elastic-linear")),
+        ("ENL line, linear", dict(model="elastic-nonlinear")),
+        ("ENL line, exp.", dict(model="elastic-nonlinear", transition="exponential")),
+        ("ENL curve, exp.", SETUPS["ENL curve, exp."]),
+    ):
         p, r = identify(t, x, F, **opts)
         row = {n: transition_error(Fr, EPLS(p).simulate(xr), xr) for n, (_, xr, Fr) in others.items()}
         errs[label] = row
         fitted[label] = EPLS(p).simulate(x)
         fy_free[label] = "yield_fraction" not in r.at_bound
         fy = "-" if p.yield_fraction is None else f"{p.yield_fraction:.3f}"
-        lines.append(f"| {label} | {fy} | {', '.join(r.at_bound) or '-'} | "
-                     + " | ".join(pct(v) for v in row.values()) + " |")
+        lines.append(f"| {label} | {fy} | {', '.join(r.at_bound) or '-'} | " + " | ".join(pct(v) for v in row.values()) + " |")
     figure = out_folder / "identification_multileaf_transitions.png"
     transition_figure(x, F, fitted, figure)
     lines += ["", f"![transitions against the record]({figure.name})"]
     better = min(("ENL line, linear", "ENL line, exp."), key=lambda k: np.mean(list(errs[k].values())))
     ok = fy_free[better] and all(errs[better][n] < errs["EL line"][n] for n in others)
-    lines += ["", f"Better transition: {better}. Target (lower transition error than elastic-linear on "
-              f"every multi-leaf record, f_y not at a bound): **{'met' if ok else 'MISSED'}**.", ""]
+    lines += [
+        "",
+        f"Better transition: {better}. Target (lower transition error than elastic-linear on "
+        f"every multi-leaf record, f_y not at a bound): **{'met' if ok else 'MISSED'}**.",
+        "",
+    ]
     return ok
 
 
@@ -349,18 +412,25 @@ def main():
     ap.add_argument("-o", "--output", default="benchmarks/identification_any_record.md")
     out = Path(ap.parse_args().output)
     t0 = time.perf_counter()
-    lines = ["# Identification from any record (issue 12): measured figures", "",
-             "Produced by `PYTHONPATH=src python benchmarks/identification_any_record.py`; "
-             "every record here is generated or read by that script. The noise estimator's orders beyond the "
-             "16th were chosen looking at the records of section 1; its rows 'not looked at' and the f_y "
-             "table's unseen seeds check on records that were not.", ""]
+    lines = [
+        "# Identification from any record (issue 12): measured figures",
+        "",
+        "Produced by `PYTHONPATH=src python benchmarks/identification_any_record.py`; "
+        "every record here is generated or read by that script. The noise estimator's orders beyond the "
+        "16th were chosen looking at the records of section 1; its rows 'not looked at' and the f_y "
+        "table's unseen seeds check on records that were not.",
+        "",
+    ]
     verdicts = {}
-    for name, fn in (("noise", noise_table), ("f_y under noise", yield_fraction_table),
-                     ("aside springs from a random record", aside_table),
-                     ("rig springs from a random record", rig_prediction_table),
-                     ("progressive spring, curved envelopes", progressive_table),
-                     ("rig parabolic outer loop", rig_parabolic_table),
-                     ("rig multi-leaf transition", rig_multileaf_table)):
+    for name, fn in (
+        ("noise", noise_table),
+        ("f_y under noise", yield_fraction_table),
+        ("aside springs from a random record", aside_table),
+        ("rig springs from a random record", rig_prediction_table),
+        ("progressive spring, curved envelopes", progressive_table),
+        ("rig parabolic outer loop", rig_parabolic_table),
+        ("rig multi-leaf transition", rig_multileaf_table),
+    ):
         verdicts[name] = fn(lines, out.parent) if fn is rig_multileaf_table else fn(lines)
     lines += ["## Summary", ""] + [f"- {n}: {'met' if v else 'MISSED'}" for n, v in verdicts.items()]
     lines += ["", f"Run time {time.perf_counter() - t0:.0f} s.", ""]

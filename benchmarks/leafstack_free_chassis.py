@@ -63,8 +63,7 @@ EPLS_PARAMS = STUDY / "params_epls.json"
 REPORT = Path(__file__).with_suffix(".md")
 #: Resampling rate of the diagnosis [Hz].
 DIAGNOSE_RATE = 200.0
-SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal",
-           "seat_deflection", "chassis_acceleration")
+SIGNALS = ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal", "seat_deflection", "chassis_acceleration")
 
 
 def record(duration: float):
@@ -83,11 +82,9 @@ def main(argv=None) -> int:
     p.add_argument("output", help="CSV file to write (the leaf stack's frame)")
     p.add_argument("--duration", type=float, default=10.0, help="seconds of the record (default 10: all)")
     p.add_argument("--step", type=float, default=STEP, help=f"solver step [s] (default {STEP})")
-    p.add_argument("--spectral-radius", type=float, default=SPECTRAL_RADIUS,
-                   help=f"generalized-alpha spectral radius (default {SPECTRAL_RADIUS})")
+    p.add_argument("--spectral-radius", type=float, default=SPECTRAL_RADIUS, help=f"generalized-alpha spectral radius (default {SPECTRAL_RADIUS})")
     p.add_argument("--compare", action="store_true", help="also run the EPLS suspension and print NRMSEs")
-    p.add_argument("--diagnose", action="store_true",
-                   help=f"measure what carries the chassis-free gap (writes {REPORT.name})")
+    p.add_argument("--diagnose", action="store_true", help=f"measure what carries the chassis-free gap (writes {REPORT.name})")
     args = p.parse_args(argv)
     try:
         return run(args)
@@ -97,8 +94,8 @@ def main(argv=None) -> int:
 
 
 def run(args) -> int:
-    from exleaf.exudyn.leafstack_free import leafstack_suspension_free
     from exleaf.descriptions.suspension import load_suspension
+    from exleaf.exudyn.leafstack_free import leafstack_suspension_free
     from exleaf.io import write_csv
 
     out = Path(args.output)
@@ -112,18 +109,19 @@ def run(args) -> int:
         t_fine = np.arange(0.0, t[-1] + 0.5 / DIAGNOSE_RATE, 1.0 / DIAGNOSE_RATE)
         t, x = t_fine, np.interp(t_fine, t, x)
     wall0 = time.perf_counter()
-    df, info = leafstack_suspension_free(STACK, spec.spring.layout, t, x, spec.chassis.mass,
-                                         step=args.step, spectral_radius=args.spectral_radius)
+    df, info = leafstack_suspension_free(STACK, spec.spring.layout, t, x, spec.chassis.mass, step=args.step, spectral_radius=args.spectral_radius)
     wall = time.perf_counter() - wall0
     df_out = df.copy()
     df_out["wall_time_s"] = wall
     write_csv(df_out, out)
-    print(f"leaf stack, chassis free ({spec.chassis.mass:g} kg): {t[-1]:g} s of the random record, "
-          f"step {args.step:g} s, spectral radius {args.spectral_radius:g}: {info['steps']} steps "
-          f"({info['reduced_steps']} reduced), "
-          f"wall time {wall:.1f} s (settle {info['settle_wall_time_s']:.1f} s), "
-          f"{info['cost_per_simulated_second']:.2f} s per simulated second; static sag "
-          f"{info['sag'] * 1e3:.2f} mm; wrote {out}")
+    print(
+        f"leaf stack, chassis free ({spec.chassis.mass:g} kg): {t[-1]:g} s of the random record, "
+        f"step {args.step:g} s, spectral radius {args.spectral_radius:g}: {info['steps']} steps "
+        f"({info['reduced_steps']} reduced), "
+        f"wall time {wall:.1f} s (settle {info['settle_wall_time_s']:.1f} s), "
+        f"{info['cost_per_simulated_second']:.2f} s per simulated second; static sag "
+        f"{info['sag'] * 1e3:.2f} mm; wrote {out}"
+    )
     if args.compare:
         compare(spec, t, x, df, info)
     if args.diagnose:
@@ -134,16 +132,18 @@ def run(args) -> int:
 
 
 def compare(spec, t, x, ref, info) -> None:
+    from exleaf.analysis.metrics import nrmse
     from exleaf.descriptions.suspension import connector_law
     from exleaf.exudyn.suspension import simulate_suspension
-    from exleaf.analysis.metrics import nrmse
     from exleaf.params import load_params
 
     law = connector_law(spec.spring, "epls", load_params(EPLS_PARAMS))
     sim, sinfo = simulate_suspension(spec, law, t, x, chassis="free", steps_per_sample=5)
-    print(f"EPLS suspension, chassis free: {sinfo['cost_per_simulated_second']:.4f} s per simulated second "
-          f"(leaf stack / EPLS: {info['cost_per_simulated_second'] / sinfo['cost_per_simulated_second']:.0f}x); "
-          f"static seat deflection {sim['seat_deflection'].iloc[0] * 1e3:.2f} mm")
+    print(
+        f"EPLS suspension, chassis free: {sinfo['cost_per_simulated_second']:.4f} s per simulated second "
+        f"(leaf stack / EPLS: {info['cost_per_simulated_second'] / sinfo['cost_per_simulated_second']:.0f}x); "
+        f"static seat deflection {sim['seat_deflection'].iloc[0] * 1e3:.2f} mm"
+    )
     print("NRMSE of the EPLS suspension against the leaf stack (rms error / leaf-stack range):")
     for s in SIGNALS:
         r, q = ref[s].to_numpy(), sim[s].to_numpy()
@@ -156,8 +156,7 @@ def _study_laws(spec):
     from exleaf.laws.registry import load_law
     from exleaf.params import load_params
 
-    laws = {kind: connector_law(spec.spring, kind, load_params(STUDY / f"params_{kind}.json"))
-            for kind in ("epls", "epls_variable")}
+    laws = {kind: connector_law(spec.spring, kind, load_params(STUDY / f"params_{kind}.json")) for kind in ("epls", "epls_variable")}
     laws["masing"] = load_law(STUDY / "params_masing.json")
     return laws
 
@@ -166,7 +165,7 @@ class _LastTurningPoint:
     """The Masing law's reversal curve and band remembering only its last turning point (no
     return-point memory), as EPLS does: the diagnosis' memory-off case."""
 
-    state_size = 4   # x_prev, F_prev, x_tp, F_tp (the direction is that of the last step)
+    state_size = 4  # x_prev, F_prev, x_tp, F_tp (the direction is that of the last step)
 
     def __init__(self, law):
         p = law.params
@@ -177,14 +176,14 @@ class _LastTurningPoint:
 
     def initial_state(self, x0, t0=0.0):
         F0 = float(self.band.envelopes(x0)[0][0])
-        return np.array([x0, F0, x0 + 1.0, F0])    # a turning point far behind: the loading envelope
+        return np.array([x0, F0, x0 + 1.0, F0])  # a turning point far behind: the loading envelope
 
     def force(self, x, state, t=0.0):
         x_prev, F_prev, x_tp, F_tp = state
         if x == x_prev:
             return F_prev, np.array(state, dtype=float)
         d = 1.0 if x > x_prev else -1.0
-        if d * (x_prev - x_tp) < 0.0:            # the last step reversed the motion
+        if d * (x_prev - x_tp) < 0.0:  # the last step reversed the motion
             x_tp, F_tp = x_prev, F_prev
         u = d * (x - x_tp)
         R = self.A * (1.0 - np.exp(-u / self.lam)) + self.A2 * (1.0 - np.exp(-u / self.lam2)) + self.B * u
@@ -207,13 +206,13 @@ def diagnose(spec, t, x, ref, info) -> str:
     every NRMSE is taken at the study's 20 Hz samples (the laws are driven at the fine rate, so
     they see the deflection's reversals between those samples).
     """
+    from exleaf.analysis.metrics import nrmse
     from exleaf.descriptions.suspension import GRAVITY, static_deflection
     from exleaf.exudyn.suspension import simulate_suspension
     from exleaf.exudyn.suspension_leafstack import leafstack_suspension
-    from exleaf.analysis.metrics import nrmse
 
     weight = spec.chassis.mass * GRAVITY
-    every = int(round(DIAGNOSE_RATE / 20.0))     # the study's 20 Hz samples
+    every = int(round(DIAGNOSE_RATE / 20.0))  # the study's 20 Hz samples
     hangers = ("front_vertical", "rear_vertical")
     ref20 = ref.iloc[::every]
     F20, delta = ref20["seat_force"].to_numpy(), ref["seat_deflection"].to_numpy()
@@ -222,16 +221,21 @@ def diagnose(spec, t, x, ref, info) -> str:
     laws["masing, last turning point only"] = _LastTurningPoint(laws["masing"])
     pct = lambda v: f"{100 * v:.2f} %"
     carried = ref["seat_force"] + ref["front_vertical"] + ref["rear_vertical"]
-    rows = [("leaf inertia: seat force + vertical hanger forces, rms / seat-force range (at 200 Hz: the leaves' "
-             "ringing between the study's samples)",
-             f"{pct(np.sqrt(np.mean(carried.iloc[::every] ** 2)) / np.ptp(F20))} "
-             f"({pct(np.sqrt(np.mean(carried ** 2)) / np.ptp(F20))})"),
-            ("quasi-static leaf stack driven by the free stack's seat deflection against the dynamic stack: "
-             "seat force; front, rear vertical hanger force",
-             "; ".join(pct(nrmse(ref20[s].to_numpy(), qs[s].to_numpy()[::every])) for s in ("seat_force",) + hangers))]
+    rows = [
+        (
+            "leaf inertia: seat force + vertical hanger forces, rms / seat-force range (at 200 Hz: the leaves' ringing between the study's samples)",
+            f"{pct(np.sqrt(np.mean(carried.iloc[::every] ** 2)) / np.ptp(F20))} ({pct(np.sqrt(np.mean(carried**2)) / np.ptp(F20))})",
+        ),
+        (
+            "quasi-static leaf stack driven by the free stack's seat deflection against the dynamic stack: "
+            "seat force; front, rear vertical hanger force",
+            "; ".join(pct(nrmse(ref20[s].to_numpy(), qs[s].to_numpy()[::every])) for s in ("seat_force",) + hangers),
+        ),
+    ]
     for kind, law in laws.items():
-        rows.append((f"{kind}: the law driven by the free stack's seat deflection (open loop), seat force",
-                     pct(nrmse(F20, law.simulate(delta, t)[::every]))))
+        rows.append(
+            (f"{kind}: the law driven by the free stack's seat deflection (open loop), seat force", pct(nrmse(F20, law.simulate(delta, t)[::every])))
+        )
     free = {}
     for kind, law in laws.items():
         cells = []
@@ -241,28 +245,39 @@ def diagnose(spec, t, x, ref, info) -> str:
             if sps == 5:
                 free[kind] = sim
         rms = float(np.sqrt(np.mean((F20 - free[kind]["seat_force"].to_numpy()) ** 2)))
-        rows.append((f"{kind} in the simplified suspension, chassis free: seat force at 2, 5 (the study's), 20 "
-                     "solver steps per sample", ", ".join(cells)))
-        rows.append(("... its static deflection minus the stack's sag; its rms seat-force error / the weight",
-                     f"{(static_deflection(law, -weight) - info['sag']) * 1e3:+.3f} mm; {pct(rms / weight)}"))
+        rows.append(
+            (f"{kind} in the simplified suspension, chassis free: seat force at 2, 5 (the study's), 20 solver steps per sample", ", ".join(cells))
+        )
+        rows.append(
+            (
+                "... its static deflection minus the stack's sag; its rms seat-force error / the weight",
+                f"{(static_deflection(law, -weight) - info['sag']) * 1e3:+.3f} mm; {pct(rms / weight)}",
+            )
+        )
     fixed = pd.read_csv(STUDY / "curves_random.csv")
     for kind in ("epls", "masing"):
         cells = []
-        for where, err in (("chassis fixed, random record", lambda h: fixed[f"{kind}_{h}"] - fixed[f"reference_{h}"]),
-                           ("chassis free", lambda h: free[kind][h].to_numpy() - ref20[h].to_numpy())):
-            cells.append(f"{where}: " + ", ".join(f"{float(np.mean(err(h))):+.0f} / "
-                                                  f"{float(np.sqrt(np.mean(err(h) ** 2))):.0f} N" for h in hangers))
-        rows.append((f"hanger split of the {kind} run: front, rear vertical hanger force error, mean / rms",
-                     "; ".join(cells)))
-    lines = ["# The chassis-free gap of study 05, candidate by candidate", "",
-             "Written by `python benchmarks/leafstack_free_chassis.py OUT.csv --diagnose` (module notes): study 05's",
-             f"random record, the leaf stack under the free chassis solved at {DIAGNOSE_RATE:g} Hz samples "
-             f"({spec.chassis.mass:g} kg, sag {info['sag'] * 1e3:.3f} mm, seat-force range {np.ptp(F20):.0f} N at "
-             f"the study's 20 Hz samples against a weight of {weight:.0f} N), study 05's connector laws "
-             "(`results/simplified_suspension/params_*.json`). NRMSE = rms error / the leaf stack's range "
-             "(`exleaf.analysis.metrics.nrmse`) at the 20 Hz samples.  The reference's own step and numerical damping "
-             "(5 ms, spectral radius 0.3) differ from 2.5 ms by at most 0.45 % NRMSE "
-             "(`exleaf.exudyn.leafstack_free`'s notes).", "", "| candidate | measured |", "|---|---|"]
+        for where, err in (
+            ("chassis fixed, random record", lambda h: fixed[f"{kind}_{h}"] - fixed[f"reference_{h}"]),
+            ("chassis free", lambda h: free[kind][h].to_numpy() - ref20[h].to_numpy()),
+        ):
+            cells.append(f"{where}: " + ", ".join(f"{float(np.mean(err(h))):+.0f} / {float(np.sqrt(np.mean(err(h) ** 2))):.0f} N" for h in hangers))
+        rows.append((f"hanger split of the {kind} run: front, rear vertical hanger force error, mean / rms", "; ".join(cells)))
+    lines = [
+        "# The chassis-free gap of study 05, candidate by candidate",
+        "",
+        "Written by `python benchmarks/leafstack_free_chassis.py OUT.csv --diagnose` (module notes): study 05's",
+        f"random record, the leaf stack under the free chassis solved at {DIAGNOSE_RATE:g} Hz samples "
+        f"({spec.chassis.mass:g} kg, sag {info['sag'] * 1e3:.3f} mm, seat-force range {np.ptp(F20):.0f} N at "
+        f"the study's 20 Hz samples against a weight of {weight:.0f} N), study 05's connector laws "
+        "(`results/simplified_suspension/params_*.json`). NRMSE = rms error / the leaf stack's range "
+        "(`exleaf.analysis.metrics.nrmse`) at the 20 Hz samples.  The reference's own step and numerical damping "
+        "(5 ms, spectral radius 0.3) differ from 2.5 ms by at most 0.45 % NRMSE "
+        "(`exleaf.exudyn.leafstack_free`'s notes).",
+        "",
+        "| candidate | measured |",
+        "|---|---|",
+    ]
     lines += [f"| {a} | {b} |" for a, b in rows]
     return "\n".join(lines) + "\n"
 

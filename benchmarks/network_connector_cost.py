@@ -30,17 +30,22 @@ from exleaf.experiments.bench import BENCH_PARAMS, VARIANTS, best_of_rounds
 from exleaf.exudyn import network_connector
 from exleaf.exudyn.bench_model import QuarterVehicle, time_quarter_vehicle
 from exleaf.exudyn.connector import add_leaf_spring
+from exleaf.fit.training import TrainingOptions, graybox_network
 from exleaf.laws import EPLS
 from exleaf.laws.network import TurningPointNetwork
-from exleaf.fit.training import TrainingOptions, graybox_network
 
 
 def bench_like_network(hidden: int):
     """A gray-box 3-H-1 of the bench spring, trained as ``exleaf.experiments.bench.bench_network`` trains its own."""
-    law, _ = graybox_network(EPLS(BENCH_PARAMS["elastic-nonlinear"]), -0.08, -0.005, "rate-independent",
-                             architecture=f"3-{hidden}-1",
-                             options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),
-                             ratios=(1.0,))
+    law, _ = graybox_network(
+        EPLS(BENCH_PARAMS["elastic-nonlinear"]),
+        -0.08,
+        -0.005,
+        "rate-independent",
+        architecture=f"3-{hidden}-1",
+        options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),
+        ratios=(1.0,),
+    )
     return law
 
 
@@ -57,11 +62,13 @@ def patched(name, value):
 def network_builder(law, **settings):
     """Builds the compiled connector of ``law`` with module attributes of
     :mod:`exleaf.exudyn.network_connector` set to ``settings`` while it is built."""
+
     def build(mbs, m_axle, m_chassis, x0):
         with ExitStack() as stack:
             for name, value in settings.items():
                 stack.enter_context(patched(name, value))
             return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=True)
+
     return build
 
 
@@ -76,9 +83,11 @@ def cases():
     nets = {h: bench_like_network(h) for h in (1, 5, 15, 30)}
     unbanded = TurningPointNetwork(nets[15].net, nets[15].reversal_tolerance)
     k_L = BENCH_PARAMS["elastic-linear"].k_L
-    out = {"native linear spring": VARIANTS["native-linear"],
-           "EPLS elastic-linear": VARIANTS["epls-elastic-linear"],
-           "network post-step, k_L·x": network_builder(nets[15], symbolic_force=lambda *args: lambda x: k_L * x)}
+    out = {
+        "native linear spring": VARIANTS["native-linear"],
+        "EPLS elastic-linear": VARIANTS["epls-elastic-linear"],
+        "network post-step, k_L·x": network_builder(nets[15], symbolic_force=lambda *args: lambda x: k_L * x),
+    }
     out.update({f"network 3-{h}-1": network_builder(law) for h, law in nets.items()})
     out["network 3-15-1, network every time"] = network_builder(nets[15], symbolic_force=without_windows)
     out["network 3-15-1 without band"] = network_builder(unbanded)
@@ -94,14 +103,14 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     args = ap.parse_args()
     k_L = BENCH_PARAMS["elastic-linear"].k_L
-    best = best_of_rounds({name: partial(time_quarter_vehicle, builder, QuarterVehicle(), k_L, args.steps, 1e-4)
-                           for name, builder in cases().items()}, args.rounds)
+    best = best_of_rounds(
+        {name: partial(time_quarter_vehicle, builder, QuarterVehicle(), k_L, args.steps, 1e-4) for name, builder in cases().items()}, args.rounds
+    )
     native = best["native linear spring"].cpu
     print(f"{args.steps} steps of 1e-4 s, best of {args.rounds} rounds (CPU time)")
     print(f"{'variant':36s} {'us/step':>8s} {'x native':>9s} {'Newton/step':>12s} {'Jacobians/step':>15s}")
     for name, r in best.items():
-        print(f"{name:36s} {r.cpu / args.steps * 1e6:8.3f} {r.cpu / native:9.2f} {r.newton_per_step:12.3f} "
-              f"{r.jacobians_per_step:15.4f}")
+        print(f"{name:36s} {r.cpu / args.steps * 1e6:8.3f} {r.cpu / native:9.2f} {r.newton_per_step:12.3f} {r.jacobians_per_step:15.4f}")
 
 
 if __name__ == "__main__":

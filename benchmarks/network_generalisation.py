@@ -41,11 +41,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exleaf.analysis.metrics import nrmse
 from exleaf.experiments.networks.spread import aside_records
 from exleaf.fit.identify import identify, noise_std
-from exleaf.laws import EPLS
-from exleaf.analysis.metrics import nrmse
 from exleaf.fit.training import FIVE_SEEDS, Record, TrainingOptions, seed_spread, train_network
+from exleaf.laws import EPLS
 
 OUT = Path(__file__).with_suffix(".md")
 ARCH = "3-15-1"
@@ -76,7 +76,7 @@ def median_ensemble(laws, x):
         steps = [law.force(xi, s) for law, s in zip(laws, states)]
         F = float(np.median([f for f, _ in steps]))
         states = [s for _, s in steps]
-        if states[0][0] == xi:          # a new extreme: the ensemble's force is remembered there
+        if states[0][0] == xi:  # a new extreme: the ensemble's force is remembered there
             for s in states:
                 s[1] = F
         out[i] = F
@@ -90,40 +90,44 @@ def main():
         spread = {}
         common = dict(kind="rate-independent", architecture=ARCH)
         spread["before"] = seed_spread([outer, minor], rnd, force_band=False, reversal_tolerance=old_tol, **common)
-        spread["(a) held-out record"] = seed_spread([outer], rnd, validation=[minor], force_band=False,
-                                                    reversal_tolerance=old_tol, **common)
+        spread["(a) held-out record"] = seed_spread([outer], rnd, validation=[minor], force_band=False, reversal_tolerance=old_tol, **common)
         spread["(b) force band"] = seed_spread([outer, minor], rnd, reversal_tolerance=old_tol, **common)
         spread["(b) + tolerance (default)"] = seed_spread([outer, minor], rnd, reversal_tolerance="auto", **common)
-        spread["(b) + tolerance, 3-5-1"] = seed_spread([outer, minor], rnd, reversal_tolerance="auto",
-                                                       kind="rate-independent", architecture="3-5-1")
+        spread["(b) + tolerance, 3-5-1"] = seed_spread([outer, minor], rnd, reversal_tolerance="auto", kind="rate-independent", architecture="3-5-1")
         ens = {}
         for seed in FIVE_SEEDS:
-            laws = [train_network([outer, minor], options=TrainingOptions(seed=seed + r, restarts=1),
-                                  reversal_tolerance="auto", **common)[0] for r in range(3)]
+            laws = [
+                train_network([outer, minor], options=TrainingOptions(seed=seed + r, restarts=1), reversal_tolerance="auto", **common)[0]
+                for r in range(3)
+            ]
             ens[seed] = nrmse(rnd.force, median_ensemble(laws, rnd.displacement))
         spread["(c) median of 3 + band + tolerance"] = ens
         params, _ = identify(outer.time, outer.displacement, outer.force, "elastic-nonlinear")
         epls = nrmse(rnd.force, EPLS(params).simulate(rnd.displacement))
         rows.append((case, spread, epls))
         print(f"{case}: done ({time.time() - t0:.0f} s)", flush=True)
-    lines = ["# Rate-independent networks on a record they never saw, five seeds",
-             "",
-             f"Written by `benchmarks/network_generalisation.py` ({time.time() - t0:.0f} s). Network {ARCH}, "
-             f"trained on an outer loop and a minor-loop record (signal 1), 3 restarts per seed; NRMSE of "
-             f"the force on the random record, simulated freely from rest. Seeds {list(FIVE_SEEDS)}.",
-             "",
-             "| case | recipe | " + " | ".join(f"seed {s}" for s in FIVE_SEEDS) + " | worst |",
-             "|---|---|" + "---|" * (len(FIVE_SEEDS) + 1)]
+    lines = [
+        "# Rate-independent networks on a record they never saw, five seeds",
+        "",
+        f"Written by `benchmarks/network_generalisation.py` ({time.time() - t0:.0f} s). Network {ARCH}, "
+        f"trained on an outer loop and a minor-loop record (signal 1), 3 restarts per seed; NRMSE of "
+        f"the force on the random record, simulated freely from rest. Seeds {list(FIVE_SEEDS)}.",
+        "",
+        "| case | recipe | " + " | ".join(f"seed {s}" for s in FIVE_SEEDS) + " | worst |",
+        "|---|---|" + "---|" * (len(FIVE_SEEDS) + 1),
+    ]
     for case, spread, epls in rows:
         for recipe, e in spread.items():
             vals = [e[s] for s in FIVE_SEEDS]
-            lines.append(f"| {case} | {recipe} | " + " | ".join(f"{100 * v:.2f} %" for v in vals)
-                         + f" | **{100 * max(vals):.2f} %** |")
-        lines.append(f"| {case} | EPLS from the outer loop | " + " | ".join("" for _ in FIVE_SEEDS)
-                     + f" | {100 * epls:.2f} % |")
-    lines += ["", "(a) trains on the outer loop only; the others on both records. `before` is the code before "
-              "issue 16. Gray-box residuals on EPLS (the issue's option d) were not tried: (b) already holds "
-              "every seed within 3 %.", ""]
+            lines.append(f"| {case} | {recipe} | " + " | ".join(f"{100 * v:.2f} %" for v in vals) + f" | **{100 * max(vals):.2f} %** |")
+        lines.append(f"| {case} | EPLS from the outer loop | " + " | ".join("" for _ in FIVE_SEEDS) + f" | {100 * epls:.2f} % |")
+    lines += [
+        "",
+        "(a) trains on the outer loop only; the others on both records. `before` is the code before "
+        "issue 16. Gray-box residuals on EPLS (the issue's option d) were not tried: (b) already holds "
+        "every seed within 3 %.",
+        "",
+    ]
     text = "\n".join(lines)
     OUT.write_text(text)
     print(text)

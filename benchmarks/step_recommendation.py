@@ -34,14 +34,11 @@ def run(model, h_max, recommend, adaptive=True):
     law = EPLS(BENCH_PARAMS[model])
 
     def leaf(mbs, m_axle, m_chassis, x0):
-        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=True,
-                               recommend_step=recommend)
+        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=True, recommend_step=recommend)
 
     items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
-    s_z = mbs.AddSensor(ii.SensorNode(nodeNumber=items["nodes"][1], storeInternal=True,
-                                      outputVariableType=exu.OutputVariableType.Coordinates))
-    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True,
-                                        outputVariableType=exu.OutputVariableType.Force))
+    s_z = mbs.AddSensor(ii.SensorNode(nodeNumber=items["nodes"][1], storeInternal=True, outputVariableType=exu.OutputVariableType.Coordinates))
+    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True, outputVariableType=exu.OutputVariableType.Force))
     mbs.Assemble()
     ss = exu.SimulationSettings()
     ss.solution.file.write = False
@@ -71,16 +68,14 @@ def errors(res, ref):
 
 
 def main():
-    print(f"{'model':18s} {'h_max [s]':>9s} {'recommend':>9s} {'accepted':>8s} {'seconds':>8s} "
-          f"{'rms err z':>10s} {'rms err F':>10s}")
+    print(f"{'model':18s} {'h_max [s]':>9s} {'recommend':>9s} {'accepted':>8s} {'seconds':>8s} {'rms err z':>10s} {'rms err F':>10s}")
     for model in ("elastic-linear", "elastic-nonlinear"):
         ref = run(model, 1e-5, False, adaptive=False)
         for h_max in (4e-3, 2e-3, 1e-3):
             for recommend in (False, True):
                 r = run(model, h_max, recommend)
                 e = errors(r, ref)
-                print(f"{model:18s} {h_max:9.0e} {str(recommend):>9s} {r['steps']:8d} {r['seconds']:8.3f} "
-                      f"{e['z']:10.2e} {e['F']:10.2e}")
+                print(f"{model:18s} {h_max:9.0e} {str(recommend):>9s} {r['steps']:8d} {r['seconds']:8.3f} {e['z']:10.2e} {e['F']:10.2e}")
 
 
 if __name__ == "__main__":

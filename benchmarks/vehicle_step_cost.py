@@ -68,18 +68,20 @@ def _jacobian_every(n):
             return True
 
         mbs.SetPreStepUserFunction(pre_step)
+
     return change
 
 
 def _tolerance(rel):
     def change(mbs, veh, laws, ss):
         ss.timeIntegration.newton.relativeTolerance = rel
+
     return change
 
 
 def _timed_post_step(clock):
     def change(mbs, veh, laws, ss):
-        inner = spring_registry(mbs).post_step   # the function add_leaf_spring installed
+        inner = spring_registry(mbs).post_step  # the function add_leaf_spring installed
         cpu = time.process_time
 
         def post_step(mbs_, t):
@@ -90,6 +92,7 @@ def _timed_post_step(clock):
             return ok
 
         mbs.SetPostStepUserFunction(post_step)
+
     return change
 
 
@@ -113,8 +116,14 @@ def solve(spec, laws, drive, changes=()):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--write", nargs="?", type=Path, const=Path(__file__).with_suffix(".md"), default=None,
-                    help="also write the table to this markdown file (default: next to this script)")
+    ap.add_argument(
+        "--write",
+        nargs="?",
+        type=Path,
+        const=Path(__file__).with_suffix(".md"),
+        default=None,
+        help="also write the table to this markdown file (default: next to this script)",
+    )
     args = ap.parse_args()
     spec = load_vehicle(data_dir() / Config.vehicle)
     laws = build_laws(spec, ("epls/compiled",))[0]["epls/compiled"]
@@ -132,7 +141,7 @@ def main():
         "relTol 1e-4": (_tolerance(1e-4),),
     }
     best = {}
-    for name, changes in variants.items():      # warm-up: numba compiles or loads its caches
+    for name, changes in variants.items():  # warm-up: numba compiles or loads its caches
         solve(spec, laws, drive, changes)
     post_clock[:] = [0.0, 0]
     for _ in range(args.rounds):
@@ -143,27 +152,34 @@ def main():
     steps = drive.duration / H
     us = {name: b[0] / steps * 1e6 for name, b in best.items()}
     post = post_clock[0] / max(post_clock[1], 1) * 1e6
-    lines = [f"{drive.duration:g} s of {RTF_ROAD}, h = {H * 1e3:g} ms, best of {args.rounds} interleaved rounds, "
-             "CPU time.", "",
-             "| variant | CPU s | µs/step | Newton it/step | Jacobians | × real time (CPU) | ratio |",
-             "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        f"{drive.duration:g} s of {RTF_ROAD}, h = {H * 1e3:g} ms, best of {args.rounds} interleaved rounds, CPU time.",
+        "",
+        "| variant | CPU s | µs/step | Newton it/step | Jacobians | × real time (CPU) | ratio |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
     base = best["shipped (compiled EPLS)"][0]
     for name, (cpu, iters, jacobians) in best.items():
-        lines.append(f"| {name} | {cpu:.3f} | {us[name]:.1f} | {iters:.3f} | {jacobians} | "
-                     f"{drive.duration / cpu:.0f} | {cpu / base:.3f} |")
+        lines.append(f"| {name} | {cpu:.3f} | {us[name]:.1f} | {iters:.3f} | {jacobians} | {drive.duration / cpu:.0f} | {cpu / base:.3f} |")
     shipped, native, bare = us["shipped (compiled EPLS)"], us["native springs"], us["native springs, no sensors"]
-    lines += ["", "Split of the shipped step (µs): "
-              f"the springs' post-step function {post:.1f} (timed from inside, mean over the rounds); "
-              f"the rest of the compiled springs (their expressions, Exudyn calling the post-step) "
-              f"{shipped - native - post:.1f}; the sensors {native - bare:.1f}; the vehicle itself "
-              f"(native springs, no sensors) {bare:.1f}, which alone is {drive.duration / (bare * steps * 1e-6):.0f}× "
-              f"real time.  200× real time is {drive.duration / 200 / steps * 1e6:.1f} µs per step."]
+    lines += [
+        "",
+        "Split of the shipped step (µs): "
+        f"the springs' post-step function {post:.1f} (timed from inside, mean over the rounds); "
+        f"the rest of the compiled springs (their expressions, Exudyn calling the post-step) "
+        f"{shipped - native - post:.1f}; the sensors {native - bare:.1f}; the vehicle itself "
+        f"(native springs, no sensors) {bare:.1f}, which alone is {drive.duration / (bare * steps * 1e-6):.0f}× "
+        f"real time.  200× real time is {drive.duration / 200 / steps * 1e6:.1f} µs per step.",
+    ]
     print("\n".join(lines))
     if args.write:
-        text = ("# Where the bench truck's step goes\n\n`python benchmarks/vehicle_step_cost.py --write` "
-                "(the variants and the earlier models' figures: the script's docstring).\n\n" + "\n".join(lines) + "\n")
+        text = (
+            "# Where the bench truck's step goes\n\n`python benchmarks/vehicle_step_cost.py --write` "
+            "(the variants and the earlier models' figures: the script's docstring).\n\n" + "\n".join(lines) + "\n"
+        )
         args.write.write_text(text, encoding="utf-8")
         print(f"wrote {args.write}")
+
 
 if __name__ == "__main__":
     main()

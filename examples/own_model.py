@@ -40,10 +40,10 @@ from exleaf.laws.registry import load_law  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 G = 9.81
-CHASSIS_MASS, AXLE_MASS = 3000.0, 400.0          # [kg]
-TYRE_STIFFNESS, TYRE_DAMPING = 2.0e6, 2.0e3      # [N/m], [N s/m]
-ROAD_AMPLITUDE, ROAD_FREQUENCY = 0.015, 1.5      # [m], [Hz]
-END_TIME, STEP = 3.0, 1e-3                       # [s]
+CHASSIS_MASS, AXLE_MASS = 3000.0, 400.0  # [kg]
+TYRE_STIFFNESS, TYRE_DAMPING = 2.0e6, 2.0e3  # [N/m], [N s/m]
+ROAD_AMPLITUDE, ROAD_FREQUENCY = 0.015, 1.5  # [m], [Hz]
+END_TIME, STEP = 3.0, 1e-3  # [s]
 
 
 def quarter_vehicle(law, x_static: float, end_time: float = END_TIME):
@@ -53,15 +53,13 @@ def quarter_vehicle(law, x_static: float, end_time: float = END_TIME):
     x_tyre = -(CHASSIS_MASS + AXLE_MASS) * G / TYRE_STIFFNESS
     ground = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     axle = mbs.AddNode(ii.NodePoint(referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[0.0, 0.0, x_tyre]))
-    chassis = mbs.AddNode(ii.NodePoint(referenceCoordinates=[0.0, 0.0, 0.5],
-                                       initialCoordinates=[0.0, 0.0, x_tyre + x_static]))
+    chassis = mbs.AddNode(ii.NodePoint(referenceCoordinates=[0.0, 0.0, 0.5], initialCoordinates=[0.0, 0.0, x_tyre + x_static]))
     for node, mass in ((axle, AXLE_MASS), (chassis, CHASSIS_MASS)):
         mbs.AddObject(ii.MassPoint(mass=mass, nodeNumber=node))
     m_ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=ground, coordinate=2))
-    m_axle = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=axle, coordinate=2))      # vertical coordinates
+    m_axle = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=axle, coordinate=2))  # vertical coordinates
     m_chassis = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=chassis, coordinate=2))
-    mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground, m_axle],
-                                                           stiffness=TYRE_STIFFNESS, damping=TYRE_DAMPING))
+    mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground, m_axle], stiffness=TYRE_STIFFNESS, damping=TYRE_DAMPING))
     mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_axle, load=-AXLE_MASS * G))
     mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_chassis, load=-CHASSIS_MASS * G))
     w = 2.0 * np.pi * ROAD_FREQUENCY
@@ -73,11 +71,10 @@ def quarter_vehicle(law, x_static: float, end_time: float = END_TIME):
 
     # the leaf spring: deflection = q_chassis - q_axle (compression negative), at rest at x_static
     spring = add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x_static, compiled=True)
-    force = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, outputVariableType=spring.force_output,
-                                          storeInternal=True))
-    deflection = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object,
-                                               outputVariableType=exu.OutputVariableType.Displacement,
-                                               storeInternal=True))
+    force = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, outputVariableType=spring.force_output, storeInternal=True))
+    deflection = mbs.AddSensor(
+        ii.SensorObject(objectNumber=spring.object, outputVariableType=exu.OutputVariableType.Displacement, storeInternal=True)
+    )
     mbs.Assemble()
     ss = exu.SimulationSettings()
     ss.timeIntegration.endTime = end_time
@@ -98,9 +95,14 @@ def small_network():
     for name in ("multileaf_normal_outer", "multileaf_normal_random"):
         df = pd.read_csv(DATA / "rig" / f"{name}.csv")
         records.append(Record(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), name))
-    law, _ = train_network(records, kind="rate-independent", architecture="3-15-1", reversal_tolerance="auto",
-                           options=TrainingOptions(restarts=1, max_epochs=40, max_samples=1500),
-                           source="examples/own_model.py")
+    law, _ = train_network(
+        records,
+        kind="rate-independent",
+        architecture="3-15-1",
+        reversal_tolerance="auto",
+        options=TrainingOptions(restarts=1, max_epochs=40, max_samples=1500),
+        source="examples/own_model.py",
+    )
     return law
 
 
@@ -113,22 +115,33 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
 
     epls = load_law(DATA / "params" / "multileaf_epls.json")
-    x_static = -CHASSIS_MASS * G / epls.params.k_L        # on the loading envelope
+    x_static = -CHASSIS_MASS * G / epls.params.k_L  # on the loading envelope
     geometry = geometry_for_spring(load_spring("multileaf"), load_hangers(DATA / "hangers" / "knife_normal.json"))
     rows = []
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for label, law in (("EPLS (compiled)", epls), ("rate-independent network 3-15-1 (compiled)", small_network())):
         t, x, F = quarter_vehicle(law, x_static, args.end_time)
         hangers = chassis_attachment_forces(geometry, x, F)
-        rows.append(pd.DataFrame({"model": label, "time": t, "deflection": x, "force": F,
-                                  "front_vertical": hangers["front_vertical"],
-                                  "rear_vertical": hangers["rear_vertical"]}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "model": label,
+                    "time": t,
+                    "deflection": x,
+                    "force": F,
+                    "front_vertical": hangers["front_vertical"],
+                    "rear_vertical": hangers["rear_vertical"],
+                }
+            )
+        )
         axes[0].plot(x * 1e3, F / 1e3, lw=0.8, label=label)
         axes[1].plot(t, hangers["front_vertical"] / 1e3, lw=0.8, label=f"{label}, front")
         axes[1].plot(t, hangers["rear_vertical"] / 1e3, lw=0.8, ls="--", label=f"{label}, rear")
         axes[2].plot(t, F / 1e3, lw=0.8, label=label)
-        print(f"{label}: force {F.min() / 1e3:.1f} .. {F.max() / 1e3:.1f} kN, front hanger "
-              f"{hangers['front_vertical'].min() / 1e3:.1f} .. {hangers['front_vertical'].max() / 1e3:.1f} kN")
+        print(
+            f"{label}: force {F.min() / 1e3:.1f} .. {F.max() / 1e3:.1f} kN, front hanger "
+            f"{hangers['front_vertical'].min() / 1e3:.1f} .. {hangers['front_vertical'].max() / 1e3:.1f} kN"
+        )
     axes[0].set(xlabel="deflection [mm]", ylabel="spring force [kN]", title="leaf spring in the quarter vehicle")
     axes[1].set(xlabel="time [s]", ylabel="vertical hanger force on the chassis [kN]", title="hanger forces")
     axes[2].set(xlabel="time [s]", ylabel="spring force [kN]", title="force from the sensor")

@@ -5,6 +5,7 @@ that run the Exudyn solvers, the CLI or campaigns. Every test under ``tests/inte
 the ``integration`` marker from its folder. A test file in neither folder, or a test under
 ``tests/unit`` marked ``exudyn``, is a collection error, so ``pytest tests/unit`` never needs Exudyn.
 """
+
 import os
 from pathlib import Path
 

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exleaf.analysis.signals import random_signal
 from exleaf.experiments.aside import ASIDE_SPRINGS
 from exleaf.io import write_csv
-from exleaf.analysis.signals import random_signal
 
 HERE = Path(__file__).resolve().parent
 SPRING = HERE.parent / "springs" / "multileaf.json"
@@ -30,9 +30,10 @@ def main() -> None:
     write_csv(pd.DataFrame({"time": sig.time, "displacement": sig.displacement}), HERE / "displacement_random.csv")
     p = ASIDE_SPRINGS["progressive"][0]
     x = np.linspace(-0.12, -0.015, 8)
-    write_csv(pd.DataFrame({"displacement": x, "loading_force": p.k_L * x + p.c_L * x * np.abs(x),
-                            "unloading_force": p.k_UL * x + p.c_UL * x * np.abs(x)}),
-              HERE / "curves_progressive.csv")
+    write_csv(
+        pd.DataFrame({"displacement": x, "loading_force": p.k_L * x + p.c_L * x * np.abs(x), "unloading_force": p.k_UL * x + p.c_UL * x * np.abs(x)}),
+        HERE / "curves_progressive.csv",
+    )
 
 
 if __name__ == "__main__":

@@ -64,17 +64,14 @@ class Curve:
         if len(xs) < 2:
             raise ExleafError(f"{n} needs at least 2 points, got {len(xs)}")
         if max(xs) >= 0.0:
-            raise ExleafError(f"{n}: displacements must be negative (compression; the origin is implied), "
-                              f"got {max(xs)} m")
+            raise ExleafError(f"{n}: displacements must be negative (compression; the origin is implied), got {max(xs)} m")
         if max(Fs) >= 0.0:
             raise ExleafError(f"{n}: forces must be negative (compression), got {max(Fs)} N")
         for i in range(1, len(xs)):
             if not xs[i] > xs[i - 1]:
-                raise ExleafError(f"{n} is not monotone: displacement must increase strictly "
-                                  f"({xs[i - 1]} then {xs[i]} m)")
+                raise ExleafError(f"{n} is not monotone: displacement must increase strictly ({xs[i - 1]} then {xs[i]} m)")
             if not Fs[i] > Fs[i - 1]:
-                raise ExleafError(f"{n} is not monotone: force must increase strictly with displacement "
-                                  f"({Fs[i - 1]} then {Fs[i]} N)")
+                raise ExleafError(f"{n} is not monotone: force must increase strictly with displacement ({Fs[i - 1]} then {Fs[i]} N)")
         object.__setattr__(self, "displacement", xs)
         object.__setattr__(self, "force", Fs)
 
@@ -82,7 +79,7 @@ class Curve:
     def from_dict(cls, d, name: str) -> "Curve":
         """A curve from ``{"displacement": [...], "force": [...]}`` (SI)."""
         if not isinstance(d, dict) or set(d) != {"displacement", "force"}:
-            raise ExleafError(f"{name} must be an object {{\"displacement\": [m...], \"force\": [N...]}}")
+            raise ExleafError(f'{name} must be an object {{"displacement": [m...], "force": [N...]}}')
         if not all(isinstance(d[key], list) for key in d):
             raise ExleafError(f"{name} needs lists 'displacement' and 'force'")
         return cls(tuple(d["displacement"]), tuple(d["force"]), name)
@@ -131,19 +128,18 @@ class Envelope:
         # zero at the origin: checking the knots and the outermost slopes covers every x
         for x in sorted(set(self.loading.displacement) | set(self.unloading.displacement)):
             if not self.loading(x) < self.unloading(x):
-                raise ExleafError(f"envelope: loading curve not beyond unloading at x = {x} m "
-                                  f"({self.loading(x):g} N vs {self.unloading(x):g} N)")
+                raise ExleafError(f"envelope: loading curve not beyond unloading at x = {x} m ({self.loading(x):g} N vs {self.unloading(x):g} N)")
         if self.loading.slopes()[0] < self.unloading.slopes()[0]:
-            raise ExleafError("envelope: loading curve not beyond unloading beyond the tables "
-                              "(outermost loading segment flatter than the unloading one)")
+            raise ExleafError(
+                "envelope: loading curve not beyond unloading beyond the tables (outermost loading segment flatter than the unloading one)"
+            )
 
     @classmethod
     def from_dict(cls, d) -> "Envelope":
         """An envelope from ``{"loading": {...}, "unloading": {...}}`` (see :meth:`Curve.from_dict`)."""
         if not isinstance(d, dict) or set(d) != {"loading", "unloading"}:
-            raise ExleafError("envelope must be an object {\"loading\": {...}, \"unloading\": {...}}")
-        return cls(Curve.from_dict(d["loading"], "envelope.loading"),
-                   Curve.from_dict(d["unloading"], "envelope.unloading"))
+            raise ExleafError('envelope must be an object {"loading": {...}, "unloading": {...}}')
+        return cls(Curve.from_dict(d["loading"], "envelope.loading"), Curve.from_dict(d["unloading"], "envelope.unloading"))
 
     def to_dict(self) -> dict:
         return {"loading": self.loading.to_dict(), "unloading": self.unloading.to_dict()}
@@ -200,5 +196,5 @@ def _segment(x, xs):
 def curve_value(x, xs, Fs, ss):
     """Force [N] of the curve with knots ``(xs, Fs, ss)`` (:func:`curve_knots`) at ``x`` [m]."""
     i = _segment(x, xs)
-    a = i + 1 if xs[i + 1] <= 0.0 else i   # anchor: the segment's knot nearer the origin
+    a = i + 1 if xs[i + 1] <= 0.0 else i  # anchor: the segment's knot nearer the origin
     return Fs[a] + ss[i] * (x - xs[a])

@@ -52,8 +52,7 @@ def read_record(path, columns=("time", "displacement", "force")) -> pd.DataFrame
     df.columns = [str(c).strip() for c in df.columns]
     missing = [c for c in columns if c not in df.columns]
     if missing:
-        raise ExleafError(f"record {path} misses column(s) {', '.join(missing)} "
-                          f"(has {', '.join(df.columns)})")
+        raise ExleafError(f"record {path} misses column(s) {', '.join(missing)} (has {', '.join(df.columns)})")
     if len(df) == 0:
         raise ExleafError(f"record {path} has a header but no rows")
     for c in columns:
@@ -61,8 +60,7 @@ def read_record(path, columns=("time", "displacement", "force")) -> pd.DataFrame
         bad = ~np.isfinite(values.to_numpy(dtype=float))
         if bad.any():
             row = int(np.argmax(bad)) + 2  # header is line 1
-            raise ExleafError(f"record {path}: column {c!r} has a missing, NaN or non-numeric "
-                              f"value at line {row}")
+            raise ExleafError(f"record {path}: column {c!r} has a missing, NaN or non-numeric value at line {row}")
         df[c] = values.astype(float)
     if "time" in columns and len(df) > 1 and np.any(np.diff(df["time"].to_numpy()) <= 0):
         raise ExleafError(f"record {path}: time must increase strictly")

@@ -108,8 +108,7 @@ class EPLSParams:
         if self.k_UL > self.k_L:
             raise ExleafError(f"need k_L >= k_UL, got k_L={self.k_L:g}, k_UL={self.k_UL:g}")
         if self.envelope is not None and not self.k > self.envelope.max_slope():
-            raise ExleafError(f"need k steeper than every envelope segment, got k={self.k:g} N/m, "
-                              f"steepest segment {self.envelope.max_slope():g} N/m")
+            raise ExleafError(f"need k steeper than every envelope segment, got k={self.k:g} N/m, steepest segment {self.envelope.max_slope():g} N/m")
         if self.model == "elastic-nonlinear":
             if self.yield_fraction is None:
                 raise ExleafError("elastic-nonlinear needs yield_fraction")
@@ -139,8 +138,7 @@ class EPLSParams:
             secant = curve.secant(depth)
             given = getattr(self, name)
             if given is not None and abs(number(name, given) - secant) > 1e-9 * secant:
-                raise ExleafError(f"{name} = {given:g} N/m contradicts the envelope (secant {secant:g} N/m); "
-                                  "leave it out")
+                raise ExleafError(f"{name} = {given:g} N/m contradicts the envelope (secant {secant:g} N/m); leave it out")
             object.__setattr__(self, name, secant)
 
     def _check_transition(self):
@@ -151,10 +149,9 @@ class EPLSParams:
                 raise ExleafError("an exponential transition needs the elastic-nonlinear model")
             if self.transition_length is None:
                 raise ExleafError("an exponential transition needs transition_length [m]")
-            object.__setattr__(self, "transition_length",
-                               number("transition_length", self.transition_length, positive=True))
+            object.__setattr__(self, "transition_length", number("transition_length", self.transition_length, positive=True))
         elif self.transition_length is not None:
-            raise ExleafError("transition_length needs transition \"exponential\"")
+            raise ExleafError('transition_length needs transition "exponential"')
 
     def with_layout(self, layout: Layout) -> "EPLSParams":
         """The same spring at another hanger layout, stiffnesses carried by its layout law."""
@@ -172,9 +169,16 @@ class EPLSParams:
             raise ExleafError("layout must be a Layout")
         moved = None if self.continuous_length is None else self.continuous_length.at(layout)
         envelope = None if self.envelope is None else self.envelope.scaled(ratio)
-        return replace(self, k=self.k * ratio, k_L=self.k_L * ratio, k_UL=self.k_UL * ratio, layout=layout,
-                       envelope=envelope, continuous_length=moved,
-                       source=f"{self.source} ({how} from a={self.layout.a}, b={self.layout.b})".strip())
+        return replace(
+            self,
+            k=self.k * ratio,
+            k_L=self.k_L * ratio,
+            k_UL=self.k_UL * ratio,
+            layout=layout,
+            envelope=envelope,
+            continuous_length=moved,
+            source=f"{self.source} ({how} from a={self.layout.a}, b={self.layout.b})".strip(),
+        )
 
     def to_dict(self) -> dict:
         """JSON-ready dict; keys at their defaults (and k_L, k_UL given by an envelope) left out."""
@@ -183,8 +187,13 @@ class EPLSParams:
         if self.envelope is not None:
             d["envelope"] = self.envelope.to_dict()
             del d["k_L"], d["k_UL"]
-        for key, default in (("yield_fraction", None), ("envelope", None), ("transition", "linear"),
-                             ("transition_length", None), ("lift_off", False)):
+        for key, default in (
+            ("yield_fraction", None),
+            ("envelope", None),
+            ("transition", "linear"),
+            ("transition_length", None),
+            ("lift_off", False),
+        ):
             if d[key] == default:
                 del d[key]
         if self.layout_law.kind != "eq3.8":
@@ -259,7 +268,7 @@ def params_from_dict(d: dict, base="."):
     layout = d.pop("layout", None)
     if layout is not None:
         if not isinstance(layout, dict) or set(layout) - {"a", "b"} or len(layout) != 2:
-            raise ExleafError("layout must be an object {\"a\": m, \"b\": m}")
+            raise ExleafError('layout must be an object {"a": m, "b": m}')
         d["layout"] = Layout(layout["a"], layout["b"])
     if d.get("envelope") is not None and model != "linear":
         d["envelope"] = Envelope.from_dict(d["envelope"])

@@ -59,8 +59,7 @@ def shipped_dir(folder: str) -> Path:
         found = Path(__file__).resolve().parents[2] / folder  # an older editable install
     path = Path(os.fspath(found)) if isinstance(found, os.PathLike) else None
     if path is None or not path.is_dir():
-        raise ExleafError(f"the package's {folder}/ folder was not found ({found}); "
-                          "reinstall exleaf, or set EXLEAF_ROOT to a checkout")
+        raise ExleafError(f"the package's {folder}/ folder was not found ({found}); reinstall exleaf, or set EXLEAF_ROOT to a checkout")
     return path
 
 
@@ -120,5 +119,4 @@ def find_data_file(name_or_path: str, subfolder: str, suffix: str = ".json") -> 
         return candidate
     folder = data_dir() / subfolder
     known = sorted(f.stem for f in folder.glob(f"*{suffix}")) if folder.is_dir() else []
-    raise ExleafError(f"{name_or_path!r} is neither a file nor a name in {folder} "
-                      f"(known: {', '.join(known) or 'none'})")
+    raise ExleafError(f"{name_or_path!r} is neither a file nor a name in {folder} (known: {', '.join(known) or 'none'})")

@@ -25,8 +25,7 @@ def number(name: str, value, positive: bool = False, nonneg: bool = False, text:
         Also take a string that spells a number (command-line values).
     """
     if isinstance(value, (bool, bytes)) or (isinstance(value, str) and not text):
-        raise ExleafError(f"{name} must be a number, got {value!r}"
-                          + (" (a string: write it without quotes)" if isinstance(value, str) else ""))
+        raise ExleafError(f"{name} must be a number, got {value!r}" + (" (a string: write it without quotes)" if isinstance(value, str) else ""))
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -57,8 +56,10 @@ def check_spans(a: float, b: float, clamp_half_length: float = 0.0) -> None:
     for name, v in (("front spacing a", a), ("rear spacing b", b)):
         if v < shortest:
             where = f"the clamp's half length {clamp_half_length:g} m + " if clamp_half_length else ""
-            raise ExleafError(f"--layout: {name} = {v:g} m is shorter than {where}{MIN_SPAN:g} m; spacings are "
-                              "in metres from the axle seat to the hanger (the seed's normal layout: 0.51,0.478)")
+            raise ExleafError(
+                f"--layout: {name} = {v:g} m is shorter than {where}{MIN_SPAN:g} m; spacings are "
+                "in metres from the axle seat to the hanger (the seed's normal layout: 0.51,0.478)"
+            )
 
 
 def read_json(path, what: str = "file"):

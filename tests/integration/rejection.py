@@ -34,10 +34,10 @@ def disturbing(post_newton):
             count["repeats"] += 1
             return [error, h]
         count["steps"] += 1
-        if count["steps"] % 30 == 0:     # reject: ask for a third of this step
+        if count["steps"] % 30 == 0:  # reject: ask for a third of this step
             step = t - mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
-            return [error + 10.0, step / 3.0]   # (a recommendation needs an error too)
-        return [error + 10.0, h]         # error above tolerance: Newton again from the start of step
+            return [error + 10.0, step / 3.0]  # (a recommendation needs an error too)
+        return [error + 10.0, h]  # error above tolerance: Newton again from the start of step
 
     return disturbing_post_newton, count
 
@@ -67,13 +67,12 @@ def solve_disturbed(law, signal, compiled=False):
     container = exu.SystemContainer()
     mbs = container.AddSystem()
     spring, force_sensor, tau = build_rig(mbs, law, signal.time, signal.displacement, compiled=compiled)
-    x_sensor = mbs.AddSensor(exu.itemInterface.SensorObject(
-        objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement))
+    x_sensor = mbs.AddSensor(
+        exu.itemInterface.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement)
+    )
     disturbing_post_newton, count = disturbing(post_newton)
     mbs.SetPostNewtonUserFunction(disturbing_post_newton)
     mbs.Assemble()
-    mbs.SolveDynamic(settings(len(signal) - 1, tau[-1], adaptive=True),
-                     solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    mbs.SolveDynamic(settings(len(signal) - 1, tau[-1], adaptive=True), solverType=exu.DynamicSolverType.GeneralizedAlpha)
     t, x = mbs.GetSensorStoredData(x_sensor)[:, :2].T
-    return SimpleNamespace(spring=spring, mbs=mbs, container=container, t=t, x=x,
-                           F=mbs.GetSensorStoredData(force_sensor)[:, 1], count=count)
+    return SimpleNamespace(spring=spring, mbs=mbs, container=container, t=t, x=x, F=mbs.GetSensorStoredData(force_sensor)[:, 1], count=count)

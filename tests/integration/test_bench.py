@@ -9,8 +9,8 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from exleaf.experiments import bench  # noqa: E402
 from exleaf.cli import main  # noqa: E402
+from exleaf.experiments import bench  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
 
@@ -32,9 +32,8 @@ def test_ratios_order_the_known_costs_and_match_separate_timings():
     assert compiled > 1.2 and python > 2.5 * compiled
     for row in rows.values():
         assert row["steps_per_s"] * row["seconds"] == pytest.approx(steps)
-        assert row["wall_seconds"] > 0                 # CPU time counts; wall-clock time is shown
-    apart = {name: min(bench.time_variant(name, steps, report["step_size"]).cpu for _ in range(2))
-             for name in (bench.NATIVE, names[1])}
+        assert row["wall_seconds"] > 0  # CPU time counts; wall-clock time is shown
+    apart = {name: min(bench.time_variant(name, steps, report["step_size"]).cpu for _ in range(2)) for name in (bench.NATIVE, names[1])}
     assert apart[names[1]] / apart[bench.NATIVE] == pytest.approx(python, rel=0.5)
 
 
@@ -53,7 +52,7 @@ def test_registered_variant_gets_its_own_row():
     try:
         report = bench.run_bench(steps=200, repeats=1, variants=["test-python-linear"])
         assert set(report["results"]) == {"native-linear", "test-python-linear"}
-        assert calls and all(x0 < 0 for x0 in calls)   # the leaf starts compressed by the chassis
+        assert calls and all(x0 < 0 for x0 in calls)  # the leaf starts compressed by the chassis
         assert "test-python-linear" not in bench.run_bench(steps=50, repeats=1)["results"]
     finally:
         bench.VARIANTS.pop("test-python-linear", None)
@@ -75,6 +74,6 @@ def test_cli_json_is_one_object_on_stdout(capfd):
 def test_cli_refuses_bad_arguments(capfd):
     assert main(["bench", "--steps", "0"]) == 2
     assert main(["bench", "--variant", "no-such-spring"]) == 2
-    assert main(["bench", "--masing"]) == 2          # the Masing kinds are the vehicle bench's
+    assert main(["bench", "--masing"]) == 2  # the Masing kinds are the vehicle bench's
     _, err = capfd.readouterr()
     assert err.count("exleaf: error:") == 3 and "--masing goes with --vehicle" in err

@@ -5,13 +5,15 @@ functions are called directly, in this process.
 """
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import tomllib
 
+from exleaf.analysis.metrics import nrmse
+from exleaf.analysis.signals import outer_loop, random_signal
 from exleaf.campaign import CampaignError, expand, load_campaign, run_campaign
 from exleaf.campaign.lines import KeyLines
 from exleaf.campaign.runner import payload
@@ -19,10 +21,8 @@ from exleaf.campaign.stages import STAGES, Stage, register_stage
 from exleaf.campaign.tasks import execute
 from exleaf.cli import main
 from exleaf.laws import EPLS
-from exleaf.analysis.metrics import nrmse
-from exleaf.paths import data_dir
 from exleaf.params import TABLE_3_4, EPLSParams, params_to_json
-from exleaf.analysis.signals import outer_loop, random_signal
+from exleaf.paths import data_dir
 
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -33,11 +33,12 @@ def write_records(folder, layouts=("normal", "min"), n_random=301):
     rng = np.random.default_rng(3)
     for lay in layouts:
         law = EPLS(TRUE.with_layout(TABLE_3_4[lay]))
-        for name, sig in (("outer", outer_loop(-0.08, -0.01, period=10, cycles=2, fs=10)),
-                          ("random", random_signal(-0.08, -0.01, duration=(n_random - 1) / 10, fs=10, seed=1))):
+        for name, sig in (
+            ("outer", outer_loop(-0.08, -0.01, period=10, cycles=2, fs=10)),
+            ("random", random_signal(-0.08, -0.01, duration=(n_random - 1) / 10, fs=10, seed=1)),
+        ):
             F = law.simulate(sig.displacement) + rng.normal(0, 30.0, len(sig.time))
-            pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(
-                folder / f"multileaf_{lay}_{name}.csv", index=False)
+            pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(folder / f"multileaf_{lay}_{name}.csv", index=False)
     return folder
 
 
@@ -50,12 +51,15 @@ signals = ["outer", "random"]
 models = ["elastic-linear", "elastic-nonlinear", "linear"]
 """
 
-GOOD = """\
+GOOD = (
+    """\
 [campaign]
 name = "check"
 records = "rec"
 
-""" + SPRING_ONLY_RUN
+"""
+    + SPRING_ONLY_RUN
+)
 
 
 @pytest.fixture
@@ -75,6 +79,7 @@ def line_of(text, needle):
 
 
 # -- line numbers ------------------------------------------------------------------------------
+
 
 def test_key_lines_follow_tables_arrays_and_multiline_values():
     text = """\
@@ -101,7 +106,7 @@ inline = { a = 1, b = 2 }
     assert data["runs"][1]["factors"]["k"] == 2
     lines = KeyLines(text)
     assert lines.line(("campaign", "name")) == 3
-    assert lines.line(("campaign", "key")) == 2        # inside a string: not a key, falls back
+    assert lines.line(("campaign", "key")) == 2  # inside a string: not a key, falls back
     assert lines.line(("runs", 0, "stage")) == 8
     assert lines.line(("runs", 0, "signals")) == 9
     assert lines.line(("runs", 0, "parameters", "yield_fraction")) == 13
@@ -113,16 +118,19 @@ inline = { a = 1, b = 2 }
 
 # -- errors before any run ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("bad, needle, expect", [
-    ('enginee = "core"', "enginee", "unknown key 'enginee'"),
-    ('parameters.yield_fraction = [0.9, 1.5]', "yield_fraction", "yield_fraction must lie in (0, 1], got 1.5"),
-    ('factors.k_L = [0.0]', "k_L", "factor for k_L must be positive"),
-    ('parameters = { k = 1e6, k_L = 2e6 }', "parameters", "need k > k_L"),
-    ('engine = "abaqus"', "engine", "unknown value 'abaqus'"),
-])
+
+@pytest.mark.parametrize(
+    "bad, needle, expect",
+    [
+        ('enginee = "core"', "enginee", "unknown key 'enginee'"),
+        ("parameters.yield_fraction = [0.9, 1.5]", "yield_fraction", "yield_fraction must lie in (0, 1], got 1.5"),
+        ("factors.k_L = [0.0]", "k_L", "factor for k_L must be positive"),
+        ("parameters = { k = 1e6, k_L = 2e6 }", "parameters", "need k > k_L"),
+        ('engine = "abaqus"', "engine", "unknown value 'abaqus'"),
+    ],
+)
 def test_bad_group_key_names_its_line(folder, bad, needle, expect):
-    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]',
-                        'models = ["elastic-nonlinear"]\n' + bad)
+    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]', 'models = ["elastic-nonlinear"]\n' + bad)
     path = campaign_file(folder, text)
     with pytest.raises(CampaignError) as e:
         expand(load_campaign(path))
@@ -152,9 +160,10 @@ def test_missing_identification_record_names_the_identification_line(folder):
 
 def test_impossible_parameter_for_a_parameter_file_is_found_at_expansion(folder):
     (folder / "p.json").write_text(params_to_json(TRUE))
-    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]',
-                        'models = ["elastic-nonlinear"]\nfactors.k_L = [1.0, 3.0]') + \
-        '\n[springs.multileaf]\nparams = { elastic-nonlinear = "p.json" }\n'
+    text = (
+        GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]', 'models = ["elastic-nonlinear"]\nfactors.k_L = [1.0, 3.0]')
+        + '\n[springs.multileaf]\nparams = { elastic-nonlinear = "p.json" }\n'
+    )
     path = campaign_file(folder, text)
     with pytest.raises(CampaignError) as e:
         expand(load_campaign(path))
@@ -164,8 +173,11 @@ def test_impossible_parameter_for_a_parameter_file_is_found_at_expansion(folder)
 
 def test_unknown_stage_and_top_level_key(folder):
     text = GOOD.replace('stage = "spring-only"', 'stage = "wind-tunnel"')
-    with pytest.raises(CampaignError, match=rf"c.toml:{line_of(text, 'stage =')}: runs\[0\].stage: "
-                                            r"unknown stage 'wind-tunnel'; known: spring-only, layouts"):
+    with pytest.raises(
+        CampaignError,
+        match=rf"c.toml:{line_of(text, 'stage =')}: runs\[0\].stage: "
+        r"unknown stage 'wind-tunnel'; known: spring-only, layouts",
+    ):
         load_campaign(campaign_file(folder, text))
     text = GOOD + "\n[sweeps]\nx = 1\n"
     with pytest.raises(CampaignError, match=rf":{line_of(text, '[sweeps]')}: sweeps: unknown key 'sweeps'"):
@@ -182,8 +194,11 @@ def test_broken_toml_and_cli_one_line_exit_2(folder, capsys):
 
 # -- expansion ---------------------------------------------------------------------------------
 
+
 def test_expansion_counts_ids_and_dedup(folder):
-    text = GOOD + """
+    text = (
+        GOOD
+        + """
 [[runs]]
 name = "again"
 stage = "spring-only"
@@ -193,6 +208,7 @@ signals = ["random"]
 models = ["elastic-nonlinear"]
 solver = ["static", "dynamic"]
 """
+    )
     plan = expand(load_campaign(campaign_file(folder, text)))
     tasks = [r.task for r in plan.runs]
     # 3 identifications; 2*2*3 = 12 runs; the second group: core (solver irrelevant: one run, the
@@ -215,6 +231,7 @@ solver = ["static", "dynamic"]
 
 # -- tasks, in this process --------------------------------------------------------------------
 
+
 def _results_of(plan):
     results = {}
     for run in plan.runs:
@@ -224,7 +241,9 @@ def _results_of(plan):
 
 
 def test_tasks_identify_then_evaluate_with_layout_transfer(folder):
-    text = GOOD + """
+    text = (
+        GOOD
+        + """
 [[runs]]
 name = "perturbed"
 stage = "spring-only"
@@ -234,21 +253,27 @@ signals = ["random"]
 models = ["elastic-nonlinear"]
 factors.k_L = [1.02]
 """
+    )
     plan = expand(load_campaign(campaign_file(folder, text)))
     results = _results_of(plan)
     assert all(r["status"] == "ok" for r in results.values()), [r["error"] for r in results.values()]
     ident = next(results[r.id] for r in plan.runs if r.task == "identify" and r.spec["model"]["name"] == "elastic-nonlinear")
     assert ident["params"]["k_L"] == pytest.approx(TRUE.k_L, rel=0.01)
     # identified at the normal layout, carried to 'min' by Eq. 3.8: fits the min record to the noise
-    ev = {(r.spec["layout"]["name"], r.spec["signal"], r.spec["model"]["name"], json.dumps(r.spec["factors"])): results[r.id]
-          for r in plan.runs if r.task == "evaluate"}
+    ev = {
+        (r.spec["layout"]["name"], r.spec["signal"], r.spec["model"]["name"], json.dumps(r.spec["factors"])): results[r.id]
+        for r in plan.runs
+        if r.task == "evaluate"
+    }
     assert ev[("min", "random", "elastic-nonlinear", "{}")]["metrics"]["nrmse"] < 0.002
     assert ev[("min", "random", "linear", "{}")]["metrics"]["nrmse"] > 0.01
     # the factor is applied to the identified k_L: an independent computation of the same run
     df = pd.read_csv(folder / "rec" / "multileaf_min_random.csv")
     from exleaf.params import params_from_dict
+
     p = params_from_dict(ident["params"])
     from dataclasses import replace
+
     law = EPLS(replace(p, k_L=1.02 * p.k_L).with_layout(TABLE_3_4["min"]))
     expected = nrmse(df["force"].to_numpy(), law.simulate(df["displacement"].to_numpy()))
     got = ev[("min", "random", "elastic-nonlinear", '{"k_L": 1.02}')]
@@ -257,8 +282,7 @@ factors.k_L = [1.02]
 
 
 def test_a_failing_run_is_a_result_with_its_error(folder):
-    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]',
-                        'models = ["elastic-nonlinear"]\nfactors.k_L = [3.0]')
+    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]', 'models = ["elastic-nonlinear"]\nfactors.k_L = [3.0]')
     plan = expand(load_campaign(campaign_file(folder, text)))
     results = _results_of(plan)
     bad = [results[r.id] for r in plan.runs if r.task == "evaluate"]
@@ -294,10 +318,15 @@ def test_shipped_campaigns_are_valid(path, tmp_path):
     campaign = load_campaign(path)
     assert campaign.groups or campaign.sensitivities or campaign.optimisations
     # with records present (stand-ins here, named as in data/rig), every run expands
-    springs = {s for g in campaign.groups for s in g.springs} | {s.spring for s in campaign.sensitivities} \
-        | {o.spring for o in campaign.optimisations}
-    signals = {s for g in campaign.groups for s in g.signals} | {campaign.identify_signal} \
-        | {s.signal for s in campaign.sensitivities} | {s for o in campaign.optimisations for s in o.signals}
+    springs = (
+        {s for g in campaign.groups for s in g.springs} | {s.spring for s in campaign.sensitivities} | {o.spring for o in campaign.optimisations}
+    )
+    signals = (
+        {s for g in campaign.groups for s in g.signals}
+        | {campaign.identify_signal}
+        | {s.signal for s in campaign.sensitivities}
+        | {s for o in campaign.optimisations for s in o.signals}
+    )
     layouts = {lay for g in campaign.groups for lay in g.layouts} | {campaign.identify_layout}
     write_records(tmp_path, layouts=sorted(layouts))
     for spring in springs:
@@ -322,10 +351,9 @@ def test_network_model_file_runs_as_is_and_refuses_parameters(folder):
     net = MLP((3, 2, 1), np.linspace(-1, 1, 11), [-0.08, -0.07, -8e4], [-0.01, 0.07, -1e4], -8e4, -1e4)
     (folder / "nets").mkdir()
     save_network(TurningPointNetwork(net), folder / "nets" / "multileaf_tp.json")
-    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]',
-                        'models = ["nets/{spring}_tp.json"]')
+    text = GOOD.replace('models = ["elastic-linear", "elastic-nonlinear", "linear"]', 'models = ["nets/{spring}_tp.json"]')
     plan = expand(load_campaign(campaign_file(folder, text)))
-    assert [r.task for r in plan.runs] == ["evaluate"] * 4    # nothing to identify
+    assert [r.task for r in plan.runs] == ["evaluate"] * 4  # nothing to identify
     results = _results_of(plan)
     law = load_law(folder / "nets" / "multileaf_tp.json")
     for run in plan.runs:
@@ -348,15 +376,18 @@ def test_hanger_layout_runs_epls_with_continuous_loaded_length(folder):
     hangers = data_dir() / "hangers" / "arc_R100_normal.json"
     rec = folder / "rec"
     (rec / "multileaf_curved_random.csv").write_text((rec / "multileaf_normal_random.csv").read_text())
-    text = GOOD.replace('layouts = ["normal", "min"]', 'layouts = ["curved"]').replace(
-        'signals = ["outer", "random"]', 'signals = ["random"]').replace(
-        '"elastic-linear", "elastic-nonlinear", "linear"', '"elastic-nonlinear"') + f"""
+    text = (
+        GOOD.replace('layouts = ["normal", "min"]', 'layouts = ["curved"]')
+        .replace('signals = ["outer", "random"]', 'signals = ["random"]')
+        .replace('"elastic-linear", "elastic-nonlinear", "linear"', '"elastic-nonlinear"')
+        + f"""
 [layouts.curved]
 hangers = "{hangers}"
 
 [springs.multileaf]
 camber_radius = 1.5
 """
+    )
     plan = expand(load_campaign(campaign_file(folder, text)))
     results = _results_of(plan)
     ident, run = plan.runs

@@ -12,13 +12,13 @@ import time
 
 import pandas as pd
 import pytest
+from test_campaign import SPRING_ONLY_RUN, write_records
 
 from exleaf.campaign import VOLATILE_COLUMNS, ResultStore, run_campaign
 from exleaf.cli import main
 
-from test_campaign import SPRING_ONLY_RUN, write_records
-
-EQUAL = """\
+EQUAL = (
+    """\
 [campaign]
 name = "equal"
 description = "same table on every executor"
@@ -27,7 +27,9 @@ scaling = [1, 2]
 scaling_sample = 16
 trace_points = 50
 
-""" + SPRING_ONLY_RUN + """
+"""
+    + SPRING_ONLY_RUN
+    + """
 [[runs]]
 name = "sweep"
 stage = "spring-only"
@@ -68,6 +70,7 @@ signals = ["outer"]
 model = "elastic-linear"
 max_evaluations = 60
 """
+)
 
 
 def deterministic(folder):
@@ -90,8 +93,7 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
 
     local = run_campaign(path, tmp_path / "local", workers=2, progress=False)
     assert local["failed"] == 6 and local["session"]["runs"] == local["runs"]
-    dask = run_campaign(path, tmp_path / "dask", workers=2, scheduler="local", progress=False, scaling=[],
-                        report=False)
+    dask = run_campaign(path, tmp_path / "dask", workers=2, scheduler="local", progress=False, scaling=[], report=False)
     assert dask["session"]["executor"].startswith("dask local cluster")
     a, b = deterministic(tmp_path / "local"), deterministic(tmp_path / "dask")
     assert len(a) >= 50
@@ -100,7 +102,7 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
     # failures are rows with their error; they stopped nothing
     failed = a[a["status"] == "failed"].set_index("spring")["error"]
     assert len(failed) == 6 and failed.loc["multileaf"].str.contains("need k > k_L").all()
-    broken = failed.loc["broken"].tolist()   # the identification, then the run that needed it
+    broken = failed.loc["broken"].tolist()  # the identification, then the run that needed it
     assert "broken_normal_outer.csv: column 'force' has a missing, NaN or non-numeric value at line 6" in broken[0]
     assert broken[1].startswith("not run: its identification") and "line 6" in broken[1]
     assert (a["status"] == "ok").sum() == len(a) - 6
@@ -113,7 +115,7 @@ def test_dask_local_cluster_gives_the_local_table_and_throughput_is_reported(tmp
     rows = ResultStore(tmp_path / "local").read_json("throughput.json")["rows"]
     assert [r["workers"] for r in rows] == [1, 2] and all(r["runs_per_minute"] > 0 for r in rows)
     page = (tmp_path / "local" / "report.html").read_text()
-    assert page.count("data:image/png;base64,") >= 4 and "table.sortable" in page and "src=\"http" not in page
+    assert page.count("data:image/png;base64,") >= 4 and "table.sortable" in page and 'src="http' not in page
     sens = pd.read_csv(tmp_path / "local" / "sensitivity.csv")
     assert sorted(sens["parameter"]) == ["k", "k_L", "k_UL", "yield_fraction"]
 
@@ -156,8 +158,7 @@ def test_kill_9_then_restart_gives_the_uninterrupted_table_and_runs_nothing_twic
     path = tmp_path / "kill.toml"
     path.write_text(KILL)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "exleaf.cli", "campaign", "run", str(path), "-o", str(out), "--workers", "2",
-           "--no-progress"]
+    cmd = [sys.executable, "-m", "exleaf.cli", "campaign", "run", str(path), "-o", str(out), "--workers", "2", "--no-progress"]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 90
@@ -166,7 +167,7 @@ def test_kill_9_then_restart_gives_the_uninterrupted_table_and_runs_nothing_twic
                 break
             time.sleep(0.005)
         assert proc.poll() is None, "the campaign finished before it could be killed"
-        os.kill(proc.pid, signal.SIGKILL)          # kill -9 the runner only
+        os.kill(proc.pid, signal.SIGKILL)  # kill -9 the runner only
         proc.wait()
         # its workers and the fork server notice and exit by themselves
         t_end = time.monotonic() + 10
@@ -189,13 +190,13 @@ def test_kill_9_then_restart_gives_the_uninterrupted_table_and_runs_nothing_twic
     journal = store.journal()
     first = {e: {r for s, ev, r in journal if s == 1 and ev == e} for e in ("submit", "done", "failed")}
     second = {e: {r for s, ev, r in journal if s == 2 and ev == e} for e in ("submit", "done", "skip")}
-    assert second["skip"] == done_at_kill                  # every result found is skipped ...
-    assert not second["submit"] & done_at_kill              # ... and never submitted again
+    assert second["skip"] == done_at_kill  # every result found is skipped ...
+    assert not second["submit"] & done_at_kill  # ... and never submitted again
     assert second["submit"] | done_at_kill == {e["id"] for e in store.manifest()["runs"]}
     assert first["done"] <= done_at_kill
     finished = [r for s, ev, r in journal if ev in ("done", "failed")]
-    assert len(finished) == len(set(finished))              # no run finished twice
-    rerun = second["submit"] & first["submit"]              # in flight at the kill: no result
+    assert len(finished) == len(set(finished))  # no run finished twice
+    rerun = second["submit"] & first["submit"]  # in flight at the kill: no result
     assert rerun <= first["submit"] - done_at_kill and len(rerun) <= 3 * 2
 
     reference = tmp_path / "reference"

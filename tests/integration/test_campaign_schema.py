@@ -2,7 +2,7 @@
 
 import pytest
 
-from exleaf.campaign.schema import CampaignFile, known_keys, validate_document, SchemaProblem
+from exleaf.campaign.schema import CampaignFile, SchemaProblem, known_keys, validate_document
 from exleaf.campaign.spec import CampaignError, load_campaign
 
 BASE = """\
@@ -18,21 +18,26 @@ models = ["elastic-linear"]
 """
 
 
-@pytest.mark.parametrize("edit, needle, message", [
-    (('records = "rec"', 'records = "rec"\ncolour = 1'), "colour",
-     "campaign.colour: unknown key 'colour' in campaign (known: description, name, pattern, records, scaling"),
-    (('records = "rec"', 'records = "rec"\ntrace_points = 1.5'), "trace_points",
-     "campaign.trace_points: must be an integer, got 1.5"),
-    (('records = "rec"', 'records = "rec"\nscaling = [0]'), "scaling",
-     "campaign.scaling: must be a list of worker counts >= 1, got [0]"),
-    (('[[runs]]', '[runs]'), "[runs]", "runs: must be an array of tables: [[runs]]"),
-    (('signals = ["outer"]', 'signals = ["outer", "outer"]'), "signals",
-     "runs[0].signals: lists a value twice: ['outer', 'outer']"),
-    (('springs = ["multileaf"]', 'springs = []'), "springs",
-     "runs[0].springs: must be a string or a non-empty list of strings, got []"),
-    (('models = ["elastic-linear"]', 'models = ["elastic-linear"]\nsolver = "implicit"'), "solver",
-     "runs[0].solver: unknown value 'implicit'; choose from static, dynamic"),
-])
+@pytest.mark.parametrize(
+    "edit, needle, message",
+    [
+        (
+            ('records = "rec"', 'records = "rec"\ncolour = 1'),
+            "colour",
+            "campaign.colour: unknown key 'colour' in campaign (known: description, name, pattern, records, scaling",
+        ),
+        (('records = "rec"', 'records = "rec"\ntrace_points = 1.5'), "trace_points", "campaign.trace_points: must be an integer, got 1.5"),
+        (('records = "rec"', 'records = "rec"\nscaling = [0]'), "scaling", "campaign.scaling: must be a list of worker counts >= 1, got [0]"),
+        (("[[runs]]", "[runs]"), "[runs]", "runs: must be an array of tables: [[runs]]"),
+        (('signals = ["outer"]', 'signals = ["outer", "outer"]'), "signals", "runs[0].signals: lists a value twice: ['outer', 'outer']"),
+        (('springs = ["multileaf"]', "springs = []"), "springs", "runs[0].springs: must be a string or a non-empty list of strings, got []"),
+        (
+            ('models = ["elastic-linear"]', 'models = ["elastic-linear"]\nsolver = "implicit"'),
+            "solver",
+            "runs[0].solver: unknown value 'implicit'; choose from static, dynamic",
+        ),
+    ],
+)
 def test_a_refused_value_names_file_line_and_key(tmp_path, edit, needle, message):
     (tmp_path / "rec").mkdir()
     text = BASE.replace(*edit)

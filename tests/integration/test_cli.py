@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from exleaf.analysis.signals import outer_loop, random_signal
 from exleaf.cli import main
 from exleaf.laws import EPLS
-from exleaf.params import EPLSParams, TABLE_3_4, load_params
-from exleaf.analysis.signals import outer_loop, random_signal
+from exleaf.params import TABLE_3_4, EPLSParams, load_params
 
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -30,8 +30,9 @@ def exleaf(*args):
 
 
 def test_console_script_in_a_subprocess_gives_one_line_and_no_traceback(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "identify", str(tmp_path / "missing.csv"),
-                        "--model", "elastic-linear"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "exleaf.cli", "identify", str(tmp_path / "missing.csv"), "--model", "elastic-linear"], capture_output=True, text=True
+    )
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [f"exleaf: error: record not found: {tmp_path / 'missing.csv'}"]
 
@@ -39,8 +40,7 @@ def test_console_script_in_a_subprocess_gives_one_line_and_no_traceback(tmp_path
 @pytest.fixture
 def record(tmp_path):
     sig = outer_loop(-0.1, -0.02, cycles=2, fs=25)
-    df = pd.DataFrame({"time": sig.time, "displacement": sig.displacement,
-                       "force": EPLS(TRUE).simulate(sig.displacement)})
+    df = pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": EPLS(TRUE).simulate(sig.displacement)})
     path = tmp_path / "outer.csv"
     df.to_csv(path, index=False)
     return path
@@ -65,8 +65,7 @@ def test_identify_then_simulate_round_trip(tmp_path, record):
     assert r.returncode == 0, r.stderr
     df = pd.read_csv(out)
     assert list(df.columns) == ["time", "displacement", "force_predicted"]
-    np.testing.assert_allclose(df["force_predicted"], EPLS(TRUE).simulate(rnd.displacement), rtol=0,
-                               atol=2e-3 * 8e4)
+    np.testing.assert_allclose(df["force_predicted"], EPLS(TRUE).simulate(rnd.displacement), rtol=0, atol=2e-3 * 8e4)
 
     # at another layout the force scales by Eq. 3.8 (first loading is on k_L x)
     r = exleaf("simulate", params_file, inp, "--layout", "0.43,0.398")
@@ -107,10 +106,13 @@ def bad_cases(tmp_path, record):
     pd.DataFrame({"time": np.arange(100.0), "displacement": x, "force": 1e6 * x}).to_csv(ramp, index=False)
     cases["no loop"] = (["identify", ramp, "--model", "elastic-linear"], "no loop")
     base = dict(model="elastic-nonlinear", k=2.6e6, k_L=1e6, k_UL=0.8e6, yield_fraction=0.88)
-    for name, change, msg in [("k <= k_L", {"k": 1e6}, "k > k_L"), ("k_UL > k_L", {"k_UL": 1.2e6}, "k_L >= k_UL"),
-                              ("negative stiffness", {"k_L": -1e6}, "positive"),
-                              ("yield fraction 1.2", {"yield_fraction": 1.2}, "yield_fraction"),
-                              ("unknown model", {"model": "bouc-wen"}, "unknown model")]:
+    for name, change, msg in [
+        ("k <= k_L", {"k": 1e6}, "k > k_L"),
+        ("k_UL > k_L", {"k_UL": 1.2e6}, "k_L >= k_UL"),
+        ("negative stiffness", {"k_L": -1e6}, "positive"),
+        ("yield fraction 1.2", {"yield_fraction": 1.2}, "yield_fraction"),
+        ("unknown model", {"model": "bouc-wen"}, "unknown model"),
+    ]:
         f = tmp_path / f"params_{len(cases)}.json"
         f.write_text(json.dumps({**base, **change}))
         cases[name] = (["simulate", f, record], msg)
@@ -120,9 +122,22 @@ def bad_cases(tmp_path, record):
     return cases
 
 
-@pytest.mark.parametrize("case", ["missing column", "NaN", "empty file", "missing file", "no loop", "k <= k_L",
-                                  "k_UL > k_L", "negative stiffness", "yield fraction 1.2", "unknown model",
-                                  "broken JSON"])
+@pytest.mark.parametrize(
+    "case",
+    [
+        "missing column",
+        "NaN",
+        "empty file",
+        "missing file",
+        "no loop",
+        "k <= k_L",
+        "k_UL > k_L",
+        "negative stiffness",
+        "yield fraction 1.2",
+        "unknown model",
+        "broken JSON",
+    ],
+)
 def test_bad_input_one_line_error_and_output_untouched(tmp_path, record, case):
     args, message = bad_cases(tmp_path, record)[case]
     out = tmp_path / "existing.out"

@@ -77,13 +77,16 @@ def test_the_provenance_of_both_sides_is_printed(copy):
     assert new.startswith("new:") and "numpy=" in new and "BLAS: " in new
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--check", "--against", "no-such-folder"], "no such folder"),
-    (["--strict"], "only with --check"),
-    (["--check", "--data", "data/rig"], "drop --data"),
-    (["--check", "--against", ".", "--only", "01"], "do not apply"),
-    (["--check", "--against", ".", "--rel-tol", "-1"], "relative tolerance"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--check", "--against", "no-such-folder"], "no such folder"),
+        (["--strict"], "only with --check"),
+        (["--check", "--data", "data/rig"], "drop --data"),
+        (["--check", "--against", ".", "--only", "01"], "do not apply"),
+        (["--check", "--against", ".", "--rel-tol", "-1"], "relative tolerance"),
+    ],
+)
 def test_bad_check_options_are_one_line_errors(args, message):
     rc, out, err = exleaf("studies", *args)
     assert rc == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err

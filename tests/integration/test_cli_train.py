@@ -7,12 +7,12 @@ import sys
 import numpy as np
 import pandas as pd
 
+from exleaf.analysis.metrics import nrmse
+from exleaf.analysis.signals import outer_loop, signal1
 from exleaf.laws import EPLS
 from exleaf.laws.network import TurningPointNetwork
 from exleaf.laws.network_files import load_network
-from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
-from exleaf.analysis.signals import outer_loop, signal1
 
 SPRING = EPLS(EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88))
 

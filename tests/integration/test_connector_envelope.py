@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from exleaf.analysis.signals import piecewise_linear, random_signal
 from exleaf.cli import main
 from exleaf.descriptions import suspension as sdesc
 from exleaf.descriptions import vehicle as vdesc
@@ -16,28 +17,27 @@ from exleaf.experiments import layouts, load_record, spring_only
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, Layout, load_params
 from exleaf.paths import data_dir
-from exleaf.analysis.signals import piecewise_linear, random_signal
 
 exu = pytest.importorskip("exudyn")
+
+from portable import absolute_spring_paths
+from rejection import law_state_after, solve_disturbed
 
 from exleaf.exudyn import suspension as exs  # noqa: E402
 from exleaf.exudyn import vehicle as veh  # noqa: E402
 from exleaf.exudyn.rig import simulate_record  # noqa: E402
-from portable import absolute_spring_paths
-from rejection import law_state_after, solve_disturbed
 
 pytestmark = pytest.mark.exudyn
 
 #: A progressive envelope: 5 knots, stiffening by about 40 % towards -120 mm.
-ENVELOPE = {"loading": {"displacement": [-0.12, -0.09, -0.06, -0.04, -0.02],
-                        "force": [-1.30e5, -9.0e4, -5.4e4, -3.4e4, -1.6e4]},
-            "unloading": {"displacement": [-0.12, -0.08, -0.05, -0.02],
-                          "force": [-1.10e5, -6.6e4, -3.8e4, -1.3e4]}}
+ENVELOPE = {
+    "loading": {"displacement": [-0.12, -0.09, -0.06, -0.04, -0.02], "force": [-1.30e5, -9.0e4, -5.4e4, -3.4e4, -1.6e4]},
+    "unloading": {"displacement": [-0.12, -0.08, -0.05, -0.02], "force": [-1.10e5, -6.6e4, -3.8e4, -1.3e4]},
+}
 KINDS = {
     "linear": dict(model="elastic-linear"),
     "ramp": dict(model="elastic-nonlinear", yield_fraction=0.86),
-    "exponential": dict(model="elastic-nonlinear", yield_fraction=0.86, transition="exponential",
-                        transition_length=0.003),
+    "exponential": dict(model="elastic-nonlinear", yield_fraction=0.86, transition="exponential", transition_length=0.003),
     "ramp-lift-off": dict(model="elastic-nonlinear", yield_fraction=0.86, lift_off=True),
     "linear-lift-off": dict(model="elastic-linear", lift_off=True),
     "seed-lines-ramp": dict(model="elastic-nonlinear", yield_fraction=0.86, k_L=1.0e6, k_UL=0.8e6),
@@ -53,8 +53,7 @@ def curved(kind):
 
 def zero_crossing_path():
     """Turning points inside the band, across every knot and through x = 0 into tension."""
-    return piecewise_linear([0.0, -0.11, -0.05, -0.13, 0.015, -0.07, -0.035, -0.1, 0.01, -0.06],
-                            fs=20.0, rate=0.01)
+    return piecewise_linear([0.0, -0.11, -0.05, -0.13, 0.015, -0.07, -0.035, -0.1, 0.01, -0.06], fs=20.0, rate=0.01)
 
 
 @pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
@@ -79,16 +78,26 @@ def test_rejections_and_repeated_iterations_keep_the_curved_history(kind, compil
     spring, mbs, x, F, count = run.spring, run.mbs, run.x, run.F, run.count
     assert count["repeats"] > 20 and count["rejections"] > 5
     assert np.any(x > 0)
-    F_core = law.simulate(x)   # the law on the accepted step-end deflections
+    F_core = law.simulate(x)  # the law on the accepted step-end deflections
     assert np.max(np.abs(F - F_core)) <= 1e-9 * np.max(np.abs(F_core))
     np.testing.assert_allclose(spring.state(mbs), law_state_after(law, x), rtol=1e-9, atol=1e-12)
 
 
 def test_curved_parameter_file_runs_through_exleaf_simulate_on_both_engines(tmp_path):
     params = tmp_path / "curved.json"
-    params.write_text(json.dumps({"model": "elastic-nonlinear", "k": 2.6e6, "yield_fraction": 0.86,
-                                  "envelope": ENVELOPE, "transition": "exponential",
-                                  "transition_length": 0.003, "lift_off": True}))
+    params.write_text(
+        json.dumps(
+            {
+                "model": "elastic-nonlinear",
+                "k": 2.6e6,
+                "yield_fraction": 0.86,
+                "envelope": ENVELOPE,
+                "transition": "exponential",
+                "transition_length": 0.003,
+                "lift_off": True,
+            }
+        )
+    )
     sig = zero_crossing_path()
     record = tmp_path / "input.csv"
     pd.DataFrame({"time": sig.time, "displacement": sig.displacement}).to_csv(record, index=False)
@@ -98,7 +107,7 @@ def test_curved_parameter_file_runs_through_exleaf_simulate_on_both_engines(tmp_
         assert main(["simulate", str(params), str(record), "-o", str(out), "--engine", engine]) == 0
         forces[engine] = pd.read_csv(out)["force_predicted"].to_numpy()
     F_ref = EPLS(replace(curved("exponential"), lift_off=True)).simulate(sig.displacement)
-    np.testing.assert_allclose(forces["core"], F_ref, rtol=1e-9, atol=1e-6)   # CSV precision
+    np.testing.assert_allclose(forces["core"], F_ref, rtol=1e-9, atol=1e-6)  # CSV precision
     assert np.max(np.abs(forces["exudyn"] - forces["core"])) <= 1e-9 * np.max(np.abs(forces["core"]))
     # and at another layout the curves' forces scale by Eq. 3.8
     out = tmp_path / "moved.csv"
@@ -109,6 +118,7 @@ def test_curved_parameter_file_runs_through_exleaf_simulate_on_both_engines(tmp_
 
 
 # -- every builder that takes a parameter file takes curves ----------------------------------
+
 
 def curved_params_file(folder, base_file, stiffening=0.35, **extra):
     """A curved copy of a shipped parameter file: envelopes through the same deflection range
@@ -127,18 +137,24 @@ def curved_params_file(folder, base_file, stiffening=0.35, **extra):
 
 
 def test_spring_only_stage_takes_a_curved_parameter_file(tmp_path):
-    params = load_params(curved_params_file(tmp_path, data_dir() / "params/multileaf_epls.json",
-                                            transition="exponential", transition_length=0.004))
+    params = load_params(curved_params_file(tmp_path, data_dir() / "params/multileaf_epls.json", transition="exponential", transition_length=0.004))
     df = load_record("multileaf_normal_signal1")
     lay = layouts.load_layouts()["normal"]
     out = {}
     for engine in ("core", "exudyn"):
-        spec = {"stage": "spring-only", "options": {"engine": engine, "solver": "static"}, "spring": "multileaf",
-                "signal": "signal1", "layout": {"name": "normal", "a": lay.a, "b": lay.b}, "hangers": None,
-                "model": {"name": params.model, "kind": "physics"}, "parameters": {}, "factors": {},
-                "trace_points": 0,
-                "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")},
-                           "params": params.to_dict()}}
+        spec = {
+            "stage": "spring-only",
+            "options": {"engine": engine, "solver": "static"},
+            "spring": "multileaf",
+            "signal": "signal1",
+            "layout": {"name": "normal", "a": lay.a, "b": lay.b},
+            "hangers": None,
+            "model": {"name": params.model, "kind": "physics"},
+            "parameters": {},
+            "factors": {},
+            "trace_points": 0,
+            "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")}, "params": params.to_dict()},
+        }
         out[engine] = spring_only.stage(spec)["metrics"]
     assert np.isfinite(out["core"]["nrmse"]) and out["core"]["nrmse"] > 0
     assert out["exudyn"]["nrmse"] == pytest.approx(out["core"]["nrmse"], rel=1e-9)
@@ -158,7 +174,7 @@ def test_suspension_and_vehicle_builders_take_a_curved_parameter_file(tmp_path):
     for kind in ("epls", "epls_variable"):
         law = sdesc.connector_law(spec.spring, kind)
         F = law.simulate(x, t)
-        for compiled in ((False, True) if kind == "epls" else (False,)):
+        for compiled in (False, True) if kind == "epls" else (False,):
             df, _ = exs.simulate_suspension(spec, law, t, x, compiled=compiled)
             assert np.max(np.abs(df.seat_force - F)) <= 1e-8 * np.ptp(F), (kind, compiled)
     # the vehicle: both springs curved, static equilibrium by the lever rule, compiled = Python

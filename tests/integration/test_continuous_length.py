@@ -7,12 +7,12 @@ import pytest
 from exleaf.cli import main
 from exleaf.descriptions.vehicle import load_vehicle, vehicle_laws
 from exleaf.experiments import layouts
+from exleaf.experiments.vehicle import roads
 from exleaf.exudyn.rig import simulate_record
 from exleaf.exudyn.vehicle import simulate_vehicle
-from exleaf.experiments.vehicle import roads
+from exleaf.geometry.layout_law import LayoutLaw
 from exleaf.io import read_record
 from exleaf.laws import make_law
-from exleaf.geometry.layout_law import LayoutLaw
 from exleaf.params import load_params
 from exleaf.paths import data_dir
 
@@ -46,14 +46,15 @@ def test_study_02_parameter_file_carries_its_law_and_hangers_to_another_layout(t
     path.write_text(result.texts[name])
     # the file holds the continuous-length law with the smallest worst NRMSE
     key = layouts.key(f"elastic-linear + {layouts.CONTINUOUS}", load_params(path).layout_law.kind)
-    worst = {k: max(v["nrmse"] for v in m.values()) for k, m in result.metrics["multileaf"].items()
-             if layouts.CONTINUOUS in k}
+    worst = {k: max(v["nrmse"] for v in m.values()) for k, m in result.metrics["multileaf"].items() if layouts.CONTINUOUS in k}
     assert worst[key] == min(worst.values())
     # at fixed length, the hanger contacts' spacing at the working deflection carries the law better
     # to the short layout than the pins' spacing at zero load
     m = result.metrics["multileaf"]
-    assert m[layouts.key(f"elastic-linear {layouts.WORKING}", "effective-length")]["min"]["nrmse"] < \
-        m[layouts.key("elastic-linear", "effective-length")]["min"]["nrmse"]
+    assert (
+        m[layouts.key(f"elastic-linear {layouts.WORKING}", "effective-length")]["min"]["nrmse"]
+        < m[layouts.key("elastic-linear", "effective-length")]["min"]["nrmse"]
+    )
     expected = result.curves[("multileaf", "min")]["predicted"][key]
     F = simulate_cli(tmp_path, path, data_dir() / "rig" / "multileaf_min_outer.csv", "--layout", "0.43,0.398")
     assert np.max(np.abs(F - expected)) <= 1e-9 * np.ptp(expected)
@@ -95,7 +96,7 @@ def test_compiled_continuous_spring_reports_the_laws_state_after_a_record():
     s = law.initial_state(x[0])
     for xi in x[1:]:
         _, s = law.force(xi, s)
-    assert s[2] != law.initial_state(x[0])[2]     # the record turned: a branch of its own
+    assert s[2] != law.initial_state(x[0])[2]  # the record turned: a branch of its own
     np.testing.assert_allclose(spring.state(mbs), s, rtol=1e-9, atol=1e-12)
 
 

@@ -12,21 +12,19 @@ pytestmark = pytest.mark.exudyn
 
 @pytest.fixture(scope="module")
 def small_run():
-    config = hanger.Config(springs=("multileaf",), models=("elastic-linear",),
-                           hanger_files=((0, "knife_normal"), (100, "arc_R100_normal")), allow_rig_run=False)
+    config = hanger.Config(
+        springs=("multileaf",), models=("elastic-linear",), hanger_files=((0, "knife_normal"), (100, "arc_R100_normal")), allow_rig_run=False
+    )
     return hanger.run(config)
 
 
 def test_hanger_stage_gives_the_study_metrics(small_run):
-    spec = {"spring": "multileaf", "model": {"name": "elastic-linear", "kind": "physics"},
-            "options": {"radius_mm": "100"}}
+    spec = {"spring": "multileaf", "model": {"name": "elastic-linear", "kind": "physics"}, "options": {"radius_mm": "100"}}
     out = hanger.stage(spec)
     study = small_run.metrics["multileaf"]
     for name in hanger.LENGTH_MODELS:
-        assert out["metrics"][f"nrmse_{name}"] == pytest.approx(study[f"elastic-linear/{name}"]["R=100"]["nrmse"],
-                                                                rel=1e-9)
-    assert out["metrics"]["error_reduction"] == pytest.approx(
-        study["elastic-linear/continuous"]["R=100"]["error_reduction"], rel=1e-9)
+        assert out["metrics"][f"nrmse_{name}"] == pytest.approx(study[f"elastic-linear/{name}"]["R=100"]["nrmse"], rel=1e-9)
+    assert out["metrics"]["error_reduction"] == pytest.approx(study["elastic-linear/continuous"]["R=100"]["error_reduction"], rel=1e-9)
     assert out["row"]["radius_mm"] == 100
 
 
@@ -41,7 +39,7 @@ def test_hanger_run_continuous_length_beats_the_fixed_one_where_the_length_chang
     # the rig's loaded length falls as the spring flattens on curved hangers
     x, L = table["displacement"], table["loaded_length_rig"]
     assert L[np.argmin(x)] < L[np.argmax(x)]
-    assert not any(k.startswith("rig_") for k in small_run.tables)   # nothing was run now
+    assert not any(k.startswith("rig_") for k in small_run.tables)  # nothing was run now
 
 
 def test_hanger_stage_needs_an_epls_model():

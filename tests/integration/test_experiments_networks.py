@@ -23,8 +23,7 @@ def test_stage_is_the_study_run_of_its_small_case(staged):
     result = run(dataclasses.replace(STAGE_CONFIG, spring="multileaf_normal"))
     oa = result.metrics["outer_vs_all"]
     assert staged["metrics"]["nrmse_all_loops_signal1"] == pytest.approx(oa["2-15-1 all loops"]["signal1"], rel=1e-6)
-    assert staged["metrics"]["nrmse_outer_only_signal1"] == pytest.approx(oa["2-15-1 outer loop only"]["signal1"],
-                                                                         rel=1e-6)
+    assert staged["metrics"]["nrmse_outer_only_signal1"] == pytest.approx(oa["2-15-1 outer loop only"]["signal1"], rel=1e-6)
     assert set(result.tables["nrmse"]["experiment"]) == {"outer_vs_all"}
 
 

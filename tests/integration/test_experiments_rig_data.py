@@ -4,17 +4,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from exleaf.analysis.signals import outer_loop
 from exleaf.experiments import rig_data
+from exleaf.geometry.stack import load_spring
 from exleaf.laws import EPLS
 from exleaf.params import TABLE_3_4
-from exleaf.analysis.signals import outer_loop
-from exleaf.geometry.stack import load_spring
 
 
 def epls_record(params, period=10.0):
     sig = outer_loop(-0.08, -0.01, period=period, cycles=2, fs=20 / period * 10)
-    return pd.DataFrame({"time": sig.time, "displacement": sig.displacement,
-                         "force": EPLS(params).simulate(sig.displacement)})
+    return pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": EPLS(params).simulate(sig.displacement)})
 
 
 def test_loop_measures_of_an_epls_loop(multileaf_linear):
@@ -42,12 +41,12 @@ def test_clamped_stack_rows_only_for_full_contact_stacks():
 
 def test_layout_rows_eq_3_8_from_the_reference_layout(multileaf_linear):
     lay = {"normal": TABLE_3_4["normal"], "min": TABLE_3_4["min"]}
-    recs = {n: epls_record(multileaf_linear.with_layout(layout)).assign(front_contact_x=layout.a,
-                                                                          rear_contact_x=-layout.b)
-            for n, layout in lay.items()}
+    recs = {
+        n: epls_record(multileaf_linear.with_layout(layout)).assign(front_contact_x=layout.a, rear_contact_x=-layout.b) for n, layout in lay.items()
+    }
     rows = rig_data.layout_rows(load_spring("parabolic"), lay, recs, recs)
     assert rows["normal"]["error_knife_edge"] == pytest.approx(0.0, abs=1e-12)
-    assert rows["min"]["error_knife_edge"] == pytest.approx(0.0, abs=0.02)   # records follow Eq. 3.8
+    assert rows["min"]["error_knife_edge"] == pytest.approx(0.0, abs=0.02)  # records follow Eq. 3.8
     assert rows["min"]["front_contact_x_range_m"] == [TABLE_3_4["min"].a, TABLE_3_4["min"].a]
 
 

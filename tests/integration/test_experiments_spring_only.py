@@ -7,10 +7,10 @@ import pytest
 from exleaf.errors import ExleafError
 from exleaf.experiments import layouts, load_record, spring_only
 from exleaf.fit.identify import identify
-from exleaf.laws import EPLS
 from exleaf.geometry.layout_law import LayoutLaw
-from exleaf.params import TABLE_3_4, Layout
 from exleaf.geometry.stack import load_spring
+from exleaf.laws import EPLS
+from exleaf.params import TABLE_3_4, Layout
 
 pytestmark = pytest.mark.exudyn
 
@@ -19,12 +19,22 @@ def stage_spec(stage, options, spring, layout, signal, params, **extra):
     """A campaign run spec as the runner hands it to a stage (inputs filled in)."""
     df = load_record(f"{spring}_{layout}_{signal}")
     lay = layouts.load_layouts()[layout]
-    return dict({"stage": stage, "options": options, "spring": spring, "signal": signal,
-                 "layout": {"name": layout, "a": lay.a, "b": lay.b}, "hangers": None,
-                 "model": {"name": params.model, "kind": "physics"}, "parameters": {}, "factors": {},
-                 "trace_points": 0,
-                 "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")},
-                            "params": params.to_dict()}}, **extra)
+    return dict(
+        {
+            "stage": stage,
+            "options": options,
+            "spring": spring,
+            "signal": signal,
+            "layout": {"name": layout, "a": lay.a, "b": lay.b},
+            "hangers": None,
+            "model": {"name": params.model, "kind": "physics"},
+            "parameters": {},
+            "factors": {},
+            "trace_points": 0,
+            "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")}, "params": params.to_dict()},
+        },
+        **extra,
+    )
 
 
 def identified(spring, model, layout="normal"):
@@ -41,8 +51,7 @@ def small_run():
 def test_spring_only_stage_gives_the_study_metrics(small_run):
     params = identified("multileaf", "elastic-nonlinear")
     for engine in ("exudyn", "core"):
-        out = spring_only.stage(stage_spec("spring-only", {"engine": engine, "solver": "static"}, "multileaf",
-                                           "normal", "signal1", params))
+        out = spring_only.stage(stage_spec("spring-only", {"engine": engine, "solver": "static"}, "multileaf", "normal", "signal1", params))
         study = small_run.metrics["multileaf"]["elastic-nonlinear"]["signal1"]
         assert out["metrics"]["nrmse"] == pytest.approx(study["nrmse"], rel=1e-9, abs=1e-12)
         assert out["metrics"]["energy_error"] == pytest.approx(study["energy_error"], rel=1e-9, abs=1e-12)
@@ -53,7 +62,7 @@ def test_spring_only_run_connector_agrees_with_core_law_and_fits_the_outer_loop(
     m = small_run.metrics["multileaf"]["elastic-nonlinear"]
     assert set(m) == {"outer", "signal1"}
     assert all(v["exudyn_vs_core_max_diff"] < 1e-8 for v in m.values())
-    assert 0 < m["outer"]["nrmse"] < 0.05          # the record it was identified from
+    assert 0 < m["outer"]["nrmse"] < 0.05  # the record it was identified from
     assert "params_multileaf_elastic-nonlinear.json" in small_run.texts
     curves = small_run.tables["curves"]
     assert set(curves["signal"]) == {"outer", "signal1"} and np.isfinite(curves["force_pred"]).all()
@@ -79,7 +88,8 @@ def test_spring_only_run_exponential_transition_beats_the_lines_in_the_transitio
     e = fits.loc["elastic-nonlinear-exp"]
     assert e["energy_record"] > 0
     assert (e["energy_predicted"] - e["energy_record"]) / e["energy_record"] == pytest.approx(
-        m["elastic-nonlinear-exp"]["outer"]["energy_error"], rel=1e-9)
+        m["elastic-nonlinear-exp"]["outer"]["energy_error"], rel=1e-9
+    )
 
 
 def test_simulate_refuses_an_unknown_engine():
@@ -90,8 +100,7 @@ def test_simulate_refuses_an_unknown_engine():
 
 @pytest.fixture(scope="module")
 def layouts_run():
-    return layouts.run(layouts.Config(cases=(("multileaf", ("elastic-linear",)),), layouts=("min", "normal", "pos5"),
-                                      hanger_radius=None))
+    return layouts.run(layouts.Config(cases=(("multileaf", ("elastic-linear",)),), layouts=("min", "normal", "pos5"), hanger_radius=None))
 
 
 @pytest.mark.parametrize("law", ["eq3.8", "effective-length", "clamped-stack"])
@@ -117,8 +126,7 @@ def test_layouts_run_eq_3_8_is_exact_at_the_reference_and_misses_at_the_short_la
     assert m["elastic-linear, calibrated"]["pos5"]["nrmse"] < eq38["pos5"]["nrmse"]
     # more leaves reach the hangers at min: the graduated law is stiffer there than the clamp alone
     assert st.loc["min", "k_L_effective-length"] > st.loc["min", f"k_L_effective-length {layouts.CLAMP_ONLY}"]
-    assert m["elastic-linear, effective-length"]["min"]["nrmse"] < \
-        m[f"elastic-linear {layouts.CLAMP_ONLY}, effective-length"]["min"]["nrmse"]
+    assert m["elastic-linear, effective-length"]["min"]["nrmse"] < m[f"elastic-linear {layouts.CLAMP_ONLY}, effective-length"]["min"]["nrmse"]
 
 
 def test_layouts_stage_laws_need_the_springs_description():
@@ -127,8 +135,7 @@ def test_layouts_stage_laws_need_the_springs_description():
     assert layouts.spring_law("effective-length", "multileaf").clamp_length == pytest.approx(0.1)
     # a graduated stack brings its leaf lengths; the tapered, tip-contact parabolic spring its
     # leaves' drawing with them
-    assert layouts.spring_law("effective-length", "multileaf").leaf_half_lengths == tuple(
-        lf.half_length for lf in load_spring("multileaf").leaves)
+    assert layouts.spring_law("effective-length", "multileaf").leaf_half_lengths == tuple(lf.half_length for lf in load_spring("multileaf").leaves)
     assert layouts.spring_law("effective-length", "multileaf").taper is None
     tapered = layouts.spring_law("effective-length", "parabolic")
     assert tapered.leaf_half_lengths == (0.6, 0.55, 0.5, 0.45) and tapered.taper.centre_thickness == 0.0125

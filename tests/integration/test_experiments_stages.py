@@ -1,13 +1,13 @@
 """Every rung a campaign stage: the list, the ladder campaign, locally and on a Dask cluster."""
 
 import importlib.util
-import tomllib
 from pathlib import Path
 
 import pandas as pd
 import pytest
+import tomllib
 
-from exleaf.campaign import ResultStore, VOLATILE_COLUMNS, expand, load_campaign, run_campaign
+from exleaf.campaign import VOLATILE_COLUMNS, ResultStore, expand, load_campaign, run_campaign
 from exleaf.campaign.stages import STAGES, ImportedStage
 from exleaf.cli import main
 from exleaf.errors import ExleafError
@@ -45,12 +45,10 @@ def available_ladder(folder: Path) -> Path:
     """campaigns/ladder.toml without the rungs whose experiment module is not there (yet)."""
     text = (repo_root() / "campaigns" / "ladder.toml").read_text()
     head, *groups = text.split("[[runs]]")
-    keep = [g for g in groups
-            if importlib.util.find_spec(STAGES[tomllib.loads(g)["stage"]].run.path.partition(":")[0])]
+    keep = [g for g in groups if importlib.util.find_spec(STAGES[tomllib.loads(g)["stage"]].run.path.partition(":")[0])]
     assert len(keep) >= 3
     path = folder / "ladder.toml"
-    path.write_text(head.replace('records = "../data/rig"', f'records = "{data_dir() / "rig"}"')
-                    + "".join("[[runs]]" + g for g in keep))
+    path.write_text(head.replace('records = "../data/rig"', f'records = "{data_dir() / "rig"}"') + "".join("[[runs]]" + g for g in keep))
     return path
 
 
@@ -67,16 +65,32 @@ def test_the_ladder_runs_locally_and_on_a_dask_cluster_with_one_table(tmp_path):
     pd.testing.assert_frame_equal(a, b)
     runs = a[a["task"] == "evaluate"]
     assert set(runs["stage"]) == set(LADDER)
-    assert (runs[runs["stage"] != "vehicle"]["nrmse"] > 0).all()   # the vehicle rung has no reference force
+    assert (runs[runs["stage"] != "vehicle"]["nrmse"] > 0).all()  # the vehicle rung has no reference force
 
 
 def test_report_best_model_skips_a_stage_without_nrmse():
     from exleaf.campaign.report import _best
 
-    ev = pd.DataFrame({"stage": ["spring-only", "spring-only", "vehicle"], "spring": ["multileaf"] * 3,
-                       "layout": ["normal"] * 3, "signal": ["outer"] * 3, "model": ["linear", "elastic-linear", "x"],
-                       "nrmse": [0.05, 0.03, float("nan")], "peak_error": [0.1, 0.2, float("nan")]})
+    ev = pd.DataFrame(
+        {
+            "stage": ["spring-only", "spring-only", "vehicle"],
+            "spring": ["multileaf"] * 3,
+            "layout": ["normal"] * 3,
+            "signal": ["outer"] * 3,
+            "model": ["linear", "elastic-linear", "x"],
+            "nrmse": [0.05, 0.03, float("nan")],
+            "peak_error": [0.1, 0.2, float("nan")],
+        }
+    )
     best = _best(ev)
-    assert best.to_dict("records") == [{"stage": "spring-only", "spring": "multileaf", "layout": "normal",
-                                         "signal": "outer", "model": "elastic-linear", "nrmse": 0.03,
-                                         "peak_error": 0.2}]
+    assert best.to_dict("records") == [
+        {
+            "stage": "spring-only",
+            "spring": "multileaf",
+            "layout": "normal",
+            "signal": "outer",
+            "model": "elastic-linear",
+            "nrmse": 0.03,
+            "peak_error": 0.2,
+        }
+    ]

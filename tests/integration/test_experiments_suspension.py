@@ -9,7 +9,6 @@ from exleaf.errors import ExleafError
 from exleaf.experiments.suspension import STAGE_CONFIG, Config, run, stage
 from exleaf.paths import results_dir
 
-
 CACHE = results_dir() / "simplified_suspension"
 
 
@@ -27,8 +26,7 @@ def test_stage_with_a_fresh_leaf_stack_agrees_with_the_study_path(study_path):
         for signal in ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal"):
             # the fresh and the cached leaf stack agree within 1e-5 of the force range, so an
             # NRMSE (a fraction of that range) can move by that much, however small it is
-            assert staged["metrics"][f"{kind}_{signal}_nrmse"] == pytest.approx(outer[kind][signal]["nrmse"],
-                                                                                rel=1e-5, abs=1e-5)
+            assert staged["metrics"][f"{kind}_{signal}_nrmse"] == pytest.approx(outer[kind][signal]["nrmse"], rel=1e-5, abs=1e-5)
     # EPLS is the better connector on the loop it was fitted to
     assert staged["metrics"]["nrmse"] < staged["metrics"]["linear_seat_force_nrmse"] < 0.1
     assert len(staged["trace"]["time"]) == 30
@@ -38,8 +36,9 @@ def test_hanger_vertical_forces_carry_the_seat_force(study_path):
     frames = study_path.curves["frames"]["outer"]
     for kind in ("epls", "linear"):
         df = frames[kind]
-        np.testing.assert_allclose(df["front_vertical"] + df["rear_vertical"], -df["seat_force"],
-                                   rtol=1e-6, atol=1e-6 * np.ptp(df["seat_force"]), err_msg=kind)
+        np.testing.assert_allclose(
+            df["front_vertical"] + df["rear_vertical"], -df["seat_force"], rtol=1e-6, atol=1e-6 * np.ptp(df["seat_force"]), err_msg=kind
+        )
     assert set(study_path.texts) == {"params_epls.json", "params_linear.json"}
     # a reference run afresh comes back as a table for the caller to cache; a cached one does not
     assert ("reference_outer" in study_path.tables) != (CACHE / "reference_outer.csv").is_file()
@@ -57,12 +56,17 @@ def test_the_masing_connector_closes_the_chassis_free_gap():
     """Chassis free on its own mass, random record: the Masing connector's seat force is within
     4 % NRMSE of the leaf stack (measured 3.70 %) where EPLS is not (7.32 %), and it keeps the
     fixed-chassis records (random: 0.49 %).  The leaf-stack references from the study's cache."""
-    m = run(Config(evaluated=("outer", "random"), connectors=("epls", "epls_variable", "masing", "linear"),
-                   network_seeds=(), reference_cache=str(CACHE))).metrics
+    m = run(
+        Config(evaluated=("outer", "random"), connectors=("epls", "epls_variable", "masing", "linear"), network_seeds=(), reference_cache=str(CACHE))
+    ).metrics
     free = m["chassis_free"]
     assert free["masing"]["seat_force"]["nrmse"] <= 0.04 < free["epls"]["seat_force"]["nrmse"]
     assert m["targets"]["chassis_free_seat_within_4pct"] == {
-        "epls": False, "epls_variable": False, "masing": True, "linear": False, "epls_variable+friction": False}
+        "epls": False,
+        "epls_variable": False,
+        "masing": True,
+        "linear": False,
+        "epls_variable+friction": False,
+    }
     assert m["records"]["random"]["masing"]["seat_force"]["nrmse"] < 0.01
     assert abs(free["masing"]["static_seat_deflection_mm"] - free["reference"]["static_seat_deflection_mm"]) < 0.05
-

@@ -5,19 +5,17 @@ from dataclasses import replace
 
 import pytest
 
+from exleaf.analysis.metrics import nrmse
 from exleaf.descriptions.vehicle import load_vehicle, static_ride, vehicle_laws
 from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
-from exleaf.experiments.vehicle import (STAGE_CONFIG, VEHICLE_SPRINGS, Config, identify_vehicle_springs, run, stage,
-                                       vehicle_data_file)
+from exleaf.experiments.vehicle import STAGE_CONFIG, VEHICLE_SPRINGS, Config, identify_vehicle_springs, run, stage, vehicle_data_file
 from exleaf.experiments.vehicle_springs import SAME_FIT, identification_mismatches
-from exleaf.analysis.metrics import nrmse
 from exleaf.paths import data_dir
 
 
 def test_a_parameter_file_matches_its_identification_within_the_fit_tolerances():
-    fresh = {"k": 1.0e6, "source": "rig", "fit": {"parameters": {"k": {"value": 1.0e6, "std_error": 5.0e3}},
-                                                   "at_bound": [], "refined": True}}
+    fresh = {"k": 1.0e6, "source": "rig", "fit": {"parameters": {"k": {"value": 1.0e6, "std_error": 5.0e3}}, "at_bound": [], "refined": True}}
     near = json.loads(json.dumps(fresh))
     near["k"] *= 1 + 0.1 * SAME_FIT
     near["fit"]["parameters"]["k"]["std_error"] *= 1 + 100 * SAME_FIT
@@ -31,8 +29,7 @@ def test_a_parameter_file_matches_its_identification_within_the_fit_tolerances()
 
 def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_records():
     texts = identify_vehicle_springs()
-    assert set(texts) == {f"{s}_{k}" for s in VEHICLE_SPRINGS
-                          for k in ("epls", "epls_variable", "masing", "hanger_split")}
+    assert set(texts) == {f"{s}_{k}" for s in VEHICLE_SPRINGS for k in ("epls", "epls_variable", "masing", "hanger_split")}
     for stem, text in texts.items():
         shipped = json.loads(vehicle_data_file(stem).read_text())
         assert identification_mismatches(shipped, json.loads(text)) == [], stem
@@ -42,8 +39,7 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
     for axle, spring in (("rear", "multileaf"), ("front", "parabolic")):
         mount = spec.axles[axle].spring
         assert mount.stack.name == spring and spring in mount.params.source
-        assert mount.geometry.front_share == pytest.approx(json.loads(texts[f"{spring}_hanger_split"])["vertical_share"],
-                                                           rel=SAME_FIT)
+        assert mount.geometry.front_share == pytest.approx(json.loads(texts[f"{spring}_hanger_split"])["vertical_share"], rel=SAME_FIT)
         assert "continuous loaded length" in mount.params_variable.source
         # the Masing law: the fixed-length EPLS band, its reversal curve fitted to the outer loop and signal 1
         masing = json.loads(texts[f"{spring}_masing"])
@@ -68,8 +64,7 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
 
 def test_stage_agrees_with_the_study_path_and_compiled_epls_with_python_epls():
     staged = stage({"spring": "multileaf", "layout": {"name": "normal"}, "trace_points": 25})
-    runs = run(Config(connectors=("epls/compiled", "epls/python"), roads=STAGE_CONFIG.roads,
-                      step_check=False)).metrics["runs"]["bump 10 m/s"]
+    runs = run(Config(connectors=("epls/compiled", "epls/python"), roads=STAGE_CONFIG.roads, step_check=False)).metrics["runs"]["bump 10 m/s"]
     compiled, python = runs["epls/compiled"], runs["epls/python"]
     assert staged["metrics"]["epls_compiled_a_w"] == pytest.approx(compiled["a_w"], rel=1e-9)
     for key in ("a_w", "a_rms", "del_rear_axle_vertical_max", "hanger_vertical_range_max"):
@@ -79,15 +74,16 @@ def test_stage_agrees_with_the_study_path_and_compiled_epls_with_python_epls():
 
 
 def test_masing_connectors_run_in_the_vehicle_compiled_as_in_python():
-    result = run(Config(connectors=("epls/compiled", "masing/compiled", "masing/python"), roads=("ISO-B 10 m/s",),
-                        step_check=False, band_check=False))
+    result = run(
+        Config(connectors=("epls/compiled", "masing/compiled", "masing/python"), roads=("ISO-B 10 m/s",), step_check=False, band_check=False)
+    )
     runs = result.metrics["runs"]["ISO-B 10 m/s"]
     compiled, python, epls = runs["masing/compiled"], runs["masing/python"], runs["epls/compiled"]
     # the two take different Newton iterates (the compiled one renews the Jacobian at its events) within
     # the vehicle's relative tolerance of 1e-6: a few 1e-6 apart here, 2e-9 with a tolerance of 1e-9
     for key in ("a_w", "a_rms", "del_rear_axle_vertical_max", "del_front_axle_vertical_max"):
         assert compiled[key] == pytest.approx(python[key], rel=2e-5), key
-        assert abs(python[key] / epls[key] - 1) > 1e-3, key     # the small-cycle shape shows in the ride
+        assert abs(python[key] / epls[key] - 1) > 1e-3, key  # the small-cycle shape shows in the ride
     comparison = result.metrics["masing_vs_epls"]["ISO-B 10 m/s"]
     assert comparison["a_w"] == [epls["a_w"], python["a_w"]] and comparison["compiled_vs_python_max_rel"] < 2e-5
     assert list(result.tables["masing_vs_epls"]["road"]) == ["ISO-B 10 m/s"]
@@ -109,9 +105,9 @@ def test_masing_connectors_run_in_the_vehicle_compiled_as_in_python():
 
 
 def test_a_masing_connector_needs_its_parameter_file(tmp_path):
-    from exleaf.descriptions.suspension import connector_law
-
     from portable import absolute_spring_paths
+
+    from exleaf.descriptions.suspension import connector_law
 
     d = json.loads((data_dir() / "vehicle" / "truck_4x2.json").read_text())
     for axle in d["axles"].values():

@@ -5,10 +5,10 @@ import pytest
 
 from exleaf.descriptions.suspension import static_deflection
 from exleaf.descriptions.vehicle import load_vehicle
+from exleaf.descriptions.windup import HalfSpringWindup
 from exleaf.experiments.windup import Config, hanger_friction, lifted_hangers, run, stack_check
 from exleaf.laws import EPLS
 from exleaf.paths import data_dir
-from exleaf.descriptions.windup import HalfSpringWindup
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def test_brake_windup_sits_in_the_loop_and_springs_back(result):
         # the relieved front half between its solid and unloading rates, the rear one loading
         # (the mean of the swing the ramp leaves: inside the loop the spring is the undamped solid beam)
         assert 0.98 * T / (0.5 * (p["k"] + p["k_L"])) <= theta <= 1.02 * T / (0.5 * (p["k_L"] + p["k_UL"]))
-        assert 0 < df["angle"].iloc[-1] < 0.2 * theta                 # released: a small residual turn
+        assert 0 < df["angle"].iloc[-1] < 0.2 * theta  # released: a small residual turn
         # the hangers carry the static load and the couple: braking relieves the front one
         np.testing.assert_allclose(df["front_vertical"] + df["rear_vertical"], -p["static_force"], rtol=1e-9)
         L = spec.axles[axle].spring.geometry.loaded_length(p["static_deflection"])
@@ -53,10 +53,10 @@ def test_simplified_model_follows_the_leaf_stack_under_seat_torque():
     for hanger in ("front", "rear"):
         assert m[f"{hanger}_longitudinal_nrmse"] < 0.10 < m[f"{hanger}_longitudinal_nrmse_frictionless"]
         assert m[f"{hanger}_vertical_nrmse"] < 0.05
-    assert 0.6 < m["energy_ratio"] < 1.4                        # the halves' loop dissipates about the stack's energy
-    assert abs(m["max_torque"] - 7000.0) < 0.15 * 7000.0      # the stack carried about the torque asked for
+    assert 0.6 < m["energy_ratio"] < 1.4  # the halves' loop dissipates about the stack's energy
+    assert abs(m["max_torque"] - 7000.0) < 0.15 * 7000.0  # the stack carried about the torque asked for
     assert abs(frame["stack_angle"].iloc[0]) < 1e-12 and frame["torque"].iloc[0] == 0.0
-    assert m["rig_sub_steps"] == 0                              # every sample solved as it is, none interpolated
+    assert m["rig_sub_steps"] == 0  # every sample solved as it is, none interpolated
 
 
 def test_hanger_friction_of_a_mount_without_one_is_fitted_on_its_rig_record():
@@ -74,6 +74,6 @@ def test_minimum_hanger_forces_and_lift_off_are_reported(result):
             if isinstance(v, dict):
                 df = result.curves[case][axle]
                 assert v["min_front_vertical"] == pytest.approx(df["front_vertical"].min())
-    assert lifted_hangers(cases) == []                               # the shipped cases keep contact
+    assert lifted_hangers(cases) == []  # the shipped cases keep contact
     harder = {"brake": {"front": {**cases["brake"]["front"], "min_front_vertical": -5.0}}}
     assert lifted_hangers(harder) == ["brake, front front"]

@@ -4,19 +4,19 @@ bad use (issue 3, must-show items 2-4)."""
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import random_signal, signal1
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS, LinearSpring
 from exleaf.params import EPLSParams, LinearParams
-from exleaf.analysis.signals import random_signal, signal1
 
 exu = pytest.importorskip("exudyn")
 from exudyn import itemInterface as ii  # noqa: E402
 from exudyn.rigidBodyUtilities import InertiaCuboid  # noqa: E402
+from rejection import law_state_after, settings, solve_disturbed
 
 from exleaf.exudyn import connector  # noqa: E402
 from exleaf.exudyn.connector import add_leaf_spring  # noqa: E402
 from exleaf.exudyn.rig import build_rig  # noqa: E402
-from rejection import law_state_after, settings, solve_disturbed
 
 pytestmark = pytest.mark.exudyn
 
@@ -34,12 +34,15 @@ def fresh_system():
 
 # -- several springs in one system -------------------------------------------------------------
 
+
 def test_several_springs_in_one_system_each_equal_core():
     sig = signal1([-0.06, -0.03], [0.004, 0.01], period=8.0, cycles=1, fs=10.0)
-    laws = [(EPLS(heavy_spring("elastic-nonlinear")), False),
-            (EPLS(heavy_spring("elastic-linear")), True),
-            (EPLS(heavy_spring("elastic-nonlinear")), True),
-            (LinearSpring(LinearParams(k=5e5, c=3e3)), False)]
+    laws = [
+        (EPLS(heavy_spring("elastic-nonlinear")), False),
+        (EPLS(heavy_spring("elastic-linear")), True),
+        (EPLS(heavy_spring("elastic-nonlinear")), True),
+        (LinearSpring(LinearParams(k=5e5, c=3e3)), False),
+    ]
     records = [sig.displacement * s for s in (1.0, 0.7, 1.2, 0.5)]
     SC, mbs = fresh_system()
     sensors = []
@@ -57,6 +60,7 @@ def test_several_springs_in_one_system_each_equal_core():
 
 # -- forced step rejections and extra discontinuous iterations ---------------------------------
 
+
 @pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
 @pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
 def test_rejections_and_repeated_iterations_do_not_change_history(model, compiled):
@@ -65,12 +69,11 @@ def test_rejections_and_repeated_iterations_do_not_change_history(model, compile
     run = solve_disturbed(law, sig, compiled)
     spring, mbs, x, F, count = run.spring, run.mbs, run.x, run.F, run.count
     assert count["repeats"] > 20 and count["rejections"] > 5
-    F_core = law.simulate(x)   # the law on the accepted step-end deflections
+    F_core = law.simulate(x)  # the law on the accepted step-end deflections
     assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
     # the committed state (data node, or what a compiled spring published) is the law's state on
     # the accepted deflections
     np.testing.assert_allclose(spring.state(mbs), law_state_after(law, x), rtol=1e-9, atol=1e-12)
-
 
 
 # -- two rigid bodies ---------------------------------------------------------------------------
@@ -81,18 +84,15 @@ L0 = 0.4  # chassis point above the axle point in the free spring [m]
 def two_body_model(mbs, law, connection, compiled, chassis_mass=2500.0, fix_axle=True):
     """Axle (fixed) and chassis (vertical motion only) as 3-D rigid bodies; the leaf between."""
     side = 0.3
-    inertia = InertiaCuboid(density=chassis_mass / side ** 3, sideLengths=[side] * 3)
-    axle = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=inertia,
-                               nodeType=exu.NodeType.RotationRxyz)
-    chassis = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, L0], inertia=inertia,
-                                  gravity=[0.0, 0.0, -G], nodeType=exu.NodeType.RotationRxyz)
+    inertia = InertiaCuboid(density=chassis_mass / side**3, sideLengths=[side] * 3)
+    axle = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=inertia, nodeType=exu.NodeType.RotationRxyz)
+    chassis = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, L0], inertia=inertia, gravity=[0.0, 0.0, -G], nodeType=exu.NodeType.RotationRxyz)
     for c in range(6):
         mbs.CreateCoordinateConstraint(itemNumbers=[None, axle], coordinates=[None, c])
         if c != 2:
             mbs.CreateCoordinateConstraint(itemNumbers=[None, chassis], coordinates=[None, c])
     if connection == "relative-coordinate":
-        spring = add_leaf_spring(mbs, law, bodies=[axle, chassis], axis=[0.0, 0.0, 1.0],
-                                 free_length=L0, compiled=compiled)
+        spring = add_leaf_spring(mbs, law, bodies=[axle, chassis], axis=[0.0, 0.0, 1.0], free_length=L0, compiled=compiled)
     else:  # point to point
         spring = add_leaf_spring(mbs, law, bodies=[axle, chassis], free_length=L0, compiled=compiled)
     n_chassis = mbs.GetObject(chassis)["nodeNumber"]
@@ -119,7 +119,7 @@ def test_static_sag_under_gravity_is_on_loading_envelope(connection, compiled):
     expected = -m * G / params.k_L
     assert z == pytest.approx(expected, rel=1e-7)
     assert spring.deflection(mbs) == pytest.approx(expected, rel=1e-7)
-    assert spring.state(mbs)[1] == pytest.approx(-m * G, rel=1e-7)   # committed force
+    assert spring.state(mbs)[1] == pytest.approx(-m * G, rel=1e-7)  # committed force
     assert spring.force(mbs) == pytest.approx(-m * G, rel=1e-7)
 
 
@@ -132,27 +132,27 @@ def test_free_decay_loses_the_hysteresis_work(connection, compiled):
     OV = exu.OutputVariableType
     s_pos = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True, outputVariableType=OV.Displacement))
     s_vel = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True, outputVariableType=OV.Velocity))
-    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
-                                       outputVariableType=spring.force_output))
+    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=spring.force_output))
     mbs.Assemble()
     ss = settings(12000, 2.4)
-    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0   # no numerical damping
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0  # no numerical damping
     mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     z = mbs.GetSensorStoredData(s_pos)[:, 3]
     v = mbs.GetSensorStoredData(s_vel)[:, 3]
     F = mbs.GetSensorStoredData(s_F)[:, 1]
-    x = z                      # axle fixed: the deflection is the chassis displacement
-    energy = 0.5 * m * v ** 2 + m * G * z
-    work = np.sum(0.5 * (F[1:] + F[:-1]) * np.diff(x))   # ∫F dx along the path traversed
+    x = z  # axle fixed: the deflection is the chassis displacement
+    energy = 0.5 * m * v**2 + m * G * z
+    work = np.sum(0.5 * (F[1:] + F[:-1]) * np.diff(x))  # ∫F dx along the path traversed
     lost = energy[0] - energy[-1]
     reversals = np.sum(np.diff(np.sign(np.diff(x))) != 0)
-    assert reversals >= 4                            # it oscillated
-    assert abs(v[-1]) < 0.2 * np.max(np.abs(v))      # and decayed
-    assert lost > 0.1 * m * G * abs(np.min(z))       # a real loss, not rounding
+    assert reversals >= 4  # it oscillated
+    assert abs(v[-1]) < 0.2 * np.max(np.abs(v))  # and decayed
+    assert lost > 0.1 * m * G * abs(np.min(z))  # a real loss, not rounding
     assert lost == pytest.approx(work, rel=1e-6)
 
 
 # -- bad use --------------------------------------------------------------------------------------
+
 
 class NoState:
     def force(self, x, state, t=0.0):
@@ -190,13 +190,14 @@ def test_bad_use_gets_clear_errors():
         add_leaf_spring(mbs, law, bodies=[0, 0], axis=[0.0, 0.0, 0.0])
     with pytest.raises(ExleafError, match="finite"):
         add_leaf_spring(mbs, law, markers=[mc0, mc1], x0=float("nan"))
-    assert connector.leaf_springs(mbs) == []    # nothing half-built was registered
+    assert connector.leaf_springs(mbs) == []  # nothing half-built was registered
     spring = add_leaf_spring(mbs, law, markers=[mc0, mc1], x0=-0.01)
     assert spring.kind == "coordinate" and spring.compiled is False
     assert connector.leaf_springs(mbs) == [spring]
 
 
 # -- the compiled path is the same law -----------------------------------------------------------
+
 
 def bench_vehicle_run(law, compiled, steps=20000, solver=None):
     """The bench's quarter vehicle: chassis coordinate, leaf deflection and force, solver statistics."""
@@ -209,10 +210,11 @@ def bench_vehicle_run(law, compiled, steps=20000, solver=None):
 
     items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
     OV = exu.OutputVariableType
-    sensors = [mbs.AddSensor(ii.SensorNode(nodeNumber=items["nodes"][1], storeInternal=True,
-                                           outputVariableType=OV.Coordinates))]
-    sensors += [mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True,
-                                              outputVariableType=v)) for v in (OV.Displacement, OV.Force)]
+    sensors = [mbs.AddSensor(ii.SensorNode(nodeNumber=items["nodes"][1], storeInternal=True, outputVariableType=OV.Coordinates))]
+    sensors += [
+        mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True, outputVariableType=v))
+        for v in (OV.Displacement, OV.Force)
+    ]
     mbs.Assemble()
     if solver is None:
         solve_quarter_vehicle(mbs, steps, 1e-4)
@@ -230,9 +232,8 @@ def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model, solver):
     # Newton solver's last force evaluation is at the converged configuration)
     law = EPLS(heavy_spring(model))
     solver = getattr(exu.DynamicSolverType, solver)
-    (z0, _, F0, _), (z1, x1, F1, _) = (bench_vehicle_run(law, compiled, solver=solver)
-                                       for compiled in (False, True))
-    assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))             # the spring really cycled
+    (z0, _, F0, _), (z1, x1, F1, _) = (bench_vehicle_run(law, compiled, solver=solver) for compiled in (False, True))
+    assert np.ptp(F0) > 0.3 * np.max(np.abs(F0))  # the spring really cycled
     assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
     assert np.max(np.abs(F1 - law.simulate(x1))) <= 1e-6 * np.max(np.abs(F0))
@@ -253,6 +254,7 @@ def test_compiled_spring_keeps_modified_newton_at_one_iteration_per_step():
 
 # -- step-size recommendation ---------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
 def test_recommended_steps_land_on_turning_points_and_keep_history(compiled):
     from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle
@@ -261,21 +263,18 @@ def test_recommended_steps_land_on_turning_points_and_keep_history(compiled):
     SC, mbs = fresh_system()
 
     def leaf(mbs, m_axle, m_chassis, x0):
-        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled,
-                               recommend_step=True)
+        return add_leaf_spring(mbs, law, markers=[m_axle, m_chassis], x0=x0, compiled=compiled, recommend_step=True)
 
     items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), law.params.k_L)
     spring = items["spring"]
-    s_x = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
-                                        outputVariableType=exu.OutputVariableType.Displacement))
-    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
-                                        outputVariableType=spring.force_output))
+    s_x = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement))
+    s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=spring.force_output))
     mbs.Assemble()
     fixed_steps = 500
     mbs.SolveDynamic(settings(fixed_steps, 2.0, adaptive=True), solverType=exu.DynamicSolverType.GeneralizedAlpha)
     x = mbs.GetSensorStoredData(s_x)[:, 1]
     F = mbs.GetSensorStoredData(s_F)[:, 1]
-    assert len(x) - 1 > fixed_steps                  # the recommendations shortened steps
+    assert len(x) - 1 > fixed_steps  # the recommendations shortened steps
     dx = np.diff(x)
     reversal_steps = np.flatnonzero(np.sign(dx[1:]) != np.sign(dx[:-1]))
     assert reversal_steps.size >= 4

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS, LinearSpring
 from exleaf.params import EPLSParams, LinearParams, params_to_json
-from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
 rig = pytest.importorskip("exleaf.exudyn.rig")
 
@@ -67,8 +67,7 @@ def test_dynamic_loop_same_at_two_step_sizes(model, compiled):
     # 4000 samples a cycle (no Exudyn), so 0.3 % and 0.03 % leave margin and still catch a lost loop.
     dense = outer_loop(-0.09, -0.01, period=4.0, cycles=2, fs=1000.0)
     F_dense = EPLS(heavy_spring(model)).simulate(dense.displacement, dense.time)
-    area_coarse, area_fine, area_dense = (abs(np.trapezoid(F, s.displacement)) for F, s in
-                                          ((F_coarse, coarse), (F_fine, fine), (F_dense, dense)))
+    area_coarse, area_fine, area_dense = (abs(np.trapezoid(F, s.displacement)) for F, s in ((F_coarse, coarse), (F_fine, fine), (F_dense, dense)))
     assert area_coarse == pytest.approx(area_fine, rel=3e-3)
     assert area_fine == pytest.approx(area_dense, rel=3e-4)
     assert area_coarse < area_fine < area_dense
@@ -101,7 +100,6 @@ def test_cli_simulate_exudyn_engine_matches_core(tmp_path):
     for engine in ("core", "exudyn"):
         out[engine] = tmp_path / f"{engine}.csv"
         assert main(["simulate", str(model), str(rec), "-o", str(out[engine]), "--engine", engine]) == 0
-    F = {e: read_record(p, columns=("time", "displacement", "force_predicted"))["force_predicted"].to_numpy()
-         for e, p in out.items()}
+    F = {e: read_record(p, columns=("time", "displacement", "force_predicted"))["force_predicted"].to_numpy() for e, p in out.items()}
     assert np.max(np.abs(F["exudyn"] - F["core"])) <= 1e-6 * np.max(np.abs(F["core"]))
     json.loads(model.read_text())  # the model file stays as written

@@ -39,7 +39,7 @@ def reversal_bound(x, sticking_stiffness):
     dx = np.diff(x)
     reversals = np.flatnonzero(dx[1:] * dx[:-1] < 0.0) + 1
     steps = np.abs(np.concatenate([[0.0], dx, [0.0]]))
-    return sticking_stiffness * max(steps[i - 1:i + 3].max() for i in reversals)
+    return sticking_stiffness * max(steps[i - 1 : i + 3].max() for i in reversals)
 
 
 @pytest.mark.parametrize("seed, refine", [(3, 1), (4, 1), (3, 4)])
@@ -49,19 +49,18 @@ def test_native_connector_equals_the_core_law_within_one_step_of_sticking_spring
     F_core = law.simulate(x)
     F = simulate_record(law, t, x, solver="dynamic", compiled=True)
     err = np.abs(F - F_core)
-    bound = reversal_bound(x, P.sticking_stiffness) + 1e-6 * P.friction_force + \
-        friction_connector.STATIC_OFFSET * P.friction_force
-    assert bound < P.friction_force                  # tighter than the trivial 2·F_f
+    bound = reversal_bound(x, P.sticking_stiffness) + 1e-6 * P.friction_force + friction_connector.STATIC_OFFSET * P.friction_force
+    assert bound < P.friction_force  # tighter than the trivial 2·F_f
     assert err.max() <= bound
-    assert err.max() > 1.0                           # the native's lag is real (else the bound says nothing)
-    assert np.mean(err < 1e-6 * P.friction_force) > 0.6   # slipping and sticking alike elsewhere
+    assert err.max() > 1.0  # the native's lag is real (else the bound says nothing)
+    assert np.mean(err < 1e-6 * P.friction_force) > 0.6  # slipping and sticking alike elsewhere
 
 
 def test_native_connector_inside_the_sticking_range_equals_the_core_law_to_round_off():
     law = ExudynFriction(P)
     r = 2.0 * P.friction_force / P.sticking_stiffness
     t = np.linspace(0.0, 20.0, 801)
-    x = -0.05 + r * (0.5 - 0.4 * np.cos(2 * np.pi * 0.4 * t))     # up from rest, never back to the start
+    x = -0.05 + r * (0.5 - 0.4 * np.cos(2 * np.pi * 0.4 * t))  # up from rest, never back to the start
     F = simulate_record(law, t, x, solver="dynamic", compiled=True)
     assert np.max(np.abs(F - law.simulate(x))) <= 1e-6 * P.friction_force
 
@@ -133,11 +132,9 @@ def test_identify_and_simulate_on_the_command_line(tmp_path):
 
     t = np.arange(241) * 0.2
     x = -0.045 + 0.035 * np.cos(2 * np.pi * t / 24.0)
-    pd.DataFrame({"time": t, "displacement": x, "force": ExudynFriction(P).simulate(x)}).to_csv(
-        tmp_path / "rec.csv", index=False)
+    pd.DataFrame({"time": t, "displacement": x, "force": ExudynFriction(P).simulate(x)}).to_csv(tmp_path / "rec.csv", index=False)
     model, report = tmp_path / "friction.json", tmp_path / "report.json"
-    assert main(["identify", str(tmp_path / "rec.csv"), "--model", "exudyn-friction", "-o", str(model),
-                 "--report", str(report), "-q"]) == 0
+    assert main(["identify", str(tmp_path / "rec.csv"), "--model", "exudyn-friction", "-o", str(model), "--report", str(report), "-q"]) == 0
     d = json.loads(model.read_text())
     assert d["model"] == "exudyn-friction"
     assert d["friction_force"] == pytest.approx(P.friction_force, rel=1e-4)

@@ -9,9 +9,9 @@ from exleaf.exudyn.leafstack import build_rig
 from exleaf.exudyn.leafstack_run import run_rig, settle
 from exleaf.geometry.hanger import HangerProfile, Hangers
 from exleaf.geometry.hanger_files import geometry_for_spring, load_hangers
+from exleaf.geometry.stack import load_spring
 from exleaf.params import TABLE_3_4
 from exleaf.paths import data_dir
-from exleaf.geometry.stack import load_spring
 
 pytestmark = pytest.mark.exudyn
 
@@ -33,10 +33,9 @@ def test_contact_points_against_the_leaf_stack_rig():
     rig = run_rig(spec, NORMAL, t, x, hanger_radius=0.1)
     g = geometry_for_spring(spec, load_hangers(DATA / "arc_R100_normal.json"))
     a, b = g.spans(x)
-    for rig_shift, module_shift in ((rig["front_contact_x"] - NORMAL.a, a - NORMAL.a),
-                                    (-rig["rear_contact_x"] - NORMAL.b, b - NORMAL.b)):
+    for rig_shift, module_shift in ((rig["front_contact_x"] - NORMAL.a, a - NORMAL.a), (-rig["rear_contact_x"] - NORMAL.b, b - NORMAL.b)):
         rig_shift = rig_shift.to_numpy()
-        assert abs(rig_shift[0]) < 2e-4 and np.all(rig_shift[1:] < 0)     # rolls inwards
+        assert abs(rig_shift[0]) < 2e-4 and np.all(rig_shift[1:] < 0)  # rolls inwards
         print("module - rig contact shift [mm]:", np.round(1e3 * (module_shift - rig_shift), 2))
         assert np.max(np.abs(module_shift - rig_shift)) <= 0.15 * np.max(np.abs(rig_shift))
 
@@ -51,9 +50,9 @@ def test_nip_preload_matches_the_settled_leaf_stack():
     arc = HangerProfile("arc", 0.04)
     predicted = geometry_for_spring(spec, Hangers(lay, arc, arc, source="test")).free_slopes
     for name, span, pred in (("front", lay.a, predicted[0]), ("rear", lay.b, predicted[1])):
-        q = np.asarray(rig.hangers[name].q_prev).reshape(-1, 4)     # NodePoint2DSlope1: x, y, x', y'
+        q = np.asarray(rig.hangers[name].q_prev).reshape(-1, 4)  # NodePoint2DSlope1: x, y, x', y'
         order = np.argsort(np.abs(q[:, 0]))
         settled = np.interp(span, np.abs(q[order, 0]), np.arctan(np.abs(q[order, 3] / q[order, 2])))
         built = math.asin(span / spec.camber_radius)
-        assert settled - built > 0.03                       # the nip steepens the ends by ~2.3°
+        assert settled - built > 0.03  # the nip steepens the ends by ~2.3°
         assert abs(pred - settled) < 0.1 * (settled - built)

@@ -5,12 +5,11 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from test_cli import exleaf  # the in-process command line runner
 
+from exleaf.analysis.signals import random_signal
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, load_params
-from exleaf.analysis.signals import random_signal
-
-from test_cli import exleaf  # the in-process command line runner
 
 TRUE = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -21,8 +20,7 @@ def coarse_noisy_record(tmp_path):
     sig = random_signal(-0.1, -0.02, duration=120, fs=5, seed=3)
     rng = np.random.default_rng(0)
     F = EPLS(TRUE).simulate(sig.displacement)
-    df = pd.DataFrame({"time": sig.time, "displacement": sig.displacement + rng.normal(0, 1e-5, F.size),
-                       "force": F + rng.normal(0, 100.0, F.size)})
+    df = pd.DataFrame({"time": sig.time, "displacement": sig.displacement + rng.normal(0, 1e-5, F.size), "force": F + rng.normal(0, 100.0, F.size)})
     path = tmp_path / "random.csv"
     df.to_csv(path, index=False)
     return path
@@ -47,8 +45,22 @@ def test_report_file_and_text_report(tmp_path, coarse_noisy_record):
 @pytest.mark.slow
 def test_curved_exponential_fit_writes_a_loadable_parameter_file(tmp_path, coarse_noisy_record):
     params, report = tmp_path / "params.json", tmp_path / "report.json"
-    r = exleaf("identify", coarse_noisy_record, "--model", "elastic-nonlinear", "--envelope", "curve",
-               "--knots", "5", "--transition", "exponential", "-o", params, "--report", report)
+    r = exleaf(
+        "identify",
+        coarse_noisy_record,
+        "--model",
+        "elastic-nonlinear",
+        "--envelope",
+        "curve",
+        "--knots",
+        "5",
+        "--transition",
+        "exponential",
+        "-o",
+        params,
+        "--report",
+        report,
+    )
     assert r.returncode == 0, r.stderr
     p = load_params(params)
     assert p.transition == "exponential" and p.transition_length > 0
@@ -68,14 +80,16 @@ def test_a_yield_fraction_the_record_has_no_sign_of_is_reported(tmp_path):
     pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": F}).to_csv(path, index=False)
     r = exleaf("identify", path, "--model", "elastic-nonlinear", "-o", tmp_path / "p.json")
     assert r.returncode == 0, r.stderr
-    assert any(line.strip().startswith(("warning: yield_fraction", "settled: yield_fraction"))
-               for line in r.stderr.splitlines())
+    assert any(line.strip().startswith(("warning: yield_fraction", "settled: yield_fraction")) for line in r.stderr.splitlines())
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--knots", "1", "--envelope", "curve"], "knots"),
-    (["--transition", "exponential"], "exponential transition needs"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--knots", "1", "--envelope", "curve"], "knots"),
+        (["--transition", "exponential"], "exponential transition needs"),
+    ],
+)
 def test_bad_options_one_line(tmp_path, coarse_noisy_record, args, message):
     out = tmp_path / "existing.out"
     out.write_text("precious\n")
@@ -87,8 +101,7 @@ def test_bad_options_one_line(tmp_path, coarse_noisy_record, args, message):
 
 def test_report_into_a_missing_folder_is_one_line_and_writes_nothing(tmp_path, coarse_noisy_record):
     out = tmp_path / "params.json"
-    r = exleaf("identify", coarse_noisy_record, "--model", "elastic-linear", "-o", out,
-               "--report", tmp_path / "nowhere" / "report.json")
+    r = exleaf("identify", coarse_noisy_record, "--model", "elastic-linear", "-o", out, "--report", tmp_path / "nowhere" / "report.json")
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "output folder does not exist" in lines[0]
     assert not out.exists()

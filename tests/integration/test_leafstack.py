@@ -11,19 +11,19 @@ import sys
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import outer_loop
 from exleaf.errors import ExleafError
 from exleaf.geometry.loaded_length import beam_stiffness, scale_stiffness
+from exleaf.geometry.rig_layouts import get_layout, load_layouts
+from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack, load_spring, spring_from_dict
 from exleaf.params import TABLE_3_4, Layout
 from exleaf.paths import data_dir
-from exleaf.geometry.rig_layouts import get_layout, load_layouts
-from exleaf.analysis.signals import outer_loop
-from exleaf.geometry.stack import (Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring,
-                          spring_from_dict)
 
 NORMAL = TABLE_3_4["normal"]
 
 
 # ----------------------------------------------------------------------------- description
+
 
 def test_shipped_springs_load_and_have_sources():
     for name in ("multileaf", "parabolic"):
@@ -46,15 +46,18 @@ def test_seven_layouts_include_table_3_4():
         get_layout("pos9")
 
 
-@pytest.mark.parametrize("change, message", [
-    (lambda d: d["leaves"][0].update(thickness=-0.01), "thickness"),
-    (lambda d: d["leaves"][2].update(half_length=0.52), "whole number"),
-    (lambda d: d["leaves"][3].update(half_length=0.65), "longer"),
-    (lambda d: d.update(working_range=[-0.01, -0.08]), "working_range"),
-    (lambda d: d.update(colour="red"), "unknown key"),
-    (lambda d: d["leaves"][1].update(contact="glued"), "contact"),
-    (lambda d: d["interleaf"].update(friction=-0.1), "friction"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda d: d["leaves"][0].update(thickness=-0.01), "thickness"),
+        (lambda d: d["leaves"][2].update(half_length=0.52), "whole number"),
+        (lambda d: d["leaves"][3].update(half_length=0.65), "longer"),
+        (lambda d: d.update(working_range=[-0.01, -0.08]), "working_range"),
+        (lambda d: d.update(colour="red"), "unknown key"),
+        (lambda d: d["leaves"][1].update(contact="glued"), "contact"),
+        (lambda d: d["interleaf"].update(friction=-0.1), "friction"),
+    ],
+)
 def test_bad_spring_descriptions_are_refused(change, message):
     d = json.loads((data_dir() / "springs" / "multileaf.json").read_text())
     change(d)
@@ -70,10 +73,18 @@ def test_thickness_profile_interpolates():
 
 # ----------------------------------------------------------------------------- Exudyn rig
 
+
 def _one_leaf(R=0.0):
     lf = Leaf(half_length=0.6, width=0.09, thickness=0.014)
-    return SpringStack("one leaf", (lf,), camber_radius=1e4, element_length=0.05, clamp=Clamp(0.0),
-                       hangers=RigHangers(R, ContactLaw(0.0, 1e10, 1e8)), working_range=(-0.01, -0.001))
+    return SpringStack(
+        "one leaf",
+        (lf,),
+        camber_radius=1e4,
+        element_length=0.05,
+        clamp=Clamp(0.0),
+        hangers=RigHangers(R, ContactLaw(0.0, 1e10, 1e8)),
+        working_range=(-0.01, -0.001),
+    )
 
 
 def _outer(spec, fs=1.0, cycles=2):
@@ -90,7 +101,7 @@ def test_one_leaf_on_knife_edges_matches_beam_theory(layout):
     t = np.linspace(0.0, 1.0, 6)
     df = run_rig(spec, layout, t, -0.004 * t)
     k_model = np.polyfit(df["displacement"], df["force"], 1)[0]
-    EI = spec.material.E * 0.09 * 0.014 ** 3 / 12.0
+    EI = spec.material.E * 0.09 * 0.014**3 / 12.0
     k_beam = abs(beam_stiffness(layout.a, layout.b, EI))
     assert k_model == pytest.approx(k_beam, rel=0.02)
     # supports stay where the layout puts them (knife edges)
@@ -149,8 +160,8 @@ def test_rig_statics_seat_force_balances_hanger_forces(multileaf_outer):
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_no_friction_no_hysteresis():
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import loop_area
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("multileaf").with_interleaf_friction(0.0)
     t, x = _outer(spec, fs=1.0)
@@ -163,8 +174,8 @@ def test_no_friction_no_hysteresis():
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import loop_width
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("parabolic")
     t, x = _outer(spec, fs=2.0)
@@ -178,8 +189,8 @@ def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import secant_stiffness
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("multileaf")
     t, x = _outer(spec, fs=1.0, cycles=1)
@@ -198,8 +209,8 @@ def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
 def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
     """At min the multi-leaf spring misses Eq. 3.8 (issue 4, study 00); beam theory of the
     clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.loop_metrics import secant_stiffness
+    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.geometry.beam import layered_bending_stiffness, solid_bending_stiffness
     from exleaf.geometry.loaded_length import scale_stiffness_clamped_stack
 
@@ -210,11 +221,13 @@ def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
         df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
         k[name] = secant_stiffness(df["displacement"], df["force"])
     c, E = spec.clamp.half_length, spec.material.E
-    layered, solid = (scale_stiffness_clamped_stack(k["normal"], NORMAL, TABLE_3_4["min"], EI(spec.leaves, E), c)
-                      for EI in (layered_bending_stiffness, solid_bending_stiffness))
+    layered, solid = (
+        scale_stiffness_clamped_stack(k["normal"], NORMAL, TABLE_3_4["min"], EI(spec.leaves, E), c)
+        for EI in (layered_bending_stiffness, solid_bending_stiffness)
+    )
     assert layered < k["min"] < solid
     assert k["min"] == pytest.approx(layered, rel=0.05)
-    assert k["min"] > 1.10 * scale_stiffness(k["normal"], NORMAL, TABLE_3_4["min"])   # Eq. 3.8 misses
+    assert k["min"] > 1.10 * scale_stiffness(k["normal"], NORMAL, TABLE_3_4["min"])  # Eq. 3.8 misses
 
 
 @pytest.mark.exudyn
@@ -222,8 +235,8 @@ def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
 def test_rate_does_not_matter_quasi_static():
     """outer_f10 runs ten times faster and, as named_signal builds it, with ten times as many
     samples per cycle: the same loop at equal phase means neither rate nor step size matters."""
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.analysis.signals import named_signal
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("parabolic")
     slow = named_signal("outer", *spec.working_range, fs=1.0)
@@ -252,7 +265,7 @@ def test_noise_and_sample_rate():
 
     from exleaf.exudyn.leafstack_run import run_rig
 
-    spec = replace(_one_leaf(), element_length=0.15)     # a coarse beam: the noise does not care
+    spec = replace(_one_leaf(), element_length=0.15)  # a coarse beam: the noise does not care
     t = np.linspace(0.0, 2.0, 5)
     clean = run_rig(spec, NORMAL, t, -0.002 * t, sample_rate=100.0)
     n = len(clean)
@@ -263,7 +276,7 @@ def test_noise_and_sample_rate():
     # the mean of the noise is zero to within four standard errors
     assert np.std(dF) == pytest.approx(5.0, rel=0.2) and abs(np.mean(dF)) < 4 * 5.0 / np.sqrt(n)
     assert np.std(dx) == pytest.approx(1e-5, rel=0.2) and abs(np.mean(dx)) < 4 * 1e-5 / np.sqrt(n)
-    assert abs(np.corrcoef(dF, dx)[0, 1]) < 4 / np.sqrt(n)    # two independent sensors
+    assert abs(np.corrcoef(dF, dx)[0, 1]) < 4 / np.sqrt(n)  # two independent sensors
 
 
 def test_rig_rejects_bad_signal():
@@ -277,8 +290,7 @@ def test_rig_rejects_bad_signal():
 
 def test_cli_unknown_spring_is_one_line_and_writes_nothing(tmp_path):
     out = tmp_path / "out.csv"
-    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "rig", "nonesuch", "-o", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "rig", "nonesuch", "-o", str(out)], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "spring not found" in r.stderr
     assert not out.exists()
@@ -296,9 +308,26 @@ def test_cli_writes_a_rig_record(tmp_path):
     from exleaf.io import read_record
 
     out = tmp_path / "rec.csv"
-    r = subprocess.run([sys.executable, "-m", "exleaf.cli", "rig", "parabolic", "--layout", "pos3",
-                        "--signal", "outer", "--sample-rate", "1", "--noise", "-o", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "exleaf.cli",
+            "rig",
+            "parabolic",
+            "--layout",
+            "pos3",
+            "--signal",
+            "outer",
+            "--sample-rate",
+            "1",
+            "--noise",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     df = read_record(out, columns=COLUMNS)
     assert len(df) == 41 and df["force"].max() < 0

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.params import Layout
 from exleaf.geometry.stack import load_spring
+from exleaf.params import Layout
 
 pytestmark = pytest.mark.exudyn
 
-LAYOUT = Layout(0.510, 0.478)      # data/suspension/multileaf_rig.json's hangers
-MASS = 3500.0                      # its chassis mass [kg]
+LAYOUT = Layout(0.510, 0.478)  # data/suspension/multileaf_rig.json's hangers
+MASS = 3500.0  # its chassis mass [kg]
 G = 9.81
 
 
@@ -23,8 +23,8 @@ def test_static_sag_is_the_loading_branch_at_the_chassis_weight():
     """Two independent paths to the same point: the free chassis settled by its weight (held,
     then released under force control, hangers moving) and the fixed-hanger rig driven by the
     seat's displacement; the rig's loading curve crosses -m g where the chassis comes to rest."""
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.exudyn.leafstack_free import build_free_chassis, settle_weight
+    from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("multileaf")
     fr = build_free_chassis(spec, LAYOUT, MASS)
@@ -32,11 +32,11 @@ def test_static_sag_is_the_loading_branch_at_the_chassis_weight():
     weight = MASS * G
     assert eq["hanger_vertical_sum"] == pytest.approx(weight, rel=1e-4)
     assert eq["seat_force"] == pytest.approx(-weight, rel=1e-4)
-    assert eq["held_steps"] >= 10      # it was held most of the way (force control from rest fails)
+    assert eq["held_steps"] >= 10  # it was held most of the way (force control from rest fails)
 
-    x = np.linspace(0.0, -0.056, 57)   # 1 mm load steps, from rest, past the sag
+    x = np.linspace(0.0, -0.056, 57)  # 1 mm load steps, from rest, past the sag
     F = run_rig(spec, LAYOUT, np.arange(x.size, dtype=float), x)["force"].to_numpy()
-    assert np.all(np.diff(F) < 0)      # a loading branch
+    assert np.all(np.diff(F) < 0)  # a loading branch
     x_at_weight = float(np.interp(-weight, F[::-1], x[::-1]))
     # measured: 6 µm apart at a 52.9 mm sag; 0.1 mm is 0.2 % of the sag
     assert abs(eq["sag"] - x_at_weight) < 1e-4
@@ -66,7 +66,7 @@ def test_dynamic_run_starts_at_rest_and_obeys_newton_for_the_chassis():
     assert -0.008 < df["chassis_z"].iloc[-1] - df["chassis_z"].iloc[0] < -0.002
     # the seat carries what the hangers carry, up to the leaves' inertia (36 kg)
     assert np.max(np.abs(df["seat_force"] + hangers)) < 0.01 * weight
-    assert info["steps"] == 40 and info["reduced_steps"] == 0   # one commit per 0.01 s step
+    assert info["steps"] == 40 and info["reduced_steps"] == 0  # one commit per 0.01 s step
 
 
 def test_bad_input_is_refused():
@@ -91,7 +91,7 @@ def test_friction_commit_is_idempotent():
     for v in np.linspace(-1.5 * limit, 1.5 * limit, 61):
         f = clip(v, limit)
         assert clip(unclip(f, limit), limit) == pytest.approx(f, abs=1e-9)
-    v = (1.0 + 0.5 * CORNER) * limit          # inside the corner: the plain re-clip shrinks it
+    v = (1.0 + 0.5 * CORNER) * limit  # inside the corner: the plain re-clip shrinks it
     assert clip(clip(v, limit), limit) < clip(v, limit) - 1.0
     assert unclip(limit, limit) == pytest.approx((1.0 + CORNER) * limit)
     assert unclip(123.0, 0.0) == 0.0

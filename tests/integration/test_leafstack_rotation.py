@@ -8,18 +8,25 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from exleaf.errors import ExleafError
-from exleaf.params import Layout
-from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
 from exleaf.descriptions.windup import seat_compliances
+from exleaf.errors import ExleafError
+from exleaf.geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack
+from exleaf.params import Layout
 
 SYMMETRIC = Layout(0.5, 0.5)
 
 
 def _one_leaf(clamp=0.05):
     lf = Leaf(half_length=0.6, width=0.09, thickness=0.014)
-    return SpringStack("one leaf", (lf,), camber_radius=1e4, element_length=0.05, clamp=Clamp(clamp),
-                       hangers=RigHangers(0.0, ContactLaw(0.0, 1e10, 1e8)), working_range=(-0.01, -0.001))
+    return SpringStack(
+        "one leaf",
+        (lf,),
+        camber_radius=1e4,
+        element_length=0.05,
+        clamp=Clamp(clamp),
+        hangers=RigHangers(0.0, ContactLaw(0.0, 1e10, 1e8)),
+        working_range=(-0.01, -0.001),
+    )
 
 
 @pytest.mark.exudyn
@@ -32,7 +39,7 @@ def test_turned_clamp_of_one_leaf_matches_beam_theory():
     df = run_rig(spec, SYMMETRIC, t, np.full(t.size, -0.004), seat_rotation=theta)
     slope = np.polyfit(df["seat_rotation"], df["seat_torque"], 1)[0]
     f = seat_compliances(spec, SYMMETRIC)
-    held = 1.0 / (f["f_tt"] - f["f_vt"] ** 2 / f["f_vv"])     # the seat's height held by the rig
+    held = 1.0 / (f["f_tt"] - f["f_vt"] ** 2 / f["f_vv"])  # the seat's height held by the rig
     assert slope == pytest.approx(held, rel=0.02)
     # the couple is carried by the hangers as a pair whose moment balances it (turning the
     # front end up relieves the front hanger); the seat force does not move

@@ -7,18 +7,19 @@ vehicle's rear spring)."""
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import random_signal
 from exleaf.laws.epls import EPLS
 from exleaf.laws.masing import Masing, MasingParams
 from exleaf.params import EPLSParams
-from exleaf.analysis.signals import random_signal
 
 exu = pytest.importorskip("exudyn")
 from rejection import law_state_after, settings, solve_disturbed  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
 
-LAW = Masing(MasingParams(EPLSParams("elastic-linear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6), reversal_force=800.0,
-                          reversal_length=2e-4, reversal_stiffness=1.8e6))
+LAW = Masing(
+    MasingParams(EPLSParams("elastic-linear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6), reversal_force=800.0, reversal_length=2e-4, reversal_stiffness=1.8e6)
+)
 
 
 def closed_loops(law, x):
@@ -37,8 +38,8 @@ def test_rejections_and_repeated_iterations_do_not_change_the_masing_history():
     run = solve_disturbed(LAW, sig)
     spring, mbs, x, F, count = run.spring, run.mbs, run.x, run.F, run.count
     assert count["repeats"] > 20 and count["rejections"] > 5
-    assert closed_loops(LAW, x) > 5            # the memory was used
-    F_core = LAW.simulate(x)                   # the law on the accepted step-end deflections
+    assert closed_loops(LAW, x) > 5  # the memory was used
+    F_core = LAW.simulate(x)  # the law on the accepted step-end deflections
     assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))
     np.testing.assert_allclose(spring.state(mbs), law_state_after(LAW, x), rtol=1e-9, atol=1e-12)
 
@@ -56,8 +57,9 @@ def rig_force(law, sig, compiled):
     container = exu.SystemContainer()
     mbs = container.AddSystem()
     spring, force_sensor, tau = build_rig(mbs, law, sig.time, sig.displacement, compiled=compiled)
-    x_sensor = mbs.AddSensor(exu.itemInterface.SensorObject(
-        objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement))
+    x_sensor = mbs.AddSensor(
+        exu.itemInterface.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement)
+    )
     mbs.Assemble()
     mbs.SolveDynamic(settings(len(sig) - 1, tau[-1]), solverType=exu.DynamicSolverType.GeneralizedAlpha)
     return mbs.GetSensorStoredData(x_sensor)[:, 1], mbs.GetSensorStoredData(force_sensor)[:, 1], spring.state(mbs)
@@ -66,10 +68,16 @@ def rig_force(law, sig, compiled):
 def curved_band():
     from exleaf.envelope import Envelope
 
-    return EPLSParams("elastic-linear", k=2.6e6, envelope=Envelope.from_dict(
-        {"loading": {"displacement": [-0.12, -0.09, -0.06, -0.04, -0.02],
-                     "force": [-1.30e5, -9.0e4, -5.4e4, -3.4e4, -1.6e4]},
-         "unloading": {"displacement": [-0.12, -0.08, -0.05, -0.02], "force": [-1.10e5, -6.6e4, -3.8e4, -1.3e4]}}))
+    return EPLSParams(
+        "elastic-linear",
+        k=2.6e6,
+        envelope=Envelope.from_dict(
+            {
+                "loading": {"displacement": [-0.12, -0.09, -0.06, -0.04, -0.02], "force": [-1.30e5, -9.0e4, -5.4e4, -3.4e4, -1.6e4]},
+                "unloading": {"displacement": [-0.12, -0.08, -0.05, -0.02], "force": [-1.10e5, -6.6e4, -3.8e4, -1.3e4]},
+            }
+        ),
+    )
 
 
 def vehicle_rear_law():
@@ -92,8 +100,7 @@ CASES = {
     "seed lines": lambda: LAW,
     # a shallow stack: loops are forgotten and a forgotten loop bars closing onto the envelope
     "seed lines, depth 3": lambda: Masing(MasingParams(LAW.params.band, 800.0, 2e-4, 1.8e6, depth=3)),
-    "curved band, two lengths": lambda: Masing(MasingParams(curved_band(), 900.0, 2e-4, 1.8e6, slow_force=2500.0,
-                                                            slow_length=3e-3)),
+    "curved band, two lengths": lambda: Masing(MasingParams(curved_band(), 900.0, 2e-4, 1.8e6, slow_force=2500.0, slow_length=3e-3)),
     "vehicle rear spring": vehicle_rear_law,
 }
 
@@ -104,7 +111,7 @@ def test_compiled_masing_equals_the_core_law_on_the_rig(case):
     sig = wandering_small_cycles()
     x, F, state = rig_force(law, sig, compiled=True)
     F_core = law.simulate(x)
-    assert closed_loops(law, x) > 10 and on_envelope(law, x) > 10     # memory used, and wiped out
+    assert closed_loops(law, x) > 10 and on_envelope(law, x) > 10  # memory used, and wiped out
     assert np.max(np.abs(F - F_core)) <= 1e-9 * np.ptp(F_core)
     np.testing.assert_allclose(state, law_state_after(law, x), rtol=1e-9, atol=1e-12)
 
@@ -126,8 +133,7 @@ def test_compiled_masing_refuses_a_reversal_curve_softer_than_the_envelopes():
     mbs = exu.SystemContainer().AddSystem()
     ground = mbs.AddNode(exu.itemInterface.NodePointGround())
     node = mbs.AddNode(exu.itemInterface.Node1D(referenceCoordinates=[0.0]))
-    markers = [mbs.AddMarker(exu.itemInterface.MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
-               for n in (ground, node)]
+    markers = [mbs.AddMarker(exu.itemInterface.MarkerNodeCoordinate(nodeNumber=n, coordinate=0)) for n in (ground, node)]
     with pytest.raises(ExleafError, match="reversal_stiffness"):
         add_leaf_spring(mbs, soft, markers=markers, compiled=True)
 

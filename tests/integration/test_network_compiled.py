@@ -6,21 +6,21 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import random_signal, signal1
 from exleaf.errors import ExleafError
+from exleaf.fit.training import Record, TrainingOptions, train_network
 from exleaf.laws import EPLS
 from exleaf.laws.network import TurningPointNetwork
 from exleaf.laws.network_mlp import MLP
 from exleaf.params import EPLSParams
-from exleaf.analysis.signals import random_signal, signal1
-from exleaf.fit.training import Record, TrainingOptions, train_network
 
 exu = pytest.importorskip("exudyn")
 from exudyn import itemInterface as ii  # noqa: E402
+from rejection import settings, solve_disturbed
 
 from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle  # noqa: E402
 from exleaf.exudyn.connector import add_leaf_spring, sync_leaf_springs  # noqa: E402
 from exleaf.exudyn.rig import build_rig, simulate_record  # noqa: E402
-from rejection import settings, solve_disturbed
 
 pytestmark = pytest.mark.exudyn
 
@@ -29,8 +29,10 @@ SPRING = EPLS(EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, y
 
 def training_records():
     records = []
-    for sig in (random_signal(-0.08, -0.005, duration=200.0, fs=5.0, cutoff=0.4, seed=3),
-                signal1([-0.06, -0.03], [0.004, 0.012], period=8.0, cycles=1, fs=5.0)):
+    for sig in (
+        random_signal(-0.08, -0.005, duration=200.0, fs=5.0, cutoff=0.4, seed=3),
+        signal1([-0.06, -0.03], [0.004, 0.012], period=8.0, cycles=1, fs=5.0),
+    ):
         records.append(Record(sig.time, sig.displacement, SPRING.simulate(sig.displacement), sig.name))
     return records
 
@@ -74,7 +76,7 @@ def test_window_polynomials_are_the_branch_force_within_their_tolerance(network)
     sig = unseen_record()
     F_core = network.simulate(sig.displacement, sig.time)
     fitted = {}
-    for i in range(5, len(sig), 40):        # branches through points of the record
+    for i in range(5, len(sig), 40):  # branches through points of the record
         B, C = algebra.branch(sig.displacement[i], F_core[i])
         for x0 in np.linspace(-0.08, -0.01, 15):
             for width in (2e-4, 1e-3, 4e-3):
@@ -116,7 +118,7 @@ def test_rejections_and_repeated_iterations_do_not_change_history(network):
     run = solve_disturbed(network, sig, compiled=True)
     spring, mbs, t, x, F, count = run.spring, run.mbs, run.t, run.x, run.F, run.count
     assert count["repeats"] > 20 and count["rejections"] > 5
-    F_core = network.simulate(x, t)      # the law on the accepted step-end deflections
+    F_core = network.simulate(x, t)  # the law on the accepted step-end deflections
     assert np.max(np.abs(F - F_core)) <= 1e-9 * np.max(np.abs(F_core))
     np.testing.assert_allclose(spring.state(mbs), law_state_after(network, x, t), rtol=1e-9, atol=1e-9)
 
@@ -130,8 +132,10 @@ def bench_vehicle_run(law, compiled, solver, steps=20000):
 
     items = build_quarter_vehicle(mbs, leaf, QuarterVehicle(), SPRING.params.k_L)
     OV = exu.OutputVariableType
-    sensors = [mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True,
-                                             outputVariableType=v)) for v in (OV.Displacement, OV.Force)]
+    sensors = [
+        mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True, outputVariableType=v))
+        for v in (OV.Displacement, OV.Force)
+    ]
     mbs.Assemble()
     if solver == "GeneralizedAlpha":
         solve_quarter_vehicle(mbs, steps, 1e-4)
@@ -147,7 +151,7 @@ def bench_vehicle_run(law, compiled, solver, steps=20000):
 @pytest.mark.parametrize("solver", ["GeneralizedAlpha", "RK44"])
 def test_compiled_and_python_paths_agree_in_the_bench_vehicle(network, solver):
     (_, x0, F0, _), (t1, x1, F1, _) = (bench_vehicle_run(network, compiled, solver) for compiled in (False, True))
-    assert np.count_nonzero(np.diff(np.sign(np.diff(x1)))) >= 5       # the spring really reversed
+    assert np.count_nonzero(np.diff(np.sign(np.diff(x1)))) >= 5  # the spring really reversed
     # the two paths ask for Jacobians at other steps, so Newton stops elsewhere within its tolerance
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
     # the law itself is the same: the compiled force on its own deflections is the core network's
@@ -161,7 +165,7 @@ def test_stiffness_changes_ask_for_jacobians_and_save_newton_iterations(network)
         pytest.skip("the velocity network asks for a Jacobian every few steps")
     *_, with_signal = bench_vehicle_run(network, True, "GeneralizedAlpha")
     change = network_connector.STIFFNESS_CHANGE
-    network_connector.STIFFNESS_CHANGE = 1e300     # never a kink: modified Newton keeps its Jacobian
+    network_connector.STIFFNESS_CHANGE = 1e300  # never a kink: modified Newton keeps its Jacobian
     try:
         *_, without = bench_vehicle_run(network, True, "GeneralizedAlpha")
     finally:
@@ -205,23 +209,20 @@ def test_both_connector_kinds_between_rigid_bodies(network, connection):
     for compiled in (False, True):
         SC = exu.SystemContainer()
         mbs = SC.AddSystem()
-        inertia = InertiaCuboid(density=mass / 0.3 ** 3, sideLengths=[0.3] * 3)
-        axle = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=inertia,
-                                   nodeType=exu.NodeType.RotationRxyz)
-        chassis = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, L0], inertia=inertia,
-                                      gravity=[0.0, 0.0, -9.81], nodeType=exu.NodeType.RotationRxyz)
+        inertia = InertiaCuboid(density=mass / 0.3**3, sideLengths=[0.3] * 3)
+        axle = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=inertia, nodeType=exu.NodeType.RotationRxyz)
+        chassis = mbs.CreateRigidBody(
+            referencePosition=[0.0, 0.0, L0], inertia=inertia, gravity=[0.0, 0.0, -9.81], nodeType=exu.NodeType.RotationRxyz
+        )
         for c in range(6):
             mbs.CreateCoordinateConstraint(itemNumbers=[None, axle], coordinates=[None, c])
             if c != 2:
                 mbs.CreateCoordinateConstraint(itemNumbers=[None, chassis], coordinates=[None, c])
         axis = [0.0, 0.0, 1.0] if connection == "relative-coordinate" else None
-        spring = add_leaf_spring(mbs, network, bodies=[axle, chassis], axis=axis, free_length=L0,
-                                 compiled=compiled)
+        spring = add_leaf_spring(mbs, network, bodies=[axle, chassis], axis=axis, free_length=L0, compiled=compiled)
         n_chassis = mbs.GetObject(chassis)["nodeNumber"]
-        s_z = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True,
-                                          outputVariableType=exu.OutputVariableType.Displacement))
-        s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
-                                            outputVariableType=spring.force_output))
+        s_z = mbs.AddSensor(ii.SensorNode(nodeNumber=n_chassis, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement))
+        s_F = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=spring.force_output))
         mbs.Assemble()
         ss = settings(4000, 0.8, adaptive=True)
         ss.timeIntegration.adaptiveStep = False
@@ -229,7 +230,7 @@ def test_both_connector_kinds_between_rigid_bodies(network, connection):
         t, z = mbs.GetSensorStoredData(s_z)[:, [0, 3]].T
         runs.append((t, z, mbs.GetSensorStoredData(s_F)[:, 1]))
     (_, _, F0), (t1, z1, F1) = runs
-    assert np.count_nonzero(np.diff(np.sign(np.diff(z1)))) >= 2        # it bounced
+    assert np.count_nonzero(np.diff(np.sign(np.diff(z1)))) >= 2  # it bounced
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
     assert np.max(np.abs(F1 - network.simulate(z1, t1))) <= 1e-9 * np.max(np.abs(F0))
 
@@ -237,9 +238,11 @@ def test_both_connector_kinds_between_rigid_bodies(network, connection):
 def test_compiled_networks_and_epls_share_one_system():
     # one post-step function serves every compiled spring; each keeps its own history
     options = TrainingOptions(seed=2, restarts=1, max_epochs=30)
-    laws = [train_network(training_records(), "rate-independent", "3-6-1", options)[0],
-            train_network(training_records(), "velocity", "2-6-1", options)[0],
-            SPRING]
+    laws = [
+        train_network(training_records(), "rate-independent", "3-6-1", options)[0],
+        train_network(training_records(), "velocity", "2-6-1", options)[0],
+        SPRING,
+    ]
     sig = unseen_record()
     records = [sig.displacement * s for s in (1.0, 0.8, 1.1)]
     SC = exu.SystemContainer()

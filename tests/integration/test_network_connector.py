@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from exleaf.laws import EPLS
-from exleaf.params import EPLSParams
 from exleaf.analysis.signals import signal1
 from exleaf.fit.training import Record, TrainingOptions, train_network
+from exleaf.laws import EPLS
+from exleaf.params import EPLSParams
 
 exudyn_rig = pytest.importorskip("exleaf.exudyn.rig")
 
@@ -23,8 +23,10 @@ def record():
 @pytest.fixture(scope="module")
 def trained(record):
     opts = TrainingOptions(seed=0, restarts=2, max_epochs=80)
-    return {kind: train_network([record], kind, arch, opts)[0]
-            for kind, arch in (("velocity", "2-6-1"), ("rate-independent", "3-8-1"), ("recurrent", "3-4-4-1"))}
+    return {
+        kind: train_network([record], kind, arch, opts)[0]
+        for kind, arch in (("velocity", "2-6-1"), ("rate-independent", "3-8-1"), ("recurrent", "3-4-4-1"))
+    }
 
 
 @pytest.mark.parametrize("kind", ["velocity", "rate-independent", "recurrent"])

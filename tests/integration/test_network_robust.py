@@ -8,15 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exleaf.experiments.aside import ASIDE_SPRINGS
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.errors import ExleafError
+from exleaf.experiments.aside import ASIDE_SPRINGS
+from exleaf.fit.training import FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band, seed_spread, train_network
 from exleaf.laws.fancher import QuadraticFancher
 from exleaf.laws.network import ForceBand, TurningPointNetwork
 from exleaf.laws.network_files import load_network, save_network
 from exleaf.laws.network_mlp import MLP
-from exleaf.analysis.signals import outer_loop, random_signal, signal1
-from exleaf.fit.training import (FIVE_SEEDS, Record, TrainingOptions, auto_reversal_tolerance, enclosing_band,
-                             seed_spread, train_network)
 
 
 def coarse_aside_records(name, fs=1.0):
@@ -26,15 +25,15 @@ def coarse_aside_records(name, fs=1.0):
     span = hi - lo
     law = QuadraticFancher(params)
     rng = np.random.default_rng(0)
-    signals = (outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
-               signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),
-                       period=10.0, cycles=2, fs=fs),
-               random_signal(lo, hi, duration=600.0, fs=fs, cutoff=0.08, seed=7))
+    signals = (
+        outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
+        signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]), period=10.0, cycles=2, fs=fs),
+        random_signal(lo, hi, duration=600.0, fs=fs, cutoff=0.08, seed=7),
+    )
     out = []
     for sig in signals:
         F = law.simulate(sig.displacement)
-        out.append(Record(sig.time, sig.displacement + rng.normal(0, 1e-5, F.size),
-                          F + rng.normal(0, 50.0, F.size), sig.name))
+        out.append(Record(sig.time, sig.displacement + rng.normal(0, 1e-5, F.size), F + rng.normal(0, 50.0, F.size), sig.name))
     return out
 
 
@@ -42,8 +41,7 @@ def coarse_aside_records(name, fs=1.0):
 @pytest.mark.parametrize("name", sorted(ASIDE_SPRINGS))
 def test_every_seed_predicts_an_unseen_random_record_of_a_spring_never_developed_on(name):
     outer, minor, rnd = coarse_aside_records(name)
-    errors = seed_spread([outer, minor], rnd, kind="rate-independent", architecture="3-15-1",
-                         reversal_tolerance="auto")
+    errors = seed_spread([outer, minor], rnd, kind="rate-independent", architecture="3-15-1", reversal_tolerance="auto")
     assert list(errors) == list(FIVE_SEEDS)
     assert max(errors.values()) < 0.03, errors
 
@@ -51,8 +49,7 @@ def test_every_seed_predicts_an_unseen_random_record_of_a_spring_never_developed
 def test_without_the_band_a_seed_drifts_on_the_unseen_record():
     # the failure the band removes, with the dead band the old noise estimate gave (5.6 mm)
     outer, minor, rnd = coarse_aside_records("parabolic-like")
-    free = seed_spread([outer, minor], rnd, seeds=(6,), kind="rate-independent", reversal_tolerance=5.6e-3,
-                       force_band=False)
+    free = seed_spread([outer, minor], rnd, seeds=(6,), kind="rate-independent", reversal_tolerance=5.6e-3, force_band=False)
     banded = seed_spread([outer, minor], rnd, seeds=(6,), kind="rate-independent", reversal_tolerance=5.6e-3)
     assert free[6] > 0.1 and banded[6] < 0.03
 
@@ -69,7 +66,7 @@ def test_force_stays_in_the_band_and_the_band_survives_the_file(tmp_path):
     F = law.simulate(x)
     lo, hi = np.polyval(band.lower, x), np.polyval(band.upper, x)
     assert np.all(F >= np.minimum(lo, hi) - 1e-9) and np.all(F <= hi + 1e-9)
-    assert np.any(F == hi) and np.any(F == lo)            # the random net really was clipped, both ways
+    assert np.any(F == hi) and np.any(F == lo)  # the random net really was clipped, both ways
     for suffix in ("json", "npz"):
         save_network(law, tmp_path / f"net.{suffix}")
         again = load_network(tmp_path / f"net.{suffix}")
@@ -90,7 +87,7 @@ def test_enclosing_band_holds_every_training_sample():
 
 def test_auto_dead_band_ignores_the_curvature_of_a_coarse_signal():
     coarse, _, _ = coarse_aside_records("multileaf-like")
-    assert auto_reversal_tolerance([coarse]) < 4e-4                  # 10 um noise, 80 mm travel
+    assert auto_reversal_tolerance([coarse]) < 4e-4  # 10 um noise, 80 mm travel
     fine = outer_loop(-0.1, -0.02, period=20.0, cycles=1, fs=50.0).displacement
     noisy = fine + np.random.default_rng(1).normal(0, 3e-5, fine.size)
     record = Record(np.arange(fine.size) / 50.0, noisy, fine, "noisy")
@@ -99,8 +96,7 @@ def test_auto_dead_band_ignores_the_curvature_of_a_coarse_signal():
 
 def test_held_out_record_selects_the_restart_and_is_reported():
     outer, minor, rnd = coarse_aside_records("parabolic-like")
-    law, rep = train_network([outer], "rate-independent", "3-6-1", TrainingOptions(seed=0, restarts=3),
-                             validation=[minor])
+    law, rep = train_network([outer], "rate-independent", "3-6-1", TrainingOptions(seed=0, restarts=3), validation=[minor])
     assert "signal1" in rep["selected_by"] and set(rep["validation_nrmse"]) == {"signal1"}
     chosen = [r["nrmse"] for r in rep["free_run_nrmse"] if r["seed"] == rep["chosen_seed"]][0]
     assert chosen == min(r["nrmse"] for r in rep["free_run_nrmse"])
@@ -128,11 +124,25 @@ def test_cli_reports_the_held_out_record_and_warns_out_of_range(tmp_path):
         paths[r.name] = tmp_path / f"{r.name}.csv"
         pd.DataFrame({"time": r.time, "displacement": r.displacement, "force": r.force}).to_csv(paths[r.name], index=False)
     wide = tmp_path / "wide.csv"
-    x = np.linspace(-0.02, -0.16, 50)        # well beyond the training range (-0.10 m)
+    x = np.linspace(-0.02, -0.16, 50)  # well beyond the training range (-0.10 m)
     pd.DataFrame({"time": np.arange(x.size), "displacement": x}).to_csv(wide, index=False)
     net = tmp_path / "net.json"
-    r = exleaf("train", paths["outer"], "--validate", paths["signal1"], "--kind", "rate-independent",
-               "--arch", "3-4-1", "--restarts", 1, "--max-epochs", 20, "-o", net)
+    r = exleaf(
+        "train",
+        paths["outer"],
+        "--validate",
+        paths["signal1"],
+        "--kind",
+        "rate-independent",
+        "--arch",
+        "3-4-1",
+        "--restarts",
+        1,
+        "--max-epochs",
+        20,
+        "-o",
+        net,
+    )
     assert r.returncode == 0, r.stderr
     assert "signal1.csv (held out): NRMSE" in r.stderr
     r = exleaf("simulate", net, wide, "-o", tmp_path / "out.csv")

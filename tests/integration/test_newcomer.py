@@ -30,8 +30,7 @@ PARAMS = ROOT / "data" / "params" / "multileaf_epls.json"
 
 
 def exleaf(*args, cwd=None, timeout=120):
-    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd or ROOT, timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd or ROOT, timeout=timeout)
 
 
 def inproc(*args):
@@ -57,6 +56,7 @@ def snapshot(folder: Path) -> dict:
 
 # -- item 1: studies --data checks the folder first, writes elsewhere ----------------------------------
 
+
 @pytest.mark.slow
 def test_studies_refuse_a_folder_that_serves_no_study_fast_and_leave_results_alone(tmp_path):
     data = tmp_path / "my_records"
@@ -68,8 +68,7 @@ def test_studies_refuse_a_folder_that_serves_no_study_fast_and_leave_results_alo
     elapsed = time.perf_counter() - t0
     line = one_error_line(r)
     assert elapsed < 10 and "serves none of the studies" in line
-    needed = {n for s in ("01_spring_only", "02_loaded_length", "03_hanger", "04_neural_network")
-              for n in records_read(s)}
+    needed = {n for s in ("01_spring_only", "02_loaded_length", "03_hanger", "04_neural_network") for n in records_read(s)}
     missing = sorted(needed - {"multileaf_normal_outer"})
     assert missing and all(f"{n}.csv" in line for n in missing)
     assert snapshot(ROOT / "results") == before
@@ -98,6 +97,7 @@ def test_study_04_refuses_a_user_folder_without_its_records_instead_of_the_stand
 
 # -- items 3, 4, 5, 9: simulate, sanity checks, output paths, messages --------------------------------
 
+
 def test_simulate_keeps_the_measured_columns_and_adds_force_predicted(tmp_path):
     out = tmp_path / "p.csv"
     r = inproc("simulate", PARAMS, RIG / "multileaf_normal_outer.csv", "-o", out)
@@ -111,8 +111,7 @@ def test_simulate_keeps_the_measured_columns_and_adds_force_predicted(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("layout, message", [("0.001,0.001", "below|shorter than|outside"),
-                                             ("-0.5,0.4", "must be positive")])
+@pytest.mark.parametrize("layout, message", [("0.001,0.001", "below|shorter than|outside"), ("-0.5,0.4", "must be positive")])
 def test_absurd_layouts_are_refused_in_one_line(layout, message):
     import re
 
@@ -125,8 +124,7 @@ def test_absurd_layouts_are_refused_in_one_line(layout, message):
 
 def test_outputs_that_are_folders_or_in_missing_folders_are_one_line(tmp_path):
     rec = RIG / "multileaf_normal_outer.csv"
-    for argv in (["simulate", PARAMS, rec], ["identify", rec, "--model", "elastic-linear"],
-                 ["rig", "multileaf"], ["train", rec]):
+    for argv in (["simulate", PARAMS, rec], ["identify", rec, "--model", "elastic-linear"], ["rig", "multileaf"], ["train", rec]):
         assert "is a folder" in one_error_line(inproc(*argv, "-o", tmp_path))
         assert "does not exist" in one_error_line(inproc(*argv, "-o", tmp_path / "nope" / "x.json"))
 
@@ -139,8 +137,10 @@ def test_campaign_run_refuses_a_missing_parent_folder_like_every_command(tmp_pat
 
 def test_campaign_layouts_are_the_rigs(tmp_path):
     f = tmp_path / "c.toml"
-    f.write_text(f'[campaign]\nname = "pos1"\nrecords = "{RIG}"\n[[runs]]\nstage = "spring-only"\n'
-                 'springs = ["multileaf"]\nlayouts = ["pos1", "pos4"]\nsignals = ["outer"]\nmodels = ["linear"]\n')
+    f.write_text(
+        f'[campaign]\nname = "pos1"\nrecords = "{RIG}"\n[[runs]]\nstage = "spring-only"\n'
+        'springs = ["multileaf"]\nlayouts = ["pos1", "pos4"]\nsignals = ["outer"]\nmodels = ["linear"]\n'
+    )
     r = inproc("campaign", "run", f, "--check")
     assert r.returncode == 0, r.stderr
 
@@ -148,8 +148,10 @@ def test_campaign_layouts_are_the_rigs(tmp_path):
 @pytest.mark.slow
 def test_campaign_run_shows_its_progress_bar_on_stderr(tmp_path):
     f = tmp_path / "c.toml"
-    f.write_text(f'[campaign]\nname = "bar"\nrecords = "{RIG}"\n[[runs]]\nstage = "spring-only"\n'
-                 'springs = ["multileaf"]\nlayouts = ["pos1"]\nsignals = ["outer"]\nmodels = ["linear"]\n')
+    f.write_text(
+        f'[campaign]\nname = "bar"\nrecords = "{RIG}"\n[[runs]]\nstage = "spring-only"\n'
+        'springs = ["multileaf"]\nlayouts = ["pos1"]\nsignals = ["outer"]\nmodels = ["linear"]\n'
+    )
     r = exleaf("campaign", "run", f, "-o", tmp_path / "out", "--workers", "1", timeout=300)
     assert r.returncode == 0, r.stderr
     assert "bar:" in r.stderr and "2/2" in r.stderr  # the tqdm bar, though stderr is not a terminal
@@ -182,10 +184,13 @@ def test_input_outside_the_identified_range_gets_a_warning(tmp_path):
     assert r.returncode == 0 and r.stderr == ""
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["rig", "multileaf", "--signal", "outer_f0"], "outer_f must be positive"),
-    (["train", RIG / "multileaf_normal_outer.csv", "-o", "n.json", "--max-samples", "5"], "--max-samples"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["rig", "multileaf", "--signal", "outer_f0"], "outer_f must be positive"),
+        (["train", RIG / "multileaf_normal_outer.csv", "-o", "n.json", "--max-samples", "5"], "--max-samples"),
+    ],
+)
 def test_messages_use_the_options_words(argv, words):
     line = one_error_line(inproc(*argv))
     assert words in line and "fs " not in line and "None" not in line
@@ -205,6 +210,7 @@ def test_version():
 
 # -- item 6: progress on stderr, quiet with -q, results on stdout -------------------------------------
 
+
 @pytest.mark.slow
 def test_train_progress_on_stderr_and_quiet(tmp_path):
     rec = RIG / "multileaf_normal_outer.csv"
@@ -223,6 +229,7 @@ def test_bench_progress_on_stderr_json_alone_on_stdout():
 
 # -- item 7: no machine paths in what the studies and campaigns write ---------------------------------
 
+
 def test_written_sources_hold_no_machine_path():
     _, source = measured_records("multileaf_normal")
     assert str(repo_root()) not in source and "data/rig" in source
@@ -234,17 +241,19 @@ def test_committed_results_hold_no_machine_path():
     import re
 
     absolute = re.compile(r"(^|[\"' (=])/[\w.-]+/[\w.-]+")
-    offenders = [p.relative_to(ROOT).as_posix() for p in (ROOT / "results").rglob("*")
-                 if p.suffix in (".md", ".json", ".csv", ".html", ".toml", ".jsonl")
-                 and (str(repo_root()) in (text := p.read_text(errors="ignore")) or absolute.search(text))]
+    offenders = [
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "results").rglob("*")
+        if p.suffix in (".md", ".json", ".csv", ".html", ".toml", ".jsonl")
+        and (str(repo_root()) in (text := p.read_text(errors="ignore")) or absolute.search(text))
+    ]
     assert offenders == []
 
 
 def _hashes(folder: Path) -> dict:
     import hashlib
 
-    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 @pytest.mark.slow

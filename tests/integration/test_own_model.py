@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
-OWN = README[README.index("## Your own Exudyn model"):README.index("\n## ", README.index("## Your own Exudyn model") + 1)]
+OWN = README[README.index("## Your own Exudyn model") : README.index("\n## ", README.index("## Your own Exudyn model") + 1)]
 
 
 @pytest.mark.slow  # a subprocess with Exudyn: about 5 s
@@ -32,8 +32,13 @@ def test_the_readme_own_model_snippet_runs_as_pasted(tmp_path):
 @pytest.mark.slow
 def test_examples_own_model_plots_epls_and_a_network_with_hanger_forces(tmp_path):
     out = tmp_path / "figures"
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "own_model.py"), "--out", out, "--end-time", "0.6"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "own_model.py"), "--out", out, "--end-time", "0.6"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr
     assert (out / "own_model.png").stat().st_size > 10_000
     df = pd.read_csv(out / "own_model.csv")
@@ -48,13 +53,20 @@ def test_examples_own_model_plots_epls_and_a_network_with_hanger_forces(tmp_path
 @pytest.mark.slow
 def test_ctrl_c_on_a_campaign_is_one_line_and_exit_130(tmp_path):
     campaign = tmp_path / "c.toml"
-    campaign.write_text(f'[campaign]\nname = "stop"\nrecords = "{ROOT / "data" / "rig"}"\n[[runs]]\n'
-                        'stage = "spring-only"\nsprings = ["multileaf", "parabolic"]\n'
-                        'layouts = ["normal", "pos1", "pos2", "pos3", "pos4", "pos5", "min"]\nsignals = ["outer"]\n'
-                        'models = ["elastic-nonlinear"]\nengine = "exudyn"\n')
-    p = subprocess.Popen([sys.executable, "-m", "exleaf.cli", "campaign", "run", campaign, "-o", tmp_path / "out",
-                          "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True, cwd=tmp_path)
+    campaign.write_text(
+        f'[campaign]\nname = "stop"\nrecords = "{ROOT / "data" / "rig"}"\n[[runs]]\n'
+        'stage = "spring-only"\nsprings = ["multileaf", "parabolic"]\n'
+        'layouts = ["normal", "pos1", "pos2", "pos3", "pos4", "pos5", "min"]\nsignals = ["outer"]\n'
+        'models = ["elastic-nonlinear"]\nengine = "exudyn"\n'
+    )
+    p = subprocess.Popen(
+        [sys.executable, "-m", "exleaf.cli", "campaign", "run", campaign, "-o", tmp_path / "out", "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        cwd=tmp_path,
+    )
     time.sleep(12)  # within the runs (the pool's start and the first identifications take ~6 s)
     os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
     out, err = p.communicate(timeout=120)

@@ -6,21 +6,20 @@ import dataclasses
 import numpy as np
 import pytest
 
+from exleaf.analysis.metrics import nrmse
 from exleaf.errors import ExleafError
+from exleaf.experiments import suspension
 from exleaf.experiments.networks import RATE_INDEPENDENT, VELOCITY, Config, all_loops_model, run
 from exleaf.experiments.networks.records import measured_records
 from exleaf.experiments.networks.spread import ASIDE_CASES, aside_records
 from exleaf.experiments.seeds import TARGET_NRMSE, spread_table
-from exleaf.experiments import suspension
-from exleaf.analysis.metrics import nrmse
+from exleaf.fit.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, seed_spread
 from exleaf.paths import results_dir
 from exleaf.studykit.figures import seed_spread_figure
 from exleaf.studykit.pages import StudyOutput
-from exleaf.fit.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, seed_spread
 
 FAST = TrainingOptions(restarts=1, max_epochs=40)
-SMALL = Config(experiments=("seed_spread",), spread_networks=(RATE_INDEPENDENT,), spread_seeds=(0, 3), restarts=1,
-               max_epochs=40)
+SMALL = Config(experiments=("seed_spread",), spread_networks=(RATE_INDEPENDENT,), spread_seeds=(0, 3), restarts=1, max_epochs=40)
 
 
 @pytest.fixture(scope="module")
@@ -32,8 +31,9 @@ def test_seed_spread_on_an_aside_spring_gives_five_finite_errors():
     recs = aside_records(ASIDE_CASES[0])
     # 1 Hz: a reversal has a handful of samples
     assert 5 <= recs["outer"].time.size / 4 <= 14
-    spread = seed_spread([recs["outer"], recs["signal1"]], recs["random"], options=FAST, kind="rate-independent",
-                         architecture="3-5-1", reversal_tolerance="auto")
+    spread = seed_spread(
+        [recs["outer"], recs["signal1"]], recs["random"], options=FAST, kind="rate-independent", architecture="3-5-1", reversal_tolerance="auto"
+    )
     assert list(spread) == list(FIVE_SEEDS)
     assert all(np.isfinite(e) and 0 < e < 1 for e in spread.values())
 
@@ -42,13 +42,21 @@ def test_study_path_spread_is_the_library_spread_of_the_studys_network(networks_
     recs, _ = measured_records("multileaf_normal")
     case = networks_spread["cases"][f"multileaf_normal: {RATE_INDEPENDENT}"]
     tol = auto_reversal_tolerance([recs["outer"], recs["signal1"]])
-    direct = seed_spread([recs["outer"], recs["signal1"]], recs["random"], seeds=(0, 3), options=SMALL.options,
-                         kind="rate-independent", architecture="3-15-1", reversal_tolerance=tol)
+    direct = seed_spread(
+        [recs["outer"], recs["signal1"]],
+        recs["random"],
+        seeds=(0, 3),
+        options=SMALL.options,
+        kind="rate-independent",
+        architecture="3-15-1",
+        reversal_tolerance=tol,
+    )
     assert case["nrmse_by_seed"] == {str(s): pytest.approx(e, rel=1e-12) for s, e in direct.items()}
     # seed 0 is the network the study's other tables judge
     law = all_loops_model(RATE_INDEPENDENT, recs, SMALL.options, tol, None)
-    assert case["nrmse_by_seed"]["0"] == pytest.approx(nrmse(recs["random"].force, law.simulate(
-        recs["random"].displacement, recs["random"].time)), rel=1e-12)
+    assert case["nrmse_by_seed"]["0"] == pytest.approx(
+        nrmse(recs["random"].force, law.simulate(recs["random"].displacement, recs["random"].time)), rel=1e-12
+    )
     assert case["worst"] == max(case["nrmse_by_seed"].values())
     assert case["target"] and case["every_seed_within_target"] == (case["worst"] <= TARGET_NRMSE)
 
@@ -70,9 +78,13 @@ def test_the_seed_spread_needs_the_rate_independent_network():
 
 @pytest.fixture(scope="module")
 def suspension_run():
-    config = suspension.Config(evaluated=("outer", "random"), connectors=("epls", "epls_variable", "network2"),
-                               network_seeds=(0, 3), chassis_free=False,
-                               reference_cache=str(results_dir() / "simplified_suspension"))
+    config = suspension.Config(
+        evaluated=("outer", "random"),
+        connectors=("epls", "epls_variable", "network2"),
+        network_seeds=(0, 3),
+        chassis_free=False,
+        reference_cache=str(results_dir() / "simplified_suspension"),
+    )
     return run_suspension(config)
 
 
@@ -86,8 +98,7 @@ def test_suspension_spread_seed_0_is_the_connector_in_the_suspension(suspension_
     case = m["seed_spread"]["cases"]["network2"]
     assert list(case["nrmse_by_seed"]) == ["0", "3"] and case["trained_on"] == ["outer", "signal1"]
     # the law on the reference's deflection against the compiled connector in the fixed-chassis run
-    assert case["nrmse_by_seed"]["0"] == pytest.approx(m["records"]["random"]["network2"]["seat_force"]["nrmse"],
-                                                       rel=1e-3)
+    assert case["nrmse_by_seed"]["0"] == pytest.approx(m["records"]["random"]["network2"]["seat_force"]["nrmse"], rel=1e-3)
     assert set(case["references"]) == {"EPLS, fixed length", "EPLS, continuous length"} and case["target"]
 
 

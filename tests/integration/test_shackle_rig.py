@@ -37,7 +37,7 @@ def geometry():
 def test_rig_with_eye_and_shackle_runs_and_balances(rig_record):
     df = rig_record
     assert set(PIN_COLUMNS) <= set(df.columns)
-    assert np.all(df["force"] < 0)                     # compressed throughout
+    assert np.all(df["force"] < 0)  # compressed throughout
     # the pins hold the spring up and balance the seat force; no net horizontal force
     vertical = df["front_force_y"] + df["rear_force_y"]
     assert np.allclose(vertical, -df["force"], rtol=2e-3, atol=5.0)
@@ -55,8 +55,7 @@ def test_geometry_follows_the_rig(rig_record, geometry):
     assert np.max(np.abs(st.angle - df["shackle_angle"])) < math.radians(1.0)
     assert np.max(np.abs(st.loaded_length - df["loaded_length"])) < 1.5e-3
     pf = geometry.pin_forces(x, df["force"].to_numpy())
-    for key, col in (("eye_z", "front_force_y"), ("shackle_z", "rear_force_y"),
-                     ("eye_x", "front_force_x"), ("shackle_x", "rear_force_x")):
+    for key, col in (("eye_z", "front_force_y"), ("shackle_z", "rear_force_y"), ("eye_x", "front_force_x"), ("shackle_x", "rear_force_x")):
         err = np.max(np.abs(pf[key] - df[col])) / np.ptp(df[col])
         assert err < 0.05, key
 

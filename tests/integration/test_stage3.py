@@ -10,12 +10,12 @@ must be within 5 % NRMSE of the leaf stack's (issue 7's stage-3 target).  ~40 s.
 import numpy as np
 import pytest
 
-from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
-from exleaf.fit.identify import identify
-from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.analysis.metrics import nrmse
-from exleaf.paths import data_dir
 from exleaf.analysis.signals import outer_loop, random_signal
+from exleaf.fit.identify import identify
+from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
+from exleaf.laws.epls_variable import EPLSVariable
+from exleaf.paths import data_dir
 
 pytestmark = pytest.mark.exudyn
 
@@ -55,11 +55,9 @@ def test_epls_hanger_forces_within_5pct_of_the_leaf_stack_on_a_random_record():
 
     law = connector_law(spec.spring, "epls_variable", p_var)
     df, _ = simulate_suspension(spec, law, rnd.time, rnd.displacement)
-    split = chassis_attachment_forces(geo, df["seat_deflection"].to_numpy(), df["seat_force"].to_numpy(),
-                                      friction=HangerFriction(mu, k_s))
+    split = chassis_attachment_forces(geo, df["seat_deflection"].to_numpy(), df["seat_force"].to_numpy(), friction=HangerFriction(mu, k_s))
     errors = {s: nrmse(ref_r[s].to_numpy(), split[s]) for s in HANGER_SIGNALS}
     assert max(errors.values()) <= 0.05, errors
     # without the stick (instant switch at reversals) the longitudinal forces miss
-    instant = chassis_attachment_forces(geo, df["seat_deflection"].to_numpy(), df["seat_force"].to_numpy(),
-                                        friction=mu)
+    instant = chassis_attachment_forces(geo, df["seat_deflection"].to_numpy(), df["seat_force"].to_numpy(), friction=mu)
     assert max(nrmse(ref_r[s].to_numpy(), instant[s]) for s in HANGER_SIGNALS[2:]) > 0.05

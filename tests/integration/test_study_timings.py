@@ -1,5 +1,6 @@
 """Issue 17, item 7: measured times go to the git-ignored ``timings.json``, never to the
 committed ``metrics.json``, CSV files or pages, so a rerun on the same data leaves them unchanged."""
+
 import json
 import subprocess
 import sys
@@ -23,20 +24,21 @@ def _keys(obj) -> set:
 
 def test_study_output_moves_timings_out_of_metrics_and_csv(tmp_path):
     out = StudyOutput("any", tmp_path)
-    out.write_metrics({"nrmse": 0.02, "study_wall_time_s": 12.5,
-                       "runs": {"road": {"a_w": 0.3, "wall_time_s": 1.5, "real_time_factor": 40.0}}})
+    out.write_metrics({"nrmse": 0.02, "study_wall_time_s": 12.5, "runs": {"road": {"a_w": 0.3, "wall_time_s": 1.5, "real_time_factor": 40.0}}})
     out.write_csv(pd.DataFrame({"connector": ["a", "b"], "a_w": [0.3, 0.4], "wall_time_s": [1.0, 2.0]}), "runs.csv")
     assert json.loads((tmp_path / "metrics.json").read_text()) == {"nrmse": 0.02, "runs": {"road": {"a_w": 0.3}}}
     assert list(pd.read_csv(tmp_path / "runs.csv").columns) == ["connector", "a_w"]
     assert json.loads((tmp_path / "timings.json").read_text()) == {
         "metrics.json": {"study_wall_time_s": 12.5, "runs": {"road": {"wall_time_s": 1.5, "real_time_factor": 40.0}}},
-        "runs.csv": {"wall_time_s": [1.0, 2.0]}}
+        "runs.csv": {"wall_time_s": [1.0, 2.0]},
+    }
 
 
 @pytest.mark.slow
 def test_a_study_run_writes_no_timing_where_git_tracks_it(tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "studies" / "02_loaded_length.py"), "--out", str(tmp_path)],
-                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "studies" / "02_loaded_length.py"), "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
     assert r.returncode == 0, r.stderr
     assert not _keys(json.loads((tmp_path / "metrics.json").read_text())) & TIMING_KEYS
     for csv in tmp_path.glob("*.csv"):

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from portable import absolute_spring_paths
 
 from exleaf.descriptions import suspension as desc
 from exleaf.errors import ExleafError
@@ -12,8 +13,6 @@ from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
 from exleaf.geometry.hanger_friction import HangerFriction
 from exleaf.params import Layout
 from exleaf.paths import data_dir
-
-from portable import absolute_spring_paths
 
 exs = pytest.importorskip("exleaf.exudyn.suspension")
 
@@ -37,7 +36,7 @@ def test_hanger_forces_sum_to_the_chassis_support_reaction(spec, solver, sign):
     t, x = _ramp()
     law = desc.connector_law(spec.spring, "epls_variable")
     df, _ = exs.simulate_suspension(spec, law, t, x, solver=solver)
-    df = df.iloc[1:]          # the t = 0 row is the state before the first load step
+    df = df.iloc[1:]  # the t = 0 row is the state before the first load step
     hangers = df.front_vertical + df.rear_vertical
     # the ground joint holds the chassis: its reaction balances the spring's push and the weight
     # (Exudyn reports constraint forces with opposite signs in static and dynamic solves)
@@ -95,8 +94,12 @@ def test_longitudinal_forces_follow_the_contact_directions():
     st = g.state(delta)
     zf = -(st.front_contact[1] - delta)
     zr = -(st.rear_contact[1] - delta)
-    moment = (st.front_contact[0] * out["front_vertical"] - zf * out["front_longitudinal"]
-              + st.rear_contact[0] * out["rear_vertical"] - zr * out["rear_longitudinal"])
+    moment = (
+        st.front_contact[0] * out["front_vertical"]
+        - zf * out["front_longitudinal"]
+        + st.rear_contact[0] * out["rear_vertical"]
+        - zr * out["rear_longitudinal"]
+    )
     assert np.max(np.abs(moment)) < 1e-9 * np.max(np.abs(F))
 
 
@@ -120,9 +123,9 @@ def test_free_chassis_obeys_newton(spec):
     df, _ = exs.simulate_suspension(spec, law, t, x, chassis="free", tolerance=1e-12)
     m = spec.chassis.mass
     expected = (-df.seat_force - m * G) / m
-    assert abs(df.chassis_acceleration[0]) < 1e-6           # starts on its static equilibrium
+    assert abs(df.chassis_acceleration[0]) < 1e-6  # starts on its static equilibrium
     assert np.max(np.abs(df.chassis_acceleration - expected)) < 1e-6 * np.max(np.abs(expected)) + 1e-6
-    assert np.ptp(df.chassis_z) > 1e-4                       # it does move
+    assert np.ptp(df.chassis_z) > 1e-4  # it does move
 
 
 def test_static_deflection_carries_the_weight(spec):
@@ -167,11 +170,20 @@ def test_leafstack_frame_in_suspension_convention():
 
     from exleaf.exudyn.suspension_leafstack import rig_to_suspension
 
-    rig = pd.DataFrame({"time": [0.0, 1.0], "displacement": [-0.02, -0.04], "force": [-2e4, -4e4],
-                        "front_force_x": [2e3, 3e3], "front_force_y": [9e3, 1.8e4],
-                        "rear_force_x": [-2.5e3, -3.5e3], "rear_force_y": [1.1e4, 2.2e4],
-                        "front_contact_x": [0.5, 0.49], "rear_contact_x": [-0.47, -0.46],
-                        "loaded_length": [0.97, 0.95]})
+    rig = pd.DataFrame(
+        {
+            "time": [0.0, 1.0],
+            "displacement": [-0.02, -0.04],
+            "force": [-2e4, -4e4],
+            "front_force_x": [2e3, 3e3],
+            "front_force_y": [9e3, 1.8e4],
+            "rear_force_x": [-2.5e3, -3.5e3],
+            "rear_force_y": [1.1e4, 2.2e4],
+            "front_contact_x": [0.5, 0.49],
+            "rear_contact_x": [-0.47, -0.46],
+            "loaded_length": [0.97, 0.95],
+        }
+    )
     df = rig_to_suspension(rig)
     assert np.allclose(df.front_vertical + df.rear_vertical, -df.seat_force)
     # the hanger pushes the spring's front end forwards, so the spring pulls the chassis rearwards
@@ -186,10 +198,10 @@ def test_leafstack_frame_in_suspension_convention():
 def test_hanger_friction_leans_the_forces_and_keeps_the_vertical_sum():
     g = _geometry("arc", 0.05)
     t = np.linspace(0, 1, 21)
-    delta = -0.04 + 0.03 * np.cos(2 * np.pi * t)          # compress first, then release
+    delta = -0.04 + 0.03 * np.cos(2 * np.pi * t)  # compress first, then release
     F = 1.0e6 * delta
     mu = 0.1
-    s = HangerFriction(mu).utilisation(delta, 1.0)          # instant switch: the slip direction
+    s = HangerFriction(mu).utilisation(delta, 1.0)  # instant switch: the slip direction
     assert s[1] == 1 and s[15] == -1 and s[0] == 1
     out = desc.chassis_attachment_forces(g, delta, F, friction=mu)
     ref = desc.chassis_attachment_forces(g, delta, F)

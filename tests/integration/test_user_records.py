@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-
 from test_newcomer import inproc, one_error_line
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -20,8 +19,7 @@ SIX = [f"{s}_normal_{sig}.csv" for s in ("multileaf", "parabolic") for sig in ("
 
 
 def exleaf(*args, cwd, timeout=120):
-    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "exleaf.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout)
 
 
 @pytest.fixture
@@ -63,14 +61,12 @@ def test_only_a_study_the_folder_cannot_serve_is_one_line_and_writes_nothing(six
 
 @pytest.mark.slow
 def test_studies_on_the_six_records_run_what_they_serve_and_exit_0(six, tmp_path):
-    r = exleaf("studies", "--data", six, "--only", "00_identification", "--out", tmp_path / "out", "-q",
-               cwd=tmp_path, timeout=600)
+    r = exleaf("studies", "--data", six, "--only", "00_identification", "--out", tmp_path / "out", "-q", cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out" / "identification" / "metrics.json").is_file()
 
 
-@pytest.mark.parametrize("scale_x, scale_F, words", [(1000.0, 1.0, "likely in mm"), (-1.0, -1.0, "flipped"),
-                                                     (1.0, 1e-3, "likely in kN")])
+@pytest.mark.parametrize("scale_x, scale_F, words", [(1000.0, 1.0, "likely in mm"), (-1.0, -1.0, "flipped"), (1.0, 1e-3, "likely in kN")])
 def test_identify_refuses_a_record_in_mm_kn_or_with_flipped_signs(tmp_path, scale_x, scale_F, words):
     rec = record(tmp_path, "r.csv", scale_x, scale_F)
     out = tmp_path / "p.json"
@@ -117,16 +113,14 @@ def test_envelope_and_train_check_their_records_too(tmp_path):
     curves[["loading_force", "unloading_force"]] /= 1000
     curves.to_csv(tmp_path / "kN.csv", index=False)
     assert "in kN" in one_error_line(inproc("envelope", tmp_path / "kN.csv", "-k", "2.5e6"))
-    assert "N/mm" in one_error_line(inproc("envelope", ROOT / "data" / "examples" / "curves_progressive.csv",
-                                           "-k", "2500"))
+    assert "N/mm" in one_error_line(inproc("envelope", ROOT / "data" / "examples" / "curves_progressive.csv", "-k", "2500"))
     rec = record(tmp_path, "flipped.csv", -1.0, -1.0)
     assert "flipped" in one_error_line(inproc("train", rec, "-o", tmp_path / "n.json"))
 
 
 @pytest.mark.slow  # a subprocess: about 5 s
 def test_a_closed_pipe_ends_quietly(tmp_path):
-    r = subprocess.run(f"{sys.executable} -m exleaf.cli studies --list | true", shell=True, cwd=tmp_path,
-                       capture_output=True, text=True, timeout=60)
+    r = subprocess.run(f"{sys.executable} -m exleaf.cli studies --list | true", shell=True, cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert "Traceback" not in r.stderr and "BrokenPipe" not in r.stderr
 
 
@@ -150,7 +144,8 @@ def test_the_declared_needs_follow_the_experiments_default_configs():
     assert set(needs("04_neural_network").all) == {f"{c.spring}_{n}" for n in BASE_RECORDS}
     c = identification.Config()
     assert {g for group in needs("00_identification").any for g in group} == {
-        f"{s}_normal_{sig}" for s in c.rig_springs for sig in ("outer", "random")}
+        f"{s}_normal_{sig}" for s in c.rig_springs for sig in ("outer", "random")
+    }
     c, n02 = layouts.Config(), needs("02_loaded_length")
     springs = {s for s, _ in c.cases}
     assert set(n02.all) == {f"{s}_{lay}_{c.signal}" for s in springs for lay in {c.reference, *c.calibration}}

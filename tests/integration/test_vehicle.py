@@ -4,13 +4,12 @@ import json
 
 import numpy as np
 import pytest
+from portable import absolute_spring_paths
 
 from exleaf.analysis import road
 from exleaf.descriptions import vehicle as vdesc
 from exleaf.errors import ExleafError
 from exleaf.paths import data_dir
-
-from portable import absolute_spring_paths
 
 veh = pytest.importorskip("exleaf.exudyn.vehicle")
 
@@ -69,11 +68,11 @@ def test_tyres_see_the_road_at_the_end_of_each_step(spec):
     ss.timeIntegration.endTime = 100 * h
     ss.timeIntegration.verboseMode = 0
     mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-    under_wheel = vdesc.wheel_profiles(spec, drive)["front"][0].under_wheel   # front axle, left track (enveloped)
+    under_wheel = vdesc.wheel_profiles(spec, drive)["front"][0].under_wheel  # front axle, left track (enveloped)
     r, r_dot = under_wheel(np.array([100 * h]), drive.speed)
     published = vehicle.road.vectors["front"].Evaluate()
     assert published[0] == pytest.approx(r[0], abs=1e-15) and published[1] == pytest.approx(r_dot[0], abs=1e-12)
-    assert abs(r[0] - under_wheel(np.array([101 * h]), drive.speed)[0][0]) > 1e-6   # the road moves
+    assert abs(r[0] - under_wheel(np.array([101 * h]), drive.speed)[0][0]) > 1e-6  # the road moves
 
 
 @pytest.mark.exudyn
@@ -83,7 +82,7 @@ def test_pothole_on_one_side_rolls_and_a_wheel_lifts_off(spec):
     drive = vdesc.Drive(hole, flat, 20.0, 1.2)
     df, info = veh.simulate_vehicle(spec, vdesc.vehicle_laws(spec, "epls"), drive, compiled=True)
     tyre = df.tyre_front_left
-    assert tyre.min() == 0.0 and np.all(tyre >= 0.0)          # lift-off, never pulling
+    assert tyre.min() == 0.0 and np.all(tyre >= 0.0)  # lift-off, never pulling
     assert info["lift_off_s"] > 0
     assert np.max(np.abs(df.roll)) > 1e-3
     # the wheel that drops into the hole is off the road longer than the one beside it
@@ -91,7 +90,7 @@ def test_pothole_on_one_side_rolls_and_a_wheel_lifts_off(spec):
 
 
 def _laws(spec, kind):
-    if kind == "linear":   # the vehicle file has no linear baseline: study 06 fits it
+    if kind == "linear":  # the vehicle file has no linear baseline: study 06 fits it
         from exleaf.experiments.vehicle import build_laws
 
         return build_laws(spec, ("linear/python",))[0]["linear/python"]
@@ -114,7 +113,7 @@ def test_connector_kinds_carry_the_lever_rule_share_and_agree_over_a_bump(spec, 
     assert before.sum() >= 10
     np.testing.assert_allclose(-df.front_left_force[before], share, rtol=1e-6)
     peak = -df.front_left_force.min()
-    assert peak > 1.3 * share          # the bump (as the enveloping tyre passes it) loads the spring well past its share
+    assert peak > 1.3 * share  # the bump (as the enveloping tyre passes it) loads the spring well past its share
     linear, _ = veh.simulate_vehicle(spec, _laws(spec, "linear"), drive)
     assert peak == pytest.approx(-linear.front_left_force.min(), rel=0.06)
     if kind == "epls":
@@ -163,17 +162,22 @@ def _rigid_body_truck(mbs, spec, laws, kick):
     cg = np.array([-spec.cg_from_front, 0.0, spec.cg_height])
 
     def body(part, at):
-        return mbs.CreateRigidBody(referencePosition=list(at), inertia=RigidBodyInertia(part.mass, np.diag(part.inertia)),
-                                   gravity=[0.0, 0.0, -G], nodeType=exu.NodeType.RotationRxyz, show=False,
-                                   initialVelocity=list(v + np.cross(w, at - cg)), initialAngularVelocity=list(w))
+        return mbs.CreateRigidBody(
+            referencePosition=list(at),
+            inertia=RigidBodyInertia(part.mass, np.diag(part.inertia)),
+            gravity=[0.0, 0.0, -G],
+            nodeType=exu.NodeType.RotationRxyz,
+            show=False,
+            initialVelocity=list(v + np.cross(w, at - cg)),
+            initialAngularVelocity=list(w),
+        )
 
     ground = mbs.CreateGround(show=False)
     chassis = body(spec.chassis, cg)
     springs = {}
     for name in vdesc.AXLES:
         ax = spec.axles[name]
-        pos = np.array([0.0 if name == "front" else -spec.wheelbase, 0.0,
-                        ax.wheel_radius - vdesc.static_tyre_deflection(spec, name)])
+        pos = np.array([0.0 if name == "front" else -spec.wheelbase, 0.0, ax.wheel_radius - vdesc.static_tyre_deflection(spec, name)])
         axle = body(ax.body, pos)
         add_guide(mbs, chassis, axle, pos, free_roll=True)
         d0 = static_deflection(laws[name], -0.5 * spec.axle_load(name))
@@ -181,30 +185,48 @@ def _rigid_body_truck(mbs, spec, laws, kick):
         for side, sign in SIDES:
             seat = [0.0, sign * 0.5 * ax.spring_track, 0.0]
             on_chassis = pos + seat + [0.0, 0.0, d0] - cg
-            springs[name, side] = add_spring_on_hangers(mbs, laws[name], ax.spring.geometry, chassis, axle, on_chassis,
-                                                        seat, x0=d0, compiled=True, name=f"leaf_{name}_{side}")
-            m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
-                bodyNumbers=[chassis, axle], localPosition0=list(on_chassis), localPosition1=seat, axis0=[0.0, 0.0, -1.0]))
+            springs[name, side] = add_spring_on_hangers(
+                mbs, laws[name], ax.spring.geometry, chassis, axle, on_chassis, seat, x0=d0, compiled=True, name=f"leaf_{name}_{side}"
+            )
+            m = mbs.AddMarker(
+                ii.MarkerBodiesRelativeTranslationCoordinate(
+                    bodyNumbers=[chassis, axle], localPosition0=list(on_chassis), localPosition1=seat, axis0=[0.0, 0.0, -1.0]
+                )
+            )
             g = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
             mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[g, m], damping=ax.damper))
-            m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
-                bodyNumbers=[ground, axle], localPosition1=[0.0, sign * 0.5 * ax.track, 0.0], axis0=[0.0, 0.0, 1.0]))
-            mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[g, m], stiffness=ax.tyre.stiffness,
-                                                                  damping=ax.tyre.damping, offset=ax.wheel_radius))
+            m = mbs.AddMarker(
+                ii.MarkerBodiesRelativeTranslationCoordinate(
+                    bodyNumbers=[ground, axle], localPosition1=[0.0, sign * 0.5 * ax.track, 0.0], axis0=[0.0, 0.0, 1.0]
+                )
+            )
+            mbs.AddObject(
+                ii.ObjectConnectorCoordinateSpringDamper(
+                    markerNumbers=[g, m], stiffness=ax.tyre.stiffness, damping=ax.tyre.damping, offset=ax.wheel_radius
+                )
+            )
             # the tyre's horizontal restraint at its contact point (the spring's lateral compliance in series)
             contact = [0.0, sign * 0.5 * ax.track, -pos[2]]
             k_y = 1.0 / (1.0 / ax.tyre.lateral_stiffness + 1.0 / ax.spring_lateral_stiffness)
-            for axis, k, c in (([1.0, 0.0, 0.0], ax.tyre.longitudinal_stiffness, ax.tyre.longitudinal_damping),
-                               ([0.0, 1.0, 0.0], k_y, ax.tyre.lateral_damping)):
-                m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
-                    bodyNumbers=[ground, axle], localPosition1=contact, axis0=axis))
-                mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(
-                    markerNumbers=[g, m], stiffness=k, damping=c, offset=float(np.dot(axis, pos + contact))))
-            seats[side] = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
-                bodyNumbers=[chassis, axle], localPosition0=list(on_chassis), localPosition1=seat, axis0=[0.0, 0.0, -1.0]))
+            for axis, k, c in (
+                ([1.0, 0.0, 0.0], ax.tyre.longitudinal_stiffness, ax.tyre.longitudinal_damping),
+                ([0.0, 1.0, 0.0], k_y, ax.tyre.lateral_damping),
+            ):
+                m = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(bodyNumbers=[ground, axle], localPosition1=contact, axis0=axis))
+                mbs.AddObject(
+                    ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[g, m], stiffness=k, damping=c, offset=float(np.dot(axis, pos + contact)))
+                )
+            seats[side] = mbs.AddMarker(
+                ii.MarkerBodiesRelativeTranslationCoordinate(
+                    bodyNumbers=[chassis, axle], localPosition0=list(on_chassis), localPosition1=seat, axis0=[0.0, 0.0, -1.0]
+                )
+            )
         # the springs' roll stiffness on the difference of the seat lifts: k_roll rho^2 / 2, rho = (s_L - s_R) / 2 y_s
-        mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(
-            markerNumbers=[seats["left"], seats["right"]], stiffness=ax.spring_roll_stiffness / ax.spring_track ** 2))
+        mbs.AddObject(
+            ii.ObjectConnectorCoordinateSpringDamper(
+                markerNumbers=[seats["left"], seats["right"]], stiffness=ax.spring_roll_stiffness / ax.spring_track**2
+            )
+        )
     return chassis, springs
 
 
@@ -228,19 +250,21 @@ def test_small_angle_model_moves_as_the_rigid_body_truck_for_small_motions(spec)
             q_t[:6] = kick
             mbs.SetNodeParameter(vehicle.node, "initialCoordinates_t", q_t.tolist())
             wheels = mbs.GetNodeNumber("wheels")
-            mbs.SetNodeParameter(wheels, "initialCoordinates_t",
-                                 [float(row @ q_t) for row in vehicle.model.wheel_rows.values()])
+            mbs.SetNodeParameter(wheels, "initialCoordinates_t", [float(row @ q_t) for row in vehicle.model.wheel_rows.values()])
             springs = vehicle.springs
         else:
             chassis, springs = _rigid_body_truck(mbs, spec, laws, kick)
-        sensors = {key: mbs.AddSensor(exu.itemInterface.SensorObject(
-            objectNumber=hs.spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Force))
-            for key, hs in springs.items()}
+        sensors = {
+            key: mbs.AddSensor(
+                exu.itemInterface.SensorObject(objectNumber=hs.spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Force)
+            )
+            for key, hs in springs.items()
+        }
         mbs.Assemble()
         mbs.SolveDynamic(veh.simulation_settings(h, steps, output_period=h), solverType=exu.DynamicSolverType.GeneralizedAlpha)
         runs.append({key: mbs.GetSensorStoredData(s)[:, 1] for key, s in sensors.items()})
     for key in runs[0]:
         small, exact = runs[0][key], runs[1][key]
         motion = np.ptp(exact)
-        assert motion > 100.0                                   # the kick moves every spring
+        assert motion > 100.0  # the kick moves every spring
         assert np.max(np.abs(small - exact)) < 3e-3 * motion, key

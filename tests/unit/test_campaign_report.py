@@ -14,11 +14,11 @@ def test_errors_are_shown_in_percent_in_every_table():
     shown = in_percent(df)
     assert list(shown.columns) == ["model", "nrmse [%]", "mean energy_error [%]", "runs", "k"]
     assert shown["nrmse [%]"].iloc[0] == 2.33 and shown["mean energy_error [%]"].iloc[0] == -25.0
-    assert shown["k"].iloc[0] == 1.4e6 and df["nrmse"].iloc[0] == 0.0233         # the data are not touched
+    assert shown["k"].iloc[0] == 1.4e6 and df["nrmse"].iloc[0] == 0.0233  # the data are not touched
     assert "| a | 2.33 | -25 | 6 | 1.4e+06 |" in _md_table(df)
     page = _html_table(df, None)
     assert "nrmse [%]</th>" in page and ">2.33<" in page
-    assert page.startswith('<div class="wide">')                                # scrolls in its own box
+    assert page.startswith('<div class="wide">')  # scrolls in its own box
 
 
 def _png(width, height):
@@ -29,5 +29,5 @@ def _png(width, height):
 def test_page_height_counts_the_figures_at_their_shown_size():
     img = '<img src="data:image/png;base64,{}">'.format
     one = _page_height(img(base64.b64encode(_png(1100, 500)).decode()), 1280)
-    wide = _page_height(img(base64.b64encode(_png(2360, 1000)).decode()), 1280)   # scaled to the column
+    wide = _page_height(img(base64.b64encode(_png(2360, 1000)).decode()), 1280)  # scaled to the column
     assert 800 < one < 1100 and abs(wide - one) < 50

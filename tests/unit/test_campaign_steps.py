@@ -11,11 +11,13 @@ from exleaf.experiments.run_spec import physics_params, scaled
 
 def test_a_yield_fraction_scaled_to_1_or_beyond_goes_half_way_to_1():
     assert scaled("yield_fraction", 0.9938, 1.01) == pytest.approx(0.9969)
-    assert scaled("yield_fraction", 0.9, 1.01) == pytest.approx(0.909)   # inside: as asked
+    assert scaled("yield_fraction", 0.9, 1.01) == pytest.approx(0.909)  # inside: as asked
     assert scaled("k", 1.0e6, 1.01) == pytest.approx(1.01e6)
-    spec = {"inputs": {"params": {"model": "elastic-nonlinear", "k": 1.36e6, "k_L": 6.85e5, "k_UL": 5.43e5,
-                                  "yield_fraction": 0.9938}},
-            "factors": {"yield_fraction": 1.01}, "layout": {"a": 0.51, "b": 0.478}}
+    spec = {
+        "inputs": {"params": {"model": "elastic-nonlinear", "k": 1.36e6, "k_L": 6.85e5, "k_UL": 5.43e5, "yield_fraction": 0.9938}},
+        "factors": {"yield_fraction": 1.01},
+        "layout": {"a": 0.51, "b": 0.478},
+    }
     assert 0.9938 < physics_params(spec).yield_fraction < 1.0  # a valid EPLS: the run no longer fails
 
 
@@ -26,10 +28,22 @@ class Store:
         self.runs = runs
 
     def manifest(self):
-        return {"sensitivities": [{"label": "s", "stage": "spring-only", "spring": "m", "layout": "normal",
-                                   "signal": "random", "model": "elastic-nonlinear", "metric": "nrmse",
-                                   "step": 0.01, "base": "b", "parameters": {"yield_fraction":
-                                                                            {"minus": "lo", "plus": "hi"}}}]}
+        return {
+            "sensitivities": [
+                {
+                    "label": "s",
+                    "stage": "spring-only",
+                    "spring": "m",
+                    "layout": "normal",
+                    "signal": "random",
+                    "model": "elastic-nonlinear",
+                    "metric": "nrmse",
+                    "step": 0.01,
+                    "base": "b",
+                    "parameters": {"yield_fraction": {"minus": "lo", "plus": "hi"}},
+                }
+            ]
+        }
 
     def result(self, run_id):
         m, p = self.runs[run_id]

@@ -8,8 +8,16 @@ from exleaf.errors import ExleafError
 from exleaf.laws.kinds import VEHICLE_CONNECTORS, ConnectorKind, parse_connector_kinds
 
 #: The vehicle experiment's connector keys as its metrics.json has them.
-WRITTEN = ("epls/compiled", "epls/python", "epls_variable/compiled", "epls_variable/python", "masing/compiled",
-           "masing/python", "linear/python", "network/python")
+WRITTEN = (
+    "epls/compiled",
+    "epls/python",
+    "epls_variable/compiled",
+    "epls_variable/python",
+    "masing/compiled",
+    "masing/python",
+    "linear/python",
+    "network/python",
+)
 
 
 def test_the_vehicle_connectors_keep_their_strings_and_order():

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from exleaf.analysis.transforms import expit, logit
 from exleaf.errors import ExleafError
 from exleaf.fit.linear import fit_linear_spring_damper
 from exleaf.laws import EPLS, LinearSpring
@@ -10,7 +11,6 @@ from exleaf.laws.epls import State, make_state
 from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.laws.registry import law_from_dict, make_law
 from exleaf.params import EPLSParams, Layout, LinearParams
-from exleaf.analysis.transforms import expit, logit
 
 P = EPLSParams("elastic-nonlinear", k=3e6, k_L=1e6, k_UL=0.8e6, yield_fraction=0.85)
 
@@ -57,18 +57,18 @@ def test_registry_builds_every_physics_law():
     with pytest.raises(ExleafError, match="EPLS"):
         make_law(LinearParams(k=1e5), spans)
     moved = law_from_dict(P.to_dict(), layout=Layout(0.43, 0.398))
-    assert moved.params.k > P.k          # shorter spans: stiffer (Eq. 3.8)
+    assert moved.params.k > P.k  # shorter spans: stiffer (Eq. 3.8)
     with pytest.raises(ExleafError, match="unknown model"):
         law_from_dict({"model": "spring-of-mystery"})
 
 
 def test_branch_coefficients_describe_the_branch_that_branch_force_follows():
     law = EPLS(P)
-    x_tp, F_tp, d = -0.04, P.k_L * -0.04, 1.0           # unloading from the loading envelope
+    x_tp, F_tp, d = -0.04, P.k_L * -0.04, 1.0  # unloading from the loading envelope
     c = law.branch_coefficients(x_tp, F_tp, d)
     x = np.linspace(x_tp, -0.001, 400)
     u = d * (x - c.x_y)
-    gap = c.g * np.clip(1.0 - u / c.w, 0.0, None) ** 2      # linear transition: g·(1 − u/w)²
+    gap = c.g * np.clip(1.0 - u / c.w, 0.0, None) ** 2  # linear transition: g·(1 − u/w)²
     F = np.where(u <= 0, P.k * x + c.b, P.k_UL * x - d * gap)
     F = np.clip(F, np.minimum(P.k_L * x, P.k_UL * x), np.maximum(P.k_L * x, P.k_UL * x))
     assert np.allclose(law.branch(x, x_tp, F_tp, d), F, rtol=1e-12, atol=1e-9)

@@ -5,12 +5,13 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from exleaf.laws import EPLS
 from exleaf.analysis.metrics import loop_area, work
-from exleaf.params import EPLSParams
 from exleaf.analysis.signals import piecewise_linear
+from exleaf.laws import EPLS
+from exleaf.params import EPLSParams
 
 
 def envelopes(params, x):
@@ -18,6 +19,7 @@ def envelopes(params, x):
     x = np.asarray(x)
     a, b = params.k_L * x, params.k_UL * x
     return np.minimum(a, b), np.maximum(a, b)
+
 
 BOTH = ("elastic-linear", "elastic-nonlinear")
 
@@ -28,7 +30,8 @@ def law_of(model, k=2.6e6, k_L=1.0e6, k_UL=0.8e6, fy=0.88):
 
 # k/k_L from 1.5: nearer 1 the small elastic-nonlinear cycles take ~1000 cycles to shake down
 stiffness = st.tuples(st.floats(0.2e6, 2e6), st.floats(0.3, 1.0), st.floats(1.5, 5.0)).map(
-    lambda t: (t[0] * t[2], t[0], t[0] * t[1]))  # (k, k_L, k_UL)
+    lambda t: (t[0] * t[2], t[0], t[0] * t[1])
+)  # (k, k_L, k_UL)
 paths = st.lists(st.floats(-0.15, -0.001), min_size=2, max_size=8)
 
 
@@ -101,8 +104,9 @@ def test_rate_independence_4x_finer(model, stiff, pts, fy):
     pts = [0.0] + pts
     coarse = piecewise_linear(pts, fs=10.0, rate=0.01)
     # same path, same turning points, four times the samples
-    fine_x = np.concatenate([[coarse.displacement[0]]] + [
-        np.linspace(a, b, 5)[1:] for a, b in zip(coarse.displacement[:-1], coarse.displacement[1:])])
+    fine_x = np.concatenate(
+        [[coarse.displacement[0]]] + [np.linspace(a, b, 5)[1:] for a, b in zip(coarse.displacement[:-1], coarse.displacement[1:])]
+    )
     F_coarse = law.simulate(coarse.displacement)
     F_fine = law.simulate(fine_x)
     scale = max(np.max(np.abs(F_coarse)), 1.0)
@@ -126,10 +130,9 @@ def test_elastic_linear_loop_area_is_analytic(multileaf_linear):
     p = multileaf_linear
     k, kL, kUL = p.k, p.k_L, p.k_UL
     x1, x2 = -0.1, -0.03
-    x_m = x1 * (k - kL) / (k - kUL)   # unloading solid line meets k_UL x
-    x_n = x2 * (k - kUL) / (k - kL)   # loading solid line meets k_L x
-    cycle = np.concatenate([np.linspace(x1, x_m, 50), np.linspace(x_m, x2, 50)[1:],
-                            np.linspace(x2, x_n, 50)[1:], np.linspace(x_n, x1, 50)[1:]])
+    x_m = x1 * (k - kL) / (k - kUL)  # unloading solid line meets k_UL x
+    x_n = x2 * (k - kUL) / (k - kL)  # loading solid line meets k_L x
+    cycle = np.concatenate([np.linspace(x1, x_m, 50), np.linspace(x_m, x2, 50)[1:], np.linspace(x2, x_n, 50)[1:], np.linspace(x_n, x1, 50)[1:]])
     x = np.concatenate([np.linspace(0, x1, 30), cycle[1:], cycle[1:]])
     F = EPLS(p).simulate(x)
     second = slice(len(x) - len(cycle), len(x))
@@ -164,11 +167,17 @@ def test_closed_cycle_energy_equals_loop_area_and_is_positive(model, stiff, x1, 
 
 
 def test_elastic_linear_is_the_small_yield_fraction_limit():
-    x = np.concatenate([np.linspace(0, -0.1, 50), np.linspace(-0.1, -0.02, 200), np.linspace(-0.02, -0.09, 200),
-                        np.linspace(-0.09, -0.05, 100), np.linspace(-0.05, -0.1, 100)])
+    x = np.concatenate(
+        [
+            np.linspace(0, -0.1, 50),
+            np.linspace(-0.1, -0.02, 200),
+            np.linspace(-0.02, -0.09, 200),
+            np.linspace(-0.09, -0.05, 100),
+            np.linspace(-0.05, -0.1, 100),
+        ]
+    )
     F_lin = law_of("elastic-linear").simulate(x)
-    diffs = [np.max(np.abs(law_of("elastic-nonlinear", fy=fy).simulate(x) - F_lin))
-             for fy in (0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.6, 0.4, 0.1, 1e-3)]
+    diffs = [np.max(np.abs(law_of("elastic-nonlinear", fy=fy).simulate(x) - F_lin)) for fy in (0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.6, 0.4, 0.1, 1e-3)]
     assert diffs[0] > 1e3  # a real transition at f_y = 0.95
     assert all(b <= a + 1e-9 for a, b in zip(diffs, diffs[1:]))  # shrinks as f_y falls
     assert diffs[-1] == 0.0  # and vanishes exactly
@@ -178,8 +187,9 @@ def test_minor_loop_inside_band_nonlinear(multileaf_nonlinear):
     """A turning point inside the band: solid line from the TP itself, yield at F_tp / f_y."""
     p = multileaf_nonlinear
     law = EPLS(p)
-    x = np.concatenate([np.linspace(0, -0.1, 101), np.linspace(-0.1, -0.096, 9)[1:],
-                        np.linspace(-0.096, -0.09, 61)[1:], np.linspace(-0.09, -0.12, 601)[1:]])
+    x = np.concatenate(
+        [np.linspace(0, -0.1, 101), np.linspace(-0.1, -0.096, 9)[1:], np.linspace(-0.096, -0.09, 61)[1:], np.linspace(-0.09, -0.12, 601)[1:]]
+    )
     F = law.simulate(x)
     # the first 4 mm of unloading stay on the solid line through the turning point (yield at -88 kN)
     np.testing.assert_allclose(F[100:109], -1.0e5 + p.k * (x[100:109] + 0.1), atol=1e-6)
@@ -219,17 +229,19 @@ def test_force_is_pure_and_matches_simulate(model):
 
 
 def test_laws_do_not_import_exudyn():
-    code = "import sys, exleaf.laws, exleaf.laws.epls, exleaf.laws.fancher, exleaf.fit.identify; " \
-           "assert not any(m.startswith('exudyn') for m in sys.modules), 'exudyn imported'"
+    code = (
+        "import sys, exleaf.laws, exleaf.laws.epls, exleaf.laws.fancher, exleaf.fit.identify; "
+        "assert not any(m.startswith('exudyn') for m in sys.modules), 'exudyn imported'"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_doctests():
     import doctest
 
+    import exleaf.geometry.loaded_length
     import exleaf.laws.epls
     import exleaf.laws.linear
-    import exleaf.geometry.loaded_length
 
     for mod in (exleaf.laws.epls, exleaf.laws.linear, exleaf.geometry.loaded_length):
         result = doctest.testmod(mod)

@@ -7,16 +7,15 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
+from exleaf.geometry.loaded_length import stiffness_ratio as stiffness_ratio_scalar
 from exleaf.laws import EPLS
 from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.geometry.loaded_length import stiffness_ratio as stiffness_ratio_scalar
 from exleaf.params import TABLE_3_4, EPLSParams, Layout
 
 NORMAL = TABLE_3_4["normal"]
 PARAMS = {
     "elastic-linear": EPLSParams("elastic-linear", k=2.4e6, k_L=8.0e5, k_UL=6.5e5, layout=NORMAL),
-    "elastic-nonlinear": EPLSParams("elastic-nonlinear", k=2.4e6, k_L=8.0e5, k_UL=6.5e5,
-                                    yield_fraction=0.9, layout=NORMAL),
+    "elastic-nonlinear": EPLSParams("elastic-nonlinear", k=2.4e6, k_L=8.0e5, k_UL=6.5e5, yield_fraction=0.9, layout=NORMAL),
 }
 MODELS = tuple(PARAMS)
 
@@ -42,7 +41,7 @@ def test_fixed_spans_give_plain_epls_exactly(model):
     F_var = EPLSVariable(PARAMS[model], flat).simulate(x)
     F_plain = EPLS(PARAMS[model]).simulate(x)
     assert np.array_equal(F_var, F_plain)
-    knife = geometry(HangerProfile("arc", 0.0))     # knife edges: fixed contact points
+    knife = geometry(HangerProfile("arc", 0.0))  # knife edges: fixed contact points
     assert np.array_equal(EPLSVariable(PARAMS[model], knife).simulate(x), F_plain)
 
 
@@ -54,7 +53,7 @@ def test_ratio_is_eq_3_8():
     np.testing.assert_allclose(law.ratio(x), expected, rtol=1e-13)
     assert [law.ratio(float(xi)) for xi in x] == pytest.approx(expected, rel=1e-13)
     assert law.ratio(0.0) == pytest.approx(1.0)
-    assert law.ratio(-0.08) > 1.05   # contacts rolled inwards: stiffer
+    assert law.ratio(-0.08) > 1.05  # contacts rolled inwards: stiffer
 
 
 def test_reference_layout_other_than_the_free_spans():
@@ -89,10 +88,10 @@ def test_solid_branch_moves_with_k_times_delta_s_x():
     F = law.simulate(x)
     i_tp = 80
     xi = law.xi(x)
-    solid = F[i_tp] + p.k * (xi[i_tp + 1:] - xi[i_tp])
-    np.testing.assert_allclose(F[i_tp + 1:], solid, rtol=1e-12)
+    solid = F[i_tp] + p.k * (xi[i_tp + 1 :] - xi[i_tp])
+    np.testing.assert_allclose(F[i_tp + 1 :], solid, rtol=1e-12)
     # the solid line is not the fixed-length one k·Δx
-    assert np.max(np.abs(F[i_tp + 1:] - (F[i_tp] + p.k * (x[i_tp + 1:] - x[i_tp])))) > 10.0
+    assert np.max(np.abs(F[i_tp + 1 :] - (F[i_tp] + p.k * (x[i_tp + 1 :] - x[i_tp])))) > 10.0
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -101,7 +100,7 @@ def test_rate_independent(model):
     coarse = path(40)
     fine = path(160)
     F_coarse = law.simulate(coarse, t=np.arange(coarse.size) * 0.01)
-    F_fine = law.simulate(fine, t=np.arange(fine.size) * 0.5)   # 4x the samples, 50x slower
+    F_fine = law.simulate(fine, t=np.arange(fine.size) * 0.5)  # 4x the samples, 50x slower
     np.testing.assert_allclose(F_fine[::4], F_coarse, rtol=1e-11, atol=1e-8)
 
 
@@ -119,13 +118,12 @@ def test_state_interface_equals_simulate(model):
     np.testing.assert_allclose(out, law.simulate(x), rtol=1e-13, atol=1e-9)
     F1, s1 = law.force(-0.03, before)
     F2, s2 = law.force(-0.03, before)
-    assert F1 == F2 and np.array_equal(s1, s2)     # pure: the state passed in is not changed
+    assert F1 == F2 and np.array_equal(s1, s2)  # pure: the state passed in is not changed
 
 
 def test_mapping_that_reverses_is_refused():
     # spans that grow so fast under compression that s(x)·x turns back
-    law = EPLSVariable(PARAMS["elastic-linear"], lambda x: (0.5 - 20.0 * x, 0.5 - 20.0 * x),
-                       layout_ref=Layout(0.5, 0.5))
+    law = EPLSVariable(PARAMS["elastic-linear"], lambda x: (0.5 - 20.0 * x, 0.5 - 20.0 * x), layout_ref=Layout(0.5, 0.5))
     x = np.linspace(0.0, -0.05, 51)
     with pytest.raises(ExleafError, match="too fast"):
         law.simulate(x)

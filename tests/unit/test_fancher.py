@@ -20,22 +20,26 @@ UNLOADING = Table(X, (-1.22e5, -7.8e4, -3.7e4, 1.0e3), "unloading")
 def straight(slope_L=1.0e6, slope_U=0.9e6, gap0=3.0e3, beta=0.004, approach="closed-form"):
     """Straight tables over -150..-5 mm: ``E_L = slope_L·x − gap0/2``, ``E_U = slope_U·x + gap0/2``."""
     x = (-0.15, -0.005)
-    return FancherParams(Table(x, tuple(slope_L * v - gap0 / 2 for v in x), "loading"),
-                         Table(x, tuple(slope_U * v + gap0 / 2 for v in x), "unloading"), beta, approach)
+    return FancherParams(
+        Table(x, tuple(slope_L * v - gap0 / 2 for v in x), "loading"), Table(x, tuple(slope_U * v + gap0 / 2 for v in x), "unloading"), beta, approach
+    )
 
 
-@pytest.mark.parametrize("make, message", [
-    (lambda: Table((-0.1, -0.05, -0.06), (-3.0, -2.0, -1.0), "loading"), "loading table is not monotone: displacement"),
-    (lambda: Table((-0.1, -0.05), (-1.0, -2.0), "unloading"), "unloading table is not monotone: force"),
-    (lambda: Table((-0.1,), (-1.0,), "loading"), "at least 2 points"),
-    (lambda: Table((-0.1, float("nan")), (-2.0, -1.0), "loading"), "non-finite"),
-    (lambda: Table((-0.1, 0.0, 0.1), (-2.0, -1.0), "loading"), "lengths differ"),
-    (lambda: FancherParams(UNLOADING, LOADING, 0.004), "loading table above the unloading table"),
-    (lambda: FancherParams(LOADING, UNLOADING, 0.0), "beta must be positive"),
-    (lambda: FancherParams(LOADING, UNLOADING, float("inf")), "beta must be a finite number"),
-    (lambda: FancherParams(LOADING, UNLOADING, 0.004, "exact"), "unknown approach"),
-    (lambda: FancherParams(LOADING, LOADING, 0.004), "coincide"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: Table((-0.1, -0.05, -0.06), (-3.0, -2.0, -1.0), "loading"), "loading table is not monotone: displacement"),
+        (lambda: Table((-0.1, -0.05), (-1.0, -2.0), "unloading"), "unloading table is not monotone: force"),
+        (lambda: Table((-0.1,), (-1.0,), "loading"), "at least 2 points"),
+        (lambda: Table((-0.1, float("nan")), (-2.0, -1.0), "loading"), "non-finite"),
+        (lambda: Table((-0.1, 0.0, 0.1), (-2.0, -1.0), "loading"), "lengths differ"),
+        (lambda: FancherParams(UNLOADING, LOADING, 0.004), "loading table above the unloading table"),
+        (lambda: FancherParams(LOADING, UNLOADING, 0.0), "beta must be positive"),
+        (lambda: FancherParams(LOADING, UNLOADING, float("inf")), "beta must be a finite number"),
+        (lambda: FancherParams(LOADING, UNLOADING, 0.004, "exact"), "unknown approach"),
+        (lambda: FancherParams(LOADING, LOADING, 0.004), "coincide"),
+    ],
+)
 def test_bad_parameters_are_refused_with_one_line_naming_the_problem(make, message):
     with pytest.raises(ExleafError, match=message) as e:
         make()
@@ -63,6 +67,7 @@ def test_parameter_file_round_trips_through_the_registry(tmp_path, approach):
     x = -0.06 + 0.05 * np.sin(np.linspace(0.0, 12.0, 500))
     np.testing.assert_array_equal(law.simulate(x), make_law(p).simulate(x))
     from exleaf.params import Layout
+
     with pytest.raises(ExleafError, match="cannot be moved"):
         load_law(path, layout=Layout(0.43, 0.398))
 
@@ -78,7 +83,7 @@ def test_closed_form_is_fanchers_formula_and_the_integrated_form_lags_by_s_beta(
     d·s·β·(1 − exp(−u/β)) (s the slope of the table ahead, d = +1 here)."""
     beta, s = 0.004, 0.9e6
     closed, integrated = Fancher(straight(beta=beta)), Fancher(straight(beta=beta, approach="integrated"))
-    x_tp, F_tp = -0.09, -0.09 * 1.0e6 - 1.5e3 + 200.0      # a little inside the band
+    x_tp, F_tp = -0.09, -0.09 * 1.0e6 - 1.5e3 + 200.0  # a little inside the band
     path = x_tp + np.linspace(0.0, 0.05, 201)[1:]
     u = path - x_tp
     E_U = s * path + 1.5e3
@@ -88,7 +93,7 @@ def test_closed_form_is_fanchers_formula_and_the_integrated_form_lags_by_s_beta(
     np.testing.assert_allclose(F_closed, E_U + gap * np.exp(-u / beta), rtol=0, atol=1e-9 * 1e5)
     np.testing.assert_allclose(F_closed - F_integrated, s * beta * (1.0 - np.exp(-u / beta)), rtol=0, atol=1e-9 * 1e5)
     # far from the turning point the integrated force runs s·β inside the table
-    assert abs((E_U[-1] - F_integrated[-1]) - s * beta) < 1e-4 * s * beta     # e^(-12.5) of the gap left
+    assert abs((E_U[-1] - F_integrated[-1]) - s * beta) < 1e-4 * s * beta  # e^(-12.5) of the gap left
 
 
 @pytest.mark.parametrize("approach", ["closed-form", "integrated"])
@@ -115,9 +120,9 @@ def test_loop_area_of_a_large_cycle_on_parallel_tables():
     g, beta, L = 3.0e3, 0.004, 0.08
     law = Fancher(straight(slope_L=1.0e6, slope_U=1.0e6, gap0=g, beta=beta))
     down = np.linspace(-0.02, -0.02 - L, 40001)
-    x = np.concatenate((down, down[::-1][1:], down[1:]))   # load, unload, load again
+    x = np.concatenate((down, down[::-1][1:], down[1:]))  # load, unload, load again
     F = law.simulate(x)
-    cycle = slice(down.size - 1, 3 * down.size - 2)          # from the bottom round to the bottom
+    cycle = slice(down.size - 1, 3 * down.size - 2)  # from the bottom round to the bottom
     area = abs(np.trapezoid(F[cycle], x[cycle]))
     assert area == pytest.approx(g * (L - 2.0 * beta * (1.0 - math.exp(-L / beta))), rel=1e-6)
 
@@ -127,12 +132,12 @@ def test_tables_are_extended_parallel_beyond_their_range():
     so a band that closes at the end of the tables stays closed instead of crossing."""
     x = (-0.1, -0.05, -0.01)
     L = Table(x, (-1.0e5, -4.6e4, -9.0e3), "loading")
-    U = Table(x, (-0.96e5, -4.3e4, -9.0e3), "unloading")      # closed at -10 mm, steeper loading segment
+    U = Table(x, (-0.96e5, -4.3e4, -9.0e3), "unloading")  # closed at -10 mm, steeper loading segment
     law = Fancher(FancherParams(L, U, 0.003))
     lo, hi = law.envelopes(np.array([0.02, 0.05, -0.2]))
     assert np.all(hi - lo >= 0.0)
     assert hi[0] - lo[0] == pytest.approx(0.0, abs=1e-6)
-    assert (hi[2] - lo[2]) == pytest.approx(4.0e3, rel=1e-9)   # the gap at the deep end, kept
+    assert (hi[2] - lo[2]) == pytest.approx(4.0e3, rel=1e-9)  # the gap at the deep end, kept
 
 
 def test_identification_from_the_outer_loop_predicts_the_random_records():

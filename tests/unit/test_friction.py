@@ -23,14 +23,17 @@ def cycles(centre, amplitude, n_cycles=3, per_cycle=400):
     return centre + amplitude * (1.0 - 4.0 * np.abs(u % 1.0 - 0.5))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(stiffness=0.0), "stiffness must be positive"),
-    (dict(friction_force=-1.0), "friction_force must be positive"),
-    (dict(sticking_stiffness=0.0), "sticking_stiffness must be positive"),
-    (dict(offset=float("nan")), "offset must be a finite number"),
-    (dict(stiffness=True), "stiffness must be a finite number"),
-    (dict(friction_force="2000"), "friction_force must be a finite number"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(stiffness=0.0), "stiffness must be positive"),
+        (dict(friction_force=-1.0), "friction_force must be positive"),
+        (dict(sticking_stiffness=0.0), "sticking_stiffness must be positive"),
+        (dict(offset=float("nan")), "offset must be a finite number"),
+        (dict(stiffness=True), "stiffness must be a finite number"),
+        (dict(friction_force="2000"), "friction_force must be a finite number"),
+    ],
+)
 def test_bad_parameters_are_refused_with_one_line_naming_the_problem(kwargs, message):
     d = dict(stiffness=7.0e5, offset=0.0, friction_force=2.0e3, sticking_stiffness=1.0e6) | kwargs
     with pytest.raises(ExleafError, match=message) as e:
@@ -46,7 +49,7 @@ def test_stick_then_slip_follow_their_closed_forms():
     F = law.simulate(x)
     f = F - k * (x - x_off)
     assert np.allclose(f[:51], -F_f, atol=1e-9)
-    up = x[51:] + 0.05                         # travel since the reversal
+    up = x[51:] + 0.05  # travel since the reversal
     expected = np.minimum(-F_f + k_s * up, F_f)  # sticks for 2·F_f/k_s = 4 mm, then slips upward
     assert np.allclose(f[51:], expected, atol=1e-6)
     assert np.any(f[51:] == F_f) and np.any(np.abs(f[51:]) < F_f)
@@ -55,16 +58,16 @@ def test_stick_then_slip_follow_their_closed_forms():
 @pytest.mark.parametrize("centre, amplitude", [(-0.05, 0.01), (-0.02, 0.03), (0.01, 0.004)])
 def test_loop_area_of_a_symmetric_cycle_is_four_friction_force_times_amplitude_less_stick(centre, amplitude):
     law = ExudynFriction(P)
-    x = cycles(centre, amplitude, per_cycle=1200)   # the loop's corners fall on samples: the trapezoids are exact
+    x = cycles(centre, amplitude, per_cycle=1200)  # the loop's corners fall on samples: the trapezoids are exact
     F = law.simulate(x)
-    last = slice(2 * 1200, 3 * 1200 + 1)        # the third cycle: steady
+    last = slice(2 * 1200, 3 * 1200 + 1)  # the third cycle: steady
     expected = 4.0 * P.friction_force * (amplitude - P.friction_force / P.sticking_stiffness)
     assert abs(loop_area(x[last], F[last])) == pytest.approx(expected, rel=1e-9)
 
 
 def test_a_cycle_inside_the_sticking_range_dissipates_nothing():
     law = ExudynFriction(P)
-    x = np.concatenate([np.linspace(-0.05, -0.06, 11), cycles(-0.059, 0.0009)])   # 1.8 mm < 4 mm stick range
+    x = np.concatenate([np.linspace(-0.05, -0.06, 11), cycles(-0.059, 0.0009)])  # 1.8 mm < 4 mm stick range
     F = law.simulate(x)
     tail = slice(11 + 400, None)
     assert abs(loop_area(x[tail], F[tail])) < 1e-6
@@ -103,7 +106,7 @@ def test_force_steps_equal_simulate_and_leave_the_state_alone():
 def test_native_data_node_and_law_state_convert_both_ways(f):
     x, offset = -0.031, 0.7
     data = native_state([x, f], P.friction_force, P.sticking_stiffness, offset)
-    assert data[0] == 0.0                                         # sticking mode
+    assert data[0] == 0.0  # sticking mode
     back = law_state(data, x, P.friction_force, P.sticking_stiffness, offset)
     assert back == pytest.approx([x, f], abs=1e-6)
     slipping = law_state([-P.friction_force * 1.000001, 123.0, 0.0], x, P.friction_force, P.sticking_stiffness)
@@ -122,6 +125,7 @@ def test_parameter_file_round_trip_through_the_registry(tmp_path):
     assert np.array_equal(law.simulate(x), ExudynFriction(P).simulate(x))
     with pytest.raises(ExleafError, match="cannot be moved"):
         from exleaf.geometry.layout import Layout
+
         load_law(path, layout=Layout(0.43, 0.398))
     with pytest.raises(ExleafError, match="unknown parameter key"):
         law_from_dict(P.to_dict() | {"damping": 1.0})
@@ -130,16 +134,14 @@ def test_parameter_file_round_trip_through_the_registry(tmp_path):
 
 
 def test_identification_recovers_a_known_law_from_its_outer_loop():
-    x = np.concatenate([np.linspace(-0.01, -0.08, 60), np.linspace(-0.08, -0.01, 60)[1:],
-                        np.linspace(-0.01, -0.08, 60)[1:]])
+    x = np.concatenate([np.linspace(-0.01, -0.08, 60), np.linspace(-0.08, -0.01, 60)[1:], np.linspace(-0.01, -0.08, 60)[1:]])
     t = np.arange(x.size) * 0.2
     F = ExudynFriction(P).simulate(x)
     params, report = identify_friction(t, x, F)
     assert report.refined and report.nrmse < 1e-6
     for name in ("stiffness", "offset", "friction_force", "sticking_stiffness"):
         assert getattr(params, name) == pytest.approx(getattr(P, name), rel=1e-4, abs=1e-9), name
-    assert report.model == "exudyn-friction" and set(report.parameters) == {
-        "stiffness", "offset", "friction_force", "sticking_stiffness"}
+    assert report.model == "exudyn-friction" and set(report.parameters) == {"stiffness", "offset", "friction_force", "sticking_stiffness"}
     # deterministic: the same record gives the same numbers
     again, _ = identify_friction(t, x, F)
     assert again == params

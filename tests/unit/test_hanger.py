@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from exleaf.errors import ExleafError
 from exleaf.descriptions.suspension import chassis_attachment_forces
+from exleaf.errors import ExleafError
 from exleaf.geometry.hanger import HangerGeometry, HangerProfile, Hangers
 from exleaf.geometry.hanger_files import geometry_from_dict, hangers_from_dict, load_geometry, load_hangers
 from exleaf.geometry.hanger_split import fit_vertical_share
@@ -57,18 +57,19 @@ def clamped_seat_beam(span, c, EI, delta, n=20001):
     s = np.linspace(0.0, span, n)
 
     def shape(P):
-        M = -P * np.clip(span - s, 0.0, None) * (s >= c)   # hogging towards the clamp
+        M = -P * np.clip(span - s, 0.0, None) * (s >= c)  # hogging towards the clamp
         slope = cumulative_trapezoid(M / EI, s, initial=0.0)
         return delta + cumulative_trapezoid(slope, s, initial=0.0), slope
 
     w1, _ = shape(1.0)
     w0, _ = shape(0.0)
-    P = -w0[-1] / (w1[-1] - w0[-1])       # w is affine in P: make w(span) = 0
+    P = -w0[-1] / (w1[-1] - w0[-1])  # w is affine in P: make w(span) = 0
     w, slope = shape(P)
     return s, w, slope
 
 
 # --- end slopes ------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("a,b", [(0.510, 0.478), (0.430, 0.398), (2.0, 1.0), (0.3, 0.7)])
 @pytest.mark.parametrize("EI", [1.0e3, 7.5e4])
@@ -76,8 +77,8 @@ def test_end_slope_gains_match_numerical_beam(a, b, EI):
     u, v, dv = simply_supported_beam(a, b, EI)
     delta = np.interp(a, u, v)
     assert delta < 0  # compression negative
-    rise_front = dv[0]      # rise from the front support towards the seat
-    rise_rear = -dv[-1]     # rise from the rear support towards the seat
+    rise_front = dv[0]  # rise from the front support towards the seat
+    rise_rear = -dv[-1]  # rise from the rear support towards the seat
     g = geometry(FLAT, layout=Layout(a, b))
     gf, gr = g.slope_gains
     assert rise_front / delta == pytest.approx(gf, rel=1e-6)
@@ -107,7 +108,7 @@ def test_seat_models_agree_for_a_symmetric_point_load():
 def test_compression_lowers_both_end_slopes_from_the_free_camber():
     g = geometry(arc(0.1), rho=1.2)
     assert g.free_slopes == pytest.approx((np.arcsin(NORMAL.a / 1.2), np.arcsin(NORMAL.b / 1.2)))
-    assert float(g.free_height(NORMAL.a)) == pytest.approx(-(1.2 - np.sqrt(1.2 ** 2 - NORMAL.a ** 2)))
+    assert float(g.free_height(NORMAL.a)) == pytest.approx(-(1.2 - np.sqrt(1.2**2 - NORMAL.a**2)))
     d = np.linspace(0.0, -0.1, 11)
     tf, tr = g.end_slopes(d)
     assert (tf[0], tr[0]) == pytest.approx(g.free_slopes)
@@ -118,8 +119,8 @@ def test_compression_lowers_both_end_slopes_from_the_free_camber():
 
 # --- flat hangers and knife edges --------------------------------------------------------------
 
-@pytest.mark.parametrize("profile,rho", [(FLAT, None), (HangerProfile("arc", 0.0), None),
-                                         (HangerProfile("arc", 0.0), 1.2)])
+
+@pytest.mark.parametrize("profile,rho", [(FLAT, None), (HangerProfile("arc", 0.0), None), (HangerProfile("arc", 0.0), 1.2)])
 def test_fixed_loaded_length_without_camber_or_on_knife_edges(profile, rho):
     g = geometry(profile, rho=rho)
     d = np.linspace(-0.15, 0.05, 41)
@@ -136,21 +137,22 @@ def test_flat_hanger_end_motion_matches_numerical_shallow_arch(a, b):
     g = geometry(FLAT, layout=Layout(a, b), rho=rho)
     u, v, dv = simply_supported_beam(a, b, 2.0e4)
     delta = np.interp(a, u, v)
-    x = a - u                                   # front support at x = +a, seat at x = 0
-    dz0_dx = -x / rho                           # shallow free arc, apex at the seat
+    x = a - u  # front support at x = +a, seat at x = 0
+    dz0_dx = -x / rho  # shallow free arc, apex at the seat
     dw_dx = -dv
-    order = np.argsort(x)                       # integrate over increasing x
+    order = np.argsort(x)  # integrate over increasing x
     x, product = x[order], (dz0_dx * dw_dx)[order]
     front, rear = x >= 0, x <= 0
     da_num = -np.trapezoid(product[front], x[front])
     db_num = -np.trapezoid(product[rear], x[rear])
     a_d, b_d = g.spans(delta)
-    assert da_num > 0 and db_num > 0            # outward
+    assert da_num > 0 and db_num > 0  # outward
     assert float(a_d) - a == pytest.approx(da_num, rel=1e-5)
     assert float(b_d) - b == pytest.approx(db_num, rel=1e-5)
 
 
 # --- arc hangers --------------------------------------------------------------------------------
+
 
 def test_arc_contact_is_the_tangent_point_of_the_circle():
     R = 0.08
@@ -160,8 +162,10 @@ def test_arc_contact_is_the_tangent_point_of_the_circle():
     assert st.front_contact[0][0] == pytest.approx(NORMAL.a)
     assert st.rear_contact[0][0] == pytest.approx(-NORMAL.b)
     assert st.front_contact[1][0] == pytest.approx(float(g.free_height(NORMAL.a)))
-    for contact, normal, theta, towards_seat in ((st.front_contact, st.front_normal, st.theta_front, -1.0),
-                                                 (st.rear_contact, st.rear_normal, st.theta_rear, 1.0)):
+    for contact, normal, theta, towards_seat in (
+        (st.front_contact, st.front_normal, st.theta_front, -1.0),
+        (st.rear_contact, st.rear_normal, st.theta_rear, 1.0),
+    ):
         # circle centre from the free contact, fixed to the chassis
         cx = contact[0][0] - R * normal[0][0]
         cz = contact[1][0] - R * normal[1][0]
@@ -214,6 +218,7 @@ def test_symmetric_layout_mirrors(seat, c):
 
 # --- hanger forces -------------------------------------------------------------------------------
 
+
 def test_flat_hanger_forces_are_the_lever_rule():
     g = geometry(FLAT)
     f = g.hanger_forces(np.array([-0.05, -0.1]), np.array([-4000.0, -8000.0]))
@@ -245,13 +250,17 @@ def test_measured_vertical_share_replaces_the_cantilever_ratio_on_arcs_too():
     np.testing.assert_array_equal(measured.state(delta).L, beam.state(delta).L)
 
 
-@pytest.mark.parametrize("seat,share,msg", [("clamped", 1.0, r"vertical_share must lie in \(0, 1\)"),
-                                            ("clamped", -0.2, r"vertical_share must lie in \(0, 1\)"),
-                                            ("pinned", 0.4, "needs a clamped seat")])
+@pytest.mark.parametrize(
+    "seat,share,msg",
+    [
+        ("clamped", 1.0, r"vertical_share must lie in \(0, 1\)"),
+        ("clamped", -0.2, r"vertical_share must lie in \(0, 1\)"),
+        ("pinned", 0.4, "needs a clamped seat"),
+    ],
+)
 def test_bad_vertical_shares_are_refused(seat, share, msg):
     with pytest.raises(ExleafError, match=msg):
-        HangerGeometry(Hangers(NORMAL, FLAT, FLAT, source="test"), None, seat, 0.05 if seat == "clamped" else 0.0,
-                       vertical_share=share)
+        HangerGeometry(Hangers(NORMAL, FLAT, FLAT, source="test"), None, seat, 0.05 if seat == "clamped" else 0.0, vertical_share=share)
 
 
 def test_vertical_share_fit_recovers_the_share_of_a_split_record_with_friction():
@@ -285,8 +294,12 @@ def test_arc_hanger_forces_balance_the_seat_force():
     st = g.state(d)
     np.testing.assert_allclose(f["front"][1] + f["rear"][1] + F, 0.0, atol=1e-9)
     np.testing.assert_allclose(f["front"][0] + f["rear"][0] + f["seat_x"], 0.0, atol=1e-9)
-    moment = (st.front_contact[0] * f["front"][1] - (st.front_contact[1] - d) * f["front"][0]
-              + st.rear_contact[0] * f["rear"][1] - (st.rear_contact[1] - d) * f["rear"][0])
+    moment = (
+        st.front_contact[0] * f["front"][1]
+        - (st.front_contact[1] - d) * f["front"][0]
+        + st.rear_contact[0] * f["rear"][1]
+        - (st.rear_contact[1] - d) * f["rear"][0]
+    )
     np.testing.assert_allclose(moment, 0.0, atol=1e-9)
     assert np.all(f["N_front"] > 0) and np.all(f["N_rear"] > 0)
     # ends that still rise towards the seat are pushed outward, sagging ends inward
@@ -297,21 +310,21 @@ def test_arc_hanger_forces_balance_the_seat_force():
 
 # --- Eq. 3.8 on arrays ----------------------------------------------------------------------------
 
+
 def test_vectorised_ratio_is_eq_3_8():
     ref = TABLE_3_4["normal"]
     for lay in TABLE_3_4.values():
-        assert float(stiffness_ratio(lay.a, lay.b, ref)) == pytest.approx(
-            stiffness_ratio_scalar(lay.a, lay.b, ref), rel=1e-13)
+        assert float(stiffness_ratio(lay.a, lay.b, ref)) == pytest.approx(stiffness_ratio_scalar(lay.a, lay.b, ref), rel=1e-13)
     # the seed's worked example: (2, 1) -> (4, 2) takes k from -2.25 EI to -0.28125 EI
     assert float(stiffness_ratio(4.0, 2.0, Layout(2.0, 1.0))) == pytest.approx(0.28125 / 2.25)
 
 
 # --- data files and validation ---------------------------------------------------------------------
 
+
 def test_data_files_load_with_sources():
     files = sorted(p for p in DATA.glob("*.json") if not p.stem.startswith("eye_shackle"))
-    assert {"flat_normal", "knife_normal", "arc_R50_normal", "arc_R100_normal", "arc_R200_normal"} <= \
-        {p.stem for p in files}
+    assert {"flat_normal", "knife_normal", "arc_R50_normal", "arc_R100_normal", "arc_R200_normal"} <= {p.stem for p in files}
     for p in files:
         h = load_hangers(p)
         assert h.source.strip()
@@ -323,14 +336,17 @@ def test_data_files_load_with_sources():
     assert load_geometry(DATA / "flat_normal.json", 1.2).camber_radius == 1.2
 
 
-@pytest.mark.parametrize("bad,msg", [
-    ({"kind": "arc"}, "needs a radius"),
-    ({"kind": "arc", "radius": -0.1}, ">= 0"),
-    ({"kind": "arc", "radius": "x"}, "number"),
-    ({"kind": "flat", "radius": 0.1}, "no radius"),
-    ({"kind": "elliptic"}, "unknown hanger profile"),
-    ({"kind": "arc", "radius": 0.1, "colour": 1}, "unknown key"),
-])
+@pytest.mark.parametrize(
+    "bad,msg",
+    [
+        ({"kind": "arc"}, "needs a radius"),
+        ({"kind": "arc", "radius": -0.1}, ">= 0"),
+        ({"kind": "arc", "radius": "x"}, "number"),
+        ({"kind": "flat", "radius": 0.1}, "no radius"),
+        ({"kind": "elliptic"}, "unknown hanger profile"),
+        ({"kind": "arc", "radius": 0.1, "colour": 1}, "unknown key"),
+    ],
+)
 def test_bad_profiles_are_refused(bad, msg):
     d = {"source": "t", "layout": {"a": 0.5, "b": 0.5}, "hangers": bad}
     with pytest.raises(ExleafError, match=msg):
@@ -339,13 +355,17 @@ def test_bad_profiles_are_refused(bad, msg):
 
 def test_bad_files_are_refused(tmp_path):
     good = {"source": "t", "layout": {"a": 0.5, "b": 0.5}, "hangers": {"kind": "flat"}}
-    for change, msg in [({"source": ""}, "source"), ({"layout": {"a": 0.5}}, "layout"),
-                        ({"layout": {"a": -0.5, "b": 0.5}}, "positive"), ({"extra": 1}, "unknown key"),
-                        ({"front": {"kind": "flat"}}, "either")]:
+    for change, msg in [
+        ({"source": ""}, "source"),
+        ({"layout": {"a": 0.5}}, "layout"),
+        ({"layout": {"a": -0.5, "b": 0.5}}, "positive"),
+        ({"extra": 1}, "unknown key"),
+        ({"front": {"kind": "flat"}}, "either"),
+    ]:
         with pytest.raises(ExleafError, match=msg):
             hangers_from_dict({**good, **change})
     p = tmp_path / "broken.json"
-    p.write_text("{\"source\": ")
+    p.write_text('{"source": ')
     with pytest.raises(ExleafError, match="broken JSON"):
         load_hangers(p)
     with pytest.raises(ExleafError, match="not found"):
@@ -363,8 +383,7 @@ def test_bad_files_are_refused(tmp_path):
 
 
 def test_modules_do_not_import_exudyn():
-    code = ("import sys, exleaf.geometry.hanger, exleaf.laws.epls_variable; "
-            "sys.exit(1 if 'exudyn' in sys.modules else 0)")
+    code = "import sys, exleaf.geometry.hanger, exleaf.laws.epls_variable; sys.exit(1 if 'exudyn' in sys.modules else 0)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 
@@ -374,6 +393,7 @@ def test_json_round_trip_is_plain_json():
 
 
 # --- varying bending stiffness ----------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("seat,c", [("pinned", 0.0), ("clamped", 0.05), ("clamped", 0.0)])
 def test_numerical_beam_with_uniform_EI_reproduces_the_closed_forms(seat, c):
@@ -388,8 +408,7 @@ def test_numerical_beam_with_uniform_EI_reproduces_the_closed_forms(seat, c):
 def test_stiffer_centre_turns_the_ends_faster():
     """A beam of uniform strength (EI ∝ distance from the tip) turns its tip by 2Δ/l, not 1.5Δ/l."""
     span, c = 0.5, 0.0
-    g = HangerGeometry(Hangers(Layout(span, span), FLAT, FLAT, source="t"), None, "clamped", c,
-                       bending_stiffness=lambda s: 1.0e4 * (span - s) + 1e-9)
+    g = HangerGeometry(Hangers(Layout(span, span), FLAT, FLAT, source="t"), None, "clamped", c, bending_stiffness=lambda s: 1.0e4 * (span - s) + 1e-9)
     assert g.slope_gains[0] == pytest.approx(2.0 / span, rel=1e-3)
     with pytest.raises(ExleafError, match="positive"):
         HangerGeometry(g.hangers, None, "clamped", 0.0, bending_stiffness=lambda s: -1.0 + 0 * s)
@@ -405,11 +424,10 @@ def test_layered_stack_and_spring_geometry():
         return NS(half_length=half_length, width=0.08, thickness_at=lambda s, t=t: t)
 
     E = 2.0e11
-    one = E * 0.08 * 0.01 ** 3 / 12.0
+    one = E * 0.08 * 0.01**3 / 12.0
     EI = layered_bending_stiffness([leaf(0.6), leaf(0.6), leaf(0.4), leaf(0.2)], E)
     np.testing.assert_allclose(EI(np.array([0.1, 0.3, 0.5, -0.5])), [4 * one, 3 * one, 2 * one, 2 * one])
-    spring = NS(camber_radius=1.5, clamp=NS(half_length=0.05), material=NS(E=E),
-                leaves=[leaf(0.6), leaf(0.6), leaf(0.4), leaf(0.2)])
+    spring = NS(camber_radius=1.5, clamp=NS(half_length=0.05), material=NS(E=E), leaves=[leaf(0.6), leaf(0.6), leaf(0.4), leaf(0.2)])
     hangers = load_hangers(DATA / "arc_R100_normal.json")
     design = geometry_for_spring(spring, hangers, "design")
     stack = geometry_for_spring(spring, hangers)
@@ -434,7 +452,7 @@ def test_tip_coupled_leaves():
     E, c, span = 2.0e11, 0.05, 0.5
     # one leaf: the clamped cantilever of the numerical beam
     g1, a1 = tip_coupled_response([leaf(0.6)], E, span, c)
-    (gf, _), (af, _) = beam_gains(span, span, "clamped", c, lambda s: E * 0.08 * 0.01 ** 3 / 12 + 0 * s)
+    (gf, _), (af, _) = beam_gains(span, span, "clamped", c, lambda s: E * 0.08 * 0.01**3 / 12 + 0 * s)
     assert (g1, a1) == pytest.approx((gf, af), rel=1e-5)
     # identical leaves whose tips sit on the hanger share the load: a plain tip-loaded cantilever
     g2, a2 = tip_coupled_response([leaf(span), leaf(span), leaf(span)], E, span, c)
@@ -442,8 +460,7 @@ def test_tip_coupled_leaves():
     # a shorter leaf stiffens the main leaf only inboard of its tip: the end turns faster
     g3, _ = tip_coupled_response([leaf(0.6), leaf(0.3)], E, span, c)
     assert g3 > 1.5 / (span - c)
-    spring = NS(camber_radius=1.5, clamp=NS(half_length=c), material=NS(E=E),
-                leaves=[leaf(0.6), leaf(0.55, contact="tip"), leaf(0.5, contact="tip")])
+    spring = NS(camber_radius=1.5, clamp=NS(half_length=c), material=NS(E=E), leaves=[leaf(0.6), leaf(0.55, contact="tip"), leaf(0.5, contact="tip")])
     hangers = load_hangers(DATA / "arc_R100_normal.json")
     geo = geometry_for_spring(spring, hangers)
     assert geo.response is not None and geo.bending_stiffness is None

@@ -13,8 +13,8 @@ from exleaf.geometry.stack import Leaf
 
 def test_stick_spans_two_mu_n_over_ks_after_a_reversal():
     fr = HangerFriction(0.1, 1.0e6)
-    N = 20_000.0                                   # stick span 2·μ·N/k_s = 4 mm of seat travel
-    down = np.linspace(-0.010, -0.050, 401)        # compress (λ = +1), then release 10 mm
+    N = 20_000.0  # stick span 2·μ·N/k_s = 4 mm of seat travel
+    down = np.linspace(-0.010, -0.050, 401)  # compress (λ = +1), then release 10 mm
     up = np.linspace(-0.050, -0.040, 101)[1:]
     lam = fr.utilisation(np.concatenate([down, up]), N)
     assert np.all(lam[:401] == 1.0)
@@ -31,8 +31,7 @@ def test_utilisation_is_rate_independent(points, refine):
     """Sampling the same piecewise-linear path finer leaves λ unchanged at the corners."""
     fr = HangerFriction(0.1, 3.0e6)
     corners = np.array(points)
-    fine = np.concatenate([np.linspace(a, b, refine + 1)[:-1] for a, b in zip(corners[:-1], corners[1:])]
-                          + [corners[-1:]])
+    fine = np.concatenate([np.linspace(a, b, refine + 1)[:-1] for a, b in zip(corners[:-1], corners[1:])] + [corners[-1:]])
     lam_c = fr.utilisation(corners, 15_000.0)
     lam_f = fr.utilisation(fine, 15_000.0)
     assert np.allclose(lam_f[::refine], lam_c, atol=1e-9)

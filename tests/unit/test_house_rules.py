@@ -39,7 +39,7 @@ class Import:
 class Source:
     path: Path
     tree: ast.Module
-    shown: str                          # the path as messages show it
+    shown: str  # the path as messages show it
 
     @property
     def is_package(self) -> bool:
@@ -60,8 +60,8 @@ def parse_sources(src: Path, shown_from: Path) -> dict[str, Source]:
 def _is_type_checking_block(node: ast.AST) -> bool:
     test = getattr(node, "test", None)
     return isinstance(node, ast.If) and (
-        (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING")
-        or (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"))
+        (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+    )
 
 
 def _import_nodes(tree: ast.AST):
@@ -90,7 +90,7 @@ def imports(sources: dict[str, Source]) -> list[Import]:
                 base = node.module or ""
                 if node.level:
                     parts = module.split(".")
-                    parts = parts[:len(parts) - node.level + source.is_package]
+                    parts = parts[: len(parts) - node.level + source.is_package]
                     base = ".".join(parts + ([node.module] if node.module else []))
                 targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in sources else base for a in node.names]
             found += [Import(module, t, f"{source.shown}:{node.lineno}") for t in dict.fromkeys(targets)]
@@ -153,7 +153,7 @@ def cycles(graph: dict[str, dict[str, Import]]) -> list[list[str]]:
     """One shortest cycle per strongly connected component of more than one module."""
     index, low, on_stack, stack, components = {}, {}, set(), [], []
 
-    def visit(v):                       # Tarjan's algorithm; the package is small enough to recurse
+    def visit(v):  # Tarjan's algorithm; the package is small enough to recurse
         index[v] = low[v] = len(index)
         stack.append(v)
         on_stack.add(v)
@@ -193,18 +193,24 @@ def _shortest_cycle(graph, start: str, members: set[str]) -> list[str]:
                     paths[w] = paths[v] + [w]
                     reached.append(w)
         frontier = reached
-    raise AssertionError(f"{start} is in no cycle")          # unreachable for a component
+    raise AssertionError(f"{start} is in no cycle")  # unreachable for a component
 
 
 def exudyn_outside_adapter(sources: dict[str, Source]) -> list[str]:
-    return [f"{imp.module} imports {imp.target} at {imp.where}" for imp in imports(sources)
-            if imp.target.split(".")[0] == "exudyn" and not _inside(imp.module, ADAPTER)]
+    return [
+        f"{imp.module} imports {imp.target} at {imp.where}"
+        for imp in imports(sources)
+        if imp.target.split(".")[0] == "exudyn" and not _inside(imp.module, ADAPTER)
+    ]
 
 
 def nrmse_definitions(sources: dict[str, Source]) -> list[str]:
-    return [f"{module}.nrmse at {source.shown}:{node.lineno}"
-            for module, source in sources.items() for node in ast.walk(source.tree)
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name == "nrmse"]
+    return [
+        f"{module}.nrmse at {source.shown}:{node.lineno}"
+        for module, source in sources.items()
+        for node in ast.walk(source.tree)
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name == "nrmse"
+    ]
 
 
 def long_files(paths, limit: int) -> list[str]:
@@ -228,8 +234,7 @@ def test_only_the_adapter_imports_exudyn(sources):
 
 def test_no_import_cycles(sources):
     graph = import_graph(sources)
-    offenders = [" -> ".join(f"{a} ({graph[a][b].where})" for a, b in zip(cycle, cycle[1:])) + f" -> {cycle[-1]}"
-                 for cycle in cycles(graph)]
+    offenders = [" -> ".join(f"{a} ({graph[a][b].where})" for a, b in zip(cycle, cycle[1:])) + f" -> {cycle[-1]}" for cycle in cycles(graph)]
     _fail_if(offenders, "import cycles")
 
 
@@ -240,8 +245,7 @@ def test_one_nrmse(sources):
 
 
 def test_studies_are_short():
-    _fail_if(long_files(sorted((ROOT / "studies").glob("*.py")), MAX_STUDY_LINES),
-             f"studies over {MAX_STUDY_LINES} lines")
+    _fail_if(long_files(sorted((ROOT / "studies").glob("*.py")), MAX_STUDY_LINES), f"studies over {MAX_STUDY_LINES} lines")
 
 
 def test_results_front_page_is_short():
@@ -251,6 +255,7 @@ def test_results_front_page_is_short():
 
 
 # ----------------------------------------------------------------- the checks can fail
+
 
 def test_the_checks_see_function_level_imports_and_spare_re_exports(tmp_path):
     files = {
@@ -273,7 +278,6 @@ def test_the_checks_see_function_level_imports_and_spare_re_exports(tmp_path):
     assert exudyn_outside_adapter(sources) == ["exleaf.bench imports exudyn.solver at exleaf/bench.py:2"]
     graph = import_graph(sources)
     # models imports laws.base, which runs laws/__init__, which imports laws.network
-    assert cycles(graph) == [["exleaf.geometry", "exleaf.params", "exleaf.geometry"],
-                             ["exleaf.laws.network", "exleaf.models", "exleaf.laws.network"]]
+    assert cycles(graph) == [["exleaf.geometry", "exleaf.params", "exleaf.geometry"], ["exleaf.laws.network", "exleaf.models", "exleaf.laws.network"]]
     assert graph["exleaf.models"]["exleaf.laws.network"].where == "exleaf/models.py:1"
     assert graph["exleaf.laws.network"]["exleaf.models"].where == "exleaf/laws/network.py:2"

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from exleaf.experiments.aside import aside_record
+from exleaf.analysis.metrics import nrmse
+from exleaf.analysis.signals import outer_loop, signal1
 from exleaf.errors import ExleafError
+from exleaf.experiments.aside import aside_record
 from exleaf.fit.identify import identify
 from exleaf.laws import EPLS
-from exleaf.analysis.metrics import nrmse
 from exleaf.params import EPLSParams
-from exleaf.analysis.signals import outer_loop, signal1
 
 TRUE = dict(k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 
@@ -38,8 +38,9 @@ def test_recovers_known_parameters_from_noisy_outer_loop(model, seed):
 def test_several_loops_with_minor_cycles():
     outer = outer_loop(-0.1, -0.02, cycles=1, fs=40)
     inner = signal1([-0.07, -0.05], [0.005, 0.015], fs=40)
-    x = np.concatenate([outer.displacement, inner.displacement[1:] + (outer.displacement[-1] - inner.displacement[0])
-                        * np.exp(-np.arange(1, len(inner)) / 20.0)])
+    x = np.concatenate(
+        [outer.displacement, inner.displacement[1:] + (outer.displacement[-1] - inner.displacement[0]) * np.exp(-np.arange(1, len(inner)) / 20.0)]
+    )
     sig = type(outer)(np.arange(len(x)) / 40.0, x, "mixed")
     t, xn, F = noisy_record("elastic-nonlinear", sig, seed=3)
     p, report = identify(t, xn, F, "elastic-nonlinear")

@@ -11,39 +11,37 @@ import math
 import numpy as np
 import pytest
 
-from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
+from exleaf.analysis.metrics import turning_indices
+from exleaf.analysis.signals import outer_loop, random_signal, signal1
 from exleaf.errors import ExleafError
-from exleaf.fit.noise import monotone_path, noise_std
+from exleaf.experiments.aside import ASIDE_SPRINGS, aside_record
 from exleaf.fit.identify import identify
+from exleaf.fit.noise import monotone_path, noise_std
 from exleaf.io import read_record
 from exleaf.laws import EPLS
-from exleaf.analysis.metrics import turning_indices
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.analysis.signals import outer_loop, random_signal, signal1
 
 TRUE = dict(k=2.6e6, k_L=1.0e6, k_UL=0.8e6, yield_fraction=0.88)
 TRUTH = EPLSParams("elastic-nonlinear", **TRUE)
 
 #: record kinds: name -> displacement Signal (samples per reversal in the comment)
 KINDS = {
-    "outer, dense": outer_loop(-0.1, -0.02, cycles=2, fs=50),                    # 500
-    "outer, coarse": outer_loop(-0.1, -0.02, cycles=4, fs=0.5),                  # 5
-    "sine cycles": signal1([-0.07, -0.05], [0.02, 0.03], fs=20),                 # 100
-    "random, dense": random_signal(-0.1, -0.02, duration=200, fs=25, seed=3),    # 30
+    "outer, dense": outer_loop(-0.1, -0.02, cycles=2, fs=50),  # 500
+    "outer, coarse": outer_loop(-0.1, -0.02, cycles=4, fs=0.5),  # 5
+    "sine cycles": signal1([-0.07, -0.05], [0.02, 0.03], fs=20),  # 100
+    "random, dense": random_signal(-0.1, -0.02, duration=200, fs=25, seed=3),  # 30
     "random, rig-like": random_signal(-0.1, -0.02, duration=120, fs=5, seed=3),  # 7
-    "random, coarse": random_signal(-0.1, -0.02, duration=300, fs=2, seed=3),    # 3
+    "random, coarse": random_signal(-0.1, -0.02, duration=300, fs=2, seed=3),  # 3
 }
-RIG = ("multileaf_normal_random", "parabolic_normal_random", "multileaf_normal_outer",
-       "parabolic_normal_outer", "multileaf_normal_signal1")
+RIG = ("multileaf_normal_random", "parabolic_normal_random", "multileaf_normal_outer", "parabolic_normal_outer", "multileaf_normal_signal1")
 
 
 def truth_record(sig, sx=0.0, sF_fraction=0.0, seed=0):
     F = EPLS(TRUTH).simulate(sig.displacement)
     rng = np.random.default_rng(seed)
     sF = sF_fraction * float(np.ptp(F))
-    return (sig.time, sig.displacement + rng.normal(0, sx, F.size) if sx else sig.displacement,
-            F + rng.normal(0, sF, F.size) if sF else F, sF)
+    return (sig.time, sig.displacement + rng.normal(0, sx, F.size) if sx else sig.displacement, F + rng.normal(0, sF, F.size) if sF else F, sF)
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -78,13 +76,12 @@ def test_noise_free_records_of_other_springs_at_three_samples_per_reversal(name)
 
 @pytest.mark.parametrize("name", list(ASIDE_SPRINGS))
 def test_noise_estimate_of_other_springs_at_three_samples_per_reversal_within_a_factor_two(name):
-    sig, F = aside_record(name, "random", noise=True, fs=2.0)     # 10 um, 50 N
+    sig, F = aside_record(name, "random", noise=True, fs=2.0)  # 10 um, 50 N
     _, report = identify(sig.time, sig.displacement, F, "elastic-linear")
     assert 0.5e-5 < report.noise_displacement < 2e-5
 
 
-@pytest.mark.parametrize("kind", ["outer, dense", "random, dense", "random, rig-like", "sine cycles",
-                                  "random, coarse"])
+@pytest.mark.parametrize("kind", ["outer, dense", "random, dense", "random, rig-like", "sine cycles", "random, coarse"])
 @pytest.mark.parametrize("sx", [1e-4, 1e-5])
 def test_noise_estimates_within_a_factor_two(kind, sx):
     t, x, F, sF = truth_record(KINDS[kind], sx=sx, sF_fraction=0.01, seed=2)
@@ -96,7 +93,7 @@ def test_noise_estimates_within_a_factor_two(kind, sx):
 def test_noisy_path_is_monotone_between_true_reversals():
     sig = KINDS["outer, dense"]
     t, x, F, _ = truth_record(sig, sx=1e-4, seed=1)
-    assert turning_indices(x).size > 300                        # the raw path reverses hundreds of times
+    assert turning_indices(x).size > 300  # the raw path reverses hundreds of times
     path, _ = monotone_path(x, tol=6 * noise_std(x))
     assert turning_indices(path).size == turning_indices(sig.displacement).size == 3
 
@@ -145,8 +142,7 @@ def test_a_parameter_on_its_bound_is_reported():
     _, report = identify(sig.time, sig.displacement, F, "elastic-nonlinear")
     flagged = set(report.at_bound) | set(report.undetermined()) | set(report.settled)
     assert "yield_fraction" in flagged
-    assert any("yield_fraction" in line for line in report.summary().splitlines()
-               if line.startswith(("  warning:", "  settled:")))
+    assert any("yield_fraction" in line for line in report.summary().splitlines() if line.startswith(("  warning:", "  settled:")))
 
 
 def test_report_json_has_the_documented_fields():
@@ -188,7 +184,7 @@ def test_every_coordinate_vector_is_a_valid_curved_spring_and_round_trips(model,
     for _ in range(200):
         theta = rng.uniform(np.maximum(coords.lower, -8.5), np.minimum(coords.upper, 14.0))
         theta[0] = np.log(2e6)
-        p = coords.params(theta, TRUTH.layout)           # validated by EPLSParams and Envelope
+        p = coords.params(theta, TRUTH.layout)  # validated by EPLSParams and Envelope
         assert p.k > p.envelope.max_slope()
         back = coords.theta(coords.values(theta))
         assert np.allclose(coords.values(back)["unloading"], coords.values(theta)["unloading"], rtol=1e-6)
@@ -242,17 +238,17 @@ def test_a_curved_fit_settles_what_the_record_does_not_reach_and_does_not_depend
         monkeypatch.setattr(ident, "_SOLVED_CURVE_STARTS", count)
         p, report = identify(t, x, F, "elastic-nonlinear", envelope="curve", transition="exponential")
         assert not any("not determined" in w for w in report.warnings())
-        assert all("weak prior" in rule
-                   for name, rule in report.settled.items() if name != "yield_fraction")
+        assert all("weak prior" in rule for name, rule in report.settled.items() if name != "yield_fraction")
         fits.append(report)
     a, b = fits
     for name, pa in a.parameters.items():
         assert pa["value"] == pytest.approx(b.parameters[name]["value"], rel=1e-6), name
 
 
-@pytest.mark.parametrize("name, model", [("multileaf_normal_outer", "elastic-nonlinear"),
-                                         ("parabolic_normal_outer", "elastic-nonlinear"),
-                                         ("parabolic_normal_outer", "elastic-linear")])
+@pytest.mark.parametrize(
+    "name, model",
+    [("multileaf_normal_outer", "elastic-nonlinear"), ("parabolic_normal_outer", "elastic-nonlinear"), ("parabolic_normal_outer", "elastic-linear")],
+)
 def test_rig_outer_loops_leave_nothing_undetermined_and_say_what_a_rule_settled(name, model):
     df = read_record(data_dir() / "rig" / f"{name}.csv")
     _, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), model)

@@ -9,18 +9,23 @@ import pytest
 
 from exleaf.commands.layout_options import add_layout_options, apply_layout_law, record_layouts
 from exleaf.errors import ExleafError
-from exleaf.geometry.beam import layered_bending_stiffness, tip_coupled_stiffness
-from exleaf.laws import EPLS, make_law
-from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.geometry.layout import Layout
 from exleaf.fit.layout_calibration import calibrate_layout_law
+from exleaf.geometry.beam import layered_bending_stiffness, tip_coupled_stiffness
+from exleaf.geometry.layout import Layout
 from exleaf.geometry.layout_law import LayoutLaw, layout_law_from_dict
 from exleaf.geometry.leaf_taper import taper_from_dict, taper_of_spring
-from exleaf.geometry.loaded_length import (beam_stiffness, cantilever_compliance, leaf_graduation_factor, scale_stiffness,
-                                  scale_stiffness_clamped_stack)
+from exleaf.geometry.loaded_length import (
+    beam_stiffness,
+    cantilever_compliance,
+    leaf_graduation_factor,
+    scale_stiffness,
+    scale_stiffness_clamped_stack,
+)
+from exleaf.geometry.stack import load_spring
+from exleaf.laws import EPLS, make_law
+from exleaf.laws.epls_variable import EPLSVariable
 from exleaf.params import TABLE_3_4, EPLSParams, load_params, params_from_dict, params_to_json
 from exleaf.paths import data_dir
-from exleaf.geometry.stack import load_spring
 
 NORMAL, MIN, POS5 = TABLE_3_4["normal"], TABLE_3_4["min"], TABLE_3_4["pos5"]
 PARAMS = EPLSParams("elastic-linear", k=2.0e6, k_L=0.8e6, k_UL=0.7e6, layout=NORMAL)
@@ -36,13 +41,12 @@ def test_eq38_law_is_the_seeds_worked_example():
 
 def test_effective_length_is_eq38_on_spans_shortened_by_half_the_ineffective_length_each():
     law = LayoutLaw("effective-length", clamp_length=0.1)
-    assert law.factor == 1.0 and law.inactive == pytest.approx(0.1)   # a rigid clamp: all of it inactive
+    assert law.factor == 1.0 and law.inactive == pytest.approx(0.1)  # a rigid clamp: all of it inactive
     a1, b1, a2, b2 = NORMAL.a - 0.05, NORMAL.b - 0.05, MIN.a - 0.05, MIN.b - 0.05
     assert law.scale(NORMAL, MIN) == pytest.approx(scale_stiffness(1.0, Layout(a1, b1), Layout(a2, b2)), rel=1e-12)
     # stiffer at the short layout than Eq. 3.8, and no factor is Eq. 3.8 itself
     assert law.scale(NORMAL, MIN) > LayoutLaw().scale(NORMAL, MIN)
-    assert LayoutLaw("effective-length", clamp_length=0.1, factor=0.0).scale(NORMAL, MIN) == pytest.approx(
-        LayoutLaw().scale(NORMAL, MIN), rel=1e-12)
+    assert LayoutLaw("effective-length", clamp_length=0.1, factor=0.0).scale(NORMAL, MIN) == pytest.approx(LayoutLaw().scale(NORMAL, MIN), rel=1e-12)
 
 
 LEAVES = (0.6, 0.6, 0.5, 0.4, 0.3, 0.2)
@@ -61,11 +65,10 @@ def test_graduated_effective_length_weights_each_side_by_its_graduation_factor()
     graduated = LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=LEAVES)
     plain = LayoutLaw("effective-length", clamp_length=0.1)
     # both hangers beyond the same leaves: the factor cancels and the law is Eq. 3.8 on effective spans
-    assert graduated.scale(Layout(0.52, 0.51), Layout(0.55, 0.53)) == pytest.approx(
-        plain.scale(Layout(0.52, 0.51), Layout(0.55, 0.53)), rel=1e-12)
+    assert graduated.scale(Layout(0.52, 0.51), Layout(0.55, 0.53)) == pytest.approx(plain.scale(Layout(0.52, 0.51), Layout(0.55, 0.53)), rel=1e-12)
     # the hand-worked pinned beam: side compliances b²a³/G(a) and a²b³/G(b) over L²
     a, b, g_a, g_b = MIN.a - 0.05, MIN.b - 0.05, (3 * 2 + 2 * 4) / 18, (3 * 3 + 2 * 3) / 18
-    assert graduated.stiffness(MIN.a, MIN.b) == pytest.approx((a + b) ** 2 / (b * b * a ** 3 / g_a + a * a * b ** 3 / g_b))
+    assert graduated.stiffness(MIN.a, MIN.b) == pytest.approx((a + b) ** 2 / (b * b * a**3 / g_a + a * a * b**3 / g_b))
     # more leaves reach the hangers at min than at normal: stiffer than the clamp alone predicts
     assert graduated.scale(NORMAL, MIN) > 1.05 * plain.scale(NORMAL, MIN)
     assert layout_law_from_dict(graduated.to_dict()) == graduated
@@ -78,15 +81,15 @@ def test_clamped_stack_law_is_the_beam_theory_of_the_stack():
     law = LayoutLaw("clamped-stack", stack="multileaf")
     ends = [lf.half_length for lf in spec.leaves]
     assert law.scale(NORMAL, MIN) == pytest.approx(
-        scale_stiffness_clamped_stack(1.0, NORMAL, MIN, EI, spec.clamp.half_length, breaks=ends), rel=1e-12)
+        scale_stiffness_clamped_stack(1.0, NORMAL, MIN, EI, spec.clamp.half_length, breaks=ends), rel=1e-12
+    )
     # the tabulated form for continuous spans agrees with the exact one (a few 1e-5 with 11 leaves:
     # EI(s) steps at every leaf tip, which the cubic table smooths over)
     assert law.ratio(np.array([MIN.a]), np.array([MIN.b]), NORMAL)[0] == pytest.approx(law.scale(NORMAL, MIN), rel=1e-4)
     # a tip-coupled (parabolic) stack has its own beam: coupled cantilevers, not the layered EI(s)
     tapered = load_spring("parabolic")
     parabolic = LayoutLaw("clamped-stack", stack="parabolic").scale(NORMAL, MIN)
-    side = [tip_coupled_stiffness(tapered.leaves, tapered.material.E, span, tapered.clamp.half_length)
-            for span in (NORMAL.a, NORMAL.b, MIN.a, MIN.b)]
+    side = [tip_coupled_stiffness(tapered.leaves, tapered.material.E, span, tapered.clamp.half_length) for span in (NORMAL.a, NORMAL.b, MIN.a, MIN.b)]
     assert parabolic == pytest.approx((side[2] + side[3]) / (side[0] + side[1]), rel=1e-12)
     assert parabolic != pytest.approx(law.scale(NORMAL, MIN), rel=1e-2)
 
@@ -101,7 +104,7 @@ def test_a_drawn_taper_is_the_constant_stress_leaf_of_its_drawing():
     # t² falls linearly from the taper start towards the leaf's own tip, held at t_e near the tip
     s = np.array([0.1, 0.2, 0.3, 0.4])
     t2 = np.array([master.thickness_at(x) for x in s]) ** 2
-    assert np.allclose(t2, 0.0125 ** 2 * (0.6 - s) / (0.6 - 0.08), rtol=1e-12)
+    assert np.allclose(t2, 0.0125**2 * (0.6 - s) / (0.6 - 0.08), rtol=1e-12)
     assert master.thickness_at(0.05) == 0.0125 and master.thickness_at(0.58) == 0.006
     assert master.taper_end == pytest.approx(0.08 + 0.52 * (1 - (0.006 / 0.0125) ** 2), rel=1e-12)
     # the spring file's tabulated profile is that drawing (its knots lie on the curve)
@@ -115,8 +118,7 @@ def test_a_drawn_taper_is_the_constant_stress_leaf_of_its_drawing():
     # the taper ends, when the drawing gives them, replace the constant-stress default
     ends = taper.ends(PARABOLIC_LEAVES)
     given = taper_from_dict({**TAPER, "taper_end": list(ends)})
-    assert given.leaves(PARABOLIC_LEAVES)[2].thickness_at(0.3) == pytest.approx(
-        taper.leaves(PARABOLIC_LEAVES)[2].thickness_at(0.3), rel=1e-14)
+    assert given.leaves(PARABOLIC_LEAVES)[2].thickness_at(0.3) == pytest.approx(taper.leaves(PARABOLIC_LEAVES)[2].thickness_at(0.3), rel=1e-14)
     shorter = taper_from_dict({**TAPER, "taper_end": [0.3, 0.3, 0.3, 0.3]}).leaves(PARABOLIC_LEAVES)[0]
     assert shorter.thickness_at(0.3) == 0.006 and shorter.thickness_at(0.2) > 0.006
 
@@ -127,8 +129,7 @@ def test_tapered_effective_length_is_the_tip_coupled_beam_of_the_drawn_leaves():
     side = [tip_coupled_stiffness(leaves, 1.0, span, 0.05) for span in (NORMAL.a, NORMAL.b, MIN.a, MIN.b)]
     assert law.scale(NORMAL, MIN) == pytest.approx((side[2] + side[3]) / (side[0] + side[1]), rel=1e-12)
     # drawn from the file's five numbers it is the clamped-stack law of that file within its table's error
-    assert law.scale(NORMAL, MIN) == pytest.approx(LayoutLaw("clamped-stack", stack="parabolic").scale(NORMAL, MIN),
-                                                   rel=5e-3)
+    assert law.scale(NORMAL, MIN) == pytest.approx(LayoutLaw("clamped-stack", stack="parabolic").scale(NORMAL, MIN), rel=5e-3)
     # one tapered leaf stiffens far faster than Eq. 3.8 (compliance not a power of the span);
     # the shorter leaves, loaded at their own tips, bring the spring below Eq. 3.8
     one = replace(law, leaf_half_lengths=(0.6,))
@@ -144,40 +145,51 @@ def test_clamped_stack_integral_is_exact_across_the_leaf_ends():
     c, ends = spec.clamp.half_length, sorted(lf.half_length for lf in spec.leaves)
     for span in (NORMAL.a, MIN.b):
         edges = [c] + [h for h in ends if c < h < span] + [span]
-        exact = sum(((span - lo) ** 3 - (span - hi) ** 3) / (3.0 * EI(np.array([(lo + hi) / 2]))[0])
-                    for lo, hi in zip(edges, edges[1:]))
+        exact = sum(((span - lo) ** 3 - (span - hi) ** 3) / (3.0 * EI(np.array([(lo + hi) / 2]))[0]) for lo, hi in zip(edges, edges[1:]))
         assert cantilever_compliance(span, EI, c, breaks=ends) == pytest.approx(exact, rel=1e-7)
-        assert cantilever_compliance(span, EI, c) != pytest.approx(exact, rel=1e-6)   # the steps smoothed over
+        assert cantilever_compliance(span, EI, c) != pytest.approx(exact, rel=1e-6)  # the steps smoothed over
 
 
-@pytest.mark.parametrize("bad, message", [
-    (lambda: LayoutLaw("effective-length", clamp_length=1.2).check(NORMAL), "clamp .* is longer than the span a = 0.51 m"),
-    (lambda: replace(PARAMS, layout_law=LayoutLaw("effective-length", clamp_length=0.1)).with_layout(Layout(0.04, 0.5)),
-     "is longer than the span a = 0.04"),
-    (lambda: LayoutLaw("clamped-stack"), "needs a stack description"),
-    (lambda: params_from_dict({**PARAMS.to_dict(), "layout_law": {"kind": "clamped-stack"}}), "needs a stack description"),
-    (lambda: LayoutLaw("effective-length"), "needs clamp_length"),
-    (lambda: LayoutLaw("eq3.8", clamp_length=0.1), "takes no clamp_length"),
-    (lambda: layout_law_from_dict({"kind": "Eq. 3.8"}), "unknown layout law"),
-    (lambda: layout_law_from_dict({"kind": "effective-length", "clamp_length": 0.1, "clamp": 1}), "unknown key"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.4, 0.6)), "master leaf .* longest"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6, -0.1)), "must be positive"),
-    (lambda: LayoutLaw("clamped-stack", stack="multileaf", leaf_half_lengths=LEAVES), "takes no leaf_half_lengths"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, taper=TAPER), "taper needs leaf_half_lengths"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6,),
-                       taper={**TAPER, "end_thickness": 0.02}), "thicker than centre_thickness"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6,),
-                       taper={"centre_thickness": 0.0125}), "needs end_thickness, taper_start"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6, 0.07), taper=TAPER),
-     "half length 0.07 m cannot hold a taper"),
-    (lambda: LayoutLaw("clamped-stack", stack="parabolic", taper=TAPER), "takes no taper"),
-    (lambda: taper_from_dict({**TAPER, "taper_end": 0.4}), "taper_end must be a list"),
-    (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=PARABOLIC_LEAVES,
-                       taper={**TAPER, "taper_end": [0.4]}), "1 taper_end values for 4 leaves"),
-    (lambda: taper_from_dict({**TAPER, "taper_start": 0.5, "taper_end": [0.4]}), "beyond taper_start"),
-    (lambda: calibrate_layout_law([(np.zeros(3), np.zeros(3))] * 2, [NORMAL, NORMAL], PARAMS),
-     "two or more different layouts, got 1"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (lambda: LayoutLaw("effective-length", clamp_length=1.2).check(NORMAL), "clamp .* is longer than the span a = 0.51 m"),
+        (
+            lambda: replace(PARAMS, layout_law=LayoutLaw("effective-length", clamp_length=0.1)).with_layout(Layout(0.04, 0.5)),
+            "is longer than the span a = 0.04",
+        ),
+        (lambda: LayoutLaw("clamped-stack"), "needs a stack description"),
+        (lambda: params_from_dict({**PARAMS.to_dict(), "layout_law": {"kind": "clamped-stack"}}), "needs a stack description"),
+        (lambda: LayoutLaw("effective-length"), "needs clamp_length"),
+        (lambda: LayoutLaw("eq3.8", clamp_length=0.1), "takes no clamp_length"),
+        (lambda: layout_law_from_dict({"kind": "Eq. 3.8"}), "unknown layout law"),
+        (lambda: layout_law_from_dict({"kind": "effective-length", "clamp_length": 0.1, "clamp": 1}), "unknown key"),
+        (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.4, 0.6)), "master leaf .* longest"),
+        (lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6, -0.1)), "must be positive"),
+        (lambda: LayoutLaw("clamped-stack", stack="multileaf", leaf_half_lengths=LEAVES), "takes no leaf_half_lengths"),
+        (lambda: LayoutLaw("effective-length", clamp_length=0.1, taper=TAPER), "taper needs leaf_half_lengths"),
+        (
+            lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6,), taper={**TAPER, "end_thickness": 0.02}),
+            "thicker than centre_thickness",
+        ),
+        (
+            lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6,), taper={"centre_thickness": 0.0125}),
+            "needs end_thickness, taper_start",
+        ),
+        (
+            lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=(0.6, 0.07), taper=TAPER),
+            "half length 0.07 m cannot hold a taper",
+        ),
+        (lambda: LayoutLaw("clamped-stack", stack="parabolic", taper=TAPER), "takes no taper"),
+        (lambda: taper_from_dict({**TAPER, "taper_end": 0.4}), "taper_end must be a list"),
+        (
+            lambda: LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=PARABOLIC_LEAVES, taper={**TAPER, "taper_end": [0.4]}),
+            "1 taper_end values for 4 leaves",
+        ),
+        (lambda: taper_from_dict({**TAPER, "taper_start": 0.5, "taper_end": [0.4]}), "beyond taper_start"),
+        (lambda: calibrate_layout_law([(np.zeros(3), np.zeros(3))] * 2, [NORMAL, NORMAL], PARAMS), "two or more different layouts, got 1"),
+    ],
+)
 def test_bad_laws_are_refused_with_one_line(bad, message):
     with pytest.raises(ExleafError, match=message) as e:
         bad()
@@ -218,7 +230,7 @@ def test_a_parameter_file_with_hangers_gives_the_continuous_loaded_length_law():
     p = load_params(data_dir() / "params" / "multileaf_epls_variable.json")
     law = make_law(p)
     assert isinstance(law, EPLSVariable) and law.ratio(0.0) == pytest.approx(1.0, abs=1e-15)
-    assert law.ratio(-0.06) > 1.0      # arc hangers: contacts roll in, the spring stiffens
+    assert law.ratio(-0.06) > 1.0  # arc hangers: contacts roll in, the spring stiffens
     moved = make_law(p.with_layout(MIN))
     assert moved.params.continuous_length.layout == MIN
     assert moved.params.k_L == pytest.approx(p.k_L * scale_stiffness(1.0, NORMAL, MIN), rel=1e-12)
@@ -274,12 +286,14 @@ def test_identify_takes_leaf_lengths_and_a_taper():
     assert law == LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=PARABOLIC_LEAVES)
     law = apply_layout_law(identify_args(base + leaves + ["--taper", "0.0125,0.006,0.08"]), PARAMS).layout_law
     assert law == LayoutLaw("effective-length", clamp_length=0.1, leaf_half_lengths=PARABOLIC_LEAVES, taper=TAPER)
-    for argv, message in ((base + ["--leaf-half-lengths", "0.6", "x"], "--leaf-half-lengths value must be a number"),
-                          (base + ["--leaf-half-lengths", "0.4", "0.6"], "master leaf .* longest"),
-                          (base + leaves + ["--taper", "0.0125,0.006"], "--taper takes 'TC,TE,S1'"),
-                          (base + ["--taper", "0.0125,0.006,0.08"], "taper needs leaf_half_lengths"),
-                          (["a.csv"] + leaves, "need --layout-law"),
-                          (["a.csv", "--layout-law", "eq3.8"] + leaves, "takes no leaf_half_lengths")):
+    for argv, message in (
+        (base + ["--leaf-half-lengths", "0.6", "x"], "--leaf-half-lengths value must be a number"),
+        (base + ["--leaf-half-lengths", "0.4", "0.6"], "master leaf .* longest"),
+        (base + leaves + ["--taper", "0.0125,0.006"], "--taper takes 'TC,TE,S1'"),
+        (base + ["--taper", "0.0125,0.006,0.08"], "taper needs leaf_half_lengths"),
+        (["a.csv"] + leaves, "need --layout-law"),
+        (["a.csv", "--layout-law", "eq3.8"] + leaves, "takes no leaf_half_lengths"),
+    ):
         with pytest.raises(ExleafError, match=message) as e:
             apply_layout_law(identify_args(argv), PARAMS)
         assert "\n" not in str(e.value)

@@ -62,11 +62,11 @@ def test_clamped_stack_stiffness_of_a_uniform_beam_is_two_cantilevers():
         return np.full_like(np.asarray(s, dtype=float), EI)
 
     a, b, c = 0.51, 0.478, 0.05
-    assert clamped_stack_stiffness(a, b, uniform, c) == pytest.approx(3 * EI / (a - c) ** 3 + 3 * EI / (b - c) ** 3,
-                                                                      rel=1e-6)
+    assert clamped_stack_stiffness(a, b, uniform, c) == pytest.approx(3 * EI / (a - c) ** 3 + 3 * EI / (b - c) ** 3, rel=1e-6)
     # symmetric and unclamped, it is Eq. 3.6's pinned-seat beam (6 EI / a³), and scales as Eq. 3.8
     assert clamped_stack_stiffness(0.5, 0.5, uniform, 0.0) == pytest.approx(-beam_stiffness(0.5, 0.5, EI), rel=1e-6)
     assert scale_stiffness_clamped_stack(1.0, Layout(0.5, 0.5), Layout(0.4, 0.4), uniform, 0.0) == pytest.approx(
-        scale_stiffness(1.0, Layout(0.5, 0.5), Layout(0.4, 0.4)), rel=1e-6)
+        scale_stiffness(1.0, Layout(0.5, 0.5), Layout(0.4, 0.4)), rel=1e-6
+    )
     with pytest.raises(ExleafError):
         clamped_stack_stiffness(a, b, uniform, 0.5)

@@ -17,7 +17,7 @@ from exleaf.params import EPLSParams, Layout
 
 BAND = EPLSParams("elastic-linear", k=3e6, k_L=1e6, k_UL=0.8e6)
 A, LAM, B = 600.0, 3e-4, 1.8e6
-A2, LAM2 = 1500.0, 4e-3       # the slow part of the reversal curve
+A2, LAM2 = 1500.0, 4e-3  # the slow part of the reversal curve
 
 
 def law(depth=9):
@@ -31,7 +31,7 @@ def curve(u):
 def test_a_branch_is_the_reversal_curve_from_its_turning_point():
     x = np.array([-0.02, -0.0195, -0.019])
     F = law().simulate(x)
-    assert F[0] == pytest.approx(-20000.0)                  # at rest on the loading envelope
+    assert F[0] == pytest.approx(-20000.0)  # at rest on the loading envelope
     np.testing.assert_allclose(F[1:], -20000.0 + curve(x[1:] + 0.02), rtol=1e-12)
 
 
@@ -41,21 +41,21 @@ def test_a_minor_loop_closes_and_the_interrupted_branch_goes_on():
     m = law()
     uninterrupted = m.simulate(np.array([-0.02, -0.018]))[-1]
     F = m.simulate(np.array([-0.02, -0.019, -0.0195, -0.019, -0.018]))
-    assert F[3] == pytest.approx(F[1], abs=1e-9)              # back at the turning point: its force
+    assert F[3] == pytest.approx(F[1], abs=1e-9)  # back at the turning point: its force
     assert F[4] == pytest.approx(uninterrupted, abs=1e-9)
     # without the memory the branch from the last turning point would have gone elsewhere
-    assert abs(F[2] + curve(0.0015) - F[4]) > 50.0              # measured 123 N
+    assert abs(F[2] + curve(0.0015) - F[4]) > 50.0  # measured 123 N
 
 
 def test_the_force_stays_in_the_band_and_the_envelope_wipes_the_memory_out():
     rng = np.random.default_rng(3)
     x = -0.03 + np.cumsum(rng.normal(0.0, 5e-4, 2000)).clip(-0.025, 0.025)
-    m = law(depth=5)                                            # deep nesting overflows the stack
+    m = law(depth=5)  # deep nesting overflows the stack
     F = m.simulate(x)
     lo, hi = (np.minimum(*EPLS(BAND).envelopes(x)), np.maximum(*EPLS(BAND).envelopes(x)))
     assert np.all(F >= lo - 1e-6) and np.all(F <= hi + 1e-6)
     s = m.initial_state(-0.02)
-    for xi in (-0.019, -0.0195, -0.001):                       # the last step reaches the unloading envelope
+    for xi in (-0.019, -0.0195, -0.001):  # the last step reaches the unloading envelope
         _, s = m.force(xi, s)
     assert s[2] == 1.0 and s.size == m.state_size
 
@@ -106,9 +106,14 @@ def test_force_steps_equal_the_compiled_history_and_the_law_is_rate_independent(
 
 
 def test_bad_parameters_are_refused_in_one_line():
-    for kw, match in (({"reversal_force": -1.0}, "reversal curve"), ({"reversal_length": 0.0}, "reversal curve"),
-                      ({"depth": 4}, "odd integer"), ({"reversal_stiffness": float("nan")}, "finite"),
-                      ({"slow_force": -1.0}, "reversal curve"), ({"slow_length": 0.0}, "reversal curve")):
+    for kw, match in (
+        ({"reversal_force": -1.0}, "reversal curve"),
+        ({"reversal_length": 0.0}, "reversal curve"),
+        ({"depth": 4}, "odd integer"),
+        ({"reversal_stiffness": float("nan")}, "finite"),
+        ({"slow_force": -1.0}, "reversal curve"),
+        ({"slow_length": 0.0}, "reversal curve"),
+    ):
         args = dict(band=BAND, reversal_force=A, reversal_length=LAM, reversal_stiffness=B)
         args.update(kw)
         with pytest.raises(ExleafError, match=match):

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from exleaf.analysis.signals import piecewise_linear, signal1
 from exleaf.errors import ExleafError
 from exleaf.laws import EPLS
 from exleaf.laws.base import ForceLaw
@@ -14,22 +15,26 @@ from exleaf.laws.network_inputs import smoothed_velocity, turning_point_inputs
 from exleaf.laws.network_mlp import MLP, forward_and_jacobian, forward_scaled, n_parameters, parse_architecture
 from exleaf.laws.registry import MODEL_NAMES, load_law
 from exleaf.params import EPLSParams
-from exleaf.analysis.signals import piecewise_linear, signal1
 
 
 def random_net(sizes, seed=0, in_lo=None, in_hi=None, out=(-1e5, 0.0)):
     rng = np.random.default_rng(seed)
     n_in = sizes[0]
-    return MLP(sizes, rng.normal(0, 0.8, n_parameters(sizes)),
-               np.full(n_in, -1.0) if in_lo is None else in_lo,
-               np.full(n_in, 1.0) if in_hi is None else in_hi, *out)
+    return MLP(
+        sizes,
+        rng.normal(0, 0.8, n_parameters(sizes)),
+        np.full(n_in, -1.0) if in_lo is None else in_lo,
+        np.full(n_in, 1.0) if in_hi is None else in_hi,
+        *out,
+    )
 
 
 def laws(seed=0):
     v = VelocityNetwork(random_net((2, 6, 1), seed, [-0.12, -0.05], [0.0, 0.05]))
     tp = TurningPointNetwork(random_net((3, 6, 1), seed + 1, [-0.12, -0.1, -1e5], [0.0, 0.1, 0.0]))
-    rec = RecurrentNetworkPair(random_net((3, 4, 5, 1), seed + 2, [-0.12, 0, -1e5], [0, 0.01, 0]),
-                               random_net((3, 4, 5, 1), seed + 3, [-0.12, 0, -1e5], [0, 0.01, 0]), k0=9e5)
+    rec = RecurrentNetworkPair(
+        random_net((3, 4, 5, 1), seed + 2, [-0.12, 0, -1e5], [0, 0.01, 0]), random_net((3, 4, 5, 1), seed + 3, [-0.12, 0, -1e5], [0, 0.01, 0]), k0=9e5
+    )
     return [v, tp, rec]
 
 
@@ -54,8 +59,9 @@ def test_jacobian_matches_finite_differences(sizes):
     y, J = forward_and_jacobian(sizes, theta, A)
     np.testing.assert_allclose(y, forward_scaled(sizes, theta, A), rtol=1e-14)
     h = 1e-6
-    J_fd = np.column_stack([(forward_scaled(sizes, theta + h * e, A) - forward_scaled(sizes, theta - h * e, A)) / (2 * h)
-                            for e in np.eye(theta.size)])
+    J_fd = np.column_stack(
+        [(forward_scaled(sizes, theta + h * e, A) - forward_scaled(sizes, theta - h * e, A)) / (2 * h) for e in np.eye(theta.size)]
+    )
     np.testing.assert_allclose(J, J_fd, atol=1e-8)
 
 
@@ -63,7 +69,7 @@ def test_smoothed_velocity_is_the_trailing_four_point_average():
     t = np.array([0.0, 0.1, 0.3, 0.4, 0.6, 0.7, 1.0])
     x = np.array([0.0, 0.1, 0.5, 0.4, 0.8, 0.8, 0.2])
     raw = np.concatenate([[0.0], np.diff(x) / np.diff(t)])
-    expected = [np.mean(np.concatenate([np.zeros(3), raw])[i:i + 4]) for i in range(len(x))]
+    expected = [np.mean(np.concatenate([np.zeros(3), raw])[i : i + 4]) for i in range(len(x))]
     np.testing.assert_allclose(smoothed_velocity(x, t, 4), expected, rtol=1e-14)
     np.testing.assert_allclose(smoothed_velocity(x, t, 1), raw, rtol=1e-14)
     # a ramp at 2 m/s is exact once the window is full
@@ -115,7 +121,7 @@ def test_turning_points_are_those_of_epls():
     for i, xi in enumerate(x):
         _, s = law.force(xi, s)
         if i < first_reversal:
-            assert x_tp[i] == 0.0 and F_tp[i] == 0.0   # virgin branch from the free shape
+            assert x_tp[i] == 0.0 and F_tp[i] == 0.0  # virgin branch from the free shape
         else:
             assert (x_tp[i], F_tp[i]) == (s[2], s[3])
 
@@ -150,7 +156,7 @@ def test_files_round_trip_exactly(tmp_path, law, suffix):
     x = np.linspace(-0.02, -0.1, 50)
     np.testing.assert_array_equal(back.simulate(x), law.simulate(x))
     if suffix == ".npz":
-        with np.load(path, allow_pickle=False) as z:   # no object arrays inside
+        with np.load(path, allow_pickle=False) as z:  # no object arrays inside
             assert all(z[k].dtype != object for k in z.files)
     else:
         assert load_law(path).simulate(x).tolist() == law.simulate(x).tolist()
@@ -160,15 +166,18 @@ def test_every_network_kind_is_a_model_name():
     assert {"nn-velocity", "nn-recurrent", "nn-rate-independent"} <= set(MODEL_NAMES)
 
 
-@pytest.mark.parametrize("change, message", [
-    (lambda d: d.update(colour="red"), "unknown key"),
-    (lambda d: d["networks"]["network"].update(theta=[0.0, 1.0]), "needs"),
-    (lambda d: d["networks"]["network"].update(architecture="2-15"), "architecture"),
-    (lambda d: d["networks"]["network"]["theta"].__setitem__(0, float("nan")), "NaN"),
-    (lambda d: d["networks"].pop("network"), "needs networks"),
-    (lambda d: d.update(velocity_window=0), "window"),
-    (lambda d: d.update(format=99), "format"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda d: d.update(colour="red"), "unknown key"),
+        (lambda d: d["networks"]["network"].update(theta=[0.0, 1.0]), "needs"),
+        (lambda d: d["networks"]["network"].update(architecture="2-15"), "architecture"),
+        (lambda d: d["networks"]["network"]["theta"].__setitem__(0, float("nan")), "NaN"),
+        (lambda d: d["networks"].pop("network"), "needs networks"),
+        (lambda d: d.update(velocity_window=0), "window"),
+        (lambda d: d.update(format=99), "format"),
+    ],
+)
 def test_bad_network_files_are_refused(change, message):
     d = json.loads(json.dumps(laws()[0].to_dict()))
     change(d)
@@ -200,5 +209,5 @@ def test_turning_point_network_is_continuous_at_a_reversal():
         F_ext, s = law.force(x, s)
     for eps in (1e-3, 1e-6, 1e-9):
         F_back, s_back = law.force(-0.08 + eps, s)
-        assert s_back[2] == -0.08 and s_back[3] == F_ext        # reversal registered
-        assert abs(F_back - F_ext) < 1e7 * eps                  # no jump, slope bounded
+        assert s_back[2] == -0.08 and s_back[3] == F_ext  # reversal registered
+        assert abs(F_back - F_ext) < 1e7 * eps  # no jump, slope bounded

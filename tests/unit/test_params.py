@@ -6,19 +6,23 @@ import numpy as np
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.laws.masing import MODEL as MASING_MODEL, MasingParams
+from exleaf.laws.masing import MODEL as MASING_MODEL
+from exleaf.laws.masing import MasingParams
 from exleaf.params import EPLSParams, Layout, LinearParams, load_params, params_from_dict, params_to_json
 from exleaf.paths import data_dir
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(k=1e6, k_L=1e6, k_UL=0.8e6), "k > k_L"),
-    (dict(k=2e6, k_L=1e6, k_UL=1.2e6), "k_L >= k_UL"),
-    (dict(k=2e6, k_L=-1e6, k_UL=0.8e6), "positive"),
-    (dict(k=2e6, k_L=1e6, k_UL=0.0), "positive"),
-    (dict(k=float("nan"), k_L=1e6, k_UL=0.8e6), "finite"),
-    (dict(k="abc", k_L=1e6, k_UL=0.8e6), "number"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(k=1e6, k_L=1e6, k_UL=0.8e6), "k > k_L"),
+        (dict(k=2e6, k_L=1e6, k_UL=1.2e6), "k_L >= k_UL"),
+        (dict(k=2e6, k_L=-1e6, k_UL=0.8e6), "positive"),
+        (dict(k=2e6, k_L=1e6, k_UL=0.0), "positive"),
+        (dict(k=float("nan"), k_L=1e6, k_UL=0.8e6), "finite"),
+        (dict(k="abc", k_L=1e6, k_UL=0.8e6), "number"),
+    ],
+)
 def test_invalid_stiffness_refused(kwargs, message):
     with pytest.raises(ExleafError, match=message):
         EPLSParams("elastic-linear", **kwargs)
@@ -53,8 +57,7 @@ def test_unknown_model_and_bad_layout():
 
 
 def test_json_round_trip_and_unknown_keys():
-    p = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1e6, k_UL=0.8e6, yield_fraction=0.88,
-                   layout=Layout(0.43, 0.398), source="test")
+    p = EPLSParams("elastic-nonlinear", k=2.6e6, k_L=1e6, k_UL=0.8e6, yield_fraction=0.88, layout=Layout(0.43, 0.398), source="test")
     assert params_from_dict(json.loads(params_to_json(p))) == p
     lin = EPLSParams("elastic-linear", k=2.6e6, k_L=1e6, k_UL=0.8e6)
     assert "yield_fraction" not in json.loads(params_to_json(lin))
@@ -67,7 +70,7 @@ def test_json_round_trip_and_unknown_keys():
 def test_shipped_parameter_files_load_and_say_where_from():
     files = sorted((data_dir() / "params").glob("*.json"))
     assert {f.stem for f in files} >= {"multileaf_epls", "parabolic_epls"}
-    for f in files:    # EPLS parameters, or a Masing law in an EPLS band
+    for f in files:  # EPLS parameters, or a Masing law in an EPLS band
         d = json.loads(f.read_text())
         p = MasingParams.from_dict(d) if d.get("model") == MASING_MODEL else load_params(f)
         assert len(p.source) > 40

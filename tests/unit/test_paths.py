@@ -94,7 +94,6 @@ def test_src_on_the_path_alone_finds_the_checkout_beside_it(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("EXLEAF_ROOT", "EXLEAF_RESULTS")}
     env["PYTHONPATH"] = str(ROOT / "src")
     code = "import exleaf.paths as p; print(p.data_dir()); print(p.studies_dir()); print(p.results_dir())"
-    r = subprocess.run([sys.executable, "-S", "-c", code], cwd=tmp_path, env=env,
-                       capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-S", "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == [str(ROOT / "data"), str(ROOT / "studies"), str(ROOT / "results")]

@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
-USING = README[README.index("## Using it"):README.index("\n## ", README.index("## Using it") + 1)]
+USING = README[README.index("## Using it") : README.index("\n## ", README.index("## Using it") + 1)]
 #: Sub-commands cheap enough to run here (seconds, no Exudyn).
 CHEAP = ("identify", "envelope", "simulate")
 #: The README's commands write into this folder, which .gitignore covers.
@@ -36,10 +36,11 @@ def shell_commands(text: str) -> list[list[str]]:
 
 
 def test_readme_keeps_the_two_set_up_commands():
-    setup = README[README.index("## Set-up"):README.index("## Using it")]
+    setup = README[README.index("## Set-up") : README.index("## Using it")]
     assert [b.strip() for b in blocks(setup, "bash")] == [
         "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/exleaf studies",
-        "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/python -m pytest -q"]
+        "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/python -m pytest -q",
+    ]
 
 
 def test_every_readme_command_names_the_environment_and_existing_inputs():
@@ -77,8 +78,7 @@ def test_readme_commands_and_python_snippet_run_as_written(fresh_folder):
     for argv in shell_commands(USING):
         if argv[1] not in CHEAP or "--engine" in argv:
             continue
-        r = subprocess.run([sys.executable, "-m", "exleaf.cli", *argv[1:]], cwd=fresh_folder,
-                           capture_output=True, text=True, timeout=300)
+        r = subprocess.run([sys.executable, "-m", "exleaf.cli", *argv[1:]], cwd=fresh_folder, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, f"{shlex.join(argv)}: {r.stderr}"
         ran.append(argv[1])
     assert ran.count("identify") >= 1 and ran.count("simulate") >= 2
@@ -88,8 +88,7 @@ def test_readme_commands_and_python_snippet_run_as_written(fresh_folder):
     assert (predicted["force_predicted"] < 0).mean() > 0.9  # compression negative
 
     (snippet,) = blocks(USING, "python")
-    r = subprocess.run([sys.executable, "-c", snippet], cwd=fresh_folder, capture_output=True, text=True,
-                       timeout=300)
+    r = subprocess.run([sys.executable, "-c", snippet], cwd=fresh_folder, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("EPLS: peak compression ")  # read the file identify wrote
 
@@ -97,19 +96,17 @@ def test_readme_commands_and_python_snippet_run_as_written(fresh_folder):
 @pytest.mark.slow  # a subprocess that compiles the network's kernels: about 10 s
 def test_the_python_snippet_runs_on_a_network_file_too(fresh_folder):
     """ "any model file": the snippet once read ``law.params``, which a network has not."""
+    import numpy as np
+
     from exleaf.laws.network import VelocityNetwork
     from exleaf.laws.network_files import save_network
     from exleaf.laws.network_mlp import MLP, n_parameters
 
-    import numpy as np
-
     sizes = (2, 6, 1)
-    net = MLP(sizes, np.random.default_rng(0).normal(0, 0.8, n_parameters(sizes)), [-0.12, -0.05], [0.0, 0.05],
-              -1e5, 0.0)
+    net = MLP(sizes, np.random.default_rng(0).normal(0, 0.8, n_parameters(sizes)), [-0.12, -0.05], [0.0, 0.05], -1e5, 0.0)
     save_network(VelocityNetwork(net), fresh_folder / "out" / "multileaf.json")
     (snippet,) = blocks(USING, "python")
-    r = subprocess.run([sys.executable, "-c", snippet], cwd=fresh_folder, capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run([sys.executable, "-c", snippet], cwd=fresh_folder, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("VelocityNetwork: peak compression ")
 

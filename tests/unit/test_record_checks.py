@@ -7,8 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exleaf.analysis.record_checks import (DEFLECTION_RANGE, FORCE_RANGE, check_layout, check_record,
-                                           check_stiffness, record_problems)
+from exleaf.analysis.record_checks import DEFLECTION_RANGE, FORCE_RANGE, check_layout, check_record, check_stiffness, record_problems
 from exleaf.errors import ExleafError
 from exleaf.params import params_from_dict
 from exleaf.validate import number
@@ -29,14 +28,17 @@ def test_the_rig_records_are_plausible(rig):
     check_record(*rig)  # no error
 
 
-@pytest.mark.parametrize("scale_x, scale_F, words", [
-    (1000.0, 1.0, "likely in mm"),           # displacement in mm
-    (1.0, 1e-3, "likely in kN"),             # force in kN
-    (-1.0, -1.0, "signs look flipped"),      # compression positive
-    (1.0, -1.0, "one of the two columns has the other sign"),
-    (1e-3, 1.0, "not in metres"),            # km
-    (1.0, 100.0, "not in newtons"),          # far beyond a leaf spring's force
-])
+@pytest.mark.parametrize(
+    "scale_x, scale_F, words",
+    [
+        (1000.0, 1.0, "likely in mm"),  # displacement in mm
+        (1.0, 1e-3, "likely in kN"),  # force in kN
+        (-1.0, -1.0, "signs look flipped"),  # compression positive
+        (1.0, -1.0, "one of the two columns has the other sign"),
+        (1e-3, 1.0, "not in metres"),  # km
+        (1.0, 100.0, "not in newtons"),  # far beyond a leaf spring's force
+    ],
+)
 def test_an_implausible_record_is_refused_with_its_likely_cause(rig, scale_x, scale_F, words):
     x, F = rig
     with pytest.raises(ExleafError, match=words) as e:

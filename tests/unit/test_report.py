@@ -90,7 +90,7 @@ def results(tmp_path) -> Path:
         (tmp_path / "results" / name / "README.md").write_text(text)
     (tmp_path / "results" / "campaign_spring_only").mkdir()
     (tmp_path / "results" / "campaign_spring_only" / "summary.md").write_text(CAMPAIGN)
-    (tmp_path / "results" / "scratch").mkdir()                 # no page: not a study
+    (tmp_path / "results" / "scratch").mkdir()  # no page: not a study
     (tmp_path / "results" / "scratch" / "x.csv").write_text("a\n1\n")
     (tmp_path / "studies").mkdir()
     (tmp_path / "studies" / "02_beta.py").write_text(BETA_SCRIPT)
@@ -113,8 +113,7 @@ def test_every_study_and_the_campaign_linked_in_number_order(results):
         assert f"]({name}/README.md)" in page
     assert "](campaign_spring_only/summary.md)" in page and "scratch" not in page
     headings = [line for line in page.splitlines() if line.startswith("## ")]
-    assert [h.split("](")[0] for h in headings] == [
-        "## [Study 00: gamma", "## [Study 01: alpha", "## [Study 02: beta", "## [Campaign spring_only"]
+    assert [h.split("](")[0] for h in headings] == ["## [Study 00: gamma", "## [Study 01: alpha", "## [Study 02: beta", "## [Campaign spring_only"]
 
 
 def test_met_and_missed_counted(results):
@@ -129,8 +128,8 @@ def test_met_and_missed_counted(results):
     assert "- **partly met** (2 of 3): **Forces within 5 %**" in alpha
     assert "- **missed**: case two: removes only 39 %." in alpha
     assert "- note: a remark without an outcome." in alpha
-    assert "energy is larger" not in alpha                     # outside the targets section
-    assert "- met: Target >= 50x: **met (92x)**." in alpha      # the sentence, not the paragraph
+    assert "energy is larger" not in alpha  # outside the targets section
+    assert "- met: Target >= 50x: **met (92x)**." in alpha  # the sentence, not the paragraph
     beta = section(page, "Study 02: beta")
     assert "| first | 0.87 % | met |" in beta and "| second | 2.4 % vs 0.2 % | **missed** |" in beta
     assert "| third | 0.1 | - |" in beta
@@ -153,23 +152,27 @@ def test_campaign_summary_and_mean_metrics(results):
 
 def test_line_limit_holds_for_a_study_with_many_outcomes(results):
     many = "# Study 09: many\n\n## Against the targets\n\n" + "".join(
-        f"- case {i}: NRMSE {i} % — target < 5 % {'met' if i < 5 else '**missed**'}.\n" for i in range(600))
+        f"- case {i}: NRMSE {i} % — target < 5 % {'met' if i < 5 else '**missed**'}.\n" for i in range(600)
+    )
     (results / "many").mkdir()
     (results / "many" / "README.md").write_text(many)
     page = page_of(results)
     assert len(page.splitlines()) <= MAX_LINES
     many_section = section(page, "Study 09: many")
-    assert "**Against its targets: 5 met, 595 missed.**" in many_section   # counted, not only shown
+    assert "**Against its targets: 5 met, 595 missed.**" in many_section  # counted, not only shown
     assert "more on the [study page](many/README.md)" in many_section
 
 
-@pytest.mark.parametrize("line, expected", [
-    ("- x: 3 % — target < 5 % met.", (1, 0)),
-    ("- x: 7 % — target < 5 % **missed**.", (0, 1)),
-    ("Not met, or met only after a revision:", (0, 1)),
-    ("claim within 5 % → a: met, b: NOT within 5 %, c: within 5 %", (2, 1)),
-    ("the metric of the method", (0, 0)),
-])
+@pytest.mark.parametrize(
+    "line, expected",
+    [
+        ("- x: 3 % — target < 5 % met.", (1, 0)),
+        ("- x: 7 % — target < 5 % **missed**.", (0, 1)),
+        ("Not met, or met only after a revision:", (0, 1)),
+        ("claim within 5 % → a: met, b: NOT within 5 %, c: within 5 %", (2, 1)),
+        ("the metric of the method", (0, 0)),
+    ],
+)
 def test_count_outcomes(line, expected):
     assert count_outcomes(line) == expected
 
@@ -177,19 +180,23 @@ def test_count_outcomes(line, expected):
 def test_campaign_screenshot_shown_when_present(results):
     assert "report.png" not in section(page_of(results), "Campaign spring_only")
     (results / "campaign_spring_only" / "report.png").write_bytes(b"png")
-    assert "(campaign_spring_only/report.png)](campaign_spring_only/report.html)" in section(
-        page_of(results), "Campaign spring_only")
+    assert "(campaign_spring_only/report.png)](campaign_spring_only/report.html)" in section(page_of(results), "Campaign spring_only")
 
 
 def test_glance_shown_and_question_whole(results):
-    page = (results / "alpha" / "README.md").read_text().replace(
-        "# Study 01: alpha\n", "# Study 01: alpha\n\n## At a glance\n\n- Validated: alpha.\n- Missing: a missed word"
-        " that is no outcome.\n\nBody that follows.\n")
+    page = (
+        (results / "alpha" / "README.md")
+        .read_text()
+        .replace(
+            "# Study 01: alpha\n",
+            "# Study 01: alpha\n\n## At a glance\n\n- Validated: alpha.\n- Missing: a missed word that is no outcome.\n\nBody that follows.\n",
+        )
+    )
     (results / "alpha" / "README.md").write_text(page)
     alpha = section(page_of(results), "Study 01: alpha")
     assert "- **Validated:** alpha." in alpha and "- **How well:** 4 of 8 targets met" in alpha
     assert alpha.index("**How well:**") < alpha.index("**Missing:**")
-    assert "**Against its targets: 4 met, 4 missed.**" in alpha          # the glance counted nothing
+    assert "**Against its targets: 4 met, 4 missed.**" in alpha  # the glance counted nothing
 
 
 def test_two_studies_of_one_number_told_apart_and_ordered(results):

@@ -22,7 +22,7 @@ def _name(requirement: str) -> str:
 
 
 def test_ci_runs_the_readme_test_command_verbatim_then_the_lock():
-    setup = README[README.index("## Set-up"):README.index("## Using it")]
+    setup = README[README.index("## Set-up") : README.index("## Using it")]
     test_command = re.findall(r"```bash\n(.*?)```", setup, flags=re.S)[1].strip()
     lines = CI.splitlines()
     first = next(i for i, line in enumerate(lines) if line.startswith(test_command))
@@ -33,7 +33,7 @@ def test_ci_runs_the_readme_test_command_verbatim_then_the_lock():
 
 def test_a_failure_of_any_step_fails_the_script():
     """The status logic of .ci/run with every step replaced by true or false."""
-    body = CI[CI.index("# steps"):]
+    body = CI[CI.index("# steps") :]
     steps = re.findall(r"for step in ([a-z ]+); do", body)[0].split()
     assert steps[0] == "newest" and "locked" in steps and "lint" in steps and "docs" in steps
     for failing in [None, *steps]:
@@ -45,10 +45,9 @@ def test_a_failure_of_any_step_fails_the_script():
 
 def test_the_lock_pins_every_declared_dependency_exactly():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    declared = [r for r in project["dependencies"] + project["optional-dependencies"]["test"]
-                if "python_version < '3.11'" not in r]
+    declared = [r for r in project["dependencies"] + project["optional-dependencies"]["test"] if "python_version < '3.11'" not in r]
     pins = [line for line in LOCK if line.strip() and not line.startswith("#")]
     assert all(re.fullmatch(r"[A-Za-z0-9_.\-]+==[A-Za-z0-9_.+\-]+", p) for p in pins), pins
     pinned = {_name(p) for p in pins}
     assert {_name(r) for r in declared} <= pinned
-    assert "exleaf" not in pinned                       # the checkout itself is not pinned
+    assert "exleaf" not in pinned  # the checkout itself is not pinned

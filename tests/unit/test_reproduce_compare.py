@@ -109,10 +109,9 @@ def test_simulated_times_are_numbers_not_timings():
 
 def test_the_absolute_floor_keeps_round_off_sized_numbers_quiet(tmp_path):
     a = write_results(tmp_path / "a")
-    b = write_results(tmp_path / "b", changed(**{"parabolic/exudyn_vs_core_max_diff": 7e-14,
-                                                 "parabolic/damage/0": 1.7e-11}))
+    b = write_results(tmp_path / "b", changed(**{"parabolic/exudyn_vs_core_max_diff": 7e-14, "parabolic/damage/0": 1.7e-11}))
     c = compare_results(a, b)
-    assert [key_path(m.path) for m in c.moved] == ["parabolic/damage[0]"]   # 2e-12 > the 1e-12 floor
+    assert [key_path(m.path) for m in c.moved] == ["parabolic/damage[0]"]  # 2e-12 > the 1e-12 floor
     assert not compare_results(a, b, Tolerance(absolute=1e-11)).moved
 
 
@@ -127,11 +126,13 @@ def test_keys_files_list_lengths_and_texts_are_other_differences(tmp_path):
     (b / "vehicle" / "metrics.json").write_text("{}")
     c = compare_results(a, b)
     items = {(d.where, d.item, d.committed, d.new) for d in c.others}
-    assert items == {("spring_only/metrics.json", "parabolic/damage", "2 items", "3 items"),
-                     ("spring_only/metrics.json", "lift_off_s", "present", "absent"),
-                     ("spring_only/metrics.json", "new_metric", "absent", "present"),
-                     ("spring_only/metrics.json", "source", "data/rig/multileaf_normal_outer.csv", "another record"),
-                     ("vehicle/metrics.json", "file", "absent", "present")}
+    assert items == {
+        ("spring_only/metrics.json", "parabolic/damage", "2 items", "3 items"),
+        ("spring_only/metrics.json", "lift_off_s", "present", "absent"),
+        ("spring_only/metrics.json", "new_metric", "absent", "present"),
+        ("spring_only/metrics.json", "source", "data/rig/multileaf_normal_outer.csv", "another record"),
+        ("vehicle/metrics.json", "file", "absent", "present"),
+    }
     assert not c.failed() and c.failed(strict=True)
 
 
@@ -144,7 +145,8 @@ def test_a_study_page_on_one_side_only_is_not_a_verdict_change(tmp_path):
     assert not c.verdicts and c.studies == 0
     assert {(d.where, d.item, d.committed, d.new) for d in c.others} == {
         ("spring_only/README.md", "study page", "present", "absent"),
-        ("spring_only/metrics.json", "file", "present", "absent")}
+        ("spring_only/metrics.json", "file", "present", "absent"),
+    }
     assert not c.failed() and c.failed(strict=True)
     assert not compare_results(a, b, only=set()).failed(strict=True)
 

@@ -5,8 +5,7 @@ import platform
 import re
 from pathlib import Path
 
-from exleaf.reproduce.provenance import (PROVENANCE_FILE, RECORDED_PACKAGES, collect, describe,
-                                         read_provenance, write_provenance)
+from exleaf.reproduce.provenance import PROVENANCE_FILE, RECORDED_PACKAGES, collect, describe, read_provenance, write_provenance
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -37,7 +36,7 @@ def test_written_through_a_rename_and_read_back(tmp_path):
     assert out == tmp_path / PROVENANCE_FILE
     assert json.loads(out.read_text()) == record
     assert read_provenance(tmp_path) == record
-    assert [p.name for p in tmp_path.iterdir()] == [PROVENANCE_FILE]   # no temporary file left
+    assert [p.name for p in tmp_path.iterdir()] == [PROVENANCE_FILE]  # no temporary file left
     assert read_provenance(tmp_path / "none") is None and describe(None) == "no provenance recorded"
 
 

@@ -14,7 +14,7 @@ def test_iso8608_profile_has_the_class_psd(cls):
     n = np.arange(1, prof.s.size // 2 + 1) / (prof.s.size * prof.spacing)
     inside = (n >= road.ISO_BAND[0]) & (n <= road.ISO_BAND[1])
     expected = np.sum(road.iso8608_psd(n[inside], cls) / (prof.s.size * prof.spacing))
-    assert np.mean(prof.h ** 2) == pytest.approx(expected, rel=1e-9)
+    assert np.mean(prof.h**2) == pytest.approx(expected, rel=1e-9)
     # and the periodogram puts it back in its class
     gd = road.estimate_gd_n0(prof)
     assert gd == pytest.approx(road.CLASS_PSD[cls], rel=0.35)
@@ -54,7 +54,7 @@ def test_road_under_a_moving_wheel():
     t = np.linspace(0.0, 2.0, 2001)
     r, rd = b.under_wheel(t, speed=10.0, offset=-0.5)
     assert r.max() == pytest.approx(0.05, rel=1e-3)
-    assert np.argmax(r) == pytest.approx(1100, abs=2)      # s = -0.5 + 10 t = 10.5 at t = 1.1 s
+    assert np.argmax(r) == pytest.approx(1100, abs=2)  # s = -0.5 + 10 t = 10.5 at t = 1.1 s
     assert np.allclose(rd[1:-1], np.gradient(r, t)[1:-1], atol=0.05 * np.abs(rd).max())
 
 
@@ -89,8 +89,7 @@ def test_rainflow_and_damage_equivalent_load():
     counted = {float(k): float(c[r == k].sum()) for k in np.unique(r)}
     assert counted == {3.0: 0.5, 4.0: 1.5, 6.0: 0.5, 8.0: 1.0, 9.0: 0.5}
     # doubling the loads doubles the DEL for any exponent
-    assert ride.damage_equivalent_load(2 * F, m=3, duration=10) == pytest.approx(
-        2 * ride.damage_equivalent_load(F, m=3, duration=10))
+    assert ride.damage_equivalent_load(2 * F, m=3, duration=10) == pytest.approx(2 * ride.damage_equivalent_load(F, m=3, duration=10))
     with pytest.raises(ExleafError):
         ride.damage_equivalent_load(F)
 
@@ -102,7 +101,7 @@ def test_enveloping_passes_a_long_wave_with_the_moving_average_gain(wavelength):
     length = 0.3
     env = road.enveloped(prof, length)
     mid = (s > 10) & (s < 190)
-    gain = np.sinc(length / wavelength)           # sin(pi n l) / (pi n l)
+    gain = np.sinc(length / wavelength)  # sin(pi n l) / (pi n l)
     np.testing.assert_allclose(env.h[mid], gain * prof.h[mid], atol=2e-4 * 0.01)
     assert env.s is not None and env.s.size == s.size
 
@@ -128,7 +127,7 @@ def test_contact_length_is_the_chord_of_the_pressed_tyre():
 def test_rainflow_means_of_a_sine_about_a_mean():
     t = np.linspace(0.0, 10.0, 2001)
     ranges, means, counts = ride.rainflow_cycles(5.0 + 2.0 * np.sin(2 * np.pi * t), with_means=True)
-    inner = (ranges > 3.0)                         # the first quarter wave is a smaller half cycle
+    inner = ranges > 3.0  # the first quarter wave is a smaller half cycle
     assert counts[inner].sum() == pytest.approx(9.5)
     np.testing.assert_allclose(ranges[inner], 4.0, rtol=1e-3)
     np.testing.assert_allclose(means[inner], 5.0, atol=1e-3)
@@ -148,11 +147,10 @@ def test_wd_matches_the_standard_table(f, wd1000):
 
 def test_vibration_total_value_of_sines_on_three_axes():
     fs, t = 200.0, np.arange(0, 40.0, 1 / 200.0)
-    fx, fy, fz = 1.0, 2.0, 5.0                       # whole cycles in the record
+    fx, fy, fz = 1.0, 2.0, 5.0  # whole cycles in the record
     ax, ay, az = 0.3 * np.sin(2 * np.pi * fx * t), 0.2 * np.sin(2 * np.pi * fy * t), 0.5 * np.sin(2 * np.pi * fz * t)
     v = ride.seat_vibration(ax, ay, az, fs)
-    expect = {"a_wx": 0.3 * abs(ride.wd_response(fx)), "a_wy": 0.2 * abs(ride.wd_response(fy)),
-              "a_wz": 0.5 * abs(ride.wk_response(fz))}
+    expect = {"a_wx": 0.3 * abs(ride.wd_response(fx)), "a_wy": 0.2 * abs(ride.wd_response(fy)), "a_wz": 0.5 * abs(ride.wk_response(fz))}
     for key, value in expect.items():
         assert v[key] == pytest.approx(value / np.sqrt(2), rel=1e-6), key
     health = np.sqrt((1.4 * v["a_wx"]) ** 2 + (1.4 * v["a_wy"]) ** 2 + v["a_wz"] ** 2)

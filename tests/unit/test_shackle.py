@@ -67,7 +67,7 @@ def test_tension_and_compression_shackle_eyes_move_opposite_ways():
     c, t = geometry("compression"), geometry("tension")
     d = np.array([-0.06, -0.03])
     sc, stt = c.state(d), t.state(d)
-    z0 = -0.12    # rear eye (the shackle's) height at zero deflection
+    z0 = -0.12  # rear eye (the shackle's) height at zero deflection
     assert np.all(sc.shackle_z < z0) and np.all(stt.shackle_z > z0)
     assert np.all(sc.loaded_length < stt.loaded_length)
 
@@ -84,15 +84,20 @@ def test_pin_forces_balance_seat_force_and_moment(kind):
         assert np.allclose(p["eye_x"] + p["shackle_x"] + H, 0.0, atol=1e-6)
         assert np.allclose(p["eye_z"] + p["shackle_z"] + F, 0.0, atol=1e-6)
         # moment balance about the seat (any point will do)
-        m = ((st.eye_x - qx) * p["eye_z"] - (st.eye_z - qz) * p["eye_x"]
-             + (st.shackle_x - qx) * p["shackle_z"] - (st.shackle_z - qz) * p["shackle_x"] + M)
+        m = (
+            (st.eye_x - qx) * p["eye_z"]
+            - (st.eye_z - qz) * p["eye_x"]
+            + (st.shackle_x - qx) * p["shackle_z"]
+            - (st.shackle_z - qz) * p["shackle_x"]
+            + M
+        )
         assert np.allclose(m, 0.0, atol=1e-6)
         # the shackle is a two-force member: its force lies along the link
         ux = st.shackle_x - g.shackle_pin[0]
         uz = st.shackle_z - g.shackle_pin[1]
         assert np.allclose(p["shackle_x"] * uz - p["shackle_z"] * ux, 0.0, atol=1e-6)
     sign = 1 if kind == "tension" else -1
-    assert np.all(np.sign(p["shackle_tension"]) == sign)      # the kinds carry the load as named
+    assert np.all(np.sign(p["shackle_tension"]) == sign)  # the kinds carry the load as named
     assert np.all(p["eye_z"] > 0) and np.all(p["shackle_z"] > 0)  # both pins hold the spring up
 
 
@@ -104,7 +109,7 @@ def test_spans_interface_of_the_continuous_length_law():
     p = EPLSParams("elastic-linear", k=3e6, k_L=1e6, k_UL=0.8e6, layout=Layout(0.58, 0.55))
     law = EPLSVariable(p, g)
     assert law.ratio(0.0) == pytest.approx(1.0)
-    assert law.ratio(-0.05) < 1.0     # longer loaded length, Eq. 3.8: softer
+    assert law.ratio(-0.05) < 1.0  # longer loaded length, Eq. 3.8: softer
     F = law.simulate(np.concatenate([np.linspace(0, -0.05, 20), np.linspace(-0.05, 0, 20)]))
     assert np.all(np.isfinite(F))
 
@@ -113,34 +118,44 @@ def test_description_file_and_camber_radius():
     g = load_eye_shackle("eye_shackle_multileaf")
     assert g.shackle.end == "rear" and g.shackle.kind == "compression"
     assert g.angle(0.0) == pytest.approx(math.radians(10.0))
-    d = {"source": "test", "layout": {"a": 0.5, "b": 0.5}, "camber_radius": 1.5,
-         "shackle": {"end": "front", "length": 0.08, "angle_deg": 5, "kind": "tension"}}
+    d = {
+        "source": "test",
+        "layout": {"a": 0.5, "b": 0.5},
+        "camber_radius": 1.5,
+        "shackle": {"end": "front", "length": 0.08, "angle_deg": 5, "kind": "tension"},
+    }
     g2 = eye_shackle_from_dict(d)
-    assert g2.drop[0] == pytest.approx(1.5 - math.sqrt(1.5 ** 2 - 0.25))
+    assert g2.drop[0] == pytest.approx(1.5 - math.sqrt(1.5**2 - 0.25))
     assert json.loads(json.dumps(g2.to_dict()))["shackle"]["kind"] == "tension"
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(kind="pull"), "tension' or 'compression"),
-    (dict(end="left"), "front' or 'rear"),
-    (dict(length=-0.1), "positive"),
-    (dict(length=100.0), "millimetres"),
-    (dict(angle=75.0), "beyond"),
-    (dict(drop=(0.7, 0.1)), "not below its span"),
-    (dict(drop=(-0.01, 0.1)), "non-negative"),
-    (dict(drop=(0.0, 0.0)), "above the eye-to-eye chord"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(kind="pull"), "tension' or 'compression"),
+        (dict(end="left"), "front' or 'rear"),
+        (dict(length=-0.1), "positive"),
+        (dict(length=100.0), "millimetres"),
+        (dict(angle=75.0), "beyond"),
+        (dict(drop=(0.7, 0.1)), "not below its span"),
+        (dict(drop=(-0.01, 0.1)), "non-negative"),
+        (dict(drop=(0.0, 0.0)), "above the eye-to-eye chord"),
+    ],
+)
 def test_bad_geometry_refused(bad, match):
     with pytest.raises(ExleafError, match=match):
         geometry(**bad)
 
 
-@pytest.mark.parametrize("d, match", [
-    ({"end": "rear", "length": 0.1, "angle_deg": 10}, "needs kind"),
-    ({"end": "rear", "length": "0.1", "angle_deg": 10, "kind": "tension"}, "must be a number"),
-    ({"end": "rear", "length": 0.1, "angle_deg": 10, "kind": "tension", "colour": 1}, "unknown key"),
-    ([1, 2], "must be an object"),
-])
+@pytest.mark.parametrize(
+    "d, match",
+    [
+        ({"end": "rear", "length": 0.1, "angle_deg": 10}, "needs kind"),
+        ({"end": "rear", "length": "0.1", "angle_deg": 10, "kind": "tension"}, "must be a number"),
+        ({"end": "rear", "length": 0.1, "angle_deg": 10, "kind": "tension", "colour": 1}, "unknown key"),
+        ([1, 2], "must be an object"),
+    ],
+)
 def test_bad_shackle_block_refused(d, match):
     with pytest.raises(ExleafError, match=match):
         shackle_from_dict(d)
@@ -148,14 +163,16 @@ def test_bad_shackle_block_refused(d, match):
 
 def test_bad_file_and_deflection_refused():
     with pytest.raises(ExleafError, match="exactly one of"):
-        eye_shackle_from_dict({"source": "x", "layout": {"a": 0.5, "b": 0.5},
-                               "shackle": {"end": "rear", "length": 0.1, "angle_deg": 0, "kind": "tension"}})
+        eye_shackle_from_dict(
+            {"source": "x", "layout": {"a": 0.5, "b": 0.5}, "shackle": {"end": "rear", "length": 0.1, "angle_deg": 0, "kind": "tension"}}
+        )
     with pytest.raises(ExleafError, match="source"):
-        eye_shackle_from_dict({"layout": {"a": 0.5, "b": 0.5}, "camber_radius": 2.0,
-                               "shackle": {"end": "rear", "length": 0.1, "angle_deg": 0, "kind": "tension"}})
+        eye_shackle_from_dict(
+            {"layout": {"a": 0.5, "b": 0.5}, "camber_radius": 2.0, "shackle": {"end": "rear", "length": 0.1, "angle_deg": 0, "kind": "tension"}}
+        )
     g = geometry()
     with pytest.raises(ExleafError, match="past straight|shackle"):
-        g.state(-0.2)            # beyond the camber: the arc would have to be flatter than straight
+        g.state(-0.2)  # beyond the camber: the arc would have to be flatter than straight
     with pytest.raises(ExleafError, match="finite"):
         g.angle(np.nan)
     with pytest.raises(ExleafError, match="finite"):
@@ -166,9 +183,14 @@ def test_parameter_file_with_eye_and_shackle_length(tmp_path):
     from exleaf.laws.epls_variable import EPLSVariable
     from exleaf.laws.registry import load_law
 
-    d = {"model": "elastic-linear", "k": 3e6, "k_L": 7e5, "k_UL": 5.5e5,
-         "layout": {"a": 0.57951, "b": 0.57951},
-         "continuous_length": {"eye_shackle": "eye_shackle_multileaf"}}
+    d = {
+        "model": "elastic-linear",
+        "k": 3e6,
+        "k_L": 7e5,
+        "k_UL": 5.5e5,
+        "layout": {"a": 0.57951, "b": 0.57951},
+        "continuous_length": {"eye_shackle": "eye_shackle_multileaf"},
+    }
     f = tmp_path / "p.json"
     f.write_text(json.dumps(d))
     law = load_law(f)

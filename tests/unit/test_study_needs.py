@@ -6,8 +6,7 @@ from pathlib import Path
 import pytest
 
 from exleaf.errors import ExleafError
-from exleaf.studykit.needs import (Needs, expand, lacking, needs_of, plan, records_used,
-                                   studies_for_folder)
+from exleaf.studykit.needs import Needs, expand, lacking, needs_of, plan, records_used, studies_for_folder
 
 ROOT = Path(__file__).resolve().parents[2]
 RIG = ROOT / "data" / "rig"

@@ -6,8 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from exleaf.studykit.pages import (MISSING_CAPTION, StudyOutput, caption_for, doc_markdown, figures_section,
-                                   read_notes, study_notes)
+from exleaf.studykit.pages import MISSING_CAPTION, StudyOutput, caption_for, doc_markdown, figures_section, read_notes, study_notes
 
 ROOT = Path(__file__).resolve().parents[2]
 NOTES = """# Study 09: summary and figure captions
@@ -39,8 +38,7 @@ def test_notes_give_the_glance_and_captions(study):
     glance, captions = read_notes(study[1])
     assert glance == ["Validated: the thing.", "Against: the reference, over two lines.", "Missing: nothing."]
     assert list(captions) == ["loops_{spring}_{signal}.png", "summary.png"]
-    assert caption_for("loops_parabolic_signal1.png", captions) == (
-        0, "The parabolic spring on signal1: force [kN] against displacement [mm].")
+    assert caption_for("loops_parabolic_signal1.png", captions) == (0, "The parabolic spring on signal1: force [kN] against displacement [mm].")
     assert caption_for("other.png", captions) is None
 
 
@@ -50,7 +48,7 @@ def test_every_png_is_on_the_page_with_its_caption(study):
     assert page.index("## At a glance") < page.index("Body.") < page.index("## Figures")
     assert "- **Validated:** the thing." in page
     assert "![loops_multi_leaf_outer.png](loops_multi_leaf_outer.png)" in page
-    assert "(`loops_multi_leaf_outer.png`). The multi spring on leaf outer:" in page   # fields match shortest first
+    assert "(`loops_multi_leaf_outer.png`). The multi spring on leaf outer:" in page  # fields match shortest first
     assert "![summary.png](summary.png)" in page and "Everything at once." in page
     assert MISSING_CAPTION not in page
 
@@ -66,7 +64,7 @@ def test_a_png_without_a_caption_is_shown_and_flagged(study, capsys):
 
 
 def test_docstring_sections_become_paragraphs_not_code_blocks():
-    doc = '''Study 09: demo.
+    doc = """Study 09: demo.
 
 Question
     Does ``x`` hold
@@ -76,7 +74,7 @@ Method
     1. first step,
        continued.
     2. second step.
-'''
+"""
     md = doc_markdown(doc)
     assert "**Question.** Does `x` hold over two lines?" in md
     assert "**Method.**\n1. first step, continued.\n2. second step." in md

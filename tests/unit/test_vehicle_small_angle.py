@@ -19,15 +19,14 @@ def _rot(axis, a):
 
 
 def _chassis_rotation(q):
-    return _rot(0, q[3]) @ _rot(1, q[4]) @ _rot(2, q[5])   # Tait-Bryan x, y, z (Exudyn's Rxyz)
+    return _rot(0, q[3]) @ _rot(1, q[4]) @ _rot(2, q[5])  # Tait-Bryan x, y, z (Exudyn's Rxyz)
 
 
 def _axle(spec, axle, q):
     """Exact position of the axle centre and the axle's rotation matrix for coordinates ``q``."""
     ax = spec.axles[axle]
     cg = np.array([-spec.cg_from_front, 0.0, spec.cg_height])
-    centre = np.array([0.0 if axle == "front" else -spec.wheelbase, 0.0,
-                       ax.wheel_radius - vdesc.static_tyre_deflection(spec, axle)])
+    centre = np.array([0.0 if axle == "front" else -spec.wheelbase, 0.0, ax.wheel_radius - vdesc.static_tyre_deflection(spec, axle)])
     sL, sR = q[COORDINATES.index(f"s_{axle}_left")], q[COORDINATES.index(f"s_{axle}_right")]
     half = 0.5 * ax.spring_track
     u, rho = 0.5 * (sL + sR), np.arcsin(np.clip((sL - sR) / (2 * half), -1, 1))
@@ -68,7 +67,7 @@ def test_mass_matrix_is_the_kinetic_energy_of_the_exact_motion(spec):
     for axle in vdesc.AXLES:
         J = _jacobian(lambda q: _axle(spec, axle, q)[0], n)
         dA = [(_axle(spec, axle, 1e-6 * e)[1] - _axle(spec, axle, -1e-6 * e)[1]) / 2e-6 for e in np.eye(n)]
-        W = np.column_stack([[d[2, 1], d[0, 2], d[1, 0]] for d in dA])   # ω = vee(dA/dt Aᵀ) at rest
+        W = np.column_stack([[d[2, 1], d[0, 2], d[1, 0]] for d in dA])  # ω = vee(dA/dt Aᵀ) at rest
         body = spec.axles[axle].body
         M += body.mass * J.T @ J + W.T @ np.diag(body.inertia) @ W
     np.testing.assert_allclose(model.mass_matrix, M, rtol=1e-7, atol=1e-6 * np.abs(M).max())
@@ -84,8 +83,7 @@ def test_wheel_rows_and_geometric_stiffness_follow_the_exact_heights(spec):
         tyre_load = ax.tyre.stiffness * vdesc.static_tyre_deflection(spec, axle)
         for side, sign in SIDES:
             height = lambda q: _wheel_height(spec, axle, sign, q)  # noqa: E731
-            np.testing.assert_allclose(_jacobian(lambda q: np.atleast_1d(height(q)), n)[0],
-                                       model.wheel_rows[axle, side], atol=1e-8)
+            np.testing.assert_allclose(_jacobian(lambda q: np.atleast_1d(height(q)), n)[0], model.wheel_rows[axle, side], atol=1e-8)
             K -= tyre_load * _hessian(height, n)
     np.testing.assert_allclose(model.geometric_stiffness, K, atol=1e-4 * np.abs(K).max())
     # the wheel loads below the centre of gravity tip the chassis over: negative roll and pitch stiffness
@@ -134,7 +132,7 @@ def test_contact_rows_follow_the_exact_contact_points_and_hold_every_horizontal_
         i = COORDINATES.index(name)
         assert K[i, i] > 0 and model.restraint_damping[i, i] > 0, name
     np.testing.assert_allclose(K, K.T, atol=1e-9 * np.abs(K).max())
-    assert np.all(np.linalg.eigvalsh(K) > -1e-6 * np.abs(K).max())        # a restraint stores energy
+    assert np.all(np.linalg.eigvalsh(K) > -1e-6 * np.abs(K).max())  # a restraint stores energy
 
 
 def test_springs_roll_stiffness_acts_on_the_axles_roll_relative_to_the_chassis(spec):
@@ -146,7 +144,7 @@ def test_springs_roll_stiffness_acts_on_the_axles_roll_relative_to_the_chassis(s
         rho = 1e-3
         q[COORDINATES.index(f"s_{axle}_left")], q[COORDINATES.index(f"s_{axle}_right")] = half * rho, -half * rho
         extra = 0.5 * q @ (model.restraint_stiffness - base.restraint_stiffness) @ q
-        assert extra == pytest.approx(0.5 * spec.axles[axle].spring_roll_stiffness * rho ** 2, rel=1e-9)
+        assert extra == pytest.approx(0.5 * spec.axles[axle].spring_roll_stiffness * rho**2, rel=1e-9)
     # and the springs' lateral compliance in series with the tyres' softens the lateral restraint
     base = small_angle_model(_without_spring_restraint(spec))
     i = COORDINATES.index("y")
@@ -155,14 +153,21 @@ def test_springs_roll_stiffness_acts_on_the_axles_roll_relative_to_the_chassis(s
 
 def _without_spring_restraint(spec, lateral=True):
     from dataclasses import replace
-    return replace(spec, axles={a: replace(ax, spring_roll_stiffness=0.0,
-                                           spring_lateral_stiffness=0.0 if lateral else ax.spring_lateral_stiffness)
-                                for a, ax in spec.axles.items()})
+
+    return replace(
+        spec,
+        axles={
+            a: replace(ax, spring_roll_stiffness=0.0, spring_lateral_stiffness=0.0 if lateral else ax.spring_lateral_stiffness)
+            for a, ax in spec.axles.items()
+        },
+    )
 
 
 def test_every_one_of_the_ten_modes_has_a_frequency(spec):
     from dataclasses import replace
+
     from exleaf.descriptions.vehicle_small_angle import linear_stiffness, modes
+
     rates = {"front": 5.3e5, "rear": 6.9e5}
     model = small_angle_model(spec)
     found = modes(model, linear_stiffness(spec, model, rates))
@@ -171,8 +176,9 @@ def test_every_one_of_the_ten_modes_has_a_frequency(spec):
     names = {m["coordinate"] for m in found}
     assert {"x", "y", "yaw", "roll", "pitch", "z"} <= names
     # without the tyres' horizontal stiffness x, y and yaw have none
-    bare = replace(spec, axles={a: replace(ax, tyre=replace(ax.tyre, lateral_stiffness=0.0, longitudinal_stiffness=0.0))
-                                for a, ax in spec.axles.items()})
+    bare = replace(
+        spec, axles={a: replace(ax, tyre=replace(ax.tyre, lateral_stiffness=0.0, longitudinal_stiffness=0.0)) for a, ax in spec.axles.items()}
+    )
     bare_model = small_angle_model(bare)
     bare_freqs = np.array([m["frequency_hz"] for m in modes(bare_model, linear_stiffness(bare, bare_model, rates))])
     assert np.sum(~(bare_freqs > 1e-3)) >= 3

@@ -7,27 +7,33 @@ from exleaf.descriptions import windup
 from exleaf.descriptions.suspension import chassis_attachment_forces
 from exleaf.descriptions.vehicle import load_vehicle
 from exleaf.errors import ExleafError
-from exleaf.laws import EPLS
 from exleaf.geometry.layout import Layout
+from exleaf.geometry.stack import spring_from_dict
+from exleaf.laws import EPLS
 from exleaf.params import EPLSParams
 from exleaf.paths import data_dir
-from exleaf.geometry.stack import spring_from_dict
 
 E, W, T = 206e9, 0.08, 0.012
 
 
 def _single_leaf(clamp=0.0):
-    return spring_from_dict({"name": "one", "camber_radius": 1.5, "clamp": {"half_length": clamp},
-                             "material": {"E": E, "density": 7850.0},
-                             "leaves": [{"half_length": 0.6, "width": W, "thickness": T}]})
+    return spring_from_dict(
+        {
+            "name": "one",
+            "camber_radius": 1.5,
+            "clamp": {"half_length": clamp},
+            "material": {"E": E, "density": 7850.0},
+            "leaves": [{"half_length": 0.6, "width": W, "thickness": T}],
+        }
+    )
 
 
 def test_uniform_beam_compliances_are_the_textbook_ones():
     a, b = 0.55, 0.45
-    L, EI = a + b, E * W * T ** 3 / 12
+    L, EI = a + b, E * W * T**3 / 12
     f = windup.seat_compliances(_single_leaf(), Layout(a, b))
     assert 1 / f["f_vv"] == pytest.approx(3 * EI * L / (a * a * b * b), rel=1e-5)
-    assert 1 / f["f_tt"] == pytest.approx(3 * EI * L ** 2 / (a ** 3 + b ** 3), rel=1e-5)
+    assert 1 / f["f_tt"] == pytest.approx(3 * EI * L**2 / (a**3 + b**3), rel=1e-5)
     # a rigid clamp stiffens both
     g = windup.seat_compliances(_single_leaf(0.05), Layout(a, b))
     assert g["f_vv"] < f["f_vv"] and g["f_tt"] < f["f_tt"]
@@ -38,7 +44,7 @@ def test_half_spring_law_has_the_beam_stiffness_and_a_preloaded_loop():
     spring, layout = _single_leaf(0.05), Layout(0.5, 0.5)
     law = windup.HalfSpringWindup(EPLS(p), spring, layout, -0.04)
     f = windup.seat_compliances(spring, layout)
-    assert law.stiffness(1.0) == pytest.approx(f["f_vv"] / f["f_tt"])       # small turns: r·k
+    assert law.stiffness(1.0) == pytest.approx(f["f_vv"] / f["f_tt"])  # small turns: r·k
     assert law.force(0.0, law.initial_state(0.0))[0] == pytest.approx(0.0, abs=1e-9)
     theta = 0.03 * np.sin(np.linspace(0, 4 * np.pi, 201))
     T = law.simulate(theta)
@@ -47,10 +53,10 @@ def test_half_spring_law_has_the_beam_stiffness_and_a_preloaded_loop():
     start = (T[1] - T[0]) / (theta[1] - theta[0])
     assert start == pytest.approx(0.5 * (law.stiffness(p.k) + law.stiffness(p.k_L)), rel=1e-6)
     # the loop is open at zero turn (friction preloaded by the static load), not a wedge
-    assert abs(theta[150]) < 1e-12 and abs(theta[200]) < 1e-12     # back through zero from each side
-    assert T[200] - T[150] > 0.1 * np.ptp(T)                      # rising above, falling below
+    assert abs(theta[150]) < 1e-12 and abs(theta[200]) < 1e-12  # back through zero from each side
+    assert T[200] - T[150] > 0.1 * np.ptp(T)  # rising above, falling below
     _, _, seat = law.forces(0.0, law.initial_state(0.0))
-    assert seat == pytest.approx(1e6 * -0.04)                                # both halves carry the static load
+    assert seat == pytest.approx(1e6 * -0.04)  # both halves carry the static load
 
 
 def test_angle_under_torque_inverts_the_law():
@@ -59,8 +65,8 @@ def test_angle_under_torque_inverts_the_law():
     T = np.concatenate([np.linspace(0, 6000, 7), [6000.0], np.linspace(6000, -7000, 14), np.linspace(-7000, 0, 8)])
     theta = windup.angle_under_torque(law, T)
     np.testing.assert_allclose(law.simulate(theta), T, atol=1e-6)
-    assert theta[7] == theta[6]                              # a held torque keeps its angle
-    assert abs(theta[-1]) < 1e-12                            # EPLS envelopes pass through the origin
+    assert theta[7] == theta[6]  # a held torque keeps its angle
+    assert abs(theta[-1]) < 1e-12  # EPLS envelopes pass through the origin
 
 
 def _rear_mount():
@@ -78,13 +84,15 @@ def test_hanger_split_with_the_couple_balances_it():
         hf = windup.hanger_forces(mount.geometry, d, F, psi, T, friction=friction)
         np.testing.assert_allclose(hf["front_vertical"] + hf["rear_vertical"], -F, rtol=1e-12)
         st = mount.geometry.state(d)
-        moment = sum(x * hf[f"{h}_vertical"] + (z - d) * hf[f"{h}_longitudinal"]
-                     for h, (x, z) in (("front", st.front_contact), ("rear", st.rear_contact)))
-        if friction is None:    # with friction the clamp also takes the moment of the leaning forces
+        moment = sum(
+            x * hf[f"{h}_vertical"] + (z - d) * hf[f"{h}_longitudinal"] for h, (x, z) in (("front", st.front_contact), ("rear", st.rear_contact))
+        )
+        if friction is None:  # with friction the clamp also takes the moment of the leaning forces
             np.testing.assert_allclose(moment - moment[0], -(T - T[0]), atol=1e-6)
         braking = np.argmax(T)
-        assert hf["front_vertical"][braking] < hf["front_vertical"][0] < hf["rear_vertical"][0] < \
-            hf["rear_vertical"][braking]                     # braking relieves the front hanger
+        assert (
+            hf["front_vertical"][braking] < hf["front_vertical"][0] < hf["rear_vertical"][0] < hf["rear_vertical"][braking]
+        )  # braking relieves the front hanger
     # without wind-up the split is the suspension's
     base = chassis_attachment_forces(mount.geometry, d, F, friction=mount.hanger_friction)
     still = windup.hanger_forces(mount.geometry, d, F, 0.0, 0.0, friction=mount.hanger_friction)
@@ -100,8 +108,8 @@ def test_brake_and_traction_cases():
     mass = spec.chassis.mass + sum(ax.body.mass for ax in spec.axles.values())
     hold = (b["time"] > 1.0) & (b["time"] < b["stop"])
     total = b["force"]["front"] + b["force"]["rear"]
-    np.testing.assert_allclose(total[hold], mass * 0.5 * 9.81)            # 0.5 g on the whole vehicle
-    assert b["force"]["front"][hold][0] > b["force"]["rear"][hold][0]      # load transfer to the front
+    np.testing.assert_allclose(total[hold], mass * 0.5 * 9.81)  # 0.5 g on the whole vehicle
+    assert b["force"]["front"][hold][0] > b["force"]["rear"][hold][0]  # load transfer to the front
     assert total[-1] == 0.0 and b["stop"] == pytest.approx(0.5 + 0.15 + (60 / 3.6) / (0.5 * 9.81))
     t = windup.traction_launch(spec, 0.2)
     assert t["force"]["rear"][-1] == pytest.approx(-mass * 0.2 * 9.81) and not t["force"]["front"].any()

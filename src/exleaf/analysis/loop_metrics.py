@@ -25,8 +25,8 @@ def last_cycle(x, F):
     branches = [(ends[i], ends[i + 1]) for i in range(len(ends) - 1)]
     load = [b for b in branches if x[b[1]] < x[b[0]]][-1]
     unload = [b for b in branches if x[b[1]] > x[b[0]]][-1]
-    xl, Fl = x[load[0]:load[1] + 1][::-1], F[load[0]:load[1] + 1][::-1]
-    xu, Fu = x[unload[0]:unload[1] + 1], F[unload[0]:unload[1] + 1]
+    xl, Fl = x[load[0] : load[1] + 1][::-1], F[load[0] : load[1] + 1][::-1]
+    xu, Fu = x[unload[0] : unload[1] + 1], F[unload[0] : unload[1] + 1]
     return xl, Fl, xu, Fu
 
 

@@ -143,7 +143,7 @@ def dissipated_energy_per_cycle(x, F) -> float:
         return float("nan")
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
-    return float(np.mean([work(x[a:b + 1], F[a:b + 1]) for a, b in bounds]))
+    return float(np.mean([work(x[a : b + 1], F[a : b + 1]) for a, b in bounds]))
 
 
 def energy_error(F_ref, F_pred, x) -> float:
@@ -218,8 +218,8 @@ def transition_mask(x, fraction: float = 0.3, tol_fraction: float = 0.02) -> np.
     anchors = [0] + list(idx) + [x.size - 1]
     mask = np.zeros(x.size, dtype=bool)
     for a, b in zip(anchors[1:-1], anchors[2:]):
-        travel = np.abs(x[a:b + 1] - x[a])
-        mask[a:b + 1] |= travel <= fraction * travel.max()
+        travel = np.abs(x[a : b + 1] - x[a])
+        mask[a : b + 1] |= travel <= fraction * travel.max()
     return mask
 
 

@@ -51,8 +51,7 @@ def reversed_convention(columns: dict) -> str | None:
     positive = [name for name, v in columns.items() if v is not None and np.mean(np.asarray(v) > 0) > 0.5]
     if not positive:
         return None
-    return (f"{' and '.join(positive)} mostly positive: the signs look flipped (exleaf takes compression "
-            "as negative); negate those columns")
+    return f"{' and '.join(positive)} mostly positive: the signs look flipped (exleaf takes compression as negative); negate those columns"
 
 
 def record_problems(displacement, force=None) -> list[str]:
@@ -66,31 +65,26 @@ def record_problems(displacement, force=None) -> list[str]:
     peak_x = float(np.max(np.abs(x)))
     lo, hi = DEFLECTION_RANGE
     if peak_x > hi:
-        problems.append(f"displacement reaches {peak_x:.4g}, beyond the {hi:g} m a leaf spring deflects: "
-                        "likely in mm (divide by 1000)")
+        problems.append(f"displacement reaches {peak_x:.4g}, beyond the {hi:g} m a leaf spring deflects: likely in mm (divide by 1000)")
     elif peak_x < lo:
-        problems.append(f"displacement peaks at {peak_x:.3g} m, below the {lo * 1e3:g} mm a leaf spring's record "
-                        "moves: likely not in metres")
+        problems.append(f"displacement peaks at {peak_x:.3g} m, below the {lo * 1e3:g} mm a leaf spring's record moves: likely not in metres")
     if F is not None and F.size:
         peak_F = float(np.max(np.abs(F)))
         lo_F, hi_F = FORCE_RANGE
         if peak_F < lo_F:
-            problems.append(f"force peaks at {peak_F:.4g}, below the {lo_F:g} N a leaf spring carries: "
-                            "likely in kN (multiply by 1000)")
+            problems.append(f"force peaks at {peak_F:.4g}, below the {lo_F:g} N a leaf spring carries: likely in kN (multiply by 1000)")
         elif peak_F > hi_F:
-            problems.append(f"force reaches {peak_F:.4g} N, beyond the {hi_F:.0e} N of a vehicle leaf spring: "
-                            "likely not in newtons")
+            problems.append(f"force reaches {peak_F:.4g} N, beyond the {hi_F:.0e} N of a vehicle leaf spring: likely not in newtons")
         if np.ptp(x) > 0 and F.size == x.size:
             slope = float(np.polyfit(x, F, 1)[0])
             lo_k, hi_k = STIFFNESS_RANGE
             if slope < 0:
-                problems.append(f"force falls as displacement grows (slope {slope:.3g} N/m): one of the two "
-                                "columns has the other sign")
+                problems.append(f"force falls as displacement grows (slope {slope:.3g} N/m): one of the two columns has the other sign")
             elif not problems and not lo_k <= slope <= hi_k:
-                cause = ("likely force in kN or displacement in mm" if slope < lo_k <= 1000 * slope
-                         else "check the units of both columns")
-                problems.append(f"stiffness (slope of force on displacement) {slope:.3g} N/m is outside "
-                                f"{lo_k:.0e}..{hi_k:.0e} N/m of a leaf spring: {cause}")
+                cause = "likely force in kN or displacement in mm" if slope < lo_k <= 1000 * slope else "check the units of both columns"
+                problems.append(
+                    f"stiffness (slope of force on displacement) {slope:.3g} N/m is outside {lo_k:.0e}..{hi_k:.0e} N/m of a leaf spring: {cause}"
+                )
     flipped = reversed_convention({"displacement": x, "force": F})
     if flipped:
         problems.append(flipped)
@@ -128,9 +122,11 @@ def check_layout(a: float, b: float, what: str = "--layout", accept_unusual: boo
     for name, v in (("front spacing a", a), ("rear spacing b", b)):
         if not lo <= v <= hi:
             hint = " (likely in mm: give metres)" if v > hi and v / 1000 <= hi else ""
-            raise ExleafError(f"{what}: {name} = {v:g} m is outside the {lo:g}..{hi:g} m of a leaf spring{hint}; "
-                              "spacings are in metres from the axle seat to the hanger (the seed's normal "
-                              f"layout: 0.51,0.478; {ACCEPT_OPTION} takes it as it is)")
+            raise ExleafError(
+                f"{what}: {name} = {v:g} m is outside the {lo:g}..{hi:g} m of a leaf spring{hint}; "
+                "spacings are in metres from the axle seat to the hanger (the seed's normal "
+                f"layout: 0.51,0.478; {ACCEPT_OPTION} takes it as it is)"
+            )
 
 
 def check_stiffness(k: float, what: str = "stiffness", accept_unusual: bool = False) -> None:
@@ -139,5 +135,4 @@ def check_stiffness(k: float, what: str = "stiffness", accept_unusual: bool = Fa
     if accept_unusual or lo <= k <= hi:
         return
     hint = " (likely in N/mm: multiply by 1000)" if k < lo and k * 1000 >= lo else ""
-    raise ExleafError(f"{what} {k:g} N/m is outside the {lo:.0e}..{hi:.0e} N/m of a leaf spring{hint} "
-                      f"({ACCEPT_OPTION} takes it as it is)")
+    raise ExleafError(f"{what} {k:g} N/m is outside the {lo:.0e}..{hi:.0e} N/m of a leaf spring{hint} ({ACCEPT_OPTION} takes it as it is)")

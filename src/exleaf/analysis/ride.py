@@ -52,8 +52,7 @@ import numpy as np
 from ..errors import ExleafError
 
 #: ISO 2631-1:1997 Annex A parameters of Wk: f [Hz] and Q.
-WK = {"f1": 0.4, "f2": 100.0, "Q1": 1.0 / math.sqrt(2.0), "f3": 12.5, "f4": 12.5, "Q4": 0.63,
-      "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91}
+WK = {"f1": 0.4, "f2": 100.0, "Q1": 1.0 / math.sqrt(2.0), "f3": 12.5, "f4": 12.5, "Q4": 0.63, "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91}
 #: ISO 2631-1:1997 Annex A parameters of Wd (horizontal, x and y): f [Hz] and Q; no upward step.
 WD = {"f1": 0.4, "f2": 100.0, "Q1": 1.0 / math.sqrt(2.0), "f3": 2.0, "f4": 2.0, "Q4": 0.63}
 #: Multiplying factors (k_x, k_y, k_z) of the vibration total value on a seat surface:
@@ -85,13 +84,13 @@ def weighting_response(f, weighting: str = "k") -> np.ndarray:
     p = 2j * np.pi * np.asarray(f, dtype=float)
     w = {k: 2 * np.pi * v for k, v in par.items() if k.startswith("f")}
     Q1, Q4 = par["Q1"], par["Q4"]
-    Hh = p ** 2 / (p ** 2 + w["f1"] * p / Q1 + w["f1"] ** 2)
-    Hl = w["f2"] ** 2 / (p ** 2 + w["f2"] * p / Q1 + w["f2"] ** 2)
+    Hh = p**2 / (p**2 + w["f1"] * p / Q1 + w["f1"] ** 2)
+    Hl = w["f2"] ** 2 / (p**2 + w["f2"] * p / Q1 + w["f2"] ** 2)
     Ht = (1 + p / w["f3"]) / (1 + p / (Q4 * w["f4"]) + (p / w["f4"]) ** 2)
     if "f5" not in w:
         return Hh * Hl * Ht
     Q5, Q6 = par["Q5"], par["Q6"]
-    Hs = (p ** 2 + w["f5"] * p / Q5 + w["f5"] ** 2) / (p ** 2 + w["f6"] * p / Q6 + w["f6"] ** 2)
+    Hs = (p**2 + w["f5"] * p / Q5 + w["f5"] ** 2) / (p**2 + w["f6"] * p / Q6 + w["f6"] ** 2)
     return Hh * Hl * Ht * Hs
 
 
@@ -189,4 +188,4 @@ def damage_equivalent_load(series, m: float = 5.0, n_eq: float | None = None, du
             raise ExleafError("give n_eq or a positive duration [s] (1 Hz equivalent cycles)")
         n_eq = float(duration)
     r, c = rainflow_cycles(series)
-    return float((np.sum(c * r ** m) / float(n_eq)) ** (1.0 / m))
+    return float((np.sum(c * r**m) / float(n_eq)) ** (1.0 / m))

@@ -53,7 +53,7 @@ from ..errors import ExleafError
 N0 = 0.1
 WAVINESS = 2.0
 #: Geometric-mean ``G_d(n0)`` of each ISO 8608 class [m³].
-CLASS_PSD = {c: 16e-6 * 4.0 ** i for i, c in enumerate("ABCDEFGH")}
+CLASS_PSD = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 #: The standard's spatial-frequency band [cycles/m].
 ISO_BAND = (0.011, 2.83)
 
@@ -132,8 +132,7 @@ def iso8608_psd(n, road_class: str | None = None, gd_n0: float | None = None) ->
     return _check("gd_n0", gd_n0) * (np.asarray(n, dtype=float) / N0) ** (-WAVINESS)
 
 
-def iso8608_profile(road_class: str, length: float, spacing: float = 0.05, band=ISO_BAND,
-                    seed: int = 0, lead_in: float = 0.0) -> RoadProfile:
+def iso8608_profile(road_class: str, length: float, spacing: float = 0.05, band=ISO_BAND, seed: int = 0, lead_in: float = 0.0) -> RoadProfile:
     """A random ISO 8608 profile (see the module notes).
 
     Parameters
@@ -169,7 +168,7 @@ def iso8608_profile(road_class: str, length: float, spacing: float = 0.05, band=
     inside = (n >= n_lo) & (n <= min(n_hi, 0.5 / spacing)) & (n > 0)
     amp = np.zeros_like(n)
     amp[inside] = np.sqrt(2.0 * iso8608_psd(n[inside], road_class) * dn)
-    if inside.any() and n[inside][-1] == 0.5 / spacing:   # the Nyquist line is real-valued
+    if inside.any() and n[inside][-1] == 0.5 / spacing:  # the Nyquist line is real-valued
         amp[np.flatnonzero(inside)[-1]] = 0.0
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, n.size)
     h = np.fft.irfft(0.5 * N * amp * np.exp(1j * phase), N)
@@ -233,8 +232,7 @@ def iso8608_class(gd_n0: float) -> str:
     return letters[i]
 
 
-def bump(height: float, length: float, start: float = 10.0, total: float = 30.0,
-         spacing: float = 0.01) -> RoadProfile:
+def bump(height: float, length: float, start: float = 10.0, total: float = 30.0, spacing: float = 0.01) -> RoadProfile:
     """A cosine bump of ``height`` [m] and ``length`` [m] starting at ``start`` [m] on a flat road."""
     height = float(height)
     length = _check("bump length", length)
@@ -244,8 +242,7 @@ def bump(height: float, length: float, start: float = 10.0, total: float = 30.0,
     return RoadProfile(s, h, f"bump {height * 1e3:g} mm x {length:g} m")
 
 
-def pothole(depth: float, length: float, edge: float = 0.1, start: float = 10.0, total: float = 30.0,
-            spacing: float = 0.01) -> RoadProfile:
+def pothole(depth: float, length: float, edge: float = 0.1, start: float = 10.0, total: float = 30.0, spacing: float = 0.01) -> RoadProfile:
     """A pothole ``depth`` [m] deep and ``length`` [m] long with cosine edges of length ``edge``."""
     depth = _check("pothole depth", depth)
     length = _check("pothole length", length)

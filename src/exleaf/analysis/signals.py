@@ -62,8 +62,7 @@ def _cosine_cycles(x_hi: float, x_lo: float, period: float, cycles: float, fs: f
     return t, mid + amp * np.cos(2.0 * np.pi * t / period)
 
 
-def outer_loop(x_min: float, x_max: float, period: float = 20.0, cycles: float = 2.0,
-               fs: float = 20.0, shape: str = "sine") -> Signal:
+def outer_loop(x_min: float, x_max: float, period: float = 20.0, cycles: float = 2.0, fs: float = 20.0, shape: str = "sine") -> Signal:
     """The outer force-displacement loop: full cycles over the whole working range.
 
     Parameters
@@ -99,8 +98,7 @@ def outer_loop(x_min: float, x_max: float, period: float = 20.0, cycles: float =
     return Signal(t, x, "outer")
 
 
-def signal1(offsets, amplitudes, period: float = 10.0, cycles: int = 2,
-            fs: float = 20.0, ramp_time: float | None = None) -> Signal:
+def signal1(offsets, amplitudes, period: float = 10.0, cycles: int = 2, fs: float = 20.0, ramp_time: float | None = None) -> Signal:
     """Input displacement signal 1: sine cycles over static loads x amplitudes.
 
     For each static offset (a displacement standing for a static load) and each amplitude,
@@ -153,8 +151,7 @@ def signal1(offsets, amplitudes, period: float = 10.0, cycles: int = 2,
     return Signal(np.arange(len(x)) * dt, x, "signal1")
 
 
-def random_signal(x_min: float, x_max: float, duration: float = 120.0, fs: float = 20.0,
-                  cutoff: float = 0.5, seed: int = 0) -> Signal:
+def random_signal(x_min: float, x_max: float, duration: float = 120.0, fs: float = 20.0, cutoff: float = 0.5, seed: int = 0) -> Signal:
     """Input displacement signal 3: band-limited random displacement.
 
     White Gaussian noise, low-pass filtered (4th-order Butterworth, zero phase), scaled so that
@@ -187,7 +184,7 @@ def random_signal(x_min: float, x_max: float, duration: float = 120.0, fs: float
     pad = int(4 * fs / cutoff)
     noise = rng.standard_normal(n + 2 * pad)
     b, a = sps.butter(4, cutoff / (0.5 * fs))
-    y = sps.filtfilt(b, a, noise)[pad:pad + n]
+    y = sps.filtfilt(b, a, noise)[pad : pad + n]
     fade_n = min(n, max(int(round(fs / cutoff)), 2))
     w = np.ones(n)
     w[:fade_n] = 0.5 * (1.0 - np.cos(np.pi * np.arange(fade_n) / fade_n))
@@ -274,12 +271,11 @@ def named_signal(name: str, x_min: float, x_max: float, fs: float = 20.0, seed: 
         return outer_loop(x_min, x_max, fs=fs)
     if name.startswith("outer_f"):
         try:
-            factor = float(name[len("outer_f"):])
+            factor = float(name[len("outer_f") :])
         except ValueError:
             raise ExleafError(f"bad frequency variant {name!r}; write e.g. outer_f2") from None
         if not factor > 0:
-            raise ExleafError(f"signal {name!r}: the frequency ratio after outer_f must be positive, "
-                              "e.g. outer_f2 (twice the base frequency)")
+            raise ExleafError(f"signal {name!r}: the frequency ratio after outer_f must be positive, e.g. outer_f2 (twice the base frequency)")
         return with_period_scaled(outer_loop(x_min, x_max, fs=fs * factor), factor)
     if name == "signal1":
         offsets = x_min + span * np.array([0.3, 0.5, 0.7])

@@ -18,9 +18,23 @@ Command line: ``exleaf campaign run CAMPAIGN.toml`` and ``exleaf campaign report
 from .expand import Plan, Run, expand
 from .runner import ExecutorChoice, execute_plan, measure_throughput, run_campaign
 from .spec import Campaign, CampaignError, load_campaign
-from .store import VOLATILE_COLUMNS, ResultStore
 from .stages import STAGES, Stage, register_stage
+from .store import VOLATILE_COLUMNS, ResultStore
 
-__all__ = ["Campaign", "CampaignError", "ExecutorChoice", "Plan", "ResultStore", "Run", "STAGES", "Stage",
-           "VOLATILE_COLUMNS", "execute_plan", "expand", "load_campaign", "measure_throughput",
-           "register_stage", "run_campaign"]
+__all__ = [
+    "Campaign",
+    "CampaignError",
+    "ExecutorChoice",
+    "Plan",
+    "ResultStore",
+    "Run",
+    "STAGES",
+    "Stage",
+    "VOLATILE_COLUMNS",
+    "execute_plan",
+    "expand",
+    "load_campaign",
+    "measure_throughput",
+    "register_stage",
+    "run_campaign",
+]

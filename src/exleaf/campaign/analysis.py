@@ -55,10 +55,24 @@ def sensitivity_table(store: ResultStore) -> pd.DataFrame | None:
             else:
                 h_lo = h_hi = h
             d = (hi - lo) / (h_lo + h_hi)
-            rows.append({"study": s["label"], "stage": s["stage"], "spring": s["spring"], "layout": s["layout"],
-                         "signal": s["signal"], "model": s["model"], "metric": s["metric"], "parameter": p,
-                         "step": h, "base_value": m0, "minus_value": lo, "plus_value": hi,
-                         "d_metric_d_ln_p": d,
-                         "forward": (hi - m0) / h_hi, "backward": (m0 - lo) / h_lo,
-                         "elasticity": d / m0 if m0 else math.nan})
+            rows.append(
+                {
+                    "study": s["label"],
+                    "stage": s["stage"],
+                    "spring": s["spring"],
+                    "layout": s["layout"],
+                    "signal": s["signal"],
+                    "model": s["model"],
+                    "metric": s["metric"],
+                    "parameter": p,
+                    "step": h,
+                    "base_value": m0,
+                    "minus_value": lo,
+                    "plus_value": hi,
+                    "d_metric_d_ln_p": d,
+                    "forward": (hi - m0) / h_hi,
+                    "backward": (m0 - lo) / h_lo,
+                    "elasticity": d / m0 if m0 else math.nan,
+                }
+            )
     return pd.DataFrame(rows)

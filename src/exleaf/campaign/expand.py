@@ -24,10 +24,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import ExleafError
+from ..experiments.run_spec import physics_params
 from ..params import MODELS, load_params
 from .spec import Campaign
 from .stages import get_stage
-from ..experiments.run_spec import physics_params
 
 
 @dataclass
@@ -108,8 +108,7 @@ class _Expander:
         if choice.hangers is None:
             return None, None
         s = self.c.spring(spring)
-        ref = dict(self.file_ref(choice.hangers), camber_radius=s.camber_radius, seat=s.seat,
-                   clamp_half_length=s.clamp_half_length)
+        ref = dict(self.file_ref(choice.hangers), camber_radius=s.camber_radius, seat=s.seat, clamp_half_length=s.clamp_half_length)
         return ref, choice.hangers
 
     # -- runs ---------------------------------------------------------------------------------
@@ -132,10 +131,15 @@ class _Expander:
             key = ("identification", "signal")
         else:
             key = where
-        ref, path = self.record(key, spring, layout, signal,
-                                f" (identification record of spring {spring!r} for model {model!r})")
-        spec = {"model": {"name": model, "kind": "physics"}, "spring": spring, "signal": signal,
-                "layout": self.layout_ref(layout), "record": ref, "refine": self.c.refine}
+        ref, path = self.record(key, spring, layout, signal, f" (identification record of spring {spring!r} for model {model!r})")
+        spec = {
+            "model": {"name": model, "kind": "physics"},
+            "spring": spring,
+            "signal": signal,
+            "layout": self.layout_ref(layout),
+            "record": ref,
+            "refine": self.c.refine,
+        }
         return self.add("identify", spec, {"record": path}, label="identification", where=key)
 
     def model(self, spring: str, model: str, where):
@@ -144,8 +148,7 @@ class _Expander:
         if model in MODELS:
             if model in s.params:
                 path = s.params[model]
-                return ({"name": model, "kind": "physics", "params_file": self.file_ref(path)},
-                        {"params": path}, None, load_params(path).to_dict())
+                return ({"name": model, "kind": "physics", "params_file": self.file_ref(path)}, {"params": path}, None, load_params(path).to_dict())
             ident = self.identification(spring, model, where)
             return {"name": model, "kind": "physics", "identify": ident.id}, {}, ident, None
         path = self.c.folder / model.format(spring=spring)
@@ -159,8 +162,7 @@ class _Expander:
                     base = load_params(path)
                 except ExleafError as e:
                     raise self.c.error(where, str(e)) from None
-                return ({"name": kind, "kind": "physics", "params_file": self.file_ref(path)},
-                        {"params": path}, None, base.to_dict())
+                return ({"name": kind, "kind": "physics", "params_file": self.file_ref(path)}, {"params": path}, None, base.to_dict())
         return {"name": path.stem, "kind": "file", "file": self.file_ref(path)}, {"model": path}, None, None
 
     def evaluation_spec(self, stage, options, spring, layout, signal, model, parameters, factors, where):
@@ -169,22 +171,30 @@ class _Expander:
         record_ref, record_path = self.record(where + ("signals",), spring, layout, signal)
         hangers_ref, hangers_path = self.hangers_ref(spring, layout)
         if model_ref["kind"] == "file" and hangers_ref:
-            raise self.c.error(where + ("layouts",), f"layout {layout!r} has a hanger geometry, which needs "
-                                                     f"an EPLS model, not the model file {model!r}")
+            raise self.c.error(
+                where + ("layouts",), f"layout {layout!r} has a hanger geometry, which needs an EPLS model, not the model file {model!r}"
+            )
         if hangers_ref and model_ref["name"] == "linear":
-            raise self.c.error(where + ("layouts",), f"layout {layout!r} has a hanger geometry, which needs "
-                                                     "an EPLS model, not 'linear'")
+            raise self.c.error(where + ("layouts",), f"layout {layout!r} has a hanger geometry, which needs an EPLS model, not 'linear'")
         stage_obj = get_stage(stage)
         if stage_obj.normalise:
             options = stage_obj.normalise(dict(options))
-        spec = {"stage": stage, "options": dict(sorted(options.items())), "spring": spring, "signal": signal,
-                "layout": self.layout_ref(layout), "hangers": hangers_ref, "record": record_ref,
-                "model": model_ref, "parameters": dict(sorted(parameters.items())),
-                "factors": dict(sorted(factors.items())), "trace_points": self.c.trace_points}
+        spec = {
+            "stage": stage,
+            "options": dict(sorted(options.items())),
+            "spring": spring,
+            "signal": signal,
+            "layout": self.layout_ref(layout),
+            "hangers": hangers_ref,
+            "record": record_ref,
+            "model": model_ref,
+            "parameters": dict(sorted(parameters.items())),
+            "factors": dict(sorted(factors.items())),
+            "trace_points": self.c.trace_points,
+        }
         if base is not None and (parameters or factors):
             try:
-                physics_params({"inputs": {"params": base}, "parameters": parameters, "factors": factors,
-                                "layout": spec["layout"]})
+                physics_params({"inputs": {"params": base}, "parameters": parameters, "factors": factors, "layout": spec["layout"]})
             except ExleafError as e:
                 key = "parameters" if parameters else "factors"
                 raise self.c.error(where + (key,), f"impossible for {spring}/{model}: {e}") from None
@@ -215,8 +225,7 @@ def expand(campaign: Campaign) -> Plan:
             for spring, layout, signal, model in itertools.product(g.springs, g.layouts, g.signals, g.models):
                 for parameters in _combinations(g.parameters):
                     for factors in _combinations(g.factors):
-                        spec, paths, dep = ex.evaluation_spec(g.stage, options, spring, layout, signal, model,
-                                                              parameters, factors, g.where)
+                        spec, paths, dep = ex.evaluation_spec(g.stage, options, spring, layout, signal, model, parameters, factors, g.where)
                         ex.add("evaluate", spec, paths, dep, g.label, g.where)
 
     sensitivities = []
@@ -224,14 +233,22 @@ def expand(campaign: Campaign) -> Plan:
         label = f"sensitivity[{i}]"
 
         def add(factors, s=s, label=label):
-            spec, paths, dep = ex.evaluation_spec(s.stage, s.options, s.spring, s.layout, s.signal, s.model,
-                                                  {}, factors, s.where)
+            spec, paths, dep = ex.evaluation_spec(s.stage, s.options, s.spring, s.layout, s.signal, s.model, {}, factors, s.where)
             return ex.add("evaluate", spec, paths, dep, label, s.where).id
 
-        entry = {"label": label, "stage": s.stage, "spring": s.spring, "layout": s.layout, "signal": s.signal,
-                 "model": s.model, "options": s.options, "metric": s.metric, "step": s.step, "base": add({}),
-                 "parameters": {p: {"minus": add({p: 1.0 - s.step}), "plus": add({p: 1.0 + s.step})}
-                                for p in s.parameters}}
+        entry = {
+            "label": label,
+            "stage": s.stage,
+            "spring": s.spring,
+            "layout": s.layout,
+            "signal": s.signal,
+            "model": s.model,
+            "options": s.options,
+            "metric": s.metric,
+            "step": s.step,
+            "base": add({}),
+            "parameters": {p: {"minus": add({p: 1.0 - s.step}), "plus": add({p: 1.0 + s.step})} for p in s.parameters},
+        }
         sensitivities.append(entry)
 
     optimisations = []
@@ -239,15 +256,21 @@ def expand(campaign: Campaign) -> Plan:
         label = f"optimise[{i}]"
         cases, case_paths, deps = [], [], set()
         for layout, signal in itertools.product(o.layouts, o.signals):
-            spec, paths, dep = ex.evaluation_spec(o.stage, o.options, o.spring, layout, signal, o.model,
-                                                  {}, {}, o.where)
+            spec, paths, dep = ex.evaluation_spec(o.stage, o.options, o.spring, layout, signal, o.model, {}, {}, o.where)
             spec.pop("trace_points")
             cases.append(spec)
             case_paths.append(paths)
             deps.add(dep)
-        spec = {"stage": o.stage, "spring": o.spring, "model": cases[0]["model"], "metric": o.metric,
-                "fit": list(o.parameters), "method": o.method, "max_evaluations": o.max_evaluations,
-                "cases": cases}
+        spec = {
+            "stage": o.stage,
+            "spring": o.spring,
+            "model": cases[0]["model"],
+            "metric": o.metric,
+            "fit": list(o.parameters),
+            "method": o.method,
+            "max_evaluations": o.max_evaluations,
+            "cases": cases,
+        }
         paths = {"cases": case_paths}
         if "params" in case_paths[0]:
             paths["params"] = case_paths[0]["params"]
@@ -263,8 +286,7 @@ def expand(campaign: Campaign) -> Plan:
 def describe(run: Run) -> dict:
     """The input columns of a run's table row."""
     s = run.spec
-    row = {"run_id": run.id, "task": run.task, "group": ";".join(run.labels),
-           "stage": s.get("stage", "identify" if run.task == "identify" else "")}
+    row = {"run_id": run.id, "task": run.task, "group": ";".join(run.labels), "stage": s.get("stage", "identify" if run.task == "identify" else "")}
     cases = s.get("cases")
     first = cases[0] if cases else s
     for k, v in (first.get("options") or {}).items():
@@ -282,8 +304,7 @@ def describe(run: Run) -> dict:
         row["record"] = s["record"]["name"]
     row["hangers"] = (first.get("hangers") or {}).get("name")
     row["model"] = s["model"]["name"]
-    row["model_source"] = ("identified" if s["model"].get("identify") or run.task == "identify"
-                           else "file")
+    row["model_source"] = "identified" if s["model"].get("identify") or run.task == "identify" else "file"
     row["parameters"] = json.dumps(s.get("parameters") or {}, sort_keys=True) if s.get("parameters") else ""
     row["factors"] = json.dumps(s.get("factors") or {}, sort_keys=True) if s.get("factors") else ""
     if run.task == "optimise":

@@ -29,7 +29,7 @@ def _split_key(text: str) -> list[str]:
             continue
         if c in "\"'":
             j = text.index(c, i + 1)
-            parts.append(text[i + 1:j])
+            parts.append(text[i + 1 : j])
             i = j + 1
             continue
         m = _BARE.match(text, i)
@@ -78,7 +78,7 @@ class _ValueScanner:
                 continue
             c = text[i]
             if text.startswith('"""', i) or text.startswith("'''", i):
-                self.triple, i = text[i:i + 3], i + 3
+                self.triple, i = text[i : i + 3], i + 3
             elif c in "\"'":
                 j = i + 1
                 while j < n and text[j] != c:
@@ -117,7 +117,7 @@ class KeyLines:
                 continue
             if line.startswith("["):
                 is_array = line.startswith("[[")
-                inner = line[2:line.index("]]")] if is_array else line[1:line.index("]")]
+                inner = line[2 : line.index("]]")] if is_array else line[1 : line.index("]")]
                 raw_parts = _split_key(inner)
                 table = self._resolve(raw_parts, arrays, new_array=is_array)
                 self._lines.setdefault(table, number)
@@ -130,7 +130,7 @@ class KeyLines:
             path = table + tuple(_split_key(line[:eq]))
             for end in range(len(table) + 1, len(path) + 1):  # a dotted key defines its prefixes too
                 self._lines.setdefault(path[:end], number)
-            scanner.feed(line[eq + 1:])
+            scanner.feed(line[eq + 1 :])
 
     @staticmethod
     def _resolve(parts, arrays, new_array):

@@ -111,19 +111,17 @@ def _html_table(df: pd.DataFrame, failed_col: str | None = "status") -> str:
         for v in row:
             text = html.escape(_fmt(v))
             numeric = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-            kind = "t long" if len(text) > 40 else "t"     # long text (errors, parameters) wraps at its spaces
+            kind = "t long" if len(text) > 40 else "t"  # long text (errors, parameters) wraps at its spaces
             cells.append(f'<td data-v="{text}">{text}</td>' if numeric else f'<td class="{kind}">{text}</td>')
         body.append(f"<tr{cls}>{''.join(cells)}</tr>")
-    return (f'<div class="wide"><table class="sortable"><thead><tr>{head}</tr></thead>'
-            f"<tbody>{''.join(body)}</tbody></table></div>")
+    return f'<div class="wide"><table class="sortable"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table></div>'
 
 
 def _md_table(df: pd.DataFrame) -> str:
     df = in_percent(df)
     if df.empty:
         return "(none)\n"
-    lines = ["| " + " | ".join(str(c) for c in df.columns) + " |",
-             "|" + "---|" * len(df.columns)]
+    lines = ["| " + " | ".join(str(c) for c in df.columns) + " |", "|" + "---|" * len(df.columns)]
     for _, row in df.iterrows():
         lines.append("| " + " | ".join(_fmt(v).replace("|", "/") for v in row) + " |")
     return "\n".join(lines) + "\n"
@@ -131,10 +129,10 @@ def _md_table(df: pd.DataFrame) -> str:
 
 # -- figures ---------------------------------------------------------------------------------
 
+
 def _fig_accuracy(ev: pd.DataFrame):
     springs = list(dict.fromkeys(ev["spring"]))
-    fig, axes = plt.subplots(1, len(springs), figsize=(5.5 * len(springs), 3.9), squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(1, len(springs), figsize=(5.5 * len(springs), 3.9), squeeze=False, layout="constrained")
     models = list(dict.fromkeys(ev["model"]))
     for ax, spring in zip(axes[0], springs):
         sub = ev[ev["spring"] == spring]
@@ -151,8 +149,7 @@ def _fig_accuracy(ev: pd.DataFrame):
     # the title sits above the panels and the legend below them: on the right, a long legend
     # narrowed the panels and covered the end of the title
     fig.suptitle("NRMSE per model and signal\n(mean over engines, layouts and parameters)", fontsize=10)
-    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center", fontsize=8,
-               ncol=min(4, len(models)))
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center", fontsize=8, ncol=min(4, len(models)))
     return fig
 
 
@@ -194,18 +191,14 @@ def _fig_loops(store: ResultStore, ev: pd.DataFrame):
         return None
     n = len(picks)
     cols = min(3, n)
-    fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(4.6 * cols, 3.6 * ((n + cols - 1) // cols)),
-                             squeeze=False)
+    fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(4.6 * cols, 3.6 * ((n + cols - 1) // cols)), squeeze=False)
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     for ax, (row, res) in zip(axes.flat, picks):
         tr = res["trace"]
-        ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["force"]), "k-", lw=1,
-                label="reference record")
-        ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["predicted"]), "C3--", lw=1,
-                label="model")
-        ax.set_title(f"{row['model']}: {row['spring']} {row['layout']} {row['signal']}\n"
-                     f"worst NRMSE {100 * row['nrmse']:.1f} %", fontsize=9)
+        ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["force"]), "k-", lw=1, label="reference record")
+        ax.plot(1e3 * np.asarray(tr["displacement"]), 1e-3 * np.asarray(tr["predicted"]), "C3--", lw=1, label="model")
+        ax.set_title(f"{row['model']}: {row['spring']} {row['layout']} {row['signal']}\nworst NRMSE {100 * row['nrmse']:.1f} %", fontsize=9)
         ax.set_xlabel("displacement [mm]")
         ax.set_ylabel("force [kN]")
         ax.grid(True, alpha=0.3)
@@ -262,6 +255,7 @@ def _save(fig, folder: Path, name: str) -> bytes:
 
 # -- tables ----------------------------------------------------------------------------------
 
+
 def _by_model(ev: pd.DataFrame) -> pd.DataFrame:
     keys = [k for k in ("stage", "engine", "solver", "model") if k in ev.columns]
     g = ev.groupby(keys, dropna=False)
@@ -282,8 +276,9 @@ def _best(ev: pd.DataFrame) -> pd.DataFrame:
 
 
 def _sessions_table(sessions: list) -> pd.DataFrame:
-    return pd.DataFrame([{k: s.get(k) for k in ("session", "executor", "workers", "runs", "ok", "failed",
-                                                "skipped", "wall_s", "runs_per_minute")} for s in sessions])
+    return pd.DataFrame(
+        [{k: s.get(k) for k in ("session", "executor", "workers", "runs", "ok", "failed", "skipped", "wall_s", "runs_per_minute")} for s in sessions]
+    )
 
 
 def write_report(folder) -> list[Path]:
@@ -321,9 +316,28 @@ def write_report(folder) -> list[Path]:
     by_model = _by_model(ev) if not ev.empty else pd.DataFrame()
     best = _best(ev) if not ev.empty and ev["nrmse"].notna().any() else pd.DataFrame()
     opt = table[table["task"] == "optimise"]
-    opt_cols = [c for c in ("group", "spring", "model", "layout", "signal", "metric", "status", "objective_initial",
-                            "objective_final", "evaluations", "converged", "k", "k_L", "k_UL", "yield_fraction",
-                            "cost_s") if c in opt.columns]
+    opt_cols = [
+        c
+        for c in (
+            "group",
+            "spring",
+            "model",
+            "layout",
+            "signal",
+            "metric",
+            "status",
+            "objective_initial",
+            "objective_final",
+            "evaluations",
+            "converged",
+            "k",
+            "k_L",
+            "k_UL",
+            "yield_fraction",
+            "cost_s",
+        )
+        if c in opt.columns
+    ]
     fails = table[table["status"] == "failed"]
     fail_cols = [c for c in ("run_id", "task", "spring", "layout", "signal", "model", "error") if c in fails.columns]
     tp_rows = pd.DataFrame(throughput.get("rows") or [])
@@ -331,29 +345,43 @@ def write_report(folder) -> list[Path]:
     md = [f"# Campaign {manifest['campaign']}", ""]
     if manifest.get("description"):
         md += [manifest["description"], ""]
-    md += [f"Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). "
-           "Table: `runs.csv`" + (" and `runs.parquet`" if (folder / "runs.parquet").is_file() else "")
-           + "; report: `report.html`.", "",
-           "## Throughput", "", "Sessions (each `exleaf campaign run`):", "", _md_table(_sessions_table(sessions))]
+    md += [
+        f"Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). "
+        "Table: `runs.csv`" + (" and `runs.parquet`" if (folder / "runs.parquet").is_file() else "") + "; report: `report.html`.",
+        "",
+        "## Throughput",
+        "",
+        "Sessions (each `exleaf campaign run`):",
+        "",
+        _md_table(_sessions_table(sessions)),
+    ]
     if not tp_rows.empty:
-        md += ["Scaling (" + throughput.get("method", "") + f"; {throughput.get('executor', '')}, "
-               f"{throughput.get('cpu_count')} cores on this machine, 1-minute load average "
-               f"{throughput.get('load_average_before', float('nan')):.1f} before the measurement: other "
-               "work on the machine lowers the speedup; `busy_s` is the runs' own wall times summed, which "
-               "grows with the workers when they compete for cores):", "", _md_table(tp_rows)]
+        md += [
+            "Scaling (" + throughput.get("method", "") + f"; {throughput.get('executor', '')}, "
+            f"{throughput.get('cpu_count')} cores on this machine, 1-minute load average "
+            f"{throughput.get('load_average_before', float('nan')):.1f} before the measurement: other "
+            "work on the machine lowers the speedup; `busy_s` is the runs' own wall times summed, which "
+            "grows with the workers when they compete for cores):",
+            "",
+            _md_table(tp_rows),
+        ]
         if len(tp_rows) > 1:
             first, last = tp_rows.iloc[0], tp_rows.iloc[-1]
-            md += [f"Runs per minute: {first['runs_per_minute']:.4g} on {int(first['workers'])} worker(s), "
-                   f"{last['runs_per_minute']:.4g} on {int(last['workers'])}: speedup "
-                   f"{last['speedup']:.2f}.", ""]
+            md += [
+                f"Runs per minute: {first['runs_per_minute']:.4g} on {int(first['workers'])} worker(s), "
+                f"{last['runs_per_minute']:.4g} on {int(last['workers'])}: speedup "
+                f"{last['speedup']:.2f}.",
+                "",
+            ]
     elif throughput.get("note"):
         md += [f"Scaling: {throughput['note']}.", ""]
-    md += ["## Mean metrics per model", "", _md_table(by_model), "## Best model per case (lowest NRMSE)", "",
-           _md_table(best)]
+    md += ["## Mean metrics per model", "", _md_table(by_model), "## Best model per case (lowest NRMSE)", "", _md_table(best)]
     if sens is not None:
-        md += ["## Local sensitivities", "", _md_table(sens[["study", "spring", "model", "signal", "metric",
-                                                            "parameter", "base_value", "d_metric_d_ln_p",
-                                                            "elasticity"]])]
+        md += [
+            "## Local sensitivities",
+            "",
+            _md_table(sens[["study", "spring", "model", "signal", "metric", "parameter", "base_value", "d_metric_d_ln_p", "elasticity"]]),
+        ]
     if not opt.empty:
         md += ["## Identification by optimisation", "", _md_table(opt[opt_cols])]
     md += ["## Failures", "", _md_table(fails[fail_cols].head(50))]
@@ -362,33 +390,39 @@ def write_report(folder) -> list[Path]:
     md += ["Figures: " + ", ".join(f"`figures/{n}`" for n, _, _ in images), ""] if images else []
     atomic_write_text(folder / "summary.md", "\n".join(md))
 
-    parts = [f"<h1>Campaign {html.escape(manifest['campaign'])}</h1>",
-             f"<p>{html.escape(manifest.get('description', ''))}</p>",
-             f"<p>Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). "
-             "Click a column header to sort.</p>",
-             '<p class="note">Errors (NRMSE, peak, maximum, transition, relative: of the reference\'s force '
-             "range; energy: of the recorded energy) are in % in every table, as in the figures. Wide tables "
-             "scroll inside their own box.</p>",
-             "<h2>Throughput</h2>", _html_table(_sessions_table(sessions), None)]
+    parts = [
+        f"<h1>Campaign {html.escape(manifest['campaign'])}</h1>",
+        f"<p>{html.escape(manifest.get('description', ''))}</p>",
+        f"<p>Runs: {len(table)} ({n_ok} ok, {n_failed} failed, {n_pending} pending). Click a column header to sort.</p>",
+        '<p class="note">Errors (NRMSE, peak, maximum, transition, relative: of the reference\'s force '
+        "range; energy: of the recorded energy) are in % in every table, as in the figures. Wide tables "
+        "scroll inside their own box.</p>",
+        "<h2>Throughput</h2>",
+        _html_table(_sessions_table(sessions), None),
+    ]
     if not tp_rows.empty:
         parts += [f"<p>Scaling: {html.escape(throughput.get('method', ''))}.</p>", _html_table(tp_rows, None)]
     for name, title, png in images:
-        parts += [f"<h2>{html.escape(title)}</h2>",
-                  f'<img alt="{name}" src="data:image/png;base64,{base64.b64encode(png).decode()}">']
-    parts += ["<h2>Mean metrics per model</h2>", _html_table(by_model, None),
-              "<h2>Best model per case</h2>", _html_table(best, None)]
+        parts += [f"<h2>{html.escape(title)}</h2>", f'<img alt="{name}" src="data:image/png;base64,{base64.b64encode(png).decode()}">']
+    parts += ["<h2>Mean metrics per model</h2>", _html_table(by_model, None), "<h2>Best model per case</h2>", _html_table(best, None)]
     if sens is not None:
         parts += ["<h2>Local sensitivities</h2>", _html_table(sens, None)]
     if not opt.empty:
         parts += ["<h2>Identification by optimisation</h2>", _html_table(opt[opt_cols])]
-    parts += ["<h2>Failures</h2>", _html_table(fails[fail_cols]), "<h2>All runs</h2>", _html_table(table),
-              "<h2>Campaign file</h2>",
-              f"<pre>{html.escape((folder / 'campaign.toml').read_text() if (folder / 'campaign.toml').is_file() else '')}</pre>"]
-    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Campaign {html.escape(manifest['campaign'])}"
-            f"</title><style>{_CSS}</style></head><body>{''.join(parts)}<script>{_SORT_JS}</script></body></html>")
+    parts += [
+        "<h2>Failures</h2>",
+        _html_table(fails[fail_cols]),
+        "<h2>All runs</h2>",
+        _html_table(table),
+        "<h2>Campaign file</h2>",
+        f"<pre>{html.escape((folder / 'campaign.toml').read_text() if (folder / 'campaign.toml').is_file() else '')}</pre>",
+    ]
+    page = (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Campaign {html.escape(manifest['campaign'])}"
+        f"</title><style>{_CSS}</style></head><body>{''.join(parts)}<script>{_SORT_JS}</script></body></html>"
+    )
     atomic_write_text(folder / "report.html", page)
     return [folder / "report.html", folder / "summary.md"] + [figures_dir / n for n, _, _ in images]
-
 
 
 #: Browsers tried, in order, for :func:`screenshot_report`.
@@ -426,10 +460,21 @@ def screenshot_report(report_html, png, width: int = 1280, height: int | None = 
     if height is None:
         height = _page_height(report_html.read_text(encoding="utf-8"), width)
     with tempfile.TemporaryDirectory() as profile:
-        cmd = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync",
-               f"--user-data-dir={profile}", f"--window-size={width},{height}",
-               f"--screenshot={png}", report_html.as_uri()]
+        cmd = [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={profile}",
+            f"--window-size={width},{height}",
+            f"--screenshot={png}",
+            report_html.as_uri(),
+        ]
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     if done.returncode != 0 or not png.is_file():
         raise ExleafError(f"{Path(browser).name} wrote no screenshot: {done.stderr.strip().splitlines()[-1:]}")

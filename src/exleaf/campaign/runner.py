@@ -42,8 +42,8 @@ from .spec import load_campaign
 from .store import ResultStore
 from .tasks import execute, warm_up
 
-
 # -- executors ---------------------------------------------------------------------------------
+
 
 def _watch_runner(runner: int) -> None:
     while True:
@@ -86,8 +86,7 @@ class _LocalPool:
         self.executor = self._new()
 
     def _new(self):
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=_forkserver(), initializer=_init_worker,
-                                   initargs=(os.getpid(),))
+        return ProcessPoolExecutor(max_workers=self.workers, mp_context=_forkserver(), initializer=_init_worker, initargs=(os.getpid(),))
 
     def restart(self) -> None:
         self.executor.shutdown(wait=False, cancel_futures=True)
@@ -122,8 +121,9 @@ class _DaskPool:
             _forkserver()
             # workers forked from the warm fork server start in a fraction of a spawn's time
             with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR)
+                self.cluster = LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+                )
             self.client = Client(self.cluster)
         else:
             try:
@@ -185,6 +185,7 @@ class ExecutorChoice:
 
 # -- payloads ----------------------------------------------------------------------------------
 
+
 @functools.lru_cache(maxsize=64)
 def _record(path: str, mtime_ns: int) -> dict:
     df = read_record(path)
@@ -210,29 +211,47 @@ def payload(run: Run, results: dict) -> dict:
     params = results[run.depends]["params"] if run.depends else None
     if run.task == "optimise":
         base = params if params is not None else load_params(run.paths["params"]).to_dict()
-        spec = dict(run.spec, inputs={"params": base},
-                    cases=[dict(case, inputs=_inputs(p, base))
-                           for case, p in zip(run.spec["cases"], run.paths["cases"])])
+        spec = dict(
+            run.spec, inputs={"params": base}, cases=[dict(case, inputs=_inputs(p, base)) for case, p in zip(run.spec["cases"], run.paths["cases"])]
+        )
     else:
         spec = dict(run.spec, inputs=_inputs(run.paths, params))
     return {"id": run.id, "task": run.task, "spec": spec}
 
 
 def failed(run: Run, error: str) -> dict:
-    return {"id": run.id, "status": "failed", "error": error, "metrics": None, "row": {}, "params": None,
-            "trace": None, "cost_s": None, "run_s": 0.0, "host": None, "pid": None}
+    return {
+        "id": run.id,
+        "status": "failed",
+        "error": error,
+        "metrics": None,
+        "row": {},
+        "params": None,
+        "trace": None,
+        "cost_s": None,
+        "run_s": 0.0,
+        "host": None,
+        "pid": None,
+    }
 
 
 # -- the loop ----------------------------------------------------------------------------------
+
 
 def _progress_bar(total: int, name: str, skipped: int, enabled):
     from tqdm import tqdm
 
     desc = f"{name}" + (f" ({skipped} done before)" if skipped else "")
-    return tqdm(total=total, desc=desc, unit="run", file=sys.stderr,
-                disable=None if enabled is None else not enabled, dynamic_ncols=True, smoothing=0.05,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} {postfix} "
-                           "[{elapsed}<{remaining}, {rate_fmt}]")
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="run",
+        file=sys.stderr,
+        disable=None if enabled is None else not enabled,
+        dynamic_ncols=True,
+        smoothing=0.05,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} {postfix} [{elapsed}<{remaining}, {rate_fmt}]",
+    )
 
 
 def execute_plan(plan: Plan, folder, choice: ExecutorChoice, progress=None, retry_failed: bool = False) -> dict:
@@ -260,8 +279,7 @@ def execute_plan(plan: Plan, folder, choice: ExecutorChoice, progress=None, retr
     store.prepare(plan)
     session = store.next_session()
     results = {r.id: store.result(r.id) for r in plan.runs}
-    todo = [r for r in plan.runs
-            if results[r.id] is None or (retry_failed and results[r.id]["status"] == "failed")]
+    todo = [r for r in plan.runs if results[r.id] is None or (retry_failed and results[r.id]["status"] == "failed")]
     for r in todo:
         results[r.id] = None
     skipped = len(plan.runs) - len(todo)
@@ -291,10 +309,18 @@ def execute_plan(plan: Plan, folder, choice: ExecutorChoice, progress=None, retr
         bar.close()
     wall = time.perf_counter() - t0
     executed = counts["ok"] + counts["failed"]
-    record = {"session": session, "executor": description, "workers": workers, "runs": executed,
-              "ok": counts["ok"], "failed": counts["failed"], "skipped": skipped, "wall_s": wall,
-              "runs_per_minute": 60.0 * executed / wall if executed and wall > 0 else None,
-              "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    record = {
+        "session": session,
+        "executor": description,
+        "workers": workers,
+        "runs": executed,
+        "ok": counts["ok"],
+        "failed": counts["failed"],
+        "skipped": skipped,
+        "wall_s": wall,
+        "runs_per_minute": 60.0 * executed / wall if executed and wall > 0 else None,
+        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
     if todo:
         store.add_session(record)
     return record
@@ -353,6 +379,7 @@ def _loop(plan, todo, results, pool, store, session, finish, attempts):
 
 # -- throughput ----------------------------------------------------------------------------------
 
+
 def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts, sample: int) -> dict:
     """Runs per minute at each worker count, on a sample of the campaign's finished runs.
 
@@ -364,11 +391,15 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
     store = ResultStore(folder)
     results = {r.id: store.result(r.id) for r in plan.runs}
     finished = [r for r in plan.runs if r.task == "evaluate" and (results[r.id] or {}).get("status") == "ok"]
-    chosen = finished[::max(1, len(finished) // max(1, sample))][:sample]   # spread over the campaign
-    data = {"sample": len(chosen), "cpu_count": os.cpu_count(), "rows": [],
-            "load_average_before": os.getloadavg()[0],
-            "method": "the same sample of finished runs (spread over the campaign) executed again at "
-                      "each worker count on a warm pool; wall time from first submission to last result"}
+    chosen = finished[:: max(1, len(finished) // max(1, sample))][:sample]  # spread over the campaign
+    data = {
+        "sample": len(chosen),
+        "cpu_count": os.cpu_count(),
+        "rows": [],
+        "load_average_before": os.getloadavg()[0],
+        "method": "the same sample of finished runs (spread over the campaign) executed again at "
+        "each worker count on a warm pool; wall time from first submission to last result",
+    }
     if not chosen:
         data["note"] = "no finished evaluation run to time"
     elif not choice.can_resize:
@@ -385,9 +416,16 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
                 data["executor"] = pool.description.split(" (")[0]
             # busy_s: the runs' own wall times summed; if it grows with the worker count, the
             # workers compete for the cores (with each other or with other work on the machine)
-            data["rows"].append({"workers": w, "runs": len(jobs), "wall_s": wall,
-                                 "runs_per_minute": 60.0 * len(jobs) / wall, "busy_s": busy,
-                                 "load_average": os.getloadavg()[0]})
+            data["rows"].append(
+                {
+                    "workers": w,
+                    "runs": len(jobs),
+                    "wall_s": wall,
+                    "runs_per_minute": 60.0 * len(jobs) / wall,
+                    "busy_s": busy,
+                    "load_average": os.getloadavg()[0],
+                }
+            )
         base = data["rows"][0]
         for row in data["rows"]:
             row["speedup"] = row["runs_per_minute"] / base["runs_per_minute"]
@@ -397,6 +435,7 @@ def measure_throughput(plan: Plan, folder, choice: ExecutorChoice, worker_counts
 
 
 # -- the whole campaign ------------------------------------------------------------------------
+
 
 def check_plan_records(plan: Plan, accept_unusual: bool = False) -> int:
     """Refuse, before any run, a record of the plan that does not look like a leaf spring's
@@ -414,9 +453,17 @@ def check_plan_records(plan: Plan, accept_unusual: bool = False) -> int:
     return len(paths)
 
 
-def run_campaign(campaign_file, folder=None, workers: int | None = None, scheduler: str | None = None,
-                 progress=None, retry_failed: bool = False, scaling=None, report: bool = True,
-                 accept_unusual: bool = False) -> dict:
+def run_campaign(
+    campaign_file,
+    folder=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress=None,
+    retry_failed: bool = False,
+    scaling=None,
+    report: bool = True,
+    accept_unusual: bool = False,
+) -> dict:
     """Validate, expand, execute, tabulate and report a campaign file.
 
     Parameters
@@ -443,7 +490,7 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
         ``folder``, ``session`` (see :func:`execute_plan`), ``runs``, ``failed``, ``files``.
     """
     campaign = load_campaign(campaign_file)
-    plan = expand(campaign)          # every input checked before any run
+    plan = expand(campaign)  # every input checked before any run
     check_plan_records(plan, accept_unusual)
     folder = Path(folder) if folder else Path("campaign-results") / campaign.name
     choice = ExecutorChoice(workers, scheduler)
@@ -467,5 +514,4 @@ def run_campaign(campaign_file, folder=None, workers: int | None = None, schedul
         from .report import write_report
 
         files += write_report(folder)
-    return {"folder": folder, "session": session, "runs": len(table),
-            "failed": int((table["status"] == "failed").sum()), "files": files}
+    return {"folder": folder, "session": session, "runs": len(table), "failed": int((table["status"] == "failed").sum()), "files": files}

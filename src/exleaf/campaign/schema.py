@@ -38,6 +38,7 @@ def _refuse(message: str):
 
 # -- value types, with the messages the campaign errors give -----------------------------------
 
+
 def _string(v):
     if not isinstance(v, str):
         raise _refuse(f"must be a string, got {v!r}")
@@ -57,6 +58,7 @@ def _choice(*choices):
         if v not in choices:
             raise _refuse(f"unknown value {v!r}; choose from {', '.join(choices)}")
         return v
+
     return check
 
 
@@ -78,6 +80,7 @@ def _number(low=None, high=None, integer=False, open_low=False):
         if low is not None and (v <= low if open_low else v < low) or high is not None and v > high:
             raise _refuse(f"must lie in {'(' if open_low else '['}{low}, {high}], got {v!r}")
         return v
+
     return check
 
 
@@ -103,12 +106,14 @@ def checked(check, value, path: tuple):
 
 def choices_of(*choices):
     """The check of a string or non-empty list of distinct strings, each one of ``choices``."""
+
     def check(v):
         values = _strings(v)
         bad = [s for s in values if s not in choices]
         if bad:
             raise _refuse(f"unknown value {bad[0]!r}; choose from {', '.join(choices)}")
         return values
+
     return check
 
 
@@ -136,6 +141,7 @@ Optimiser = Choice(*OPTIMISERS)
 
 
 # -- the tables ---------------------------------------------------------------------------------
+
 
 class _Table(BaseModel):
     """A TOML table: unknown keys refused, read-only once validated."""
@@ -253,6 +259,7 @@ class CampaignFile(_Table):
 
 # -- from a pydantic error to a located message ---------------------------------------------------
 
+
 def _table_at(path: tuple):
     """The schema class of the table at ``path`` (None when the path leaves the schema)."""
     cls = CampaignFile
@@ -263,7 +270,7 @@ def _table_at(path: tuple):
             if field is None:
                 return None
             annotation = field.annotation
-        else:                            # an index into a list or a key into a dict
+        else:  # an index into a list or a key into a dict
             annotation = typing.get_args(annotation)[-1]
         while typing.get_origin(annotation) is Union:
             annotation = next(a for a in typing.get_args(annotation) if a is not type(None))
@@ -281,8 +288,7 @@ def known_keys(path: tuple) -> list[str]:
 def unknown_key(path: tuple, known) -> SchemaProblem:
     """The problem of the unknown key at ``path`` in its table, which knows ``known``."""
     parent = path[:-1]
-    return SchemaProblem(path, f"unknown key {path[-1]!r} in {format_path(parent) or 'the top level'} "
-                               f"(known: {', '.join(sorted(known)) or 'none'})")
+    return SchemaProblem(path, f"unknown key {path[-1]!r} in {format_path(parent) or 'the top level'} (known: {', '.join(sorted(known)) or 'none'})")
 
 
 def _problem(error: dict) -> SchemaProblem:

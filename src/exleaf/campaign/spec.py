@@ -57,11 +57,10 @@ except ModuleNotFoundError:  # Python 3.10: the same parser as a package
     import tomli as tomllib
 
 from ..errors import ExleafError
-from ..params import Layout
 from ..geometry.rig_layouts import load_layouts
+from ..params import Layout
 from .lines import KeyLines, format_path
-from .schema import (NAME, CampaignFile, SchemaProblem, checked, choice_of, choices_of, known_keys, unknown_key,
-                     validate_document)
+from .schema import NAME, CampaignFile, SchemaProblem, checked, choice_of, choices_of, known_keys, unknown_key, validate_document
 from .stages import get_stage
 from .tasks import METRICS, MODEL_PARAMETERS, MODELS
 
@@ -86,7 +85,7 @@ class SpringChoice:
     """Per-spring settings (all optional)."""
 
     name: str
-    params: dict = field(default_factory=dict)        # model -> Path
+    params: dict = field(default_factory=dict)  # model -> Path
     identify_signal: str | None = None
     identify_layout: str | None = None
     camber_radius: float | None = None
@@ -101,20 +100,20 @@ class RunGroup:
     where: tuple
     label: str
     stage: str
-    options: dict            # option -> tuple of values
+    options: dict  # option -> tuple of values
     springs: tuple
     layouts: tuple
     signals: tuple
     models: tuple
-    parameters: dict         # name -> tuple of values
-    factors: dict            # name -> tuple of values
+    parameters: dict  # name -> tuple of values
+    factors: dict  # name -> tuple of values
 
 
 @dataclass(frozen=True)
 class SensitivitySpec:
     where: tuple
     stage: str
-    options: dict            # option -> value
+    options: dict  # option -> value
     spring: str
     layout: str
     signal: str
@@ -155,8 +154,8 @@ class Campaign:
     identify_signal: str
     identify_layout: str
     refine: bool
-    layouts: dict            # name -> LayoutChoice
-    springs: dict            # name -> SpringChoice
+    layouts: dict  # name -> LayoutChoice
+    springs: dict  # name -> SpringChoice
     groups: tuple
     sensitivities: tuple
     optimisations: tuple
@@ -220,8 +219,11 @@ def _sweep(where: tuple, values: dict, factor: bool) -> dict:
 
 def _check_order(where: tuple, values: dict) -> None:
     """Absolute stiffnesses given together must satisfy k > k_L >= k_UL in every combination."""
-    pairs = [("k", "k_L", lambda a, b: a > b, "k > k_L"), ("k_L", "k_UL", lambda a, b: a >= b, "k_L >= k_UL"),
-             ("k", "k_UL", lambda a, b: a > b, "k > k_UL")]
+    pairs = [
+        ("k", "k_L", lambda a, b: a > b, "k > k_L"),
+        ("k_L", "k_UL", lambda a, b: a >= b, "k_L >= k_UL"),
+        ("k", "k_UL", lambda a, b: a > b, "k > k_UL"),
+    ]
     for hi, lo, ok, text in pairs:
         if hi in values and lo in values:
             for a in values[hi]:
@@ -259,8 +261,7 @@ def _model(where: tuple, value: str, folder: Path, springs) -> str:
     if value in MODELS:
         return value
     if not (value.endswith(".json") or value.endswith(".npz")):
-        raise SchemaProblem(where, f"unknown model {value!r}: give one of {', '.join(MODELS)} or a model file "
-                                   "(.json, .npz)")
+        raise SchemaProblem(where, f"unknown model {value!r}: give one of {', '.join(MODELS)} or a model file (.json, .npz)")
     for spring in springs:
         path = folder / value.format(spring=spring)
         if not path.is_file():
@@ -315,8 +316,7 @@ def _campaign(path: Path, text: str, lines: KeyLines, doc: CampaignFile) -> Camp
     try:
         head.pattern.format(spring="s", layout="l", signal="g")
     except (KeyError, IndexError, ValueError) as e:
-        raise SchemaProblem(("campaign", "pattern"), f"bad pattern {head.pattern!r}: use {{spring}}, {{layout}}, "
-                                                     f"{{signal}} ({e})") from None
+        raise SchemaProblem(("campaign", "pattern"), f"bad pattern {head.pattern!r}: use {{spring}}, {{layout}}, {{signal}} ({e})") from None
     layouts = _layouts(folder, doc.layouts)
     springs = _springs(folder, doc.springs)
 
@@ -341,8 +341,7 @@ def _campaign(path: Path, text: str, lines: KeyLines, doc: CampaignFile) -> Camp
         factors = _sweep(where + ("factors",), g.factors, factor=True)
         _check_applicable(where, g_models, parameters, factors)
         label = f"runs[{i}]" if g.name is None else g.name
-        groups.append(RunGroup(where, label, stage, options, g.springs, g_layouts, g.signals,
-                               g_models, parameters, factors))
+        groups.append(RunGroup(where, label, stage, options, g.springs, g_layouts, g.signals, g_models, parameters, factors))
 
     model_names = tuple(MODEL_PARAMETERS)
     sensitivities = []
@@ -352,27 +351,55 @@ def _campaign(path: Path, text: str, lines: KeyLines, doc: CampaignFile) -> Camp
         model = checked(choice_of(*model_names), s.model, where + ("model",))
         metric = checked(choice_of(*METRICS), s.metric, where + ("metric",))
         names = _parameter_names(where, s.parameters, model)
-        sensitivities.append(SensitivitySpec(where, stage, options, s.spring, layout_name(where + ("layout",), s.layout),
-                                             s.signal, model, metric, names, float(s.step)))
+        sensitivities.append(
+            SensitivitySpec(
+                where, stage, options, s.spring, layout_name(where + ("layout",), s.layout), s.signal, model, metric, names, float(s.step)
+            )
+        )
 
     optimisations = []
     for i, o in enumerate(doc.optimise):
         where = ("optimise", i)
         stage, options = _stage_options(where, o, sweep=False)
         model = checked(choice_of(*model_names), o.model, where + ("model",))
-        optimisations.append(OptimiseSpec(
-            where, stage, options, o.spring, tuple(layout_name(where + ("layouts",), v) for v in o.layouts),
-            o.signals, model, checked(choice_of(*METRICS), o.metric, where + ("metric",)),
-            _parameter_names(where, o.parameters, model), o.method, int(o.max_evaluations)))
+        optimisations.append(
+            OptimiseSpec(
+                where,
+                stage,
+                options,
+                o.spring,
+                tuple(layout_name(where + ("layouts",), v) for v in o.layouts),
+                o.signals,
+                model,
+                checked(choice_of(*METRICS), o.metric, where + ("metric",)),
+                _parameter_names(where, o.parameters, model),
+                o.method,
+                int(o.max_evaluations),
+            )
+        )
     if not groups and not sensitivities and not optimisations:
         raise CampaignError(f"{path}: the campaign has no [[runs]], [[sensitivity]] or [[optimise]] table")
 
-    return Campaign(path=path, text=text, name=head.name, description=head.description, records=records,
-                    pattern=head.pattern, trace_points=int(head.trace_points), scaling=tuple(head.scaling),
-                    scaling_sample=int(head.scaling_sample), identify_signal=ident.signal,
-                    identify_layout=ident.layout, refine=ident.refine, layouts=layouts, springs=springs,
-                    groups=tuple(groups), sensitivities=tuple(sensitivities),
-                    optimisations=tuple(optimisations), lines=lines)
+    return Campaign(
+        path=path,
+        text=text,
+        name=head.name,
+        description=head.description,
+        records=records,
+        pattern=head.pattern,
+        trace_points=int(head.trace_points),
+        scaling=tuple(head.scaling),
+        scaling_sample=int(head.scaling_sample),
+        identify_signal=ident.signal,
+        identify_layout=ident.layout,
+        refine=ident.refine,
+        layouts=layouts,
+        springs=springs,
+        groups=tuple(groups),
+        sensitivities=tuple(sensitivities),
+        optimisations=tuple(optimisations),
+        lines=lines,
+    )
 
 
 def _layouts(folder: Path, tables: dict) -> dict:
@@ -389,6 +416,7 @@ def _layouts(folder: Path, tables: dict) -> dict:
             if spans:
                 raise unknown_key(where + (spans[0],), ["hangers"])
             from ..geometry.hanger_files import load_hangers
+
             hpath = folder / lt.hangers
             try:
                 hangers = load_hangers(hpath)
@@ -416,8 +444,14 @@ def _springs(folder: Path, tables: dict) -> dict:
             _check_params_file(where, model, params[model])
         ident = st.identification
         springs[sname] = SpringChoice(
-            sname, params, None if ident is None else ident.signal, None if ident is None else ident.layout,
-            camber_radius=st.camber_radius, seat=st.seat, clamp_half_length=st.clamp_half_length)
+            sname,
+            params,
+            None if ident is None else ident.signal,
+            None if ident is None else ident.layout,
+            camber_radius=st.camber_radius,
+            seat=st.seat,
+            clamp_half_length=st.clamp_half_length,
+        )
     return springs
 
 
@@ -433,11 +467,9 @@ def _check_applicable(where: tuple, models, parameters, factors) -> None:
         for name in values:
             for m in models:
                 if m not in MODEL_PARAMETERS:
-                    raise SchemaProblem(where + (key, name), f"{name} needs a physics-based model; "
-                                                             f"{m!r} is a model file")
+                    raise SchemaProblem(where + (key, name), f"{name} needs a physics-based model; {m!r} is a model file")
                 if name not in MODEL_PARAMETERS[m]:
-                    raise SchemaProblem(where + (key, name), f"{name} does not apply to model {m!r} "
-                                                             f"(has {', '.join(MODEL_PARAMETERS[m])})")
+                    raise SchemaProblem(where + (key, name), f"{name} does not apply to model {m!r} (has {', '.join(MODEL_PARAMETERS[m])})")
 
 
 def _check_params_file(where: tuple, model: str, path: Path) -> None:

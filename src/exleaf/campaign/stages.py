@@ -88,24 +88,38 @@ def _drop_solver_of_core(options: dict) -> dict:
 
 
 for _stage in (
-    Stage("spring-only", ImportedStage("exleaf.experiments.spring_only:stage"),
-          options={"engine": (("core", "exudyn"), "core"), "solver": (("static", "dynamic"), "static")},
-          description="the spring alone on the test rig (seed Chapter 2): record displacement in, force out",
-          normalise=_drop_solver_of_core),
-    Stage("layouts", ImportedStage("exleaf.experiments.layouts:stage"),
-          options={"layout_law": (("eq3.8", "effective-length", "clamped-stack"), "eq3.8")},
-          description="parameters identified at one layout carried to the run's layout by a layout law "
-                      "(seed §4: Eq. 3.8, effective length, clamped stack)"),
-    Stage("hanger", ImportedStage("exleaf.experiments.hanger:stage"),
-          options={"radius_mm": (("50", "100", "200"), "100")},
-          description="curved hangers: EPLS with a fixed and a continuously changing loaded length against "
-                      "the leaf-stack rig (seed §4.3)"),
-    Stage("suspension", ImportedStage("exleaf.experiments.suspension:stage"),
-          description="the simplified suspension (spring, hangers, axle, chassis) against the leaf-stack "
-                      "suspension"),
-    Stage("vehicle", ImportedStage("exleaf.experiments.vehicle:stage"),
-          description="the vehicle on a road: ride and the cost of each connector kind"),
-    Stage("networks", ImportedStage("exleaf.experiments.networks:stage"),
-          description="neural-network springs (seed §5) trained and validated on the rig's records"),
+    Stage(
+        "spring-only",
+        ImportedStage("exleaf.experiments.spring_only:stage"),
+        options={"engine": (("core", "exudyn"), "core"), "solver": (("static", "dynamic"), "static")},
+        description="the spring alone on the test rig (seed Chapter 2): record displacement in, force out",
+        normalise=_drop_solver_of_core,
+    ),
+    Stage(
+        "layouts",
+        ImportedStage("exleaf.experiments.layouts:stage"),
+        options={"layout_law": (("eq3.8", "effective-length", "clamped-stack"), "eq3.8")},
+        description="parameters identified at one layout carried to the run's layout by a layout law "
+        "(seed §4: Eq. 3.8, effective length, clamped stack)",
+    ),
+    Stage(
+        "hanger",
+        ImportedStage("exleaf.experiments.hanger:stage"),
+        options={"radius_mm": (("50", "100", "200"), "100")},
+        description="curved hangers: EPLS with a fixed and a continuously changing loaded length against the leaf-stack rig (seed §4.3)",
+    ),
+    Stage(
+        "suspension",
+        ImportedStage("exleaf.experiments.suspension:stage"),
+        description="the simplified suspension (spring, hangers, axle, chassis) against the leaf-stack suspension",
+    ),
+    Stage(
+        "vehicle", ImportedStage("exleaf.experiments.vehicle:stage"), description="the vehicle on a road: ride and the cost of each connector kind"
+    ),
+    Stage(
+        "networks",
+        ImportedStage("exleaf.experiments.networks:stage"),
+        description="neural-network springs (seed §5) trained and validated on the rig's records",
+    ),
 ):
     register_stage(_stage)

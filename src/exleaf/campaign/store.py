@@ -36,8 +36,27 @@ from .tasks import METRICS
 #: Columns that differ between two executions of the same run (excluded when comparing tables).
 VOLATILE_COLUMNS = ("cost_s", "run_s", "host", "pid")
 
-_FIRST = ("run_id", "task", "group", "stage", "engine", "solver", "spring", "layout", "a", "b", "hangers",
-          "signal", "record", "model", "model_source", "parameters", "factors", "status", "error") + METRICS
+_FIRST = (
+    "run_id",
+    "task",
+    "group",
+    "stage",
+    "engine",
+    "solver",
+    "spring",
+    "layout",
+    "a",
+    "b",
+    "hangers",
+    "signal",
+    "record",
+    "model",
+    "model_source",
+    "parameters",
+    "factors",
+    "status",
+    "error",
+) + METRICS
 _LAST = VOLATILE_COLUMNS
 
 
@@ -73,17 +92,19 @@ class ResultStore:
         if manifest.is_file():
             old = json.loads(manifest.read_text()).get("campaign")
             if old != plan.campaign.name:
-                raise ExleafError(f"results folder {self.folder} holds campaign {old!r}, not "
-                                  f"{plan.campaign.name!r}; choose another -o")
+                raise ExleafError(f"results folder {self.folder} holds campaign {old!r}, not {plan.campaign.name!r}; choose another -o")
         self.runs_dir.mkdir(parents=True, exist_ok=True)
         for stale in self.runs_dir.glob(".*.tmp"):  # a write interrupted by a kill
             stale.unlink(missing_ok=True)
         atomic_write_text(self.folder / "campaign.toml", plan.campaign.text)
-        data = {"campaign": plan.campaign.name, "description": plan.campaign.description,
-                "source": shown_path(plan.campaign.path),
-                "runs": [{"id": r.id, "task": r.task, "depends": r.depends, "describe": describe(r)}
-                         for r in plan.runs],
-                "sensitivities": plan.sensitivities, "optimisations": plan.optimisations}
+        data = {
+            "campaign": plan.campaign.name,
+            "description": plan.campaign.description,
+            "source": shown_path(plan.campaign.path),
+            "runs": [{"id": r.id, "task": r.task, "depends": r.depends, "describe": describe(r)} for r in plan.runs],
+            "sensitivities": plan.sensitivities,
+            "optimisations": plan.optimisations,
+        }
         atomic_write_text(manifest, json.dumps(_clean(data), indent=1) + "\n")
 
     def manifest(self) -> dict:

@@ -21,19 +21,20 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..analysis.metrics import nrmse
+from ..analysis.transforms import expit, logit
 from ..errors import ExleafError
+from ..experiments.run_spec import MODEL_PARAMETERS, record_arrays
 from ..fit.linear import fit_linear_spring_damper
 from ..laws.registry import make_law
-from ..analysis.metrics import nrmse
 from ..params import EPLS_MODELS, MODELS, EPLSParams, Layout, LinearParams, params_from_dict
-from ..analysis.transforms import expit, logit
-from ..experiments.run_spec import MODEL_PARAMETERS, record_arrays
 from .stages import get_stage
 
 #: The metrics of :func:`exleaf.analysis.metrics.all_metrics`, in table order (fractions; energy_error signed).
 METRICS = ("nrmse", "peak_error", "max_error", "energy_error", "relative_error", "transition_error")
 
 # -- tasks -----------------------------------------------------------------------------------
+
 
 def identify_task(spec: dict) -> dict:
     """Model parameters from the identification record.
@@ -52,8 +53,7 @@ def identify_task(spec: dict) -> dict:
     if model in EPLS_MODELS:
         from ..fit.identify import identify
 
-        params, report = identify(t, x, F, model=model, layout=layout, refine=spec.get("refine", True),
-                                  source=source)
+        params, report = identify(t, x, F, model=model, layout=layout, refine=spec.get("refine", True), source=source)
         fit = report.nrmse
     elif model == "linear":
         params = fit_linear_spring_damper(t, x, F, layout=layout, source=source)
@@ -62,8 +62,7 @@ def identify_task(spec: dict) -> dict:
         raise ExleafError(f"cannot identify model {model!r}; identifiable: {', '.join(MODELS)}")
     cost = time.perf_counter() - t0
     columns = {n: getattr(params, n) for n in MODEL_PARAMETERS[model]}
-    return {"params": params.to_dict(), "cost_s": cost,
-            "row": dict(columns, fit_nrmse=fit, n_samples=int(x.size))}
+    return {"params": params.to_dict(), "cost_s": cost, "row": dict(columns, fit_nrmse=fit, n_samples=int(x.size))}
 
 
 def evaluate_task(spec: dict) -> dict:
@@ -108,8 +107,7 @@ def optimise_task(spec: dict) -> dict:
 
     def run_cases(z):
         trial = values(z)
-        results = [stage.run({**case, "parameters": {**(case.get("parameters") or {}), **trial},
-                              "trace_points": 0}) for case in cases]
+        results = [stage.run({**case, "parameters": {**(case.get("parameters") or {}), **trial}, "trace_points": 0}) for case in cases]
         return trial, results
 
     def objective(z):
@@ -135,9 +133,13 @@ def optimise_task(spec: dict) -> dict:
     cost = time.perf_counter() - t0
     fitted = replace(base, **best, source=f"{base.source}; optimised by exleaf campaign on {metric}")
     mean_metrics = {m: float(np.mean([r["metrics"][m] for r in results])) for m in results[0]["metrics"]}
-    row = dict({n: getattr(fitted, n) for n in MODEL_PARAMETERS[fitted.model]},
-               objective_initial=start, objective_final=float(sol.fun), evaluations=len(evaluations),
-               converged=bool(sol.success))
+    row = dict(
+        {n: getattr(fitted, n) for n in MODEL_PARAMETERS[fitted.model]},
+        objective_initial=start,
+        objective_final=float(sol.fun),
+        evaluations=len(evaluations),
+        converged=bool(sol.success),
+    )
     return {"metrics": mean_metrics, "params": fitted.to_dict(), "cost_s": cost, "row": row}
 
 
@@ -173,17 +175,24 @@ def execute(payload: dict) -> dict:
         out = TASKS[payload["task"]](payload["spec"]) or {}
     except Exception as e:  # the run fails, the campaign goes on
         error = _error_text(e)
-    return {"id": payload["id"], "status": "failed" if error else "ok", "error": error,
-            "metrics": out.get("metrics"), "row": out.get("row", {}), "params": out.get("params"),
-            "trace": out.get("trace"), "cost_s": out.get("cost_s"),
-            "run_s": time.perf_counter() - t0, "host": socket.gethostname(), "pid": os.getpid()}
+    return {
+        "id": payload["id"],
+        "status": "failed" if error else "ok",
+        "error": error,
+        "metrics": out.get("metrics"),
+        "row": out.get("row", {}),
+        "params": out.get("params"),
+        "trace": out.get("trace"),
+        "cost_s": out.get("cost_s"),
+        "run_s": time.perf_counter() - t0,
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+    }
 
 
 def warm_up() -> None:
     """Import the identification and compile the EPLS and linear kernels (worker initialiser)."""
-    from ..fit import identify
 
     x = np.array([0.0, -0.001, -0.0005])
-    for p in (EPLSParams("elastic-nonlinear", 3.0, 2.0, 1.0, 0.9), EPLSParams("elastic-linear", 3.0, 2.0, 1.0),
-              LinearParams(1.0)):
+    for p in (EPLSParams("elastic-nonlinear", 3.0, 2.0, 1.0, 0.9), EPLSParams("elastic-linear", 3.0, 2.0, 1.0), LinearParams(1.0)):
         make_law(p).simulate(x, np.arange(3.0))

@@ -8,47 +8,65 @@ from __future__ import annotations
 
 import sys
 
+from ..analysis.record_checks import check_layout
 from ..errors import ExleafError
 from ..params import EPLS_MODELS, TRANSITIONS, params_to_json
 from .layout_options import add_layout_options, apply_layout_law, record_layouts
-from ..analysis.record_checks import check_layout
 from .user_input import accepted, add_accept_option, checked_layout, read_checked_record
 
 
 def register(sub) -> None:
     from ..fit.identify import DEFAULT_KNOTS, ENVELOPES
 
-    p = sub.add_parser("identify", help="identify EPLS properties (or a Fancher law) from a measured record",
-                       description="Identify k, k_L, k_UL (or curved envelopes), the yield fraction and "
-                                   "the transition from RECORD.csv (columns time, displacement, force; "
-                                   "SI, compression negative): any record kind, dense or coarse, noisy or not. "
-                                   "With --model fancher: the loading and unloading tables and the decay "
-                                   "length of the tabulated exponential law instead.")
-    p.add_argument("record", nargs="+",
-                   help="CSV(s) with columns time, displacement, force; the first is identified, the others "
-                        "(with --layouts) calibrate a layout law")
-    p.add_argument("--model", choices=EPLS_MODELS + ("fancher", "exudyn-friction"), required=True,
-                   help="EPLS formulation, or fancher: the tabulated exponential law (loading and unloading "
-                        "tables and a decay length; Fancher et al., SAE 800905), or exudyn-friction: Exudyn's "
-                        "native friction spring (stiffness, offset, friction force, sticking stiffness)")
-    p.add_argument("--approach", choices=("closed-form", "integrated"),
-                   help="fancher: Fancher's closed form from the turning point (default) or the decay integrated "
-                        "along the path")
-    p.add_argument("--envelope", choices=ENVELOPES, default="line",
-                   help="lines through the origin (the seed's, default) or monotone curves")
-    p.add_argument("--knots", type=int,
-                   help=f"knots of a curved envelope over the record's range (default {DEFAULT_KNOTS}; "
-                        f"fancher: knots per table, default 12)")
-    p.add_argument("--transition", choices=TRANSITIONS, default="linear",
-                   help="elastic-nonlinear transition after yield: linear stiffness ramp (default) "
-                        "or exponential approach (one length)")
-    p.add_argument("--layout", help="hanger layout of the record: a name of data/layouts.json (pos1, ...) or "
-                                    "'A,B' [m] (default: the seed's normal layout)")
+    p = sub.add_parser(
+        "identify",
+        help="identify EPLS properties (or a Fancher law) from a measured record",
+        description="Identify k, k_L, k_UL (or curved envelopes), the yield fraction and "
+        "the transition from RECORD.csv (columns time, displacement, force; "
+        "SI, compression negative): any record kind, dense or coarse, noisy or not. "
+        "With --model fancher: the loading and unloading tables and the decay "
+        "length of the tabulated exponential law instead.",
+    )
+    p.add_argument(
+        "record",
+        nargs="+",
+        help="CSV(s) with columns time, displacement, force; the first is identified, the others (with --layouts) calibrate a layout law",
+    )
+    p.add_argument(
+        "--model",
+        choices=EPLS_MODELS + ("fancher", "exudyn-friction"),
+        required=True,
+        help="EPLS formulation, or fancher: the tabulated exponential law (loading and unloading "
+        "tables and a decay length; Fancher et al., SAE 800905), or exudyn-friction: Exudyn's "
+        "native friction spring (stiffness, offset, friction force, sticking stiffness)",
+    )
+    p.add_argument(
+        "--approach",
+        choices=("closed-form", "integrated"),
+        help="fancher: Fancher's closed form from the turning point (default) or the decay integrated along the path",
+    )
+    p.add_argument("--envelope", choices=ENVELOPES, default="line", help="lines through the origin (the seed's, default) or monotone curves")
+    p.add_argument(
+        "--knots",
+        type=int,
+        help=f"knots of a curved envelope over the record's range (default {DEFAULT_KNOTS}; fancher: knots per table, default 12)",
+    )
+    p.add_argument(
+        "--transition",
+        choices=TRANSITIONS,
+        default="linear",
+        help="elastic-nonlinear transition after yield: linear stiffness ramp (default) or exponential approach (one length)",
+    )
+    p.add_argument(
+        "--layout", help="hanger layout of the record: a name of data/layouts.json (pos1, ...) or 'A,B' [m] (default: the seed's normal layout)"
+    )
     p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
     p.add_argument("-o", "--output", help="parameter file to write (default: standard output)")
-    p.add_argument("--report", metavar="REPORT.json",
-                   help="also write the fit report (nrmse, energy_error, noise, parameters with "
-                        "standard errors, at_bound) as JSON")
+    p.add_argument(
+        "--report",
+        metavar="REPORT.json",
+        help="also write the fit report (nrmse, energy_error, noise, parameters with standard errors, at_bound) as JSON",
+    )
     add_layout_options(p)
     p.add_argument("-q", "--quiet", action="store_true", help="do not print the fit report on stderr")
     add_accept_option(p)
@@ -77,11 +95,18 @@ def run(args) -> int:
         if other != path:
             read_checked_record(other, args)
     df = read_checked_record(path, args)
-    params, report = identify(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
-                              model=args.model, layout=layout, refine=not args.no_refine,
-                              source=f"identified by exleaf from {path}", envelope=args.envelope,
-                              transition=args.transition,
-                              knots=DEFAULT_KNOTS if args.knots is None else args.knots)
+    params, report = identify(
+        df["time"].to_numpy(),
+        df["displacement"].to_numpy(),
+        df["force"].to_numpy(),
+        model=args.model,
+        layout=layout,
+        refine=not args.no_refine,
+        source=f"identified by exleaf from {path}",
+        envelope=args.envelope,
+        transition=args.transition,
+        knots=DEFAULT_KNOTS if args.knots is None else args.knots,
+    )
     params = apply_layout_law(args, params)
     if args.report:
         atomic_write_text(args.report, report.report_json())
@@ -93,23 +118,36 @@ def run(args) -> int:
 
 def _fancher(args) -> int:
     """``--model fancher``: the tables and decay length (:func:`exleaf.fit.fancher.identify_fancher`)."""
-    from ..fit.fancher import DEFAULT_KNOTS as FANCHER_KNOTS, identify_fancher
+    from ..fit.fancher import DEFAULT_KNOTS as FANCHER_KNOTS
+    from ..fit.fancher import identify_fancher
     from ..io import atomic_write_text, write_output
 
-    given = [name for name, on in (("--envelope", args.envelope != "line"), ("--transition", args.transition != "linear"),
-                                   ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
-                                   ("--layout-law", bool(getattr(args, "layout_law", None))))
-             if on]
+    given = [
+        name
+        for name, on in (
+            ("--envelope", args.envelope != "line"),
+            ("--transition", args.transition != "linear"),
+            ("--layout", bool(args.layout)),
+            ("--layouts", bool(args.layouts)),
+            ("--layout-law", bool(getattr(args, "layout_law", None))),
+        )
+        if on
+    ]
     if given:
         raise ExleafError(f"{', '.join(given)} do(es) not apply to --model fancher")
     if len(args.record) > 1:
         raise ExleafError("--model fancher identifies one record")
     path = args.record[0]
     df = read_checked_record(path, args)
-    params, report = identify_fancher(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
-                                      approach=args.approach or "closed-form",
-                                      knots=FANCHER_KNOTS if args.knots is None else args.knots,
-                                      refine=not args.no_refine, source=f"identified by exleaf from {path}")
+    params, report = identify_fancher(
+        df["time"].to_numpy(),
+        df["displacement"].to_numpy(),
+        df["force"].to_numpy(),
+        approach=args.approach or "closed-form",
+        knots=FANCHER_KNOTS if args.knots is None else args.knots,
+        refine=not args.no_refine,
+        source=f"identified by exleaf from {path}",
+    )
     if args.report:
         atomic_write_text(args.report, report.report_json())
     write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
@@ -124,20 +162,32 @@ def _friction(args) -> int:
     from ..fit.friction import identify_friction
     from ..io import atomic_write_text, write_output
 
-    given = [name for name, on in (("--envelope", args.envelope != "line"),
-                                   ("--transition", args.transition != "linear"),
-                                   ("--approach", args.approach is not None), ("--knots", args.knots is not None),
-                                   ("--layout", bool(args.layout)), ("--layouts", bool(args.layouts)),
-                                   ("--layout-law", bool(getattr(args, "layout_law", None))))
-             if on]
+    given = [
+        name
+        for name, on in (
+            ("--envelope", args.envelope != "line"),
+            ("--transition", args.transition != "linear"),
+            ("--approach", args.approach is not None),
+            ("--knots", args.knots is not None),
+            ("--layout", bool(args.layout)),
+            ("--layouts", bool(args.layouts)),
+            ("--layout-law", bool(getattr(args, "layout_law", None))),
+        )
+        if on
+    ]
     if given:
         raise ExleafError(f"{', '.join(given)} do(es) not apply to --model exudyn-friction")
     if len(args.record) > 1:
         raise ExleafError("--model exudyn-friction identifies one record")
     path = args.record[0]
     df = read_checked_record(path, args)
-    params, report = identify_friction(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(),
-                                       refine=not args.no_refine, source=f"identified by exleaf from {path}")
+    params, report = identify_friction(
+        df["time"].to_numpy(),
+        df["displacement"].to_numpy(),
+        df["force"].to_numpy(),
+        refine=not args.no_refine,
+        source=f"identified by exleaf from {path}",
+    )
     if args.report:
         atomic_write_text(args.report, report.report_json())
     write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)

@@ -16,8 +16,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..errors import ExleafError
-from ..geometry.layout import Layout
 from ..fit.layout_calibration import calibrate_layout_law
+from ..geometry.layout import Layout
 from ..geometry.layout_law import LAW_KINDS, RIGID_CLAMP_FACTOR, LayoutLaw
 from ..geometry.leaf_taper import LeafTaper
 from ..validate import number
@@ -26,24 +26,37 @@ from ..validate import number
 def add_layout_options(parser) -> None:
     """Add ``--layouts``, ``--layout-law``, ``--clamp-length``, ``--clamp-factor``, ``--stack``,
     ``--leaf-half-lengths`` and ``--taper``."""
-    parser.add_argument("--layouts", nargs="+", metavar="A,B",
-                        help="hanger layout of each record 'A,B' [m], in the order of the records")
-    parser.add_argument("--layout-law", choices=LAW_KINDS,
-                        help="layout law written into the parameters (default: none written, i.e. Eq. 3.8); "
-                             "calibrated: identified from records at two or more layouts")
-    parser.add_argument("--clamp-length", type=float, metavar="M",
-                        help="clamp (U-bolt) length [m] for effective-length (and to report calibrated's factor)")
-    parser.add_argument("--clamp-factor", type=float, default=None, metavar="F",
-                        help=f"ineffective length per clamp length for effective-length (default {RIGID_CLAMP_FACTOR}, "
-                             "a rigid U-bolt clamp)")
-    parser.add_argument("--stack", metavar="SPRING",
-                        help="stack description for clamped-stack (a name in data/springs or a path)")
-    parser.add_argument("--leaf-half-lengths", nargs="+", metavar="M",
-                        help="half length [m] of each leaf, master first, for effective-length and calibrated: "
-                             "graduated leaves of one thickness (or, with --taper, tapered ones)")
-    parser.add_argument("--taper", metavar="TC,TE,S1",
-                        help="drawing of tapered (parabolic) leaves for effective-length: centre thickness, end "
-                             "thickness and taper start from the seat [m]; the taper runs to each leaf's tip")
+    parser.add_argument("--layouts", nargs="+", metavar="A,B", help="hanger layout of each record 'A,B' [m], in the order of the records")
+    parser.add_argument(
+        "--layout-law",
+        choices=LAW_KINDS,
+        help="layout law written into the parameters (default: none written, i.e. Eq. 3.8); "
+        "calibrated: identified from records at two or more layouts",
+    )
+    parser.add_argument(
+        "--clamp-length", type=float, metavar="M", help="clamp (U-bolt) length [m] for effective-length (and to report calibrated's factor)"
+    )
+    parser.add_argument(
+        "--clamp-factor",
+        type=float,
+        default=None,
+        metavar="F",
+        help=f"ineffective length per clamp length for effective-length (default {RIGID_CLAMP_FACTOR}, a rigid U-bolt clamp)",
+    )
+    parser.add_argument("--stack", metavar="SPRING", help="stack description for clamped-stack (a name in data/springs or a path)")
+    parser.add_argument(
+        "--leaf-half-lengths",
+        nargs="+",
+        metavar="M",
+        help="half length [m] of each leaf, master first, for effective-length and calibrated: "
+        "graduated leaves of one thickness (or, with --taper, tapered ones)",
+    )
+    parser.add_argument(
+        "--taper",
+        metavar="TC,TE,S1",
+        help="drawing of tapered (parabolic) leaves for effective-length: centre thickness, end "
+        "thickness and taper start from the seat [m]; the taper runs to each leaf's tip",
+    )
 
 
 def record_layouts(args) -> list:
@@ -74,16 +87,14 @@ def apply_layout_law(args, params):
     taper = _taper(args.taper)
     if kind is None:
         if args.clamp_length is not None or args.stack or args.clamp_factor is not None or leaves or taper:
-            raise ExleafError("--clamp-length, --clamp-factor, --stack, --leaf-half-lengths and --taper "
-                              "need --layout-law")
+            raise ExleafError("--clamp-length, --clamp-factor, --stack, --leaf-half-lengths and --taper need --layout-law")
         return params
     if taper and kind != "effective-length":
         raise ExleafError(f"--taper is for --layout-law effective-length, not {kind}")
     if kind == "effective-length":
         if args.clamp_length is None:
             raise ExleafError("--layout-law effective-length needs --clamp-length M (the clamp's length)")
-        law = LayoutLaw(kind, clamp_length=args.clamp_length, factor=args.clamp_factor, leaf_half_lengths=leaves,
-                        taper=taper)
+        law = LayoutLaw(kind, clamp_length=args.clamp_length, factor=args.clamp_factor, leaf_half_lengths=leaves, taper=taper)
     elif kind == "clamped-stack":
         law = LayoutLaw(kind, stack=args.stack, leaf_half_lengths=leaves)
     elif kind == "calibrated":
@@ -91,10 +102,12 @@ def apply_layout_law(args, params):
 
         pairs = record_layouts(args)
         if len(pairs) < 2 or pairs[0][1] is None:
-            raise ExleafError("--layout-law calibrated needs records at two or more layouts "
-                              "(exleaf identify R1.csv R2.csv --layouts A1,B1 A2,B2 ...)")
-        law = calibrate_layout_law([read_record(path) for path, _ in pairs], [lay for _, lay in pairs], params,
-                                   clamp_length=args.clamp_length, leaf_half_lengths=leaves)
+            raise ExleafError(
+                "--layout-law calibrated needs records at two or more layouts (exleaf identify R1.csv R2.csv --layouts A1,B1 A2,B2 ...)"
+            )
+        law = calibrate_layout_law(
+            [read_record(path) for path, _ in pairs], [lay for _, lay in pairs], params, clamp_length=args.clamp_length, leaf_half_lengths=leaves
+        )
     else:
         law = LayoutLaw(leaf_half_lengths=leaves)
     return replace(params, layout_law=law)
@@ -111,6 +124,5 @@ def _taper(text):
         return None
     parts = text.split(",")
     if len(parts) != 3:
-        raise ExleafError(f"--taper takes 'TC,TE,S1' (centre thickness, end thickness, taper start) in metres, "
-                          f"got {text!r}")
+        raise ExleafError(f"--taper takes 'TC,TE,S1' (centre thickness, end thickness, taper start) in metres, got {text!r}")
     return LeafTaper(*_numbers("--taper", parts))

@@ -10,17 +10,19 @@ from .user_input import add_accept_option, checked_layout
 
 
 def register(sub) -> None:
-    p = sub.add_parser("rig", help="reference record from the high-fidelity leaf-stack model in Exudyn",
-                       description="Drive the seat of the leaf-stack spring model (ANCF leaves, frictional "
-                                   "leaf-to-leaf and hanger contact) through a rig signal, quasi-statically. "
-                                   "Writes time, displacement, force and the hanger forces and contact points "
-                                   "(SI, compression negative). The hanger forces *_force_x, *_force_y are the "
-                                   "hangers' forces on the spring, y upwards: the vertical ones are positive while "
-                                   "the hangers carry the spring and add up to minus the seat's `force`, which is "
-                                   "negative in compression.")
+    p = sub.add_parser(
+        "rig",
+        help="reference record from the high-fidelity leaf-stack model in Exudyn",
+        description="Drive the seat of the leaf-stack spring model (ANCF leaves, frictional "
+        "leaf-to-leaf and hanger contact) through a rig signal, quasi-statically. "
+        "Writes time, displacement, force and the hanger forces and contact points "
+        "(SI, compression negative). The hanger forces *_force_x, *_force_y are the "
+        "hangers' forces on the spring, y upwards: the vertical ones are positive while "
+        "the hangers carry the spring and add up to minus the seat's `force`, which is "
+        "negative in compression.",
+    )
     p.add_argument("spring", help="spring name in data/springs (multileaf, parabolic) or a JSON path")
-    p.add_argument("--layout", default="normal",
-                   help="hanger layout: min, pos1, pos2, pos3, normal, pos4, pos5, or 'A,B' in m")
+    p.add_argument("--layout", default="normal", help="hanger layout: min, pos1, pos2, pos3, normal, pos4, pos5, or 'A,B' in m")
     p.add_argument("--signal", default="outer", help="outer, outer_f<ratio> (e.g. outer_f2), signal1, random")
     p.add_argument("--noise", action="store_true", help="add load-cell (30 N) and LVDT (0.02 mm) noise")
     p.add_argument("--hanger-radius", type=float, help="hanger face radius [m] (0: knife edge)")
@@ -35,11 +37,11 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..analysis.signals import named_signal
     from ..exudyn.leafstack_run import DEFAULT_NOISE, RIG_SAMPLE_RATE, run_named
+    from ..geometry.stack import load_spring
     from ..io import check_output_file
     from ..progress import Progress
-    from ..analysis.signals import named_signal
-    from ..geometry.stack import load_spring
     from ..validate import check_spans
 
     check_output_file(args.output)  # everything is checked before the long run
@@ -52,11 +54,18 @@ def run(args) -> int:
     samples = named_signal(args.signal, *spec.working_range, fs=fs, seed=args.seed).time.size
     what = f"rig {args.spring}, layout {args.layout}, signal {args.signal} ({samples} samples)"
     with Progress(what, quiet=args.quiet):
-        df, info = run_named(spec, layout, args.signal, noise=DEFAULT_NOISE if args.noise else None,
-                             hanger_radius=args.hanger_radius, hanger_friction=args.hanger_friction,
-                             sample_rate=fs, seed=args.seed, return_info=True)
+        df, info = run_named(
+            spec,
+            layout,
+            args.signal,
+            noise=DEFAULT_NOISE if args.noise else None,
+            hanger_radius=args.hanger_radius,
+            hanger_friction=args.hanger_friction,
+            sample_rate=fs,
+            seed=args.seed,
+            return_info=True,
+        )
     write_csv(df, args.output)
     if args.info:
-        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in info.items()),
-              file=sys.stderr)
+        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in info.items()), file=sys.stderr)
     return 0

@@ -18,18 +18,22 @@ RANGE_MARGIN = 0.05
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="force history of a model for a displacement record",
-                       description="Simulate a model file (EPLS, linear, Masing, Fancher or network) on INPUT.csv "
-                                   "(columns time, displacement; SI, compression negative). "
-                                   f"Writes every column of INPUT plus the prediction as {PREDICTED!r} "
-                                   "(a measured force column stays as it is).")
+    p = sub.add_parser(
+        "simulate",
+        help="force history of a model for a displacement record",
+        description="Simulate a model file (EPLS, linear, Masing, Fancher or network) on INPUT.csv "
+        "(columns time, displacement; SI, compression negative). "
+        f"Writes every column of INPUT plus the prediction as {PREDICTED!r} "
+        "(a measured force column stays as it is).",
+    )
     p.add_argument("model", help="model file (PARAMS.json from `exleaf identify`, or a network file)")
     p.add_argument("input", help="CSV with columns time, displacement")
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
-    p.add_argument("--layout", help="simulate at another hanger layout (Eq. 3.8): a name of data/layouts.json "
-                                    "(min, pos1, ..., as `exleaf rig` takes) or 'A,B' [m]")
-    p.add_argument("--engine", choices=ENGINES, default="core",
-                   help="core: the numpy law; exudyn: the connector on Exudyn's spring-only rig")
+    p.add_argument(
+        "--layout",
+        help="simulate at another hanger layout (Eq. 3.8): a name of data/layouts.json (min, pos1, ..., as `exleaf rig` takes) or 'A,B' [m]",
+    )
+    p.add_argument("--engine", choices=ENGINES, default="core", help="core: the numpy law; exudyn: the connector on Exudyn's spring-only rig")
     p.add_argument("-q", "--quiet", action="store_true", help="no warnings on stderr (errors still are)")
     add_accept_option(p)
     p.set_defaults(func=run)
@@ -63,9 +67,12 @@ def warn_outside(values: np.ndarray, name: str, unit: str, bounds) -> None:
     margin = RANGE_MARGIN * (hi - lo)
     vmin, vmax = float(np.min(values)), float(np.max(values))
     if vmin < lo - margin or vmax > hi + margin:
-        warnings.warn(f"input {name} spans [{vmin:.4g}, {vmax:.4g}] {unit}, outside the range the model was "
-                      f"identified on [{lo:.4g}, {hi:.4g}] {unit}: the prediction there is an extrapolation",
-                      ExleafWarning, stacklevel=2)
+        warnings.warn(
+            f"input {name} spans [{vmin:.4g}, {vmax:.4g}] {unit}, outside the range the model was "
+            f"identified on [{lo:.4g}, {hi:.4g}] {unit}: the prediction there is an extrapolation",
+            ExleafWarning,
+            stacklevel=2,
+        )
 
 
 def run(args) -> int:

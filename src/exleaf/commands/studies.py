@@ -38,35 +38,46 @@ LADDER_CAMPAIGN = "campaigns/spring_only.toml"
 
 
 def register(sub) -> None:
-    p = sub.add_parser("studies", help="run the study scripts and regenerate results/",
-                       description="Run studies/NN_*.py in order; each writes results/<study>/. "
-                                   "Then regenerate results/README.md. With --data the studies read "
-                                   "your records and write results-<folder name>/ instead.")
-    p.add_argument("--data", help="folder with your own records, named as in data/rig/ "
-                                  "(checked before any study runs)")
-    p.add_argument("--out", help="results folder (default: results/, or results-<data folder name>/ "
-                                 "with --data)")
+    p = sub.add_parser(
+        "studies",
+        help="run the study scripts and regenerate results/",
+        description="Run studies/NN_*.py in order; each writes results/<study>/. "
+        "Then regenerate results/README.md. With --data the studies read "
+        "your records and write results-<folder name>/ instead.",
+    )
+    p.add_argument("--data", help="folder with your own records, named as in data/rig/ (checked before any study runs)")
+    p.add_argument("--out", help="results folder (default: results/, or results-<data folder name>/ with --data)")
     p.add_argument("--only", nargs="+", metavar="NAME", help="run only these studies (file stem or its prefix)")
     p.add_argument("--all", action="store_true", help="also regenerate the reference data (slow)")
     p.add_argument("--list", action="store_true", help="list the studies and exit")
-    p.add_argument("--no-campaign", action="store_true",
-                   help=f"skip the ladder campaign ({LADDER_CAMPAIGN} -> results/campaign_spring_only)")
+    p.add_argument("--no-campaign", action="store_true", help=f"skip the ladder campaign ({LADDER_CAMPAIGN} -> results/campaign_spring_only)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
-    p.add_argument("--check", action="store_true",
-                   help="regenerate the results into a temporary folder (or --out) and compare them with "
-                        "the committed results/: verdicts and every number of every metrics.json; "
-                        "exit status 1 when a verdict changed")
-    p.add_argument("--against", metavar="DIR",
-                   help="with --check: compare this existing results folder instead of rerunning the studies")
-    p.add_argument("--strict", action="store_true",
-                   help="with --check: also exit 1 when a number moved beyond its tolerance")
-    p.add_argument("--rel-tol", type=float, default=RELATIVE_TOLERANCE, metavar="R",
-                   help=f"with --check: relative tolerance of a number (default {RELATIVE_TOLERANCE:g})")
-    p.add_argument("--abs-tol", type=float, default=ABSOLUTE_TOLERANCE, metavar="A",
-                   help=f"with --check: absolute floor, below which a difference never counts "
-                        f"(default {ABSOLUTE_TOLERANCE:g})")
-    p.add_argument("--accept-unusual", action="store_true",
-                   help="with --data: take records that look like mm, kN or compression positive as they are")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="regenerate the results into a temporary folder (or --out) and compare them with "
+        "the committed results/: verdicts and every number of every metrics.json; "
+        "exit status 1 when a verdict changed",
+    )
+    p.add_argument("--against", metavar="DIR", help="with --check: compare this existing results folder instead of rerunning the studies")
+    p.add_argument("--strict", action="store_true", help="with --check: also exit 1 when a number moved beyond its tolerance")
+    p.add_argument(
+        "--rel-tol",
+        type=float,
+        default=RELATIVE_TOLERANCE,
+        metavar="R",
+        help=f"with --check: relative tolerance of a number (default {RELATIVE_TOLERANCE:g})",
+    )
+    p.add_argument(
+        "--abs-tol",
+        type=float,
+        default=ABSOLUTE_TOLERANCE,
+        metavar="A",
+        help=f"with --check: absolute floor, below which a difference never counts (default {ABSOLUTE_TOLERANCE:g})",
+    )
+    p.add_argument(
+        "--accept-unusual", action="store_true", help="with --data: take records that look like mm, kN or compression positive as they are"
+    )
     p.set_defaults(func=run)
 
 
@@ -103,8 +114,7 @@ def output_folder(args) -> Path:
     else:
         return results_dir()
     if args.data and out == committed:
-        raise ExleafError(f"--out {args.out}: the committed results/ holds the built-in data's results; "
-                          "choose another folder")
+        raise ExleafError(f"--out {args.out}: the committed results/ holds the built-in data's results; choose another folder")
     return check_output_folder(out)
 
 
@@ -115,8 +125,7 @@ def _run_ladder_campaign(results: Path, say) -> bool:
     say(f"== campaign {LADDER_CAMPAIGN}")
     t0 = time.perf_counter()
     try:
-        result = run_campaign(repo_root() / LADDER_CAMPAIGN, folder=results / "campaign_spring_only",
-                              progress=False, scaling=[])
+        result = run_campaign(repo_root() / LADDER_CAMPAIGN, folder=results / "campaign_spring_only", progress=False, scaling=[])
     except ExleafError as e:
         say(f"   campaign: FAILED ({e})")
         return False
@@ -135,7 +144,7 @@ def _run_studies(args, scripts, results: Path, say) -> list[str]:
     # networks' five-seed errors by 2e-5 between reruns on the same data (the tree got dirty)
     for name in BLAS_THREAD_VARIABLES:
         env.setdefault(name, "1")
-    provenance = collect(repo_root(), env)         # before the run: the commit that runs
+    provenance = collect(repo_root(), env)  # before the run: the commit that runs
     failed = []
     for i, script in enumerate(scripts, 1):
         cmd = [sys.executable, str(script)]
@@ -144,8 +153,7 @@ def _run_studies(args, scripts, results: Path, say) -> list[str]:
         say(f"== [{i}/{len(scripts)}] {script.stem}")
         t0 = time.perf_counter()
         # a study's own lines are progress too: to stderr, or nowhere with -q
-        rc = subprocess.call(cmd, cwd=repo_root(), env=env,
-                             stdout=subprocess.DEVNULL if args.quiet else 2)
+        rc = subprocess.call(cmd, cwd=repo_root(), env=env, stdout=subprocess.DEVNULL if args.quiet else 2)
         say(f"   {script.stem}: {'ok' if rc == 0 else f'FAILED (exit {rc})'} in {time.perf_counter() - t0:.1f} s")
         if rc != 0:
             failed.append(script.stem)
@@ -159,24 +167,29 @@ def _run_studies(args, scripts, results: Path, say) -> list[str]:
 
 
 def _report_failed(failed: list[str]) -> None:
-    print(f"exleaf: error: {len(failed)} stud{'y' if len(failed) == 1 else 'ies'} failed: {', '.join(failed)}",
-          file=sys.stderr)
+    print(f"exleaf: error: {len(failed)} stud{'y' if len(failed) == 1 else 'ies'} failed: {', '.join(failed)}", file=sys.stderr)
 
 
 def _check_options(args) -> None:
     """Refuse the options that ``--check`` cannot take, and those that need it."""
     if not args.check:
-        used = [o for o, v in (("--against", args.against), ("--strict", args.strict),
-                               ("--rel-tol", args.rel_tol != RELATIVE_TOLERANCE),
-                               ("--abs-tol", args.abs_tol != ABSOLUTE_TOLERANCE)) if v]
+        used = [
+            o
+            for o, v in (
+                ("--against", args.against),
+                ("--strict", args.strict),
+                ("--rel-tol", args.rel_tol != RELATIVE_TOLERANCE),
+                ("--abs-tol", args.abs_tol != ABSOLUTE_TOLERANCE),
+            )
+            if v
+        ]
         if used:
             raise ExleafError(f"{', '.join(used)} only with --check")
         return
     if args.data:
         raise ExleafError("--check compares with the committed results/ of the built-in data; drop --data")
     if args.against and (args.out or args.only or args.all):
-        raise ExleafError("--check --against DIR compares an existing folder: --out, --only and --all "
-                          "do not apply")
+        raise ExleafError("--check --against DIR compares an existing folder: --out, --only and --all do not apply")
     if args.against and not Path(args.against).is_dir():
         raise ExleafError(f"--against {args.against}: no such folder")
     if args.out and Path(args.out).resolve() == (repo_root() / "results").resolve():
@@ -207,8 +220,7 @@ def run_check(args, scripts, say) -> int:
             only = {p.name for p in new.iterdir() if p.is_dir()} if new.is_dir() else set()
         comparison = compare_results(committed, new, tolerance, studies_dir(), only)
         print(f"committed: {shown_path(committed)}: {describe(read_provenance(committed))}")
-        print(f"new:       {shown_path(new) if args.against or args.out else 'regenerated'}: "
-              f"{describe(read_provenance(new))}")
+        print(f"new:       {shown_path(new) if args.against or args.out else 'regenerated'}: {describe(read_provenance(new))}")
         if args.only:
             print(f"compared only the folders the chosen studies wrote: {', '.join(sorted(only)) or 'none'}")
         print()

@@ -13,9 +13,12 @@ from ..analysis.record_checks import ACCEPT_OPTION, check_frame, check_layout, c
 
 def add_accept_option(parser) -> None:
     """Add ``--accept-unusual``."""
-    parser.add_argument(ACCEPT_OPTION, dest="accept_unusual", action="store_true",
-                        help="take a record or layout that looks like mm, kN or compression positive as it is "
-                             "(refused by default: SI units, compression negative)")
+    parser.add_argument(
+        ACCEPT_OPTION,
+        dest="accept_unusual",
+        action="store_true",
+        help="take a record or layout that looks like mm, kN or compression positive as it is (refused by default: SI units, compression negative)",
+    )
 
 
 def accepted(args) -> bool:

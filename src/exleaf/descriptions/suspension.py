@@ -52,9 +52,12 @@ from ..geometry.hanger import HangerGeometry
 from ..geometry.hanger_files import geometry_from_dict, hangers_from_value, stack_from_beam
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import is_force_law
-from ..laws.fancher import MODEL as FANCHER_MODEL, FancherParams
-from ..laws.friction import MODEL as FRICTION_MODEL, FrictionParams
-from ..laws.masing import MODEL as MASING_MODEL, MasingParams
+from ..laws.fancher import MODEL as FANCHER_MODEL
+from ..laws.fancher import FancherParams
+from ..laws.friction import MODEL as FRICTION_MODEL
+from ..laws.friction import FrictionParams
+from ..laws.masing import MODEL as MASING_MODEL
+from ..laws.masing import MasingParams
 from ..laws.registry import load_law, make_law
 from ..params import EPLSParams, LinearParams, load_params
 from ..validate import check_keys, number, read_json_object
@@ -146,8 +149,23 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
 
     Relative paths are resolved against ``base`` (the data file's folder).
     """
-    check_keys(d, {"params", "params_variable", "params_masing", "params_fancher", "params_friction", "linear",
-                   "network", "hangers", "beam", "hanger_friction", "note"}, "spring")
+    check_keys(
+        d,
+        {
+            "params",
+            "params_variable",
+            "params_masing",
+            "params_fancher",
+            "params_friction",
+            "linear",
+            "network",
+            "hangers",
+            "beam",
+            "hanger_friction",
+            "note",
+        },
+        "spring",
+    )
     for key in ("params", "hangers", "beam"):
         if key not in d:
             raise ExleafError(f"spring block needs '{key}'")
@@ -168,13 +186,11 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
     linear = None
     if "linear" in d:
         check_keys(d["linear"], {"k", "c", "source"}, "spring.linear")
-        linear = LinearParams(k=d["linear"]["k"], c=d["linear"].get("c", 0.0), layout=hangers.layout,
-                              source=d["linear"].get("source", "data file"))
+        linear = LinearParams(k=d["linear"]["k"], c=d["linear"].get("c", 0.0), layout=hangers.layout, source=d["linear"].get("source", "data file"))
     network = base / d["network"] if "network" in d else None
     fancher = _fancher_params(base / d["params_fancher"]) if "params_fancher" in d else None
     friction = _friction_params(base / d["params_friction"]) if "params_friction" in d else None
-    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher,
-                       friction)
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher, friction)
 
 
 def _friction_params(path: Path) -> FrictionParams:
@@ -182,8 +198,9 @@ def _friction_params(path: Path) -> FrictionParams:
     hangers' layout)."""
     d = read_json_object(path, "Exudyn friction parameter file")
     if d.get("model") != FRICTION_MODEL:
-        raise ExleafError(f"spring.params_friction must be an Exudyn friction parameter file (model "
-                          f"{FRICTION_MODEL!r}), {path} holds {d.get('model')!r}")
+        raise ExleafError(
+            f"spring.params_friction must be an Exudyn friction parameter file (model {FRICTION_MODEL!r}), {path} holds {d.get('model')!r}"
+        )
     return FrictionParams.from_dict(d)
 
 
@@ -192,8 +209,7 @@ def _fancher_params(path: Path) -> FancherParams:
     layout: a table has no layout law to carry it elsewhere)."""
     d = read_json_object(path, "Fancher parameter file")
     if d.get("model") != FANCHER_MODEL:
-        raise ExleafError(f"spring.params_fancher must be a Fancher parameter file (model 'fancher'), "
-                          f"{path} holds {d.get('model')!r}")
+        raise ExleafError(f"spring.params_fancher must be a Fancher parameter file (model 'fancher'), {path} holds {d.get('model')!r}")
     return FancherParams.from_dict(d)
 
 
@@ -202,13 +218,14 @@ def _masing_params(path: Path, layout) -> MasingParams:
     reversal curve has no layout law to carry it elsewhere)."""
     d = read_json_object(path, "Masing parameter file")
     if d.get("model") != MASING_MODEL:
-        raise ExleafError(f"spring.params_masing must be a Masing parameter file (model 'masing'), "
-                          f"{path} holds {d.get('model')!r}")
+        raise ExleafError(f"spring.params_masing must be a Masing parameter file (model 'masing'), {path} holds {d.get('model')!r}")
     p = MasingParams.from_dict(d)
     if not np.allclose((p.band.layout.a, p.band.layout.b), (layout.a, layout.b), rtol=1e-9, atol=0.0):
-        raise ExleafError(f"spring.params_masing: the band of {path} is at layout a, b = {p.band.layout.a:g}, "
-                          f"{p.band.layout.b:g} m, the hangers at {layout.a:g}, {layout.b:g} m; a Masing law "
-                          "cannot be carried to another layout")
+        raise ExleafError(
+            f"spring.params_masing: the band of {path} is at layout a, b = {p.band.layout.a:g}, "
+            f"{p.band.layout.b:g} m, the hangers at {layout.a:g}, {layout.b:g} m; a Masing law "
+            "cannot be carried to another layout"
+        )
     return p
 
 
@@ -233,9 +250,13 @@ def load_suspension(path) -> SuspensionSpec:
     for key in ("spring", "axle", "chassis"):
         if key not in d:
             raise ExleafError(f"{path}: missing '{key}'")
-    return SuspensionSpec(str(d.get("name", path.stem)), d["source"],
-                          spring_mount_from_dict(d["spring"], path.parent),
-                          RigidPart.from_dict(d["axle"], "axle"), RigidPart.from_dict(d["chassis"], "chassis"))
+    return SuspensionSpec(
+        str(d.get("name", path.stem)),
+        d["source"],
+        spring_mount_from_dict(d["spring"], path.parent),
+        RigidPart.from_dict(d["axle"], "axle"),
+        RigidPart.from_dict(d["chassis"], "chassis"),
+    )
 
 
 def connector_law(mount: SpringMount, kind: str, params=None):
@@ -285,8 +306,7 @@ def connector_law(mount: SpringMount, kind: str, params=None):
     if kind == "exudyn-friction":
         p = mount.friction if params is None else params
         if not isinstance(p, FrictionParams):
-            raise ExleafError("connector 'exudyn-friction' needs Exudyn friction parameters (spring.params_friction "
-                              "in the data file)")
+            raise ExleafError("connector 'exudyn-friction' needs Exudyn friction parameters (spring.params_friction in the data file)")
         return make_law(p)
     if mount.network is None:
         raise ExleafError("connector 'network' needs spring.network (a trained model file)")
@@ -311,8 +331,7 @@ def static_deflection(law, force: float, x_max: float = -0.3) -> float:
     xs, Fs = curve(float(x_max), 301)
     hit = np.flatnonzero((Fs[1:] - force) * (Fs[:-1] - force) <= 0)
     if hit.size == 0:
-        raise ExleafError(f"the spring cannot carry {force:.6g} N within {x_max} m of deflection "
-                          f"(its loading curve reaches {Fs.min():.6g} N)")
+        raise ExleafError(f"the spring cannot carry {force:.6g} N within {x_max} m of deflection (its loading curve reaches {Fs.min():.6g} N)")
     lo, hi = xs[hit[0]], xs[hit[0] + 1]
     f_lo = Fs[hit[0]]
     for _ in range(50):
@@ -366,17 +385,18 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction=N
         if d.ndim != 1:
             raise ExleafError("hanger friction needs a deflection history (1-D, in time order)")
         normal = geometry.hanger_forces(d, F)
-        hf = geometry.hanger_forces(d, F, lean=fr.lean(d, normal["N_front"]),
-                                    lean_rear=fr.lean(d, normal["N_rear"]))
+        hf = geometry.hanger_forces(d, F, lean=fr.lean(d, normal["N_front"]), lean_rear=fr.lean(d, normal["N_rear"]))
     (fx, fz), (rx, rz) = hf["front"], hf["rear"]
     seat_x = hf["seat_x"]
     # rig frame -> vehicle frame (mirror z), then the reaction: the spring's force on the chassis
     zero = 0.0 * d
-    return {"front_vertical": np.asarray(fz, dtype=float) + zero,
-            "front_longitudinal": -np.asarray(fx, dtype=float) + zero,
-            "rear_vertical": np.asarray(rz, dtype=float) + zero,
-            "rear_longitudinal": -np.asarray(rx, dtype=float) + zero,
-            "seat_longitudinal": np.asarray(seat_x, dtype=float) + zero,
-            "loaded_length": np.asarray(st.L, dtype=float),
-            "front_angle": np.arctan2(fx, fz) + zero,
-            "rear_angle": np.arctan2(-np.asarray(rx), rz) + zero}
+    return {
+        "front_vertical": np.asarray(fz, dtype=float) + zero,
+        "front_longitudinal": -np.asarray(fx, dtype=float) + zero,
+        "rear_vertical": np.asarray(rz, dtype=float) + zero,
+        "rear_longitudinal": -np.asarray(rx, dtype=float) + zero,
+        "seat_longitudinal": np.asarray(seat_x, dtype=float) + zero,
+        "loaded_length": np.asarray(st.L, dtype=float),
+        "front_angle": np.arctan2(fx, fz) + zero,
+        "rear_angle": np.arctan2(-np.asarray(rx), rz) + zero,
+    }

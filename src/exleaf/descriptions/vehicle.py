@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ExleafError
 from ..analysis.road import RoadProfile, contact_length, enveloped
+from ..errors import ExleafError
 from ..validate import check_keys, number, read_json_object
 from .suspension import GRAVITY, RigidPart, SpringMount, connector_law, spring_mount_from_dict, static_deflection
 
@@ -52,10 +52,8 @@ class Tyre:
     longitudinal_damping: float = 0.0
 
     def __post_init__(self):
-        for name in ("stiffness", "damping", "lateral_stiffness", "lateral_damping", "longitudinal_stiffness",
-                     "longitudinal_damping"):
-            value = number(f"tyre {name.replace('_', ' ')}", getattr(self, name), positive=name == "stiffness",
-                           nonneg=name != "stiffness")
+        for name in ("stiffness", "damping", "lateral_stiffness", "lateral_damping", "longitudinal_stiffness", "longitudinal_damping"):
+            value = number(f"tyre {name.replace('_', ' ')}", getattr(self, name), positive=name == "stiffness", nonneg=name != "stiffness")
             object.__setattr__(self, name, value)
 
 
@@ -131,23 +129,38 @@ def load_vehicle(path) -> VehicleSpec:
     for name in AXLES:
         a = d["axles"][name]
         where = f"axles.{name}"
-        check_keys(a, {"mass", "inertia", "track", "spring_track", "wheel_radius", "tyre", "spring", "damper",
-                       "spring_lateral_stiffness", "spring_roll_stiffness"}, where)
+        check_keys(
+            a,
+            {
+                "mass",
+                "inertia",
+                "track",
+                "spring_track",
+                "wheel_radius",
+                "tyre",
+                "spring",
+                "damper",
+                "spring_lateral_stiffness",
+                "spring_roll_stiffness",
+            },
+            where,
+        )
         for key in ("track", "spring_track", "wheel_radius", "tyre", "spring"):
             if key not in a:
                 raise ExleafError(f"{where} needs '{key}'")
         tyre_keys = ("lateral_stiffness", "lateral_damping", "longitudinal_stiffness", "longitudinal_damping")
         check_keys(a["tyre"], {"stiffness", "damping", *tyre_keys}, f"{where}.tyre")
-        axles[name] = AxleSpec(RigidPart.from_dict({"mass": a.get("mass"), "inertia": a.get("inertia")}, where),
-                               number(f"{where}.track", a["track"], positive=True),
-                               number(f"{where}.spring_track", a["spring_track"], positive=True),
-                               number(f"{where}.wheel_radius", a["wheel_radius"], positive=True),
-                               Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0),
-                                    *(a["tyre"].get(k, 0.0) for k in tyre_keys)),
-                               spring_mount_from_dict(a["spring"], path.parent),
-                               a.get("damper", {"damping": 0.0}).get("damping", 0.0)
-                               if isinstance(a.get("damper", {}), dict) else a["damper"],
-                               a.get("spring_lateral_stiffness", 0.0), a.get("spring_roll_stiffness", 0.0))
+        axles[name] = AxleSpec(
+            RigidPart.from_dict({"mass": a.get("mass"), "inertia": a.get("inertia")}, where),
+            number(f"{where}.track", a["track"], positive=True),
+            number(f"{where}.spring_track", a["spring_track"], positive=True),
+            number(f"{where}.wheel_radius", a["wheel_radius"], positive=True),
+            Tyre(a["tyre"].get("stiffness"), a["tyre"].get("damping", 0.0), *(a["tyre"].get(k, 0.0) for k in tyre_keys)),
+            spring_mount_from_dict(a["spring"], path.parent),
+            a.get("damper", {"damping": 0.0}).get("damping", 0.0) if isinstance(a.get("damper", {}), dict) else a["damper"],
+            a.get("spring_lateral_stiffness", 0.0),
+            a.get("spring_roll_stiffness", 0.0),
+        )
     seat = tuple(number("seat_point", v) for v in d.get("seat_point", [0.0, 0.0, 0.0]))
     if len(seat) != 3:
         raise ExleafError("seat_point needs [x, y, z] [m]")
@@ -246,9 +259,13 @@ def static_ride(spec: VehicleSpec, laws: dict) -> dict:
         k_ride = 2 * k_s * 2 * k_t / (2 * k_s + 2 * k_t)
         stack = ax.spring.stack
         rng = tuple(stack.working_range) if stack is not None else None
-        out[name] = {"spring_load": load, "static_deflection": delta, "spring_rate": k_s,
-                     "working_range": rng,
-                     "inside_working_range": None if rng is None else bool(rng[0] <= delta <= rng[1]),
-                     "bounce_hz": float(np.sqrt(k_ride / (spec.axle_load(name) / GRAVITY)) / (2 * np.pi)),
-                     "wheel_hop_hz": float(np.sqrt((2 * k_s + 2 * k_t) / ax.body.mass) / (2 * np.pi))}
+        out[name] = {
+            "spring_load": load,
+            "static_deflection": delta,
+            "spring_rate": k_s,
+            "working_range": rng,
+            "inside_working_range": None if rng is None else bool(rng[0] <= delta <= rng[1]),
+            "bounce_hz": float(np.sqrt(k_ride / (spec.axle_load(name) / GRAVITY)) / (2 * np.pi)),
+            "wheel_hop_hz": float(np.sqrt((2 * k_s + 2 * k_t) / ax.body.mass) / (2 * np.pi)),
+        }
     return out

@@ -148,8 +148,7 @@ class SmallAngleModel:
         """Vertical acceleration [m/s²] of a chassis point to second order, per row of ``q, q_t, q_tt``."""
         H = height_hessian(point)
         a, a_t, a_tt = (np.asarray(v, dtype=float)[..., 3:6] for v in (q, q_t, q_tt))
-        return (np.asarray(q_tt) @ self.point_row(point) + np.einsum("...i,ij,...j->...", a_t, H, a_t)
-                + np.einsum("...i,ij,...j->...", a, H, a_tt))
+        return np.asarray(q_tt) @ self.point_row(point) + np.einsum("...i,ij,...j->...", a_t, H, a_t) + np.einsum("...i,ij,...j->...", a, H, a_tt)
 
 
 def _cross_matrix(v) -> np.ndarray:
@@ -193,7 +192,7 @@ def small_angle_model(spec: VehicleSpec) -> SmallAngleModel:
     wheel_rows, contact_rows = {}, {}
     for axle in AXLES:
         ax = spec.axles[axle]
-        lever = np.array([x_axle[axle], 0.0, z_axle[axle]]) - centre   # centre of gravity -> axle centre
+        lever = np.array([x_axle[axle], 0.0, z_axle[axle]]) - centre  # centre of gravity -> axle centre
         half = 0.5 * ax.spring_track
         iL, iR = seat_index[axle, "left"], seat_index[axle, "right"]
         heave = np.zeros(n)
@@ -217,8 +216,7 @@ def small_angle_model(spec: VehicleSpec) -> SmallAngleModel:
             # the contact point: below the wheel centre by its height above the ground
             rows = (L_a - _cross_matrix([0.0, sign * 0.5 * ax.track, -z_axle[axle]]) @ R_a)[:2]
             contact_rows[axle, side] = rows
-            for row, k, c in ((rows[0], tyre.longitudinal_stiffness, tyre.longitudinal_damping),
-                              (rows[1], k_lat, tyre.lateral_damping)):
+            for row, k, c in ((rows[0], tyre.longitudinal_stiffness, tyre.longitudinal_damping), (rows[1], k_lat, tyre.lateral_damping)):
                 K_r += k * np.outer(row, row)
                 C_r += c * np.outer(row, row)
     return SmallAngleModel(M, K, gravity, seat_index, wheel_rows, centre, K_r, C_r, contact_rows)
@@ -266,10 +264,25 @@ def modes(model: SmallAngleModel, stiffness: np.ndarray) -> list:
         energy = np.abs(shape * (M @ shape))
         energy = energy / energy.sum()
         big = [COORDINATES[j] for j in np.argsort(-energy) if energy[j] >= 0.2]
-        out.append({"frequency_hz": float(np.sqrt(lam[i].real) / (2 * np.pi)) if lam[i].real > 0 else float("nan"),
-                    "coordinate": COORDINATES[int(np.argmax(energy))], "name": " + ".join(big), "shape": shape})
+        out.append(
+            {
+                "frequency_hz": float(np.sqrt(lam[i].real) / (2 * np.pi)) if lam[i].real > 0 else float("nan"),
+                "coordinate": COORDINATES[int(np.argmax(energy))],
+                "name": " + ".join(big),
+                "shape": shape,
+            }
+        )
     return out
 
 
-__all__ = ["CHASSIS_COORDINATES", "COORDINATES", "SIDES", "SPRINGS", "SmallAngleModel", "height_hessian",
-           "linear_stiffness", "modes", "small_angle_model"]
+__all__ = [
+    "CHASSIS_COORDINATES",
+    "COORDINATES",
+    "SIDES",
+    "SPRINGS",
+    "SmallAngleModel",
+    "height_hessian",
+    "linear_stiffness",
+    "modes",
+    "small_angle_model",
+]

@@ -58,11 +58,11 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .suspension import GRAVITY
 from ..errors import ExleafError
 from ..geometry.beam import layered_bending_stiffness
 from ..geometry.hanger_friction import HangerFriction
 from ..laws.base import ForceLaw
+from .suspension import GRAVITY
 
 
 def seat_compliances(spring, layout, n: int = 2001) -> dict:
@@ -135,8 +135,8 @@ class HalfSpringWindup(ForceLaw):
     def forces(self, x: float, state, t: float = 0.0):
         """``(T, new_state, seat_force)``: also the vertical seat force [N] of both halves."""
         x_f, x_r = self._halves(x)
-        F_f, s_f = self.law.force(x_f, state[:self._n], t)
-        F_r, s_r = self.law.force(x_r, state[self._n:], t)
+        F_f, s_f = self.law.force(x_f, state[: self._n], t)
+        F_r, s_r = self.law.force(x_r, state[self._n :], t)
         F_f, F_r = self.shares[0] * F_f, self.shares[1] * F_r
         return self.arms[0] * F_f - self.arms[1] * F_r, np.concatenate([s_f, s_r]), F_f + F_r
 
@@ -163,12 +163,13 @@ def angle_under_torque(law, torque) -> np.ndarray:
     state = law.initial_state(0.0)
     angle, out = 0.0, np.empty_like(T)
     for i, target in enumerate(T):
-        if i > 0 and target == T[i - 1]:    # held: the same angle (a fresh root would differ by
-            out[i] = angle                  # rounding, and a rigid hanger stick reads that as a reversal)
+        if i > 0 and target == T[i - 1]:  # held: the same angle (a fresh root would differ by
+            out[i] = angle  # rounding, and a rigid hanger stick reads that as a reversal)
             continue
 
         def residual(x):
             return law.force(x, state)[0] - target
+
         step = 1e-6
         lo, hi = angle - step, angle + step
         while residual(lo) > 0.0:
@@ -231,15 +232,13 @@ def hanger_forces(geometry, delta, seat_force, angle, torque, friction=None) -> 
         if fr is not None:
             lean = fr.lean(d + psi * st.a, np.hypot(*front)), fr.lean(d - psi * st.b, np.hypot(*rear))
     # rig frame (hangers under the spring) -> vehicle frame, reaction on the chassis
-    return {"front_vertical": front[1], "front_longitudinal": -front[0],
-            "rear_vertical": rear[1], "rear_longitudinal": -rear[0]}
+    return {"front_vertical": front[1], "front_longitudinal": -front[0], "rear_vertical": rear[1], "rear_longitudinal": -rear[0]}
 
 
 def _moment(st, front, rear):
     """Moment about the seat of the hanger forces ``front``, ``rear`` ((x, z) on the spring, rig
     frame: ``x`` forward, ``z`` up, counter-clockwise positive)."""
-    return sum(x * fz - (z - st.delta) * fx for (fx, fz), (x, z) in ((front, st.front_contact),
-                                                                      (rear, st.rear_contact)))
+    return sum(x * fz - (z - st.delta) * fx for (fx, fz), (x, z) in ((front, st.front_contact), (rear, st.rear_contact)))
 
 
 def _with_couple(st, split, moment):
@@ -248,7 +247,7 @@ def _with_couple(st, split, moment):
     front, rear = (tuple(np.asarray(v, dtype=float) for v in split[h]) for h in ("front", "rear"))
     uf = np.array(front) / split["N_front"]
     ur = np.array(rear) / split["N_rear"]
-    ratio = -uf[1] / ur[1]               # dN_f·uf_z + dN_r·ur_z = 0
+    ratio = -uf[1] / ur[1]  # dN_f·uf_z + dN_r·ur_z = 0
     none = (0.0, 0.0)
     dN_f = (moment - _moment(st, front, rear)) / (_moment(st, uf, none) + ratio * _moment(st, none, ur))
     dN_r = ratio * dN_f
@@ -265,8 +264,9 @@ def _vehicle_mass(spec) -> float:
     return spec.chassis.mass + sum(ax.body.mass for ax in spec.axles.values())
 
 
-def brake_stop(spec, decel_g: float = 0.5, speed: float = 60 / 3.6, ramp: float = 0.3, start: float = 0.5,
-               settle: float = 2.0, fs: float = 1000.0) -> dict:
+def brake_stop(
+    spec, decel_g: float = 0.5, speed: float = 60 / 3.6, ramp: float = 0.3, start: float = 0.5, settle: float = 2.0, fs: float = 1000.0
+) -> dict:
     """Axle tyre forces of a stop at ``decel_g`` [g] from ``speed`` [m/s].
 
     Returns
@@ -280,23 +280,21 @@ def brake_stop(spec, decel_g: float = 0.5, speed: float = 60 / 3.6, ramp: float 
     a = decel_g * GRAVITY
     mass = _vehicle_mass(spec)
     transfer = spec.chassis.mass * a * spec.cg_height / spec.wheelbase
-    loads = {axle: spec.axle_load(axle) + spec.axles[axle].body.mass * GRAVITY + (transfer if axle == "front"
-                                                                                    else -transfer)
-             for axle in spec.axles}
-    stop = start + 0.5 * ramp + speed / a            # the ramp's mean delay, then the full rate
+    loads = {axle: spec.axle_load(axle) + spec.axles[axle].body.mass * GRAVITY + (transfer if axle == "front" else -transfer) for axle in spec.axles}
+    stop = start + 0.5 * ramp + speed / a  # the ramp's mean delay, then the full rate
     t = np.arange(0.0, stop + ramp + settle, 1.0 / fs)
-    force = {axle: _ramped(t, mass * a * load / (mass * GRAVITY), start, stop + ramp, ramp)
-             for axle, load in loads.items()}
+    force = {axle: _ramped(t, mass * a * load / (mass * GRAVITY), start, stop + ramp, ramp) for axle, load in loads.items()}
     return {"time": t, "force": force, "stop": stop, "deceleration": a}
 
 
-def traction_launch(spec, accel_g: float = 0.2, ramp: float = 0.3, start: float = 0.5, hold: float = 3.0,
-                    fs: float = 1000.0) -> dict:
+def traction_launch(spec, accel_g: float = 0.2, ramp: float = 0.3, start: float = 0.5, hold: float = 3.0, fs: float = 1000.0) -> dict:
     """Axle tyre forces of a launch at ``accel_g`` [g], all on the rear (driven) axle: the rear
     force is negative (forwards on the axle), the front one zero."""
     if not (0 < accel_g < 1.0 and ramp > 0):
         raise ExleafError("traction_launch needs 0 < accel_g < 1 and a positive ramp")
     t = np.arange(0.0, start + ramp + hold, 1.0 / fs)
-    return {"time": t, "force": {"front": np.zeros(t.size),
-                                 "rear": _ramped(t, -_vehicle_mass(spec) * accel_g * GRAVITY, start, np.inf, ramp)},
-            "acceleration": accel_g * GRAVITY}
+    return {
+        "time": t,
+        "force": {"front": np.zeros(t.size), "rear": _ramped(t, -_vehicle_mass(spec) * accel_g * GRAVITY, start, np.inf, ramp)},
+        "acceleration": accel_g * GRAVITY,
+    }

@@ -105,8 +105,7 @@ class Result:
 
 def stage_result(metrics: dict, cost_s: float, row: dict | None = None, trace: dict | None = None) -> dict:
     """The dict a campaign stage returns: flat float metrics, cost [s], table columns, trace."""
-    return {"metrics": {str(k): float(v) for k, v in metrics.items()}, "cost_s": float(cost_s),
-            "row": dict(row or {}), "trace": trace}
+    return {"metrics": {str(k): float(v) for k, v in metrics.items()}, "cost_s": float(cost_s), "row": dict(row or {}), "trace": trace}
 
 
 def record_path(name: str, data=None) -> Path:

@@ -13,18 +13,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..laws.fancher import QuadraticFancherParams, QuadraticFancher
 from ..analysis.signals import Signal, outer_loop, random_signal
+from ..laws.fancher import QuadraticFancher, QuadraticFancherParams
 
 #: name -> (law parameters, working range [m], character)
 ASIDE_SPRINGS = {
-    "multileaf-like": (QuadraticFancherParams(k_L=1.0e6, k_UL=0.8e6, beta=0.006), (-0.10, -0.02),
-                       "wide loop, slow transition (decay length 6 mm), straight envelopes"),
-    "parabolic-like": (QuadraticFancherParams(k_L=0.62e6, k_UL=0.58e6, beta=0.0015, c_L=4e5, c_UL=4e5),
-                       (-0.10, -0.02),
-                       "narrow loop, fast transition (1.5 mm), envelopes stiffening by ~6 % at -100 mm"),
-    "progressive": (QuadraticFancherParams(k_L=0.8e6, k_UL=0.7e6, beta=0.004, c_L=2.0e6, c_UL=1.75e6), (-0.10, -0.02),
-                    "progressive: envelopes stiffening by ~36 % over the stroke, transition 4 mm"),
+    "multileaf-like": (
+        QuadraticFancherParams(k_L=1.0e6, k_UL=0.8e6, beta=0.006),
+        (-0.10, -0.02),
+        "wide loop, slow transition (decay length 6 mm), straight envelopes",
+    ),
+    "parabolic-like": (
+        QuadraticFancherParams(k_L=0.62e6, k_UL=0.58e6, beta=0.0015, c_L=4e5, c_UL=4e5),
+        (-0.10, -0.02),
+        "narrow loop, fast transition (1.5 mm), envelopes stiffening by ~6 % at -100 mm",
+    ),
+    "progressive": (
+        QuadraticFancherParams(k_L=0.8e6, k_UL=0.7e6, beta=0.004, c_L=2.0e6, c_UL=1.75e6),
+        (-0.10, -0.02),
+        "progressive: envelopes stiffening by ~36 % over the stroke, transition 4 mm",
+    ),
 }
 
 

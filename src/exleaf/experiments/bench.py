@@ -30,8 +30,7 @@ from ..params import EPLSParams
 
 #: Parameters of the benchmark leaf spring (a heavy multi-leaf spring).
 BENCH_PARAMS = {
-    model: EPLSParams(model, k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87,
-                      source="exleaf bench: plausible heavy multi-leaf spring")
+    model: EPLSParams(model, k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87, source="exleaf bench: plausible heavy multi-leaf spring")
     for model in ("elastic-linear", "elastic-nonlinear")
 }
 NATIVE = "native-linear"
@@ -45,9 +44,15 @@ def bench_fancher(approach: str):
 
     p = BENCH_PARAMS["elastic-linear"]
     x = tuple(float(v) for v in np.linspace(-0.12, 0.0, 8))
-    return Fancher(FancherParams(Table(x, tuple(p.k_L * v for v in x), "loading"),
-                                 Table(x, tuple(p.k_UL * v for v in x), "unloading"), 0.004, approach,
-                                 "exleaf bench: the EPLS bench spring's lines as tables"))
+    return Fancher(
+        FancherParams(
+            Table(x, tuple(p.k_L * v for v in x), "loading"),
+            Table(x, tuple(p.k_UL * v for v in x), "unloading"),
+            0.004,
+            approach,
+            "exleaf bench: the EPLS bench spring's lines as tables",
+        )
+    )
 
 
 def bench_friction():
@@ -58,8 +63,8 @@ def bench_friction():
 
     p = BENCH_PARAMS["elastic-linear"]
     k = 0.5 * (p.k_L + p.k_UL)
-    return ExudynFriction(FrictionParams(k, 0.0, 3.0e3, p.k - k,
-                                         "exleaf bench: the EPLS bench spring's lines as a friction spring"))
+    return ExudynFriction(FrictionParams(k, 0.0, 3.0e3, p.k - k, "exleaf bench: the EPLS bench spring's lines as a friction spring"))
+
 
 #: name -> builder(mbs, m_axle, m_chassis, x0) -> spring
 VARIANTS: dict[str, Callable] = {}
@@ -85,26 +90,29 @@ def _native(mbs, m_axle, m_chassis, x0):
 
 def _epls(model: str, compiled: bool):
     def build(mbs, m_axle, m_chassis, x0):
-        return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0,
-                               compiled=compiled)
+        return add_leaf_spring(mbs, EPLS(BENCH_PARAMS[model]), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
     return build
 
 
 def _fancher(approach: str, compiled: bool):
     def build(mbs, m_axle, m_chassis, x0):
         return add_leaf_spring(mbs, bench_fancher(approach), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
     return build
 
 
 def _friction(compiled: bool):
     def build(mbs, m_axle, m_chassis, x0):
         return add_leaf_spring(mbs, bench_friction(), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
     return build
 
 
 def _network(kind: str, compiled: bool = False):
     def build(mbs, m_axle, m_chassis, x0):
         return add_leaf_spring(mbs, bench_network(kind), markers=[m_axle, m_chassis], x0=x0, compiled=compiled)
+
     return build
 
 
@@ -118,9 +126,14 @@ def bench_network(kind: str):
     from ..fit.training import TrainingOptions, graybox_network
 
     ratios = (1.0,) if kind == "rate-independent" else (1.0, 4.0, 16.0, 32.0)
-    law, _ = graybox_network(EPLS(BENCH_PARAMS["elastic-nonlinear"]), -0.08, -0.005, kind,
-                             options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),
-                             ratios=ratios)
+    law, _ = graybox_network(
+        EPLS(BENCH_PARAMS["elastic-nonlinear"]),
+        -0.08,
+        -0.005,
+        kind,
+        options=TrainingOptions(seed=0, restarts=1, max_epochs=60, max_samples=2000),
+        ratios=ratios,
+    )
     return law
 
 
@@ -146,8 +159,7 @@ register_variant("nn-recurrent-2x3-10-20-1", _network("recurrent"), default=Fals
 
 def time_variant(name: str, steps: int, step_size: float) -> SolveTiming:
     """One timed solve of the quarter vehicle with variant ``name`` (the model build excluded)."""
-    return time_quarter_vehicle(VARIANTS[name], QuarterVehicle(), BENCH_PARAMS["elastic-linear"].k_L,
-                                steps, step_size)
+    return time_quarter_vehicle(VARIANTS[name], QuarterVehicle(), BENCH_PARAMS["elastic-linear"].k_L, steps, step_size)
 
 
 T = TypeVar("T")
@@ -194,23 +206,31 @@ def run_bench(steps: int = 100_000, step_size: float = 1e-4, variants=None, repe
     if unknown:
         raise ExleafError(f"unknown bench variant(s) {', '.join(unknown)}; known: {', '.join(VARIANTS)}")
     names = [NATIVE] + [n for n in names if n != NATIVE]
-    time_variant(NATIVE, min(steps, 1000), step_size)   # warm up imports and compiled kernels
+    time_variant(NATIVE, min(steps, 1000), step_size)  # warm up imports and compiled kernels
     for n in names[1:]:
         time_variant(n, 10, step_size)
-    best = best_of_rounds({name: functools.partial(time_variant, name, steps, step_size) for name in names},
-                          repeats)
+    best = best_of_rounds({name: functools.partial(time_variant, name, steps, step_size) for name in names}, repeats)
     native = best[NATIVE].cpu
-    results = {name: {"seconds": r.cpu, "steps_per_s": steps / r.cpu, "ratio_to_native": r.cpu / native,
-                      "wall_seconds": r.wall, "newton_per_step": r.newton_per_step,
-                      "jacobians_per_step": r.jacobians_per_step}
-               for name, r in best.items()}
+    results = {
+        name: {
+            "seconds": r.cpu,
+            "steps_per_s": steps / r.cpu,
+            "ratio_to_native": r.cpu / native,
+            "wall_seconds": r.wall,
+            "newton_per_step": r.newton_per_step,
+            "jacobians_per_step": r.jacobians_per_step,
+        }
+        for name, r in best.items()
+    }
     return {"steps": steps, "step_size": step_size, "repeats": repeats, "results": results}
 
 
 def format_table(report: dict) -> str:
     """The bench report as a plain-text table."""
-    lines = [f"{report['steps']} steps of {report['step_size']:g} s, best of {report['repeats']} (CPU time)",
-             f"{'variant':34s} {'seconds':>9s} {'steps/s':>11s} {'x native':>9s}"]
+    lines = [
+        f"{report['steps']} steps of {report['step_size']:g} s, best of {report['repeats']} (CPU time)",
+        f"{'variant':34s} {'seconds':>9s} {'steps/s':>11s} {'x native':>9s}",
+    ]
     for name, r in report["results"].items():
         lines.append(f"{name:34s} {r['seconds']:9.3f} {r['steps_per_s']:11.0f} {r['ratio_to_native']:9.2f}")
     return "\n".join(lines)

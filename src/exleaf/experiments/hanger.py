@@ -19,17 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.metrics import all_metrics
 from ..errors import ExleafError
 from ..exudyn.leafstack_run import run_named
-from ..geometry.hanger_files import geometry_for_spring, load_hangers
 from ..fit.identify import identify
+from ..geometry.hanger_files import geometry_for_spring, load_hangers
+from ..geometry.stack import load_spring
 from ..io import read_record
 from ..laws import EPLS
 from ..laws.epls_variable import EPLSVariable
-from ..analysis.metrics import all_metrics
 from ..params import EPLS_MODELS, TABLE_3_4, params_to_json
 from ..paths import data_dir, results_dir
-from ..geometry.stack import load_spring
 from . import Result, record_path, stage_result
 
 #: Columns of a rig record on hangers: the contact points give the rig's own spans.
@@ -41,8 +41,10 @@ LENGTH_MODELS = ("fixed", *MODULE_BEAMS, "continuous-rigL")
 
 #: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
 #: study's ``exleaf studies --data`` check reads them (:mod:`exleaf.studykit.needs`, without importing this).
-NEEDS = {"all": ["{multileaf,parabolic}_normal_outer_R{0,50,100,200}"],
-         "columns": ["time", "displacement", "force", "front_contact_x", "rear_contact_x"]}
+NEEDS = {
+    "all": ["{multileaf,parabolic}_normal_outer_R{0,50,100,200}"],
+    "columns": ["time", "displacement", "force", "front_contact_x", "rear_contact_x"],
+}
 
 
 @dataclass(frozen=True)
@@ -74,8 +76,7 @@ class Config:
 
     springs: tuple = ("multileaf", "parabolic")
     models: tuple = ("elastic-linear", "elastic-nonlinear")
-    hanger_files: tuple = ((0, "knife_normal"), (50, "arc_R50_normal"), (100, "arc_R100_normal"),
-                           (200, "arc_R200_normal"))
+    hanger_files: tuple = ((0, "knife_normal"), (50, "arc_R50_normal"), (100, "arc_R100_normal"), (200, "arc_R200_normal"))
     target_change: float = 0.02
     target_reduction: float = 0.5
     rig_folder: str | None = None
@@ -172,14 +173,15 @@ def run(config: Config = Config(), data=None) -> Result:
         params = {}
         m_spring = result.metrics.setdefault(spring, {})
         for model in config.models:
-            p, report = identify(t0, x0, F0, model, layout=TABLE_3_4["normal"],
-                                 source=f"{config.source} from the {spring} knife-edge outer loop ({origin0})")
+            p, report = identify(
+                t0, x0, F0, model, layout=TABLE_3_4["normal"], source=f"{config.source} from the {spring} knife-edge outer loop ({origin0})"
+            )
             params[model] = p
             result.texts[f"params_{spring}_{model}.json"] = params_to_json(p, {"fit": report.to_dict()})
             m_spring.setdefault(f"{model}/fixed", {})[f"R={r0}"] = dict(
                 all_metrics(F0, EPLS(p).simulate(x0), x0),
-                loaded_length_change=float(np.ptp(df0["front_contact_x"] - df0["rear_contact_x"])
-                                           / TABLE_3_4["normal"].loaded_length))
+                loaded_length_change=float(np.ptp(df0["front_contact_x"] - df0["rear_contact_x"]) / TABLE_3_4["normal"].loaded_length),
+            )
         for r in config.curved:
             df = records[r]
             x, F = df["displacement"].to_numpy(), df["force"].to_numpy()
@@ -187,9 +189,13 @@ def run(config: Config = Config(), data=None) -> Result:
             change = float(np.ptp(L_rig) / hangers[r].layout.loaded_length)
             geo = {name: geometry_for_spring(spec, hangers[r], beam) for name, beam in MODULE_BEAMS.items()}
             geo["continuous-rigL"] = rig_spans(df)
-            table = {"displacement": x, "force_rig": F, "loaded_length_rig": L_rig,
-                     "front_contact_x_rig": df["front_contact_x"].to_numpy(),
-                     "rear_contact_x_rig": df["rear_contact_x"].to_numpy()}
+            table = {
+                "displacement": x,
+                "force_rig": F,
+                "loaded_length_rig": L_rig,
+                "front_contact_x_rig": df["front_contact_x"].to_numpy(),
+                "rear_contact_x_rig": df["rear_contact_x"].to_numpy(),
+            }
             for name in MODULE_BEAMS:
                 a_m, b_m = geo[name].spans(x)
                 table[f"loaded_length_{name}"] = a_m + b_m
@@ -207,13 +213,11 @@ def run(config: Config = Config(), data=None) -> Result:
                     m[name]["error_reduction"] = 1.0 - m[name]["nrmse"] / m["fixed"]["nrmse"]
                 applies = change > config.target_change
                 m["continuous"]["target_applies"] = applies
-                m["continuous"]["target_met"] = (bool(m["continuous"]["error_reduction"] >= config.target_reduction)
-                                                 if applies else None)
+                m["continuous"]["target_met"] = bool(m["continuous"]["error_reduction"] >= config.target_reduction) if applies else None
                 for name in LENGTH_MODELS:
                     m_spring.setdefault(f"{model}/{name}", {})[f"R={r}"] = m[name]
                 predicted[model] = pred
-            result.curves[(spring, r)] = {"table": table, "record": df, "hangers": hangers[r], "geometry": geo,
-                                          "predicted": predicted}
+            result.curves[(spring, r)] = {"table": table, "record": df, "hangers": hangers[r], "geometry": geo, "predicted": predicted}
     if not result.metrics:
         raise ExleafError("no spring description found in data/springs")
     return result

@@ -16,14 +16,14 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from .aside import ASIDE_SPRINGS, aside_record
+from ..analysis.metrics import all_metrics
+from ..analysis.signals import Signal
 from ..errors import ExleafError
 from ..fit.identify import identify
 from ..laws import EPLS
-from ..analysis.metrics import all_metrics
 from ..params import params_to_json
-from ..analysis.signals import Signal
 from . import Result, load_record, record_path
+from .aside import ASIDE_SPRINGS, aside_record
 
 #: Fit variants by name: the options of :func:`exleaf.fit.identify.identify` (formulation, envelope
 #: lines or curves, linear or exponential transition of elastic-nonlinear).
@@ -84,8 +84,7 @@ def records(config: Config, data=None):
             pair = []
             for sig in ("outer", "random"):
                 df = load_record(f"{spring}_normal_{sig}", data)
-                pair.append((Signal(df["time"].to_numpy(), df["displacement"].to_numpy(), sig),
-                             df["force"].to_numpy()))
+                pair.append((Signal(df["time"].to_numpy(), df["displacement"].to_numpy(), sig), df["force"].to_numpy()))
             yield spring, pair[0], pair[1], "leaf-stack rig record" if not data else "user record"
 
 
@@ -108,13 +107,11 @@ def run(config: Config = Config(), data=None) -> Result:
         result.metrics[name] = {}
         result.curves[name] = {"outer": (so, Fo), "random": (sr, Fr), "predicted": {}}
         for variant in config.models:
-            params, report = identify_variant(so.time, so.displacement, Fo, variant,
-                                              source=f"{config.source} from {name} outer loop ({what})")
+            params, report = identify_variant(so.time, so.displacement, Fo, variant, source=f"{config.source} from {name} outer loop ({what})")
             result.texts[f"params_{name}_{variant}.json"] = params_to_json(params, {"fit": report.to_dict()})
             Fp_o = EPLS(params).simulate(so.displacement)
             Fp_r = EPLS(params).simulate(sr.displacement)
-            result.metrics[name][variant] = {"outer_fit": all_metrics(Fo, Fp_o, so.displacement),
-                                             "random": all_metrics(Fr, Fp_r, sr.displacement)}
+            result.metrics[name][variant] = {"outer_fit": all_metrics(Fo, Fp_o, so.displacement), "random": all_metrics(Fr, Fp_r, sr.displacement)}
             result.curves[name]["predicted"][variant] = (Fp_o, Fp_r)
             warnings += [{"spring": name, "variant": variant, "warning": w} for w in report.warnings()]
     result.tables["warnings"] = pd.DataFrame(warnings, columns=["spring", "variant", "warning"])

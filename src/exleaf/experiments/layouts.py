@@ -21,20 +21,20 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from .run_spec import decimate, physics_params, record_arrays
+from ..analysis.metrics import all_metrics
 from ..errors import ExleafError
-from ..geometry.hanger import HangerProfile, Hangers
 from ..fit.identify import identify
-from ..laws import EPLS, make_law
 from ..fit.layout_calibration import calibrate_layout_law
+from ..geometry.hanger import HangerProfile, Hangers
 from ..geometry.layout_law import ContinuousLength, LayoutLaw
 from ..geometry.leaf_taper import taper_of_spring
-from ..analysis.metrics import all_metrics
-from ..params import EPLSParams, Layout, params_from_dict, params_to_json
-from ..paths import data_dir
 from ..geometry.rig_layouts import load_layouts
 from ..geometry.stack import load_spring
+from ..laws import EPLS, make_law
+from ..params import EPLSParams, Layout, params_from_dict, params_to_json
+from ..paths import data_dir
 from . import Result, load_record, record_path, stage_result
+from .run_spec import decimate, physics_params, record_arrays
 
 #: Laws compared, in the order of the tables.
 LAWS = ("eq3.8", "effective-length", "clamped-stack", "calibrated")
@@ -62,10 +62,11 @@ def key(formulation: str, law: str) -> str:
 #: The reference and the calibration layout of both springs; one more multi-leaf layout, as study
 #: 02 judges the calibrated law on layouts it was not calibrated on (with none its verdicts
 #: had nothing to judge, and a folder of normal-layout records crashed it: KeyError).
-NEEDS = {"all": ["{multileaf,parabolic}_{normal,min}_outer"],
-         "any": ["multileaf_pos1_outer", "multileaf_pos2_outer", "multileaf_pos3_outer",
-                 "multileaf_pos4_outer", "multileaf_pos5_outer"],
-         "optional": ["parabolic_{pos1,pos2,pos3,pos4,pos5}_outer"]}
+NEEDS = {
+    "all": ["{multileaf,parabolic}_{normal,min}_outer"],
+    "any": ["multileaf_pos1_outer", "multileaf_pos2_outer", "multileaf_pos3_outer", "multileaf_pos4_outer", "multileaf_pos5_outer"],
+    "optional": ["parabolic_{pos1,pos2,pos3,pos4,pos5}_outer"],
+}
 
 
 @dataclass(frozen=True)
@@ -123,10 +124,8 @@ def spring_law(kind: str, spring: str) -> LayoutLaw:
     drawing = taper_of_spring(spec)
     if drawing is not None:
         taper, half_lengths = drawing
-        return LayoutLaw("effective-length", clamp_length=2.0 * spec.clamp.half_length,
-                         leaf_half_lengths=half_lengths, taper=taper)
-    return LayoutLaw("effective-length", clamp_length=2.0 * spec.clamp.half_length,
-                     leaf_half_lengths=graduated_leaves(spec))
+        return LayoutLaw("effective-length", clamp_length=2.0 * spec.clamp.half_length, leaf_half_lengths=half_lengths, taper=taper)
+    return LayoutLaw("effective-length", clamp_length=2.0 * spec.clamp.half_length, leaf_half_lengths=graduated_leaves(spec))
 
 
 def master_leaf_shares(spring: str, layout_from: Layout, layout_to: Layout) -> dict:
@@ -144,8 +143,7 @@ def master_leaf_shares(spring: str, layout_from: Layout, layout_to: Layout) -> d
     if law.taper is None:
         raise ExleafError(f"spring {spring!r} has no tapered leaves")
     one = replace(law, leaf_half_lengths=law.leaf_half_lengths[:1])
-    (m0, t0), (m1, t1) = ((float(one.stiffness(lay.a, lay.b)), float(law.stiffness(lay.a, lay.b)))
-                          for lay in (layout_from, layout_to))
+    (m0, t0), (m1, t1) = ((float(one.stiffness(lay.a, lay.b)), float(law.stiffness(lay.a, lay.b))) for lay in (layout_from, layout_to))
     return {"master": m1 / m0, "others": (t1 - m1) / (t0 - m0), "share": 100.0 * (1.0 - m0 / t0)}
 
 
@@ -200,8 +198,7 @@ def run(config: Config = Config(), data=None) -> Result:
     result = Result()
     stiff_rows, law_rows, working_rows = [], [], []
     for spring, models in config.cases:
-        available = {n: all_layouts[n] for n in names
-                     if record_path(f"{spring}_{n}_{config.signal}", data).is_file()}
+        available = {n: all_layouts[n] for n in names if record_path(f"{spring}_{n}_{config.signal}", data).is_file()}
         if config.reference not in available:
             continue
         records = {n: load_record(f"{spring}_{n}_{config.signal}", data) for n in available}
@@ -211,37 +208,53 @@ def run(config: Config = Config(), data=None) -> Result:
         for n, layout in available.items():
             result.curves[(spring, n)] = {"record": records[n], "layout": layout, "predicted": {}}
         for model in models:
-            base, _ = identify(ref["time"], ref["displacement"], ref["force"], model,
-                               layout=available[config.reference],
-                               source=f"{config.source}: {spring} {config.reference} layout")
+            base, _ = identify(
+                ref["time"],
+                ref["displacement"],
+                ref["force"],
+                model,
+                layout=available[config.reference],
+                source=f"{config.source}: {spring} {config.reference} layout",
+            )
             laws = _laws(spring, described, base, records, available, config.calibration)
             variants = [("", kind, law) for kind, law in laws.items()] + [
-                (f" {suffix}", "effective-length", law) for suffix, law in _leaf_checks(laws, spring)]
+                (f" {suffix}", "effective-length", law) for suffix, law in _leaf_checks(laws, spring)
+            ]
             for suffix, kind, law in variants:
                 formulation = model + suffix
                 carried = _predict(result, spring, key(formulation, kind), base, law, available, records)
                 if model == models[0]:
                     column = kind + suffix
-                    law_rows.append({"spring": spring, "law": column, "label": law.label,
-                                     "ineffective_length": law.inactive})
+                    law_rows.append({"spring": spring, "law": column, "label": law.label, "ineffective_length": law.inactive})
                     for name, p in carried.items():
                         row = _stiffness_row(stiff_rows, spring, name, available[name], records[name])
                         row[f"k_L_{column}"] = p.k_L
             if described and config.hanger_radius and config.working_length:
                 deflection = {n: float(np.mean(records[n]["displacement"])) for n in available}
-                working = {n: rig_hangers(spring, lay, config.hanger_radius).working_layout(deflection[n])
-                           for n, lay in available.items()}
+                working = {n: rig_hangers(spring, lay, config.hanger_radius).working_layout(deflection[n]) for n, lay in available.items()}
                 if model == models[0]:
-                    working_rows += [{"spring": spring, "layout": n, "deflection": deflection[n], "a": lay.a,
-                                      "b": lay.b, "a_working": working[n].a, "b_working": working[n].b}
-                                     for n, lay in available.items()]
+                    working_rows += [
+                        {
+                            "spring": spring,
+                            "layout": n,
+                            "deflection": deflection[n],
+                            "a": lay.a,
+                            "b": lay.b,
+                            "a_working": working[n].a,
+                            "b_working": working[n].b,
+                        }
+                        for n, lay in available.items()
+                    ]
                 base_w = replace(base, layout=working[config.reference])
                 for kind, law in _laws(spring, described, base_w, records, working, config.calibration).items():
                     _predict(result, spring, key(f"{model} {WORKING}", kind), base_w, law, working, records)
             if described and config.hanger_radius:
-                files = {key(f"{model}{suffix} + {CONTINUOUS}", kind): _continuous(
-                    result, spring, model + suffix, model, law, kind, records, available, config)
-                    for suffix, kind, law in variants}
+                files = {
+                    key(f"{model}{suffix} + {CONTINUOUS}", kind): _continuous(
+                        result, spring, model + suffix, model, law, kind, records, available, config
+                    )
+                    for suffix, kind, law in variants
+                }
                 best = min(files, key=lambda name: max(v["nrmse"] for v in m_spring[name].values()))
                 result.texts[f"params_{spring}_{model}_continuous.json"] = files[best]
     result.tables["stiffness"] = pd.DataFrame(stiff_rows)
@@ -259,9 +272,12 @@ def _laws(spring, described, base, records, layouts, calibration) -> dict:
     if len(set(calibration)) >= 2:
         effective = laws.get("effective-length")
         laws["calibrated"] = calibrate_layout_law(
-            [records[n] for n in calibration], [layouts[n] for n in calibration], base,
+            [records[n] for n in calibration],
+            [layouts[n] for n in calibration],
+            base,
             effective.clamp_length if effective else None,
-            effective.leaf_half_lengths if effective and effective.taper is None else ())
+            effective.leaf_half_lengths if effective and effective.taper is None else (),
+        )
     return laws
 
 
@@ -300,10 +316,17 @@ def _stiffness_row(rows, spring, name, layout, record):
     for row in rows:
         if row["spring"] == spring and row["layout"] == name:
             return row
-    own, _ = identify(record["time"], record["displacement"].to_numpy(), record["force"].to_numpy(),
-                      "elastic-linear", layout=layout)
-    row = {"spring": spring, "layout": name, "a": layout.a, "b": layout.b, "loaded_length": layout.loaded_length,
-           "k_L_measured": own.k_L, "k_UL_measured": own.k_UL, "k_measured": own.k}
+    own, _ = identify(record["time"], record["displacement"].to_numpy(), record["force"].to_numpy(), "elastic-linear", layout=layout)
+    row = {
+        "spring": spring,
+        "layout": name,
+        "a": layout.a,
+        "b": layout.b,
+        "loaded_length": layout.loaded_length,
+        "k_L_measured": own.k_L,
+        "k_UL_measured": own.k_UL,
+        "k_measured": own.k,
+    }
     rows.append(row)
     return row
 
@@ -321,12 +344,16 @@ def _continuous(result, spring, formulation, model, law, kind, records, availabl
     ref_layout = available[config.reference]
     ref = records[config.reference]
     hangers = rig_hangers(spring, ref_layout, config.hanger_radius)
-    probe = EPLSParams("elastic-linear", k=3.0, k_L=2.0, k_UL=1.0, layout=ref_layout, layout_law=law,
-                       continuous_length=hangers)
+    probe = EPLSParams("elastic-linear", k=3.0, k_L=2.0, k_UL=1.0, layout=ref_layout, layout_law=law, continuous_length=hangers)
     xi = make_law(probe).xi(ref["displacement"].to_numpy())
-    base, _ = identify(ref["time"], xi, ref["force"], model, layout=ref_layout,
-                       source=f"{config.source}: {spring} {config.reference} layout, continuous length "
-                              f"on R = {config.hanger_radius * 1e3:g} mm hangers")
+    base, _ = identify(
+        ref["time"],
+        xi,
+        ref["force"],
+        model,
+        layout=ref_layout,
+        source=f"{config.source}: {spring} {config.reference} layout, continuous length on R = {config.hanger_radius * 1e3:g} mm hangers",
+    )
     base = replace(base, layout_law=law, continuous_length=hangers)
     name = key(f"{formulation} + {CONTINUOUS}", kind)
     m = result.metrics[spring][name] = {}
@@ -334,8 +361,10 @@ def _continuous(result, spring, formulation, model, law, kind, records, availabl
         x, F = records[n]["displacement"].to_numpy(), records[n]["force"].to_numpy()
         carried = make_law(base.with_layout(lay))
         pred = carried.simulate(x)
-        m[n] = dict(all_metrics(F, pred, x), loaded_length_change=float(
-            np.ptp(carried.params.continuous_length.geometry.loaded_length(x)) / lay.loaded_length))
+        m[n] = dict(
+            all_metrics(F, pred, x),
+            loaded_length_change=float(np.ptp(carried.params.continuous_length.geometry.loaded_length(x)) / lay.loaded_length),
+        )
         result.curves[(spring, n)]["predicted"][name] = pred
     return params_to_json(base)
 
@@ -356,6 +385,9 @@ def stage(spec: dict) -> dict:
     t0 = time.perf_counter()
     pred = EPLS(carried).simulate(x)
     cost = time.perf_counter() - t0
-    return stage_result(all_metrics(F, pred, x), cost,
-                        {"k": carried.k, "k_L": carried.k_L, "k_UL": carried.k_UL, "n_samples": int(x.size)},
-                        decimate(spec.get("trace_points", 0), time=t, displacement=x, force=F, predicted=pred))
+    return stage_result(
+        all_metrics(F, pred, x),
+        cost,
+        {"k": carried.k, "k_L": carried.k_L, "k_UL": carried.k_UL, "n_samples": int(x.size)},
+        decimate(spec.get("trace_points", 0), time=t, displacement=x, force=F, predicted=pred),
+    )

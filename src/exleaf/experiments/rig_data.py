@@ -18,14 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis import loop_metrics as lm
+from ..analysis.signals import named_signal
 from ..exudyn.leafstack_run import run_named, run_rig
 from ..geometry.beam import layered_bending_stiffness, solid_bending_stiffness
-from ..io import frame_to_csv_text
 from ..geometry.loaded_length import beam_stiffness, scale_stiffness, scale_stiffness_clamped_stack
-from ..params import TABLE_3_4
 from ..geometry.rig_layouts import load_layouts
-from ..analysis.signals import named_signal
-from ..geometry.stack import Clamp, ContactLaw, RigHangers, Leaf, SpringStack, load_spring
+from ..geometry.stack import Clamp, ContactLaw, Leaf, RigHangers, SpringStack, load_spring
+from ..io import frame_to_csv_text
+from ..params import TABLE_3_4
 from . import Result
 
 
@@ -71,12 +71,17 @@ def loop_measures(df) -> dict:
     x, F = df["displacement"].to_numpy(), df["force"].to_numpy()
     width, F_mid = lm.loop_width(x, F)
     slopes = lm.branch_slopes(x, F)
-    return {"width_mid_N": width, "force_mid_N": F_mid, "width_relative": width / abs(F_mid),
-            "secant_stiffness_N_per_m": lm.secant_stiffness(x, F), "loop_area_J": lm.loop_area(x, F),
-            **{f"{k}_N_per_m": v for k, v in slopes.items()},
-            "solid_to_layered_unload": slopes["solid_unload"] / slopes["layered_unload"],
-            "solid_to_layered_load": slopes["solid_load"] / slopes["layered_load"],
-            "transition_stroke_fraction": lm.transition_length(x, F)}
+    return {
+        "width_mid_N": width,
+        "force_mid_N": F_mid,
+        "width_relative": width / abs(F_mid),
+        "secant_stiffness_N_per_m": lm.secant_stiffness(x, F),
+        "loop_area_J": lm.loop_area(x, F),
+        **{f"{k}_N_per_m": v for k, v in slopes.items()},
+        "solid_to_layered_unload": slopes["solid_unload"] / slopes["layered_unload"],
+        "solid_to_layered_load": slopes["solid_load"] / slopes["layered_load"],
+        "transition_stroke_fraction": lm.transition_length(x, F),
+    }
 
 
 def check_run(spec, layout, fs: float = 2.0, cycles: float = 2, **kw):
@@ -93,8 +98,7 @@ def clamped_stack_rows(spec, k_knife: dict, layouts: dict, name: str) -> dict:
         return {}
     c, E = spec.clamp.half_length, spec.material.E
     rows = {}
-    for kind, EI in (("layered", layered_bending_stiffness(spec.leaves, E)),
-                     ("solid", solid_bending_stiffness(spec.leaves, E))):
+    for kind, EI in (("layered", layered_bending_stiffness(spec.leaves, E)), ("solid", solid_bending_stiffness(spec.leaves, E))):
         pred = scale_stiffness_clamped_stack(k_knife["normal"], layouts["normal"], layouts[name], EI, c)
         rows[f"clamped_stack_{kind}_from_normal"] = pred
         rows[f"error_clamped_stack_{kind}"] = k_knife[name] / pred - 1
@@ -104,9 +108,10 @@ def clamped_stack_rows(spec, k_knife: dict, layouts: dict, name: str) -> dict:
 def one_leaf_check(layouts: dict = TABLE_3_4) -> dict:
     """One straight leaf, point load, knife edges, no friction vs Eq. 3.6, per layout."""
     lf = Leaf(half_length=0.6, width=0.09, thickness=0.014)
-    spec = SpringStack("one leaf", (lf,), camber_radius=1e4, clamp=Clamp(0.0),
-                       hangers=RigHangers(0.0, ContactLaw(0.0, 1e10, 1e8)), working_range=(-0.01, -0.001))
-    EI = spec.material.E * lf.width * lf.thickness ** 3 / 12
+    spec = SpringStack(
+        "one leaf", (lf,), camber_radius=1e4, clamp=Clamp(0.0), hangers=RigHangers(0.0, ContactLaw(0.0, 1e10, 1e8)), working_range=(-0.01, -0.001)
+    )
+    EI = spec.material.E * lf.width * lf.thickness**3 / 12
     out = {}
     t = np.linspace(0, 1, 6)
     for name, lay in layouts.items():
@@ -133,16 +138,19 @@ def layout_rows(spec, layouts: dict, records: dict, knife: dict) -> dict:
     for n, lay in layouts.items():
         pred_knife = scale_stiffness(k_knife["normal"], layouts["normal"], lay)
         pred_def = scale_stiffness(k_def["normal"], layouts["normal"], lay)
-        rows[n] = {"a": lay.a, "b": lay.b,
-                   "k_knife_edge": k_knife[n], "eq_3_8_from_normal_knife_edge": pred_knife,
-                   "error_knife_edge": k_knife[n] / pred_knife - 1,
-                   **clamped_stack_rows(spec, k_knife, layouts, n),
-                   "k_hanger_R_default": k_def[n], "eq_3_8_from_normal_R_default": pred_def,
-                   "error_R_default": k_def[n] / pred_def - 1,
-                   "front_contact_x_range_m": [float(records[n]["front_contact_x"].min()),
-                                               float(records[n]["front_contact_x"].max())],
-                   "rear_contact_x_range_m": [float(records[n]["rear_contact_x"].min()),
-                                              float(records[n]["rear_contact_x"].max())]}
+        rows[n] = {
+            "a": lay.a,
+            "b": lay.b,
+            "k_knife_edge": k_knife[n],
+            "eq_3_8_from_normal_knife_edge": pred_knife,
+            "error_knife_edge": k_knife[n] / pred_knife - 1,
+            **clamped_stack_rows(spec, k_knife, layouts, n),
+            "k_hanger_R_default": k_def[n],
+            "eq_3_8_from_normal_R_default": pred_def,
+            "error_R_default": k_def[n] / pred_def - 1,
+            "front_contact_x_range_m": [float(records[n]["front_contact_x"].min()), float(records[n]["front_contact_x"].max())],
+            "rear_contact_x_range_m": [float(records[n]["rear_contact_x"].min()), float(records[n]["rear_contact_x"].max())],
+        }
     return rows
 
 
@@ -176,29 +184,30 @@ def run(config: Config = Config(), data=None) -> Result:
         lay_recs[s] = {n: normal[s]["outer"] if n == "normal" else record(s, n, "outer") for n in layouts}
         rate_recs[s] = {"outer": normal[s]["outer"], **{g: record(s, "normal", g) for g in config.rates[1:]}}
 
-    metrics["runtime_multileaf_outer"] = {k: infos["multileaf_normal_outer.csv"][k] for k in
-                                          ("leaves", "elements", "ode2_coordinates", "contact_stations",
-                                           "load_steps", "solver_steps", "wall_time_s")}
+    metrics["runtime_multileaf_outer"] = {
+        k: infos["multileaf_normal_outer.csv"][k]
+        for k in ("leaves", "elements", "ode2_coordinates", "contact_stations", "load_steps", "solver_steps", "wall_time_s")
+    }
     metrics["datasets"] = infos
     metrics["one_leaf_vs_eq_3_6"] = one_leaf_check()
     loops = {s: loop_measures(normal[s]["outer"]) for s in config.springs}
     metrics["outer_loop"] = loops
-    metrics["parabolic_width_over_multileaf_width"] = (loops["parabolic"]["width_relative"]
-                                                       / loops["multileaf"]["width_relative"])
+    metrics["parabolic_width_over_multileaf_width"] = loops["parabolic"]["width_relative"] / loops["multileaf"]["width_relative"]
     ml = load_spring("multileaf")
     d0 = check_run(ml.with_interleaf_friction(0.0), TABLE_3_4["normal"], fs=config.check_fs, friction=0.0)
-    metrics["mu0_loop_area_over_dF_dx"] = (lm.loop_area(d0["displacement"], d0["force"])
-                                           / (np.ptp(d0["force"]) * np.ptp(d0["displacement"])))
+    metrics["mu0_loop_area_over_dF_dx"] = lm.loop_area(d0["displacement"], d0["force"]) / (np.ptp(d0["force"]) * np.ptp(d0["displacement"]))
     # rates: the faster signals are sampled more densely per cycle (exleaf.analysis.signals.named_signal),
     # so this also checks that the load-step size does not matter; compare at equal phase
-    rate_diff = {f"{s}_{g}": rate_difference(rate_recs[s]["outer"], rate_recs[s][g], float(g[len("outer_f"):]))
-                 for s in config.springs for g in config.rates[1:]}
+    rate_diff = {
+        f"{s}_{g}": rate_difference(rate_recs[s]["outer"], rate_recs[s][g], float(g[len("outer_f") :]))
+        for s in config.springs
+        for g in config.rates[1:]
+    }
     # step size (samples per cycle) sensitivity: 2 Hz vs the rig's 5 Hz
     coarse = check_run(ml, TABLE_3_4["normal"], fs=config.check_fs)
     fine = normal["multileaf"]["outer"]
     F_fine_on_coarse = np.interp(coarse["time"], fine["time"], fine["force"])
-    rate_diff["multileaf_steps_40_vs_100_per_cycle"] = float(np.max(np.abs(coarse["force"] - F_fine_on_coarse))
-                                                             / np.ptp(fine["force"]))
+    rate_diff["multileaf_steps_40_vs_100_per_cycle"] = float(np.max(np.abs(coarse["force"] - F_fine_on_coarse)) / np.ptp(fine["force"]))
     metrics["rate_max_force_difference_over_range"] = rate_diff
     eq38 = {}
     for s in config.springs:
@@ -206,10 +215,10 @@ def run(config: Config = Config(), data=None) -> Result:
         knife = {n: check_run(spec, lay, fs=config.check_fs, cycles=1, hanger_radius=0.0) for n, lay in layouts.items()}
         eq38[s] = layout_rows(spec, layouts, lay_recs[s], knife)
     metrics["layouts_eq_3_8"] = eq38
-    rad = {R: check_run(ml, TABLE_3_4["normal"], fs=config.check_fs, cycles=1, hanger_radius=R)
-           for R in config.hanger_radii}
+    rad = {R: check_run(ml, TABLE_3_4["normal"], fs=config.check_fs, cycles=1, hanger_radius=R) for R in config.hanger_radii}
     metrics["hanger_radius_loaded_length_range_m"] = {
-        str(R): [float(d["loaded_length"].min()), float(d["loaded_length"].max())] for R, d in rad.items()}
+        str(R): [float(d["loaded_length"].min()), float(d["loaded_length"].max())] for R, d in rad.items()
+    }
     metrics["study_wall_time_s"] = time.perf_counter() - wall0
     metrics["must_show"] = {
         "one_leaf_within_2pct": all(abs(v["relative_error"]) < 0.02 for v in metrics["one_leaf_vs_eq_3_6"].values()),
@@ -218,8 +227,7 @@ def run(config: Config = Config(), data=None) -> Result:
         "multileaf_solid_ge_2x_layered_after_load_reversal": bool(loops["multileaf"]["solid_to_layered_load"] >= 2),
         "multileaf_width_ge_10pct": bool(loops["multileaf"]["width_relative"] >= 0.10),
         "parabolic_width_le_third": bool(metrics["parabolic_width_over_multileaf_width"] <= 1 / 3),
-        "eq_3_8_within_10pct_knife_edges": all(abs(r["error_knife_edge"]) <= 0.10
-                                               for s in config.springs for r in eq38[s].values()),
+        "eq_3_8_within_10pct_knife_edges": all(abs(r["error_knife_edge"]) <= 0.10 for s in config.springs for r in eq38[s].values()),
         "rates_within_1pct": all(v <= 0.01 for k, v in rate_diff.items() if "outer_f" in k),
         "multileaf_outer_under_120s": bool(metrics["runtime_multileaf_outer"]["wall_time_s"] < 120),
     }

@@ -14,8 +14,8 @@ import numpy as np
 
 from ..errors import ExleafError
 from ..geometry.hanger_files import load_geometry
-from ..laws.registry import load_law, make_law
 from ..geometry.layout import Layout
+from ..laws.registry import load_law, make_law
 from ..params import params_from_dict
 
 #: Parameters a campaign may set or scale, per physics-based model.
@@ -24,6 +24,7 @@ MODEL_PARAMETERS = {
     "elastic-nonlinear": ("k", "k_L", "k_UL", "yield_fraction"),
     "linear": ("k", "c"),
 }
+
 
 def scaled(name: str, value: float, factor: float) -> float:
     """``value * factor``, except that a yield fraction stays inside (0, 1): scaled to 1 or
@@ -50,8 +51,7 @@ def physics_params(spec: dict):
     allowed = MODEL_PARAMETERS[base.model]
     for name in list(absolute) + list(factors):
         if name not in allowed:
-            raise ExleafError(f"parameter {name!r} does not apply to model {base.model!r} "
-                              f"(has {', '.join(allowed)})")
+            raise ExleafError(f"parameter {name!r} does not apply to model {base.model!r} (has {', '.join(allowed)})")
     if absolute:
         base = replace(base, **{n: float(v) for n, v in absolute.items()})
     if factors:
@@ -72,15 +72,18 @@ def build_law(spec: dict):
     hangers = spec.get("hangers")
     geometry = None
     if hangers:
-        geometry = load_geometry(spec["inputs"]["hangers_path"], camber_radius=hangers["camber_radius"],
-                                 seat=hangers["seat"], clamp_half_length=hangers["clamp_half_length"])
+        geometry = load_geometry(
+            spec["inputs"]["hangers_path"],
+            camber_radius=hangers["camber_radius"],
+            seat=hangers["seat"],
+            clamp_half_length=hangers["clamp_half_length"],
+        )
     return make_law(params, geometry), columns
 
 
 def record_arrays(spec: dict):
     rec = spec["inputs"]["record"]
-    return (np.asarray(rec["time"], dtype=float), np.asarray(rec["displacement"], dtype=float),
-            np.asarray(rec["force"], dtype=float))
+    return (np.asarray(rec["time"], dtype=float), np.asarray(rec["displacement"], dtype=float), np.asarray(rec["force"], dtype=float))
 
 
 def decimate(n_points: int, **series) -> dict | None:

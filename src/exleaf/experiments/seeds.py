@@ -11,8 +11,7 @@ from __future__ import annotations
 TARGET_NRMSE = 0.03
 
 
-def spread_case(nrmse_by_seed: dict, records: str, network: str, trained_on, judged_on: str,
-                references=None, target: bool = True) -> dict:
+def spread_case(nrmse_by_seed: dict, records: str, network: str, trained_on, judged_on: str, references=None, target: bool = True) -> dict:
     """One case of a seed spread, as the metrics hold it.
 
     Parameters
@@ -40,9 +39,17 @@ def spread_case(nrmse_by_seed: dict, records: str, network: str, trained_on, jud
     """
     by_seed = {str(s): float(e) for s, e in nrmse_by_seed.items()}
     worst = max(by_seed.values())
-    return {"records": records, "network": network, "trained_on": list(trained_on), "judged_on": judged_on, "nrmse_by_seed": by_seed,
-            "worst": worst, "target": bool(target), "every_seed_within_target": bool(worst <= TARGET_NRMSE),
-            "references": {k: float(v) for k, v in (references or {}).items()}}
+    return {
+        "records": records,
+        "network": network,
+        "trained_on": list(trained_on),
+        "judged_on": judged_on,
+        "nrmse_by_seed": by_seed,
+        "worst": worst,
+        "target": bool(target),
+        "every_seed_within_target": bool(worst <= TARGET_NRMSE),
+        "references": {k: float(v) for k, v in (references or {}).items()},
+    }
 
 
 def spread_metrics(cases: dict) -> dict:
@@ -56,14 +63,19 @@ def spread_table(spread: dict) -> str:
     cases = spread["cases"]
     seeds = list(next(iter(cases.values()))["nrmse_by_seed"])
     target = f"{100 * spread['target_nrmse']:g} %"
-    lines = ["| records | network | trained on | judged on | " + " | ".join(f"seed {s}" for s in seeds)
-             + f" | worst | every seed within {target} | reference |",
-             "|---" * (len(seeds) + 7) + "|"]
+    lines = [
+        "| records | network | trained on | judged on | "
+        + " | ".join(f"seed {s}" for s in seeds)
+        + f" | worst | every seed within {target} | reference |",
+        "|---" * (len(seeds) + 7) + "|",
+    ]
     for c in cases.values():
         refs = ", ".join(f"{k} {100 * v:.2f} %" for k, v in c["references"].items()) or "–"
-        lines.append(f"| {c['records']} | {c['network']} | {' + '.join(c['trained_on'])} | {c['judged_on']} | "
-                     + " | ".join(f"{100 * c['nrmse_by_seed'][s]:.2f} %" for s in seeds)
-                     + f" | {100 * c['worst']:.2f} % | {verdict(c)} | {refs} |")
+        lines.append(
+            f"| {c['records']} | {c['network']} | {' + '.join(c['trained_on'])} | {c['judged_on']} | "
+            + " | ".join(f"{100 * c['nrmse_by_seed'][s]:.2f} %" for s in seeds)
+            + f" | {100 * c['worst']:.2f} % | {verdict(c)} | {refs} |"
+        )
     return "\n".join(lines)
 
 

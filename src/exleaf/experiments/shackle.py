@@ -58,15 +58,19 @@ def rig_geometry(spring, shackle: Shackle, source: str = "") -> EyeShackleGeomet
     rig = build_rig(spec, Layout(1.0, 1.0), ends=shackle)
     settle(rig)
     ends = unloaded_ends(rig)
-    return EyeShackleGeometry(Layout(ends["front"][0], -ends["rear"][0]), (-ends["front"][1], -ends["rear"][1]),
-                              shackle, source or "the leaf-stack rig's settled, unloaded spring", "rig")
+    return EyeShackleGeometry(
+        Layout(ends["front"][0], -ends["rear"][0]),
+        (-ends["front"][1], -ends["rear"][1]),
+        shackle,
+        source or "the leaf-stack rig's settled, unloaded spring",
+        "rig",
+    )
 
 
 def pin_columns(shackle: Shackle) -> dict:
     """Geometry key -> rig column of the pin forces (the rig's ``*_force_y`` is vertical)."""
     eye = "front" if shackle.end == "rear" else "rear"
-    return {"eye_x": f"{eye}_force_x", "eye_z": f"{eye}_force_y",
-            "shackle_x": f"{shackle.end}_force_x", "shackle_z": f"{shackle.end}_force_y"}
+    return {"eye_x": f"{eye}_force_x", "eye_z": f"{eye}_force_y", "shackle_x": f"{shackle.end}_force_x", "shackle_z": f"{shackle.end}_force_y"}
 
 
 @dataclass(frozen=True)
@@ -74,9 +78,9 @@ class ShackleComparison:
     """Predictions and metrics of one identification / prediction pair (see :func:`compare`)."""
 
     params: dict
-    metrics: dict          # {length model: {"force": nrmse, "eye_x": ..., ...}}, on the predicted record
-    fit_metrics: dict      # the same on the identification record
-    predicted: dict        # {length model: {"force": array, "eye_x": array, ...}} on the predicted record
+    metrics: dict  # {length model: {"force": nrmse, "eye_x": ..., ...}}, on the predicted record
+    fit_metrics: dict  # the same on the identification record
+    predicted: dict  # {length model: {"force": array, "eye_x": array, ...}} on the predicted record
 
 
 def _predict(law, geometry: EyeShackleGeometry, x) -> dict:
@@ -93,8 +97,7 @@ def _scores(pred: dict, record, cols: dict) -> dict:
     return m
 
 
-def compare(identification, prediction, geometry: EyeShackleGeometry, model: str = "elastic-nonlinear",
-            envelope: str = "line") -> ShackleComparison:
+def compare(identification, prediction, geometry: EyeShackleGeometry, model: str = "elastic-nonlinear", envelope: str = "line") -> ShackleComparison:
     """Identify EPLS on one rig record and predict another, fixed and continuous loaded length.
 
     Parameters
@@ -156,8 +159,7 @@ class Config:
     """
 
     spring: str = "multileaf"
-    shackles: tuple = (Shackle("rear", 0.1, 0.17453292519943295, "compression"),
-                       Shackle("rear", 0.1, 0.17453292519943295, "tension"))
+    shackles: tuple = (Shackle("rear", 0.1, 0.17453292519943295, "compression"), Shackle("rear", 0.1, 0.17453292519943295, "tension"))
     identify_on: str = "outer"
     predict: str = "random"
     models: tuple = ("elastic-nonlinear", "elastic-linear")
@@ -198,20 +200,22 @@ def run(config: Config = Config(), folder=None) -> dict:
         st = g.state(x)
         pf = g.pin_forces(x, ident["force"].to_numpy())
         cols = pin_columns(sh)
-        case = {"kinematics": {"angle_error_deg": float(np.degrees(np.max(np.abs(st.angle - ident["shackle_angle"])))),
-                               "loaded_length_error_mm": float(1e3 * np.max(np.abs(st.loaded_length
-                                                                                    - ident["loaded_length"]))),
-                               "loaded_length_change_mm": float(1e3 * np.ptp(ident["loaded_length"]))},
-                "statics": {k: nrmse(ident[c].to_numpy(), pf[k]) for k, c in cols.items()}}
+        case = {
+            "kinematics": {
+                "angle_error_deg": float(np.degrees(np.max(np.abs(st.angle - ident["shackle_angle"])))),
+                "loaded_length_error_mm": float(1e3 * np.max(np.abs(st.loaded_length - ident["loaded_length"]))),
+                "loaded_length_change_mm": float(1e3 * np.ptp(ident["loaded_length"])),
+            },
+            "statics": {k: nrmse(ident[c].to_numpy(), pf[k]) for k, c in cols.items()},
+        }
         for model in config.models:
             cmp = compare(ident, pred, g, model=model)
-            case[model] = {"identified": cmp.fit_metrics, "predicted": cmp.metrics,
-                           "params": {k: p.to_dict() for k, p in cmp.params.items()}}
+            case[model] = {"identified": cmp.fit_metrics, "predicted": cmp.metrics, "params": {k: p.to_dict() for k, p in cmp.params.items()}}
         out[f"{sh.end}_{sh.kind}"] = case
     return out
 
 
-if __name__ == "__main__":      # python -m exleaf.experiments.shackle [FOLDER]
+if __name__ == "__main__":  # python -m exleaf.experiments.shackle [FOLDER]
     import json
     import sys
 

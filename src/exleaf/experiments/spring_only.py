@@ -18,14 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .run_spec import build_law, decimate, record_arrays
+from ..analysis.metrics import all_metrics, dissipated_energy_per_cycle
 from ..errors import ExleafError
 from ..exudyn.rig import simulate_record
 from ..laws import EPLS
-from ..analysis.metrics import all_metrics, dissipated_energy_per_cycle
 from ..params import params_to_json
 from . import Result, load_record, stage_result
 from .identification import identify_variant
+from .run_spec import build_law, decimate, record_arrays
 
 ENGINES = ("core", "exudyn")
 
@@ -53,9 +53,10 @@ class Config:
         Who identified the parameters (the start of their ``source`` field).
     """
 
-    cases: tuple = (("multileaf", ("elastic-linear", "elastic-nonlinear", "elastic-nonlinear-exp",
-                                   "elastic-nonlinear-curve-exp")),
-                    ("parabolic", ("elastic-linear", "elastic-linear-curve")))
+    cases: tuple = (
+        ("multileaf", ("elastic-linear", "elastic-nonlinear", "elastic-nonlinear-exp", "elastic-nonlinear-curve-exp")),
+        ("parabolic", ("elastic-linear", "elastic-linear-curve")),
+    )
     signals: tuple = ("outer", "signal1", "random")
     layout: str = "normal"
     solver: str = "static"
@@ -97,8 +98,7 @@ def run(config: Config = Config(), data=None) -> Result:
         energy dissipated per cycle of the identification record, measured and predicted
         (``energy_record``, ``energy_predicted`` [J]); ``texts``: the parameter files.
     """
-    records = {s: {sig: load_record(f"{s}_{config.layout}_{sig}", data) for sig in config.signals}
-               for s, _ in config.cases}
+    records = {s: {sig: load_record(f"{s}_{config.layout}_{sig}", data) for sig in config.signals} for s, _ in config.cases}
     result = Result()
     curves, fits = [], []
     for spring, models in config.cases:
@@ -107,14 +107,25 @@ def run(config: Config = Config(), data=None) -> Result:
         for sig in config.signals:
             result.curves[(spring, sig)] = {"record": records[spring][sig], "predicted": {}}
         for model in models:
-            params, report = identify_variant(ident["time"], ident["displacement"], ident["force"], model,
-                                              source=f"{config.source}: identified from "
-                                                     f"{spring}_{config.layout}_{config.signals[0]}")
+            params, report = identify_variant(
+                ident["time"],
+                ident["displacement"],
+                ident["force"],
+                model,
+                source=f"{config.source}: identified from {spring}_{config.layout}_{config.signals[0]}",
+            )
             result.texts[f"params_{spring}_{model}.json"] = params_to_json(params, {"fit": report.to_dict()})
             fy = report.parameters.get("yield_fraction", {"initial": np.nan, "value": np.nan})
-            fits.append({"spring": spring, "model": model, "yield_fraction_initial": fy["initial"],
-                         "yield_fraction": fy["value"], "at_bound": ", ".join(report.at_bound),
-                         "warnings": "; ".join(report.warnings())})
+            fits.append(
+                {
+                    "spring": spring,
+                    "model": model,
+                    "yield_fraction_initial": fy["initial"],
+                    "yield_fraction": fy["value"],
+                    "at_bound": ", ".join(report.at_bound),
+                    "warnings": "; ".join(report.warnings()),
+                }
+            )
             result.metrics[spring][model] = {}
             for sig in config.signals:
                 df = records[spring][sig]
@@ -126,11 +137,20 @@ def run(config: Config = Config(), data=None) -> Result:
                 result.metrics[spring][model][sig] = m
                 result.curves[(spring, sig)]["predicted"][model] = F_exu
                 if sig == config.signals[0]:
-                    fits[-1].update(energy_record=dissipated_energy_per_cycle(x, F),
-                                    energy_predicted=dissipated_energy_per_cycle(x, F_exu))
-                curves.append(pd.DataFrame({"spring": spring, "model": model, "signal": sig, "time": df["time"],
-                                            "displacement": df["displacement"], "force_ref": df["force"],
-                                            "force_pred": F_exu}))
+                    fits[-1].update(energy_record=dissipated_energy_per_cycle(x, F), energy_predicted=dissipated_energy_per_cycle(x, F_exu))
+                curves.append(
+                    pd.DataFrame(
+                        {
+                            "spring": spring,
+                            "model": model,
+                            "signal": sig,
+                            "time": df["time"],
+                            "displacement": df["displacement"],
+                            "force_ref": df["force"],
+                            "force_pred": F_exu,
+                        }
+                    )
+                )
     result.tables["curves"] = pd.concat(curves, ignore_index=True)
     result.tables["identification"] = pd.DataFrame(fits)
     return result
@@ -150,5 +170,9 @@ def stage(spec: dict) -> dict:
     t0 = time.perf_counter()
     F_pred = simulate(law, t, x, engine, solver)
     cost = time.perf_counter() - t0
-    return stage_result(all_metrics(F, F_pred, x), cost, dict(columns, n_samples=int(x.size)),
-                        decimate(spec.get("trace_points", 0), time=t, displacement=x, force=F, predicted=F_pred))
+    return stage_result(
+        all_metrics(F, F_pred, x),
+        cost,
+        dict(columns, n_samples=int(x.size)),
+        decimate(spec.get("trace_points", 0), time=t, displacement=x, force=F, predicted=F_pred),
+    )

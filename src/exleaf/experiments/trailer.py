@@ -49,13 +49,16 @@ def trailer_spring(approach: str = "closed-form") -> FancherParams:
     x = tuple(-c for c in reversed(KNOTS))
     middle = [_middle(-v) for v in x]
     gap = [GAP_CONSTANT + GAP_SHARE * abs(F) for F in middle]
-    return FancherParams(Table(x, tuple(F - 0.5 * g for F, g in zip(middle, gap)), "loading"),
-                         Table(x, tuple(F + 0.5 * g for F, g in zip(middle, gap)), "unloading"),
-                         BETA, approach, "exleaf test spring: progressive trailer spring with a helper leaf")
+    return FancherParams(
+        Table(x, tuple(F - 0.5 * g for F, g in zip(middle, gap)), "loading"),
+        Table(x, tuple(F + 0.5 * g for F, g in zip(middle, gap)), "unloading"),
+        BETA,
+        approach,
+        "exleaf test spring: progressive trailer spring with a helper leaf",
+    )
 
 
-def trailer_record(signal: str, seed: int = 0, approach: str = "closed-form", noise: bool = True,
-                   fs: float = 100.0, duration: float | None = None):
+def trailer_record(signal: str, seed: int = 0, approach: str = "closed-form", noise: bool = True, fs: float = 100.0, duration: float | None = None):
     """A record ``(Signal, force [N], force without noise [N])`` of the trailer spring.
 
     Parameters
@@ -79,8 +82,7 @@ def trailer_record(signal: str, seed: int = 0, approach: str = "closed-form", no
         cycles = 2.0 if duration is None else duration / 12.5
         sig = outer_loop(lo, hi, period=12.5, cycles=cycles, fs=fs)
     elif signal == "random":
-        sig = random_signal(lo, hi, duration=200.0 if duration is None else duration, fs=fs, cutoff=0.5,
-                            seed=100 + seed)
+        sig = random_signal(lo, hi, duration=200.0 if duration is None else duration, fs=fs, cutoff=0.5, seed=100 + seed)
     else:
         raise ValueError(f"trailer records exist for 'outer' and 'random', not {signal!r}")
     F = Fancher(trailer_spring(approach)).simulate(sig.displacement)

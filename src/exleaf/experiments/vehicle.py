@@ -30,26 +30,24 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..analysis import ride
-from ..analysis import road
-from .run_spec import decimate
-from ..errors import ExleafError
+from ..analysis import ride, road
+from ..analysis.signals import outer_loop, random_signal
 from ..descriptions.suspension import connector_law, static_deflection
 from ..descriptions.vehicle import AXLES, Drive, load_vehicle, static_ride, vehicle_laws
 from ..descriptions.vehicle_small_angle import linear_stiffness, modes, small_angle_model
+from ..errors import ExleafError
 from ..exudyn.vehicle import simulate_vehicle
+from ..fit.linear import fit_linear_spring_damper
+from ..laws.kinds import VEHICLE_CONNECTORS
 from ..paths import data_dir
 from ..validate import number
-from ..analysis.signals import outer_loop, random_signal
 from . import Result, stage_result
-from ..fit.linear import fit_linear_spring_damper
+from .run_spec import decimate
 from .suspension.connectors import train_turning_point_network
-from .vehicle_springs import VEHICLE_SPRINGS, identify_vehicle_springs, parameter_files, vehicle_data_file
-from .vehicle_stress import limits_table, redesign_table, run_stress, spring_stress_points, stress_metrics, \
-    stress_profile, stress_table
+from .vehicle_springs import parameter_files
+from .vehicle_stress import limits_table, redesign_table, run_stress, spring_stress_points, stress_metrics, stress_profile, stress_table
 from .vehicle_tables import band_table, comparison_table, masing_table, static_table
 from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
-from ..laws.kinds import VEHICLE_CONNECTORS
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
 CONNECTORS = tuple(kind.value for kind in VEHICLE_CONNECTORS)
@@ -77,8 +75,7 @@ def roads(band=BAND, tyre_enveloping: bool = True) -> dict:
         left = road.iso8608_profile(cls, 450.0, 0.05, band=band, seed=10 + i, lead_in=5.0)
         right = road.iso8608_profile(cls, 450.0, 0.05, band=band, seed=20 + i, lead_in=5.0)
         for v in (10.0, 20.0):
-            out[f"ISO-{cls} {v:g} m/s"] = Drive(left, right, v, 20.0, f"ISO 8608 class {cls}",
-                                                tyre_enveloping)
+            out[f"ISO-{cls} {v:g} m/s"] = Drive(left, right, v, 20.0, f"ISO 8608 class {cls}", tyre_enveloping)
     b = road.bump(0.05, 0.5, start=15.0, total=60.0)
     out["bump 10 m/s"] = Drive(b, b, 10.0, 4.0, b.name)
     hole = road.pothole(0.06, 0.8, edge=0.1, start=20.0, total=80.0)
@@ -160,8 +157,9 @@ def build_laws(spec, connectors=CONNECTORS):
         epls = epls_laws[axle]
         t, x, F = spring_outer_loop(epls, spec, axle, period=1 / 1.5)
         if "linear/python" in connectors:
-            p = fit_linear_spring_damper(t, x, F, spec.axles[axle].spring.layout,
-                           "least squares on the spring's EPLS outer loop at 1.5 Hz (study 06)")
+            p = fit_linear_spring_damper(
+                t, x, F, spec.axles[axle].spring.layout, "least squares on the spring's EPLS outer loop at 1.5 Hz (study 06)"
+            )
             lin[axle] = connector_law(spec.axles[axle].spring, "linear", p)
             fitted[f"linear_{axle}"] = {"k": p.k, "c": p.c}
         if any(key.startswith("network/") for key in connectors):
@@ -169,8 +167,8 @@ def build_laws(spec, connectors=CONNECTORS):
                 rnd = random_signal(x.min(), x.max(), duration=60.0, fs=50.0, cutoff=2.0, seed=7)
                 F_rnd = epls.simulate(rnd.displacement, rnd.time)
                 net[axle], rep = train_turning_point_network(
-                    [(t, x, F, f"epls_outer_{axle}"), (rnd.time, rnd.displacement, F_rnd, f"epls_random_{axle}")],
-                    restarts=2, max_samples=2000)
+                    [(t, x, F, f"epls_outer_{axle}"), (rnd.time, rnd.displacement, F_rnd, f"epls_random_{axle}")], restarts=2, max_samples=2000
+                )
                 fitted[f"network_{axle}_fit_nrmse"] = rep["fit_nrmse"]
             except Exception as e:  # optional connector: record why it is missing
                 notes["network"] = f"not trained: {e}"
@@ -192,11 +190,18 @@ def run_metrics(df, info, spec=None, points=None) -> dict:
     fs = 1.0 / (df["time"].iloc[1] - df["time"].iloc[0])
     a = df["seat_acceleration"].to_numpy()
     seat = ride.seat_vibration(df["seat_acceleration_x"].to_numpy(), df["seat_acceleration_y"].to_numpy(), a, fs)
-    m = {"a_rms": ride.rms(a - a.mean()), "a_w": seat["a_wz"], "a_wx": seat["a_wx"], "a_wy": seat["a_wy"],
-         "a_v": seat["a_v"], "a_v_comfort": ride.vibration_total_value(seat["a_wx"], seat["a_wy"], seat["a_wz"],
-                                                                       ride.SEAT_COMFORT_FACTORS),
-         "lift_off_s": info["lift_off_s"], "real_time_factor": info["real_time_factor"],
-         "real_time_factor_cpu": info["real_time_factor_cpu"], "wall_time_s": info["wall_time_s"]}
+    m = {
+        "a_rms": ride.rms(a - a.mean()),
+        "a_w": seat["a_wz"],
+        "a_wx": seat["a_wx"],
+        "a_wy": seat["a_wy"],
+        "a_v": seat["a_v"],
+        "a_v_comfort": ride.vibration_total_value(seat["a_wx"], seat["a_wy"], seat["a_wz"], ride.SEAT_COMFORT_FACTORS),
+        "lift_off_s": info["lift_off_s"],
+        "real_time_factor": info["real_time_factor"],
+        "real_time_factor_cpu": info["real_time_factor_cpu"],
+        "wall_time_s": info["wall_time_s"],
+    }
     if points is not None:
         m["stress"] = run_stress(df, spec, points)
     dur = float(df["time"].iloc[-1])
@@ -243,8 +248,15 @@ def run(config: Config = Config(), data=None) -> Result:
     all_roads = roads()
     drives = {k: all_roads[k] for k in c.roads}
     epls = laws.get("epls/compiled") or laws.get("epls/python") or vehicle_laws(spec, "epls")
-    metrics = {"vehicle": spec.name, "step_size_s": h, "notes": notes, "fitted": fitted,
-               "static": static_ride(spec, epls), "parameter_files": parameter_files(), "runs": {}}
+    metrics = {
+        "vehicle": spec.name,
+        "step_size_s": h,
+        "notes": notes,
+        "fitted": fitted,
+        "static": static_ride(spec, epls),
+        "parameter_files": parameter_files(),
+        "runs": {},
+    }
     metrics["modes"] = vehicle_modes(spec, metrics["static"])
     points = spring_stress_points(spec)
     rows, frames = [], {}
@@ -259,16 +271,20 @@ def run(config: Config = Config(), data=None) -> Result:
                 continue
             frames[rname][ck] = df
             m = metrics["runs"][rname][ck] = run_metrics(df, info, spec, points)
-            rows.append({"road": rname, "connector": ck, **{k: v for k, v in m.items() if not isinstance(v, dict)},
-                         **{f"stress_{a}_{k}": m["stress"][a][k] for a in AXLES for k in ("max", "damage")}})
+            rows.append(
+                {
+                    "road": rname,
+                    "connector": ck,
+                    **{k: v for k, v in m.items() if not isinstance(v, dict)},
+                    **{f"stress_{a}_{k}": m["stress"][a][k] for a in AXLES for k in ("max", "damage")},
+                }
+            )
     metrics["stress"] = stress_metrics(spec, points, metrics["runs"], metrics["static"])
     if RTF_ROAD in drives:
         runs = metrics["runs"][RTF_ROAD]
-        rtf = {ck: {"wall": runs[ck].get("real_time_factor"), "cpu": runs[ck].get("real_time_factor_cpu")}
-               for ck in laws}
+        rtf = {ck: {"wall": runs[ck].get("real_time_factor"), "cpu": runs[ck].get("real_time_factor_cpu")} for ck in laws}
         metrics["real_time_factor_20s_ISO_B_20mps"] = rtf
-        for ck, name in (("epls/compiled", "rtf_target_met_epls"),
-                         ("epls_variable/compiled", "rtf_target_met_epls_variable")):
+        for ck, name in (("epls/compiled", "rtf_target_met_epls"), ("epls_variable/compiled", "rtf_target_met_epls_variable")):
             if ck in rtf and rtf[ck]["wall"] is not None:
                 target = RTF_TARGETS[ck]
                 metrics[name] = {"wall": rtf[ck]["wall"] >= target, "cpu": rtf[ck]["cpu"] >= target}
@@ -280,11 +296,17 @@ def run(config: Config = Config(), data=None) -> Result:
         coarse = metrics["runs"][STEP_CHECK_ROAD]["epls/compiled"]
         df, info = simulate_vehicle(spec, laws["epls/compiled"], drives[STEP_CHECK_ROAD], h=h / 2, compiled=True)
         fine = run_metrics(df, info)
-        metrics["step_check"] = {"h_s": [h, h / 2], "a_w": [coarse["a_w"], fine["a_w"]],
-                                 "del_rear_axle_vertical_max": [coarse["del_rear_axle_vertical_max"],
-                                                                fine["del_rear_axle_vertical_max"]]}
-    tables = {"runs": pd.DataFrame(rows), "static": static_table(spec, metrics), "stress": stress_table(metrics),
-              "comparison": comparison_table(metrics, list(laws))}
+        metrics["step_check"] = {
+            "h_s": [h, h / 2],
+            "a_w": [coarse["a_w"], fine["a_w"]],
+            "del_rear_axle_vertical_max": [coarse["del_rear_axle_vertical_max"], fine["del_rear_axle_vertical_max"]],
+        }
+    tables = {
+        "runs": pd.DataFrame(rows),
+        "static": static_table(spec, metrics),
+        "stress": stress_table(metrics),
+        "comparison": comparison_table(metrics, list(laws)),
+    }
     tables["redesign"] = redesign_table(metrics["stress"])
     tables["stress_limits"] = limits_table(metrics["stress"])
     tables["stress_profile"] = stress_profile(spec, points, metrics["stress"])
@@ -292,9 +314,9 @@ def run(config: Config = Config(), data=None) -> Result:
         tables["band_check"] = band_table(metrics["band_check"])
     if "masing_vs_epls" in metrics:
         tables["masing_vs_epls"] = masing_table(metrics["masing_vs_epls"])
-    return Result(metrics=metrics, tables=tables,
-                  curves={"frames": frames, "connectors": list(laws),
-                          "band_check_frames": frames_cut if c.band_check else {}})
+    return Result(
+        metrics=metrics, tables=tables, curves={"frames": frames, "connectors": list(laws), "band_check_frames": frames_cut if c.band_check else {}}
+    )
 
 
 #: The Masing law against the EPLS whose band it shares (fixed loaded length).
@@ -317,7 +339,6 @@ def masing_vs_epls(runs) -> dict:
     return out
 
 
-
 def band_check(spec, pair, drives, runs, h, points):
     """The random roads of ``drives`` cut at :data:`BAND_CUT`, point-contact tyres, with
     ``pair`` (compiled EPLS) against the same roads' whole-band enveloped runs in ``runs``.
@@ -333,23 +354,25 @@ def band_check(spec, pair, drives, runs, h, points):
         df, info = simulate_vehicle(spec, pair, cut[rname], h=h, compiled=True)
         frames[rname] = df
         c, w = run_metrics(df, info, spec, points), runs[rname]["epls/compiled"]
-        out[rname] = {"a_w": [c["a_w"], w["a_w"]],
-                      "del_rear": [c["del_rear_axle_vertical_max"], w["del_rear_axle_vertical_max"]],
-                      "del_front": [c["del_front_axle_vertical_max"], w["del_front_axle_vertical_max"]],
-                      **{f"stress_max_{a}": [c["stress"][a]["max"], w["stress"][a]["max"]] for a in AXLES}}
+        out[rname] = {
+            "a_w": [c["a_w"], w["a_w"]],
+            "del_rear": [c["del_rear_axle_vertical_max"], w["del_rear_axle_vertical_max"]],
+            "del_front": [c["del_front_axle_vertical_max"], w["del_front_axle_vertical_max"]],
+            **{f"stress_max_{a}": [c["stress"][a]["max"], w["stress"][a]["max"]] for a in AXLES},
+        }
     return out, frames
 
 
 #: ``exleaf bench --vehicle`` kinds and the connector each runs (the linear baseline's law
 #: differentiates the deflection, so it runs as a Python force function).
-BENCH_KINDS = {"linear": "linear/python", "epls": "epls/compiled", "epls-continuous": "epls_variable/compiled",
-               "network": "network/compiled"}
+BENCH_KINDS = {"linear": "linear/python", "epls": "epls/compiled", "epls-continuous": "epls_variable/compiled", "network": "network/compiled"}
 #: Kinds ``exleaf bench --vehicle --masing`` adds: the Masing law, compiled and as a Python force function.
 BENCH_MASING_KINDS = {"masing": "masing/compiled", "masing-python": "masing/python"}
 
 
-def vehicle_bench(road_name: str = RTF_ROAD, step_size: float = 5e-3, duration: float | None = None,
-                  repeats: int = 3, warm_up: float = 1.0, masing: bool = False) -> dict:
+def vehicle_bench(
+    road_name: str = RTF_ROAD, step_size: float = 5e-3, duration: float | None = None, repeats: int = 3, warm_up: float = 1.0, masing: bool = False
+) -> dict:
     """Cost of the vehicle with each :data:`BENCH_KINDS` connector (and with ``masing`` the
     :data:`BENCH_MASING_KINDS`), in this process, one road.
 
@@ -405,13 +428,17 @@ def vehicle_bench(road_name: str = RTF_ROAD, step_size: float = 5e-3, duration: 
     for kind, runs in times.items():
         cpu, wall = min(c for c, _ in runs), min(w for _, w in runs)
         results[kind] = {"cpu_seconds": cpu, "wall_seconds": wall, "real_time_factor": drive.duration / wall}
-    return {"simulated_seconds": drive.duration, "road": road_name, "step_size": step_size, "repeats": repeats,
-            "results": {kind: results[kind] for kind in kinds}}
+    return {
+        "simulated_seconds": drive.duration,
+        "road": road_name,
+        "step_size": step_size,
+        "repeats": repeats,
+        "results": {kind: results[kind] for kind in kinds},
+    }
 
 
 #: The campaign's small case: the bump at 10 m/s, compiled EPLS and the linear baseline.
-STAGE_CONFIG = Config(connectors=("epls/compiled", "linear/python"), roads=("bump 10 m/s",), step_check=False,
-                      band_check=False)
+STAGE_CONFIG = Config(connectors=("epls/compiled", "linear/python"), roads=("bump 10 m/s",), step_check=False, band_check=False)
 
 
 def stage(spec: dict) -> dict:
@@ -432,14 +459,19 @@ def stage(spec: dict) -> dict:
     metrics = {}
     for ck, r in runs.items():
         p = ck.replace("/", "_")
-        metrics.update({f"{p}_a_w": r["a_w"], f"{p}_a_rms": r["a_rms"], f"{p}_lift_off_s": r["lift_off_s"],
-                        f"{p}_del_rear": r["del_rear_axle_vertical_max"],
-                        f"{p}_del_front": r["del_front_axle_vertical_max"],
-                        f"{p}_hanger_range": r["hanger_vertical_range_max"]})
+        metrics.update(
+            {
+                f"{p}_a_w": r["a_w"],
+                f"{p}_a_rms": r["a_rms"],
+                f"{p}_lift_off_s": r["lift_off_s"],
+                f"{p}_del_rear": r["del_rear_axle_vertical_max"],
+                f"{p}_del_front": r["del_front_axle_vertical_max"],
+                f"{p}_hanger_range": r["hanger_vertical_range_max"],
+            }
+        )
     metrics["a_w_linear_over_epls"] = runs["linear/python"]["a_w"] / runs["epls/compiled"]["a_w"]
     frames = result.curves["frames"]["bump 10 m/s"]
     df = frames["epls/compiled"]
     accelerations = {f"seat_acceleration_{ck.replace('/', '_')}": f["seat_acceleration"] for ck, f in frames.items()}
     trace = decimate(spec.get("trace_points", 0), time=df["time"], **accelerations)
-    return stage_result(metrics, cost, row={"road": "bump 10 m/s", "step_size_s": STAGE_CONFIG.step_size},
-                        trace=trace)
+    return stage_result(metrics, cost, row={"road": "bump 10 m/s", "step_size_s": STAGE_CONFIG.step_size}, trace=trace)

@@ -42,10 +42,14 @@ def rig_continuous_length(spring: str) -> dict:
     """The ``continuous_length`` block (a parameter file's form) of ``spring``'s rig records: its
     stack, named as in ``data/springs``, on its own hangers at the normal layout."""
     lay = TABLE_3_4["normal"]
-    return {"hangers": {"layout": {"a": lay.a, "b": lay.b},
-                        "hangers": {"kind": "arc", "radius": load_spring(spring).hangers.radius},
-                        "source": f"the hangers of data/springs/{spring}.json at the normal layout"},
-            "beam": {"stack": spring}}
+    return {
+        "hangers": {
+            "layout": {"a": lay.a, "b": lay.b},
+            "hangers": {"kind": "arc", "radius": load_spring(spring).hangers.radius},
+            "source": f"the hangers of data/springs/{spring}.json at the normal layout",
+        },
+        "beam": {"stack": spring},
+    }
 
 
 def rig_geometry(spring: str):
@@ -72,9 +76,12 @@ def masing_file(spring: str, band, outer, data=None) -> str:
         names.append(f"data/rig/{where.name}" if data is None else str(where))
         records.append((df["displacement"].to_numpy(), df["force"].to_numpy()))
     params, fit = identify_reversal(
-        band, records, source=f"identified by {IDENTIFIED_BY}: band the "
-                              f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
-                              f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)")
+        band,
+        records,
+        source=f"identified by {IDENTIFIED_BY}: band the "
+        f"fixed-length EPLS data/params/{spring}_epls.json; reversal curve fitted to the "
+        f"leaf-stack rig record(s) {' and '.join(names)} (normal layout)",
+    )
     d = json.loads(params.to_json())
     d["fit"] = {"records": names, "nrmse": [round(v, 10) for v in fit]}
     return json.dumps(d, indent=2) + "\n"
@@ -111,27 +118,38 @@ def identify_vehicle_springs(data=None) -> dict:
         t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
         where = record_path(name, data)
         where = f"data/rig/{where.name}" if data is None else str(where)
-        what = (f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to "
-                f"{1e3 * x.max():.0f} mm, normal layout)")
-        fixed, report = identify(t, x, F, model, layout=TABLE_3_4["normal"],
-                                 source=f"identified by {IDENTIFIED_BY} "
-                                        f"({model}, fixed loaded length) {what}")
+        what = f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to {1e3 * x.max():.0f} mm, normal layout)"
+        fixed, report = identify(
+            t, x, F, model, layout=TABLE_3_4["normal"], source=f"identified by {IDENTIFIED_BY} ({model}, fixed loaded length) {what}"
+        )
         texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": report.to_dict()})
         xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
-        variable, report = identify(t, xi, F, model, layout=TABLE_3_4["normal"],
-                                    source=f"identified by {IDENTIFIED_BY} "
-                                           f"({model}, continuous loaded length: on xi = s(x) x of the spring's "
-                                           f"hangers) {what}")
-        variable = replace(variable, continuous_length=continuous_length_from_dict(
-            rig_continuous_length(spring), data_dir() / "params"))
+        variable, report = identify(
+            t,
+            xi,
+            F,
+            model,
+            layout=TABLE_3_4["normal"],
+            source=f"identified by {IDENTIFIED_BY} ({model}, continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
+        )
+        variable = replace(variable, continuous_length=continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params"))
         texts[f"{spring}_epls_variable"] = params_to_json(variable, {"fit": report.to_dict()})
         texts[f"{spring}_masing"] = masing_file(spring, fixed, df, data)
         share, misfit = fit_vertical_share(F, df["front_force_y"].to_numpy(), df["rear_force_y"].to_numpy())
-        texts[f"{spring}_hanger_split"] = json.dumps({
-            "name": spring, "vertical_share": round(share, 10), "fit_nrmse": round(misfit, 10),
-            "source": "the front hanger's share of the vertical seat force, least squares "
-                      f"(exleaf.geometry.hanger_split.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
-                      f"(identified by {IDENTIFIED_BY})"}, indent=2) + "\n"
+        texts[f"{spring}_hanger_split"] = (
+            json.dumps(
+                {
+                    "name": spring,
+                    "vertical_share": round(share, 10),
+                    "fit_nrmse": round(misfit, 10),
+                    "source": "the front hanger's share of the vertical seat force, least squares "
+                    f"(exleaf.geometry.hanger_split.fit_vertical_share) on the hanger forces of the leaf-stack rig record {where} "
+                    f"(identified by {IDENTIFIED_BY})",
+                },
+                indent=2,
+            )
+            + "\n"
+        )
     return texts
 
 
@@ -139,7 +157,7 @@ def vehicle_data_file(stem: str):
     """Where the vehicle keeps the file ``stem`` of :func:`identify_vehicle_springs`: parameter files in
     ``data/params/<stem>.json``, hanger splits in ``data/hanger_splits/<spring>.json``."""
     if stem.endswith("_hanger_split"):
-        return data_dir() / "hanger_splits" / f"{stem[:-len('_hanger_split')]}.json"
+        return data_dir() / "hanger_splits" / f"{stem[: -len('_hanger_split')]}.json"
     return data_dir() / "params" / f"{stem}.json"
 
 
@@ -164,6 +182,7 @@ def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
         Key paths (``"fit.parameters.k.value"``) that differ; empty when the file is the
         identification.
     """
+
     def number(v):
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -173,13 +192,11 @@ def identification_mismatches(shipped, fresh, where: str = "") -> list[str]:
     if isinstance(shipped, dict) and isinstance(fresh, dict):
         if set(shipped) != set(fresh):
             return [where or "(keys)"]
-        return [m for key in shipped
-                for m in identification_mismatches(shipped[key], fresh[key], f"{where}.{key}" if where else key)]
+        return [m for key in shipped for m in identification_mismatches(shipped[key], fresh[key], f"{where}.{key}" if where else key)]
     if isinstance(shipped, list) and isinstance(fresh, list):
         if len(shipped) != len(fresh):
             return [where]
-        return [m for i, (a, b) in enumerate(zip(shipped, fresh))
-                for m in identification_mismatches(a, b, f"{where}[{i}]")]
+        return [m for i, (a, b) in enumerate(zip(shipped, fresh)) for m in identification_mismatches(a, b, f"{where}[{i}]")]
     return [] if shipped == fresh else [where]
 
 
@@ -191,8 +208,7 @@ def parameter_files() -> dict:
     for stem, text in identify_vehicle_springs().items():
         path = vehicle_data_file(stem)
         same = path.is_file() and not identification_mismatches(json.loads(path.read_text()), json.loads(text))
-        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": same,
-                     "source": json.loads(text)["source"]}
+        out[stem] = {"file": f"data/{path.parent.name}/{path.name}", "equals_identification": same, "source": json.loads(text)["source"]}
     return out
 
 
@@ -202,5 +218,14 @@ def spring_files(data=None) -> dict:
     return {vehicle_data_file(stem): text for stem, text in identify_vehicle_springs(data).items()}
 
 
-__all__ = ["IDENTIFIED_BY", "VEHICLE_SPRINGS", "identify_vehicle_springs", "masing_file", "parameter_files",
-           "rig_continuous_length", "rig_geometry", "spring_files", "vehicle_data_file"]
+__all__ = [
+    "IDENTIFIED_BY",
+    "VEHICLE_SPRINGS",
+    "identify_vehicle_springs",
+    "masing_file",
+    "parameter_files",
+    "rig_continuous_length",
+    "rig_geometry",
+    "spring_files",
+    "vehicle_data_file",
+]

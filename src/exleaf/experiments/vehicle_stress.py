@@ -59,8 +59,7 @@ def run_stress(df, spec, points) -> dict:
             F = df[f"{axle}_{side}_force"].to_numpy()
             history, p = pts.history(F)
             summary = stress_summary(history, dur, static)
-            summary.update(where=pts.describe(p), max_load_only=float(pts.history(F, assembly=False)[0].max()),
-                           peak_force=float(F.min()))
+            summary.update(where=pts.describe(p), max_load_only=float(pts.history(F, assembly=False)[0].max()), peak_force=float(F.min()))
             sides.append(summary)
         out[axle] = max(sides, key=lambda r: (r["damage"], r["max"]))
     return out
@@ -88,21 +87,28 @@ def stress_metrics(spec, points, runs, metrics_static) -> dict:
         loaded = pts.per_newton > 0
         limit_force = float(np.min((PEAK_LIMIT - pts.assembly[loaded]) / pts.per_newton[loaded]))
         stop = float(metrics_static[axle]["static_deflection"]) * limit_force / abs(W)
-        out[axle] = {"spring": stack.name, "front_share": pts.front_share, "static": static, "peak": peak,
-                     "static_where": pts.describe(int(np.argmax(at_static))),
-                     "peak_where": pts.describe(int(np.argmax(at_peak))), "peak_force": F_peak,
-                     "static_load_only": float(pts.at(W, assembly=False).max()),
-                     "peak_load_only": float(pts.at(F_peak, assembly=False).max()),
-                     "peak_load_only_where": pts.describe(pts.governing(F_peak, assembly=False)),
-                     "pinned_front_share": pinned[axle].front_share,
-                     "static_pinned": float(pinned[axle].at(W, assembly=False).max()),
-                     "peak_pinned": float(pinned[axle].at(F_peak, assembly=False).max()),
-                     "nip_at_peak": float(pts.assembly[int(np.argmax(at_peak))]),
-                     "bump_stop_deflection": stop,
-                     "warnings": sorted({w for v in done for w in v["warnings"]}
-                                        | ({f"static stress {static / 1e6:.0f} MPa > {STATIC_LIMIT / 1e6:.0f} MPa"}
-                                           if static > STATIC_LIMIT else set())),
-                     "redesign": redesign(stack, static, peak)}
+        out[axle] = {
+            "spring": stack.name,
+            "front_share": pts.front_share,
+            "static": static,
+            "peak": peak,
+            "static_where": pts.describe(int(np.argmax(at_static))),
+            "peak_where": pts.describe(int(np.argmax(at_peak))),
+            "peak_force": F_peak,
+            "static_load_only": float(pts.at(W, assembly=False).max()),
+            "peak_load_only": float(pts.at(F_peak, assembly=False).max()),
+            "peak_load_only_where": pts.describe(pts.governing(F_peak, assembly=False)),
+            "pinned_front_share": pinned[axle].front_share,
+            "static_pinned": float(pinned[axle].at(W, assembly=False).max()),
+            "peak_pinned": float(pinned[axle].at(F_peak, assembly=False).max()),
+            "nip_at_peak": float(pts.assembly[int(np.argmax(at_peak))]),
+            "bump_stop_deflection": stop,
+            "warnings": sorted(
+                {w for v in done for w in v["warnings"]}
+                | ({f"static stress {static / 1e6:.0f} MPa > {STATIC_LIMIT / 1e6:.0f} MPa"} if static > STATIC_LIMIT else set())
+            ),
+            "redesign": redesign(stack, static, peak),
+        }
     return out
 
 
@@ -118,11 +124,17 @@ def stress_profile(spec, points, stress, step: int = 4) -> pd.DataFrame:
             idx = pts.main_leaf(side)[::step]
             idx = idx[::-1] if side == "rear" else idx
             for p in idx:
-                rows.append({"axle": axle, "spring": stress[axle]["spring"], "s [mm]": sign * 1e3 * pts.s[p],
-                             "static, load only [MPa]": -W * pts.per_newton[p] / 1e6,
-                             "static with nip [MPa]": (-W * pts.per_newton[p] + pts.assembly[p]) / 1e6,
-                             "peak, load only [MPa]": -F * pts.per_newton[p] / 1e6,
-                             "peak with nip [MPa]": (-F * pts.per_newton[p] + pts.assembly[p]) / 1e6})
+                rows.append(
+                    {
+                        "axle": axle,
+                        "spring": stress[axle]["spring"],
+                        "s [mm]": sign * 1e3 * pts.s[p],
+                        "static, load only [MPa]": -W * pts.per_newton[p] / 1e6,
+                        "static with nip [MPa]": (-W * pts.per_newton[p] + pts.assembly[p]) / 1e6,
+                        "peak, load only [MPa]": -F * pts.per_newton[p] / 1e6,
+                        "peak with nip [MPa]": (-F * pts.per_newton[p] + pts.assembly[p]) / 1e6,
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -136,16 +148,22 @@ def limits_table(stress) -> pd.DataFrame:
     rows = []
     for axle, s in stress.items():
         met = s["static"] <= STATIC_LIMIT and s["peak"] <= PEAK_LIMIT
-        rows.append({"axle": axle, "spring": s["spring"],
-                     "front share: hangers / pinned": f"{s['front_share']:.4f} / {s['pinned_front_share']:.4f}",
-                     "static [MPa]: pinned": s["static_pinned"] / 1e6,
-                     "static [MPa]: hangers' split": s["static_load_only"] / 1e6,
-                     "static [MPa]: with nip": s["static"] / 1e6, "at (side, leaf, from seat)": _where(s["static_where"]),
-                     "peak [MPa]: pinned": s["peak_pinned"] / 1e6,
-                     "peak [MPa]: hangers' split": s["peak_load_only"] / 1e6,
-                     "peak [MPa]: with nip": s["peak"] / 1e6, "peak at": _where(s["peak_where"]),
-                     f"static <= {STATIC_LIMIT / 1e6:.0f}, peak <= {PEAK_LIMIT / 1e6:.0f} MPa (with nip)":
-                         "met" if met else "**missed**"})
+        rows.append(
+            {
+                "axle": axle,
+                "spring": s["spring"],
+                "front share: hangers / pinned": f"{s['front_share']:.4f} / {s['pinned_front_share']:.4f}",
+                "static [MPa]: pinned": s["static_pinned"] / 1e6,
+                "static [MPa]: hangers' split": s["static_load_only"] / 1e6,
+                "static [MPa]: with nip": s["static"] / 1e6,
+                "at (side, leaf, from seat)": _where(s["static_where"]),
+                "peak [MPa]: pinned": s["peak_pinned"] / 1e6,
+                "peak [MPa]: hangers' split": s["peak_load_only"] / 1e6,
+                "peak [MPa]: with nip": s["peak"] / 1e6,
+                "peak at": _where(s["peak_where"]),
+                f"static <= {STATIC_LIMIT / 1e6:.0f}, peak <= {PEAK_LIMIT / 1e6:.0f} MPa (with nip)": "met" if met else "**missed**",
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -159,9 +177,15 @@ def stress_table(metrics, connector: str = "epls/compiled") -> pd.DataFrame:
         row = {"road": rname}
         for axle in AXLES:
             st = r["stress"][axle]
-            row.update({f"{axle} static [MPa]": st["static"] / 1e6, f"{axle} max [MPa]": st["max"] / 1e6,
-                        f"{axle} max, no nip [MPa]": st["max_load_only"] / 1e6,
-                        f"{axle} damage": st["damage"], f"{axle} life [h]": st["life_h"]})
+            row.update(
+                {
+                    f"{axle} static [MPa]": st["static"] / 1e6,
+                    f"{axle} max [MPa]": st["max"] / 1e6,
+                    f"{axle} max, no nip [MPa]": st["max_load_only"] / 1e6,
+                    f"{axle} damage": st["damage"],
+                    f"{axle} life [h]": st["life_h"],
+                }
+            )
         row["warnings"] = "; ".join(f"{a}: {w}" for a in AXLES for w in r["stress"][a]["warnings"]) or "none"
         rows.append(row)
     return pd.DataFrame(rows)
@@ -173,17 +197,23 @@ def redesign_table(stress) -> pd.DataFrame:
     rows = []
     for axle, s in stress.items():
         r = s["redesign"]
-        rows.append({"axle": axle, "spring": s["spring"], "static [MPa]": s["static"] / 1e6,
-                     "largest [MPa]": s["peak"] / 1e6, "at": _where(s["peak_where"]),
-                     f"static <= {STATIC_LIMIT / 1e6:.0f}, peak <= {PEAK_LIMIT / 1e6:.0f} MPa":
-                         "met" if not s["warnings"] else "**missed**",
-                     "proposed thickness [mm]": 1e3 * r["thickness"],
-                     "now [mm]": 1e3 * r["thickness"] / r["ratio"], "leaves at present width": r["leaves"],
-                     "or width at present count [mm]": 1e3 * r["width"],
-                     "proposal static / peak [MPa]": f"{r['static'] / 1e6:.0f} / {r['peak'] / 1e6:.0f}",
-                     "peak only: bump stop at [mm]": 1e3 * s["bump_stop_deflection"]})
+        rows.append(
+            {
+                "axle": axle,
+                "spring": s["spring"],
+                "static [MPa]": s["static"] / 1e6,
+                "largest [MPa]": s["peak"] / 1e6,
+                "at": _where(s["peak_where"]),
+                f"static <= {STATIC_LIMIT / 1e6:.0f}, peak <= {PEAK_LIMIT / 1e6:.0f} MPa": "met" if not s["warnings"] else "**missed**",
+                "proposed thickness [mm]": 1e3 * r["thickness"],
+                "now [mm]": 1e3 * r["thickness"] / r["ratio"],
+                "leaves at present width": r["leaves"],
+                "or width at present count [mm]": 1e3 * r["width"],
+                "proposal static / peak [MPa]": f"{r['static'] / 1e6:.0f} / {r['peak'] / 1e6:.0f}",
+                "peak only: bump stop at [mm]": 1e3 * s["bump_stop_deflection"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
-__all__ = ["limits_table", "redesign_table", "run_stress", "spring_stress_points", "static_force", "stress_metrics",
-           "stress_profile", "stress_table"]
+__all__ = ["limits_table", "redesign_table", "run_stress", "spring_stress_points", "static_force", "stress_metrics", "stress_profile", "stress_table"]

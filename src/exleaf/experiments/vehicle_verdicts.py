@@ -16,10 +16,13 @@ STEP_TOLERANCE = 5e-3
 COMPILED_TOLERANCE = 1e-4
 #: What :func:`compiled_vs_python` (and :func:`exleaf.experiments.vehicle.masing_vs_epls`)
 #: compare: key -> getter of one run's metrics.
-COMPARED_METRICS = {"a_w": lambda r: r["a_w"], "del_rear": lambda r: r["del_rear_axle_vertical_max"],
-                    "del_front": lambda r: r["del_front_axle_vertical_max"],
-                    **{f"stress_max_{a}": (lambda r, a=a: r["stress"][a]["max"]) for a in AXLES},
-                    **{f"damage_{a}": (lambda r, a=a: r["stress"][a]["damage"]) for a in AXLES}}
+COMPARED_METRICS = {
+    "a_w": lambda r: r["a_w"],
+    "del_rear": lambda r: r["del_rear_axle_vertical_max"],
+    "del_front": lambda r: r["del_front_axle_vertical_max"],
+    **{f"stress_max_{a}": (lambda r, a=a: r["stress"][a]["max"]) for a in AXLES},
+    **{f"damage_{a}": (lambda r, a=a: r["stress"][a]["damage"]) for a in AXLES},
+}
 
 
 def compiled_vs_python(per_road: dict, law: str) -> float | None:
@@ -46,32 +49,46 @@ def vehicle_verdicts(m: dict) -> list[str]:
         parts = [f"{st[a][key] / 1e6:.0f}" for a in st if key in st[a]]
         return f" (without the nip {', '.join(parts)} MPa)" if parts else ""
 
-    lines.append(f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa, the hangers' split with the nip: "
-                 + ", ".join(f"{a} {v:.0f} MPa" for a, v in static.items()) + without("static_load_only")
-                 + f" → {_verdict(max(static.values()) <= STATIC_LIMIT / 1e6)}")
-    lines.append(f"peak leaf stress over every road and connector at most {PEAK_LIMIT / 1e6:.0f} MPa, the hangers' "
-                 "split with the nip: " + ", ".join(f"{a} {v:.0f} MPa" for a, v in peak.items())
-                 + without("peak_load_only") + f" → {_verdict(max(peak.values()) <= PEAK_LIMIT / 1e6)}")
+    lines.append(
+        f"static leaf stress at most {STATIC_LIMIT / 1e6:.0f} MPa, the hangers' split with the nip: "
+        + ", ".join(f"{a} {v:.0f} MPa" for a, v in static.items())
+        + without("static_load_only")
+        + f" → {_verdict(max(static.values()) <= STATIC_LIMIT / 1e6)}"
+    )
+    lines.append(
+        f"peak leaf stress over every road and connector at most {PEAK_LIMIT / 1e6:.0f} MPa, the hangers' "
+        "split with the nip: "
+        + ", ".join(f"{a} {v:.0f} MPa" for a, v in peak.items())
+        + without("peak_load_only")
+        + f" → {_verdict(max(peak.values()) <= PEAK_LIMIT / 1e6)}"
+    )
     files = m["parameter_files"]
     same = sum(bool(v["equals_identification"]) for v in files.values())
-    lines.append(f"the vehicle's spring files (EPLS fixed and continuous length, Masing, hanger splits) equal the "
-                 f"identification from the springs' rig records: {same} of {len(files)} → {_verdict(same == len(files))}")
+    lines.append(
+        f"the vehicle's spring files (EPLS fixed and continuous length, Masing, hanger splits) equal the "
+        f"identification from the springs' rig records: {same} of {len(files)} → {_verdict(same == len(files))}"
+    )
     inside = {axle: s["inside_working_range"] for axle, s in m["static"].items()}
-    lines.append("static deflections inside the rig records' working range: "
-                 + ", ".join(f"{a} {1e3 * s['static_deflection']:.1f} mm" for a, s in m["static"].items())
-                 + f" → {_verdict(all(inside.values()))}")
+    lines.append(
+        "static deflections inside the rig records' working range: "
+        + ", ".join(f"{a} {1e3 * s['static_deflection']:.1f} mm" for a, s in m["static"].items())
+        + f" → {_verdict(all(inside.values()))}"
+    )
     step = m.get("step_check")
     if step:
         moves = {key: abs(step[key][0] - step[key][1]) / abs(step[key][1]) for key in ("a_w", "del_rear_axle_vertical_max")}
-        lines.append(f"solver step {step['h_s'][0] * 1e3:g} ms against {step['h_s'][1] * 1e3:g} ms within "
-                     f"{100 * STEP_TOLERANCE:g} %: a_w {100 * moves['a_w']:.2f} %, rear DEL "
-                     f"{100 * moves['del_rear_axle_vertical_max']:.2f} % → {_verdict(max(moves.values()) <= STEP_TOLERANCE)}")
+        lines.append(
+            f"solver step {step['h_s'][0] * 1e3:g} ms against {step['h_s'][1] * 1e3:g} ms within "
+            f"{100 * STEP_TOLERANCE:g} %: a_w {100 * moves['a_w']:.2f} %, rear DEL "
+            f"{100 * moves['del_rear_axle_vertical_max']:.2f} % → {_verdict(max(moves.values()) <= STEP_TOLERANCE)}"
+        )
     for law, label in (("epls", "EPLS"), ("epls_variable", "continuous-length EPLS"), ("masing", "Masing")):
-        diff = max((d for d in (compiled_vs_python(per, law) for per in m["runs"].values()) if d is not None),
-                   default=0.0)
-        lines.append(f"compiled {label} connector gives the Python one's a_w, DELs, peak stresses and damage sums "
-                     f"within {COMPILED_TOLERANCE:.0e} relative over the roads: {diff:.1e} → "
-                     f"{_verdict(diff <= COMPILED_TOLERANCE)}")
+        diff = max((d for d in (compiled_vs_python(per, law) for per in m["runs"].values()) if d is not None), default=0.0)
+        lines.append(
+            f"compiled {label} connector gives the Python one's a_w, DELs, peak stresses and damage sums "
+            f"within {COMPILED_TOLERANCE:.0e} relative over the roads: {diff:.1e} → "
+            f"{_verdict(diff <= COMPILED_TOLERANCE)}"
+        )
     return lines
 
 

@@ -19,18 +19,17 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..analysis.metrics import nrmse
 from ..descriptions.suspension import chassis_attachment_forces, static_deflection
 from ..descriptions.vehicle import AXLES, load_vehicle
+from ..descriptions.windup import HalfSpringWindup, angle_under_torque, brake_stop, hanger_forces, seat_compliances, traction_launch
 from ..errors import ExleafError
 from ..exudyn.leafstack_run import run_rig
 from ..exudyn.windup import simulate_windup
 from ..geometry.hanger_friction import HangerFriction, identify_stick_stiffness
-from ..laws import EPLS
-from ..analysis.metrics import nrmse
-from ..paths import data_dir
 from ..geometry.rig_layouts import load_layouts
-from ..descriptions.windup import (HalfSpringWindup, angle_under_torque, brake_stop, hanger_forces, seat_compliances,
-                      traction_launch)
+from ..laws import EPLS
+from ..paths import data_dir
 from . import Result, load_record
 
 CASES = ("brake", "traction")
@@ -94,8 +93,12 @@ def hanger_friction(mount):
 
     measured = -np.concatenate([ref["front_force_x"].to_numpy(), ref["rear_force_x"].to_numpy()])
     k_s, _ = identify_stick_stiffness([(predict, measured)], mu)
-    return HangerFriction(mu, k_s, source=f"mu: the hanger contact friction of the spring file; stick stiffness "
-                                          f"fitted to the longitudinal hanger forces of the rig record {name}")
+    return HangerFriction(
+        mu,
+        k_s,
+        source=f"mu: the hanger contact friction of the spring file; stick stiffness "
+        f"fitted to the longitudinal hanger forces of the rig record {name}",
+    )
 
 
 def run(config: Config = Config(), data=None) -> Result:
@@ -133,11 +136,18 @@ def run(config: Config = Config(), data=None) -> Result:
         law = laws[axle] = HalfSpringWindup(vertical, mount.stack, mount.layout, static[axle][0])
         beam_rate = 1.0 / seat_compliances(mount.stack, mount.layout)["f_vv"]
         result.metrics["windup_law"][axle] = {
-            "k": law.stiffness(mount.params.k), "k_L": law.stiffness(mount.params.k_L),
-            "k_UL": law.stiffness(mount.params.k_UL), "arm_front": law.arms[0], "arm_rear": law.arms[1],
-            "compliance_ratio": law.ratio, "source": f"two halves of the vertical law ({mount.params.source})",
-            "beam_vertical_rate": beam_rate, "beam_over_identified_k_L": beam_rate / mount.params.k_L,
-            "static_deflection": static[axle][0], "static_force": force}
+            "k": law.stiffness(mount.params.k),
+            "k_L": law.stiffness(mount.params.k_L),
+            "k_UL": law.stiffness(mount.params.k_UL),
+            "arm_front": law.arms[0],
+            "arm_rear": law.arms[1],
+            "compliance_ratio": law.ratio,
+            "source": f"two halves of the vertical law ({mount.params.source})",
+            "beam_vertical_rate": beam_rate,
+            "beam_over_identified_k_L": beam_rate / mount.params.k_L,
+            "static_deflection": static[axle][0],
+            "static_force": force,
+        }
     peaks = {axle: [] for axle in AXLES}
     for case, load in cases.items():
         result.curves[case], result.metrics["cases"][case] = {}, {}
@@ -148,8 +158,14 @@ def run(config: Config = Config(), data=None) -> Result:
                 continue
             peaks[axle].append(float(torque[np.argmax(np.abs(torque))]))
             df = simulate_windup(laws[axle], 0.5 * ax.body.inertia[1], load["time"], torque, h=c.step_size)
-            hf = hanger_forces(ax.spring.geometry, np.full(len(df), laws[axle].deflection), static[axle][1],
-                               df["angle"], df["spring_torque"], friction=hanger_friction(ax.spring))
+            hf = hanger_forces(
+                ax.spring.geometry,
+                np.full(len(df), laws[axle].deflection),
+                static[axle][1],
+                df["angle"],
+                df["spring_torque"],
+                friction=hanger_friction(ax.spring),
+            )
             for key in HANGER_KEYS:
                 df[key] = hf[key]
             result.curves[case][axle] = df
@@ -158,7 +174,8 @@ def run(config: Config = Config(), data=None) -> Result:
                 "end_angle_deg": float(np.degrees(df["angle"].iloc[-1])),
                 "max_torque": float(df["spring_torque"].abs().max()),
                 **{f"max_change_{key}": float(np.max(np.abs(df[key] - df[key].iloc[0]))) for key in HANGER_KEYS},
-                **{f"min_{key}": float(df[key].min()) for key in VERTICAL_KEYS}}
+                **{f"min_{key}": float(df[key].min()) for key in VERTICAL_KEYS},
+            }
     result.metrics["cases"]["brake"]["stop_s"] = cases["brake"]["stop"]
     result.curves["stack"] = {}
     for axle in c.stack_axles:
@@ -171,9 +188,14 @@ def run(config: Config = Config(), data=None) -> Result:
 def lifted_hangers(metrics: dict) -> list[str]:
     """The cases of :func:`run`'s ``metrics["cases"]`` in which a hanger's vertical force
     reaches zero (the spring would lift off it), as ``"<case>, <axle> <hanger>"``."""
-    return [f"{case}, {axle} {key.split('_')[0]}" for case, per in metrics.items()
-            for axle, v in per.items() if isinstance(v, dict)
-            for key in VERTICAL_KEYS if v[f"min_{key}"] <= 0.0]
+    return [
+        f"{case}, {axle} {key.split('_')[0]}"
+        for case, per in metrics.items()
+        for axle, v in per.items()
+        if isinstance(v, dict)
+        for key in VERTICAL_KEYS
+        if v[f"min_{key}"] <= 0.0
+    ]
 
 
 def torque_steps(peaks, steps: int) -> np.ndarray:
@@ -218,13 +240,16 @@ def stack_check(mount, law, peaks, steps: int) -> tuple[dict, pd.DataFrame]:
     load = np.linspace(0.2 * delta, delta, LOAD_STEPS)
     x = np.concatenate([load[:-1], np.full(target.size, float(delta))])
     t = np.arange(x.size, dtype=float)
-    rig, info = run_rig(mount.stack, mount.layout, t, x, return_info=True,
-                        seat_rotation=np.concatenate([np.zeros(LOAD_STEPS - 1), drive]))
-    rig = rig.iloc[LOAD_STEPS - 1:].reset_index(drop=True)
-    t = t[:target.size]
+    rig, info = run_rig(mount.stack, mount.layout, t, x, return_info=True, seat_rotation=np.concatenate([np.zeros(LOAD_STEPS - 1), drive]))
+    rig = rig.iloc[LOAD_STEPS - 1 :].reset_index(drop=True)
+    t = t[: target.size]
     torque = (rig["seat_torque"] - rig["seat_torque"].iloc[0]).to_numpy()
-    stack = {"front_vertical": rig["front_force_y"], "rear_vertical": rig["rear_force_y"],
-             "front_longitudinal": -rig["front_force_x"], "rear_longitudinal": -rig["rear_force_x"]}
+    stack = {
+        "front_vertical": rig["front_force_y"],
+        "rear_vertical": rig["rear_force_y"],
+        "front_longitudinal": -rig["front_force_x"],
+        "rear_longitudinal": -rig["rear_force_x"],
+    }
     angle = angle_under_torque(law, torque)
     seat = (mount.geometry, rig["displacement"].to_numpy(), rig["force"].to_numpy(), angle, torque)
     model = hanger_forces(*seat, friction=hanger_friction(mount))
@@ -232,8 +257,16 @@ def stack_check(mount, law, peaks, steps: int) -> tuple[dict, pd.DataFrame]:
     state, model_force = law.initial_state(0.0), np.empty(angle.size)
     for i, theta in enumerate(angle):
         _, state, model_force[i] = law.forces(theta, state)
-    frame = pd.DataFrame({"step": t, "torque": torque, "stack_angle": rig["seat_rotation"], "model_angle": angle,
-                          "seat_force": rig["force"], "model_seat_force": model_force})
+    frame = pd.DataFrame(
+        {
+            "step": t,
+            "torque": torque,
+            "stack_angle": rig["seat_rotation"],
+            "model_angle": angle,
+            "seat_force": rig["force"],
+            "model_seat_force": model_force,
+        }
+    )
     metrics = {"angle_nrmse": nrmse(frame["stack_angle"], angle)}
     for key in HANGER_KEYS:
         frame[f"stack_{key}"], frame[f"model_{key}"] = stack[key].to_numpy(), model[key]
@@ -242,8 +275,14 @@ def stack_check(mount, law, peaks, steps: int) -> tuple[dict, pd.DataFrame]:
     e_stack = float(np.trapezoid(torque, frame["stack_angle"]))
     e_model = float(np.trapezoid(torque, angle))
     i = int(np.argmax(np.abs(drive)))
-    metrics.update(stack_energy=e_stack, model_energy=e_model, energy_ratio=e_model / e_stack,
-                   stack_secant=float(torque[i] / frame["stack_angle"].iloc[i]), max_torque=float(np.max(np.abs(torque))),
-                   seat_force_change=float(np.ptp(rig["force"])), model_seat_force_change=float(np.ptp(model_force)),
-                   rig_sub_steps=info["solver_steps"] - info["load_steps"] - 1)
+    metrics.update(
+        stack_energy=e_stack,
+        model_energy=e_model,
+        energy_ratio=e_model / e_stack,
+        stack_secant=float(torque[i] / frame["stack_angle"].iloc[i]),
+        max_torque=float(np.max(np.abs(torque))),
+        seat_force_change=float(np.ptp(rig["force"])),
+        model_seat_force_change=float(np.ptp(model_force)),
+        rig_sub_steps=info["solver_steps"] - info["load_steps"] - 1,
+    )
     return metrics, frame

@@ -67,9 +67,7 @@ def build_quarter_vehicle(mbs, add_spring, vehicle: QuarterVehicle, leaf_k_L: fl
     mbs.AddObject(ii.ObjectMass1D(nodeNumber=n_chassis, mass=v.chassis_mass))
     m_axle = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n_axle, coordinate=0))
     m_chassis = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n_chassis, coordinate=0))
-    mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground, m_axle],
-                                                           stiffness=v.tyre_stiffness,
-                                                           damping=v.tyre_damping))
+    mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground, m_axle], stiffness=v.tyre_stiffness, damping=v.tyre_damping))
     mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_axle, load=-v.axle_mass * g))
     mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_chassis, load=-v.chassis_mass * g))
     road = mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_axle, load=0.0))
@@ -111,21 +109,19 @@ def solve_quarter_vehicle(mbs, steps: int, step_size: float, sensor_nodes=None):
 
 def add_native_spring(mbs, m_axle, m_chassis, stiffness: float):
     """Exudyn's own linear spring [N/m] between the two coordinate markers (the bench's reference)."""
-    return mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_axle, m_chassis],
-                                                                  stiffness=stiffness, damping=0.0))
+    return mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_axle, m_chassis], stiffness=stiffness, damping=0.0))
 
 
 class SolveTiming(NamedTuple):
     """One timed solve; ordered by CPU time first, so ``min`` of several is the fastest."""
 
-    cpu: float                  #: CPU seconds of the solve
-    wall: float                 #: wall-clock seconds of the same solve
-    newton_per_step: float      #: Newton iterations per time step
-    jacobians_per_step: float   #: Jacobian computations per time step
+    cpu: float  #: CPU seconds of the solve
+    wall: float  #: wall-clock seconds of the same solve
+    newton_per_step: float  #: Newton iterations per time step
+    jacobians_per_step: float  #: Jacobian computations per time step
 
 
-def time_quarter_vehicle(add_spring, vehicle: QuarterVehicle, leaf_k_L: float, steps: int,
-                         step_size: float, adjust=None) -> SolveTiming:
+def time_quarter_vehicle(add_spring, vehicle: QuarterVehicle, leaf_k_L: float, steps: int, step_size: float, adjust=None) -> SolveTiming:
     """One timed solve of the quarter vehicle; the model build is excluded.
 
     ``add_spring(mbs, m_axle, m_chassis, x0)`` adds the leaf spring (:func:`build_quarter_vehicle`);

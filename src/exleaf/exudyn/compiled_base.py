@@ -89,11 +89,12 @@ class CompiledSpring:
                 arguments.append((displacement, t))
                 return force(displacement - free_length if free_length else displacement, t)
         else:
+
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
                 arguments.append((deltaL, t))
                 return force(deltaL, t)
-        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction",
-                                                   spring.object)
+
+        self.symbolic = CreateSymbolicUserFunction(mbs, leaf_spring_force, "springForceUserFunction", spring.object)
         mbs.SetObjectParameter(spring.object, "springForceUserFunction", self.symbolic)
         self._argument = arguments[0][0].Evaluate
         self._argument_time = arguments[0][1].Evaluate

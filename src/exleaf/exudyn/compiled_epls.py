@@ -95,8 +95,7 @@ class CompiledEPLS(CompiledSpring):
         self._k = float(self.law.params.k)
         self._nonlinear = bool(self.args.nonlinear)
         used = _BRANCH_FIELDS if self._nonlinear else ("b", "d")
-        self._publishers = [(i, symbol.SetValue) for i, (name, symbol)
-                            in enumerate(zip(_BRANCH_FIELDS, self.branch_symbols)) if name in used]
+        self._publishers = [(i, symbol.SetValue) for i, (name, symbol) in enumerate(zip(_BRANCH_FIELDS, self.branch_symbols)) if name in used]
         self._segments = envelope_segments(self.law)
         c = self.args
         self._fixed_kinks = [0.0] + ([float(x) for x in c.xL] + [float(x) for x in c.xU] if self.law.curved else [])
@@ -136,7 +135,7 @@ class CompiledEPLS(CompiledSpring):
 
         def read_xi():
             value = xi_of_argument()
-            if not lo <= value <= hi:       # outside the fit: the numeric map says so
+            if not lo <= value <= hi:  # outside the fit: the numeric map says so
                 xi(read() - offset)
             return value
 
@@ -194,9 +193,9 @@ class CompiledEPLS(CompiledSpring):
             when ``x`` passed a kink of the branch (the stiffness changed), else 0.
         """
         hot = self.hot
-        if ahead == hot[_AHEAD_PREV]:       # did not move: nothing changes (as in ``step``)
+        if ahead == hot[_AHEAD_PREV]:  # did not move: nothing changes (as in ``step``)
             return 0
-        if ahead < hot[_AHEAD_PREV]:        # reversal at x_prev
+        if ahead < hot[_AHEAD_PREV]:  # reversal at x_prev
             x_prev = self.x_prev
             self.set_branch(x_prev, branch_force(x_prev, *self.branch, *self.args), -hot[_D])
             hot[_AHEAD_PREV] = hot[_D] * x
@@ -221,9 +220,10 @@ def envelope_segments(law: EPLS) -> list:
     for xs, Fs, ss in ((c.xL, c.FL, c.sL), (c.xU, c.FU, c.sU)):
         last = len(ss) - 1
         for i, slope in enumerate(ss):
-            a = i + 1 if xs[i + 1] <= 0.0 else i       # the segment's anchor (exleaf.envelope)
-            out.append((float(Fs[a] - slope * xs[a]), float(k - slope),
-                        -np.inf if i == 0 else float(xs[i]), np.inf if i == last else float(xs[i + 1])))
+            a = i + 1 if xs[i + 1] <= 0.0 else i  # the segment's anchor (exleaf.envelope)
+            out.append(
+                (float(Fs[a] - slope * xs[a]), float(k - slope), -np.inf if i == 0 else float(xs[i]), np.inf if i == last else float(xs[i + 1]))
+            )
     return out
 
 
@@ -254,8 +254,7 @@ def _xi_map(law: EPLSVariable):
 
     def numeric(x):
         if not lo <= x <= hi:
-            raise ExleafError(f"deflection {x:.4g} m is outside {lo:g} .. {hi:g} m, where the compiled "
-                              "continuous loaded length is fitted")
+            raise ExleafError(f"deflection {x:.4g} m is outside {lo:g} .. {hi:g} m, where the compiled continuous loaded length is fitted")
         u = (x - centre) * scale
         s = coefficients[0]
         for c in coefficients[1:]:
@@ -275,8 +274,7 @@ def _symbolic_slope(x, d, xs, ss, lo=0, hi=None):
     left = _symbolic_slope(x, d, xs, ss, lo, mid - 1)
     right = _symbolic_slope(x, d, xs, ss, mid, hi)
     knot = float(xs[mid])
-    return exu.symbolic.IfThenElse(x < knot, left, exu.symbolic.IfThenElse(x > knot, right,
-                                   exu.symbolic.IfThenElse(d > 0.0, right, left)))
+    return exu.symbolic.IfThenElse(x < knot, left, exu.symbolic.IfThenElse(x > knot, right, exu.symbolic.IfThenElse(d > 0.0, right, left)))
 
 
 def _symbolic_epls(law: EPLS, x_prev, branch: dict):
@@ -292,13 +290,15 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
     ite = esym.IfThenElse
     c = law.constants
     k, fy, nonlinear = c.k, c.fy, c.nonlinear
-    k_L, k_UL = float(c.sL[0]), float(c.sU[0])   # the seed's lines (unused with curves)
+    k_L, k_UL = float(c.sL[0]), float(c.sU[0])  # the seed's lines (unused with curves)
     loading_curve, unloading_curve = symbolic_envelopes(law)
     if law.curved:
+
         def slopes_ahead(x, d):
             # the segment the motion enters (exleaf.laws.epls._ahead)
             return ite(d * x >= 0.0, _symbolic_slope(x, d, c.xL, c.sL), _symbolic_slope(x, d, c.xU, c.sU))
     else:
+
         def slopes_ahead(x, d):
             return ite(d * x >= 0.0, R(k_L), R(k_UL))
 
@@ -306,8 +306,7 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
     # loaded length (``x`` = ξ = s·x_raw with s > 0) the raw deflection, which is cheaper
     def clip(F, x, sx):
         # for x < 0 the loading curve is the lower edge of the band, for x > 0 the upper one
-        return ite(sx < 0.0, esym.min(esym.max(F, loading_curve(x)), unloading_curve(x)),
-                   esym.min(esym.max(F, unloading_curve(x)), loading_curve(x)))
+        return ite(sx < 0.0, esym.min(esym.max(F, loading_curve(x)), unloading_curve(x)), esym.min(esym.max(F, unloading_curve(x)), loading_curve(x)))
 
     def ahead(x, d, sx):
         # the envelope ahead: loading while the motion leaves the origin
@@ -317,20 +316,19 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
         # b: the branch's x_y, F_y, w, s_y, g and the ramp's quadratic term (exleaf.laws.epls.branch_force)
         if c.exponential:
             return ahead(x, d, sx) - d * b["g"] * esym.exp(-u / c.length)
-        if law.curved:    # the gap form of the ramp (equal to the core's tangent form)
+        if law.curved:  # the gap form of the ramp (equal to the core's tangent form)
             ramp = ahead(x, d, sx) - d * b["g"] * (1.0 - u / b["w"]) * (1.0 - u / b["w"])
-        else:             # the core's form: the tangent at yield, bent at the origin only
+        else:  # the core's form: the tangent at yield, bent at the origin only
             ramp = b["F_y"] + d * (k * u - b["quadratic"](u)) + ite(d * sx > 0.0, (k_L - b["s_y"]) * x, R(0.0))
         return ite(u >= b["w"], ahead(x, d, sx), ramp)
 
     def current(x, sx):
         b = branch["b"]
-        if not nonlinear:       # no transition: the solid line, clipped by the caller
+        if not nonlinear:  # no transition: the solid line, clipped by the caller
             return k * x + b
         d = branch["d"]
         u = d * (x - branch["x_y"])
-        return ite(u > 0.0, transition(x, u, d, dict(branch, quadratic=lambda u: branch["c"] * u * u), sx),
-                   k * x + b)
+        return ite(u > 0.0, transition(x, u, d, dict(branch, quadratic=lambda u: branch["c"] * u * u), sx), k * x + b)
 
     def reversed_at(x, xp, d, sx):
         # the branch leaving (xp, F(xp)) in direction d: exleaf.laws.epls.branch_coefficients
@@ -347,8 +345,7 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
         gap = d * (ahead(x_y, d, x_y) - F_y)
         w = 2.0 * gap / (k - s_y)
         u = d * (x - x_y)
-        branch_here = {"x_y": x_y, "F_y": F_y, "w": w, "s_y": s_y, "g": gap,
-                       "quadratic": lambda u: (k - s_y) * u * u / (2.0 * w)}
+        branch_here = {"x_y": x_y, "F_y": F_y, "w": w, "s_y": s_y, "g": gap, "quadratic": lambda u: (k - s_y) * u * u / (2.0 * w)}
         return ite(gap > 0.0, ite(u > 0.0, transition(x, u, d, branch_here, sx), k * x + b), k * x + b)
 
     def force(x, sign=None):

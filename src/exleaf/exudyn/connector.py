@@ -41,10 +41,10 @@ import numpy as np
 from exudyn import itemInterface as ii
 
 from ..errors import ExleafError
-from ..validate import number
 from ..laws.base import is_force_law
 from ..laws.epls import EPLS, branch_force, make_state
 from ..laws.epls_variable import EPLSVariable
+from ..validate import number
 from .connector_registry import SpringEntry, spring_registry
 from .fancher_connector import can_compile_fancher
 from .friction_connector import add_native_friction, is_native_friction, native_law_state
@@ -54,7 +54,6 @@ from .network_connector import can_compile
 COORDINATE_MARKERS = frozenset({"NodeCoordinate", "BodyCoordinate", "BodiesRelativeTranslationCoordinate"})
 #: Marker types that give a point position (2-D/3-D connection between body points).
 POSITION_MARKERS = frozenset({"BodyPosition", "NodePosition", "BodyRigid", "NodeRigid", "BodyMass"})
-
 
 
 @dataclass(frozen=True)
@@ -104,15 +103,15 @@ class LeafSpring:
         if not self.compiled or is_native_friction(self.law):
             ltg = mbs.systemData.GetNodeLTGData(self.data_node)
             data = np.asarray(mbs.systemData.GetDataCoordinates(exu.ConfigurationType.Current))[ltg]
-            if self.compiled:       # Exudyn's native friction connector: its own data node
+            if self.compiled:  # Exudyn's native friction connector: its own data node
                 return native_law_state(data, self.deflection(mbs), self.law, self.free_length)
             return data
         published = next(e for e in spring_registry(mbs).compiled if e.spring is self).compiled
-        if not isinstance(self.law, (EPLS, EPLSVariable)):   # a network or Masing law: the state it published
+        if not isinstance(self.law, (EPLS, EPLSVariable)):  # a network or Masing law: the state it published
             return np.array(published.state)
         x = self.deflection(mbs)
         variable = isinstance(self.law, EPLSVariable)
-        xi = float(self.law.xi(x)) if variable else x     # the EPLS variable
+        xi = float(self.law.xi(x)) if variable else x  # the EPLS variable
         s = make_state(xi, branch_force(xi, *published.branch, *published.args), *published.branch)
         return np.append(s, x) if variable else s
 
@@ -126,9 +125,9 @@ class LeafSpring:
         return float(np.ravel(mbs.GetObjectOutput(self.object, self.force_output))[0])
 
 
-def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, axis=None,
-                    free_length=0.0, x0=0.0, compiled=False, recommend_step=False,
-                    name=None) -> LeafSpring:
+def add_leaf_spring(
+    mbs, law, markers=None, bodies=None, local_positions=None, axis=None, free_length=0.0, x0=0.0, compiled=False, recommend_step=False, name=None
+) -> LeafSpring:
     """Add a leaf spring with an exleaf force law to ``mbs``.
 
     Give either ``markers`` (two existing markers) or ``bodies`` (two bodies, markers are made).
@@ -184,15 +183,17 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         ``compiled`` request for a law without a compiled form, or non-finite numbers.
     """
     if not is_force_law(law):
-        raise TypeError(f"{type(law).__name__} is not an exleaf force law: it needs state_size, "
-                        "initial_state(x0, t0) and force(x, state, t)")
+        raise TypeError(f"{type(law).__name__} is not an exleaf force law: it needs state_size, initial_state(x0, t0) and force(x, state, t)")
     if (markers is None) == (bodies is None):
         raise ExleafError("give either markers=[m0, m1] or bodies=[b0, b1], not both or neither")
-    if compiled and not (isinstance(law, (EPLS, EPLSVariable)) or can_compile(law) or can_compile_masing(law)
-                         or can_compile_fancher(law) or is_native_friction(law)):
-        raise ExleafError(f"compiled=True needs an EPLS law (fixed or continuous length), a Masing, Fancher or Exudyn "
-                          f"friction law or a "
-                          f"rate-independent or velocity network with one hidden layer, got {getattr(law, 'name', type(law).__name__)}")
+    if compiled and not (
+        isinstance(law, (EPLS, EPLSVariable)) or can_compile(law) or can_compile_masing(law) or can_compile_fancher(law) or is_native_friction(law)
+    ):
+        raise ExleafError(
+            f"compiled=True needs an EPLS law (fixed or continuous length), a Masing, Fancher or Exudyn "
+            f"friction law or a "
+            f"rate-independent or velocity network with one hidden layer, got {getattr(law, 'name', type(law).__name__)}"
+        )
     free_length = number("free_length", free_length)
     x0 = number("x0", x0)
     if bodies is not None:
@@ -209,21 +210,16 @@ def add_leaf_spring(mbs, law, markers=None, bodies=None, local_positions=None, a
         raise ExleafError(f"law.initial_state returned shape {s0.shape}, expected ({law.state_size},)")
     if compiled and is_native_friction(law):
         if kind != "coordinate" or recommend_step:
-            raise ExleafError("Exudyn's native friction connector needs two coordinate markers (or bodies with an "
-                              "axis) and no recommend_step")
+            raise ExleafError("Exudyn's native friction connector needs two coordinate markers (or bodies with an axis) and no recommend_step")
         obj, data_node = add_native_friction(mbs, law, markers, free_length, x0, name)
         spring = LeafSpring(obj, data_node, markers, kind, free_length, True, law)
         registry.add(SpringEntry(mbs, spring, spring_id, False, s0))
         return spring
-    data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=law.state_size,
-                                               initialCoordinates=s0.tolist(),
-                                               name=f"{name}:state"))
+    data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=law.state_size, initialCoordinates=s0.tolist(), name=f"{name}:state"))
     if kind == "coordinate":
-        item = ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=list(markers), offset=free_length,
-                                                        stiffness=0.0, damping=0.0, name=name)
+        item = ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=list(markers), offset=free_length, stiffness=0.0, damping=0.0, name=name)
     else:
-        item = ii.ObjectConnectorSpringDamper(markerNumbers=list(markers), referenceLength=free_length,
-                                              stiffness=0.0, damping=0.0, name=name)
+        item = ii.ObjectConnectorSpringDamper(markerNumbers=list(markers), referenceLength=free_length, stiffness=0.0, damping=0.0, name=name)
     obj = mbs.AddObject(item)
     spring = LeafSpring(obj, data_node, markers, kind, free_length, bool(compiled), law)
     entry = SpringEntry(mbs, spring, spring_id, recommend_step, s0)
@@ -280,6 +276,7 @@ def sync_leaf_springs(mbs) -> None:
 
 # -- internals ---------------------------------------------------------------------------------
 
+
 def _marker_type(mbs, m) -> str:
     try:
         return mbs.GetMarker(m)["markerType"]
@@ -302,7 +299,8 @@ def _connection_kind(mbs, markers) -> str:
     raise ExleafError(
         f"markers of kind {types[0]} and {types[1]} cannot carry a leaf spring: use two coordinate "
         f"markers ({', '.join(sorted(COORDINATE_MARKERS))}) or two position markers "
-        f"({', '.join(sorted(POSITION_MARKERS))})")
+        f"({', '.join(sorted(POSITION_MARKERS))})"
+    )
 
 
 def _markers_for_bodies(mbs, bodies, local_positions, axis):
@@ -320,9 +318,11 @@ def _markers_for_bodies(mbs, bodies, local_positions, axis):
     axis = np.asarray(axis, dtype=float)
     if axis.shape != (3,) or not np.all(np.isfinite(axis)) or np.linalg.norm(axis) == 0.0:
         raise ExleafError(f"axis must be a non-zero 3-vector, got {axis.tolist()}")
-    m_rel = mbs.AddMarker(ii.MarkerBodiesRelativeTranslationCoordinate(
-        bodyNumbers=[b0, b1], localPosition0=p0, localPosition1=p1,
-        axis0=(axis / np.linalg.norm(axis)).tolist()))
+    m_rel = mbs.AddMarker(
+        ii.MarkerBodiesRelativeTranslationCoordinate(
+            bodyNumbers=[b0, b1], localPosition0=p0, localPosition1=p1, axis0=(axis / np.linalg.norm(axis)).tolist()
+        )
+    )
     return (spring_registry(mbs).ground_coordinate(mbs), m_rel), "coordinate"
 
 

@@ -72,23 +72,19 @@ class SpringEntry:
         self.recommend_step = bool(recommend_step)
         self.rates = {}
         self._ltg = None
-        variable = (exu.OutputVariableType.Displacement if spring.kind == "coordinate"
-                    else exu.OutputVariableType.Distance)
+        variable = exu.OutputVariableType.Displacement if spring.kind == "coordinate" else exu.OutputVariableType.Distance
         self.read_deflection = partial(mbs.GetObjectOutput, spring.object, variable)
         self.compiled = None
         if spring.compiled and isinstance(spring.law, (EPLS, EPLSVariable)):
             self.compiled = CompiledEPLS(mbs, spring, s0, self.read_deflection)
         elif spring.compiled and can_compile_masing(spring.law):
-            self.compiled = CompiledMasing(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED,
-                                           KINKED)
+            self.compiled = CompiledMasing(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED, KINKED)
         elif spring.compiled and is_native_friction(spring.law):
-            pass                        # Exudyn's own connector: nothing to commit from Python
+            pass  # Exudyn's own connector: nothing to commit from Python
         elif spring.compiled and can_compile_fancher(spring.law):
-            self.compiled = CompiledFancher(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED,
-                                            KINKED)
+            self.compiled = CompiledFancher(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED, KINKED)
         elif spring.compiled:
-            self.compiled = compiled_network(mbs, spring, s0, self.read_deflection, next_symbol_id(),
-                                             TURNED, KINKED)
+            self.compiled = compiled_network(mbs, spring, s0, self.read_deflection, next_symbol_id(), TURNED, KINKED)
 
     def ltg(self, mbs):
         if self._ltg is None:
@@ -101,11 +97,14 @@ class SpringEntry:
         force = law.force
         entry = self
         if self.spring.kind == "coordinate":
+
             def leaf_spring_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
                 return force(displacement - offset, registry.start_state(mbs, entry, t), t)[0]
         else:
+
             def leaf_spring_force(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, f):
                 return force(deltaL, registry.start_state(mbs, entry, t), t)[0]
+
         return leaf_spring_force
 
 
@@ -119,10 +118,10 @@ class SpringRegistry:
         self._cache_t = None
         self._cache = None
         self._ground_marker = None
-        self._clock = [np.inf]      # time of the last post-step; inf: a solve is about to start
-        self._last_event = [-np.inf]   # time of the last leaf-spring event (turning point or kink)
+        self._clock = [np.inf]  # time of the last post-step; inf: a solve is about to start
+        self._last_event = [-np.inf]  # time of the last leaf-spring event (turning point or kink)
         self._signal_gap = JACOBIAN_SIGNAL_MIN_GAP
-        self._commits = []          # (read, offset, hot, set_x_prev, spring) per compiled spring
+        self._commits = []  # (read, offset, hot, set_x_prev, spring) per compiled spring
         self.post_step = self._make_post_step()
 
     def ground_coordinate(self, mbs):
@@ -190,7 +189,7 @@ class SpringRegistry:
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
             # compiled path costs; the usual step of a spring is the two lines after ``if``.
-            if t <= clock[0]:               # a new solve: pick the deflection readers again
+            if t <= clock[0]:  # a new solve: pick the deflection readers again
                 choose_readers(mbs)
             step = t - clock[0]
             clock[0] = t
@@ -198,7 +197,7 @@ class SpringRegistry:
             for read, offset, hot, set_x_prev, spring in commits:
                 x = read() - offset
                 # hot = [d·x_prev, d, d·next kink] (literal indices: no global look-ups here)
-                ahead = hot[1] * x          # d·x: the distance along the branch
+                ahead = hot[1] * x  # d·x: the distance along the branch
                 if hot[0] < ahead < hot[2]:
                     hot[0] = ahead
                     set_x_prev(x)
@@ -216,8 +215,7 @@ class SpringRegistry:
         self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c)
-                            for c in self._compiled_laws]
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c) for c in self._compiled_laws]
 
     def _events(self, mbs, t, step):
         # The springs' stiffness changed: a modified Newton's old Jacobian would cost an extra

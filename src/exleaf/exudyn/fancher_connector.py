@@ -184,7 +184,7 @@ class CompiledFancher(CompiledSpring):
             if not integrated:
                 return F
             F = F - (d * beta) * slope(x, d, xs, ss)
-            for j in range(1, len(xs) - 1):          # the knots passed since the anchor
+            for j in range(1, len(xs) - 1):  # the knots passed since the anchor
                 jump = (ss[j] - ss[j - 1]) if d > 0.0 else (ss[j - 1] - ss[j])
                 if jump == 0.0:
                     continue
@@ -203,7 +203,7 @@ class CompiledFancher(CompiledSpring):
         def along(d):
             ahead, behind = self._table(d), self._table(-d)
             forward = branch(x, d, x_a, G, *ahead)
-            F_prev = branch(x_prev, d, x_a, G, *ahead)       # no knot between x_a and x_prev
+            F_prev = branch(x_prev, d, x_a, G, *ahead)  # no knot between x_a and x_prev
             turned = branch(x, -d, x_prev, constant(x_prev, -d, F_prev, *behind), *behind)
             return ite((x - x_prev) * d < 0.0, turned, forward)
 
@@ -236,7 +236,7 @@ class CompiledFancher(CompiledSpring):
         event = self._knot = float(_next_knot(x, d, xs))
         # where the approach's stiffness has changed by STIFFNESS_CHANGE: an event too
         beta = self._beta
-        transient = self._G / beta * np.exp(-d * (x - self._x_a) / beta)       # its share of dF/dx, times -d
+        transient = self._G / beta * np.exp(-d * (x - self._x_a) / beta)  # its share of dF/dx, times -d
         stiffness = abs(float(ss[segment_ahead(x, d, xs)]) - d * transient)
         drop = STIFFNESS_CHANGE * stiffness
         if abs(transient) > drop > 0.0:
@@ -278,7 +278,7 @@ class CompiledFancher(CompiledSpring):
         F = fancher_step(x, s, *self._args)
         turned = s[4] != self._d
         self._tp = (float(s[2]), float(s[3]))
-        if turned or (self._integrated and ahead >= self._knot):   # the sum holds only a step's knots
+        if turned or (self._integrated and ahead >= self._knot):  # the sum holds only a step's knots
             if self._integrated:
                 self._publish_branch(float(s[4]), x, float(F))
             else:

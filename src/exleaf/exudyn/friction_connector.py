@@ -95,14 +95,24 @@ def add_native_friction(mbs, law: ExudynFriction, markers, free_length: float, x
         raise ExleafError("the native friction connector needs an exudyn-friction law")
     p = law.params
     s0 = native_state(law.initial_state(x0), p.friction_force, p.sticking_stiffness, free_length)
-    data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=3, initialCoordinates=s0,
-                                               name=f"{name}:state"))
-    obj = mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamperExt(
-        markerNumbers=list(markers), nodeNumber=data_node, name=name,
-        stiffness=p.stiffness, damping=0.0, offset=free_length + p.offset,
-        dynamicFrictionForce=p.friction_force, staticFrictionOffsetForce=STATIC_OFFSET * p.friction_force,
-        stickingStiffness=p.sticking_stiffness, stickingDamping=0.0, viscousFrictionFactor=0.0,
-        frictionProportionalZone=0.0, useLimitStops=False))
+    data_node = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=3, initialCoordinates=s0, name=f"{name}:state"))
+    obj = mbs.AddObject(
+        ii.ObjectConnectorCoordinateSpringDamperExt(
+            markerNumbers=list(markers),
+            nodeNumber=data_node,
+            name=name,
+            stiffness=p.stiffness,
+            damping=0.0,
+            offset=free_length + p.offset,
+            dynamicFrictionForce=p.friction_force,
+            staticFrictionOffsetForce=STATIC_OFFSET * p.friction_force,
+            stickingStiffness=p.sticking_stiffness,
+            stickingDamping=0.0,
+            viscousFrictionFactor=0.0,
+            frictionProportionalZone=0.0,
+            useLimitStops=False,
+        )
+    )
     return obj, data_node
 
 

@@ -67,18 +67,22 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 import exudyn as exu
-from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePoint2DSlope1,
-                                  NodePointGround, ObjectANCFCable2D, ObjectConnectorCoordinate,
-                                  ObjectGenericODE2)
+import numpy as np
+from exudyn.itemInterface import (
+    MarkerNodeCoordinate,
+    NodeGenericODE2,
+    NodePoint2DSlope1,
+    NodePointGround,
+    ObjectANCFCable2D,
+    ObjectConnectorCoordinate,
+    ObjectGenericODE2,
+)
 
 from ..errors import ExleafError
-from ..params import Layout
 from ..geometry.stack import SpringStack
+from ..params import Layout
 from .leafstack_contact import hanger_force, station_force
-
 
 #: Half-width of the main-leaf stretch a hanger contact searches [m].
 HANGER_REACH = 0.12
@@ -114,7 +118,7 @@ class _Hanger:
     kt: float
     mu: float
     cx: float = 0.0
-    cy: float = -1e3      # far away until placed
+    cy: float = -1e3  # far away until placed
     active: bool = False
     q_prev: list = field(default_factory=list)
     Ft_prev: float = 0.0
@@ -124,12 +128,12 @@ class _Hanger:
 class _Pins:
     """Eye and shackle ends: the chassis node and the penalty springs of its two pins."""
 
-    shackle: object          # exleaf.geometry.shackle.Shackle
+    shackle: object  # exleaf.geometry.shackle.Shackle
     item: int
     chassis_node: int
-    end_nodes: dict          # {"front": node, "rear": node}
-    ref: np.ndarray          # reference coordinates [chassis (3), rear end node (4), front end node (4), seat x]
-    eye_point: np.ndarray = field(default_factory=lambda: np.zeros(2))     # on the chassis, at X=Z=Θ=0
+    end_nodes: dict  # {"front": node, "rear": node}
+    ref: np.ndarray  # reference coordinates [chassis (3), rear end node (4), front end node (4), seat x]
+    eye_point: np.ndarray = field(default_factory=lambda: np.zeros(2))  # on the chassis, at X=Z=Θ=0
     shackle_pin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     active: bool = False
     seat_x_node: int = -1
@@ -207,8 +211,12 @@ class LeafStackRig:
     @property
     def info(self) -> dict:
         """Model size: leaves, elements, ODE2 coordinates, contact stations."""
-        return {"leaves": len(self.leaf_nodes), "elements": sum(len(n) - 1 for n in self.leaf_nodes),
-                "ode2_coordinates": self.n_ode2, "contact_stations": len(self.stations)}
+        return {
+            "leaves": len(self.leaf_nodes),
+            "elements": sum(len(n) - 1 for n in self.leaf_nodes),
+            "ode2_coordinates": self.n_ode2,
+            "contact_stations": len(self.stations),
+        }
 
 
 def _leaf_geometry(spec: SpringStack):
@@ -226,8 +234,14 @@ def _node_coords(rho, phi, y_centre):
     return [rho * math.sin(phi), y_centre + rho * math.cos(phi), math.cos(phi), -math.sin(phi)]
 
 
-def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = None,
-              hanger_friction: float | None = None, seat_rotation: bool = False, ends=None) -> LeafStackRig:
+def build_rig(
+    spec: SpringStack,
+    layout: Layout,
+    hanger_radius: float | None = None,
+    hanger_friction: float | None = None,
+    seat_rotation: bool = False,
+    ends=None,
+) -> LeafStackRig:
     """Build the Exudyn model of the spring on the rig (not yet solved).
 
     Parameters
@@ -258,9 +272,8 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         if not isinstance(ends, Shackle):
             raise ExleafError("ends must be an exleaf.geometry.shackle.Shackle (eye and shackle) or None (hangers)")
         if seat_rotation:
-            raise ExleafError("a prescribed seat rotation and eye-and-shackle ends are not combined "
-                              "(the seat turns freely on its eyes)")
-        layout = Layout(spec.leaves[0].half_length, spec.leaves[0].half_length)   # not used: ends at the leaf's ends
+            raise ExleafError("a prescribed seat rotation and eye-and-shackle ends are not combined (the seat turns freely on its eyes)")
+        layout = Layout(spec.leaves[0].half_length, spec.leaves[0].half_length)  # not used: ends at the leaf's ends
     R = spec.hangers.radius if hanger_radius is None else float(hanger_radius)
     if not (math.isfinite(R) and R >= 0):
         raise ExleafError(f"hanger radius must be >= 0 m, got {hanger_radius}")
@@ -269,10 +282,9 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
         raise ExleafError(f"hanger friction must be >= 0, got {hanger_friction}")
     rho, dphi, counts = _leaf_geometry(spec)
     main_s = spec.leaves[0].half_length
-    for name, span in (() if ends is not None else (("a", layout.a), ("b", layout.b))):
+    for name, span in () if ends is not None else (("a", layout.a), ("b", layout.b)):
         if span + HANGER_REACH * 0.5 > main_s:
-            raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger "
-                              f"(main leaf half length {main_s} m)")
+            raise ExleafError(f"layout {name} = {span} m leaves too little main leaf beyond the hanger (main leaf half length {main_s} m)")
     n_clamp = int(round(spec.clamp.half_length / spec.element_length))
     if seat_rotation and n_clamp == 0:
         raise ExleafError("a seat rotation needs a clamp at least one element long (the clamp is a pin)")
@@ -282,15 +294,15 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     mbs = SC.AddSystem()
     n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
-    n_seat = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
-                                         initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+    n_seat = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
     m_seat = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat, coordinate=0))
     drive = {"t": np.array([0.0, 1.0]), "u": np.array([0.0, 0.0]), "theta": np.array([0.0, 0.0])}
     m_seat_x, n_seat_x = m_ground, -1
     if ends is not None:
         # the clamp slides horizontally on a free seat coordinate (eye and shackle ends)
-        n_seat_x = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
-                                               initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+        n_seat_x = mbs.AddNode(
+            NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0], numberOfODE2Coordinates=1)
+        )
         m_seat_x = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_seat_x, coordinate=0))
         # held while the unloaded spring settles (no pins yet), released when the pins are placed
         seat_x_hold = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat_x]))
@@ -298,23 +310,27 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     def seat_offset(mbs_, t, item, offset):
         return float(np.interp(t, drive["t"], drive["u"]))
 
-    seat_constraint = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat],
-                                                              offsetUserFunction=seat_offset))
+    seat_constraint = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat], offsetUserFunction=seat_offset))
     E, dens = spec.material.E, spec.material.density
     leaf_nodes = []
     for i, (lf, r_i, K) in enumerate(zip(spec.leaves, rho, counts)):
-        nodes = [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=_node_coords(r_i, k * dphi, y_c)))
-                 for k in range(-K, K + 1)]
+        nodes = [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=_node_coords(r_i, k * dphi, y_c))) for k in range(-K, K + 1)]
         ell = r_i * dphi
         for e in range(2 * K):
             s_mid = abs((e - K + 0.5) * ell)
             t = lf.thickness_at(s_mid * spec.element_length / ell)
-            A, I = lf.width * t, lf.width * t ** 3 / 12.0
-            mbs.AddObject(ObjectANCFCable2D(nodeNumbers=[nodes[e], nodes[e + 1]], length=ell,
-                                            massPerLength=dens * A, bendingStiffness=E * I,
-                                            axialStiffness=E * A,
-                                            referenceCurvature=-(1.0 / r_i + lf.nip),
-                                            useReducedOrderIntegration=0))
+            A, I = lf.width * t, lf.width * t**3 / 12.0
+            mbs.AddObject(
+                ObjectANCFCable2D(
+                    nodeNumbers=[nodes[e], nodes[e + 1]],
+                    length=ell,
+                    massPerLength=dens * A,
+                    bendingStiffness=E * I,
+                    axialStiffness=E * A,
+                    referenceCurvature=-(1.0 / r_i + lf.nip),
+                    useReducedOrderIntegration=0,
+                )
+            )
         # clamp
         for k in range(-n_clamp, n_clamp + 1):
             node = nodes[k + K]
@@ -324,8 +340,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                 m0 = m_seat if c == 1 else (m_seat_x if c == 0 else m_ground)
                 if seat_rotation:
                     ref = _node_coords(r_i, k * dphi, y_c)
-                    mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m],
-                                                            offsetUserFunction=_rotated_offset(drive, ref, c)))
+                    mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m], offsetUserFunction=_rotated_offset(drive, ref, c)))
                 else:
                     mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m0, m]))
         leaf_nodes.append(nodes)
@@ -346,8 +361,7 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
                 y_up = (rho[i] - rho[i - 1]) - y_lo
             n_lo, n_up = leaf_nodes[i - 1][k + K_lo], leaf_nodes[i][k + K_up]
             ref = np.array(_node_coords(rho[i - 1], k * dphi, y_c) + _node_coords(rho[i], k * dphi, y_c))
-            st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness,
-                          spec.interleaf.tangential_stiffness, mu)
+            st = _Station(0, (n_lo, n_up), ref, y_lo, y_up, spec.interleaf.normal_stiffness, spec.interleaf.tangential_stiffness, mu)
 
             def uf(mbs_, t, item, q, q_t, st=st):
                 qa = [a + b for a, b in zip(q, st.ref)]
@@ -363,29 +377,26 @@ def build_rig(spec: SpringStack, layout: Layout, hanger_radius: float | None = N
     if ends is not None:
         pins = _add_pins(mbs, ends, leaf_nodes[0], m_ground, n_seat_x)
         pins.seat_x_hold = seat_x_hold
-    for name, x_h in (() if ends is not None else (("front", layout.a), ("rear", -layout.b))):
+    for name, x_h in () if ends is not None else (("front", layout.a), ("rear", -layout.b)):
         k_c = int(round(x_h / ell0))
         reach = int(math.ceil((HANGER_REACH + 0.2 * R) / ell0))  # a large radius lets the contact travel
         ks = list(range(max(-K0, k_c - reach), min(K0, k_c + reach) + 1))
         nodes = tuple(leaf_nodes[0][k + K0] for k in ks)
         ref = np.concatenate([_node_coords(rho[0], k * dphi, y_c) for k in ks])
         hc = spec.hangers.contact
-        hg = _Hanger(name, 0, nodes, ref, ell0, 0.5 * spec.leaves[0].thickness_at(abs(x_h)), R,
-                     hc.normal_stiffness, hc.tangential_stiffness, mu_h)
+        hg = _Hanger(name, 0, nodes, ref, ell0, 0.5 * spec.leaves[0].thickness_at(abs(x_h)), R, hc.normal_stiffness, hc.tangential_stiffness, mu_h)
         hg.q_prev = list(ref)
 
         def huf(mbs_, t, item, q, q_t, hg=hg):
             if not hg.active:
                 return [0.0] * len(q)
             qa = [a + b for a, b in zip(q, hg.ref)]
-            return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu,
-                                hg.q_prev, hg.Ft_prev)[0]
+            return hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev)[0]
 
         hg.item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), forceUserFunction=huf))
         hangers[name] = hg
 
-    rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat,
-                       seat_rotation=seat_rotation, pins=pins)
+    rig = LeafStackRig(SC, mbs, spec, layout, seat_constraint, leaf_nodes, stations, hangers, drive, n_seat, seat_rotation=seat_rotation, pins=pins)
     mbs.Assemble()
     rig.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
     return rig
@@ -395,13 +406,17 @@ def _add_pins(mbs, shackle, main_nodes, m_ground, n_seat_x) -> _Pins:
     """The chassis node (X, Z, Θ; Z held, X held by a stiff spring), and the eye and shackle
     penalty springs on the main leaf's end nodes (pins placed by
     :func:`exleaf.exudyn.leafstack_run.settle`); ``n_seat_x``: the clamp's horizontal coordinate."""
-    n_ch = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[0.0, 0.0, 0.0],
-                                       initialCoordinates_t=[0.0, 0.0, 0.0], numberOfODE2Coordinates=3))
+    n_ch = mbs.AddNode(
+        NodeGenericODE2(
+            referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[0.0, 0.0, 0.0], initialCoordinates_t=[0.0, 0.0, 0.0], numberOfODE2Coordinates=3
+        )
+    )
     m_z = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ch, coordinate=1))
     mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground, m_z]))
     rear, front = main_nodes[0], main_nodes[-1]
-    ref = np.concatenate([[0.0, 0.0, 0.0], mbs.GetNodeParameter(rear, "referenceCoordinates"),
-                          mbs.GetNodeParameter(front, "referenceCoordinates"), [0.0]])
+    ref = np.concatenate(
+        [[0.0, 0.0, 0.0], mbs.GetNodeParameter(rear, "referenceCoordinates"), mbs.GetNodeParameter(front, "referenceCoordinates"), [0.0]]
+    )
     pins = _Pins(shackle, 0, n_ch, {"front": front, "rear": rear}, ref, seat_x_node=n_seat_x)
 
     def uf(mbs_, t, item, q, q_t, pins=pins):

@@ -97,7 +97,7 @@ def station_state(q, y_lo: float, y_up: float):
     ``y_up``: offset of the upper leaf's lower surface (+t/2 plus liner), applied downwards.
     """
     (t1x, t1y), _, (t2x, t2y), _ = station_kinematics(q)
-    p1x, p1y = q[0] - y_lo * t1y, q[1] + y_lo * t1x      # n = (-ty, tx)
+    p1x, p1y = q[0] - y_lo * t1y, q[1] + y_lo * t1x  # n = (-ty, tx)
     p2x, p2y = q[4] + y_up * t2y, q[5] - y_up * t2x
     dx, dy = p2x - p1x, p2y - p1y
     return -dx * t1y + dy * t1x, dx * t1x + dy * t1y, (t1x, t1y)
@@ -139,10 +139,10 @@ def station_force(q, y_lo, y_up, kn, kt, mu, anchor):
     fx = N * n1x - Ft * t1x
     fy = N * n1y - Ft * t1y
     # slope terms: d(p)/d(r') = y * (1/|r'|) * Rot * (I - tau tau^T); f·that -> y/|r'| (I-tt^T) Rot^T f
-    w1x, w1y = -fy, fx          # Rot^T applied to -f (force on lower = -f): Rot^T(-f) = (-fy, fx)
+    w1x, w1y = -fy, fx  # Rot^T applied to -f (force on lower = -f): Rot^T(-f) = (-fy, fx)
     s1 = w1x * t1x + w1y * t1y
     w1x, w1y = (w1x - s1 * t1x) * y_lo / l1, (w1y - s1 * t1y) * y_lo / l1
-    w2x, w2y = fy, -fx          # Rot^T f
+    w2x, w2y = fy, -fx  # Rot^T f
     s2 = w2x * t2x + w2y * t2y
     w2x, w2y = -(w2x - s2 * t2x) * y_up / l2, -(w2y - s2 * t2y) * y_up / l2
     return [-fx, -fy, w1x, w1y, fx, fy, w2x, w2y], gap, slip, N, Ft
@@ -150,19 +150,19 @@ def station_force(q, y_lo, y_up, kn, kt, mu, anchor):
 
 # ----------------------------------------------------------------------------- hanger contact
 
+
 def _hermite(xi: float, ell: float):
     """ANCF cubic shape functions and their arc-length derivatives on one element."""
     x2, x3 = xi * xi, xi * xi * xi
     S = (1 - 3 * x2 + 2 * x3, ell * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, ell * (-x2 + x3))
     dS = ((-6 * xi + 6 * x2) / ell, 1 - 4 * xi + 3 * x2, (6 * xi - 6 * x2) / ell, -2 * xi + 3 * x2)
-    ddS = ((-6 + 12 * xi) / ell ** 2, (-4 + 6 * xi) / ell, (6 - 12 * xi) / ell ** 2, (-2 + 6 * xi) / ell)
+    ddS = ((-6 + 12 * xi) / ell**2, (-4 + 6 * xi) / ell, (6 - 12 * xi) / ell**2, (-2 + 6 * xi) / ell)
     return S, dS, ddS
 
 
 def _combine(c, qe):
     """sum_a c_a * (component block a) for element coordinates qe = [r0, r0', r1, r1']."""
-    return (c[0] * qe[0] + c[1] * qe[2] + c[2] * qe[4] + c[3] * qe[6],
-            c[0] * qe[1] + c[1] * qe[3] + c[2] * qe[5] + c[3] * qe[7])
+    return (c[0] * qe[0] + c[1] * qe[2] + c[2] * qe[4] + c[3] * qe[6], c[0] * qe[1] + c[1] * qe[3] + c[2] * qe[5] + c[3] * qe[7])
 
 
 def closest_point(q, ell: float, cx: float, cy: float):
@@ -185,7 +185,7 @@ def closest_point(q, ell: float, cx: float, cy: float):
     n_el = len(q) // 4 - 1
     best, best_d = (0, 0.0), float("inf")
     for e in range(n_el):
-        qe = q[4 * e:4 * e + 8]
+        qe = q[4 * e : 4 * e + 8]
         xi = 0.5
         for _ in range(8):
             S, dS, ddS = _hermite(xi, ell)
@@ -209,7 +209,7 @@ def closest_point(q, ell: float, cx: float, cy: float):
 
 def surface_point(q, e: int, xi: float, ell: float, y: float):
     """Point at offset ``y`` along the normal of element ``e`` at ``xi``; with frame."""
-    qe = q[4 * e:4 * e + 8]
+    qe = q[4 * e : 4 * e + 8]
     S, dS, _ = _hermite(xi, ell)
     rx, ry = _combine(S, qe)
     tx, ty = _combine(dS, qe)

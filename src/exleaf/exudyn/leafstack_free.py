@@ -72,24 +72,43 @@ import time as _time
 import exudyn as exu
 import numpy as np
 import pandas as pd
-from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional, MarkerBodyMass,
-                                  MarkerNodeCoordinate, NodeGenericODE2, NodePointGround,
-                                  ObjectConnectorCoordinate, ObjectGenericODE2)
+from exudyn.itemInterface import (
+    LoadCoordinate,
+    LoadMassProportional,
+    MarkerBodyMass,
+    MarkerNodeCoordinate,
+    NodeGenericODE2,
+    NodePointGround,
+    ObjectConnectorCoordinate,
+    ObjectGenericODE2,
+)
 
+from ..descriptions.suspension import GRAVITY
 from ..errors import ExleafError
-from ..params import Layout
 from ..geometry.stack import SpringStack
+from ..params import Layout
 from . import leafstack_run as _leafstack_run
 from .leafstack import LeafStackRig, build_rig, node_index
-from .leafstack_run import checked_run_input, settle, static_settings
 from .leafstack_contact import hanger_force, station_force, unclip
-from ..descriptions.suspension import GRAVITY
+from .leafstack_run import checked_run_input, settle, static_settings
 from .suspension import SEAT_DROP
 
 #: Columns of :func:`leafstack_suspension_free` (those of the simplified suspension's frame).
-COLUMNS = ("time", "excitation", "seat_deflection", "seat_force", "axle_z", "chassis_z",
-           "chassis_acceleration", "front_vertical", "front_longitudinal", "rear_vertical",
-           "rear_longitudinal", "loaded_length", "support_force_z")
+COLUMNS = (
+    "time",
+    "excitation",
+    "seat_deflection",
+    "seat_force",
+    "axle_z",
+    "chassis_z",
+    "chassis_acceleration",
+    "front_vertical",
+    "front_longitudinal",
+    "rear_vertical",
+    "rear_longitudinal",
+    "loaded_length",
+    "support_force_z",
+)
 #: Default solver step [s] and spectral radius of generalized-alpha (see the benchmark).
 STEP = 5e-3
 SPECTRAL_RADIUS = 0.3
@@ -114,8 +133,9 @@ class FreeChassisRig:
         # weight = start + (m g - start) min(t / end, 1); end 0: the full weight
         self.weight_ramp = {"start": 0.0, "end": 0.0}
         mbs = rig.mbs
-        self.chassis_node = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
-                                                        initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+        self.chassis_node = mbs.AddNode(
+            NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0], numberOfODE2Coordinates=1)
+        )
         mbs.AddObject(ObjectGenericODE2(nodeNumbers=[self.chassis_node], massMatrix=[[mass]]))
         m_w = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.chassis_node, coordinate=0))
         ramp = self.weight_ramp
@@ -137,9 +157,10 @@ class FreeChassisRig:
             def huf(mbs_, t, item, q, q_t, hg=hg):
                 w = q[-1]
                 qa = [a + b for a, b in zip(q[:-1], hg.ref)]
-                Q, info = hanger_force(qa, hg.ell, hg.half_t, hg.cx, hg.cy + w, hg.R, hg.kn, hg.kt, hg.mu,
-                                       _shifted(hg.q_prev, w - hg.w_prev), hg.Ft_prev)
-                Q.append(-info[8])   # the spring's force on the hanger, i.e. on the chassis
+                Q, info = hanger_force(
+                    qa, hg.ell, hg.half_t, hg.cx, hg.cy + w, hg.R, hg.kn, hg.kt, hg.mu, _shifted(hg.q_prev, w - hg.w_prev), hg.Ft_prev
+                )
+                Q.append(-info[8])  # the spring's force on the hanger, i.e. on the chassis
                 return Q
 
             mbs.SetObjectParameter(hg.item, "nodeNumbers", list(hg.nodes) + [self.chassis_node])
@@ -149,13 +170,14 @@ class FreeChassisRig:
         n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
         m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
         path = self._hold_path
-        self.hold_constraint = mbs.AddObject(ObjectConnectorCoordinate(
-            markerNumbers=[m_ground, m_w], offsetUserFunction=lambda mbs_, t, item, off: float(path["f"](t)),
-            activeConnector=False))
+        self.hold_constraint = mbs.AddObject(
+            ObjectConnectorCoordinate(
+                markerNumbers=[m_ground, m_w], offsetUserFunction=lambda mbs_, t, item, off: float(path["f"](t)), activeConnector=False
+            )
+        )
         mbs.Assemble()
         self.w_index = mbs.GetNodeODE2Index(self.chassis_node)
         self.seat_index = mbs.GetNodeODE2Index(rig.seat_node)
-
 
     def hold(self, path) -> None:
         """Prescribe the chassis coordinate: ``w = path(t)`` [m] (solver time t)."""
@@ -183,7 +205,7 @@ class _Committer:
 
     def __init__(self, fr: FreeChassisRig, dynamic: bool, stop_at_force: float | None = None):
         self.fr = fr
-        self.stop_at_force = stop_at_force   # stop when the next step is predicted to exceed it
+        self.stop_at_force = stop_at_force  # stop when the next step is predicted to exceed it
         self.stopped = False
         # the solver also calls the post-step function once when it starts (before any step):
         # that call records but must not commit (re-clipping a committed friction force in the
@@ -207,8 +229,8 @@ class _Committer:
         for name, hg in rig.hangers.items():
             qa = list(q[self.hg_idx[name]] + hg.ref)
             _, (e, xi, gap, N, Ft, px, py, fx, fy) = hanger_force(
-                qa, hg.ell, hg.half_t, hg.cx, hg.cy + w, hg.R, hg.kn, hg.kt, hg.mu,
-                _shifted(hg.q_prev, w - hg.w_prev), hg.Ft_prev)
+                qa, hg.ell, hg.half_t, hg.cx, hg.cy + w, hg.R, hg.kn, hg.kt, hg.mu, _shifted(hg.q_prev, w - hg.w_prev), hg.Ft_prev
+            )
             n_el = len(hg.nodes) - 1
             if (e == 0 and xi <= 0.0) or (e == n_el - 1 and xi >= 1.0):
                 self.error = f"the {name} hanger contact ran off the modelled stretch of the main leaf"
@@ -218,19 +240,17 @@ class _Committer:
                 hg.Ft_prev, hg.q_prev, hg.w_prev = unclip(Ft, hg.mu * N), qa, w
         if not self.starting:
             for st, idx in zip(rig.stations, self.st_idx):
-                _, _, slip, N, Ft = station_force(list(q[idx] + st.ref), st.y_lo, st.y_up, st.kn, st.kt, st.mu,
-                                                  st.anchor)
+                _, _, slip, N, Ft = station_force(list(q[idx] + st.ref), st.y_lo, st.y_up, st.kn, st.kt, st.mu, st.anchor)
                 st.anchor = slip - unclip(Ft, st.mu * N) / st.kt
             self.commits += 1
         self.starting = False
         F = mbs.GetObjectOutput(rig.seat_constraint, exu.OutputVariableType.Force)
-        if self.dynamic:   # the constraint's force output has the opposite sign in dynamic solves
+        if self.dynamic:  # the constraint's force output has the opposite sign in dynamic solves
             F = -F
         w_t = float(sd.GetODE2Coordinates_t()[self.fr.w_index])
         w_tt = float(sd.GetODE2Coordinates_tt()[self.fr.w_index]) if self.dynamic else 0.0
         seat = float(q[self.fr.seat_index])
-        self.rows.append((t, F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2],
-                          seat, w, w_t, w_tt))
+        self.rows.append((t, F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2], seat, w, w_t, w_tt))
         self.last_t = t
         if self.stop_at_force is not None and len(self.rows) >= 2:
             f1, f0 = self.rows[-1][3] + self.rows[-1][5], self.rows[-2][3] + self.rows[-2][5]
@@ -240,12 +260,12 @@ class _Committer:
         return True
 
 
-ROW_NAMES = ("t", "force", "front_fx", "front_fy", "rear_fx", "rear_fy", "front_px", "rear_px",
-             "seat", "w", "w_t", "w_tt")
+ROW_NAMES = ("t", "force", "front_fx", "front_fy", "rear_fx", "rear_fy", "front_px", "rear_px", "seat", "w", "w_t", "w_tt")
 
 
-def build_free_chassis(spec: SpringStack, layout: Layout, chassis_mass: float, hanger_radius=None,
-                       hanger_friction=None, leaf_gravity: bool = False) -> FreeChassisRig:
+def build_free_chassis(
+    spec: SpringStack, layout: Layout, chassis_mass: float, hanger_radius=None, hanger_friction=None, leaf_gravity: bool = False
+) -> FreeChassisRig:
     """Build the leaf stack under a free chassis, settled without load (hangers placed).
 
     Parameters
@@ -304,8 +324,13 @@ def settle_weight(fr: FreeChassisRig, step: float = 2e-3, release_steps: int = 4
     _from_current(mbs)
     q = mbs.systemData.GetODE2Coordinates()
     last = rec.rows[-1]
-    return {"sag": -float(q[fr.w_index]), "seat_force": last[1], "hanger_vertical_sum": last[3] + last[5],
-            "held_steps": held, "rows": np.array(rec.rows)}
+    return {
+        "sag": -float(q[fr.w_index]),
+        "seat_force": last[1],
+        "hanger_vertical_sum": last[3] + last[5],
+        "held_steps": held,
+        "rows": np.array(rec.rows),
+    }
 
 
 def _from_current(mbs) -> None:
@@ -327,8 +352,9 @@ def _static(fr, rec, steps, duration, what):
     except Exception as e:
         ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
     if not ok and not rec.stopped:
-        raise ExleafError(f"leaf stack under the free chassis: static solve {what} did not converge "
-                          f"(t = {rec.last_t:.3g}) {rec.error or msg}".strip())
+        raise ExleafError(
+            f"leaf stack under the free chassis: static solve {what} did not converge (t = {rec.last_t:.3g}) {rec.error or msg}".strip()
+        )
 
 
 def _dynamic_settings(steps: int, end_time: float, spectral_radius: float, tolerance: float):
@@ -350,10 +376,19 @@ def _dynamic_settings(steps: int, end_time: float, spectral_radius: float, toler
     return ss
 
 
-def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_mass: float,
-                              step: float = STEP, spectral_radius: float = SPECTRAL_RADIUS,
-                              tolerance: float = 1e-6, hanger_radius: float | None = None,
-                              hanger_friction: float | None = None, leaf_gravity: bool = False):
+def leafstack_suspension_free(
+    spec,
+    layout: Layout,
+    time,
+    displacement,
+    chassis_mass: float,
+    step: float = STEP,
+    spectral_radius: float = SPECTRAL_RADIUS,
+    tolerance: float = 1e-6,
+    hanger_radius: float | None = None,
+    hanger_friction: float | None = None,
+    leaf_gravity: bool = False,
+):
     """Drive the axle seat of the leaf stack under a free chassis through a displacement record.
 
     The chassis (``chassis_mass``, heave only, under gravity) rides on the spring's hangers;
@@ -417,7 +452,7 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     eq = settle_weight(fr)
     wall1 = _time.perf_counter()
     tau = t - t[0]
-    fr.rig.drive["t"], fr.rig.drive["u"] = tau, x - x[0]   # rig frame: seat down = compression
+    fr.rig.drive["t"], fr.rig.drive["u"] = tau, x - x[0]  # rig frame: seat down = compression
     rec = _Committer(fr, dynamic=True)
     mbs = fr.rig.mbs
     mbs.SetPostStepUserFunction(rec)
@@ -430,16 +465,27 @@ def leafstack_suspension_free(spec, layout: Layout, time, displacement, chassis_
     except Exception as e:
         ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
     if not ok:
-        raise ExleafError(f"leaf stack under the free chassis: the dynamic solve stopped at t = "
-                          f"{rec.last_t + t[0]:.4g} s of {t[-1]:.4g} s: {rec.error or msg}".strip())
+        raise ExleafError(
+            f"leaf stack under the free chassis: the dynamic solve stopped at t = "
+            f"{rec.last_t + t[0]:.4g} s of {t[-1]:.4g} s: {rec.error or msg}".strip()
+        )
     wall2 = _time.perf_counter()
     rows = np.array(rec.rows)
     frame = _frame(rows, t, x)
     dt = np.diff(rows[:, 0])
     reduced = int(np.count_nonzero(dt[:-1] < (1.0 - 1e-6) * end / n_steps))
-    info = dict(fr.rig.info, sag=eq["sag"], settle_wall_time_s=wall1 - wall0, wall_time_s=wall2 - wall1,
-                simulated_time_s=end, cost_per_simulated_second=(wall2 - wall1) / end,
-                steps=rec.commits, reduced_steps=reduced, step=float(step), spectral_radius=float(spectral_radius))
+    info = dict(
+        fr.rig.info,
+        sag=eq["sag"],
+        settle_wall_time_s=wall1 - wall0,
+        wall_time_s=wall2 - wall1,
+        simulated_time_s=end,
+        cost_per_simulated_second=(wall2 - wall1) / end,
+        steps=rec.commits,
+        reduced_steps=reduced,
+        step=float(step),
+        spectral_radius=float(spectral_radius),
+    )
     return frame, info
 
 
@@ -454,9 +500,20 @@ def _frame(rows: np.ndarray, t: np.ndarray, x: np.ndarray) -> pd.DataFrame:
         return np.interp(tau, times, r[name][::-1][keep])
 
     delta = at("seat") - at("w")
-    return pd.DataFrame({
-        "time": t, "excitation": x, "seat_deflection": delta, "seat_force": at("force"),
-        "axle_z": -x, "chassis_z": -x + SEAT_DROP + delta, "chassis_acceleration": -at("w_tt"),
-        "front_vertical": at("front_fy"), "front_longitudinal": -at("front_fx"),
-        "rear_vertical": at("rear_fy"), "rear_longitudinal": -at("rear_fx"),
-        "loaded_length": at("front_px") - at("rear_px"), "support_force_z": np.zeros_like(t)})
+    return pd.DataFrame(
+        {
+            "time": t,
+            "excitation": x,
+            "seat_deflection": delta,
+            "seat_force": at("force"),
+            "axle_z": -x,
+            "chassis_z": -x + SEAT_DROP + delta,
+            "chassis_acceleration": -at("w_tt"),
+            "front_vertical": at("front_fy"),
+            "front_longitudinal": -at("front_fx"),
+            "rear_vertical": at("rear_fy"),
+            "rear_longitudinal": -at("rear_fx"),
+            "loaded_length": at("front_px") - at("rear_px"),
+            "support_force_z": np.zeros_like(t),
+        }
+    )

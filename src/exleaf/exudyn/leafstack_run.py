@@ -19,21 +19,30 @@ from __future__ import annotations
 import math
 import time as _time
 
+import exudyn as exu
 import numpy as np
 import pandas as pd
 
-import exudyn as exu
-
 from ..errors import ExleafError
-from ..params import Layout
 from ..geometry.stack import SpringStack
+from ..params import Layout
 from .leafstack import LeafStackRig, build_rig, node_index
 from .leafstack_contact import hanger_force, station_force, surface_point, unclip
 
 #: Exudyn static solver verbosity (0 = silent); for debugging a stubborn spring.
 VERBOSE = 0
-COLUMNS = ("time", "displacement", "force", "front_force_x", "front_force_y", "rear_force_x",
-           "rear_force_y", "front_contact_x", "rear_contact_x", "loaded_length")
+COLUMNS = (
+    "time",
+    "displacement",
+    "force",
+    "front_force_x",
+    "front_force_y",
+    "rear_force_x",
+    "rear_force_y",
+    "front_contact_x",
+    "rear_contact_x",
+    "loaded_length",
+)
 #: Largest shackle angle from the vertical the rig accepts [deg]; beyond it the solver has put
 #: the shackle over centre (seen once with a tension shackle on a 13 mm load step).
 MAX_SHACKLE_SWING = 75.0
@@ -78,9 +87,9 @@ class _Recorder:
         if rig.pins is not None:
             p = rig.pins
             i0 = rig.mbs.GetNodeODE2Index(p.chassis_node)
-            self.pin_idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [p.end_nodes["rear"],
-                                                                                   p.end_nodes["front"]]),
-                                           [rig.mbs.GetNodeODE2Index(p.seat_x_node)]])
+            self.pin_idx = np.concatenate(
+                [np.arange(i0, i0 + 3), node_index(rig, [p.end_nodes["rear"], p.end_nodes["front"]]), [rig.mbs.GetNodeODE2Index(p.seat_x_node)]]
+            )
         self.record = False
         self.last_t = -math.inf
         self.error = ""
@@ -96,11 +105,13 @@ class _Recorder:
             qa = list(q[self.hg_idx[name]] + hg.ref)
             if hg.active:
                 _, (e, xi, gap, N, Ft, px, py, fx, fy) = hanger_force(
-                    qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev)
+                    qa, hg.ell, hg.half_t, hg.cx, hg.cy, hg.R, hg.kn, hg.kt, hg.mu, hg.q_prev, hg.Ft_prev
+                )
                 n_el = len(hg.nodes) - 1
                 if (e == 0 and xi <= 0.0) or (e == n_el - 1 and xi >= 1.0):
-                    self.error = (f"the {name} hanger contact ran off the modelled stretch of the main leaf "
-                                  f"(hanger radius too large or displacement too far)")
+                    self.error = (
+                        f"the {name} hanger contact ran off the modelled stretch of the main leaf (hanger radius too large or displacement too far)"
+                    )
                     raise ExleafError(self.error)
                 hg.Ft_prev = unclip(Ft, hg.mu * N)
             else:
@@ -129,8 +140,10 @@ class _Recorder:
             return {"front": (0.0, 0.0, qa[7], qa[8]), "rear": (0.0, 0.0, qa[3], qa[4])}, (0.0,) * 4
         _, info = pins.forces(qa)
         if abs(info["angle"]) > math.radians(MAX_SHACKLE_SWING):
-            self.error = (f"the shackle swung to {math.degrees(info['angle']):.0f} deg from the vertical "
-                          "(a load step too large: the solver found the shackle over centre)")
+            self.error = (
+                f"the shackle swung to {math.degrees(info['angle']):.0f} deg from the vertical "
+                "(a load step too large: the solver found the shackle over centre)"
+            )
             raise ExleafError(self.error)
         X, th = info["chassis"]
         cs, sn = math.cos(th), math.sin(th)
@@ -161,8 +174,7 @@ def _solve(rig: LeafStackRig, n_steps: int, duration: float, t_start: float = 0.
     else:
         msg = ""
     if not ok:
-        raise ExleafError(f"leaf-stack rig: static solver did not converge while settling the assembled "
-                          f"spring (nip preload) {msg}".strip())
+        raise ExleafError(f"leaf-stack rig: static solver did not converge while settling the assembled spring (nip preload) {msg}".strip())
 
 
 def settle(rig: LeafStackRig) -> None:
@@ -216,8 +228,9 @@ def _place_pins(rig: LeafStackRig, q) -> None:
     pin a shackle length from the other end node at the design angle; activate them."""
     pins = rig.pins
     i0 = rig.mbs.GetNodeODE2Index(pins.chassis_node)
-    idx = np.concatenate([np.arange(i0, i0 + 3), node_index(rig, [pins.end_nodes["rear"], pins.end_nodes["front"]]),
-                          [rig.mbs.GetNodeODE2Index(pins.seat_x_node)]])
+    idx = np.concatenate(
+        [np.arange(i0, i0 + 3), node_index(rig, [pins.end_nodes["rear"], pins.end_nodes["front"]]), [rig.mbs.GetNodeODE2Index(pins.seat_x_node)]]
+    )
     qa = q[idx] + pins.ref
     if abs(qa[0]) > 1e-9 or abs(qa[2]) > 1e-9:
         raise ExleafError("leaf-stack rig: the chassis moved while the unloaded spring settled")
@@ -265,9 +278,20 @@ def checked_run_input(spec, layout: Layout, time, displacement):
     return spec, t, x
 
 
-def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius: float | None = None,
-            friction: float | None = None, noise=None, sample_rate: float | None = None,
-            seed: int = 0, return_info: bool = False, seat_rotation=None, ends=None):
+def run_rig(
+    spec: SpringStack,
+    layout: Layout,
+    time,
+    displacement,
+    hanger_radius: float | None = None,
+    friction: float | None = None,
+    noise=None,
+    sample_rate: float | None = None,
+    seed: int = 0,
+    return_info: bool = False,
+    seat_rotation=None,
+    ends=None,
+):
     """Drive the seat of the leaf-stack model through a displacement history (quasi-static).
 
     Parameters
@@ -357,16 +381,16 @@ def run_rig(spec: SpringStack, layout: Layout, time, displacement, hanger_radius
         k_all = min(int(np.searchsorted(t_all, t_ok + 1e-9 * dt, side="right")), len(t_all) - 1)
         k = k_all - n_ramp
         where = "in the ramp to the first sample" if k < 0 else f"at load step {k} of {len(t)}"
-        raise ExleafError(f"leaf-stack rig did not converge {where} (t = {t_all[k_all]:.4g} s, "
-                          f"x = {x_all[k_all] * 1e3:.2f} mm): {rec.error or msg}")
+        raise ExleafError(f"leaf-stack rig did not converge {where} (t = {t_all[k_all]:.4g} s, x = {x_all[k_all] * 1e3:.2f} mm): {rec.error or msg}")
     rows = np.array(rec.rows)
     wall = _time.perf_counter() - wall0
     # one row per signal sample (adaptive sub-steps dropped by interpolation on time)
     cols = {}
-    for j, name in enumerate(("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y",
-                              "front_contact_x", "rear_contact_x")
-                   + (PIN_COLUMNS if ends is not None else ())
-                   + (("seat_rotation", "seat_torque") if rotates else ())):
+    for j, name in enumerate(
+        ("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y", "front_contact_x", "rear_contact_x")
+        + (PIN_COLUMNS if ends is not None else ())
+        + (("seat_rotation", "seat_torque") if rotates else ())
+    ):
         cols[name] = np.interp(t, rows[:, 0], rows[:, j + 1])
     df = pd.DataFrame({"time": t, "displacement": x, **cols})
     df["loaded_length"] = df["front_contact_x"] - df["rear_contact_x"]
@@ -387,8 +411,18 @@ RIG_SAMPLE_RATE = 5.0
 DEFAULT_NOISE = (30.0, 2e-5)
 
 
-def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hanger_friction=None,
-              sample_rate: float = RIG_SAMPLE_RATE, seed: int = 0, return_info: bool = False, ends=None):
+def run_named(
+    spring,
+    layout,
+    signal: str,
+    noise=None,
+    hanger_radius=None,
+    hanger_friction=None,
+    sample_rate: float = RIG_SAMPLE_RATE,
+    seed: int = 0,
+    return_info: bool = False,
+    ends=None,
+):
     """The rig record of a named spring, layout and signal (what ``exleaf rig`` writes).
 
     Parameters
@@ -412,12 +446,22 @@ def run_named(spring, layout, signal: str, noise=None, hanger_radius=None, hange
     ends : Shackle, optional
         Eye and shackle ends instead of the hangers (:func:`run_rig`).
     """
-    from ..geometry.rig_layouts import get_layout
     from ..analysis.signals import named_signal
+    from ..geometry.rig_layouts import get_layout
     from ..geometry.stack import SpringStack, load_spring
 
     spec = spring if isinstance(spring, SpringStack) else load_spring(spring)
     lay = layout if isinstance(layout, Layout) else get_layout(layout)
     sig = named_signal(signal, *spec.working_range, fs=sample_rate, seed=seed)
-    return run_rig(spec, lay, sig.time, sig.displacement, hanger_radius=hanger_radius,
-                   friction=hanger_friction, noise=noise, seed=seed, return_info=return_info, ends=ends)
+    return run_rig(
+        spec,
+        lay,
+        sig.time,
+        sig.displacement,
+        hanger_radius=hanger_radius,
+        friction=hanger_friction,
+        noise=noise,
+        seed=seed,
+        return_info=return_info,
+        ends=ends,
+    )

@@ -62,8 +62,7 @@ from numba import njit
 from ..envelope import curve_value
 from ..errors import ExleafError
 from ..laws.epls import EPLS
-from ..laws.masing import Masing
-from ..laws.masing import branch_force, masing_step, push_turning_point   # the core law's own kernels
+from ..laws.masing import Masing, branch_force, masing_step, push_turning_point  # the core law's own kernels
 from .compiled_base import CompiledSpring
 from .symbolic_envelopes import symbolic_envelopes
 
@@ -137,7 +136,7 @@ def _chain(out, at, s, n, flag, d, levels, first):
         branches[0, 0], branches[0, 1] = -d * _FAR, 0.0
     reachable = True
     for m in range(1, levels + 1):
-        count = n - 2 * (m - 1)        # entries while the m-th closure is tested (the core's loop)
+        count = n - 2 * (m - 1)  # entries while the m-th closure is tested (the core's loop)
         reachable = reachable and count >= 3 and not (count == 3 and flag != 0.0)
         if reachable:
             closures[m - 1] = s[3 + 3 * (count - 2)]
@@ -234,8 +233,10 @@ class CompiledMasing(CompiledSpring):
         band = EPLS(p.band)
         steepest = max(float(np.max(band.constants.sL)), float(np.max(band.constants.sU)))
         if p.reversal_stiffness < steepest * (1.0 - 1e-9):
-            raise ExleafError(f"the compiled Masing connector needs reversal_stiffness >= the envelopes' steepest "
-                              f"slope ({steepest:.6g} N/m), got {p.reversal_stiffness:.6g} N/m: use the Python connector")
+            raise ExleafError(
+                f"the compiled Masing connector needs reversal_stiffness >= the envelopes' steepest "
+                f"slope ({steepest:.6g} N/m), got {p.reversal_stiffness:.6g} N/m: use the Python connector"
+            )
         esym = exu.symbolic
         self.law = law
         self._args = law.kernel_args
@@ -264,10 +265,10 @@ class CompiledMasing(CompiledSpring):
         d = v[0]
         forward = [(v[1 + 2 * m], v[2 + 2 * m]) for m in range(L + 1)]
         at = 1 + 2 * (L + 1)
-        forward_closures = v[at:at + L]
+        forward_closures = v[at : at + L]
         at += L
         reversed_branches = [(v[at + 2 * m], v[at + 1 + 2 * m]) for m in range(L)]
-        reversed_closures = v[at + 2 * L:at + 3 * L]
+        reversed_closures = v[at + 2 * L : at + 3 * L]
         x_prev = self.x_prev_symbol
 
         def clip(F, x):
@@ -278,6 +279,7 @@ class CompiledMasing(CompiledSpring):
             # exleaf.laws.masing.masing_step's branch force; u written out (no shared subexpressions)
             def u():
                 return direction * (x - x_tp)
+
             R = A * (1.0 - esym.exp(u() * (-1.0 / lam))) + B * u()
             if A2 > 0.0:
                 R = R + A2 * (1.0 - esym.exp(u() * (-1.0 / lam2)))

@@ -61,8 +61,7 @@ import numpy as np
 
 from ..laws.network import TurningPointNetwork, VelocityNetwork
 from .compiled_base import CompiledSpring
-from .network_windows import (WINDOW_DEGREE, NetworkAlgebra, hidden_layer, polynomial_slope, stiffness_changes,
-                              symbolic_force)
+from .network_windows import WINDOW_DEGREE, NetworkAlgebra, hidden_layer, polynomial_slope, stiffness_changes, symbolic_force
 
 #: Farther than any deflection [m]: nothing ahead (the registry's fast path compares ``d·x``
 #: against it), or as the end of a window, negated, no window.
@@ -130,9 +129,12 @@ class CompiledNetwork(CompiledSpring):
         self.C_symbol = esym.Real(f"{name}C", 0.0)
         self.B_symbols = tuple(esym.Real(f"{name}B{j}", 0.0) for j in range(n))
         self._degree = WINDOW_DEGREE
-        self.window_symbols = (tuple(esym.Real(f"{name}P{k}", 0.0) for k in range(self._degree + 1)),
-                               esym.Real(f"{name}m", 0.0), esym.Real(f"{name}end", -_FAR),
-                               esym.Real(f"{name}clip", 1.0))
+        self.window_symbols = (
+            tuple(esym.Real(f"{name}P{k}", 0.0) for k in range(self._degree + 1)),
+            esym.Real(f"{name}m", 0.0),
+            esym.Real(f"{name}end", -_FAR),
+            esym.Real(f"{name}clip", 1.0),
+        )
         P, m, end, must_clip = self.window_symbols
         self._set_window = (tuple(s.SetValue for s in P), m.SetValue, end.SetValue, must_clip.SetValue)
         self._set_B = tuple(s.SetValue for s in self.B_symbols)
@@ -140,8 +142,7 @@ class CompiledNetwork(CompiledSpring):
         self.hot = [0.0, 1.0, _FAR]
         self._rel = STIFFNESS_CHANGE
         self.publish_from_state(s0)
-        force = symbolic_force(self.algebra, self.x_ext_symbol, self.d_symbol, self.B_symbols, self.C_symbol,
-                               self.window_symbols)
+        force = symbolic_force(self.algebra, self.x_ext_symbol, self.d_symbol, self.B_symbols, self.C_symbol, self.window_symbols)
         self._install(mbs, spring, read_output, lambda x, t: force(x))
 
     def set_branch(self, x_tp: float, F_tp: float, d: float) -> None:
@@ -153,12 +154,12 @@ class CompiledNetwork(CompiledSpring):
         self.C_symbol.SetValue(self._C)
         self.d_symbol.SetValue(float(d))
         self.hot[1] = float(d)
-        self._c = F_tp - self.law.net.eval_one(np.array([x_tp, 0.0, F_tp]))    # as the core law has it
+        self._c = F_tp - self.law.net.eval_one(np.array([x_tp, 0.0, F_tp]))  # as the core law has it
 
     def publish_from_state(self, state) -> None:
         """Publish the law state ``[x_ext, F_ext, x_tp, F_tp, d, c]``."""
         x_ext, _, x_tp, F_tp, d, _ = (float(v) for v in state)
-        self._width = _WINDOW_FIRST * self.algebra.span     # windows as in the first solve
+        self._width = _WINDOW_FIRST * self.algebra.span  # windows as in the first solve
         self.set_branch(x_tp, F_tp, d)
         self._move_to(x_ext)
 
@@ -183,7 +184,7 @@ class CompiledNetwork(CompiledSpring):
                 break
             width *= 0.5
         set_P, set_m, set_end, set_clip = self._set_window
-        if not fits:    # the expression evaluates the network itself up to the next try
+        if not fits:  # the expression evaluates the network itself up to the next try
             self._window_end = d * start + self._width
             set_end(-_FAR)
             self._kinks = []
@@ -196,7 +197,7 @@ class CompiledNetwork(CompiledSpring):
         self._window_end = end = d * start + width
         set_end(end)
         self._width = min(width * _WINDOW_GROWTH, _WINDOW_WIDEST * self.algebra.span)
-        if self._k_ref is None:     # a new branch: the stiffness at its start
+        if self._k_ref is None:  # a new branch: the stiffness at its start
             self._k_ref = polynomial_slope(P, x - m)
         kinks, self._k_ref = stiffness_changes(P, m, x, d, end, self._k_ref, self._rel, _SEARCH_POINTS)
         self._kinks = kinks.tolist()
@@ -299,9 +300,10 @@ class CompiledVelocityNetwork(CompiledSpring):
         w = self.window
         state = [float(v) for v in state]
         self._xs, self._ts = state[:w], state[w:]
-        self._diffs = [(self._xs[k] - self._xs[k + 1]) / (self._ts[k] - self._ts[k + 1])
-                       if self._ts[k] - self._ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)]
-        self._publish(sum(self._diffs))    # at the time of the last sample the law sees these only
+        self._diffs = [
+            (self._xs[k] - self._xs[k + 1]) / (self._ts[k] - self._ts[k + 1]) if self._ts[k] - self._ts[k + 1] > 0.0 else 0.0 for k in range(w - 1)
+        ]
+        self._publish(sum(self._diffs))  # at the time of the last sample the law sees these only
 
     def _publish(self, last_input: float) -> None:
         self._P = sum(self._diffs)
@@ -319,7 +321,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         """Commit the accepted sample ``(x, t)``: shift the state as the core law does."""
         t = self.read_time()
         dt = t - self._ts[0]
-        if dt <= 0.0:       # no time has passed: the core law keeps its state
+        if dt <= 0.0:  # no time has passed: the core law keeps its state
             return 0
         d = (x - self._xs[0]) / dt
         last_input = d + self._P

@@ -70,9 +70,9 @@ def hidden_layer(net):
     """``(W, b, v, b_out, alpha, beta)`` of a one-hidden-layer MLP, with the input scaling ``α·u + β``."""
     n_in, n_hidden, _ = net.sizes
     theta = net.theta
-    W = theta[:n_in * n_hidden].reshape(n_hidden, n_in)
-    b = theta[n_in * n_hidden:n_in * n_hidden + n_hidden]
-    v = theta[n_in * n_hidden + n_hidden:n_in * n_hidden + 2 * n_hidden]
+    W = theta[: n_in * n_hidden].reshape(n_hidden, n_in)
+    b = theta[n_in * n_hidden : n_in * n_hidden + n_hidden]
+    v = theta[n_in * n_hidden + n_hidden : n_in * n_hidden + 2 * n_hidden]
     span = net.input_max - net.input_min
     return W, b, v, float(theta[-1]), 2.0 / span, -2.0 * net.input_min / span - 1.0
 
@@ -113,7 +113,7 @@ class NetworkAlgebra:
         no_band = np.empty(0)
         lower, upper = (no_band, no_band) if band is None else (band.lower, band.upper)
         # max |tanh''| = 4/(3·sqrt(3)) bounds the branch force's curvature
-        curvature = 4.0 / (3.0 * np.sqrt(3.0)) * float(np.sum(np.abs(self.g) * self.a ** 2))
+        curvature = 4.0 / (3.0 * np.sqrt(3.0)) * float(np.sum(np.abs(self.g) * self.a**2))
         self._kernel_args = (self.window_tolerance, self.a, self.g, curvature, lower, upper, _LOBATTO_COSINES)
 
     def window(self, x0: float, x1: float, degree: int, B, C: float):
@@ -216,11 +216,11 @@ def _fit_window(x0, x1, degree, tol, a, B, C, g, curvature, lower, upper, cosine
     margin = 0.0
     if banded:
         R = max(abs(x0), abs(x1))
-        spacing = h * np.pi / N     # the widest gap between two Chebyshev-Lobatto points
+        spacing = h * np.pi / N  # the widest gap between two Chebyshev-Lobatto points
         margin = (curvature + _curvature_bound(lower, R) + _curvature_bound(upper, R)) * spacing * spacing / 8.0
     unclipped = np.empty(N + 1)
     clipped = np.empty(N + 1)
-    side = -2                       # of the band, the same at every point: 0 inside, 1 lower, 2 upper
+    side = -2  # of the band, the same at every point: 0 inside, 1 lower, 2 upper
     for i in range(N + 1):
         x = m + h * cosines[i, 1]
         F = _neuron_sum(x, a, B, C, g)
@@ -290,7 +290,7 @@ def symbolic_force(algebra: NetworkAlgebra, x_ext, d, B, C, window):
     P, m, end, must_clip = window
 
     def polyval(coeffs, x):
-        y = coeffs[0] * x + coeffs[1]      # the band has degree >= 1 (training gives 2)
+        y = coeffs[0] * x + coeffs[1]  # the band has degree >= 1 (training gives 2)
         for c in coeffs[2:]:
             y = y * x + c
         return y
@@ -314,7 +314,7 @@ def symbolic_force(algebra: NetworkAlgebra, x_ext, d, B, C, window):
         F = P[-1]
         for coefficient in reversed(P[:-1]):
             F = F * (x - m) + coefficient
-        return F if A.lower is None else esym.IfThenElse(must_clip, clip(F, x), F)    # 1 or 0
+        return F if A.lower is None else esym.IfThenElse(must_clip, clip(F, x), F)  # 1 or 0
 
     def reversed_at(x):
         # the branch leaving (x_ext, F(x_ext)): NetworkAlgebra.branch written out

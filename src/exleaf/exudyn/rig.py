@@ -80,15 +80,14 @@ def build_rig(mbs, law, t, x, seat_mass=1.0, compiled=False):
         i = int(np.clip(np.searchsorted(tau, time), 1, n - 1)) if n > 1 else 0
         return float((xs[i] - xs[i - 1]) / (tau[i] - tau[i - 1])) if n > 1 else 0.0
 
-    mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_seat], offset=float(x[0]),
-                                               offsetUserFunction=actuator,
-                                               offsetUserFunction_t=actuator_t))
-    rig_law = law if np.allclose(tau + t[0], t, rtol=0.0, atol=1e-12 * max(1.0, abs(t[-1]))) \
-        else _RecordClock(law, tau, t)
-    spring = add_leaf_spring(mbs, rig_law if not compiled else law, markers=[m_ground, m_seat],
-                             x0=float(x[0]), compiled=compiled)
-    sensor = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True,
-                                           outputVariableType=exu.OutputVariableType.Force))
+    mbs.AddObject(
+        ii.ObjectConnectorCoordinate(
+            markerNumbers=[m_ground, m_seat], offset=float(x[0]), offsetUserFunction=actuator, offsetUserFunction_t=actuator_t
+        )
+    )
+    rig_law = law if np.allclose(tau + t[0], t, rtol=0.0, atol=1e-12 * max(1.0, abs(t[-1]))) else _RecordClock(law, tau, t)
+    spring = add_leaf_spring(mbs, rig_law if not compiled else law, markers=[m_ground, m_seat], x0=float(x[0]), compiled=compiled)
+    sensor = mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Force))
     return spring, sensor, tau
 
 
@@ -167,7 +166,7 @@ def _samples(data, tau):
     h = tau[1] - tau[0]
     idx = np.rint(times / h).astype(int)
     out = np.full(len(tau), np.nan)
-    out[np.clip(idx, 0, len(tau) - 1)] = force   # later rows (accepted steps) overwrite earlier
+    out[np.clip(idx, 0, len(tau) - 1)] = force  # later rows (accepted steps) overwrite earlier
     if np.isnan(out).any():
         raise ExleafError("the Exudyn rig did not record a force at every sample")
     return out

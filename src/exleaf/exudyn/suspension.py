@@ -58,8 +58,7 @@ import pandas as pd
 from exudyn import itemInterface as ii
 from exudyn.utilities import RigidBodyInertia
 
-from ..descriptions.suspension import (GRAVITY, RigidPart, SuspensionSpec, chassis_attachment_forces,
-                                       static_deflection)
+from ..descriptions.suspension import GRAVITY, RigidPart, SuspensionSpec, chassis_attachment_forces, static_deflection
 from ..errors import ExleafError
 from ..geometry.hanger import HangerGeometry
 from ..geometry.hanger_friction import HangerFriction
@@ -69,28 +68,49 @@ from .connector import LeafSpring, add_leaf_spring
 CHASSIS_MODES = ("fixed", "free")
 
 #: Columns of :func:`simulate_suspension`'s frame.
-COLUMNS = ("time", "excitation", "seat_deflection", "seat_force", "axle_z", "chassis_z",
-           "chassis_acceleration", "front_vertical", "front_longitudinal", "rear_vertical",
-           "rear_longitudinal", "loaded_length", "support_force_z")
+COLUMNS = (
+    "time",
+    "excitation",
+    "seat_deflection",
+    "seat_force",
+    "axle_z",
+    "chassis_z",
+    "chassis_acceleration",
+    "front_vertical",
+    "front_longitudinal",
+    "rear_vertical",
+    "rear_longitudinal",
+    "loaded_length",
+    "support_force_z",
+)
 
 
 # ----------------------------------------------------------------------------- builders
 
+
 def add_rigid_body(mbs, part: RigidPart, position, gravity: bool = True):
     """A rigid body (Tait–Bryan rotations) at ``position`` [m]; returns ``(body, node)``."""
     inertia = RigidBodyInertia(mass=part.mass, inertiaTensor=np.diag(part.inertia))
-    body = mbs.CreateRigidBody(referencePosition=list(map(float, position)), inertia=inertia,
-                               gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0],
-                               nodeType=exu.NodeType.RotationRxyz, show=False)
+    body = mbs.CreateRigidBody(
+        referencePosition=list(map(float, position)),
+        inertia=inertia,
+        gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0],
+        nodeType=exu.NodeType.RotationRxyz,
+        show=False,
+    )
     node = mbs.GetObject(body)["nodeNumber"]
     return body, node
 
 
 def add_guide(mbs, chassis, axle, position, free_roll: bool = False):
     """Axle guide: a joint leaving the vertical translation (and optionally the roll) free."""
-    return mbs.CreateGenericJoint(itemNumbers=[chassis, axle], position=list(map(float, position)),
-                                  constrainedAxes=[1, 1, 0, 0 if free_roll else 1, 1, 1],
-                                  useGlobalFrame=True, show=False)
+    return mbs.CreateGenericJoint(
+        itemNumbers=[chassis, axle],
+        position=list(map(float, position)),
+        constrainedAxes=[1, 1, 0, 0 if free_roll else 1, 1, 1],
+        useGlobalFrame=True,
+        show=False,
+    )
 
 
 @dataclass
@@ -126,13 +146,25 @@ class HangerSpring:
         """Hanger contact points in the chassis frame [m] (front, rear) at deflection ``delta``."""
         st = self.geometry.state(delta)
         x0, y0, z0 = self.seat_on_chassis
-        return (np.array([x0 + float(st.front_contact[0]), y0, z0 - float(st.front_contact[1])]),
-                np.array([x0 + float(st.rear_contact[0]), y0, z0 - float(st.rear_contact[1])]))
+        return (
+            np.array([x0 + float(st.front_contact[0]), y0, z0 - float(st.front_contact[1])]),
+            np.array([x0 + float(st.rear_contact[0]), y0, z0 - float(st.rear_contact[1])]),
+        )
 
 
-def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, seat_on_chassis, seat_on_axle,
-                          x0: float = 0.0, compiled: bool = False, name: str = "leafSpring",
-                          hanger_friction=None) -> HangerSpring:
+def add_spring_on_hangers(
+    mbs,
+    law,
+    geometry: HangerGeometry,
+    chassis,
+    axle,
+    seat_on_chassis,
+    seat_on_axle,
+    x0: float = 0.0,
+    compiled: bool = False,
+    name: str = "leafSpring",
+    hanger_friction=None,
+) -> HangerSpring:
     """Add a leaf spring between the axle seat and the hangers on the chassis.
 
     Parameters
@@ -157,12 +189,22 @@ def add_spring_on_hangers(mbs, law, geometry: HangerGeometry, chassis, axle, sea
     """
     seat_c = np.asarray(seat_on_chassis, dtype=float)
     seat_a = np.asarray(seat_on_axle, dtype=float)
-    spring = add_leaf_spring(mbs, law, bodies=[chassis, axle], local_positions=[seat_c.tolist(), seat_a.tolist()],
-                             axis=[0.0, 0.0, -1.0], free_length=0.0, x0=x0, compiled=compiled, name=name)
+    spring = add_leaf_spring(
+        mbs,
+        law,
+        bodies=[chassis, axle],
+        local_positions=[seat_c.tolist(), seat_a.tolist()],
+        axis=[0.0, 0.0, -1.0],
+        free_length=0.0,
+        x0=x0,
+        compiled=compiled,
+        name=name,
+    )
     return HangerSpring(spring, geometry, seat_c, seat_a, name, HangerFriction.from_value(hanger_friction))
 
 
 # ----------------------------------------------------------------------------- the suspension
+
 
 @dataclass
 class Suspension:
@@ -182,8 +224,7 @@ class Suspension:
 SEAT_DROP = 0.30
 
 
-def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed",
-                     compiled: bool = False) -> Suspension:
+def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False) -> Suspension:
     """Add the simplified suspension, driven by the record ``(t, x)``, to ``mbs``.
 
     Parameters
@@ -209,24 +250,35 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     # seat deflection at the start: the record itself (chassis fixed), or the deflection that
     # carries the chassis' weight with the axle at the record's first value (chassis free)
     delta0 = x_axle0 if chassis == "fixed" else static_deflection(law, -spec.chassis.mass * GRAVITY)
-    z_seat_axle = -x_axle0                      # axle seat height above its free position
+    z_seat_axle = -x_axle0  # axle seat height above its free position
     z_chassis = z_seat_axle + delta0 + SEAT_DROP  # chassis reference point
     ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0], show=False)
     chassis_body, _ = add_rigid_body(mbs, spec.chassis, [0.0, 0.0, z_chassis])
     axle_body, axle_node = add_rigid_body(mbs, spec.axle, [0.0, 0.0, z_seat_axle])
     joint_axes = [1, 1, 1, 1, 1, 1] if chassis == "fixed" else [1, 1, 0, 1, 1, 1]
-    ground_joint = mbs.CreateGenericJoint(itemNumbers=[ground, chassis_body], position=[0.0, 0.0, z_chassis],
-                                          constrainedAxes=joint_axes, useGlobalFrame=True, show=False)
+    ground_joint = mbs.CreateGenericJoint(
+        itemNumbers=[ground, chassis_body], position=[0.0, 0.0, z_chassis], constrainedAxes=joint_axes, useGlobalFrame=True, show=False
+    )
     add_guide(mbs, chassis_body, axle_body, [0.0, 0.0, z_seat_axle])
-    hs = add_spring_on_hangers(mbs, law, spec.spring.geometry, chassis_body, axle_body,
-                               [0.0, 0.0, -SEAT_DROP], [0.0, 0.0, 0.0], x0=delta0, compiled=compiled,
-                               name="suspensionLeafSpring", hanger_friction=spec.spring.hanger_friction)
+    hs = add_spring_on_hangers(
+        mbs,
+        law,
+        spec.spring.geometry,
+        chassis_body,
+        axle_body,
+        [0.0, 0.0, -SEAT_DROP],
+        [0.0, 0.0, 0.0],
+        x0=delta0,
+        compiled=compiled,
+        name="suspensionLeafSpring",
+        hanger_friction=spec.spring.hanger_friction,
+    )
 
     # actuator under the axle: its vertical coordinate follows the record
     n_ground = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
     m_axle_z = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=axle_node, coordinate=2))
-    lift = np.ascontiguousarray(-(x - x_axle0))    # axle displacement upwards from the start
+    lift = np.ascontiguousarray(-(x - x_axle0))  # axle displacement upwards from the start
     n = len(x)
 
     def actuator(mbs_, time, item, offset):
@@ -236,21 +288,24 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
         i = int(np.clip(np.searchsorted(tau, time), 1, n - 1))
         return float((lift[i] - lift[i - 1]) / (tau[i] - tau[i - 1]))
 
-    mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_axle_z], offset=0.0,
-                                               offsetUserFunction=actuator, offsetUserFunction_t=actuator_t))
+    mbs.AddObject(
+        ii.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_axle_z], offset=0.0, offsetUserFunction=actuator, offsetUserFunction_t=actuator_t)
+    )
     sensors = {
-        "seat_force": mbs.AddSensor(ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True,
-                                                    outputVariableType=exu.OutputVariableType.Force)),
-        "seat_deflection": mbs.AddSensor(ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True,
-                                                         outputVariableType=exu.OutputVariableType.Displacement)),
-        "axle_z": mbs.AddSensor(ii.SensorBody(bodyNumber=axle_body, storeInternal=True,
-                                              outputVariableType=exu.OutputVariableType.Position)),
-        "chassis_z": mbs.AddSensor(ii.SensorBody(bodyNumber=chassis_body, storeInternal=True,
-                                                 outputVariableType=exu.OutputVariableType.Position)),
-        "chassis_acceleration": mbs.AddSensor(ii.SensorBody(bodyNumber=chassis_body, storeInternal=True,
-                                                            outputVariableType=exu.OutputVariableType.Acceleration)),
-        "support_force": mbs.AddSensor(ii.SensorObject(objectNumber=ground_joint, storeInternal=True,
-                                                       outputVariableType=exu.OutputVariableType.ForceLocal)),
+        "seat_force": mbs.AddSensor(
+            ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Force)
+        ),
+        "seat_deflection": mbs.AddSensor(
+            ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True, outputVariableType=exu.OutputVariableType.Displacement)
+        ),
+        "axle_z": mbs.AddSensor(ii.SensorBody(bodyNumber=axle_body, storeInternal=True, outputVariableType=exu.OutputVariableType.Position)),
+        "chassis_z": mbs.AddSensor(ii.SensorBody(bodyNumber=chassis_body, storeInternal=True, outputVariableType=exu.OutputVariableType.Position)),
+        "chassis_acceleration": mbs.AddSensor(
+            ii.SensorBody(bodyNumber=chassis_body, storeInternal=True, outputVariableType=exu.OutputVariableType.Acceleration)
+        ),
+        "support_force": mbs.AddSensor(
+            ii.SensorObject(objectNumber=ground_joint, storeInternal=True, outputVariableType=exu.OutputVariableType.ForceLocal)
+        ),
     }
     return Suspension(mbs, spec, chassis_body, axle_body, hs, ground_joint, sensors, tau)
 
@@ -277,8 +332,17 @@ def _on_clock(data, clock):
     return np.column_stack([np.interp(clock, times, rows[:, j]) for j in range(1, data.shape[1])])
 
 
-def simulate_suspension(spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False,
-                        steps_per_sample: int = 1, tolerance: float = 1e-10, solver: str = "dynamic"):
+def simulate_suspension(
+    spec: SuspensionSpec,
+    law,
+    t,
+    x,
+    chassis: str = "fixed",
+    compiled: bool = False,
+    steps_per_sample: int = 1,
+    tolerance: float = 1e-10,
+    solver: str = "dynamic",
+):
     """Drive the suspension's axle through a displacement record.
 
     Parameters
@@ -328,7 +392,7 @@ def simulate_suspension(spec: SuspensionSpec, law, t, x, chassis: str = "fixed",
     if solver not in ("dynamic", "static"):
         raise ExleafError(f"solver must be 'dynamic' or 'static', got {solver!r}")
     ss = _settings(steps, float(sus.clock[-1]), tolerance)
-    law.force(x[0], law.initial_state(x[0]), t[0])   # compile the law's one-sample kernel outside the timed solve
+    law.force(x[0], law.initial_state(x[0]), t[0])  # compile the law's one-sample kernel outside the timed solve
     wall0 = _time.perf_counter()
     try:
         if solver == "static":
@@ -346,8 +410,7 @@ def simulate_suspension(spec: SuspensionSpec, law, t, x, chassis: str = "fixed",
         raise ExleafError(f"suspension solve failed: {(str(e).splitlines() or [type(e).__name__])[0]}") from None
     wall = _time.perf_counter() - wall0
     frame = suspension_frame(sus, t, x)
-    info = {"wall_time_s": wall, "simulated_time_s": float(sus.clock[-1]), "steps": steps,
-            "cost_per_simulated_second": wall / float(sus.clock[-1])}
+    info = {"wall_time_s": wall, "simulated_time_s": float(sus.clock[-1]), "steps": steps, "cost_per_simulated_second": wall / float(sus.clock[-1])}
     return frame, info
 
 
@@ -358,12 +421,20 @@ def suspension_frame(sus: Suspension, t, x) -> pd.DataFrame:
     delta = get["seat_deflection"][:, 0] - sus.spring.spring.free_length
     F = get["seat_force"][:, 0]
     hf = sus.spring.attachment_forces(delta, F)
-    return pd.DataFrame({
-        "time": np.asarray(t, dtype=float), "excitation": np.asarray(x, dtype=float),
-        "seat_deflection": delta, "seat_force": F,
-        "axle_z": get["axle_z"][:, 2], "chassis_z": get["chassis_z"][:, 2],
-        "chassis_acceleration": get["chassis_acceleration"][:, 2],
-        "front_vertical": hf["front_vertical"], "front_longitudinal": hf["front_longitudinal"],
-        "rear_vertical": hf["rear_vertical"], "rear_longitudinal": hf["rear_longitudinal"],
-        "loaded_length": hf["loaded_length"],
-        "support_force_z": get["support_force"][:, 2]})
+    return pd.DataFrame(
+        {
+            "time": np.asarray(t, dtype=float),
+            "excitation": np.asarray(x, dtype=float),
+            "seat_deflection": delta,
+            "seat_force": F,
+            "axle_z": get["axle_z"][:, 2],
+            "chassis_z": get["chassis_z"][:, 2],
+            "chassis_acceleration": get["chassis_acceleration"][:, 2],
+            "front_vertical": hf["front_vertical"],
+            "front_longitudinal": hf["front_longitudinal"],
+            "rear_vertical": hf["rear_vertical"],
+            "rear_longitudinal": hf["rear_longitudinal"],
+            "loaded_length": hf["loaded_length"],
+            "support_force_z": get["support_force"][:, 2],
+        }
+    )

@@ -66,9 +66,15 @@ def leafstack_suspension(spring_file, layout: Layout, t, x, hanger_radius: float
 
 def rig_to_suspension(df: pd.DataFrame) -> pd.DataFrame:
     """A leaf-stack rig frame (:data:`exleaf.exudyn.leafstack_run.COLUMNS`) in suspension columns."""
-    return pd.DataFrame({
-        "time": df["time"].to_numpy(), "seat_deflection": df["displacement"].to_numpy(),
-        "seat_force": df["force"].to_numpy(),
-        "front_vertical": df["front_force_y"].to_numpy(), "front_longitudinal": -df["front_force_x"].to_numpy(),
-        "rear_vertical": df["rear_force_y"].to_numpy(), "rear_longitudinal": -df["rear_force_x"].to_numpy(),
-        "loaded_length": df["loaded_length"].to_numpy()})
+    return pd.DataFrame(
+        {
+            "time": df["time"].to_numpy(),
+            "seat_deflection": df["displacement"].to_numpy(),
+            "seat_force": df["force"].to_numpy(),
+            "front_vertical": df["front_force_y"].to_numpy(),
+            "front_longitudinal": -df["front_force_x"].to_numpy(),
+            "rear_vertical": df["rear_force_y"].to_numpy(),
+            "rear_longitudinal": -df["rear_force_x"].to_numpy(),
+            "loaded_length": df["loaded_length"].to_numpy(),
+        }
+    )

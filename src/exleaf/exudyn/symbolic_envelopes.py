@@ -20,8 +20,7 @@ def symbolic_curve(x, xs, Fs, ss, lo=0, hi=None):
         a = lo + 1 if xs[lo + 1] <= 0.0 else lo
         return float(Fs[a]) + float(ss[lo]) * (x - float(xs[a]))
     mid = (lo + hi + 1) // 2
-    return exu.symbolic.IfThenElse(x <= float(xs[mid]), symbolic_curve(x, xs, Fs, ss, lo, mid - 1),
-                                   symbolic_curve(x, xs, Fs, ss, mid, hi))
+    return exu.symbolic.IfThenElse(x <= float(xs[mid]), symbolic_curve(x, xs, Fs, ss, lo, mid - 1), symbolic_curve(x, xs, Fs, ss, mid, hi))
 
 
 def symbolic_envelopes(law):

@@ -80,6 +80,7 @@ _ROAD_IDS = itertools.count()
 
 # ----------------------------------------------------------------------------- the road input
 
+
 class _RoadInput:
     """Publishes road height and rate under each wheel to the tyres' compiled force functions.
 
@@ -133,8 +134,7 @@ def _add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int
 
     esym = exu.symbolic
     k, c = tyre.stiffness, tyre.damping
-    obj = mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[ground, wheel], stiffness=0.0,
-                                                                 damping=0.0, name=name))
+    obj = mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[ground, wheel], stiffness=0.0, damping=0.0, name=name))
 
     def tyre_force(mbs_, t, itemNumber, displacement, velocity, stiffness, damping, offset):
         compression = road_vec[column] + lift - displacement
@@ -148,6 +148,7 @@ def _add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int
 
 
 # ----------------------------------------------------------------------------- building
+
 
 @dataclass
 class Vehicle:
@@ -187,24 +188,40 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
     """
     model = small_angle_model(spec)
     n = len(COORDINATES)
-    node = mbs.AddNode(ii.NodeGenericODE2(numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n,
-                                          initialCoordinates=[0.0] * n, initialCoordinates_t=[0.0] * n,
-                                          name="vehicle"))
-    mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=model.mass_matrix,
-                                       stiffnessMatrix=model.stiffness_matrix, dampingMatrix=model.restraint_damping,
-                                       forceVector=model.gravity.tolist()))
+    node = mbs.AddNode(
+        ii.NodeGenericODE2(
+            numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n, initialCoordinates_t=[0.0] * n, name="vehicle"
+        )
+    )
+    mbs.AddObject(
+        ii.ObjectGenericODE2(
+            nodeNumbers=[node],
+            massMatrix=model.mass_matrix,
+            stiffnessMatrix=model.stiffness_matrix,
+            dampingMatrix=model.restraint_damping,
+            forceVector=model.gravity.tolist(),
+        )
+    )
     # the wheel centres' heights: coordinates of their own, tied to the vehicle's by W q = w
     keys = list(model.wheel_rows)
-    wheels = mbs.AddNode(ii.NodeGenericODE2(numberOfODE2Coordinates=len(keys), referenceCoordinates=[0.0] * len(keys),
-                                            initialCoordinates=[0.0] * len(keys),
-                                            initialCoordinates_t=[0.0] * len(keys), name="wheels"))
+    wheels = mbs.AddNode(
+        ii.NodeGenericODE2(
+            numberOfODE2Coordinates=len(keys),
+            referenceCoordinates=[0.0] * len(keys),
+            initialCoordinates=[0.0] * len(keys),
+            initialCoordinates_t=[0.0] * len(keys),
+            name="wheels",
+        )
+    )
     mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[wheels], massMatrix=np.zeros((len(keys), len(keys)))))
-    mbs.AddObject(ii.ObjectConnectorCoordinateVector(
-        markerNumbers=[mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=node)),
-                       mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=wheels))],
-        scalingMarker0=np.array([model.wheel_rows[k] for k in keys]), scalingMarker1=np.eye(len(keys))))
-    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(
-        nodeNumber=mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0])), coordinate=0))
+    mbs.AddObject(
+        ii.ObjectConnectorCoordinateVector(
+            markerNumbers=[mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=node)), mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=wheels))],
+            scalingMarker0=np.array([model.wheel_rows[k] for k in keys]),
+            scalingMarker1=np.eye(len(keys)),
+        )
+    )
+    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0])), coordinate=0))
     road = _RoadInput(spec, drive, h, int(round(drive.duration / h)))
     x_axle = {"front": 0.0, "rear": -spec.wheelbase}
     springs, tyres, keep, delta0, tyre_c0 = {}, {}, [], {}, {}
@@ -216,19 +233,23 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
             ys = sign * 0.5 * ax.spring_track
             seat = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=model.seat_index[name, side]))
             # deflection = δ0 − s: the seat lift s compresses the spring
-            spring = add_leaf_spring(mbs, laws[name], markers=[seat, ground], free_length=-delta0[name],
-                                     x0=delta0[name], compiled=compiled, name=f"leaf_{name}_{side}")
+            spring = add_leaf_spring(
+                mbs, laws[name], markers=[seat, ground], free_length=-delta0[name], x0=delta0[name], compiled=compiled, name=f"leaf_{name}_{side}"
+            )
             # the free spring's seat on the chassis (from the centre of gravity) and on the axle
             seat_on_chassis = np.array([x_axle[name], ys, ax.wheel_radius - tyre_c0[name] + delta0[name]]) - model.centre
-            springs[name, side] = HangerSpring(spring, ax.spring.geometry, seat_on_chassis, np.array([0.0, ys, 0.0]),
-                                               f"leaf_{name}_{side}",
-                                               HangerFriction.from_value(ax.spring.hanger_friction))
+            springs[name, side] = HangerSpring(
+                spring,
+                ax.spring.geometry,
+                seat_on_chassis,
+                np.array([0.0, ys, 0.0]),
+                f"leaf_{name}_{side}",
+                HangerFriction.from_value(ax.spring.hanger_friction),
+            )
             if ax.damper > 0:
-                mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[seat, ground], stiffness=0.0,
-                                                                      damping=float(ax.damper)))
+                mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[seat, ground], stiffness=0.0, damping=float(ax.damper)))
             wheel = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=wheels, coordinate=keys.index((name, side))))
-            obj, uf = _add_tyre(mbs, ground, wheel, tyre_c0[name], ax.tyre, road.vectors[name],
-                                0 if side == "left" else 2, f"tyre_{name}_{side}")
+            obj, uf = _add_tyre(mbs, ground, wheel, tyre_c0[name], ax.tyre, road.vectors[name], 0 if side == "left" else 2, f"tyre_{name}_{side}")
             tyres[name, side] = obj
             keep.append(uf)
     mbs.SetPreStepUserFunction(road.pre_step)
@@ -239,23 +260,28 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
         sensors[key] = mbs.AddSensor(item)
 
     for key, hs in springs.items():
-        add(("spring_force",) + key, ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True,
-                                                     writeToFile=False, outputVariableType=S.Force))
+        add(
+            ("spring_force",) + key, ii.SensorObject(objectNumber=hs.spring.object, storeInternal=True, writeToFile=False, outputVariableType=S.Force)
+        )
     for key, obj in tyres.items():
-        add(("tyre_force",) + key, ii.SensorObject(objectNumber=obj, storeInternal=True, writeToFile=False,
-                                                   outputVariableType=S.Force))
-    add(("coordinates",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                        outputVariableType=S.Coordinates))
-    add(("velocities",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                       outputVariableType=S.Coordinates_t))
-    add(("accelerations",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                          outputVariableType=S.Coordinates_tt))
+        add(("tyre_force",) + key, ii.SensorObject(objectNumber=obj, storeInternal=True, writeToFile=False, outputVariableType=S.Force))
+    add(("coordinates",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False, outputVariableType=S.Coordinates))
+    add(("velocities",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False, outputVariableType=S.Coordinates_t))
+    add(("accelerations",), ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False, outputVariableType=S.Coordinates_tt))
     initial = {"spring_deflection": delta0, "tyre_compression": tyre_c0}
     return Vehicle(mbs, spec, model, node, springs, tyres, road, sensors, keep, initial)
 
 
-def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-3, compiled: bool = False,
-                     output_period: float = 1e-2, tolerance: float = 1e-6, absolute_tolerance: float = 1e-2):
+def simulate_vehicle(
+    spec: VehicleSpec,
+    laws: dict,
+    drive: Drive,
+    h: float = 5e-3,
+    compiled: bool = False,
+    output_period: float = 1e-2,
+    tolerance: float = 1e-6,
+    absolute_tolerance: float = 1e-2,
+):
     """Drive the vehicle over a road; returns ``(frame, info)``.
 
     Parameters
@@ -311,15 +337,21 @@ def simulate_vehicle(spec: VehicleSpec, laws: dict, drive: Drive, h: float = 5e-
     frame = vehicle_frame(veh, steps * h, output_period)
     tyre_cols = [c for c in frame.columns if c.startswith("tyre_")]
     lifted = (frame[tyre_cols] <= 0.0).any(axis=1).to_numpy()
-    info = {"wall_time_s": wall, "cpu_time_s": cpu, "simulated_time_s": steps * h,
-            "real_time_factor": steps * h / wall, "real_time_factor_cpu": steps * h / max(cpu, 1e-9),
-            "steps": steps, "step_size_s": h, "lift_off_s": float(lifted.sum() * output_period),
-            "initial": veh.initial}
+    info = {
+        "wall_time_s": wall,
+        "cpu_time_s": cpu,
+        "simulated_time_s": steps * h,
+        "real_time_factor": steps * h / wall,
+        "real_time_factor_cpu": steps * h / max(cpu, 1e-9),
+        "steps": steps,
+        "step_size_s": h,
+        "lift_off_s": float(lifted.sum() * output_period),
+        "initial": veh.initial,
+    }
     return frame, info
 
 
-def simulation_settings(h: float, steps: int, output_period: float = 1e-2, tolerance: float = 1e-6,
-                        absolute_tolerance: float = 1e-2):
+def simulation_settings(h: float, steps: int, output_period: float = 1e-2, tolerance: float = 1e-6, absolute_tolerance: float = 1e-2):
     """The solver settings of :func:`simulate_vehicle` (generalized-alpha, fixed step ``h`` [s]).
 
     ``steps`` steps, sensors written every ``output_period`` [s], no solution file; Newton's
@@ -348,12 +380,13 @@ def vehicle_frame(veh: Vehicle, end_time: float, period: float) -> pd.DataFrame:
     get = {k: _on_clock(mbs.GetSensorStoredData(s), clock) for k, s in veh.sensors.items()}
     q, q_t, q_tt = get[("coordinates",)], get[("velocities",)], get[("accelerations",)]
     model = veh.model
-    cols = {"time": clock,
-            "seat_acceleration": model.point_acceleration(veh.spec.seat_point, q, q_t, q_tt),
-            **dict(zip(("seat_acceleration_x", "seat_acceleration_y"),
-                       model.point_horizontal_acceleration(veh.spec.seat_point, q, q_tt))),
-            "chassis_z": model.centre[2] + model.point_height([0.0, 0.0, 0.0], q),
-            **{name: q[:, COORDINATES.index(name)] for name in ("y", "roll", "pitch", "yaw")}}
+    cols = {
+        "time": clock,
+        "seat_acceleration": model.point_acceleration(veh.spec.seat_point, q, q_t, q_tt),
+        **dict(zip(("seat_acceleration_x", "seat_acceleration_y"), model.point_horizontal_acceleration(veh.spec.seat_point, q, q_tt))),
+        "chassis_z": model.centre[2] + model.point_height([0.0, 0.0, 0.0], q),
+        **{name: q[:, COORDINATES.index(name)] for name in ("y", "roll", "pitch", "yaw")},
+    }
     for (axle, side), hs in veh.springs.items():
         p = f"{axle}_{side}_"
         delta = veh.initial["spring_deflection"][axle] - q[:, veh.model.seat_index[axle, side]]

@@ -54,10 +54,12 @@ def simulate_windup(law, inertia: float, time, torque, h: float = 1e-3) -> pd.Da
         return float(np.interp(t, t_in, T_in))
 
     mbs.AddLoad(ii.LoadCoordinate(markerNumber=m_angle, load=0.0, loadUserFunction=applied))
-    sensors = [mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                           outputVariableType=exu.OutputVariableType.Coordinates)),
-               mbs.AddSensor(ii.SensorObject(objectNumber=spring.object, storeInternal=True, writeToFile=False,
-                                             outputVariableType=exu.OutputVariableType.Force))]
+    sensors = [
+        mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False, outputVariableType=exu.OutputVariableType.Coordinates)),
+        mbs.AddSensor(
+            ii.SensorObject(objectNumber=spring.object, storeInternal=True, writeToFile=False, outputVariableType=exu.OutputVariableType.Force)
+        ),
+    ]
     mbs.Assemble()
     ss = exu.SimulationSettings()
     ss.solution.file.write = False
@@ -71,8 +73,7 @@ def simulate_windup(law, inertia: float, time, torque, h: float = 1e-3) -> pd.Da
     except Exception as e:
         raise ExleafError(f"wind-up solve failed: {(str(e).splitlines() or [type(e).__name__])[0]}") from None
     angle, force = (mbs.GetSensorStoredData(s) for s in sensors)
-    return pd.DataFrame({"time": angle[:, 0], "angle": angle[:, 1], "spring_torque": force[:, 1],
-                         "torque": np.interp(angle[:, 0], t_in, T_in)})
+    return pd.DataFrame({"time": angle[:, 0], "angle": angle[:, 1], "spring_torque": force[:, 1], "torque": np.interp(angle[:, 0], t_in, T_in)})
 
 
 __all__ = ["simulate_windup"]

@@ -22,16 +22,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis.transforms import expit, logit
 from ..envelope import Curve, Envelope
 from ..params import EPLSParams
-from ..analysis.transforms import expit, logit
 
 #: distance from a bound [θ units] within which a coordinate counts as at the bound
 BOUND_MARGIN = 0.05
 
-_FRACTION = 9.0       # logit bound of a stiffness ratio: 1.2e-4 .. 0.99988
-_SOLID = 7.0          # log bound of k/k_L − 1: k from 1.0009 k_L to 1100 k_L
-_YIELD = 7.0          # logit bound of the yield fraction: 0.0009 .. 0.9991
+_FRACTION = 9.0  # logit bound of a stiffness ratio: 1.2e-4 .. 0.99988
+_SOLID = 7.0  # log bound of k/k_L − 1: k from 1.0009 k_L to 1100 k_L
+_YIELD = 7.0  # logit bound of the yield fraction: 0.0009 .. 0.9991
 
 
 def knots_over(x, count: int) -> np.ndarray:
@@ -64,7 +64,7 @@ def unloading_forces(knots, F_L, k, fractions) -> np.ndarray:
     """Unloading knot forces [N] from the gap ``fractions`` in (0, 1) (module docstring)."""
     m = knots.size
     g = np.empty(m)
-    g[-1] = fractions[-1] * -F_L[-1]     # F_UL at the shallowest knot between F_L and 0
+    g[-1] = fractions[-1] * -F_L[-1]  # F_UL at the shallowest knot between F_L and 0
     for j in range(m - 2, -1, -1):
         lo, hi = gap_interval(j, g[j + 1], knots, F_L, k)
         g[j] = lo + fractions[j] * (hi - lo)
@@ -110,8 +110,7 @@ class Coordinates:
         Elastic-nonlinear: a yield fraction in (0, 1] that is held, not fitted.
     """
 
-    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0,
-                 fixed_yield=None):
+    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0, fixed_yield=None):
         self.model, self.envelope, self.transition = model, envelope, transition
         self.fixed_yield = None if fixed_yield is None else float(fixed_yield)
         self.knots = None if knots is None else np.asarray(knots, dtype=float)
@@ -121,8 +120,7 @@ class Coordinates:
             lo, hi = [-np.inf, -_FRACTION, -_SOLID], [np.inf, _FRACTION, _SOLID]
         else:
             m = self.knots.size
-            names = ["k"] + [f"envelope.loading.slope[{j}]" for j in range(m)] \
-                + [f"envelope.unloading.gap[{j}]" for j in range(m)]
+            names = ["k"] + [f"envelope.loading.slope[{j}]" for j in range(m)] + [f"envelope.unloading.gap[{j}]" for j in range(m)]
             lo = [-np.inf] + [-_FRACTION] * (2 * m)
             hi = [np.inf] + [_FRACTION] * (2 * m)
         if model == "elastic-nonlinear":
@@ -150,9 +148,8 @@ class Coordinates:
         else:
             m = self.knots.size
             k = np.exp(th[0])
-            F_L = curve_forces(self.knots, k * expit(th[1:1 + m]))
-            v = {"k": k, "loading": F_L,
-                 "unloading": unloading_forces(self.knots, F_L, k, expit(th[1 + m:1 + 2 * m]))}
+            F_L = curve_forces(self.knots, k * expit(th[1 : 1 + m]))
+            v = {"k": k, "loading": F_L, "unloading": unloading_forces(self.knots, F_L, k, expit(th[1 + m : 1 + 2 * m]))}
             i = 1 + 2 * m
         if self.model == "elastic-nonlinear":
             if self.fixed_yield is None:
@@ -168,8 +165,7 @@ class Coordinates:
         """θ of ``values`` (as :meth:`values` returns them; a curve may also start from the
         lines ``k_L``, ``k_UL``), clipped inside the bounds."""
         if self.envelope == "line":
-            th = [np.log(values["k_L"]), logit(values["k_UL"] / values["k_L"]),
-                  np.log(values["k"] / values["k_L"] - 1.0)]
+            th = [np.log(values["k_L"]), logit(values["k_UL"] / values["k_L"]), np.log(values["k"] / values["k_L"] - 1.0)]
         else:
             k = values["k"]
             if "loading" in values:
@@ -177,8 +173,7 @@ class Coordinates:
             else:
                 F_L, F_UL = values["k_L"] * self.knots, values["k_UL"] * self.knots
             s_L = self._slopes(F_L)
-            th = [np.log(k), *logit(np.clip(s_L / k, 1e-4, 1 - 1e-4)),
-                  *logit(gap_fractions(self.knots, F_L, F_UL, k))]
+            th = [np.log(k), *logit(np.clip(s_L / k, 1e-4, 1 - 1e-4)), *logit(gap_fractions(self.knots, F_L, F_UL, k))]
         if self.model == "elastic-nonlinear":
             if self.fixed_yield is None:
                 th.append(logit(min(values["yield_fraction"], 1 - 1e-12)))
@@ -203,7 +198,8 @@ class Coordinates:
             xs = tuple(float(x) for x in self.knots)
             extra["envelope"] = Envelope(
                 Curve(xs, tuple(float(F) for F in v["loading"]), "envelope.loading"),
-                Curve(xs, tuple(float(F) for F in v["unloading"]), "envelope.unloading"))
+                Curve(xs, tuple(float(F) for F in v["unloading"]), "envelope.unloading"),
+            )
         if self.model == "elastic-nonlinear":
             extra["yield_fraction"] = float(v["yield_fraction"])
             if self.transition == "exponential":
@@ -237,7 +233,7 @@ class Coordinates:
                 name = "k_UL"
             elif name == "k/k_L":
                 name = "k"
-            elif "[" in name:   # a segment slope or a gap limits the force at its knot
+            elif "[" in name:  # a segment slope or a gap limits the force at its knot
                 name = name.replace(".slope[", ".force[").replace(".gap[", ".force[")
             names.append(name)
         return names

@@ -137,8 +137,7 @@ class Coordinates:
     def params(self, theta, approach: str, source: str = "") -> FancherParams:
         F_L, F_U, beta = self.tables(theta)
         x = tuple(self.knots.tolist())
-        return FancherParams(Table(x, tuple(F_L.tolist()), "loading"), Table(x, tuple(F_U.tolist()), "unloading"),
-                             beta, approach, source)
+        return FancherParams(Table(x, tuple(F_L.tolist()), "loading"), Table(x, tuple(F_U.tolist()), "unloading"), beta, approach, source)
 
     def reported(self, theta) -> dict:
         """``{name: value}`` of the reported parameters: ``beta`` [m] and the knot forces [N]."""
@@ -151,8 +150,7 @@ class Coordinates:
     def at_bound(self, theta) -> list[str]:
         """Reported parameters whose coordinate ended within :data:`BOUND_MARGIN` of a bound."""
         n = self.n
-        names = (["loading_force_0"] + [f"loading_force_{j}" for j in range(1, n)]
-                 + [f"unloading_force_{j}" for j in range(n)] + ["beta"])
+        names = ["loading_force_0"] + [f"loading_force_{j}" for j in range(1, n)] + [f"unloading_force_{j}" for j in range(n)] + ["beta"]
         near = (theta - self.lower < BOUND_MARGIN) | (self.upper - theta < BOUND_MARGIN)
         return [name for name, hit in zip(names, near) if hit]
 
@@ -165,7 +163,7 @@ def chunked_noise_std(y, chunk: int = NOISE_CHUNK, chunks: int = 4) -> float:
     if y.size <= chunks * chunk:
         return noise_std(y)
     starts = np.linspace(0, y.size - chunk, chunks).astype(int)
-    return float(np.median([noise_std(y[a:a + chunk]) for a in starts]))
+    return float(np.median([noise_std(y[a : a + chunk]) for a in starts]))
 
 
 def oversampling(x, sigma_x: float, most: int) -> int:
@@ -181,7 +179,7 @@ def oversampling(x, sigma_x: float, most: int) -> int:
     x = np.asarray(x, dtype=float)
     lag = max(1, x.size // 2000)
     moves = np.abs(x[lag:] - x[:-lag])
-    speed = max(float(np.median(moves)) - math.sqrt(2.0) * sigma_x, 0.0) / lag    # [m per sample]
+    speed = max(float(np.median(moves)) - math.sqrt(2.0) * sigma_x, 0.0) / lag  # [m per sample]
     if speed <= 0.0:
         return max(1, int(most))
     return int(max(1, min(most, math.floor(sigma_x / speed))))
@@ -267,8 +265,7 @@ class _Problem:
         grid = self.coords.knots
         F0 = self.F[0] + z[-1] * self.force_unit
         state = np.array([self.x[0], F0, self.x[0], F0, self.d_before])
-        r = _simulate(self.x, state, self.approach == "integrated", beta,
-                      *kernel_arrays(grid, F_L, grid, F_U)) - self.F
+        r = _simulate(self.x, state, self.approach == "integrated", beta, *kernel_arrays(grid, F_L, grid, F_U)) - self.F
         if self.gap_weight == 0.0:
             return r
         return np.concatenate((r, self.gap_weight * np.diff(F_U - F_L, 2)))
@@ -346,8 +343,9 @@ def _standard_errors(problem, z) -> dict:
     return standard_errors(problem.reported, z, R, scaled)
 
 
-def identify_fancher(time, displacement, force, approach: str = "closed-form", knots: int = DEFAULT_KNOTS,
-                     refine: bool = True, source: str | None = None):
+def identify_fancher(
+    time, displacement, force, approach: str = "closed-form", knots: int = DEFAULT_KNOTS, refine: bool = True, source: str | None = None
+):
     """Identify the tabulated exponential law from a record (module notes).
 
     Parameters
@@ -382,17 +380,18 @@ def identify_fancher(time, displacement, force, approach: str = "closed-form", k
     notes: list[str] = []
     sigma_x, sigma_F = chunked_noise_std(x), chunked_noise_std(F)
     k = oversampling(x, sigma_x, x.size // FIT_SAMPLES)
-    if k > 1:       # an oversampled record: its block means (the law is rate independent)
+    if k > 1:  # an oversampled record: its block means (the law is rate independent)
         m = x.size // k
-        x, F = x[:m * k].reshape(m, k).mean(axis=1), F[:m * k].reshape(m, k).mean(axis=1)
-        notes.append(f"oversampled record: fitted and reported on the means of blocks of {k} samples "
-                     f"(displacement noise {sigma_x:.3g} m against {sigma_x / math.sqrt(k):.3g} m)")
+        x, F = x[: m * k].reshape(m, k).mean(axis=1), F[: m * k].reshape(m, k).mean(axis=1)
+        notes.append(
+            f"oversampled record: fitted and reported on the means of blocks of {k} samples "
+            f"(displacement noise {sigma_x:.3g} m against {sigma_x / math.sqrt(k):.3g} m)"
+        )
     sigma_path = sigma_x / math.sqrt(k)
     span = float(np.ptp(x))
     path, _ = monotone_path(x, tol=6.0 * sigma_path)
     if np.any(path != x):
-        notes.append(f"displacement noise {sigma_path:.3g} m: simulated on the displacement made monotone "
-                     "between reversals larger than the noise")
+        notes.append(f"displacement noise {sigma_path:.3g} m: simulated on the displacement made monotone between reversals larger than the noise")
     tps = turning_indices(path, tol=max(8.0 * sigma_path, 0.05 * span))
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
@@ -406,7 +405,7 @@ def identify_fancher(time, displacement, force, approach: str = "closed-form", k
     step = max(1, xs.size // FIT_SAMPLES)
     keep = np.union1d(np.arange(0, xs.size, step), _path_reversals(xs))
     keep = np.union1d(keep, [0, xs.size - 1]).astype(int)
-    if keep.size > 2 * FIT_SAMPLES:       # a record that reverses all the time: every reversal still kept
+    if keep.size > 2 * FIT_SAMPLES:  # a record that reverses all the time: every reversal still kept
         notes.append(f"fitted on {keep.size} of {xs.size} samples (every reversal of the path)")
     problem = _Problem(coords, approach, xs[keep], Fs[keep], d_before)
 
@@ -428,13 +427,21 @@ def identify_fancher(time, displacement, force, approach: str = "closed-form", k
     parameters = {name: {"value": value, "std_error": errors[name]} for name, value in coords.reported(theta).items()}
     slopes = np.concatenate([params.loading.arrays()[2], params.unloading.arrays()[2]])
     report = FitReport(
-        model="fancher", envelope="table", transition=approach, parameters=parameters,
-        nrmse=nrmse(Fs, F_fit), energy_error=energy_error(F, np.concatenate([F[:i0], F_fit]), path),
-        rms_residual=float(np.sqrt(np.mean(residual ** 2))), n_samples=n_samples,
-        n_turning_points=int(tps.size), n_major_branches=int(tps.size - 1),
+        model="fancher",
+        envelope="table",
+        transition=approach,
+        parameters=parameters,
+        nrmse=nrmse(Fs, F_fit),
+        energy_error=energy_error(F, np.concatenate([F[:i0], F_fit]), path),
+        rms_residual=float(np.sqrt(np.mean(residual**2))),
+        n_samples=n_samples,
+        n_turning_points=int(tps.size),
+        n_major_branches=int(tps.size - 1),
         noise_displacement=bounded_by_residual(sigma_x, residual * math.sqrt(k), gain=float(np.min(slopes))),
         noise_force=bounded_by_residual(sigma_F, residual * math.sqrt(k)),
-        at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes,
-        identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
-                          "force": [float(np.min(F)), float(np.max(F))]})
+        at_bound=coords.at_bound(theta) if refine else [],
+        refined=refined,
+        notes=notes,
+        identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
+    )
     return params, report

@@ -67,10 +67,10 @@ def _fit_through_origin(x, F) -> float:
 def _envelope_slope(x, F, bs) -> float:
     xs, fs = [], []
     for b in bs:
-        s = np.abs(x[b.start:b.stop + 1] - x[b.start])
+        s = np.abs(x[b.start : b.stop + 1] - x[b.start])
         far = s >= 0.5 * b.travel
-        xs.append(x[b.start:b.stop + 1][far])
-        fs.append(F[b.start:b.stop + 1][far])
+        xs.append(x[b.start : b.stop + 1][far])
+        fs.append(F[b.start : b.stop + 1][far])
     return _fit_through_origin(np.concatenate(xs), np.concatenate(fs))
 
 
@@ -78,8 +78,8 @@ def _solid_slopes(x, F, major, sigma_F) -> list[float]:
     F_range = float(np.ptp(F))
     slopes = []
     for b in major:
-        xb = x[b.start:b.stop + 1] - x[b.start]
-        fb = F[b.start:b.stop + 1] - F[b.start]
+        xb = x[b.start : b.stop + 1] - x[b.start]
+        fb = F[b.start : b.stop + 1] - F[b.start]
         s = np.abs(xb)
         # smallest window that rises clearly above the force noise, at least 3 % of the travel
         for frac in (0.03, 0.05, 0.08, 0.12):
@@ -94,8 +94,8 @@ def _yield_fractions(x, F, major, k, sigma_F) -> list[float]:
     fys = []
     thr = max(4 * sigma_F, 0.01 * float(np.ptp(F)))
     for b in major:
-        xb = x[b.start:b.stop + 1]
-        fb = F[b.start:b.stop + 1]
+        xb = x[b.start : b.stop + 1]
+        fb = F[b.start : b.stop + 1]
         solid = fb[0] + k * (xb - xb[0])
         off = np.nonzero(np.abs(fb - solid) > thr)[0]
         if off.size == 0 or fb[0] == 0:
@@ -137,11 +137,12 @@ def initial_estimates(x, F, all_branches, sigma_F, model, notes):
     loading = [b for b in major if b.loading]
     unloading = [b for b in major if not b.loading]
     if not loading or not unloading:
-        raise ExleafError("record has no complete loop: it needs a major loading and a major "
-                          "unloading branch after the first turning point")
+        raise ExleafError("record has no complete loop: it needs a major loading and a major unloading branch after the first turning point")
     est = {"k_L": _envelope_slope(x, F, loading), "k_UL": _envelope_slope(x, F, unloading)}
-    methods = {"k_L": f"line through origin, far half of {len(loading)} loading branch(es)",
-               "k_UL": f"line through origin, far half of {len(unloading)} unloading branch(es)"}
+    methods = {
+        "k_L": f"line through origin, far half of {len(loading)} loading branch(es)",
+        "k_UL": f"line through origin, far half of {len(unloading)} unloading branch(es)",
+    }
     slopes = _solid_slopes(x, F, major, sigma_F)
     if slopes:
         est["k"] = float(np.median(slopes))
@@ -154,8 +155,7 @@ def initial_estimates(x, F, all_branches, sigma_F, model, notes):
         fys = _yield_fractions(x, F, major, est["k"], sigma_F)
         if fys:
             est["yield_fraction"] = float(np.median(fys))
-            methods["yield_fraction"] = (f"departure from the solid line, median of {len(fys)} "
-                                         "branch(es) (Eq. 3.4)")
+            methods["yield_fraction"] = f"departure from the solid line, median of {len(fys)} branch(es) (Eq. 3.4)"
         else:
             est["yield_fraction"] = 0.9
             methods["yield_fraction"] = "no departure point found: started from 0.9"

@@ -21,7 +21,7 @@ def exact_polyfit(x, y, degree: int) -> np.ndarray:
     the same bits whatever the machine's kernels."""
     scale = float(np.max(np.abs(x))) or 1.0
     u = np.asarray(x, dtype=float) / scale
-    powers = [u ** j for j in range(2 * degree + 1)]
+    powers = [u**j for j in range(2 * degree + 1)]
     n = degree + 1
     A = [[math.fsum(powers[i + j]) for j in range(n)] + [math.fsum(powers[i] * y)] for i in range(n)]
     for col in range(n):
@@ -33,7 +33,7 @@ def exact_polyfit(x, y, degree: int) -> np.ndarray:
     c = [0.0] * n
     for i in range(n - 1, -1, -1):
         c[i] = (A[i][n] - math.fsum(A[i][j] * c[j] for j in range(i + 1, n))) / A[i][i]
-    return np.array([c[j] / scale ** j for j in range(n - 1, -1, -1)])
+    return np.array([c[j] / scale**j for j in range(n - 1, -1, -1)])
 
 
 def enclosing_band(records, degree: int = 2) -> ForceBand:

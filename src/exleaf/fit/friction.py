@@ -148,8 +148,7 @@ def identify_friction(time, displacement, force, refine: bool = True, source: st
     if not k_line > 0:
         raise ExleafError(f"the record gives no positive stiffness (straight line k = {k_line:g} N/m)")
     half_band = max(float(np.percentile(np.abs(r_line), 90)), 1e-9 * float(np.ptp(F)) + 1e-300)
-    starts = [np.array([math.log(a * half_band), math.log(m * k_line)])
-              for a in FRICTION_STARTS for m in STICKING_STARTS]
+    starts = [np.array([math.log(a * half_band), math.log(m * k_line)]) for a in FRICTION_STARTS for m in STICKING_STARTS]
     starts.sort(key=problem.cost)
     z = starts[0]
     refined = False
@@ -158,8 +157,18 @@ def identify_friction(time, displacement, force, refine: bool = True, source: st
         hi = np.array([math.log(half_band) + LOG_SPAN, math.log(k_line) + LOG_SPAN])
         best = None
         for z0 in starts[:3]:
-            sol = least_squares(problem.residual, np.clip(z0, lo, hi), bounds=(lo, hi), method="trf",
-                                x_scale=1.0, diff_step=1e-7, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+            sol = least_squares(
+                problem.residual,
+                np.clip(z0, lo, hi),
+                bounds=(lo, hi),
+                method="trf",
+                x_scale=1.0,
+                diff_step=1e-7,
+                xtol=1e-12,
+                ftol=1e-12,
+                gtol=1e-12,
+                max_nfev=400,
+            )
             cost = float(sol.fun @ sol.fun)
             if best is None or cost < best[1]:
                 best = (sol.x, cost)
@@ -173,23 +182,30 @@ def identify_friction(time, displacement, force, refine: bool = True, source: st
     parameters = {n: {"value": getattr(params, n), "std_error": errors[n]} for n in FIELDS}
     at_bound = []
     if refine:
-        lo_hi = (math.log(half_band) - LOG_SPAN, math.log(half_band) + LOG_SPAN,
-                 math.log(k_line) - LOG_SPAN, math.log(k_line) + LOG_SPAN)
+        lo_hi = (math.log(half_band) - LOG_SPAN, math.log(half_band) + LOG_SPAN, math.log(k_line) - LOG_SPAN, math.log(k_line) + LOG_SPAN)
         if min(abs(z[0] - lo_hi[0]), abs(z[0] - lo_hi[1])) < 1e-6:
             at_bound.append("friction_force")
         if min(abs(z[1] - lo_hi[2]), abs(z[1] - lo_hi[3])) < 1e-6:
             at_bound.append("sticking_stiffness")
     sigma_x, sigma_F = noise_std(x), noise_std(F)
     report = FitReport(
-        model=MODEL, envelope="line", transition="jenkins", parameters=parameters,
-        nrmse=nrmse(F, F_fit), energy_error=energy_error(F, F_fit, x),
-        rms_residual=float(np.sqrt(np.mean(residual ** 2))), n_samples=int(x.size),
-        n_turning_points=int(tps.size), n_major_branches=int(max(tps.size - 1, 0)),
+        model=MODEL,
+        envelope="line",
+        transition="jenkins",
+        parameters=parameters,
+        nrmse=nrmse(F, F_fit),
+        energy_error=energy_error(F, F_fit, x),
+        rms_residual=float(np.sqrt(np.mean(residual**2))),
+        n_samples=int(x.size),
+        n_turning_points=int(tps.size),
+        n_major_branches=int(max(tps.size - 1, 0)),
         noise_displacement=bounded_by_residual(sigma_x, residual, gain=params.stiffness),
-        noise_force=bounded_by_residual(sigma_F, residual), at_bound=at_bound, refined=refined,
+        noise_force=bounded_by_residual(sigma_F, residual),
+        at_bound=at_bound,
+        refined=refined,
         notes=[f"sticking range 2·F_f/k_s = {params.stick_range:.3g} m of a {span:.3g} m displacement range"],
-        identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
-                          "force": [float(np.min(F)), float(np.max(F))]})
+        identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
+    )
     return params, report
 
 

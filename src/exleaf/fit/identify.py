@@ -46,15 +46,15 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..analysis.metrics import energy_error, nrmse, turning_indices
+from ..analysis.transforms import logit
 from ..errors import ExleafError
+from ..laws.epls import EPLS, make_state
+from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
 from .noise import bounded_by_residual, monotone_path, noise_std
 from .report import UNDETERMINED, FitReport, standard_errors
-from ..laws.epls import EPLS, make_state
-from ..analysis.metrics import energy_error, nrmse, turning_indices
-from ..analysis.transforms import logit
-from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 
 ENVELOPES = ("line", "curve")
 
@@ -62,8 +62,7 @@ ENVELOPES = ("line", "curve")
 DEFAULT_KNOTS = 6
 
 #: starting points tried besides the loop features: k/k_L, f_y, transition length / span
-_START_GRID = {"k_ratio": (1.5, 2.5, 4.0), "yield_fraction": (0.6, 0.8, 0.9, 0.97),
-               "length": (0.01, 0.03, 0.1)}
+_START_GRID = {"k_ratio": (1.5, 2.5, 4.0), "yield_fraction": (0.6, 0.8, 0.9, 0.97), "length": (0.01, 0.03, 0.1)}
 
 #: how many of the best starts the least squares runs from (the best result is kept)
 _SOLVED_STARTS = 4
@@ -117,8 +116,7 @@ def _sanitised(est, notes):
     est = dict(est)
     for key in ("k_L", "k_UL", "k"):
         if est[key] <= 0:
-            raise ExleafError(f"identification found a non-positive {key} ({est[key]:.4g}); "
-                              "is the record in compression-negative convention?")
+            raise ExleafError(f"identification found a non-positive {key} ({est[key]:.4g}); is the record in compression-negative convention?")
     if est["k_UL"] > est["k_L"]:
         notes.append(f"fitted k_UL {est['k_UL']:.4g} exceeded k_L {est['k_L']:.4g}; both set to their mean")
         est["k_L"] = est["k_UL"] = 0.5 * (est["k_L"] + est["k_UL"])
@@ -198,8 +196,9 @@ class _Problem:
     def solve(self, z0, polish: bool = True):
         """Bounded least squares from ``z0`` (the solution's ``z``); ``polish``: with
         :data:`_TOLERANCES`, else with scipy's default tolerances."""
-        return least_squares(self.objective, z0, bounds=(self.lower, self.upper), method="trf",
-                             x_scale=1.0, diff_step=1e-4, **(_TOLERANCES if polish else {})).x
+        return least_squares(
+            self.objective, z0, bounds=(self.lower, self.upper), method="trf", x_scale=1.0, diff_step=1e-4, **(_TOLERANCES if polish else {})
+        ).x
 
     def best_of(self, starts, count):
         """The best of the solutions from the ``count`` best of ``starts`` (ranked by
@@ -232,13 +231,17 @@ def _settle_yield(line, problem, z, problem_of, settled):
     if cost_fixed - cost_free > s2:
         return line, problem, z
     n = problem.F.size
-    why = ("at the upper bound of its coordinate" if at_upper else
-           f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})")
+    why = (
+        "at the upper bound of its coordinate"
+        if at_upper
+        else f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})"
+    )
     settled["yield_fraction"] = (
         f"{why}: "
         f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
         f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.4g} N "
-        f"free, {np.sqrt(cost_fixed / n):.4g} N settled")
+        f"free, {np.sqrt(cost_fixed / n):.4g} N settled"
+    )
     return fixed, fixed_problem, z_fixed
 
 
@@ -269,9 +272,18 @@ def _energy_error(F, F_fit, path, i0) -> float:
     return energy_error(F, np.concatenate([F[:i0], F_fit]), path)
 
 
-def identify(time, displacement, force, model: str = "elastic-linear", layout: Layout | None = None,
-             refine: bool = True, source: str | None = None, envelope: str = "line",
-             transition: str = "linear", knots: int = DEFAULT_KNOTS):
+def identify(
+    time,
+    displacement,
+    force,
+    model: str = "elastic-linear",
+    layout: Layout | None = None,
+    refine: bool = True,
+    source: str | None = None,
+    envelope: str = "line",
+    transition: str = "linear",
+    knots: int = DEFAULT_KNOTS,
+):
     """Identify EPLS properties from a record.
 
     Parameters
@@ -318,8 +330,7 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
 
     path, _ = monotone_path(x, tol=6.0 * sigma_x)
     if np.any(path != x):
-        notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone "
-                     "between reversals larger than the noise")
+        notes.append(f"displacement noise {sigma_x:.3g} m: simulated on the displacement made monotone between reversals larger than the noise")
     tps = turning_indices(path, tol=max(8.0 * sigma_x, 0.05 * span))
     if tps.size < 2:
         raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
@@ -352,8 +363,7 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
             z = problem.solve(z)
     coords = line
     if envelope == "curve":
-        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span,
-                             fixed_yield=line.fixed_yield)
+        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span, fixed_yield=line.fixed_yield)
         z = np.append(coords.theta(line.values(z[:-1])), z[-1])
         problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
@@ -369,8 +379,10 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
         values = coords.reported(theta)
         for name, se in errors.items():
             if not se <= UNDETERMINED * abs(values[name]) and name not in settled:
-                settled[name] = (f"not determined by the record: settled by a weak prior towards "
-                                 f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)")
+                settled[name] = (
+                    f"not determined by the record: settled by a weak prior towards "
+                    f"{problem.prior_of} (weight {PRIOR:g} of the force range per unit coordinate)"
+                )
     if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
@@ -378,17 +390,24 @@ def identify(time, displacement, force, model: str = "elastic-linear", layout: L
     for name, value in coords.reported(theta).items():
         parameters[name] = {"value": value, "std_error": errors[name]}
         if name in methods:
-            parameters[name].update(initial=float(features[name]), method=methods[name]
-                                    + ("; refined by least squares" if refined else ""))
+            parameters[name].update(initial=float(features[name]), method=methods[name] + ("; refined by least squares" if refined else ""))
     report = FitReport(
-        model=model, envelope=envelope, transition=transition if model == "elastic-nonlinear" else "none",
-        parameters=parameters, nrmse=nrmse(problem.F, F_fit),
+        model=model,
+        envelope=envelope,
+        transition=transition if model == "elastic-nonlinear" else "none",
+        parameters=parameters,
+        nrmse=nrmse(problem.F, F_fit),
         energy_error=_energy_error(F, F_fit, path, i0),
-        rms_residual=float(np.sqrt(np.mean(residual ** 2))),
-        n_samples=int(x.size), n_turning_points=int(tps.size), n_major_branches=int(n_major),
+        rms_residual=float(np.sqrt(np.mean(residual**2))),
+        n_samples=int(x.size),
+        n_turning_points=int(tps.size),
+        n_major_branches=int(n_major),
         noise_displacement=bounded_by_residual(sigma_x, residual, gain=softest),
         noise_force=bounded_by_residual(sigma_F, residual),
-        at_bound=coords.at_bound(theta) if refine else [], refined=refined, notes=notes, settled=settled,
-        identified_range={"displacement": [float(np.min(x)), float(np.max(x))],
-                          "force": [float(np.min(F)), float(np.max(F))]})
+        at_bound=coords.at_bound(theta) if refine else [],
+        refined=refined,
+        notes=notes,
+        settled=settled,
+        identified_range={"displacement": [float(np.min(x)), float(np.max(x))], "force": [float(np.min(F)), float(np.max(F))]},
+    )
     return params, report

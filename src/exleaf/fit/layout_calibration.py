@@ -9,15 +9,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ..analysis.metrics import nrmse
 from ..errors import ExleafError
-from ..laws.epls import EPLS
 from ..geometry.layout import Layout
 from ..geometry.layout_law import LayoutLaw, layout_of
-from ..analysis.metrics import nrmse
+from ..laws.epls import EPLS
 
 
-def calibrate_layout_law(records, layouts, params, clamp_length: float | None = None,
-                         leaf_half_lengths: tuple = ()) -> LayoutLaw:
+def calibrate_layout_law(records, layouts, params, clamp_length: float | None = None, leaf_half_lengths: tuple = ()) -> LayoutLaw:
     """The ``calibrated`` law: the ineffective length that best carries ``params`` to every record.
 
     Parameters
@@ -44,13 +43,17 @@ def calibrate_layout_law(records, layouts, params, clamp_length: float | None = 
         0 to the shortest span).
     """
     layouts = [layout_of(v) for v in layouts]
-    records = [(np.asarray(r["displacement"] if hasattr(r, "columns") else r[0], dtype=float),
-                np.asarray(r["force"] if hasattr(r, "columns") else r[1], dtype=float)) for r in records]
+    records = [
+        (
+            np.asarray(r["displacement"] if hasattr(r, "columns") else r[0], dtype=float),
+            np.asarray(r["force"] if hasattr(r, "columns") else r[1], dtype=float),
+        )
+        for r in records
+    ]
     if len(records) != len(layouts):
         raise ExleafError(f"calibration needs one layout per record: {len(records)} records, {len(layouts)} layouts")
     if len(set(layouts)) < 2:
-        raise ExleafError(f"calibration of a layout law needs records at two or more different layouts, "
-                          f"got {len(set(layouts))}")
+        raise ExleafError(f"calibration of a layout law needs records at two or more different layouts, got {len(set(layouts))}")
     shortest = min(min(lay.a, lay.b) for lay in layouts + [params.layout])
     if clamp_length is not None:
         LayoutLaw("effective-length", clamp_length=clamp_length).check(Layout(shortest, shortest))
@@ -65,7 +68,11 @@ def calibrate_layout_law(records, layouts, params, clamp_length: float | None = 
 
     best = minimize_scalar(cost, bounds=(0.0, 1.9 * shortest), method="bounded", options={"xatol": 1e-6})
     names = ", ".join(f"{lay.a:g}/{lay.b:g} m" for lay in layouts)
-    return LayoutLaw("calibrated", clamp_length=clamp_length, ineffective_length=float(best.x),
-                     layouts=tuple(layouts), leaf_half_lengths=leaf_half_lengths,
-                     source=f"calibrated by exleaf from {len(records)} records at a/b = {names}")
-
+    return LayoutLaw(
+        "calibrated",
+        clamp_length=clamp_length,
+        ineffective_length=float(best.x),
+        layouts=tuple(layouts),
+        leaf_half_lengths=leaf_half_lengths,
+        source=f"calibrated by exleaf from {len(records)} records at a/b = {names}",
+    )

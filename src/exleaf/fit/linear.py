@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from ..errors import ExleafError
-from ..params import LinearParams, Layout
+from ..params import Layout, LinearParams
 
 
 def fit_linear_spring_damper(t, x, F, layout: Layout | None = None, source: str = "") -> LinearParams:

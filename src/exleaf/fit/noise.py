@@ -87,7 +87,7 @@ def noise_std(y) -> float:
     """
     s = order_spreads(y)
     if s.size >= BASE_ORDER and s[BASE_ORDER - 1] >= LEVEL_OFF * s[BASE_ORDER - 5]:
-        s = s[:BASE_ORDER]      # levelled off: the noise is resolved
+        s = s[:BASE_ORDER]  # levelled off: the noise is resolved
     return float(s[1:].min()) if s.size > 1 else 0.0
 
 
@@ -137,9 +137,9 @@ def monotone_path(x, tol: float) -> tuple[np.ndarray, np.ndarray]:
         if b - a < 2:
             continue
         increasing = x[b] >= x[a]
-        fit = isotonic_regression(x[a:b + 1], increasing=increasing).x
+        fit = isotonic_regression(x[a : b + 1], increasing=increasing).x
         if a > 0:  # never step back past the turning point the branch leaves
             fit = np.maximum(fit, path[a]) if increasing else np.minimum(fit, path[a])
             fit[0] = path[a]
-        path[a:b + 1] = fit
+        path[a : b + 1] = fit
     return path, tps

@@ -40,7 +40,7 @@ def standard_errors(reported, theta, jac, residual) -> dict:
         ``{name: standard error}`` in the parameter's unit; ``inf`` where not determined.
     """
     n, p = jac.shape
-    s2 = float(np.sum(residual ** 2)) / max(n - p, 1)
+    s2 = float(np.sum(residual**2)) / max(n - p, 1)
     _, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv.max() * 1e-10 if sv.size and sv.max() > 0 else np.zeros(sv.size, bool)
     base = reported(theta)
@@ -55,7 +55,7 @@ def standard_errors(reported, theta, jac, residual) -> dict:
             grads[name][i] = (vu[name] - vd[name]) / (2 * h)
     out = {}
     for name, g in grads.items():
-        proj = vt @ g                       # gradient along the singular directions
+        proj = vt @ g  # gradient along the singular directions
         scale = 1e-9 * (np.linalg.norm(g) + 1e-300)
         if np.any(~keep & (np.abs(proj) > scale)):
             out[name] = math.inf
@@ -123,18 +123,20 @@ class FitReport:
     def undetermined(self) -> list[str]:
         """Parameters whose standard error exceeds :data:`UNDETERMINED` of their value and
         that no rule settled."""
-        return [n for n, p in self.parameters.items()
-                if not p["std_error"] <= UNDETERMINED * abs(p["value"]) and n not in self.settled]
+        return [n for n, p in self.parameters.items() if not p["std_error"] <= UNDETERMINED * abs(p["value"]) and n not in self.settled]
 
     def warnings(self) -> list[str]:
         """One line per parameter at a bound or not determined by the record."""
-        out = [f"{n} is at a bound of the model ({self.parameters[n]['value']:.6g}): the record "
-               "pushes it to a limit; treat it as not identified" for n in self.at_bound]
+        out = [
+            f"{n} is at a bound of the model ({self.parameters[n]['value']:.6g}): the record pushes it to a limit; treat it as not identified"
+            for n in self.at_bound
+        ]
         for n in self.undetermined():
             if n not in self.at_bound:
                 se = self.parameters[n]["std_error"]
-                out.append(f"{n} is not determined by the record (std error "
-                           f"{'inf' if math.isinf(se) else f'{se:.3g}'} on {self.parameters[n]['value']:.6g})")
+                out.append(
+                    f"{n} is not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.3g}'} on {self.parameters[n]['value']:.6g})"
+                )
         return out
 
     def to_dict(self) -> dict:
@@ -150,26 +152,35 @@ class FitReport:
     def report_json(self) -> str:
         """The ``--report`` file: ``nrmse``, ``energy_error``, ``noise``, ``parameters``
         (``value``, ``std_error``), ``at_bound`` and ``settled``; non-finite numbers as ``null``."""
+
         def finite(v):
             return v if math.isfinite(v) else None
-        d = {"model": self.model, "envelope": self.envelope, "transition": self.transition,
-             "nrmse": self.nrmse, "energy_error": finite(self.energy_error),
-             "noise": {"displacement": self.noise_displacement, "force": self.noise_force},
-             "parameters": {n: {"value": p["value"], "std_error": finite(p["std_error"])}
-                            for n, p in self.parameters.items()},
-             "at_bound": list(self.at_bound), "settled": dict(self.settled), "warnings": self.warnings()}
+
+        d = {
+            "model": self.model,
+            "envelope": self.envelope,
+            "transition": self.transition,
+            "nrmse": self.nrmse,
+            "energy_error": finite(self.energy_error),
+            "noise": {"displacement": self.noise_displacement, "force": self.noise_force},
+            "parameters": {n: {"value": p["value"], "std_error": finite(p["std_error"])} for n, p in self.parameters.items()},
+            "at_bound": list(self.at_bound),
+            "settled": dict(self.settled),
+            "warnings": self.warnings(),
+        }
         return json.dumps(d, indent=2) + "\n"
 
     def summary(self) -> str:
         """The text report: fit quality with the energy error, parameters, warnings, notes."""
-        energy = ("n/a (no complete cycle)" if not math.isfinite(self.energy_error)
-                  else f"{100 * self.energy_error:+.1f} %")
+        energy = "n/a (no complete cycle)" if not math.isfinite(self.energy_error) else f"{100 * self.energy_error:+.1f} %"
         what = self.model + (f", {self.transition} transition" if self.model == "elastic-nonlinear" else "")
-        lines = [f"{what}, {self.envelope} envelopes: NRMSE {100 * self.nrmse:.2f} % of force range "
-                 f"(rms {self.rms_residual:.4g} N), dissipated-energy error {energy}; "
-                 f"{self.n_samples} samples, {self.n_turning_points} turning points, "
-                 f"{self.n_major_branches} major branches",
-                 f"  noise: displacement {self.noise_displacement:.3g} m, force {self.noise_force:.3g} N"]
+        lines = [
+            f"{what}, {self.envelope} envelopes: NRMSE {100 * self.nrmse:.2f} % of force range "
+            f"(rms {self.rms_residual:.4g} N), dissipated-energy error {energy}; "
+            f"{self.n_samples} samples, {self.n_turning_points} turning points, "
+            f"{self.n_major_branches} major branches",
+            f"  noise: displacement {self.noise_displacement:.3g} m, force {self.noise_force:.3g} N",
+        ]
         for name, p in self.parameters.items():
             se = p["std_error"]
             se_text = "inf" if math.isinf(se) else f"{se:.3g}"

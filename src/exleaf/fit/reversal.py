@@ -17,10 +17,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..analysis.metrics import nrmse
 from ..errors import ExleafError
 from ..laws.epls import EPLS
 from ..laws.masing import DEPTH, Masing, MasingParams
-from ..analysis.metrics import nrmse
 from ..params import EPLSParams
 
 
@@ -76,12 +76,18 @@ def identify_reversal(band: EPLSParams, records, source: str = "", depth: int = 
     steepest = max(float(np.max(np.abs(np.gradient(e, grid)))) for e in EPLS(band).envelopes(grid))
     lower = np.array([0.0, 1e-4, 0.0, 0.02, steepest / slope])
     upper = np.array([1.0, 0.02, 10.0, 2.0, max(20.0, 2.0 * steepest / slope)])
-    starts = [np.clip(z0, lower, upper) for z0 in ([0.05, 0.003, 0.0, 0.1, 2.5], [0.2, 0.003, 0.5, 0.1, 1.5],
-                                                   [0.2, 0.01, 1.0, 0.2, 1.0], [0.05, 0.003, 2.0, 0.2, 0.5],
-                                                   [0.5, 0.01, 0.5, 0.5, 1.5])]
+    starts = [
+        np.clip(z0, lower, upper)
+        for z0 in (
+            [0.05, 0.003, 0.0, 0.1, 2.5],
+            [0.2, 0.003, 0.5, 0.1, 1.5],
+            [0.2, 0.01, 1.0, 0.2, 1.0],
+            [0.05, 0.003, 2.0, 0.2, 0.5],
+            [0.5, 0.01, 0.5, 0.5, 1.5],
+        )
+    ]
     x_scale = np.array([0.1, 0.01, 0.5, 0.1, 1.0])
-    best = min((least_squares(residual, z0, bounds=(lower, upper), x_scale=x_scale) for z0 in starts),
-               key=lambda r: r.cost)
+    best = min((least_squares(residual, z0, bounds=(lower, upper), x_scale=x_scale) for z0 in starts), key=lambda r: r.cost)
     # polished with tight tolerances, so the optimum does not depend on the kernel's rounding
     best = least_squares(residual, best.x, bounds=(lower, upper), x_scale=x_scale, ftol=1e-12, xtol=1e-12, gtol=1e-12)
     params = params_of(best.x, source)

@@ -48,14 +48,20 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..analysis.metrics import nrmse
 from ..errors import ExleafError
-from .force_band import enclosing_band
-from .noise import noise_std
-from ..laws.network import (ForceBand, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY,
-                           RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork)
+from ..laws.network import (
+    MODEL_RATE_INDEPENDENT,
+    MODEL_RECURRENT,
+    MODEL_VELOCITY,
+    RecurrentNetworkPair,
+    TurningPointNetwork,
+    VelocityNetwork,
+)
 from ..laws.network_inputs import recurrent_inputs, smoothed_velocity, turning_point_inputs
 from ..laws.network_mlp import MLP, forward_and_jacobian, forward_scaled, n_parameters, parse_architecture
-from ..analysis.metrics import nrmse
+from .force_band import enclosing_band
+from .noise import noise_std
 
 #: ``--kind`` value -> (model name, default architecture)
 KINDS = {
@@ -107,8 +113,7 @@ class TrainingOptions:
     max_samples: int | None = None
 
     def __post_init__(self):
-        for name, low in (("seed", 0), ("restarts", 1), ("max_epochs", 1), ("max_fail", 1),
-                          ("max_nfev", 2)):
+        for name, low in (("seed", 0), ("restarts", 1), ("max_epochs", 1), ("max_fail", 1), ("max_nfev", 2)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ExleafError(f"{name} must be an integer >= {low}, got {v!r}")
@@ -133,8 +138,7 @@ def nguyen_widrow(sizes, rng: np.random.Generator) -> np.ndarray:
             beta = 0.7 * n_out ** (1.0 / n_in)
             W = rng.uniform(-1.0, 1.0, (n_out, n_in))
             W *= beta / np.linalg.norm(W, axis=1, keepdims=True)
-            b = beta * np.linspace(-1.0, 1.0, n_out) * np.sign(W[:, 0]) if n_out > 1 else \
-                rng.uniform(-beta, beta, 1)
+            b = beta * np.linspace(-1.0, 1.0, n_out) * np.sign(W[:, 0]) if n_out > 1 else rng.uniform(-beta, beta, 1)
         else:
             W = rng.uniform(-0.5, 0.5, (n_out, n_in))
             b = rng.uniform(-0.5, 0.5, n_out)
@@ -178,8 +182,7 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=No
         if U0.shape != U.shape:
             raise ExleafError("anchor inputs need one row per training sample")
         U_all = np.vstack([U, U0])
-    template = MLP(sizes, np.zeros(n_parameters(sizes)), U_all.min(axis=0), U_all.max(axis=0),
-                   float(F.min()), float(F.max()))
+    template = MLP(sizes, np.zeros(n_parameters(sizes)), U_all.min(axis=0), U_all.max(axis=0), float(F.min()), float(F.max()))
     A = template.scale_inputs(U)
     if anchor is None:
         A0, y = None, template.scale_output(F)
@@ -205,10 +208,18 @@ def fit_mlp(U, F, sizes, options: TrainingOptions = TrainingOptions(), anchor=No
         score = run["validation_mse"] if n_val else run["training_mse"]
         if best is None or score < best[0]:
             best = (score, theta, seed)
-    report = {"architecture": "-".join(map(str, sizes)), "n_samples": int(n_total), "n_used": int(n),
-              "n_training": int(trn.size), "n_validation": int(n_val), "anchored": anchor is not None,
-              "options": asdict(options), "restarts": runs, "chosen_seed": best[2],
-              "selected_by": "validation error"}
+    report = {
+        "architecture": "-".join(map(str, sizes)),
+        "n_samples": int(n_total),
+        "n_used": int(n),
+        "n_training": int(trn.size),
+        "n_validation": int(n_val),
+        "anchored": anchor is not None,
+        "options": asdict(options),
+        "restarts": runs,
+        "chosen_seed": best[2],
+        "selected_by": "validation error",
+    }
     if return_all:
         return template.with_theta(best[1]), report, [template.with_theta(t) for t in thetas]
     return template.with_theta(best[1]), report
@@ -285,13 +296,12 @@ def _lm_run(sizes, trn, val, seed, options):
         if track["epochs"] > options.max_epochs:
             raise _EarlyStop
         J = np.zeros((y.size + n_pad, x.size))
-        J[:y.size, :-1] = _model_jacobian(sizes, th, A, A0)
+        J[: y.size, :-1] = _model_jacobian(sizes, th, A, A0)
         return J
 
     stop = "converged"
     try:
-        res = least_squares(residuals, np.append(theta0, 0.0), jac=jacobian, method="lm", x_scale="jac",
-                            max_nfev=options.max_nfev)
+        res = least_squares(residuals, np.append(theta0, 0.0), jac=jacobian, method="lm", x_scale="jac", max_nfev=options.max_nfev)
         theta = res.x[:-1]
         if res.status == 0:
             stop = "max_nfev"
@@ -305,13 +315,19 @@ def _lm_run(sizes, trn, val, seed, options):
     elif theta is None:
         theta = track.get("last", theta0)
     train = float(np.mean((_model(sizes, theta, A, A0) - y) ** 2))
-    return theta, {"seed": int(seed), "epochs": track["epochs"], "stop": stop, "training_mse": train,
-                   "validation_mse": track["best_val"] if y_val.size else None}
+    return theta, {
+        "seed": int(seed),
+        "epochs": track["epochs"],
+        "stop": stop,
+        "training_mse": train,
+        "validation_mse": track["best_val"] if y_val.size else None,
+    }
 
 
 # --------------------------------------------------------------------------------------------
 # Leaf-spring networks from records
 # --------------------------------------------------------------------------------------------
+
 
 def as_records(records) -> list:
     """Records from :class:`Record` objects or ``(t, x, F[, name])`` tuples, checked."""
@@ -342,10 +358,17 @@ def _free_run_nrmse(law, record: Record) -> float:
     return nrmse(record.force, law.simulate(record.displacement, record.time))
 
 
-def train_network(records, kind: str = "velocity", architecture: str | None = None,
-                  options: TrainingOptions = TrainingOptions(), velocity_window: int = 4,
-                  reversal_tolerance: float = 0.0, source: str = "", validation=(),
-                  force_band: bool = True):
+def train_network(
+    records,
+    kind: str = "velocity",
+    architecture: str | None = None,
+    options: TrainingOptions = TrainingOptions(),
+    velocity_window: int = 4,
+    reversal_tolerance: float = 0.0,
+    source: str = "",
+    validation=(),
+    force_band: bool = True,
+):
     """Train a network leaf-spring law on measured records.
 
     Parameters
@@ -392,18 +415,17 @@ def train_network(records, kind: str = "velocity", architecture: str | None = No
     arch = parse_architecture(architecture or KINDS[kind][1])
     n_in = 2 if kind == "velocity" else 3
     if arch[0] != n_in:
-        raise ExleafError(f"kind {kind!r} has {n_in} inputs; architecture {'-'.join(map(str, arch))} "
-                          f"must start with {n_in}")
+        raise ExleafError(f"kind {kind!r} has {n_in} inputs; architecture {'-'.join(map(str, arch))} must start with {n_in}")
     meta = {"source": source}
     if kind == "velocity":
-        U = np.vstack([np.column_stack([r.displacement, smoothed_velocity(r.displacement, r.time, velocity_window)])
-                       for r in records])
+        U = np.vstack([np.column_stack([r.displacement, smoothed_velocity(r.displacement, r.time, velocity_window)]) for r in records])
         F = np.concatenate([r.force for r in records])
         net, rep, nets = fit_mlp(U, F, arch, options, return_all=True)
         law = VelocityNetwork(net, velocity_window, **meta)
         if held_out:
-            law, rep = _select_free_run([VelocityNetwork(n, velocity_window, **meta) for n in nets],
-                                        held_out, rep, [r["seed"] for r in rep["restarts"]])
+            law, rep = _select_free_run(
+                [VelocityNetwork(n, velocity_window, **meta) for n in nets], held_out, rep, [r["seed"] for r in rep["restarts"]]
+            )
     elif kind == "rate-independent":
         if isinstance(reversal_tolerance, str):
             if reversal_tolerance != "auto":
@@ -415,15 +437,22 @@ def train_network(records, kind: str = "velocity", architecture: str | None = No
             rows.append(np.column_stack([r.displacement, r.displacement - x_tp, F_tp]))
             anchors.append(np.column_stack([x_tp, np.zeros_like(x_tp), F_tp]))
         anchors = np.vstack(anchors)
-        _, rep, nets = fit_mlp(np.vstack(rows), np.concatenate([r.force for r in records]), arch, options,
-                               anchor=(anchors, anchors[:, 2]), return_all=True)
+        _, rep, nets = fit_mlp(
+            np.vstack(rows), np.concatenate([r.force for r in records]), arch, options, anchor=(anchors, anchors[:, 2]), return_all=True
+        )
         band = enclosing_band(records) if force_band else None
-        law, rep = _select_free_run([TurningPointNetwork(n, reversal_tolerance, **meta, force_band=band)
-                                     for n in nets], judged_on, rep, [r["seed"] for r in rep["restarts"]])
+        law, rep = _select_free_run(
+            [TurningPointNetwork(n, reversal_tolerance, **meta, force_band=band) for n in nets], judged_on, rep, [r["seed"] for r in rep["restarts"]]
+        )
     else:
         law, rep = _train_recurrent(records, arch, options, meta, judged_on)
-    rep = {"kind": kind, "model": law.model, "records": [r.name for r in records], **rep,
-           "fit_nrmse": {r.name: _free_run_nrmse(law, r) for r in records}}
+    rep = {
+        "kind": kind,
+        "model": law.model,
+        "records": [r.name for r in records],
+        **rep,
+        "fit_nrmse": {r.name: _free_run_nrmse(law, r) for r in records},
+    }
     if held_out:
         rep["validation_nrmse"] = {r.name: _free_run_nrmse(law, r) for r in held_out}
     law.training = rep
@@ -506,12 +535,15 @@ def _select_free_run(laws, records, report, seeds):
     Laws that feed back their own force are chosen by what they will be used for: simulation
     from the initial state, not the teacher-forced validation error of each sample.
     """
-    errors = [float(np.mean([_free_run_nrmse(law, r) for r in records]))
-              for law in laws]
+    errors = [float(np.mean([_free_run_nrmse(law, r) for r in records])) for law in laws]
     errors = [e if np.isfinite(e) else np.inf for e in errors]
     i = int(np.argmin(errors))
-    report = {**report, "selected_by": f"free-run NRMSE on {', '.join(r.name for r in records)}",
-              "free_run_nrmse": [{"seed": s, "nrmse": e} for s, e in zip(seeds, errors)], "chosen_seed": seeds[i]}
+    report = {
+        **report,
+        "selected_by": f"free-run NRMSE on {', '.join(r.name for r in records)}",
+        "free_run_nrmse": [{"seed": s, "nrmse": e} for s, e in zip(seeds, errors)],
+        "chosen_seed": seeds[i],
+    }
     return laws[i], report
 
 
@@ -519,8 +551,8 @@ def _select_free_run(laws, records, report, seeds):
 # Gray-box training data (seed, end of §5.1.2)
 # --------------------------------------------------------------------------------------------
 
-def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1.0, 2.0, 4.0, 8.0),
-                    seed: int = 11) -> list:
+
+def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1.0, 2.0, 4.0, 8.0), seed: int = 11) -> list:
     """Training records generated by a physics-based law over the whole working range.
 
     For every frequency ratio ``r``: sine cycles over a grid of static loads (4 offsets at 20,
@@ -550,8 +582,7 @@ def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1
     span = x_max - x_min
     out = []
     for r in ratios:
-        grid = signal1(x_min + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),
-                       period=10.0, cycles=1, fs=fs)
+        grid = signal1(x_min + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]), period=10.0, cycles=1, fs=fs)
         for sig in (grid, outer_loop(x_min, x_max, period=20.0, cycles=1, fs=fs)):
             sig = with_period_scaled(sig, r)
             out.append(Record(sig.time, sig.displacement, law.simulate(sig.displacement, sig.time), sig.name))
@@ -560,13 +591,25 @@ def graybox_records(law, x_min: float, x_max: float, fs: float = 20.0, ratios=(1
     return out
 
 
-def graybox_network(law, x_min: float, x_max: float, kind: str = "velocity", architecture=None,
-                    options: TrainingOptions = TrainingOptions(), fs: float = 20.0,
-                    ratios=(1.0, 2.0, 4.0, 8.0), **kwargs):
+def graybox_network(
+    law,
+    x_min: float,
+    x_max: float,
+    kind: str = "velocity",
+    architecture=None,
+    options: TrainingOptions = TrainingOptions(),
+    fs: float = 20.0,
+    ratios=(1.0, 2.0, 4.0, 8.0),
+    **kwargs,
+):
     """A network trained on :func:`graybox_records` of ``law``; returns ``(network, report)``."""
     records = graybox_records(law, x_min, x_max, fs=fs, ratios=ratios)
-    net, report = train_network(records, kind, architecture, options,
-                                source=f"gray-box: trained on {getattr(law, 'name', 'law')} data over "
-                                       f"[{x_min:g}, {x_max:g}] m, frequency ratios {list(ratios)}",
-                                **kwargs)
+    net, report = train_network(
+        records,
+        kind,
+        architecture,
+        options,
+        source=f"gray-box: trained on {getattr(law, 'name', 'law')} data over [{x_min:g}, {x_max:g}] m, frequency ratios {list(ratios)}",
+        **kwargs,
+    )
     return net, report

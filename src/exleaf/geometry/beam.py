@@ -18,8 +18,7 @@ from ..errors import ExleafError
 from ..validate import number
 
 
-def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_stiffness,
-               n: int = 4001):
+def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_stiffness, n: int = 4001):
     """End-slope gains and deflection areas of the seat-loaded beam with a varying ``EI``.
 
     The moment–curvature relation ``w'' = M/EI`` integrated numerically (trapezoidal rule) for
@@ -56,9 +55,9 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
         gains, areas = [], []
         for span in (a, b):
             s = np.linspace(c, span, n)
-            m = (span - s) / EI_on(s)              # curvature per unit tip force
+            m = (span - s) / EI_on(s)  # curvature per unit tip force
             slope = cumulative_trapezoid(m, s, initial=0.0)
-            D = cumulative_trapezoid(slope, s, initial=0.0)   # deflection relative to the root
+            D = cumulative_trapezoid(slope, s, initial=0.0)  # deflection relative to the root
             gains.append(slope[-1] / D[-1])
             areas.append(c + np.trapezoid(1.0 - D / D[-1], s))
         return tuple(gains), tuple(areas)
@@ -71,8 +70,7 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
     v, slope = v + slope0 * u, slope + slope0
     delta = v[n - 1]
     front, rear = u <= a, u >= a
-    return ((slope[0] / delta, -slope[-1] / delta),
-            (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
+    return ((slope[0] / delta, -slope[-1] / delta), (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
 
 
 def _leaf_thickness(leaf, s: np.ndarray) -> np.ndarray:
@@ -147,8 +145,7 @@ def nip_preload(leaves, clamp_half_length: float, spans, n: int = 2001):
     dkappa = np.where(s > clamp_half_length, weighted_nip / weight, 0.0)
     dtheta = np.concatenate([[0.0], np.cumsum(0.5 * (dkappa[1:] + dkappa[:-1]) * np.diff(s))])
     dz = -np.concatenate([[0.0], np.cumsum(0.5 * (dtheta[1:] + dtheta[:-1]) * np.diff(s))])
-    return (tuple(float(np.interp(x, s, dtheta)) for x in spans),
-            tuple(float(np.interp(x, s, dz)) for x in spans))
+    return (tuple(float(np.interp(x, s, dtheta)) for x in spans), tuple(float(np.interp(x, s, dz)) for x in spans))
 
 
 def solid_bending_stiffness(leaves, E: float):
@@ -178,7 +175,7 @@ def solid_bending_stiffness(leaves, E: float):
         total = np.zeros_like(s)
         for lf in leaves:
             total += _leaf_thickness(lf, s)
-        return E * width * total ** 3 / 12.0
+        return E * width * total**3 / 12.0
 
     return EI
 
@@ -253,7 +250,7 @@ def _tip_coupled(leaves, E, span, clamp_half_length, n):
     A[0, 0] = at(wP, span)
     if m > 1:
         A[0, 1] = -at(unit(0, tips[1])[0], span)
-    rhs[0] = 1.0                                    # unit relative deflection at the hanger
+    rhs[0] = 1.0  # unit relative deflection at the hanger
     for k in range(1, m):
         below = k - 1
         if below == 0:

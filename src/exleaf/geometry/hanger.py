@@ -128,7 +128,6 @@ records with hanger forces,
 contact and rolling contacts make it differ.
 """
 
-
 from __future__ import annotations
 
 import math
@@ -148,7 +147,6 @@ SEAT_KINDS = ("pinned", "clamped")
 
 #: Largest free end slope accepted [rad]: beyond it the shallow-arch formulas mean nothing.
 MAX_FREE_SLOPE = 0.7
-
 
 
 @dataclass(frozen=True)
@@ -185,7 +183,7 @@ class HangerProfile:
     @classmethod
     def from_dict(cls, d, where: str = "hanger") -> "HangerProfile":
         if not isinstance(d, dict):
-            raise ExleafError(f"{where} must be an object {{\"kind\": ..., \"radius\": m}}")
+            raise ExleafError(f'{where} must be an object {{"kind": ..., "radius": m}}')
         unknown = sorted(set(d) - {"kind", "radius"})
         if unknown:
             raise ExleafError(f"{where}: unknown key(s) {', '.join(unknown)}")
@@ -240,9 +238,13 @@ class Hangers:
         return f if f == r else f"{f}/{r}"
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "source": self.source,
-                "layout": {"a": self.layout.a, "b": self.layout.b},
-                "front": self.front.to_dict(), "rear": self.rear.to_dict()}
+        return {
+            "name": self.name,
+            "source": self.source,
+            "layout": {"a": self.layout.a, "b": self.layout.b},
+            "front": self.front.to_dict(),
+            "rear": self.rear.to_dict(),
+        }
 
 
 @dataclass(frozen=True)
@@ -337,8 +339,7 @@ class HangerGeometry:
                 raise ExleafError(f"camber_radius must be positive (None: straight), got {rho} m")
             object.__setattr__(self, "camber_radius", rho)
             if max(a, b) / rho > math.sin(MAX_FREE_SLOPE):
-                raise ExleafError(f"camber radius {rho} m gives free end slopes beyond the "
-                                  f"shallow-arch range (|θ0| <= {MAX_FREE_SLOPE} rad)")
+                raise ExleafError(f"camber radius {rho} m gives free end slopes beyond the shallow-arch range (|θ0| <= {MAX_FREE_SLOPE} rad)")
         if self.seat not in SEAT_KINDS:
             raise ExleafError(f"seat must be one of {', '.join(SEAT_KINDS)}, got {self.seat!r}")
         c = number("clamp_half_length", self.clamp_half_length)
@@ -354,8 +355,7 @@ class HangerGeometry:
                 raise ExleafError("give either bending_stiffness or response, not both")
             object.__setattr__(self, "_numeric", beam_gains(a, b, self.seat, c, self.bending_stiffness))
             if self.seat == "clamped":
-                object.__setattr__(self, "_side_stiffness", tuple(
-                    1.0 / cantilever_compliance(span, self.bending_stiffness, c) for span in (a, b)))
+                object.__setattr__(self, "_side_stiffness", tuple(1.0 / cantilever_compliance(span, self.bending_stiffness, c) for span in (a, b)))
         elif self.response is not None:
             try:
                 (gf, gr), (af, ar) = self.response
@@ -368,8 +368,7 @@ class HangerGeometry:
         pre = ((0.0, 0.0), (0.0, 0.0)) if self.preload is None else self.preload
         try:
             (sf, sr), (zf, zr) = pre
-            pre = ((number("preload slope", sf), number("preload slope", sr)),
-                   (number("preload height", zf), number("preload height", zr)))
+            pre = ((number("preload slope", sf), number("preload slope", sr)), (number("preload height", zf), number("preload height", zr)))
         except (TypeError, ValueError):
             raise ExleafError("preload must be ((dtheta_front, dtheta_rear), (dz_front, dz_rear))") from None
         object.__setattr__(self, "_preload", pre)
@@ -452,8 +451,7 @@ class HangerGeometry:
 
     def _span_changes(self, d, theta_f, theta_r):
         out = []
-        for prof, theta, theta0, area in zip((self.hangers.front, self.hangers.rear), (theta_f, theta_r),
-                                             self.free_slopes, self._deflection_areas()):
+        for prof, theta, theta0, area in zip((self.hangers.front, self.hangers.rear), (theta_f, theta_r), self.free_slopes, self._deflection_areas()):
             if prof.kind == "arc":
                 out.append(prof.radius * (np.sin(theta) - math.sin(theta0)))
             else:
@@ -486,9 +484,18 @@ class HangerGeometry:
         tf0, tr0 = self.free_slopes
         zf, nf = self._contact_z_and_normal(self.hangers.front, theta_f, tf0, self.layout.a, +1.0)
         zr, nr = self._contact_z_and_normal(self.hangers.rear, theta_r, tr0, self.layout.b, -1.0)
-        return HangerState(delta=d, a=a, b=b, L=a + b, theta_front=theta_f, theta_rear=theta_r,
-                           front_contact=(a, zf), rear_contact=(-b, zr),
-                           front_normal=nf, rear_normal=nr)
+        return HangerState(
+            delta=d,
+            a=a,
+            b=b,
+            L=a + b,
+            theta_front=theta_f,
+            theta_rear=theta_r,
+            front_contact=(a, zf),
+            rear_contact=(-b, zr),
+            front_normal=nf,
+            rear_normal=nr,
+        )
 
     def _contact_z_and_normal(self, prof: HangerProfile, theta, theta0, span0, side: float):
         dz_front, dz_rear = self._preload[1]
@@ -548,5 +555,4 @@ class HangerGeometry:
             share = self.front_share
             Nf = -F * share / nfz
             Nr = -F * (1.0 - share) / nrz
-        return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz),
-                "N_front": Nf, "N_rear": Nr, "seat_x": -(Nf * nfx + Nr * nrx)}
+        return {"front": (Nf * nfx, Nf * nfz), "rear": (Nr * nrx, Nr * nrz), "N_front": Nf, "N_rear": Nr, "seat_x": -(Nf * nfx + Nr * nrx)}

@@ -31,14 +31,13 @@ def hangers_from_dict(d, name: str = "") -> Hangers:
     if not isinstance(d, dict):
         raise ExleafError("hanger file must hold a JSON object")
     if d.get("kind") == "eye_shackle":
-        raise ExleafError("this is an eye-and-shackle file (exleaf.geometry.shackle.load_eye_shackle), "
-                          "not hangers")
+        raise ExleafError("this is an eye-and-shackle file (exleaf.geometry.shackle.load_eye_shackle), not hangers")
     unknown = sorted(set(d) - {"name", "source", "layout", "front", "rear", "hangers", "note"})
     if unknown:
         raise ExleafError(f"hanger file: unknown key(s) {', '.join(unknown)}")
     lay = d.get("layout")
     if not isinstance(lay, dict) or set(lay) != {"a", "b"}:
-        raise ExleafError("hanger file needs layout {\"a\": m, \"b\": m}")
+        raise ExleafError('hanger file needs layout {"a": m, "b": m}')
     if "hangers" in d:
         if "front" in d or "rear" in d:
             raise ExleafError("hanger file: give either 'hangers' or 'front' and 'rear'")
@@ -48,8 +47,7 @@ def hangers_from_dict(d, name: str = "") -> Hangers:
             raise ExleafError("hanger file needs 'front' and 'rear' profiles (or 'hangers')")
         front = HangerProfile.from_dict(d["front"], "front hanger")
         rear = HangerProfile.from_dict(d["rear"], "rear hanger")
-    return Hangers(Layout(lay["a"], lay["b"]), front, rear, d.get("source", ""),
-                   str(d.get("name", name)))
+    return Hangers(Layout(lay["a"], lay["b"]), front, rear, d.get("source", ""), str(d.get("name", name)))
 
 
 def load_hangers(path) -> Hangers:
@@ -86,8 +84,7 @@ def geometry_from_dict(beam: dict, hangers: Hangers, base: Path) -> HangerGeomet
         return geometry_for_spring(stack, hangers, beam.get("beam", "stack"), vertical_share=share)
     if "camber_radius" not in beam:
         raise ExleafError("beam needs 'camber_radius' [m] (null: straight) or 'stack'")
-    return HangerGeometry(hangers, beam["camber_radius"], beam.get("seat", "pinned"),
-                          beam.get("clamp_half_length", 0.0), vertical_share=share)
+    return HangerGeometry(hangers, beam["camber_radius"], beam.get("seat", "pinned"), beam.get("clamp_half_length", 0.0), vertical_share=share)
 
 
 def stack_from_beam(beam: dict, base: Path):
@@ -99,8 +96,7 @@ def stack_from_beam(beam: dict, base: Path):
     return load_spring(str(path) if path.is_file() else beam["stack"])
 
 
-def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack",
-                        vertical_share: float | None = None) -> HangerGeometry:
+def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack", vertical_share: float | None = None) -> HangerGeometry:
     """The hanger geometry of a leaf-stack spring description on a pair of hangers.
 
     Parameters
@@ -133,16 +129,20 @@ def geometry_for_spring(spring, hangers: Hangers, beam: str = "stack",
             raise ExleafError("tip-coupled leaves need a clamp of some length (clamped seat)")
         gf, af = tip_coupled_response(spring.leaves, spring.material.E, lay.a, c)
         gr, ar = tip_coupled_response(spring.leaves, spring.material.E, lay.b, c)
-        return HangerGeometry(hangers, spring.camber_radius, seat, c, response=((gf, gr), (af, ar)),
-                              vertical_share=vertical_share)
+        return HangerGeometry(hangers, spring.camber_radius, seat, c, response=((gf, gr), (af, ar)), vertical_share=vertical_share)
     if beam == "stack" and len(kinds) > 1:
         raise ExleafError("a stack mixing full and tip contact is not modelled; use beam='layered'")
-    return HangerGeometry(hangers, spring.camber_radius, seat, c,
-                          bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E),
-                          preload=nip_preload(spring.leaves, c, (lay.a, lay.b)), vertical_share=vertical_share)
+    return HangerGeometry(
+        hangers,
+        spring.camber_radius,
+        seat,
+        c,
+        bending_stiffness=layered_bending_stiffness(spring.leaves, spring.material.E),
+        preload=nip_preload(spring.leaves, c, (lay.a, lay.b)),
+        vertical_share=vertical_share,
+    )
 
 
-def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned",
-                  clamp_half_length: float = 0.0) -> HangerGeometry:
+def load_geometry(path, camber_radius: float | None = None, seat: str = "pinned", clamp_half_length: float = 0.0) -> HangerGeometry:
     """A hanger file and the spring's camber radius [m] as a :class:`HangerGeometry`."""
     return HangerGeometry(load_hangers(path), camber_radius, seat, clamp_half_length)

@@ -63,8 +63,7 @@ class HangerFriction:
         mu = number("hanger friction mu", self.mu)
         if not mu > 0:
             raise ExleafError(f"hanger friction mu must be > 0, got {mu}")
-        ks = float(self.stick_stiffness) if self.stick_stiffness == math.inf else number(
-            "hanger stick_stiffness", self.stick_stiffness)
+        ks = float(self.stick_stiffness) if self.stick_stiffness == math.inf else number("hanger stick_stiffness", self.stick_stiffness)
         if not ks > 0:
             raise ExleafError(f"hanger stick_stiffness must be > 0 N/m, got {ks}")
         object.__setattr__(self, "mu", mu)
@@ -80,8 +79,9 @@ class HangerFriction:
         if isinstance(value, dict):
             unknown = set(value) - {"mu", "stick_stiffness", "source"}
             if unknown or "mu" not in value:
-                raise ExleafError(f"{where} needs 'mu' and may have 'stick_stiffness', 'source'"
-                                  + (f"; unknown: {', '.join(sorted(unknown))}" if unknown else ""))
+                raise ExleafError(
+                    f"{where} needs 'mu' and may have 'stick_stiffness', 'source'" + (f"; unknown: {', '.join(sorted(unknown))}" if unknown else "")
+                )
             return cls(value["mu"], value.get("stick_stiffness", math.inf), str(value.get("source", "")))
         return cls(number(where, value))
 
@@ -121,8 +121,7 @@ class HangerFriction:
                     state = -1.0 if step > 0 else 1.0
             elif step != 0.0:
                 capacity = self.mu * n[i]
-                state = -math.copysign(1.0, step) if capacity <= 0.0 else min(
-                    1.0, max(-1.0, state - self.stick_stiffness * step / capacity))
+                state = -math.copysign(1.0, step) if capacity <= 0.0 else min(1.0, max(-1.0, state - self.stick_stiffness * step / capacity))
             lam[i] = state
         return lam
 
@@ -158,7 +157,7 @@ def identify_stick_stiffness(records, mu: float, bounds=(1e4, 1e10)) -> tuple[fl
         raise ExleafError("k_s bounds must be increasing")
 
     def error(log_ks):
-        fr = HangerFriction(mu, 10.0 ** log_ks)
+        fr = HangerFriction(mu, 10.0**log_ks)
         num = den = 0.0
         for predict, measured in records:
             m = np.asarray(measured, dtype=float)
@@ -167,4 +166,4 @@ def identify_stick_stiffness(records, mu: float, bounds=(1e4, 1e10)) -> tuple[fl
         return math.sqrt(num / den)
 
     res = minimize_scalar(error, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
-    return float(10.0 ** res.x), float(res.fun)
+    return float(10.0**res.x), float(res.fun)

@@ -42,8 +42,7 @@ def fit_vertical_share(force, front_vertical, rear_vertical) -> tuple[float, flo
         raise ExleafError("fit_vertical_share needs seat and hanger force records of one length (>= 2 samples)")
     # front − share·V and rear − (1 − share)·V: residual [f, r − V] − share·[V, −V]
     share = float((np.dot(f, V) - np.dot(r - V, V)) / (2.0 * np.dot(V, V)))
-    misfit = max(float(np.sqrt(np.mean((f - share * V) ** 2)) / np.ptp(f)),
-                 float(np.sqrt(np.mean((r - (1.0 - share) * V) ** 2)) / np.ptp(r)))
+    misfit = max(float(np.sqrt(np.mean((f - share * V) ** 2)) / np.ptp(f)), float(np.sqrt(np.mean((r - (1.0 - share) * V) ** 2)) / np.ptp(r)))
     return share, misfit
 
 

@@ -71,23 +71,26 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
+from ..paths import data_dir
+from ..validate import check_keys, number
 from .beam import layered_bending_stiffness, tip_coupled_stiffness
 from .hanger import HangerGeometry, Hangers
 from .hanger_files import geometry_from_dict, hangers_from_value
 from .layout import Layout
 from .leaf_taper import DrawnLeaf, LeafTaper, taper_from_dict
-from .shackle import EyeShackleGeometry, eye_shackle_from_dict, load_eye_shackle
 from .loaded_length import cantilever_compliance, leaf_graduation_factor, stiffness_ratio, stiffness_ratio_array
+from .shackle import EyeShackleGeometry, eye_shackle_from_dict, load_eye_shackle
 from .stack import load_spring
-from ..validate import check_keys, number
-from ..paths import data_dir
 
 LAW_KINDS = ("eq3.8", "effective-length", "clamped-stack", "calibrated")
 #: Ineffective length per unit clamp length of a rigid U-bolt clamp: the whole clamp (see the module notes).
 RIGID_CLAMP_FACTOR = 1.0
-_KEYS = {"eq3.8": set(), "effective-length": {"clamp_length", "factor", "leaf_half_lengths", "taper"},
-         "clamped-stack": {"stack"},
-         "calibrated": {"ineffective_length", "clamp_length", "factor", "leaf_half_lengths", "layouts", "source"}}
+_KEYS = {
+    "eq3.8": set(),
+    "effective-length": {"clamp_length", "factor", "leaf_half_lengths", "taper"},
+    "clamped-stack": {"stack"},
+    "calibrated": {"ineffective_length", "clamp_length", "factor", "leaf_half_lengths", "layouts", "source"},
+}
 #: Spans [m] at which a clamped stack's side stiffness is tabulated for arrays of spans.
 _TABLE_POINTS = 65
 
@@ -133,9 +136,12 @@ class LayoutLaw:
     def __post_init__(self):
         if self.kind not in LAW_KINDS:
             raise ExleafError(f"unknown layout law {self.kind!r}; known: {', '.join(LAW_KINDS)}")
-        given = {k for k in ("clamp_length", "factor", "stack", "ineffective_length", "taper")
-                 if getattr(self, k) is not None} | ({"layouts"} if self.layouts else set()) \
-            | ({"source"} if self.source else set()) | ({"leaf_half_lengths"} if self.leaf_half_lengths else set())
+        given = (
+            {k for k in ("clamp_length", "factor", "stack", "ineffective_length", "taper") if getattr(self, k) is not None}
+            | ({"layouts"} if self.layouts else set())
+            | ({"source"} if self.source else set())
+            | ({"leaf_half_lengths"} if self.leaf_half_lengths else set())
+        )
         extra = sorted(given - _KEYS[self.kind])
         if extra:
             raise ExleafError(f"layout law {self.kind!r} takes no {', '.join(extra)}")
@@ -155,12 +161,10 @@ class LayoutLaw:
             f = RIGID_CLAMP_FACTOR if self.factor is None else self.factor
             object.__setattr__(self, "factor", number("layout law factor", f, nonneg=True))
         if self.kind == "clamped-stack" and not self.stack:
-            raise ExleafError("layout law 'clamped-stack' needs a stack description: "
-                              "\"stack\": a spring file of data/springs (name or path)")
+            raise ExleafError("layout law 'clamped-stack' needs a stack description: \"stack\": a spring file of data/springs (name or path)")
         if self.kind == "calibrated":
             if self.ineffective_length is None:
-                raise ExleafError("layout law 'calibrated' needs ineffective_length [m] "
-                                  "(exleaf identify ... --layout-law calibrated finds it)")
+                raise ExleafError("layout law 'calibrated' needs ineffective_length [m] (exleaf identify ... --layout-law calibrated finds it)")
             if self.clamp_length:
                 object.__setattr__(self, "factor", self.ineffective_length / self.clamp_length)
             object.__setattr__(self, "layouts", tuple(layout_of(v) for v in self.layouts))
@@ -179,16 +183,21 @@ class LayoutLaw:
         """Refuse a layout the law cannot carry to (one-line :class:`ExleafError`)."""
         for name, span in (("a", layout.a), ("b", layout.b)):
             if self.clamp_length is not None and self.clamp_length / 2.0 >= span:
-                raise ExleafError(f"layout law {self.kind!r}: the clamp ({self.clamp_length:g} m long, half of it "
-                                  f"each side of the seat) is longer than the span {name} = {span:g} m")
+                raise ExleafError(
+                    f"layout law {self.kind!r}: the clamp ({self.clamp_length:g} m long, half of it "
+                    f"each side of the seat) is longer than the span {name} = {span:g} m"
+                )
             if self.inactive / 2.0 >= span:
-                raise ExleafError(f"layout law {self.kind!r}: the ineffective length {self.inactive:g} m leaves "
-                                  f"no effective span at {name} = {span:g} m")
+                raise ExleafError(
+                    f"layout law {self.kind!r}: the ineffective length {self.inactive:g} m leaves no effective span at {name} = {span:g} m"
+                )
         if self.kind == "clamped-stack":
             c = self._stack_side.clamp_half_length
             if c >= min(layout.a, layout.b):
-                raise ExleafError(f"layout law 'clamped-stack': the clamp of {self.stack} ({2 * c:g} m long) is "
-                                  f"longer than a span of a = {layout.a:g} m, b = {layout.b:g} m")
+                raise ExleafError(
+                    f"layout law 'clamped-stack': the clamp of {self.stack} ({2 * c:g} m long) is "
+                    f"longer than a span of a = {layout.a:g} m, b = {layout.b:g} m"
+                )
 
     def stiffness(self, a, b):
         """Relative stiffness ``k(a, b)`` for spans [m] (scalars or arrays); only ratios matter."""
@@ -204,14 +213,14 @@ class LayoutLaw:
             return (a_e + b_e) / (a_e * b_e) ** 2
         g_a = leaf_graduation_factor(a, self.leaf_half_lengths)
         g_b = leaf_graduation_factor(b, self.leaf_half_lengths)
-        return (a_e + b_e) ** 2 / (b_e ** 2 * a_e ** 3 / g_a + a_e ** 2 * b_e ** 3 / g_b)
+        return (a_e + b_e) ** 2 / (b_e**2 * a_e**3 / g_a + a_e**2 * b_e**3 / g_b)
 
     def scale(self, layout_from: Layout, layout_to: Layout) -> float:
         """``k(layout_to) / k(layout_from)``: what carries k, k_L and k_UL between layouts."""
         self.check(layout_from)
         self.check(layout_to)
         if self.kind == "eq3.8":
-            return stiffness_ratio(layout_to.a, layout_to.b, layout_from)   # Eq. 3.8 exactly as printed
+            return stiffness_ratio(layout_to.a, layout_to.b, layout_from)  # Eq. 3.8 exactly as printed
         if self.kind == "clamped-stack" or self.taper is not None:
             side = self._stack_side.exact
             return (side(layout_to.a) + side(layout_to.b)) / (side(layout_from.a) + side(layout_from.b))
@@ -240,8 +249,7 @@ class LayoutLaw:
     @cached_property
     def _stack_side(self):
         if self.taper is not None:
-            return _StackSide.of_leaves(self.taper.leaves(self.leaf_half_lengths), 1.0, self.inactive / 2.0,
-                                        "the drawn tapered leaves")
+            return _StackSide.of_leaves(self.taper.leaves(self.leaf_half_lengths), 1.0, self.inactive / 2.0, "the drawn tapered leaves")
         return _StackSide.of(self.stack)
 
     # file form ------------------------------------------------------------------------------
@@ -250,7 +258,7 @@ class LayoutLaw:
         for name in sorted(_KEYS[self.kind]):
             v = getattr(self, name)
             if name == "factor" and self.kind == "calibrated":
-                continue    # derived from ineffective_length / clamp_length
+                continue  # derived from ineffective_length / clamp_length
             if name == "layouts":
                 v = [{"a": lay.a, "b": lay.b} for lay in v] or None
             if name == "leaf_half_lengths":
@@ -267,7 +275,7 @@ def layout_law_from_dict(d) -> LayoutLaw:
     if d is None:
         return LayoutLaw()
     if not isinstance(d, dict) or "kind" not in d:
-        raise ExleafError("layout_law must be an object {\"kind\": ...} with kind one of " + ", ".join(LAW_KINDS))
+        raise ExleafError('layout_law must be an object {"kind": ...} with kind one of ' + ", ".join(LAW_KINDS))
     kind = d["kind"]
     if kind not in LAW_KINDS:
         raise ExleafError(f"unknown layout law {kind!r}; known: {', '.join(LAW_KINDS)}")
@@ -276,7 +284,7 @@ def layout_law_from_dict(d) -> LayoutLaw:
         raise ExleafError(f"layout law {kind!r}: unknown key(s) {', '.join(unknown)}")
     args = {k: v for k, v in d.items() if k != "kind"}
     if kind == "calibrated":
-        args.pop("factor", None)    # written for the reader; recomputed
+        args.pop("factor", None)  # written for the reader; recomputed
         args["layouts"] = tuple(args.get("layouts") or ())
     return LayoutLaw(kind, **args)
 
@@ -287,8 +295,7 @@ def _leaf_half_lengths(v) -> tuple:
         raise ExleafError("layout law leaf_half_lengths must be a list of leaf half lengths [m], master leaf first")
     lengths = tuple(number("layout law leaf half length [m]", h, positive=True) for h in v)
     if max(lengths) > lengths[0]:
-        raise ExleafError(f"layout law leaf_half_lengths: the master leaf (first, {lengths[0]:g} m) must be the "
-                          f"longest, got {max(lengths):g} m")
+        raise ExleafError(f"layout law leaf_half_lengths: the master leaf (first, {lengths[0]:g} m) must be the longest, got {max(lengths):g} m")
     return lengths
 
 
@@ -300,7 +307,7 @@ def layout_of(v) -> Layout:
         return Layout(v["a"], v["b"])
     if isinstance(v, (list, tuple)) and len(v) == 2:
         return Layout(*v)
-    raise ExleafError(f"a layout must be {{\"a\": m, \"b\": m}}, got {v!r}")
+    raise ExleafError(f'a layout must be {{"a": m, "b": m}}, got {v!r}')
 
 
 def _profile_breaks(leaves) -> tuple:
@@ -358,8 +365,7 @@ class _StackSide:
         if "spline" not in self._table:
             from scipy.interpolate import CubicSpline
 
-            grid = np.linspace(self.clamp_half_length + 0.2 * (self.longest - self.clamp_half_length),
-                               self.longest, _TABLE_POINTS)
+            grid = np.linspace(self.clamp_half_length + 0.2 * (self.longest - self.clamp_half_length), self.longest, _TABLE_POINTS)
             self._table["spline"] = CubicSpline(grid, [self.exact(g) for g in grid])
             self._table["range"] = (grid[0], grid[-1])
         lo, hi = self._table["range"]
@@ -429,8 +435,9 @@ class ContinuousLength:
         if layout == self.layout:
             return self
         if self.eye_shackle is not None:
-            raise ExleafError("an eye-and-shackle spring's spans are fixed by its eyes; it cannot move to "
-                              f"layout a = {layout.a:g} m, b = {layout.b:g} m")
+            raise ExleafError(
+                f"an eye-and-shackle spring's spans are fixed by its eyes; it cannot move to layout a = {layout.a:g} m, b = {layout.b:g} m"
+            )
         moved = Hangers(layout, self.hangers.front, self.hangers.rear, self.hangers.source, self.hangers.name)
         return ContinuousLength(moved, self.beam)
 
@@ -453,8 +460,7 @@ def continuous_length_from_dict(d, base=".") -> ContinuousLength:
             path = Path(base) / v
             g = load_eye_shackle(path if path.is_file() else v)
         else:
-            raise ExleafError("eye_shackle must be an eye-and-shackle file (path or name in data/hangers) "
-                              "or an inline object")
+            raise ExleafError("eye_shackle must be an eye-and-shackle file (path or name in data/hangers) or an inline object")
         return ContinuousLength(None, None, g)
     if "hangers" not in d or "beam" not in d:
         raise ExleafError("continuous_length needs 'hangers' (a hanger file or inline) and 'beam'")
@@ -465,5 +471,5 @@ def continuous_length_from_dict(d, base=".") -> ContinuousLength:
         shipped = path.parent == (data_dir() / "springs").resolve()
         beam["stack"] = path.stem if shipped else str(path)
     cl = ContinuousLength(hangers_from_value(d["hangers"], base), beam)
-    cl.geometry   # build once now, so that a bad description fails where it is read
+    cl.geometry  # build once now, so that a bad description fails where it is read
     return cl

@@ -71,9 +71,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.ride import rainflow_cycles
 from ..errors import ExleafError
 from .beam import layered_bending_stiffness
-from ..analysis.ride import rainflow_cycles
 
 #: Design limits [Pa]: the static stress and the largest stress over the roads.
 STATIC_LIMIT = 600e6
@@ -110,9 +110,11 @@ class BasquinLine:
 
 
 SPRING_STEEL = BasquinLine(
-    3715e6, -0.146,
+    3715e6,
+    -0.146,
     "51CrV4, rotating bending (R = -1), turned and polished: Gomes et al., Metals 15(2):152, 2025, "
-    "doi:10.3390/met15020152, Table 6; Morrow mean-stress correction")
+    "doi:10.3390/met15020152, Table 6; Morrow mean-stress correction",
+)
 
 
 SIDES = ("front", "rear")
@@ -167,8 +169,14 @@ def _tip_contact_moments(spring, s: np.ndarray, n: int = 2001) -> np.ndarray:
     if np.any(Q[1:-1] < 0.0):
         raise ExleafError("assembly stress: a tip-contact leaf would lift off the leaf below (negative tip force)")
     s = np.asarray(s, dtype=float)
-    return np.array([Q[i] * np.clip(tips[i] - s, 0.0, None) - Q[i + 1] * np.clip(tips[i + 1] - s, 0.0, None)
-                     if i + 1 < m else Q[i] * np.clip(tips[i] - s, 0.0, None) for i in range(m)])
+    return np.array(
+        [
+            Q[i] * np.clip(tips[i] - s, 0.0, None) - Q[i + 1] * np.clip(tips[i + 1] - s, 0.0, None)
+            if i + 1 < m
+            else Q[i] * np.clip(tips[i] - s, 0.0, None)
+            for i in range(m)
+        ]
+    )
 
 
 def assembly_stress(spring, s) -> np.ndarray:
@@ -197,7 +205,7 @@ def assembly_stress(spring, s) -> np.ndarray:
         I = np.array([lf.width for lf in leaves])[:, None] * np.maximum(t, 1e-12) ** 3 / 12.0
         sigma = M * t / (2.0 * I)
     else:
-        ei = np.array([lf.width for lf in leaves])[:, None] * t ** 3
+        ei = np.array([lf.width for lf in leaves])[:, None] * t**3
         nips = np.array([float(getattr(lf, "nip", 0.0)) for lf in leaves])[:, None]
         dkappa = np.sum(ei * nips, axis=0) / np.where(ei.sum(axis=0) > 0, ei.sum(axis=0), 1.0)
         sigma = E * t * (nips - dkappa) / 2.0
@@ -303,8 +311,7 @@ def stress_points(spring, layout, front_share: float | None = None, n: int = 401
             cols["leaf"].append(np.full(int(there.sum()), i))
             cols["per_newton"].append((part * (span - s) * E * t / (2.0 * EIs))[there])
             cols["assembly"].append(sigma0[i][there])
-    return StressPoints(*(np.concatenate(cols[k]) for k in ("side", "s", "leaf", "per_newton", "assembly")),
-                        front_share=share)
+    return StressPoints(*(np.concatenate(cols[k]) for k in ("side", "s", "leaf", "per_newton", "assembly")), front_share=share)
 
 
 def stress_factors(spring, layout, front_share: float | None = None, n: int = 401) -> dict:
@@ -379,12 +386,17 @@ def stress_summary(stress, duration: float, static: float, line: BasquinLine = S
         warnings.append(f"static stress {static / 1e6:.0f} MPa > {STATIC_LIMIT / 1e6:.0f} MPa")
     if top > PEAK_LIMIT:
         warnings.append(f"peak stress {top / 1e6:.0f} MPa > {PEAK_LIMIT / 1e6:.0f} MPa")
-    return {"static": float(static), "max": top, "min": float(stress.min()), "damage": damage,
-            "life_h": float(duration / damage / 3600.0) if damage > 0 else math.inf, "warnings": warnings}
+    return {
+        "static": float(static),
+        "max": top,
+        "min": float(stress.min()),
+        "damage": damage,
+        "life_h": float(duration / damage / 3600.0) if damage > 0 else math.inf,
+        "warnings": warnings,
+    }
 
 
-def redesign(spring, static: float, peak: float, static_limit: float = STATIC_LIMIT,
-             peak_limit: float = PEAK_LIMIT, step: float = 0.5e-3) -> dict:
+def redesign(spring, static: float, peak: float, static_limit: float = STATIC_LIMIT, peak_limit: float = PEAK_LIMIT, step: float = 0.5e-3) -> dict:
     """Leaf thickness and count that meet the stress limits at the same spring rate.
 
     At a given seat deflection a leaf's bending stress is proportional to its thickness (the
@@ -418,5 +430,11 @@ def redesign(spring, static: float, peak: float, static_limit: float = STATIC_LI
     ratio = t_new / t0
     n = len(spring.leaves)
     width = main.width
-    return {"ratio": ratio, "thickness": t_new, "leaves": int(math.ceil(n / ratio ** 3 - 1e-9)),
-            "width": width / ratio ** 3, "static": static * ratio, "peak": peak * ratio}
+    return {
+        "ratio": ratio,
+        "thickness": t_new,
+        "leaves": int(math.ceil(n / ratio**3 - 1e-9)),
+        "width": width / ratio**3,
+        "static": static * ratio,
+        "peak": peak * ratio,
+    }

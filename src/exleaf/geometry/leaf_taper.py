@@ -83,23 +83,22 @@ class LeafTaper:
             ends = tuple(self.taper_start + (h - self.taper_start) * keep for h in half_lengths)
         for h, s_2 in zip(half_lengths, ends):
             if h <= self.taper_start or s_2 > h + 1e-12:
-                raise ExleafError(f"taper: a leaf of half length {h:g} m cannot hold a taper from "
-                                  f"{self.taper_start:g} m to {s_2:g} m")
+                raise ExleafError(f"taper: a leaf of half length {h:g} m cannot hold a taper from {self.taper_start:g} m to {s_2:g} m")
         return ends
 
     def leaves(self, half_lengths) -> tuple:
         """The drawn leaves (unit width; master first, the others touching it only at their tips)."""
-        return tuple(DrawnLeaf(float(h), self, float(s_2), "full" if i == 0 else "tip")
-                     for i, (h, s_2) in enumerate(zip(half_lengths, self.ends(half_lengths))))
+        return tuple(
+            DrawnLeaf(float(h), self, float(s_2), "full" if i == 0 else "tip")
+            for i, (h, s_2) in enumerate(zip(half_lengths, self.ends(half_lengths)))
+        )
 
     @property
     def label(self) -> str:
-        return (f"tapered {self.centre_thickness * 1e3:g} to {self.end_thickness * 1e3:g} mm "
-                f"from {self.taper_start * 1e3:g} mm")
+        return f"tapered {self.centre_thickness * 1e3:g} to {self.end_thickness * 1e3:g} mm from {self.taper_start * 1e3:g} mm"
 
     def to_dict(self) -> dict:
-        d = {"centre_thickness": self.centre_thickness, "end_thickness": self.end_thickness,
-             "taper_start": self.taper_start}
+        d = {"centre_thickness": self.centre_thickness, "end_thickness": self.end_thickness, "taper_start": self.taper_start}
         if self.taper_end:
             d["taper_end"] = list(self.taper_end)
         return d
@@ -111,8 +110,7 @@ def taper_from_dict(d) -> LeafTaper:
     if isinstance(d, LeafTaper):
         return d
     if not isinstance(d, dict):
-        raise ExleafError("layout law taper must be an object {\"centre_thickness\": m, \"end_thickness\": m, "
-                          "\"taper_start\": m}")
+        raise ExleafError('layout law taper must be an object {"centre_thickness": m, "end_thickness": m, "taper_start": m}')
     check_keys(d, _KEYS, "layout law taper")
     missing = sorted({"centre_thickness", "end_thickness", "taper_start"} - set(d))
     if missing:
@@ -138,8 +136,8 @@ class DrawnLeaf:
             return tp.centre_thickness
         if s >= self.taper_end:
             return tp.end_thickness
-        drop = (tp.centre_thickness ** 2 - tp.end_thickness ** 2) * (s - tp.taper_start) / (self.taper_end - tp.taper_start)
-        return float(np.sqrt(tp.centre_thickness ** 2 - drop))
+        drop = (tp.centre_thickness**2 - tp.end_thickness**2) * (s - tp.taper_start) / (self.taper_end - tp.taper_start)
+        return float(np.sqrt(tp.centre_thickness**2 - drop))
 
 
 def taper_of_spring(spec):

@@ -62,7 +62,7 @@ def scale_stiffness(k1: float, layout1: Layout, layout2: Layout) -> float:
     """
     a1, b1, L1 = layout1.a, layout1.b, layout1.loaded_length
     a2, b2, L2 = layout2.a, layout2.b, layout2.loaded_length
-    return k1 * (b1 * a1 * L2 * (b1 ** 2 + a1 ** 2 - L1 ** 2)) / (b2 * a2 * L1 * (b2 ** 2 + a2 ** 2 - L2 ** 2))
+    return k1 * (b1 * a1 * L2 * (b1**2 + a1**2 - L1**2)) / (b2 * a2 * L1 * (b2**2 + a2**2 - L2**2))
 
 
 def stiffness_ratio(a: float, b: float, layout_ref: Layout) -> float:
@@ -125,8 +125,7 @@ def leaf_graduation_factor(span, leaf_half_lengths) -> np.ndarray:
     return (3.0 * full + 2.0 * (n - full)) / (3.0 * n)
 
 
-def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_length: float,
-                            n: int = 4001, breaks=()) -> float:
+def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_length: float, n: int = 4001, breaks=()) -> float:
     """Seat stiffness of a spring whose seat clamps it rigidly, on point supports at ``a``, ``b``.
 
     Beam theory beyond Eq. 3.6 for a real spring: the clamp (half-length ``c``) holds the leaves
@@ -157,12 +156,12 @@ def clamped_stack_stiffness(a: float, b: float, bending_stiffness, clamp_half_le
     float
         Stiffness [N/m] (positive).
     """
-    return (1.0 / cantilever_compliance(a, bending_stiffness, clamp_half_length, n, breaks)
-            + 1.0 / cantilever_compliance(b, bending_stiffness, clamp_half_length, n, breaks))
+    return 1.0 / cantilever_compliance(a, bending_stiffness, clamp_half_length, n, breaks) + 1.0 / cantilever_compliance(
+        b, bending_stiffness, clamp_half_length, n, breaks
+    )
 
 
-def cantilever_compliance(span: float, bending_stiffness, clamp_half_length: float, n: int = 4001,
-                          breaks=()) -> float:
+def cantilever_compliance(span: float, bending_stiffness, clamp_half_length: float, n: int = 4001, breaks=()) -> float:
     """Tip compliance [m/N] of one side of a clamped spring: ``∫_c^l (l − s)² / EI(s) ds``.
 
     The trapezoid rule on ``n`` points; a step of ``EI(s)`` between two points (a leaf's end)
@@ -193,15 +192,14 @@ def cantilever_compliance(span: float, bending_stiffness, clamp_half_length: flo
     for lo, hi in zip(edges, edges[1:]):
         s = np.linspace(lo, hi, max(3, int(round(n * (hi - lo) / (span - c)))))
         if lo > c:
-            s[0] = np.nextafter(lo, hi)       # EI just beyond a step, not at it
+            s[0] = np.nextafter(lo, hi)  # EI just beyond a step, not at it
         if hi < span:
             s[-1] = np.nextafter(hi, lo)
         total += np.trapezoid((span - s) ** 2 / bending_stiffness(s), s)
     return float(total)
 
 
-def scale_stiffness_clamped_stack(k1: float, layout1: Layout, layout2: Layout, bending_stiffness,
-                                  clamp_half_length: float, breaks=()) -> float:
+def scale_stiffness_clamped_stack(k1: float, layout1: Layout, layout2: Layout, bending_stiffness, clamp_half_length: float, breaks=()) -> float:
     """Eq. 3.8's use (carry a measured stiffness to another layout) with the clamped, graduated
     beam of :func:`clamped_stack_stiffness` in place of Eq. 3.6's uniform, pinned one.
 
@@ -222,6 +220,5 @@ def scale_stiffness_clamped_stack(k1: float, layout1: Layout, layout2: Layout, b
     float
         Stiffness at ``layout2`` [N/m], same sign as ``k1``.
     """
-    k = [clamped_stack_stiffness(lay.a, lay.b, bending_stiffness, clamp_half_length, breaks=breaks)
-         for lay in (layout1, layout2)]
+    k = [clamped_stack_stiffness(lay.a, lay.b, bending_stiffness, clamp_half_length, breaks=breaks) for lay in (layout1, layout2)]
     return k1 * k[1] / k[0]

@@ -31,7 +31,7 @@ def load_layouts(path=None) -> dict:
     out = {}
     for name, v in d.get("layouts", {}).items():
         if not isinstance(v, dict) or set(v) != {"a", "b"}:
-            raise ExleafError(f"layout {name!r} in {path} must be {{\"a\": m, \"b\": m}}")
+            raise ExleafError(f'layout {name!r} in {path} must be {{"a": m, "b": m}}')
         out[name] = Layout(v["a"], v["b"])
     return dict(sorted(out.items(), key=lambda kv: kv[1].loaded_length))
 

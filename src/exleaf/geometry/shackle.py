@@ -129,8 +129,7 @@ class Shackle:
             raise ExleafError(f"shackle length {ell:g} m is longer than 0.5 m (millimetres given as metres?)")
         phi = number("shackle angle [rad]", self.angle)
         if abs(phi) > math.radians(MAX_SHACKLE_ANGLE):
-            raise ExleafError(f"shackle angle {math.degrees(phi):.1f} deg is beyond +-{MAX_SHACKLE_ANGLE:g} deg "
-                              "from the vertical")
+            raise ExleafError(f"shackle angle {math.degrees(phi):.1f} deg is beyond +-{MAX_SHACKLE_ANGLE:g} deg from the vertical")
         object.__setattr__(self, "length", ell)
         object.__setattr__(self, "angle", phi)
 
@@ -156,7 +155,7 @@ class Shackle:
 def shackle_from_dict(d) -> Shackle:
     """A :class:`Shackle` from ``{"end", "length" [m], "angle_deg" [deg], "kind"}``."""
     if not isinstance(d, dict):
-        raise ExleafError("shackle must be an object {\"end\", \"length\", \"angle_deg\", \"kind\"}")
+        raise ExleafError('shackle must be an object {"end", "length", "angle_deg", "kind"}')
     check_keys(d, {"end", "length", "angle_deg", "kind"}, "shackle")
     missing = [k for k in ("end", "length", "angle_deg", "kind") if k not in d]
     if missing:
@@ -236,8 +235,7 @@ class EyeShackleGeometry:
             raise ExleafError("eye-and-shackle geometry needs a Shackle")
         if not isinstance(self.drop, (tuple, list)) or len(self.drop) != 2:
             raise ExleafError("eye drop must be (front, rear) [m]")
-        drop = tuple(number(f"{w} eye drop below the seat [m]", v, nonneg=True)
-                     for w, v in zip(("front", "rear"), self.drop))
+        drop = tuple(number(f"{w} eye drop below the seat [m]", v, nonneg=True) for w, v in zip(("front", "rear"), self.drop))
         for w, v, span in zip(("front", "rear"), drop, (self.layout.a, self.layout.b)):
             if v >= span:
                 raise ExleafError(f"{w} eye drop {v:g} m is not below its span {span:g} m: not a leaf spring's camber")
@@ -250,8 +248,9 @@ class EyeShackleGeometry:
         C = float(np.hypot(*(S - E)))
         chord_z = E[1] + (S[1] - E[1]) * (Q[0] - E[0]) / (S[0] - E[0])
         if not Q[1] > chord_z:
-            raise ExleafError("the unloaded seat must lie above the eye-to-eye chord (an arched spring); "
-                              "a straight or reversed spring is not modelled")
+            raise ExleafError(
+                "the unloaded seat must lie above the eye-to-eye chord (an arched spring); a straight or reversed spring is not modelled"
+            )
         # circle through three points
         rho, alpha, f = _arc_through(E, Q, S)
         object.__setattr__(self, "_arc", (float(2 * rho * alpha), float(f), C))
@@ -296,10 +295,10 @@ class EyeShackleGeometry:
         sx, sz = self._shackle_eye(phi)
         dx, dz = sx - E[0], sz - E[1]
         C = np.hypot(dx, dz)
-        alpha = _half_angle(C / self.arc_length)      # nan where the arc would be flatter than straight
+        alpha = _half_angle(C / self.arc_length)  # nan where the arc would be flatter than straight
         rho = self.arc_length / (2 * alpha)
         tx, tz = dx / C, dz / C
-        nx, nz = -tz * np.sign(tx), tx * np.sign(tx)     # normal towards +z (the seat's side)
+        nx, nz = -tz * np.sign(tx), tx * np.sign(tx)  # normal towards +z (the seat's side)
         g = alpha * (2 * self.seat_fraction - 1)
         along = 0.5 * C + rho * np.sin(g)
         off = rho * (np.cos(g) - np.cos(alpha))
@@ -316,12 +315,11 @@ class EyeShackleGeometry:
             z = self._seat(phi)[1]
             dz = (self._seat(phi + h)[1] - self._seat(phi - h)[1]) / (2 * h)
             if not (np.all(np.isfinite(z)) and np.all(np.isfinite(dz))):
-                raise ExleafError("eye-and-shackle geometry: the seat deflection flattens the spring's arc "
-                                  "past straight")
+                raise ExleafError("eye-and-shackle geometry: the seat deflection flattens the spring's arc past straight")
             if np.any(dz == 0):
                 raise ExleafError("eye-and-shackle geometry: the shackle no longer moves the seat (singular)")
             step = np.clip((z - d) / dz, -0.05, 0.05)
-            for _ in range(40):     # halve steps that would flatten the arc past straight
+            for _ in range(40):  # halve steps that would flatten the arc past straight
                 bad = ~np.isfinite(self._seat(phi - step)[1])
                 if not np.any(bad):
                     break
@@ -330,11 +328,12 @@ class EyeShackleGeometry:
             if np.max(np.abs(step), initial=0.0) < 1e-13:
                 break
         else:
-            raise ExleafError("eye-and-shackle geometry did not converge: the seat deflection flattens the "
-                              "spring's arc past straight, or is beyond the shackle's swing")
+            raise ExleafError(
+                "eye-and-shackle geometry did not converge: the seat deflection flattens the "
+                "spring's arc past straight, or is beyond the shackle's swing"
+            )
         if np.any(np.abs(phi) > math.pi / 2):
-            raise ExleafError("eye-and-shackle geometry: the shackle swung past horizontal "
-                              "(deflection too large for the shackle)")
+            raise ExleafError("eye-and-shackle geometry: the shackle swung past horizontal (deflection too large for the shackle)")
         return phi if d.ndim else float(phi)
 
     def state(self, delta) -> EyeShackleState:
@@ -395,19 +394,23 @@ class EyeShackleGeometry:
         sx, sz = self._shackle_eye(phi)
         qx, qz = self._seat(phi)
         E = self.eye_pin
-        ux, uz = self.shackle.direction(phi)        # pin -> eye; the link pulls the eye along -u
+        ux, uz = self.shackle.direction(phi)  # pin -> eye; the link pulls the eye along -u
         nx, nz = -ux, -uz
         lever = (sx - E[0]) * nz - (sz - E[1]) * nx
         if np.any(np.abs(lever) < 1e-9):
             raise ExleafError("the shackle points at the fixed eye: the pin forces are indeterminate")
         moment = (qx - E[0]) * F - (qz - E[1]) * H + M
         T = -moment / lever
-        return {"eye_x": -T * nx - H, "eye_z": -T * nz - F, "shackle_x": T * nx, "shackle_z": T * nz,
-                "shackle_tension": T, "angle": phi}
+        return {"eye_x": -T * nx - H, "eye_z": -T * nz - F, "shackle_x": T * nx, "shackle_z": T * nz, "shackle_tension": T, "angle": phi}
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "source": self.source, "layout": {"a": self.layout.a, "b": self.layout.b},
-                "eye_drop": {"front": self.drop[0], "rear": self.drop[1]}, "shackle": self.shackle.to_dict()}
+        return {
+            "name": self.name,
+            "source": self.source,
+            "layout": {"a": self.layout.a, "b": self.layout.b},
+            "eye_drop": {"front": self.drop[0], "rear": self.drop[1]},
+            "shackle": self.shackle.to_dict(),
+        }
 
 
 def _half_angle(ratio):
@@ -415,8 +418,8 @@ def _half_angle(ratio):
     nan where the ratio is not in (0.3, 1): the chord as long as the arc (a straight leaf) or the
     arc more than about a half circle."""
     r = np.asarray(ratio, dtype=float)
-    r = np.where((r < 1.0) & (r > 0.3), r, np.nan)   # nan: a flat (or reversed) arc, or beyond a half circle
-    a = np.sqrt(6.0 * (1.0 - r))                    # small-angle start: sin a/a ≈ 1 − a²/6
+    r = np.where((r < 1.0) & (r > 0.3), r, np.nan)  # nan: a flat (or reversed) arc, or beyond a half circle
+    a = np.sqrt(6.0 * (1.0 - r))  # small-angle start: sin a/a ≈ 1 − a²/6
     for _ in range(30):
         fa = np.sin(a) / a - r
         dfa = (a * np.cos(a) - np.sin(a)) / (a * a)
@@ -429,8 +432,8 @@ def _arc_through(E, Q, S):
     [rad], and the arc-length fraction of ``Q`` from ``E``."""
     (x1, y1), (x2, y2), (x3, y3) = E, Q, S
     D = 2 * (x1 * (y2 - y3) + x2 * (y3 - y1) + x3 * (y1 - y2))
-    ux = ((x1 ** 2 + y1 ** 2) * (y2 - y3) + (x2 ** 2 + y2 ** 2) * (y3 - y1) + (x3 ** 2 + y3 ** 2) * (y1 - y2)) / D
-    uy = ((x1 ** 2 + y1 ** 2) * (x3 - x2) + (x2 ** 2 + y2 ** 2) * (x1 - x3) + (x3 ** 2 + y3 ** 2) * (x2 - x1)) / D
+    ux = ((x1**2 + y1**2) * (y2 - y3) + (x2**2 + y2**2) * (y3 - y1) + (x3**2 + y3**2) * (y1 - y2)) / D
+    uy = ((x1**2 + y1**2) * (x3 - x2) + (x2**2 + y2**2) * (x1 - x3) + (x3**2 + y3**2) * (x2 - x1)) / D
     rho = math.hypot(x1 - ux, y1 - uy)
     C = math.hypot(x3 - x1, y3 - y1)
     alpha = math.asin(min(1.0, 0.5 * C / rho))
@@ -449,21 +452,19 @@ def eye_shackle_from_dict(d, name: str = "") -> EyeShackleGeometry:
     """
     if not isinstance(d, dict):
         raise ExleafError("eye-and-shackle file must hold a JSON object")
-    check_keys(d, {"name", "source", "layout", "eye_drop", "camber_radius", "shackle", "note", "kind"},
-               "eye-and-shackle file")
+    check_keys(d, {"name", "source", "layout", "eye_drop", "camber_radius", "shackle", "note", "kind"}, "eye-and-shackle file")
     if d.get("kind", "eye_shackle") != "eye_shackle":
         raise ExleafError(f"eye-and-shackle file: kind must be 'eye_shackle', got {d.get('kind')!r}")
     lay = d.get("layout")
     if not isinstance(lay, dict) or set(lay) != {"a", "b"}:
-        raise ExleafError("eye-and-shackle file needs layout {\"a\": m, \"b\": m}")
+        raise ExleafError('eye-and-shackle file needs layout {"a": m, "b": m}')
     layout = Layout(lay["a"], lay["b"])
     if ("eye_drop" in d) == ("camber_radius" in d):
-        raise ExleafError("eye-and-shackle file needs exactly one of eye_drop {\"front\": m, \"rear\": m} "
-                          "and camber_radius [m]")
+        raise ExleafError('eye-and-shackle file needs exactly one of eye_drop {"front": m, "rear": m} and camber_radius [m]')
     if "eye_drop" in d:
         drop = d["eye_drop"]
         if not isinstance(drop, dict) or set(drop) != {"front", "rear"}:
-            raise ExleafError("eye_drop must be {\"front\": m, \"rear\": m}")
+            raise ExleafError('eye_drop must be {"front": m, "rear": m}')
         drop = (drop["front"], drop["rear"])
     else:
         rho = number("camber_radius [m]", d["camber_radius"], positive=True)

@@ -159,8 +159,7 @@ class ContactLaw:
     def __post_init__(self):
         object.__setattr__(self, "friction", number("friction", self.friction, nonneg=True))
         object.__setattr__(self, "normal_stiffness", number("normal_stiffness", self.normal_stiffness, positive=True))
-        object.__setattr__(self, "tangential_stiffness",
-                           number("tangential_stiffness", self.tangential_stiffness, positive=True))
+        object.__setattr__(self, "tangential_stiffness", number("tangential_stiffness", self.tangential_stiffness, positive=True))
 
 
 @dataclass(frozen=True)
@@ -231,8 +230,7 @@ class SpringStack:
         for i, lf in enumerate(leaves):
             n = lf.half_length / h
             if abs(n - round(n)) > 1e-6 or round(n) < 1:
-                raise ExleafError(f"leaf {i} half_length {lf.half_length} m is not a whole number of "
-                                  f"element_length {h} m")
+                raise ExleafError(f"leaf {i} half_length {lf.half_length} m is not a whole number of element_length {h} m")
             if i and lf.half_length > leaves[i - 1].half_length + 1e-12:
                 raise ExleafError(f"leaf {i} is longer than the leaf below it")
         if self.clamp.half_length == 0 and len(leaves) > 1:
@@ -273,8 +271,7 @@ def spring_from_dict(d: dict) -> SpringStack:
     """Build a :class:`SpringStack` from a JSON-like dict; unknown keys are refused."""
     if not isinstance(d, dict):
         raise ExleafError("spring file must hold a JSON object")
-    allowed = {"name", "source", "leaves", "camber_radius", "element_length", "clamp", "material",
-               "interleaf", "hangers", "working_range", "notes"}
+    allowed = {"name", "source", "leaves", "camber_radius", "element_length", "clamp", "material", "interleaf", "hangers", "working_range", "notes"}
     unknown = set(d) - allowed
     if unknown:
         raise ExleafError(f"unknown key(s) in spring file: {', '.join(sorted(unknown))}")
@@ -286,8 +283,9 @@ def spring_from_dict(d: dict) -> SpringStack:
         clamp = Clamp(**d.get("clamp", {}))
         material = Material(**d.get("material", {}))
         hd = dict(d.get("hangers", {}))
-        hangers = RigHangers(radius=hd.pop("radius", RigHangers.radius),
-                          contact=_contact_from(hd.pop("contact", None), RigHangers().contact, "hangers.contact"))
+        hangers = RigHangers(
+            radius=hd.pop("radius", RigHangers.radius), contact=_contact_from(hd.pop("contact", None), RigHangers().contact, "hangers.contact")
+        )
         if hd:
             raise ExleafError(f"unknown key(s) in hangers: {', '.join(sorted(hd))}")
     except TypeError as e:
@@ -296,9 +294,16 @@ def spring_from_dict(d: dict) -> SpringStack:
     for key in ("element_length", "working_range", "source"):
         if key in d:
             kw[key] = d[key]
-    return SpringStack(name=str(d["name"]), leaves=leaves, camber_radius=d["camber_radius"], clamp=clamp,
-                       material=material, interleaf=_contact_from(d.get("interleaf"), ContactLaw(), "interleaf"),
-                       hangers=hangers, **kw)
+    return SpringStack(
+        name=str(d["name"]),
+        leaves=leaves,
+        camber_radius=d["camber_radius"],
+        clamp=clamp,
+        material=material,
+        interleaf=_contact_from(d.get("interleaf"), ContactLaw(), "interleaf"),
+        hangers=hangers,
+        **kw,
+    )
 
 
 def load_spring(name_or_path) -> SpringStack:

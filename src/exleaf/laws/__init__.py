@@ -11,5 +11,4 @@ from .epls import EPLS
 from .linear import LinearSpring
 from .registry import law_from_dict, load_law, make_law
 
-
 __all__ = ["EPLS", "ForceLaw", "LinearSpring", "check_history", "is_force_law", "law_from_dict", "load_law", "make_law"]

@@ -64,5 +64,4 @@ def check_history(x, t=None):
 
 def is_force_law(obj) -> bool:
     """True if ``obj`` offers the state interface (duck typed, so user laws work too)."""
-    return all(callable(getattr(obj, n, None)) for n in ("initial_state", "force")) and \
-        isinstance(getattr(obj, "state_size", None), int)
+    return all(callable(getattr(obj, n, None)) for n in ("initial_state", "force")) and isinstance(getattr(obj, "state_size", None), int)

@@ -92,11 +92,11 @@ from .base import ForceLaw, check_history
 class State(IntEnum):
     """Positions in the EPLS state vector."""
 
-    X_PREV = 0      #: last committed displacement [m]
-    F_PREV = 1      #: law force there [N] (before lift-off)
-    X_TP = 2        #: displacement of the last turning point [m]
-    F_TP = 3        #: force at the last turning point [N]
-    DIRECTION = 4   #: direction of the current branch, +1 (x increasing) or -1
+    X_PREV = 0  #: last committed displacement [m]
+    F_PREV = 1  #: law force there [N] (before lift-off)
+    X_TP = 2  #: displacement of the last turning point [m]
+    F_TP = 3  #: force at the last turning point [N]
+    DIRECTION = 4  #: direction of the current branch, +1 (x increasing) or -1
 
 
 STATE_SIZE = len(State)
@@ -108,18 +108,18 @@ NO_TRANSITION = 1e30
 class Constants(NamedTuple):
     """The numbers of an EPLS law, in the order the compiled kernels take them."""
 
-    k: float            #: solid-beam stiffness [N/m]
-    fy: float           #: yield fraction (1.0 for elastic-linear, unused there)
-    nonlinear: bool     #: elastic-nonlinear formulation
-    exponential: bool   #: exponential transition (else the linear stiffness ramp)
-    length: float       #: its decay length [m] (1.0 when unused)
-    lift_off: bool      #: no tension: F = 0 for x > 0
-    xL: np.ndarray      #: loading curve knots [m] (:func:`exleaf.envelope.curve_knots`)
-    FL: np.ndarray      #: ... forces [N]
-    sL: np.ndarray      #: ... segment slopes [N/m]
-    xU: np.ndarray      #: unloading curve knots [m]
-    FU: np.ndarray      #: ... forces [N]
-    sU: np.ndarray      #: ... segment slopes [N/m]
+    k: float  #: solid-beam stiffness [N/m]
+    fy: float  #: yield fraction (1.0 for elastic-linear, unused there)
+    nonlinear: bool  #: elastic-nonlinear formulation
+    exponential: bool  #: exponential transition (else the linear stiffness ramp)
+    length: float  #: its decay length [m] (1.0 when unused)
+    lift_off: bool  #: no tension: F = 0 for x > 0
+    xL: np.ndarray  #: loading curve knots [m] (:func:`exleaf.envelope.curve_knots`)
+    FL: np.ndarray  #: ... forces [N]
+    sL: np.ndarray  #: ... segment slopes [N/m]
+    xU: np.ndarray  #: unloading curve knots [m]
+    FU: np.ndarray  #: ... forces [N]
+    sU: np.ndarray  #: ... segment slopes [N/m]
 
 
 class BranchCoefficients(NamedTuple):
@@ -131,12 +131,12 @@ class BranchCoefficients(NamedTuple):
     transition ``x_y`` lies :data:`NO_TRANSITION` ahead.
     """
 
-    b: float     #: offset of the solid line [N]
-    x_y: float   #: yield displacement [m]
-    F_y: float   #: frictional yield force [N]
-    g: float     #: force gap from the yield point to the envelope ahead [N]
-    w: float     #: width of the linear transition [m] (infinite for the exponential one)
-    s_y: float   #: slope of the envelope ahead at the yield point [N/m]
+    b: float  #: offset of the solid line [N]
+    x_y: float  #: yield displacement [m]
+    F_y: float  #: frictional yield force [N]
+    g: float  #: force gap from the yield point to the envelope ahead [N]
+    w: float  #: width of the linear transition [m] (infinite for the exponential one)
+    s_y: float  #: slope of the envelope ahead at the yield point [N/m]
 
 
 def make_state(x_prev, F_prev, x_tp, F_tp, direction) -> np.ndarray:
@@ -186,7 +186,7 @@ def _bend(x, x_y, d, xL, sL, xU, sU):
     for j in range(1, xL.size - 1):
         if d * xL[j] > 0.0:
             C += _kink(xL[j], sL[j - 1] if d > 0.0 else sL[j], sL[j] if d > 0.0 else sL[j - 1], x, x_y, d)
-    zU, zL = xU.size // 2, xL.size // 2           # the origin's index in the knot arrays
+    zU, zL = xU.size // 2, xL.size // 2  # the origin's index in the knot arrays
     C += _kink(0.0, sU[zU - 1] if d > 0.0 else sU[zU], sL[zL] if d > 0.0 else sL[zL - 1], x, x_y, d)
     return C
 
@@ -211,13 +211,11 @@ def _yield_point(x_tp, F_tp, d, k, fy, nonlinear, exponential, xL, FL, sL, xU, F
 
 
 @njit(cache=True)
-def branch_coefficients(x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off,
-                        xL, FL, sL, xU, FU, sU):
+def branch_coefficients(x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU):
     """:class:`BranchCoefficients` fields ``(b, x_y, F_y, g, w, s_y)`` of the branch leaving
     ``(x_tp, F_tp)`` in direction ``d`` (the turning-point arithmetic of :func:`branch_force`,
     done once per branch)."""
-    x_y, F_y, gap, w, s_y, transition = _yield_point(x_tp, F_tp, d, k, fy, nonlinear, exponential,
-                                                     xL, FL, sL, xU, FU, sU)
+    x_y, F_y, gap, w, s_y, transition = _yield_point(x_tp, F_tp, d, k, fy, nonlinear, exponential, xL, FL, sL, xU, FU, sU)
     b = F_tp - k * x_tp
     if transition:
         return b, x_y, F_y, gap, w, s_y
@@ -225,8 +223,7 @@ def branch_coefficients(x_tp, F_tp, d, k, fy, nonlinear, exponential, length, li
 
 
 @njit(cache=True, inline="always")
-def branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off,
-                 xL, FL, sL, xU, FU, sU):
+def branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU):
     """Force [N] of the law (before lift-off) at ``x`` on the branch that left the turning
     point ``(x_tp, F_tp)`` in direction ``d``."""
     e1 = curve_value(x, xL, FL, sL)
@@ -234,8 +231,7 @@ def branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_o
     lo = min(e1, e2)
     hi = max(e1, e2)
     F = F_tp + k * (x - x_tp)
-    x_y, F_y, gap, w, s_y, transition = _yield_point(x_tp, F_tp, d, k, fy, nonlinear, exponential,
-                                                     xL, FL, sL, xU, FU, sU)
+    x_y, F_y, gap, w, s_y, transition = _yield_point(x_tp, F_tp, d, k, fy, nonlinear, exponential, xL, FL, sL, xU, FU, sU)
     if transition:
         u = d * (x - x_y)
         if u > 0.0:
@@ -243,7 +239,7 @@ def branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_o
                 F = (e1 if d * x > 0.0 else e2) - d * gap * np.exp(-u / length)
             elif u >= w:
                 F = e1 if d * x > 0.0 else e2
-            else:   # the ramp, written from the yield point (see the module docstring)
+            else:  # the ramp, written from the yield point (see the module docstring)
                 F = F_y + d * (k * u - (k - s_y) * u * u / (2.0 * w)) + _bend(x, x_y, d, xL, sL, xU, sU)
     if F < lo:
         return lo
@@ -253,8 +249,7 @@ def branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_o
 
 
 @njit(cache=True, inline="always")
-def step(x, x_prev, F_prev, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off,
-         xL, FL, sL, xU, FU, sU):
+def step(x, x_prev, F_prev, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU):
     """One sample: returns ``(F, x_tp, F_tp, d)`` after moving from ``x_prev`` to ``x``
     (``F`` the law's force, before lift-off)."""
     dx = x - x_prev
@@ -265,8 +260,7 @@ def step(x, x_prev, F_prev, x_tp, F_tp, d, k, fy, nonlinear, exponential, length
         x_tp = x_prev
         F_tp = F_prev
         d = dn
-    return branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off,
-                        xL, FL, sL, xU, FU, sU), x_tp, F_tp, d
+    return branch_force(x, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU), x_tp, F_tp, d
 
 
 @njit(cache=True)
@@ -274,8 +268,7 @@ def _simulate(x, state, k, fy, nonlinear, exponential, length, lift_off, xL, FL,
     out = np.empty(x.size)
     x_prev, F_prev, x_tp, F_tp, d = state[0], state[1], state[2], state[3], state[4]
     for i in range(x.size):
-        F, x_tp, F_tp, d = step(x[i], x_prev, F_prev, x_tp, F_tp, d, k, fy, nonlinear, exponential,
-                                length, lift_off, xL, FL, sL, xU, FU, sU)
+        F, x_tp, F_tp, d = step(x[i], x_prev, F_prev, x_tp, F_tp, d, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU)
         out[i] = 0.0 if lift_off and x[i] > 0.0 else F
         x_prev = x[i]
         F_prev = F
@@ -284,8 +277,9 @@ def _simulate(x, state, k, fy, nonlinear, exponential, length, lift_off, xL, FL,
 
 @njit(cache=True)
 def _force(x, state, k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU):
-    F, x_tp, F_tp, d = step(x, state[0], state[1], state[2], state[3], state[4],
-                            k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU)
+    F, x_tp, F_tp, d = step(
+        x, state[0], state[1], state[2], state[3], state[4], k, fy, nonlinear, exponential, length, lift_off, xL, FL, sL, xU, FU, sU
+    )
     new = np.empty(5)
     new[0] = x
     new[1] = F
@@ -332,9 +326,16 @@ class EPLS(ForceLaw):
         loading = curve_knots(params.k_L if env is None else env.loading)
         unloading = curve_knots(params.k_UL if env is None else env.unloading)
         #: the law's numbers as the compiled kernels (and the Exudyn connector) take them
-        self.constants = Constants(params.k, params.yield_fraction if nonlinear else 1.0, nonlinear,
-                                   exponential, params.transition_length if exponential else 1.0,
-                                   params.lift_off, *loading, *unloading)
+        self.constants = Constants(
+            params.k,
+            params.yield_fraction if nonlinear else 1.0,
+            nonlinear,
+            exponential,
+            params.transition_length if exponential else 1.0,
+            params.lift_off,
+            *loading,
+            *unloading,
+        )
 
     @property
     def nonlinear(self) -> bool:

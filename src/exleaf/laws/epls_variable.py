@@ -118,8 +118,7 @@ class EPLSVariable(ForceLaw):
         if x.ndim == 0:
             a, b = float(a), float(b)
             if not (a > 0 and b > 0):
-                raise ExleafError("loaded length: a span became zero or negative "
-                                  "(contact crossed the seat)")
+                raise ExleafError("loaded length: a span became zero or negative (contact crossed the seat)")
             if self.law.kind == "eq3.8":
                 return stiffness_ratio(a, b, self.layout_ref)
             return float(self.law.ratio(a, b, self.layout_ref))
@@ -158,8 +157,10 @@ class EPLSVariable(ForceLaw):
             horner = coefficients[::-1]
             if np.max(np.abs(np.polyval(horner, check) - s_check)) <= tol:
                 return centre, half, tuple(float(c) for c in horner)
-        raise ExleafError(f"the stiffness ratio s(x) of this loaded length cannot be fitted to {tol:g} by a "
-                          f"polynomial of degree {max_degree} over {lo:g} .. {hi:g} m (compiled connector)")
+        raise ExleafError(
+            f"the stiffness ratio s(x) of this loaded length cannot be fitted to {tol:g} by a "
+            f"polynomial of degree {max_degree} over {lo:g} .. {hi:g} m (compiled connector)"
+        )
 
     def envelopes(self, x):
         """Loading and unloading envelopes [N] at ``ξ(x)``: ``(s·k_L·x, s·k_UL·x)`` for the seed's lines."""
@@ -175,8 +176,7 @@ class EPLSVariable(ForceLaw):
         state = np.asarray(state, dtype=float)
         xi = float(self.xi(x))
         if (xi - state[State.X_PREV]) * (x - state[RAW_X_PREV]) < 0.0:
-            raise ExleafError(f"loaded length changes too fast at x = {x:.6g} m: "
-                              "s(x)·x no longer follows x")
+            raise ExleafError(f"loaded length changes too fast at x = {x:.6g} m: s(x)·x no longer follows x")
         F, new = self._epls.force(xi, state[:RAW_X_PREV])
         return F, np.append(new, x)
 
@@ -194,6 +194,5 @@ class EPLSVariable(ForceLaw):
         x_all = np.concatenate(([s0[RAW_X_PREV]], x))
         if np.any(np.diff(xi_all) * np.diff(x_all) < 0.0):
             i = int(np.argmax(np.diff(xi_all) * np.diff(x_all) < 0.0))
-            raise ExleafError(f"loaded length changes too fast at x = {x[i]:.6g} m: "
-                              "s(x)·x no longer follows x")
+            raise ExleafError(f"loaded length changes too fast at x = {x[i]:.6g} m: s(x)·x no longer follows x")
         return self._epls.simulate(xi, state=s0[:RAW_X_PREV])

@@ -112,11 +112,12 @@ class Table:
             raise ExleafError(f"{n} table holds a non-finite number")
         for i in range(1, len(xs)):
             if not xs[i] > xs[i - 1]:
-                raise ExleafError(f"{n} table is not monotone: displacement must increase strictly "
-                                  f"({xs[i - 1]} then {xs[i]} m)")
+                raise ExleafError(f"{n} table is not monotone: displacement must increase strictly ({xs[i - 1]} then {xs[i]} m)")
             if not Fs[i] > Fs[i - 1]:
-                raise ExleafError(f"{n} table is not monotone: force must increase strictly with displacement "
-                                  f"({Fs[i - 1]} then {Fs[i]} N at {xs[i - 1]}, {xs[i]} m)")
+                raise ExleafError(
+                    f"{n} table is not monotone: force must increase strictly with displacement "
+                    f"({Fs[i - 1]} then {Fs[i]} N at {xs[i - 1]}, {xs[i]} m)"
+                )
         object.__setattr__(self, "displacement", xs)
         object.__setattr__(self, "force", Fs)
 
@@ -124,7 +125,7 @@ class Table:
     def from_dict(cls, d, name: str) -> "Table":
         """A table from ``{"displacement": [m...], "force": [N...]}``."""
         if not isinstance(d, dict) or set(d) != {"displacement", "force"}:
-            raise ExleafError(f"{name} table must be an object {{\"displacement\": [m...], \"force\": [N...]}}")
+            raise ExleafError(f'{name} table must be an object {{"displacement": [m...], "force": [N...]}}')
         if not all(isinstance(d[key], list) for key in d):
             raise ExleafError(f"{name} table needs lists 'displacement' and 'force'")
         return cls(tuple(d["displacement"]), tuple(d["force"]), name)
@@ -225,7 +226,7 @@ def fancher_step(x, s, integrated, beta, xL, FL, sL, xU, FU, sU):
     if dx == 0.0:
         return F_prev
     dn = 1.0 if dx > 0.0 else -1.0
-    if dn != d:                          # a reversal: the turning point
+    if dn != d:  # a reversal: the turning point
         s[2], s[3], s[4] = x_prev, F_prev, dn
     if integrated:
         if dn < 0.0:
@@ -298,8 +299,12 @@ _FAR = 1.0
 def kernel_tables(loading: "Table", unloading: "Table") -> tuple:
     """``(xL, FL, sL, xU, FU, sU)``: the two tables as the kernels take them, extended beyond
     their common range ``[x_lo, x_hi]`` with one slope per end (module notes; :func:`kernel_arrays`)."""
-    return kernel_arrays(np.asarray(loading.displacement, dtype=float), np.asarray(loading.force, dtype=float),
-                         np.asarray(unloading.displacement, dtype=float), np.asarray(unloading.force, dtype=float))
+    return kernel_arrays(
+        np.asarray(loading.displacement, dtype=float),
+        np.asarray(loading.force, dtype=float),
+        np.asarray(unloading.displacement, dtype=float),
+        np.asarray(unloading.force, dtype=float),
+    )
 
 
 def kernel_arrays(xL, FL, xU, FU) -> tuple:
@@ -323,7 +328,7 @@ def kernel_arrays(xL, FL, xU, FU) -> tuple:
         x = np.concatenate(([x_lo - _FAR], xs, [x_hi + _FAR]))
         F = np.concatenate(([Fs[0] - m_lo * _FAR], Fs, [Fs[-1] + m_hi * _FAR]))
         s = np.diff(F) / np.diff(x)
-        s[0], s[-1] = m_lo, m_hi        # exactly (not rounded through the far knots)
+        s[0], s[-1] = m_lo, m_hi  # exactly (not rounded through the far knots)
         out += [x, F, s]
     return tuple(out)
 
@@ -371,9 +376,11 @@ class FancherParams:
         knots = sorted(set(L.displacement) | set(U.displacement))
         for x in knots:
             if L(x) > U(x):
-                raise ExleafError(f"loading table above the unloading table at x = {x:g} m ({L(x):g} N vs "
-                                  f"{U(x):g} N): moving towards compression (loading) the force must be the lower "
-                                  "one (compression negative)")
+                raise ExleafError(
+                    f"loading table above the unloading table at x = {x:g} m ({L(x):g} N vs "
+                    f"{U(x):g} N): moving towards compression (loading) the force must be the lower "
+                    "one (compression negative)"
+                )
         if not any(L(x) < U(x) for x in knots):
             raise ExleafError("loading and unloading tables coincide: a Fancher law needs a band")
 
@@ -390,15 +397,24 @@ class FancherParams:
             raise ExleafError(f"Fancher parameters lack {', '.join(missing)}")
         tables = d["tables"]
         if not isinstance(tables, dict) or set(tables) != {"loading", "unloading"}:
-            raise ExleafError("tables must be an object {\"loading\": {...}, \"unloading\": {...}}")
-        return cls(Table.from_dict(tables["loading"], "loading"), Table.from_dict(tables["unloading"], "unloading"),
-                   d["beta"], str(d.get("approach", "closed-form")), str(d.get("source", "")))
+            raise ExleafError('tables must be an object {"loading": {...}, "unloading": {...}}')
+        return cls(
+            Table.from_dict(tables["loading"], "loading"),
+            Table.from_dict(tables["unloading"], "unloading"),
+            d["beta"],
+            str(d.get("approach", "closed-form")),
+            str(d.get("source", "")),
+        )
 
     def to_dict(self) -> dict:
         """The parameter file's object: ``model``, ``approach``, ``beta``, ``tables``, ``source``."""
-        return {"model": MODEL, "approach": self.approach, "beta": self.beta,
-                "tables": {"loading": self.loading.to_dict(), "unloading": self.unloading.to_dict()},
-                "source": self.source}
+        return {
+            "model": MODEL,
+            "approach": self.approach,
+            "beta": self.beta,
+            "tables": {"loading": self.loading.to_dict(), "unloading": self.unloading.to_dict()},
+            "source": self.source,
+        }
 
     def to_json(self, extra: dict | None = None) -> str:
         """The parameters as a JSON text, with optional extra keys (e.g. a fit report)."""

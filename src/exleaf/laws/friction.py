@@ -232,5 +232,4 @@ class ExudynFriction(ForceLaw):
         return _simulate(x, float(s0[0]), float(s0[1]), *self.kernel_args)
 
 
-__all__ = ["MODEL", "ExudynFriction", "FrictionParams", "friction_history", "friction_step", "law_state",
-           "native_state"]
+__all__ = ["MODEL", "ExudynFriction", "FrictionParams", "friction_history", "friction_step", "law_state", "native_state"]

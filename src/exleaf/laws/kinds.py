@@ -55,8 +55,7 @@ class ConnectorKind(str, Enum):
         try:
             return cls(text)
         except ValueError:
-            raise ExleafError(f"{where}: unknown connector kind {text!r}; known: "
-                              f"{', '.join(k.value for k in cls)}") from None
+            raise ExleafError(f"{where}: unknown connector kind {text!r}; known: {', '.join(k.value for k in cls)}") from None
 
 
 #: The connectors of the vehicle experiment, in the order its runs and tables list them.
@@ -69,6 +68,5 @@ def parse_connector_kinds(values, allowed=tuple(ConnectorKind), where: str = "co
     values = tuple(values)
     bad = [v for v in values if v not in allowed]
     if bad or not values:
-        raise ExleafError(f"unknown connector(s) {bad or '(none given)'}; known: "
-                          f"{', '.join(str(k) for k in allowed)}")
+        raise ExleafError(f"unknown connector(s) {bad or '(none given)'}; known: {', '.join(str(k) for k in allowed)}")
     return tuple(ConnectorKind(v) for v in values)

@@ -134,22 +134,35 @@ class MasingParams:
         A, lam, B = self.reversal_force, self.reversal_length, self.reversal_stiffness
         A2, lam2 = self.slow_force, self.slow_length
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (A, lam, B, A2, lam2)):
-            raise ExleafError("reversal_force, reversal_length, reversal_stiffness, slow_force and slow_length "
-                              "must be finite numbers")
+            raise ExleafError("reversal_force, reversal_length, reversal_stiffness, slow_force and slow_length must be finite numbers")
         if A < 0 or lam <= 0 or B < 0 or A2 < 0 or lam2 <= 0 or A / lam + A2 / lam2 + B <= 0:
-            raise ExleafError(f"the reversal curve needs reversal_force, slow_force, reversal_stiffness >= 0, "
-                              f"reversal_length, slow_length > 0 and a positive initial slope; got A = {A} N, "
-                              f"length = {lam} m, A_2 = {A2} N, length {lam2} m, B = {B} N/m")
+            raise ExleafError(
+                f"the reversal curve needs reversal_force, slow_force, reversal_stiffness >= 0, "
+                f"reversal_length, slow_length > 0 and a positive initial slope; got A = {A} N, "
+                f"length = {lam} m, A_2 = {A2} N, length {lam2} m, B = {B} N/m"
+            )
         if not (isinstance(self.depth, int) and self.depth >= 3 and self.depth % 2 == 1):
             raise ExleafError(f"depth must be an odd integer >= 3, got {self.depth!r}")
 
     def to_json(self) -> str:
         """The parameters as a JSON text (``model: "masing"``, the band as an EPLS parameter set)."""
-        return json.dumps({"model": MODEL, "reversal_force": self.reversal_force,
-                           "reversal_length": self.reversal_length,
-                           "reversal_stiffness": self.reversal_stiffness, "slow_force": self.slow_force,
-                           "slow_length": self.slow_length, "depth": self.depth,
-                           "source": self.source, "band": json.loads(params_to_json(self.band))}, indent=2) + "\n"
+        return (
+            json.dumps(
+                {
+                    "model": MODEL,
+                    "reversal_force": self.reversal_force,
+                    "reversal_length": self.reversal_length,
+                    "reversal_stiffness": self.reversal_stiffness,
+                    "slow_force": self.slow_force,
+                    "slow_length": self.slow_length,
+                    "depth": self.depth,
+                    "source": self.source,
+                    "band": json.loads(params_to_json(self.band)),
+                },
+                indent=2,
+            )
+            + "\n"
+        )
 
     @classmethod
     def from_dict(cls, d: dict) -> "MasingParams":
@@ -159,9 +172,16 @@ class MasingParams:
         missing = [k for k in ("band", "reversal_force", "reversal_length", "reversal_stiffness") if k not in d]
         if missing:
             raise ExleafError(f"Masing parameters lack {', '.join(missing)}")
-        return cls(params_from_dict(d["band"]), float(d["reversal_force"]), float(d["reversal_length"]),
-                   float(d["reversal_stiffness"]), int(d.get("depth", DEPTH)), str(d.get("source", "")),
-                   float(d.get("slow_force", 0.0)), float(d.get("slow_length", 0.01)))
+        return cls(
+            params_from_dict(d["band"]),
+            float(d["reversal_force"]),
+            float(d["reversal_length"]),
+            float(d["reversal_stiffness"]),
+            int(d.get("depth", DEPTH)),
+            str(d.get("source", "")),
+            float(d.get("slow_force", 0.0)),
+            float(d.get("slow_length", 0.01)),
+        )
 
 
 @njit(cache=True)
@@ -195,20 +215,20 @@ def masing_step(x, s, A, lam, A2, lam2, B, xL, FL, sL, xU, FU, sU):
     if dx == 0.0:
         return F_prev, new
     d = 1.0 if dx > 0.0 else -1.0
-    if d != s[3 + 3 * (n - 1) + 2]:            # a reversal: push the turning point
+    if d != s[3 + 3 * (n - 1) + 2]:  # a reversal: push the turning point
         n = push_turning_point(new, n, x_prev, F_prev, d)
     while n >= 3 and not (n == 3 and new[3] != 0.0) and d * (x - new[3 + 3 * (n - 2)]) >= 0.0:
-        n -= 2                                  # a minor loop closed
+        n -= 2  # a minor loop closed
     e1 = curve_value(x, xL, FL, sL)
     e2 = curve_value(x, xU, FU, sU)
     lo, hi = min(e1, e2), max(e1, e2)
-    if n == 1:                                  # the envelope ahead
+    if n == 1:  # the envelope ahead
         F = lo if d < 0.0 else hi
         new[3], new[5] = 0.0, d
     else:
         i = 3 + 3 * (n - 1)
         F = branch_force(x, new[i], new[i + 1], d, A, lam, A2, lam2, B)
-        if F <= lo or F >= hi:                  # on the envelope: the memory is wiped out
+        if F <= lo or F >= hi:  # on the envelope: the memory is wiped out
             F = lo if F <= lo else hi
             n = 1
             new[3], new[5] = 0.0, d
@@ -257,9 +277,19 @@ class Masing(ForceLaw):
         self.state_size = 3 + 3 * params.depth
         c = EPLS(params.band).constants
         #: the numba kernels' law arguments: A, λ, A2, λ2, B and the two envelopes' constants
-        self.kernel_args = (float(params.reversal_force), float(params.reversal_length), float(params.slow_force),
-                            float(params.slow_length), float(params.reversal_stiffness),
-                            c.xL, c.FL, c.sL, c.xU, c.FU, c.sU)
+        self.kernel_args = (
+            float(params.reversal_force),
+            float(params.reversal_length),
+            float(params.slow_force),
+            float(params.slow_length),
+            float(params.reversal_stiffness),
+            c.xL,
+            c.FL,
+            c.sL,
+            c.xU,
+            c.FU,
+            c.sU,
+        )
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         """At rest at ``x0`` on the loading envelope, moving further from the origin."""

@@ -81,6 +81,7 @@ NETWORK_MODELS = (MODEL_VELOCITY, MODEL_RECURRENT, MODEL_RATE_INDEPENDENT)
 # The three laws
 # --------------------------------------------------------------------------------------------
 
+
 class NetworkLaw(ForceLaw):
     """Common part of the network laws: metadata, JSON and ``.npz`` round trip."""
 
@@ -93,9 +94,14 @@ class NetworkLaw(ForceLaw):
     # subclasses: _spec() -> (dict without networks, {name: MLP}); _from_spec(d, nets)
     def to_dict(self) -> dict:
         spec, nets = self._spec()
-        d = {"model": self.model, "format": FORMAT_VERSION, **spec,
-             "networks": {k: v.to_dict() for k, v in nets.items()},
-             "source": self.source, "training": self.training}
+        d = {
+            "model": self.model,
+            "format": FORMAT_VERSION,
+            **spec,
+            "networks": {k: v.to_dict() for k, v in nets.items()},
+            "source": self.source,
+            "training": self.training,
+        }
         return d
 
     @property
@@ -188,8 +194,7 @@ class VelocityNetwork(NetworkLaw):
         self.velocity_window = check_window(velocity_window)
         self.state_size = 2 * self.velocity_window
         self.name = f"nn-velocity {net.architecture}"
-        self._args = (self.velocity_window, net._sizes_arr, net.theta, net.input_min, net.input_max,
-                      net.output_min, net.output_max)
+        self._args = (self.velocity_window, net._sizes_arr, net.theta, net.input_min, net.input_max, net.output_min, net.output_max)
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         w = self.velocity_window
@@ -209,8 +214,7 @@ class VelocityNetwork(NetworkLaw):
         return self.net(self.inputs(x, t))
 
     def _spec(self):
-        return {"inputs": ["displacement", "velocity"], "velocity_window": self.velocity_window}, \
-            {"network": self.net}
+        return {"inputs": ["displacement", "velocity"], "velocity_window": self.velocity_window}, {"network": self.net}
 
 
 @njit(cache=True, inline="always")
@@ -336,8 +340,7 @@ class TurningPointNetwork(NetworkLaw):
     model = MODEL_RATE_INDEPENDENT
     state_size = 6
 
-    def __init__(self, net: MLP, reversal_tolerance: float = 0.0, source: str = "", training=None,
-                 force_band: ForceBand | None = None):
+    def __init__(self, net: MLP, reversal_tolerance: float = 0.0, source: str = "", training=None, force_band: ForceBand | None = None):
         super().__init__(source, training)
         if net.sizes[0] != 3:
             raise ExleafError(f"nn-rate-independent needs a network with 3 inputs, got {net.architecture}")
@@ -348,8 +351,7 @@ class TurningPointNetwork(NetworkLaw):
         self.force_band = force_band
         self.name = f"nn-rate-independent {net.architecture}"
         band = (_NO_BAND, _NO_BAND) if force_band is None else (force_band.lower, force_band.upper)
-        self._args = (self.reversal_tolerance, *band, net._sizes_arr, net.theta, net.input_min,
-                      net.input_max, net.output_min, net.output_max)
+        self._args = (self.reversal_tolerance, *band, net._sizes_arr, net.theta, net.input_min, net.input_max, net.output_min, net.output_max)
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         x0 = float(x0)
@@ -367,8 +369,10 @@ class TurningPointNetwork(NetworkLaw):
         return _tp_simulate(x, self.initial_state(x[0]), *self._args)
 
     def _spec(self):
-        spec = {"inputs": ["displacement", "displacement since turning point", "force at turning point"],
-                "reversal_tolerance": self.reversal_tolerance}
+        spec = {
+            "inputs": ["displacement", "displacement since turning point", "force at turning point"],
+            "reversal_tolerance": self.reversal_tolerance,
+        }
         if self.force_band is not None:
             spec["force_band"] = self.force_band.to_dict()
         return spec, {"network": self.net}
@@ -390,8 +394,7 @@ class RecurrentNetworkPair(NetworkLaw):
     model = MODEL_RECURRENT
     state_size = 3
 
-    def __init__(self, loading: MLP, unloading: MLP, k0: float, sample_interval=None,
-                 source: str = "", training=None):
+    def __init__(self, loading: MLP, unloading: MLP, k0: float, sample_interval=None, source: str = "", training=None):
         super().__init__(source, training)
         for net in (loading, unloading):
             if net.sizes[0] != 3:
@@ -402,9 +405,9 @@ class RecurrentNetworkPair(NetworkLaw):
         self.loading, self.unloading, self.k0 = loading, unloading, k0
         self.sample_interval = None if sample_interval is None else float(sample_interval)
         self.name = f"nn-recurrent 2x{loading.architecture}"
-        self._args = tuple(a for net in (loading, unloading) for a in
-                           (net._sizes_arr, net.theta, net.input_min, net.input_max,
-                            net.output_min, net.output_max))
+        self._args = tuple(
+            a for net in (loading, unloading) for a in (net._sizes_arr, net.theta, net.input_min, net.input_max, net.output_min, net.output_max)
+        )
 
     def initial_state(self, x0: float, t0: float = 0.0) -> np.ndarray:
         return np.array([float(x0), self.k0 * float(x0), 1.0])
@@ -417,9 +420,10 @@ class RecurrentNetworkPair(NetworkLaw):
         return _recurrent_simulate(x, self.initial_state(x[0]), *self._args)
 
     def _spec(self):
-        return {"inputs": ["displacement", "|displacement step|", "previous force"], "k0": self.k0,
-                "sample_interval": self.sample_interval}, \
-            {"loading": self.loading, "unloading": self.unloading}
+        return {"inputs": ["displacement", "|displacement step|", "previous force"], "k0": self.k0, "sample_interval": self.sample_interval}, {
+            "loading": self.loading,
+            "unloading": self.unloading,
+        }
 
 
 @njit(cache=True)
@@ -447,8 +451,7 @@ def _recurrent_simulate(x, state, sL, thL, loL, hiL, oloL, ohiL, sU, thU, loU, h
     out = np.empty(x.size)
     s = state.copy()
     for i in range(x.size):
-        out[i], s = _recurrent_force(x[i], s, sL, thL, loL, hiL, oloL, ohiL,
-                                     sU, thU, loU, hiU, oloU, ohiU)
+        out[i], s = _recurrent_force(x[i], s, sL, thL, loL, hiL, oloL, ohiL, sU, thU, loU, hiU, oloU, ohiU)
     return out
 
 

@@ -11,18 +11,26 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExleafError
-from .network import (FORMAT_VERSION, MODEL_RATE_INDEPENDENT, MODEL_RECURRENT, MODEL_VELOCITY, NETWORK_MODELS,
-                      ForceBand, NetworkLaw, RecurrentNetworkPair, TurningPointNetwork, VelocityNetwork)
+from .network import (
+    FORMAT_VERSION,
+    MODEL_RATE_INDEPENDENT,
+    MODEL_RECURRENT,
+    MODEL_VELOCITY,
+    NETWORK_MODELS,
+    ForceBand,
+    NetworkLaw,
+    RecurrentNetworkPair,
+    TurningPointNetwork,
+    VelocityNetwork,
+)
 from .network_mlp import MLP
-
 
 _SPEC_KEYS = {
     MODEL_VELOCITY: {"velocity_window"},
     MODEL_RATE_INDEPENDENT: {"reversal_tolerance", "force_band"},
     MODEL_RECURRENT: {"k0", "sample_interval"},
 }
-_NET_NAMES = {MODEL_VELOCITY: ("network",), MODEL_RATE_INDEPENDENT: ("network",),
-              MODEL_RECURRENT: ("loading", "unloading")}
+_NET_NAMES = {MODEL_VELOCITY: ("network",), MODEL_RATE_INDEPENDENT: ("network",), MODEL_RECURRENT: ("loading", "unloading")}
 _COMMON_KEYS = {"model", "format", "inputs", "networks", "source", "training"}
 
 
@@ -48,8 +56,9 @@ def network_from_dict(d: dict, thetas: dict | None = None) -> NetworkLaw:
         return VelocityNetwork(nets["network"], d.get("velocity_window", 4), **meta)
     if model == MODEL_RATE_INDEPENDENT:
         band = d.get("force_band")
-        return TurningPointNetwork(nets["network"], d.get("reversal_tolerance", 0.0), **meta,
-                                   force_band=None if band is None else ForceBand.from_dict(band))
+        return TurningPointNetwork(
+            nets["network"], d.get("reversal_tolerance", 0.0), **meta, force_band=None if band is None else ForceBand.from_dict(band)
+        )
     if "k0" not in d:
         raise ExleafError("nn-recurrent file misses k0")
     return RecurrentNetworkPair(nets["loading"], nets["unloading"], d["k0"], d.get("sample_interval"), **meta)
@@ -97,7 +106,7 @@ def load_network(path) -> NetworkLaw:
         try:
             with np.load(path, allow_pickle=False) as z:
                 d = json.loads(str(z["meta_json"]))
-                thetas = {k[len("theta_"):]: z[k] for k in z.files if k.startswith("theta_")}
+                thetas = {k[len("theta_") :]: z[k] for k in z.files if k.startswith("theta_")}
         except (OSError, ValueError, KeyError) as e:
             raise ExleafError(f"cannot read network file {path}: {e}") from None
         return network_from_dict(d, thetas)

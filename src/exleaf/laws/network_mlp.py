@@ -67,14 +67,17 @@ class MLP:
             raise ExleafError(f"bad network layer sizes {sizes}")
         theta = np.ascontiguousarray(self.theta, dtype=float)
         if theta.shape != (n_parameters(sizes),):
-            raise ExleafError(f"network {'-'.join(map(str, sizes))} needs {n_parameters(sizes)} "
-                              f"weights and biases, got {theta.size}")
+            raise ExleafError(f"network {'-'.join(map(str, sizes))} needs {n_parameters(sizes)} weights and biases, got {theta.size}")
         lo = np.ascontiguousarray(self.input_min, dtype=float).reshape(-1)
         hi = np.ascontiguousarray(self.input_max, dtype=float).reshape(-1)
         if lo.shape != (sizes[0],) or hi.shape != (sizes[0],):
             raise ExleafError(f"network input ranges need {sizes[0]} values each")
-        for name, arr in (("weights", theta), ("input range", lo), ("input range", hi),
-                          ("output range", np.array([self.output_min, self.output_max], dtype=float))):
+        for name, arr in (
+            ("weights", theta),
+            ("input range", lo),
+            ("input range", hi),
+            ("output range", np.array([self.output_min, self.output_max], dtype=float)),
+        ):
             if not np.all(np.isfinite(arr)):
                 raise ExleafError(f"network {name} contain NaN or infinite values")
         if np.any(hi < lo) or self.output_max < self.output_min:
@@ -117,13 +120,16 @@ class MLP:
 
     def eval_one(self, u: np.ndarray) -> float:
         """Output [N] for one input vector, compiled (the per-step path)."""
-        return mlp_eval(u, self._sizes_arr, self.theta, self.input_min, self.input_max,
-                         self.output_min, self.output_max)
+        return mlp_eval(u, self._sizes_arr, self.theta, self.input_min, self.input_max, self.output_min, self.output_max)
 
     def to_dict(self, with_theta: bool = True) -> dict:
-        d = {"architecture": self.architecture,
-             "input_min": self.input_min.tolist(), "input_max": self.input_max.tolist(),
-             "output_min": self.output_min, "output_max": self.output_max}
+        d = {
+            "architecture": self.architecture,
+            "input_min": self.input_min.tolist(),
+            "input_max": self.input_max.tolist(),
+            "output_min": self.output_min,
+            "output_max": self.output_max,
+        }
         if with_theta:
             d["theta"] = self.theta.tolist()
         return d
@@ -132,15 +138,20 @@ class MLP:
     def from_dict(cls, d: dict, theta=None) -> "MLP":
         if not isinstance(d, dict):
             raise ExleafError("network entry must be a JSON object")
-        missing = [k for k in ("architecture", "input_min", "input_max", "output_min", "output_max")
-                   if k not in d]
+        missing = [k for k in ("architecture", "input_min", "input_max", "output_min", "output_max") if k not in d]
         if theta is None and "theta" not in d:
             missing.append("theta")
         if missing:
             raise ExleafError(f"network entry misses {', '.join(missing)}")
         try:
-            return cls(parse_architecture(d["architecture"]), d["theta"] if theta is None else theta,
-                       d["input_min"], d["input_max"], d["output_min"], d["output_max"])
+            return cls(
+                parse_architecture(d["architecture"]),
+                d["theta"] if theta is None else theta,
+                d["input_min"],
+                d["input_max"],
+                d["output_min"],
+                d["output_max"],
+            )
         except (TypeError, ValueError) as e:
             if isinstance(e, ExleafError):
                 raise
@@ -157,7 +168,7 @@ def _dot(A, W):
     """
     Z = A[:, :1] * W[:, 0]
     for i in range(1, A.shape[1]):
-        Z += A[:, i:i + 1] * W[:, i]
+        Z += A[:, i : i + 1] * W[:, i]
     return Z
 
 
@@ -165,7 +176,7 @@ def _dot_transposed(D, W):
     """``D @ W`` in the same fixed order (backpropagation through a layer)."""
     Z = D[:, :1] * W[0]
     for j in range(1, D.shape[1]):
-        Z += D[:, j:j + 1] * W[j]
+        Z += D[:, j : j + 1] * W[j]
     return Z
 
 
@@ -174,8 +185,8 @@ def forward_scaled(sizes, theta, A) -> np.ndarray:
     p = 0
     n_layers = len(sizes) - 1
     for layer, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
-        W = theta[p:p + n_in * n_out].reshape(n_out, n_in)
-        b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
+        W = theta[p : p + n_in * n_out].reshape(n_out, n_in)
+        b = theta[p + n_in * n_out : p + n_in * n_out + n_out]
         p += n_in * n_out + n_out
         Z = _dot(A, W) + b
         A = np.tanh(Z) if layer < n_layers - 1 else Z
@@ -190,8 +201,8 @@ def forward_and_jacobian(sizes, theta, A0):
     p = 0
     n_layers = len(sizes) - 1
     for layer, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
-        W = theta[p:p + n_in * n_out].reshape(n_out, n_in)
-        b = theta[p + n_in * n_out:p + n_in * n_out + n_out]
+        W = theta[p : p + n_in * n_out].reshape(n_out, n_in)
+        b = theta[p + n_in * n_out : p + n_in * n_out + n_out]
         p += n_in * n_out + n_out
         Ws.append(W)
         Z = _dot(acts[-1], W) + b
@@ -202,8 +213,8 @@ def forward_and_jacobian(sizes, theta, A0):
         n_in, n_out = sizes[layer], sizes[layer + 1]
         p -= n_in * n_out + n_out
         a_prev = acts[layer]
-        J[:, p:p + n_in * n_out] = (delta[:, :, None] * a_prev[:, None, :]).reshape(n, n_out * n_in)
-        J[:, p + n_in * n_out:p + n_in * n_out + n_out] = delta
+        J[:, p : p + n_in * n_out] = (delta[:, :, None] * a_prev[:, None, :]).reshape(n, n_out * n_in)
+        J[:, p + n_in * n_out : p + n_in * n_out + n_out] = delta
         if layer > 0:
             delta = _dot_transposed(delta, Ws[layer]) * (1.0 - a_prev * a_prev)
     return acts[-1][:, 0], J

@@ -27,10 +27,13 @@ from ..params import MODELS, EPLSParams, Layout, LinearParams, params_from_dict
 from ..validate import read_json
 from .epls import EPLS
 from .epls_variable import EPLSVariable
-from .fancher import MODEL as FANCHER_MODEL, Fancher, FancherParams
-from .friction import MODEL as FRICTION_MODEL, ExudynFriction, FrictionParams
+from .fancher import MODEL as FANCHER_MODEL
+from .fancher import Fancher, FancherParams
+from .friction import MODEL as FRICTION_MODEL
+from .friction import ExudynFriction, FrictionParams
 from .linear import LinearSpring
-from .masing import MODEL as MASING_MODEL, Masing, MasingParams
+from .masing import MODEL as MASING_MODEL
+from .masing import Masing, MasingParams
 from .network import NETWORK_MODELS
 from .network_files import load_network, network_from_dict
 
@@ -87,7 +90,7 @@ def law_from_dict(d: dict, layout: Layout | None = None, base="."):
     if model in MODELS:
         params = params_from_dict(d, base)
         return make_law(params if layout is None else params.with_layout(layout))
-    if model == MASING_MODEL:   # its reversal curve has no layout law
+    if model == MASING_MODEL:  # its reversal curve has no layout law
         _refuse_layout(layout, "a Masing law")
         return Masing(MasingParams.from_dict(d))
     if model == FANCHER_MODEL:  # tables measured at one layout: no layout law

@@ -38,8 +38,11 @@ RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-12
 #: A key naming a time or a speed measured on the machine (never a simulated time such as
 #: ``lift_off_s`` or ``step_size_s``): its numbers are timings.
-TIMING_KEY = re.compile(r"time|seconds|wall|elapsed|duration|speed|cost|factor|per_step|throughput"
-                        r"|under_\d+(\.\d+)?s$", re.IGNORECASE)
+TIMING_KEY = re.compile(
+    r"time|seconds|wall|elapsed|duration|speed|cost|factor|per_step|throughput"
+    r"|under_\d+(\.\d+)?s$",
+    re.IGNORECASE,
+)
 #: Name of the per-study metrics file that is compared.
 METRICS_FILE = "metrics.json"
 
@@ -141,40 +144,38 @@ class Comparison:
 
     tolerance: Tolerance
     verdicts: list[VerdictChange] = field(default_factory=list)
-    moved: list[NumberChange] = field(default_factory=list)        # beyond tolerance, not timings
-    timings: list[NumberChange] = field(default_factory=list)      # timings that differ at all
+    moved: list[NumberChange] = field(default_factory=list)  # beyond tolerance, not timings
+    timings: list[NumberChange] = field(default_factory=list)  # timings that differ at all
     others: list[Difference] = field(default_factory=list)
-    numbers: int = 0                                               # numbers compared (not timings)
+    numbers: int = 0  # numbers compared (not timings)
     timing_numbers: int = 0
-    studies: int = 0                                               # study pages compared
+    studies: int = 0  # study pages compared
 
     def failed(self, strict: bool = False) -> bool:
         """A verdict changed, or (``strict``) a number moved or anything else differs."""
         return bool(self.verdicts) or (strict and bool(self.moved or self.others))
 
     def summary(self) -> str:
-        return (f"{len(self.moved)} of {self.numbers} numbers beyond tolerance, "
-                f"{len(self.verdicts)} verdict{'' if len(self.verdicts) == 1 else 's'} changed")
+        return (
+            f"{len(self.moved)} of {self.numbers} numbers beyond tolerance, "
+            f"{len(self.verdicts)} verdict{'' if len(self.verdicts) == 1 else 's'} changed"
+        )
 
     def lines(self) -> list[str]:
         """The report: verdict changes, moved numbers, timings, other differences, summary line."""
         tol = self.tolerance
         out = [f"Verdict changes ({len(self.verdicts)} in {self.studies} study pages and the metrics' flags):"]
-        out += _table(["where", "item", "committed", "new"],
-                      [[v.where, v.item, v.committed, v.new] for v in self.verdicts]) or ["  none"]
-        out += ["", f"Numbers beyond tolerance (relative {tol.relative:g}, absolute floor {tol.absolute:g}): "
-                    f"{len(self.moved)} of {self.numbers}"]
-        out += _table(["file", "key", "committed", "new", "relative change"],
-                      [[c.file, key_path(c.path), _num(c.committed), _num(c.new), f"{c.relative:+.2e}"]
-                       for c in self.moved]) or ["  none"]
-        out += ["", f"Timings (measured on the machine, not checked): {len(self.timings)} of "
-                    f"{self.timing_numbers} differ"]
-        out += _table(["file", "key", "committed", "new"],
-                      [[c.file, key_path(c.path), _num(c.committed), _num(c.new)] for c in self.timings])
+        out += _table(["where", "item", "committed", "new"], [[v.where, v.item, v.committed, v.new] for v in self.verdicts]) or ["  none"]
+        out += ["", f"Numbers beyond tolerance (relative {tol.relative:g}, absolute floor {tol.absolute:g}): {len(self.moved)} of {self.numbers}"]
+        out += _table(
+            ["file", "key", "committed", "new", "relative change"],
+            [[c.file, key_path(c.path), _num(c.committed), _num(c.new), f"{c.relative:+.2e}"] for c in self.moved],
+        ) or ["  none"]
+        out += ["", f"Timings (measured on the machine, not checked): {len(self.timings)} of {self.timing_numbers} differ"]
+        out += _table(["file", "key", "committed", "new"], [[c.file, key_path(c.path), _num(c.committed), _num(c.new)] for c in self.timings])
         if self.others:
             out += ["", f"Other differences (keys, files, list lengths, texts): {len(self.others)}"]
-            out += _table(["where", "item", "committed", "new"],
-                          [[d.where, d.item, d.committed, d.new] for d in self.others])
+            out += _table(["where", "item", "committed", "new"], [[d.where, d.item, d.committed, d.new] for d in self.others])
         return out + ["", self.summary()]
 
 
@@ -184,7 +185,7 @@ def _num(value: float) -> str:
 
 def _short(text: str, width: int = 70) -> str:
     text = re.sub(r"\s+", " ", text).strip()
-    return text if len(text) <= width else text[:width - 1] + "…"
+    return text if len(text) <= width else text[: width - 1] + "…"
 
 
 def _table(header: list[str], rows: list[list[str]]) -> list[str]:
@@ -192,8 +193,7 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
         return []
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
     fmt = "  " + "  ".join(f"{{:<{w}}}" for w in widths)
-    return [fmt.format(*header).rstrip(), fmt.format(*("-" * w for w in widths)).rstrip()] + \
-        [fmt.format(*map(str, r)).rstrip() for r in rows]
+    return [fmt.format(*header).rstrip(), fmt.format(*("-" * w for w in widths)).rstrip()] + [fmt.format(*map(str, r)).rstrip() for r in rows]
 
 
 def _is_number(value) -> bool:
@@ -287,9 +287,10 @@ def compare_verdicts(committed: Path, new: Path, studies: Path, result: Comparis
     a, b = _study_folders(committed), _study_folders(new)
     names = [n for n in dict.fromkeys([*a, *b]) if only is None or n in only]
     for name in names:
-        if name not in b or name not in a:        # a study not run on one side: nothing to compare
-            result.others.append(Difference(f"{name}/README.md", "study page", "present" if name in a else "absent",
-                                            "present" if name in b else "absent"))
+        if name not in b or name not in a:  # a study not run on one side: nothing to compare
+            result.others.append(
+                Difference(f"{name}/README.md", "study page", "present" if name in a else "absent", "present" if name in b else "absent")
+            )
             continue
         result.studies += 1
         sa, sb = summarise_study(a[name], studies), summarise_study(b[name], studies)
@@ -300,8 +301,7 @@ def compare_verdicts(committed: Path, new: Path, studies: Path, result: Comparis
         if len(ia) != len(ib):
             result.verdicts.append(VerdictChange(name, "number of outcomes", str(len(ia)), str(len(ib))))
         elif (sa.met, sa.missed) != (sb.met, sb.missed) and not any(v.where == name for v in result.verdicts):
-            result.verdicts.append(VerdictChange(name, "met / missed", f"{sa.met} / {sa.missed}",
-                                                 f"{sb.met} / {sb.missed}"))
+            result.verdicts.append(VerdictChange(name, "met / missed", f"{sa.met} / {sa.missed}", f"{sb.met} / {sb.missed}"))
 
 
 def compare_results(committed, new, tolerance: Tolerance | None = None, studies=None, only=None) -> Comparison:
@@ -341,8 +341,7 @@ def compare_results(committed, new, tolerance: Tolerance | None = None, studies=
             continue
         a, b = committed / rel, new / rel
         if not (a.is_file() and b.is_file()):
-            result.others.append(Difference(rel, "file", "present" if a.is_file() else "absent",
-                                            "present" if b.is_file() else "absent"))
+            result.others.append(Difference(rel, "file", "present" if a.is_file() else "absent", "present" if b.is_file() else "absent"))
             continue
         compare_trees(read_metrics(a), read_metrics(b), rel, result.tolerance, result)
     return result

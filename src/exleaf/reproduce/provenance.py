@@ -77,8 +77,7 @@ def _openblas_libraries() -> list[dict]:
     maps = Path("/proc/self/maps")
     if not maps.is_file():
         return []
-    paths = sorted({line.split()[-1] for line in maps.read_text().splitlines()
-                    if line.split() and "openblas" in Path(line.split()[-1]).name.lower()})
+    paths = sorted({line.split()[-1] for line in maps.read_text().splitlines() if line.split() and "openblas" in Path(line.split()[-1]).name.lower()})
     found = []
     for path in paths:
         try:
@@ -94,10 +93,15 @@ def _openblas_libraries() -> list[dict]:
                 corename.restype = config.restype = ctypes.c_char_p
                 text = (config() or b"").decode(errors="replace")
                 words = text.split()
-                found.append({"internal_api": "openblas", "library": Path(path).name,
-                              "version": words[1] if len(words) > 1 and words[0] == "OpenBLAS" else None,
-                              "architecture": (corename() or b"").decode(errors="replace") or None,
-                              "config": text})
+                found.append(
+                    {
+                        "internal_api": "openblas",
+                        "library": Path(path).name,
+                        "version": words[1] if len(words) > 1 and words[0] == "OpenBLAS" else None,
+                        "architecture": (corename() or b"").decode(errors="replace") or None,
+                        "config": text,
+                    }
+                )
                 break
             else:
                 continue
@@ -125,9 +129,16 @@ def blas_libraries() -> list[dict]:
     except ImportError:
         threadpool_info = None
     if threadpool_info is not None:
-        return [{"internal_api": i.get("internal_api"), "version": i.get("version"),
-                 "architecture": i.get("architecture"), "library": Path(i.get("filepath", "")).name}
-                for i in threadpool_info() if i.get("user_api") == "blas"]
+        return [
+            {
+                "internal_api": i.get("internal_api"),
+                "version": i.get("version"),
+                "architecture": i.get("architecture"),
+                "library": Path(i.get("filepath", "")).name,
+            }
+            for i in threadpool_info()
+            if i.get("user_api") == "blas"
+        ]
     found = _openblas_libraries()
     if found:
         return found
@@ -137,8 +148,15 @@ def blas_libraries() -> list[dict]:
         blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
     except (TypeError, KeyError, ValueError):
         return []
-    return [{"internal_api": blas.get("name"), "version": blas.get("version"), "architecture": None,
-             "library": None, "config": blas.get("openblas configuration")}]
+    return [
+        {
+            "internal_api": blas.get("name"),
+            "version": blas.get("version"),
+            "architecture": None,
+            "library": None,
+            "config": blas.get("openblas configuration"),
+        }
+    ]
 
 
 def processor() -> str | None:
@@ -211,8 +229,7 @@ def describe(record: dict | None) -> str:
     who = f"exleaf {commit[:12]}{' (dirty)' if ex.get('dirty') else ''}" if commit else f"exleaf {ex.get('version')}"
     pk = record.get("packages") or {}
     libs = ", ".join(f"{p}={pk.get(p)}" for p in ("numpy", "scipy", "pandas", "numba", "exudyn") if p in pk)
-    blas = "; ".join(f"{b.get('internal_api')} {b.get('version')} {b.get('architecture') or '?'}"
-                     for b in record.get("blas") or [])
+    blas = "; ".join(f"{b.get('internal_api')} {b.get('version')} {b.get('architecture') or '?'}" for b in record.get("blas") or [])
     coretype = (record.get("environment") or {}).get("OPENBLAS_CORETYPE")
     tail = f", OPENBLAS_CORETYPE={coretype}" if coretype else ""
     return f"{who}, Python {record.get('python')}, {libs}, BLAS: {blas or '?'}{tail}"

@@ -34,7 +34,7 @@ def seed_spread_figure(out, spread: dict, title: str, filename: str = "seed_spre
     cases = spread["cases"]
     seeds = list(next(iter(cases.values()))["nrmse_by_seed"])
     fig, ax = plt.subplots(figsize=(2.0 + 1.6 * len(cases), 4.8))
-    offsets = np.linspace(-0.32, 0.12, len(seeds))     # the references at +0.25
+    offsets = np.linspace(-0.32, 0.12, len(seeds))  # the references at +0.25
     values = [100 * spread["target_nrmse"]]
     for j, seed in enumerate(seeds):
         y = [100 * c["nrmse_by_seed"][seed] for c in cases.values()]
@@ -47,15 +47,19 @@ def seed_spread_figure(out, spread: dict, title: str, filename: str = "seed_spre
             mark = marks.setdefault(label, _REFERENCE_MARKS[len(marks) % len(_REFERENCE_MARKS)])
             ax.plot([i + 0.25], [100 * e], mark, color="k", ms=10, mew=1.6, label=label if first else None)
             values.append(100 * e)
-    ax.axhline(100 * spread["target_nrmse"], color="C3", ls="--", lw=1.2,
-               label=f"target: {100 * spread['target_nrmse']:g} % for every seed")
+    ax.axhline(100 * spread["target_nrmse"], color="C3", ls="--", lw=1.2, label=f"target: {100 * spread['target_nrmse']:g} % for every seed")
     if max(values) / min(values) > 20:
         ax.set_yscale("log")
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else ""))
-    ax.set_xticks(np.arange(len(cases)), ["\n".join([textwrap.fill(c["records"], 28), textwrap.fill(c["network"], 28),
-                                                     "trained on " + " + ".join(c["trained_on"])])
-                                          for c in cases.values()], fontsize=8)
+    ax.set_xticks(
+        np.arange(len(cases)),
+        [
+            "\n".join([textwrap.fill(c["records"], 28), textwrap.fill(c["network"], 28), "trained on " + " + ".join(c["trained_on"])])
+            for c in cases.values()
+        ],
+        fontsize=8,
+    )
     ax.set_xlim(-0.6, len(cases) - 0.4)
     ax.set(ylabel="NRMSE on the unseen record [%]", title=title)
     ax.grid(alpha=0.3, which="both", axis="y")

@@ -50,7 +50,7 @@ def expand(pattern: str) -> list[str]:
     m = _BRACES.search(pattern)
     if not m:
         return [pattern]
-    head, tail = pattern[:m.start()], pattern[m.end():]
+    head, tail = pattern[: m.start()], pattern[m.end() :]
     return [name for option in m.group(1).split(",") for name in expand(f"{head}{option}{tail}")]
 
 
@@ -59,7 +59,7 @@ class Needs:
     """A study's declared records (see the module docstring); ``reads`` False: none at all."""
 
     all: tuple = ()
-    any: tuple = ()          # groups: tuple of tuples of names
+    any: tuple = ()  # groups: tuple of tuples of names
     optional: tuple = ()
     columns: tuple = DEFAULT_COLUMNS
     reads: bool = True
@@ -75,16 +75,21 @@ class Needs:
             if not isinstance(v, (list, tuple)) or not all(isinstance(p, str) for p in v):
                 raise ExleafError(f"{where}[{key!r}] must be a list of strings")
         names = lambda key: tuple(n for p in value.get(key, ()) for n in expand(p))  # noqa: E731
-        return cls(all=names("all"), any=tuple(tuple(expand(p)) for p in value.get("any", ())),
-                   optional=names("optional"), columns=tuple(value.get("columns", DEFAULT_COLUMNS)))
+        return cls(
+            all=names("all"),
+            any=tuple(tuple(expand(p)) for p in value.get("any", ())),
+            optional=names("optional"),
+            columns=tuple(value.get("columns", DEFAULT_COLUMNS)),
+        )
 
 
 def _declared(path: Path):
     """``(found, value)`` of a module-level ``NEEDS = <literal>`` in the Python file ``path``."""
     tree = ast.parse(path.read_text(), filename=str(path))
     for node in tree.body:
-        target = node.target if isinstance(node, ast.AnnAssign) else (
-            node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else None)
+        target = (
+            node.target if isinstance(node, ast.AnnAssign) else (node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else None)
+        )
         if isinstance(target, ast.Name) and target.id == "NEEDS" and node.value is not None:
             try:
                 return True, ast.literal_eval(node.value)
@@ -140,8 +145,7 @@ def needs_of(script) -> Needs:
             if found:
                 declared.append((name, value))
     if len(declared) > 1:
-        raise ExleafError(f"{script.name}: experiments {', '.join(n for n, _ in declared)} all declare NEEDS; "
-                          "declare the study's own NEEDS")
+        raise ExleafError(f"{script.name}: experiments {', '.join(n for n, _ in declared)} all declare NEEDS; declare the study's own NEEDS")
     if not declared:
         return Needs(reads=False)
     name, value = declared[0]

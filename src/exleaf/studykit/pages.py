@@ -29,12 +29,21 @@ from ..errors import ExleafError  # noqa: E402
 from ..io import atomic_write_text, default_file_mode, frame_to_csv_text  # noqa: E402
 from ..paths import results_dir  # noqa: E402
 
-
 #: Metric keys and table columns that hold measured times (wall or CPU seconds, cost per
 #: simulated second, real-time factors) or verdicts on them: they differ from run to run.
-TIMING_KEYS = frozenset({"study_wall_time_s", "wall_time_s", "cost_s_per_s", "real_time_factor",
-                         "real_time_factor_cpu", "real_time_factor_20s_ISO_B_20mps",
-                         "rtf_target_met_epls", "rtf_target_met_epls_variable", "compiled_cost"})
+TIMING_KEYS = frozenset(
+    {
+        "study_wall_time_s",
+        "wall_time_s",
+        "cost_s_per_s",
+        "real_time_factor",
+        "real_time_factor_cpu",
+        "real_time_factor_20s_ISO_B_20mps",
+        "rtf_target_met_epls",
+        "rtf_target_met_epls_variable",
+        "compiled_cost",
+    }
+)
 #: Significant digits of a float in ``metrics.json``: the last bits of a sum differ between
 #: runs (summation order in threaded BLAS), which would change the file on every rerun.
 METRIC_DIGITS = 10
@@ -66,8 +75,7 @@ def split_timings(metrics):
     return kept, timings
 
 
-def study_args(description: str, argv=None, data_unused: str | None = None,
-               extra=None) -> argparse.Namespace:
+def study_args(description: str, argv=None, data_unused: str | None = None, extra=None) -> argparse.Namespace:
     """Common command line of a study: ``--data DIR`` (user records) and ``--out DIR``.
 
     Parameters
@@ -81,8 +89,7 @@ def study_args(description: str, argv=None, data_unused: str | None = None,
         ``extra(parser)`` adds the study's own options.
     """
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--data", help=f"not used: {data_unused}" if data_unused
-                   else "folder with your own records, named as in data/rig/")
+    p.add_argument("--data", help=f"not used: {data_unused}" if data_unused else "folder with your own records, named as in data/rig/")
     p.add_argument("--out", help="results folder (default: results/<study>)")
     if extra is not None:
         extra(p)
@@ -199,10 +206,12 @@ class StudyOutput:
 
 
 #: Why hanger forces are positive while the seat force is negative: for every page that shows both.
-SIGN_NOTE = ("Signs: the seat force follows the force law's convention, negative in compression (the "
-             "seed's third quadrant, as in the `force` column of `exleaf rig`). A hanger force is counted as the load "
-             "that hanger carries: vertical, positive when the spring presses on the chassis through it. Carrying "
-             "the spring, the two vertical hanger forces are therefore positive and add up to minus the seat force.")
+SIGN_NOTE = (
+    "Signs: the seat force follows the force law's convention, negative in compression (the "
+    "seed's third quadrant, as in the `force` column of `exleaf rig`). A hanger force is counted as the load "
+    "that hanger carries: vertical, positive when the spring presses on the chassis through it. Carrying "
+    "the spring, the two vertical hanger forces are therefore positive and add up to minus the seat force."
+)
 #: Caption of a PNG that its study names nowhere (a test fails on it).
 MISSING_CAPTION = "**no caption** (add one to the study's figure list)"
 _FIELD = re.compile(r"\{(\w+)\}")
@@ -266,8 +275,7 @@ def read_captions(path) -> dict:
 def caption_for(filename: str, captions: dict) -> tuple[int, str] | None:
     """``(position of the pattern in captions, filled caption)`` for ``filename``, or ``None``."""
     for k, (pattern, caption) in enumerate(captions.items()):
-        regex = "".join(f"(?P<{part}>.+?)" if i % 2 else re.escape(part)
-                        for i, part in enumerate(_FIELD.split(pattern)))
+        regex = "".join(f"(?P<{part}>.+?)" if i % 2 else re.escape(part) for i, part in enumerate(_FIELD.split(pattern)))
         m = re.fullmatch(regex, filename)
         if m:
             fields = {name: value.replace("_", " ") for name, value in m.groupdict().items()}
@@ -346,6 +354,7 @@ def _jsonable(obj):
 
 def markdown_table(df, digits: int = 4) -> str:
     """A DataFrame as a Markdown table; numbers with ``digits`` significant digits."""
+
     def cell(v):
         if isinstance(v, (float, np.floating)):
             return f"{v:.{digits}g}"
@@ -365,8 +374,7 @@ def legend_outside(ax, *more_axes, fontsize: float = 8):
             if label not in handles:
                 handles[label] = h
                 labels.append(label)
-    return ax.legend([handles[k] for k in labels], labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                     borderaxespad=0.0, fontsize=fontsize)
+    return ax.legend([handles[k] for k in labels], labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=fontsize)
 
 
 def loop_axes(ax, title: str = ""):

@@ -127,7 +127,7 @@ def _sentence_with_outcome(lines: list[str], start: int) -> str:
         para.append(line.strip())
     sentences = re.split(r"(?<=[.!?])\s+", " ".join(para))
     last = max((k for k, t in enumerate(sentences) if any(count_outcomes(t))), default=0)
-    return " ".join(sentences[:last + 1])
+    return " ".join(sentences[: last + 1])
 
 
 def parse_outcomes(lines: list[str]) -> list[Outcome]:
@@ -150,7 +150,7 @@ def parse_outcomes(lines: list[str]) -> list[Outcome]:
         text = line[2:].strip() if is_bullet else _sentence_with_outcome(lines, i - 1)
         met, missed = count_outcomes(text)
         if not (met or missed):
-            if is_bullet and in_targets:            # a remark in the page's targets section
+            if is_bullet and in_targets:  # a remark in the page's targets section
                 found.append(Outcome(text, 0, 0))
             continue
         if not is_bullet and text.endswith(":"):
@@ -182,7 +182,7 @@ def page_sections(lines: list[str]) -> tuple[list[str], dict[str, list[str]]]:
                 held[current] = []
                 continue
         elif current == "at a glance" and line.strip() and not line.startswith(("- ", " ", "\t")):
-            current = None                  # the glance is one list: the page goes on after it
+            current = None  # the glance is one list: the page goes on after it
         (held[current] if current else kept).append(line)
     return kept, held
 
@@ -202,15 +202,15 @@ def _section(lines: list[str], name: str) -> str | None:
     under a line that is exactly ``name`` (numpy-docstring style)."""
     for k, line in enumerate(lines):
         if line.startswith(f"**{name}.**"):
-            body = [line[len(name) + 5:].strip()]
-            for nxt in lines[k + 1:]:
+            body = [line[len(name) + 5 :].strip()]
+            for nxt in lines[k + 1 :]:
                 if not nxt.strip() or nxt.startswith(("#", "- ", "|", "**")):
                     break
                 body.append(nxt.strip())
             return " ".join(b for b in body if b) or None
         if line.strip() == name:
             body = []
-            for nxt in lines[k + 1:]:
+            for nxt in lines[k + 1 :]:
                 if not nxt.strip() or not nxt.startswith((" ", "\t")):
                     break
                 body.append(nxt.strip())
@@ -278,12 +278,13 @@ class StudySummary:
     title: str
     question: str | None
     outcomes: list[Outcome]
-    tables: list[Table]          # the tables with an outcome column, or the key-figure table
-    glance: list[str] = None     # the page's "At a glance" bullets ("Validated: ...", ...)
+    tables: list[Table]  # the tables with an outcome column, or the key-figure table
+    glance: list[str] = None  # the page's "At a glance" bullets ("Validated: ...", ...)
 
     def _counts(self) -> tuple[int, int]:
-        rows = [_cell_outcome(row[t.outcome_column]) for t in self.tables if t.outcome_column is not None
-                for row in t.rows if t.outcome_column < len(row)]
+        rows = [
+            _cell_outcome(row[t.outcome_column]) for t in self.tables if t.outcome_column is not None for row in t.rows if t.outcome_column < len(row)
+        ]
         counted = [(o.met, o.missed) for o in self.outcomes] + [r for r in rows if r is not None]
         return sum(c[0] for c in counted), sum(c[1] for c in counted)
 
@@ -312,8 +313,9 @@ def summarise_study(folder: Path, studies: Path) -> StudySummary:
         question = _first_paragraph(lines[1:])
     tables = parse_tables(lines)
     with_outcomes = [t for t in tables if t.outcome_column is not None]
-    summary = StudySummary(folder.name, title, question and _one_line(question), parse_outcomes(lines),
-                           with_outcomes, _bullets(held.get("at a glance", [])))
+    summary = StudySummary(
+        folder.name, title, question and _one_line(question), parse_outcomes(lines), with_outcomes, _bullets(held.get("at a glance", []))
+    )
     if not summary.has_targets:
         summary.tables = tables[:1]
     return summary
@@ -359,21 +361,21 @@ def _campaign_lines(folder: Path, limit: int) -> list[str]:
     for text in (about, runs):
         if text:
             out += [text, ""]
-    out += [f"Links: [summary]({folder.name}/summary.md), [HTML report]({folder.name}/report.html), "
-            f"[table]({folder.name}/runs.csv).", ""]
-    if (folder / "report.png").is_file():      # `exleaf campaign report DIR --screenshot`
-        out += [f"[![the HTML report as a 1280 px browser shows it]({folder.name}/report.png)]({folder.name}/report.html)",
-                "", "The HTML report as a 1280 px wide browser shows it (`exleaf campaign report "
-                f"{folder.name} --screenshot`).", ""]
+    out += [f"Links: [summary]({folder.name}/summary.md), [HTML report]({folder.name}/report.html), [table]({folder.name}/runs.csv).", ""]
+    if (folder / "report.png").is_file():  # `exleaf campaign report DIR --screenshot`
+        out += [
+            f"[![the HTML report as a 1280 px browser shows it]({folder.name}/report.png)]({folder.name}/report.html)",
+            "",
+            f"The HTML report as a 1280 px wide browser shows it (`exleaf campaign report {folder.name} --screenshot`).",
+            "",
+        ]
     for k, line in enumerate(lines):
         if line.startswith("## Mean metrics"):
-            means = parse_tables(lines[k + 1:])
+            means = parse_tables(lines[k + 1 :])
             if means:
                 table = means[0]
-                keep = [i for i, h in enumerate(table.header)
-                        if h in ("stage", "engine", "solver", "model", "runs") or h.startswith("mean nrmse")]
-                small = Table([table.header[i] for i in keep],
-                              [[r[i] for i in keep if i < len(r)] for r in table.rows], None)
+                keep = [i for i, h in enumerate(table.header) if h in ("stage", "engine", "solver", "model", "runs") or h.startswith("mean nrmse")]
+                small = Table([table.header[i] for i in keep], [[r[i] for i in keep if i < len(r)] for r in table.rows], None)
                 out += ["Mean metrics per model:", ""] + _table_lines(small, limit) + [""]
             break
     return out
@@ -389,23 +391,25 @@ def build_results_page(results: Path, studies: Path | None = None, limit: int = 
     """The front page's lines, at most :data:`MAX_LINES` (item lists shortened to fit)."""
     studies = results.parent / "studies" if studies is None else studies
     folders = sorted(p for p in results.iterdir() if p.is_dir())
-    summaries = sorted((summarise_study(f, studies) for f in folders if (f / "README.md").is_file()),
-                       key=_study_order)
+    summaries = sorted((summarise_study(f, studies) for f in folders if (f / "README.md").is_file()), key=_study_order)
     campaigns = [f for f in folders if (f / "summary.md").is_file()]
     while True:
-        lines = ["# exleaf results", "",
-                 "Generated by `exleaf studies`; do not edit. One section per study: the question it asks, what "
-                 "it validated, against what reference, how well (its targets, met or missed, each with the "
-                 "numbers its page reports) and what is missing. Every figure, with its caption, and every "
-                 "table are on the study's own page.", "",
-                 "No measured data of the seed's springs is available: \"rig\" means the high-fidelity "
-                 "leaf-stack model in Exudyn (leaves as beams with friction between them, on their hangers), "
-                 "whose records stand in for measurements. Architecture: "
-                 "[docs/architecture.md](../docs/architecture.md).",
-                 ""]
+        lines = [
+            "# exleaf results",
+            "",
+            "Generated by `exleaf studies`; do not edit. One section per study: the question it asks, what "
+            "it validated, against what reference, how well (its targets, met or missed, each with the "
+            "numbers its page reports) and what is missing. Every figure, with its caption, and every "
+            "table are on the study's own page.",
+            "",
+            'No measured data of the seed\'s springs is available: "rig" means the high-fidelity '
+            "leaf-stack model in Exudyn (leaves as beams with friction between them, on their hangers), "
+            "whose records stand in for measurements. Architecture: "
+            "[docs/architecture.md](../docs/architecture.md).",
+            "",
+        ]
         if (results / "provenance.json").is_file():
-            lines += ["Environment of the run (commit, library versions, BLAS kernel): "
-                      "[provenance.json](provenance.json).", ""]
+            lines += ["Environment of the run (commit, library versions, BLAS kernel): [provenance.json](provenance.json).", ""]
         lines += ["| study | met | missed |", "|---|---|---|"]
         for s in summaries:
             counts = (str(s.met), str(s.missed)) if s.has_targets else ("–", "–")

@@ -19,24 +19,22 @@ from dataclasses import asdict, dataclass
 
 import pandas as pd
 
-from ..run_spec import decimate
 from ...errors import ExleafError
-from ...laws import EPLS
 from ...fit.training import FIVE_SEEDS, TrainingOptions, auto_reversal_tolerance, train_network
+from ...laws import EPLS
 from .. import Result, stage_result
+from ..run_spec import decimate
 from . import cases
 from .records import identify_epls, measured_records
 from .spread import seed_spreads
 
 #: Sub-experiments in the order they run (metrics keys of the same names, ``models`` for
 #: "every model on every record", ``cli_train_10k`` for ``cli_train``).
-EXPERIMENTS = ("outer_vs_all", "noise", "toy", "neurons", "displacement", "frequency", "models", "graybox",
-               "seed_spread", "cli_train")
+EXPERIMENTS = ("outer_vs_all", "noise", "toy", "neurons", "displacement", "frequency", "models", "graybox", "seed_spread", "cli_train")
 #: Training options of the recurrent pair (two 3-10-20-1 networks, slower to train).
 RECURRENT_OPTIONS = TrainingOptions(seed=0, restarts=2, max_epochs=100, max_samples=4000)
 #: Model labels of the frequency table and of the every-record table.
-VELOCITY, RATE_INDEPENDENT, RECURRENT, EPLS_LABEL = ("2-15-1 velocity input", "3-15-1 rate-independent",
-                                                     "recurrent 2x3-10-20-1", "EPLS (outer loop)")
+VELOCITY, RATE_INDEPENDENT, RECURRENT, EPLS_LABEL = ("2-15-1 velocity input", "3-15-1 rate-independent", "recurrent 2x3-10-20-1", "EPLS (outer loop)")
 
 
 #: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the
@@ -81,27 +79,30 @@ class Config:
     def __post_init__(self):
         unknown = [e for e in self.experiments if e not in EXPERIMENTS]
         if unknown or not self.experiments:
-            raise ExleafError(f"unknown network experiment(s) {unknown or '(none given)'}; "
-                              f"known: {', '.join(EXPERIMENTS)}")
-        if "seed_spread" in self.experiments and (RATE_INDEPENDENT not in self.spread_networks or not self.spread_seeds
-                                                  or not set(self.spread_networks) <= {VELOCITY, RECURRENT,
-                                                                                       RATE_INDEPENDENT}):
-            raise ExleafError(f"the seed spread needs seeds and networks among {VELOCITY!r}, {RATE_INDEPENDENT!r} "
-                              f"(required), {RECURRENT!r}; got {list(self.spread_networks)}")
+            raise ExleafError(f"unknown network experiment(s) {unknown or '(none given)'}; known: {', '.join(EXPERIMENTS)}")
+        if "seed_spread" in self.experiments and (
+            RATE_INDEPENDENT not in self.spread_networks
+            or not self.spread_seeds
+            or not set(self.spread_networks) <= {VELOCITY, RECURRENT, RATE_INDEPENDENT}
+        ):
+            raise ExleafError(
+                f"the seed spread needs seeds and networks among {VELOCITY!r}, {RATE_INDEPENDENT!r} "
+                f"(required), {RECURRENT!r}; got {list(self.spread_networks)}"
+            )
 
     @property
     def options(self) -> TrainingOptions:
-        return TrainingOptions(seed=self.seed, restarts=self.restarts, max_epochs=self.max_epochs,
-                               max_samples=self.max_samples)
+        return TrainingOptions(seed=self.seed, restarts=self.restarts, max_epochs=self.max_epochs, max_samples=self.max_samples)
 
 
 def all_loops_training(label, options, tol) -> dict:
     """Keywords of :func:`exleaf.fit.training.train_network` for the network ``label`` trained on
     the outer loop and signal 1 (``tol``: the rate-independent network's reversal tolerance [m])."""
-    return {VELOCITY: dict(kind="velocity", architecture="2-15-1", options=options),
-            RATE_INDEPENDENT: dict(kind="rate-independent", architecture="3-15-1", options=options,
-                                   reversal_tolerance=tol),
-            RECURRENT: dict(kind="recurrent", architecture="3-10-20-1", options=RECURRENT_OPTIONS)}[label]
+    return {
+        VELOCITY: dict(kind="velocity", architecture="2-15-1", options=options),
+        RATE_INDEPENDENT: dict(kind="rate-independent", architecture="3-15-1", options=options, reversal_tolerance=tol),
+        RECURRENT: dict(kind="recurrent", architecture="3-10-20-1", options=RECURRENT_OPTIONS),
+    }[label]
 
 
 def all_loops_model(label, recs, options, tol, epls_params):
@@ -127,8 +128,12 @@ def run(config: Config = Config(), data=None) -> Result:
     tol = auto_reversal_tolerance([recs["outer"], recs["signal1"]])
     epls_params, epls_source = identify_epls(recs["outer"])
     rows, curves, tables = [], {"records": recs}, {}
-    metrics = {"data_source": source, "epls": {"source": epls_source, **epls_params.to_dict()},
-               "reversal_tolerance_m": tol, "training_options": asdict(opts)}
+    metrics = {
+        "data_source": source,
+        "epls": {"source": epls_source, **epls_params.to_dict()},
+        "reversal_tolerance_m": tol,
+        "training_options": asdict(opts),
+    }
     trained = {}  # the all-loops models the later experiments share, each trained once
     chosen = set(c.experiments)
     if "outer_vs_all" in chosen:
@@ -159,9 +164,14 @@ def run(config: Config = Config(), data=None) -> Result:
     if "graybox" in chosen:
         metrics["graybox"], curves["graybox"] = cases.graybox(recs, rows, opts, epls_params, tol)
     if "seed_spread" in chosen:
-        metrics["seed_spread"] = seed_spreads(recs, c.spring, epls_params, {
-            label: all_loops_training(label, opts, tol) for label in c.spread_networks}, RATE_INDEPENDENT,
-            c.spread_seeds)
+        metrics["seed_spread"] = seed_spreads(
+            recs,
+            c.spring,
+            epls_params,
+            {label: all_loops_training(label, opts, tol) for label in c.spread_networks},
+            RATE_INDEPENDENT,
+            c.spread_seeds,
+        )
     if "cli_train" in chosen:
         metrics["cli_train_10k"] = cases.time_cli_train()
     metrics["study_wall_time_s"] = time.perf_counter() - t_start
@@ -179,30 +189,39 @@ def verdicts(m: dict) -> list:
     def flat(model):
         return max(f[model].values()) - min(f[model].values())
 
-    out = [("2-15-1 trained on all loops reproduces signal 1 within 3 % NRMSE", f"{100 * e_all:.2f} %", e_all < 0.03),
-           ("trained on the outer loop only it does markedly worse on signal 1's inner loops",
-            f"{100 * e_outer:.2f} % ({e_outer / e_all:.1f} x)", e_outer > 1.5 * e_all),
-           ("velocity-input network's error grows with the frequency ratio",
-            " -> ".join(f"{100 * v:.2f}" for v in vel) + " %", all(b > a for a, b in zip(vel, vel[1:]))),
-           ("EPLS's error does not grow with frequency", f"spread {100 * flat(EPLS_LABEL):.2f} points",
-            flat(EPLS_LABEL) < 0.01),
-           ("rate-independent network's error stays flat", f"spread {100 * flat(RATE_INDEPENDENT):.2f} points",
-            flat(RATE_INDEPENDENT) < 0.01)]
+    out = [
+        ("2-15-1 trained on all loops reproduces signal 1 within 3 % NRMSE", f"{100 * e_all:.2f} %", e_all < 0.03),
+        (
+            "trained on the outer loop only it does markedly worse on signal 1's inner loops",
+            f"{100 * e_outer:.2f} % ({e_outer / e_all:.1f} x)",
+            e_outer > 1.5 * e_all,
+        ),
+        (
+            "velocity-input network's error grows with the frequency ratio",
+            " -> ".join(f"{100 * v:.2f}" for v in vel) + " %",
+            all(b > a for a, b in zip(vel, vel[1:])),
+        ),
+        ("EPLS's error does not grow with frequency", f"spread {100 * flat(EPLS_LABEL):.2f} points", flat(EPLS_LABEL) < 0.01),
+        ("rate-independent network's error stays flat", f"spread {100 * flat(RATE_INDEPENDENT):.2f} points", flat(RATE_INDEPENDENT) < 0.01),
+    ]
     for kind in ("velocity 2-15-1", "rate-independent 3-15-1"):
         a, b = gb[f"{kind}, gray-box (EPLS data)"], gb[f"{kind}, measured records"]
-        out.append((f"gray-box {kind} generalises better than measured-only (mean held-out NRMSE)",
-                    f"{100 * a:.2f} % vs {100 * b:.2f} %", a < b))
+        out.append((f"gray-box {kind} generalises better than measured-only (mean held-out NRMSE)", f"{100 * a:.2f} % vs {100 * b:.2f} %", a < b))
     spread = m["seed_spread"]
     for label, case in spread["cases"].items():
         if case["target"]:
             records = label.split(":")[0]
-            out.append((f"rate-independent 3-15-1 (outer loop + signal 1) within {100 * spread['target_nrmse']:g} % "
-                        f"NRMSE on the unseen random record for every seed ({len(case['nrmse_by_seed'])}): {records}",
-                        f"worst {100 * case['worst']:.2f} %", case["every_seed_within_target"]))
+            out.append(
+                (
+                    f"rate-independent 3-15-1 (outer loop + signal 1) within {100 * spread['target_nrmse']:g} % "
+                    f"NRMSE on the unseen random record for every seed ({len(case['nrmse_by_seed'])}): {records}",
+                    f"worst {100 * case['worst']:.2f} %",
+                    case["every_seed_within_target"],
+                )
+            )
     t = m["cli_train_10k"]["wall_time_s"]
     # the page shows the verdict only: the seconds differ on every run (they are in timings.json)
-    out.append(("`exleaf train` on a 10 000-sample record under a minute", "under 60 s" if t < 60 else "60 s or more",
-                t < 60))
+    out.append(("`exleaf train` on a 10 000-sample record under a minute", "under 60 s" if t < 60 else "60 s or more", t < 60))
     return out
 
 
@@ -230,7 +249,11 @@ def stage(spec: dict) -> dict:
     s1 = result.curves["records"]["signal1"]
     trace = None
     if spec.get("trace_points"):
-        trace = decimate(spec["trace_points"], time=s1.time, displacement=s1.displacement, force=s1.force,
-                         predicted=result.curves["outer_vs_all"]["2-15-1 all loops"])
-    return stage_result(metrics, cost, row={"architecture": "2-15-1", "n_samples": int(s1.time.size)},
-                        trace=trace)
+        trace = decimate(
+            spec["trace_points"],
+            time=s1.time,
+            displacement=s1.displacement,
+            force=s1.force,
+            predicted=result.curves["outer_vs_all"]["2-15-1 all loops"],
+        )
+    return stage_result(metrics, cost, row={"architecture": "2-15-1", "n_samples": int(s1.time.size)}, trace=trace)

@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ...analysis.metrics import nrmse
+from ...analysis.signals import random_signal
 from ...errors import ExleafError
+from ...fit.training import TrainingOptions, fit_mlp, graybox_records, train_network
 from ...laws import EPLS
 from ...laws.network import VelocityNetwork
 from ...laws.network_inputs import smoothed_velocity
-from ...analysis.metrics import nrmse
-from ...analysis.signals import random_signal
-from ...fit.training import TrainingOptions, fit_mlp, graybox_records, train_network
 from .records import STAND_IN, STAND_IN_RANGE, freq_ratio
 
 #: Raw-velocity noise [m/s] the noise experiment adds (through displacement noise).
@@ -69,8 +69,7 @@ def noise(recs, rows, options):
     rng = np.random.default_rng(34)
     fs = 1.0 / float(np.median(np.diff(recs["signal1"].time)))
     sigma_x = EXTRA_VELOCITY_NOISE / (np.sqrt(2.0) * fs)  # backward difference of white noise
-    noisy = {n: recs[n]._replace(displacement=recs[n].displacement + rng.normal(0, sigma_x, recs[n].time.size))
-             for n in ("outer", "signal1")}
+    noisy = {n: recs[n]._replace(displacement=recs[n].displacement + rng.normal(0, sigma_x, recs[n].time.size)) for n in ("outer", "signal1")}
     res, curves = {}, {}
     measured = recs["signal1"].force
     for w in (1, 4):
@@ -79,12 +78,12 @@ def noise(recs, rows, options):
         curves[f"force_window_{w}"] = F
         roughness = float(np.sqrt(np.mean(np.diff(F, 2) ** 2)) / np.sqrt(np.mean(np.diff(measured, 2) ** 2)))
         res[f"window {w}"] = {"nrmse_signal1": nrmse(measured, F), "roughness_ratio": roughness}
-        rows.append(("noise", f"2-15-1 velocity window {w} (extra x noise {sigma_x * 1e6:.0f} um)",
-                     "signal1", res[f"window {w}"]["nrmse_signal1"]))
+        rows.append(("noise", f"2-15-1 velocity window {w} (extra x noise {sigma_x * 1e6:.0f} um)", "signal1", res[f"window {w}"]["nrmse_signal1"]))
     res["extra_displacement_noise_m"] = float(sigma_x)
     s = noisy["signal1"]
-    curves.update(time=s.time, velocity_window_1=smoothed_velocity(s.displacement, s.time, 1),
-                  velocity_window_4=smoothed_velocity(s.displacement, s.time, 4))
+    curves.update(
+        time=s.time, velocity_window_1=smoothed_velocity(s.displacement, s.time, 1), velocity_window_4=smoothed_velocity(s.displacement, s.time, 4)
+    )
     return res, curves
 
 
@@ -101,18 +100,18 @@ def toy():
     grid = np.linspace(-2, 2, 401)
     wide = np.linspace(-5, 5, 801)
     res = {}
-    curves = {"p_train": p_train, "y_train": y_train, "grid": grid, "wide": wide, "g_grid": g(grid),
-              "g_wide": g(wide)}
+    curves = {"p_train": p_train, "y_train": y_train, "grid": grid, "wide": wide, "g_grid": g(grid), "g_wide": g(wide)}
     for arch in ("1-9-1", "1-2-1"):
         errors = []
         for seed in (1, 2, 3):
-            net, _ = fit_mlp(p_train, y_train, arch, TrainingOptions(seed=seed, restarts=1, validation_fraction=0.0,
-                                                                    max_epochs=500))
+            net, _ = fit_mlp(p_train, y_train, arch, TrainingOptions(seed=seed, restarts=1, validation_fraction=0.0, max_epochs=500))
             yg = net(grid[:, None])
             errors.append(float(np.sqrt(np.mean((yg - g(grid)) ** 2))))
             curves[f"{arch} run {seed}"] = yg
-        res[arch] = {"interpolation_rms_error_runs": errors,
-                     "training_rms_error_last_run": float(np.sqrt(np.mean((net(p_train[:, None]) - y_train) ** 2)))}
+        res[arch] = {
+            "interpolation_rms_error_runs": errors,
+            "training_rms_error_last_run": float(np.sqrt(np.mean((net(p_train[:, None]) - y_train) ** 2))),
+        }
     spread = []
     for seed in (1, 2, 3):
         net, _ = fit_mlp(p_train, y_train, "1-2-1", TrainingOptions(seed=seed, restarts=1, validation_fraction=0.0))
@@ -120,9 +119,11 @@ def toy():
     spread = np.array(spread)
     curves["wide_runs"] = spread
     inside = np.abs(wide) <= 2
-    res["1-2-1 three runs"] = {"spread_inside": float(np.max(np.ptp(spread[:, inside], axis=0))),
-                               "spread_outside": float(np.max(np.ptp(spread[:, ~inside], axis=0))),
-                               "error_outside_max": float(np.max(np.abs(spread[:, ~inside] - g(wide[~inside]))))}
+    res["1-2-1 three runs"] = {
+        "spread_inside": float(np.max(np.ptp(spread[:, inside], axis=0))),
+        "spread_outside": float(np.max(np.ptp(spread[:, ~inside], axis=0))),
+        "error_outside_max": float(np.max(np.abs(spread[:, ~inside] - g(wide[~inside])))),
+    }
     return res, curves
 
 
@@ -158,11 +159,13 @@ def displacement(recs, rows, net_all):
     def rms_error(where):
         return float(np.sqrt(np.mean((F - r.force)[where] ** 2)) / span_r)
 
-    res["interpolation_random"] = {"nrmse": nrmse(r.force, F),
-                                   "fraction_inside_displacement_range": float(inside.mean()),
-                                   "fraction_inside_displacement_and_velocity_range": float(inside_v.mean()),
-                                   "rms_error_inside_both_ranges": rms_error(inside_v),
-                                   "rms_error_outside": rms_error(~inside_v) if (~inside_v).any() else None}
+    res["interpolation_random"] = {
+        "nrmse": nrmse(r.force, F),
+        "fraction_inside_displacement_range": float(inside.mean()),
+        "fraction_inside_displacement_and_velocity_range": float(inside_v.mean()),
+        "rms_error_inside_both_ranges": rms_error(inside_v),
+        "rms_error_outside": rms_error(~inside_v) if (~inside_v).any() else None,
+    }
     rows.append(("displacement", "2-15-1 trained on all loops", "random", res["interpolation_random"]["nrmse"]))
     # extrapolation: train on the outer loop's samples above a cut, three runs, judge the whole loop
     o = recs["outer"]
@@ -181,7 +184,8 @@ def displacement(recs, rows, net_all):
         "rms_error_inside": float(np.sqrt(np.mean((preds[:, keep] - o.force[keep]) ** 2)) / span),
         "rms_error_outside": float(np.sqrt(np.mean((preds[:, below] - o.force[below]) ** 2)) / span),
         "run_spread_inside": float(np.max(np.ptp(preds[:, keep], axis=0)) / span),
-        "run_spread_outside": float(np.max(np.ptp(preds[:, below], axis=0)) / span)}
+        "run_spread_outside": float(np.max(np.ptp(preds[:, below], axis=0)) / span),
+    }
     return res, {"random": F, "extrapolation_runs": preds}
 
 
@@ -205,9 +209,13 @@ def frequency(recs, rows, models):
     for n in names:
         r = recs[n]
         i_tp = int(np.argmin(r.displacement[: len(r.time) // 2 + 1]))
-        curves[n] = {"ratio": freq_ratio(n), "displacement": r.displacement,
-                     "tau": (r.time - r.time[i_tp]) / (2.0 * (r.time[i_tp] - r.time[0])),
-                     "velocity": smoothed_velocity(r.displacement, r.time, 4), "force": simulate(first, r)}
+        curves[n] = {
+            "ratio": freq_ratio(n),
+            "displacement": r.displacement,
+            "tau": (r.time - r.time[i_tp]) / (2.0 * (r.time[i_tp] - r.time[0])),
+            "velocity": smoothed_velocity(r.displacement, r.time, 4),
+            "force": simulate(first, r),
+        }
     pivot = df.pivot(index="frequency_ratio", columns="model", values="nrmse")
     return {m: {f"{k:g}": float(v) for k, v in pivot[m].items()} for m in pivot.columns}, curves, df
 
@@ -232,17 +240,14 @@ def graybox(recs, rows, options, epls_params, tol):
     o = recs["outer"]
     fs0 = 1.0 / float(np.median(np.diff(recs["signal1"].time)))
     ratios = sorted({1.0, 2.0, 4.0, 8.0} | {freq_ratio(n) for n in recs if n.startswith("outer_f")})
-    gen = graybox_records(EPLS(epls_params), float(o.displacement.min()), float(o.displacement.max()),
-                          fs=fs0, ratios=ratios)
+    gen = graybox_records(EPLS(epls_params), float(o.displacement.min()), float(o.displacement.max()), fs=fs0, ratios=ratios)
     measured = [recs["outer"], recs["signal1"]]
     held_out = [n for n in recs if n == "random" or n.startswith("outer_f")]
     nets = {
         "velocity 2-15-1, measured records": train(measured, options, arch="2-15-1"),
         "velocity 2-15-1, gray-box (EPLS data)": train(gen, options, arch="2-15-1"),
-        "rate-independent 3-15-1, measured records": train(measured, options, "rate-independent", "3-15-1",
-                                                             reversal_tolerance=tol),
-        "rate-independent 3-15-1, gray-box (EPLS data)": train(gen, options, "rate-independent", "3-15-1",
-                                                                 reversal_tolerance=tol),
+        "rate-independent 3-15-1, measured records": train(measured, options, "rate-independent", "3-15-1", reversal_tolerance=tol),
+        "rate-independent 3-15-1, gray-box (EPLS data)": train(gen, options, "rate-independent", "3-15-1", reversal_tolerance=tol),
     }
     res = {label: {n: error(net, recs[n]) for n in held_out} for label, net in nets.items()}
     res["EPLS (outer loop)"] = {n: error(EPLS(epls_params), recs[n]) for n in held_out}
@@ -250,12 +255,19 @@ def graybox(recs, rows, options, epls_params, tol):
         for n, v in e.items():
             rows.append(("graybox", label, n, v))
     worst = max((n for n in held_out if n.startswith("outer_f")), key=freq_ratio, default="random")
-    curves = {"record": worst, "forces": {label: simulate(nets[label], recs[worst])
-                                          for label in ("velocity 2-15-1, measured records",
-                                                        "velocity 2-15-1, gray-box (EPLS data)")}}
+    curves = {
+        "record": worst,
+        "forces": {
+            label: simulate(nets[label], recs[worst]) for label in ("velocity 2-15-1, measured records", "velocity 2-15-1, gray-box (EPLS data)")
+        },
+    }
     summary = {label: float(np.mean(list(e.values()))) for label, e in res.items()}
-    return {"held_out": res, "mean_nrmse": summary, "training_samples": int(sum(len(g.time) for g in gen)),
-            "training_frequency_ratios": ratios}, curves
+    return {
+        "held_out": res,
+        "mean_nrmse": summary,
+        "training_samples": int(sum(len(g.time) for g in gen)),
+        "training_frequency_ratios": ratios,
+    }, curves
 
 
 def time_cli_train() -> dict:
@@ -264,13 +276,14 @@ def time_cli_train() -> dict:
     sig = random_signal(*STAND_IN_RANGE, duration=9999 / 20.0, fs=20.0, seed=5)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "random10k.csv"
-        pd.DataFrame({"time": sig.time, "displacement": sig.displacement,
-                      "force": law.simulate(sig.displacement)}).to_csv(path, index=False)
+        pd.DataFrame({"time": sig.time, "displacement": sig.displacement, "force": law.simulate(sig.displacement)}).to_csv(path, index=False)
         t0 = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "exleaf.cli", "train", str(path), "--arch", "2-15-1",
-                               "-o", str(Path(tmp) / "net.json")], capture_output=True, text=True)
+        proc = subprocess.run(
+            [sys.executable, "-m", "exleaf.cli", "train", str(path), "--arch", "2-15-1", "-o", str(Path(tmp) / "net.json")],
+            capture_output=True,
+            text=True,
+        )
         wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise ExleafError(f"exleaf train failed: {(proc.stderr.strip().splitlines() or ['no message'])[-1]}")
-    return {"samples": len(sig.time), "wall_time_s": wall,
-            "command": "exleaf train random10k.csv --arch 2-15-1 -o net.json"}
+    return {"samples": len(sig.time), "wall_time_s": wall, "command": "exleaf train random10k.csv --arch 2-15-1 -o net.json"}

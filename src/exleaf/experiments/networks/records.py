@@ -13,18 +13,17 @@ import re
 
 import numpy as np
 
+from ...analysis.signals import named_signal
 from ...errors import ExleafError
 from ...fit.identify import identify
-from ...laws import EPLS
-from ...paths import shown_path
-from ...params import EPLSParams
-from ...analysis.signals import named_signal
-from .. import load_record, record_path
 from ...fit.training import Record
+from ...laws import EPLS
+from ...params import EPLSParams
+from ...paths import shown_path
+from .. import load_record, record_path
 
 #: EPLS stand-in for the rig records (and the generator of ``exleaf train``'s timing record).
-STAND_IN = EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87,
-                      source="exleaf study 04 stand-in")
+STAND_IN = EPLSParams("elastic-nonlinear", k=2.4e6, k_L=0.9e6, k_UL=0.75e6, yield_fraction=0.87, source="exleaf study 04 stand-in")
 #: Working range of the stand-in [m].
 STAND_IN_RANGE = (-0.12, -0.02)
 #: Displacement [m] and force [N] noise standard deviations of the stand-in.
@@ -63,9 +62,11 @@ def measured_records(spring: str, user_data=None) -> tuple[dict, str]:
             for r in FREQ_FALLBACK:
                 recs[f"outer_f{r:g}"] = o._replace(time=o.time / r, name=f"outer_f{r:g}")
             ratios = ", ".join(f"{r:g}" for r in FREQ_FALLBACK)
-            source += (f"; no frequency variants in the folder, so outer_f{{{ratios}}} "
-                       "are the measured outer loop on a time axis divided by the ratio, force unchanged "
-                       "(the quasi-static rig spring is rate independent, seed Ch. 2)")
+            source += (
+                f"; no frequency variants in the folder, so outer_f{{{ratios}}} "
+                "are the measured outer loop on a time axis divided by the ratio, force unchanged "
+                "(the quasi-static rig spring is rate independent, seed Ch. 2)"
+            )
         return recs, source
     if user_data:  # a user's folder never silently gives way to the stand-in
         lacking = [f"{spring}_{n}.csv" for n in BASE_RECORDS if not record_path(f"{spring}_{n}", user_data).is_file()]
@@ -76,16 +77,17 @@ def measured_records(spring: str, user_data=None) -> tuple[dict, str]:
     for n in BASE_RECORDS + tuple(f"outer_f{r:g}" for r in FREQ_FALLBACK):
         sig = named_signal(n, *STAND_IN_RANGE)
         F = law.simulate(sig.displacement)
-        recs[n] = Record(sig.time, sig.displacement + rng.normal(0, SENSOR_NOISE[0], F.size),
-                         F + rng.normal(0, SENSOR_NOISE[1], F.size), n)
-    return recs, ("STAND-IN (rig records absent): EPLS elastic-nonlinear k=2.4e6, k_L=0.9e6, "
-                  "k_UL=0.75e6 N/m, f_y=0.87 on exleaf.analysis.signals.named_signal over [-0.12, -0.02] m, "
-                  "noise 10 um / 50 N")
+        recs[n] = Record(sig.time, sig.displacement + rng.normal(0, SENSOR_NOISE[0], F.size), F + rng.normal(0, SENSOR_NOISE[1], F.size), n)
+    return recs, (
+        "STAND-IN (rig records absent): EPLS elastic-nonlinear k=2.4e6, k_L=0.9e6, "
+        "k_UL=0.75e6 N/m, f_y=0.87 on exleaf.analysis.signals.named_signal over [-0.12, -0.02] m, "
+        "noise 10 um / 50 N"
+    )
 
 
 def freq_ratio(name: str) -> float:
     """Frequency ratio of a record name (``outer_f4`` -> 4.0; any other record: 1.0)."""
-    return float(name[len("outer_f"):]) if name.startswith("outer_f") else 1.0
+    return float(name[len("outer_f") :]) if name.startswith("outer_f") else 1.0
 
 
 def identify_epls(outer: Record) -> tuple[EPLSParams, str]:

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..aside import ASIDE_SPRINGS
-from ...laws import EPLS
-from ...laws.fancher import QuadraticFancher
 from ...analysis.signals import outer_loop, random_signal, signal1
 from ...fit.training import FIVE_SEEDS, Record, seed_spread
+from ...laws import EPLS
+from ...laws.fancher import QuadraticFancher
+from ..aside import ASIDE_SPRINGS
 from ..seeds import spread_case, spread_metrics
 from .cases import error
 from .records import SENSOR_NOISE, identify_epls
@@ -46,15 +46,15 @@ def aside_records(name: str, fs: float = ASIDE_RATE) -> dict:
     span = hi - lo
     law = QuadraticFancher(params)
     rng = np.random.default_rng(0)
-    signals = {"outer": outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
-               "signal1": signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]),
-                                  period=10.0, cycles=2, fs=fs),
-               "random": random_signal(lo, hi, duration=600.0, fs=fs, cutoff=0.08, seed=7)}
+    signals = {
+        "outer": outer_loop(lo, hi, period=20.0, cycles=2, fs=fs),
+        "signal1": signal1(lo + span * np.array([0.2, 0.4, 0.6, 0.8]), span * np.array([0.04, 0.1, 0.18]), period=10.0, cycles=2, fs=fs),
+        "random": random_signal(lo, hi, duration=600.0, fs=fs, cutoff=0.08, seed=7),
+    }
     out = {}
     for key, sig in signals.items():
         F = law.simulate(sig.displacement)
-        out[key] = Record(sig.time, sig.displacement + rng.normal(0, SENSOR_NOISE[0], F.size),
-                          F + rng.normal(0, SENSOR_NOISE[1], F.size), key)
+        out[key] = Record(sig.time, sig.displacement + rng.normal(0, SENSOR_NOISE[0], F.size), F + rng.normal(0, SENSOR_NOISE[1], F.size), key)
     return out
 
 
@@ -88,13 +88,13 @@ def seed_spreads(recs, spring: str, epls_params, networks: dict, target_network:
         :func:`exleaf.experiments.seeds.spread_metrics`, cases labelled ``"<records>: <network>"``.
     """
     epls_error = error(EPLS(epls_params), recs["random"])
-    cases = {f"{spring}: {label}": _case(recs, spring, label, training, epls_error, seeds, label == target_network)
-             for label, training in networks.items()}
+    cases = {
+        f"{spring}: {label}": _case(recs, spring, label, training, epls_error, seeds, label == target_network) for label, training in networks.items()
+    }
     for name in ASIDE_CASES:
         aside = aside_records(name)
         params, _ = identify_epls(aside["outer"])
         training = dict(networks[target_network], reversal_tolerance="auto")
         records = f"aside {name} ({ASIDE_RATE:g} Hz)"
-        cases[f"{records}: {target_network}"] = _case(aside, records, target_network, training,
-                                                      error(EPLS(params), aside["random"]), seeds, True)
+        cases[f"{records}: {target_network}"] = _case(aside, records, target_network, training, error(EPLS(params), aside["random"]), seeds, True)
     return spread_metrics(cases)

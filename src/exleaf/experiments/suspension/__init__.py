@@ -24,17 +24,17 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..run_spec import decimate
-from ...errors import ExleafError
+from ...analysis.metrics import all_metrics, nrmse
+from ...analysis.signals import Signal, outer_loop, random_signal, signal1
 from ...descriptions.suspension import chassis_attachment_forces, load_suspension
-from ...geometry.hanger_split import fit_vertical_share
+from ...errors import ExleafError
 from ...exudyn.network_connector import can_compile
 from ...exudyn.suspension import simulate_suspension
-from ...analysis.metrics import all_metrics, nrmse
-from ...paths import data_dir
-from ...analysis.signals import Signal, outer_loop, random_signal, signal1
 from ...fit.training import FIVE_SEEDS
+from ...geometry.hanger_split import fit_vertical_share
+from ...paths import data_dir
 from .. import Result, stage_result
+from ..run_spec import decimate
 from .connectors import NETWORK_RECORDS, build_connectors, fit_hanger_friction, network_seed_spread, parameter_files
 from .references import HANGER_SIGNALS, fixed_reference, free_reference
 from .verdicts import LABELS
@@ -101,34 +101,40 @@ class Config:
             raise ExleafError(f"unknown connector kind(s) {bad or '(none given)'}; known: {', '.join(CONNECTORS)}")
         bad = [r for r in self.evaluated if r not in ("outer", "random", *RATE_VARIANTS)]
         if bad or not self.evaluated:
-            raise ExleafError(f"unknown record(s) {bad or '(none given)'}; known: outer, random, "
-                              + ", ".join(RATE_VARIANTS))
-        if (self.chassis_free or self.network_seeds) and ("random" not in self.evaluated
-                                                          or "epls_variable" not in self.connectors):
-            raise ExleafError("the chassis-free run and the network seed spread need the random record and "
-                              "the epls_variable connector")
+            raise ExleafError(f"unknown record(s) {bad or '(none given)'}; known: outer, random, " + ", ".join(RATE_VARIANTS))
+        if (self.chassis_free or self.network_seeds) and ("random" not in self.evaluated or "epls_variable" not in self.connectors):
+            raise ExleafError("the chassis-free run and the network seed spread need the random record and the epls_variable connector")
 
 
 def records(x_range) -> dict:
     """The generated axle records (name -> Signal): outer, random and signal1 (trains network2)."""
     lo, hi = x_range
-    return {"outer": outer_loop(lo, hi, period=2.0, cycles=2, fs=30.0),
-            "random": random_signal(lo, hi, duration=10.0, fs=20.0, cutoff=1.0, seed=1),
-            "signal1": signal1([-0.055, -0.035], [0.005, 0.015], period=1.0, cycles=2, fs=30.0)}
+    return {
+        "outer": outer_loop(lo, hi, period=2.0, cycles=2, fs=30.0),
+        "random": random_signal(lo, hi, duration=10.0, fs=20.0, cutoff=1.0, seed=1),
+        "signal1": signal1([-0.055, -0.035], [0.005, 0.015], period=1.0, cycles=2, fs=30.0),
+    }
 
 
 def signal_metrics(ref, df, x):
     """All metrics of the seat force, NRMSE of the hanger forces, against the reference."""
-    return {s: all_metrics(ref[s].to_numpy(), df[s].to_numpy(), x) if s == "seat_force"
-            else {"nrmse": nrmse(ref[s].to_numpy(), df[s].to_numpy())} for s in SIGNALS}
+    return {
+        s: all_metrics(ref[s].to_numpy(), df[s].to_numpy(), x) if s == "seat_force" else {"nrmse": nrmse(ref[s].to_numpy(), df[s].to_numpy())}
+        for s in SIGNALS
+    }
 
 
 def free_metrics(ref, df):
     """NRMSE per signal against the free-chassis reference, the rms errors in N (hanger forces
     and seat force) and the static seat deflection."""
-    m = {s: {"nrmse": nrmse(ref[s].to_numpy(), df[s].to_numpy()),
-             "rms_error": float(np.sqrt(np.mean((ref[s].to_numpy() - df[s].to_numpy()) ** 2))),
-             "reference_range": float(np.ptp(ref[s].to_numpy()))} for s in FREE_SIGNALS}
+    m = {
+        s: {
+            "nrmse": nrmse(ref[s].to_numpy(), df[s].to_numpy()),
+            "rms_error": float(np.sqrt(np.mean((ref[s].to_numpy() - df[s].to_numpy()) ** 2))),
+            "reference_range": float(np.ptp(ref[s].to_numpy())),
+        }
+        for s in FREE_SIGNALS
+    }
     m["static_seat_deflection_mm"] = float(df["seat_deflection"].iloc[0] * 1e3)
     m["chassis_z_range_mm"] = float(np.ptp(df["chassis_z"]) * 1e3)
     m["chassis_acc_rms"] = float(np.std(df["chassis_acceleration"]))
@@ -137,8 +143,7 @@ def free_metrics(ref, df):
 
 def with_friction_split(frame, geometry, friction):
     """``frame`` with its hanger forces split again with hanger friction."""
-    hf = chassis_attachment_forces(geometry, frame["seat_deflection"].to_numpy(), frame["seat_force"].to_numpy(),
-                                   friction=friction)
+    hf = chassis_attachment_forces(geometry, frame["seat_deflection"].to_numpy(), frame["seat_force"].to_numpy(), friction=friction)
     return frame.assign(**{s: hf[s] for s in HANGER_SIGNALS})
 
 
@@ -161,22 +166,21 @@ def run(config: Config = Config(), data=None) -> Result:
     hanger_mu = float(json.loads(stack_text)["hangers"]["contact"]["friction"])
     geometry, layout = spec.spring.geometry, spec.spring.layout
     sigs = records(c.x_range)
-    needed = {"outer"} | ({"random"} if "random" in c.evaluated else set()) \
-        | ({"signal1"} if {"network2", "masing"} & set(c.connectors) else set())
+    needed = {"outer"} | ({"random"} if "random" in c.evaluated else set()) | ({"signal1"} if {"network2", "masing"} & set(c.connectors) else set())
     sigs = {k: v for k, v in sigs.items() if k in needed}
     tables, curves = {}, {"frames": {}}
     refs, ref_cost, origin = {}, {}, {}
     for name, sig in sigs.items():
-        refs[name], ref_cost[name], origin[name], fresh = fixed_reference(name, sig, stack, layout,
-                                                                          c.reference_cache, c.rerun_reference)
+        refs[name], ref_cost[name], origin[name], fresh = fixed_reference(name, sig, stack, layout, c.reference_cache, c.rerun_reference)
         if fresh is not None:
             tables[f"reference_{name}"] = fresh
     outer = refs["outer"]
-    split = {"vertical_share": geometry.front_share,
-             "beam_theory_share": geometry.beam_share,
-             # the data file's share is the rig record's; this is the one the reference itself gives
-             "reference_outer_share": fit_vertical_share(outer["seat_force"], outer["front_vertical"],
-                                                         outer["rear_vertical"])[0]}
+    split = {
+        "vertical_share": geometry.front_share,
+        "beam_theory_share": geometry.beam_share,
+        # the data file's share is the rig record's; this is the one the reference itself gives
+        "reference_outer_share": fit_vertical_share(outer["seat_force"], outer["front_vertical"], outer["rear_vertical"])[0],
+    }
     laws, fits, notes, params = build_connectors(spec, refs["outer"], refs.get("signal1"), c.connectors)
     friction, friction_fit = fit_hanger_friction(geometry, refs["outer"], hanger_mu)
     for name, factor in RATE_VARIANTS.items():
@@ -186,13 +190,21 @@ def run(config: Config = Config(), data=None) -> Result:
         ref_cost[name] = ref_cost["outer"] / factor
         origin[name] = "outer reference on a scaled clock (quasi-static, rate independent)"
     sigs = {k: sigs[k] for k in c.evaluated}
-    metrics = {"reference": {"model": "leaf stack (exleaf.exudyn.leafstack) in the fixed-chassis suspension",
-                             "origin": origin, "cost_s_per_s": ref_cost,
-                             "spring_file_sha1_now": hashlib.sha1(stack_text.encode()).hexdigest(),
-                             "hanger_friction": hanger_mu},
-               "hanger_friction_model": dict(friction.to_dict(), outer_fit_nrmse=friction_fit),
-               "hanger_split_model": split,
-               "outer_fit_nrmse": fits, "notes": notes, "records": {}, "cost_s_per_s": {}}
+    metrics = {
+        "reference": {
+            "model": "leaf stack (exleaf.exudyn.leafstack) in the fixed-chassis suspension",
+            "origin": origin,
+            "cost_s_per_s": ref_cost,
+            "spring_file_sha1_now": hashlib.sha1(stack_text.encode()).hexdigest(),
+            "hanger_friction": hanger_mu,
+        },
+        "hanger_friction_model": dict(friction.to_dict(), outer_fit_nrmse=friction_fit),
+        "hanger_split_model": split,
+        "outer_fit_nrmse": fits,
+        "notes": notes,
+        "records": {},
+        "cost_s_per_s": {},
+    }
     for name, sig in sigs.items():
         frames = {"reference": refs[name]}
         per = metrics["records"][name] = {}
@@ -205,10 +217,10 @@ def run(config: Config = Config(), data=None) -> Result:
         if "epls_variable" in laws:
             # the same continuous-EPLS run, its force split with hanger friction (stick, then slip)
             base = frames["epls_variable"]
-            instant = chassis_attachment_forces(geometry, base["seat_deflection"].to_numpy(),
-                                                base["seat_force"].to_numpy(), friction=hanger_mu)
+            instant = chassis_attachment_forces(geometry, base["seat_deflection"].to_numpy(), base["seat_force"].to_numpy(), friction=hanger_mu)
             metrics["hanger_friction_model"].setdefault("instant_switch_nrmse", {})[name] = {
-                s: nrmse(refs[name][s].to_numpy(), instant[s]) for s in ("front_longitudinal", "rear_longitudinal")}
+                s: nrmse(refs[name][s].to_numpy(), instant[s]) for s in ("front_longitudinal", "rear_longitudinal")
+            }
             frames[FRICTION_KIND] = with_friction_split(base, geometry, friction)
             metrics["cost_s_per_s"].setdefault(FRICTION_KIND, {})[name] = metrics["cost_s_per_s"]["epls_variable"][name]
             per[FRICTION_KIND] = signal_metrics(refs[name], frames[FRICTION_KIND], x)
@@ -221,13 +233,13 @@ def run(config: Config = Config(), data=None) -> Result:
     nets = [k for k in NETWORK_RECORDS if k in laws]
     if nets and c.network_seeds:
         rnd = metrics["records"]["random"]
-        metrics["seed_spread"] = network_seed_spread(refs, nets, c.network_seeds, {
-            LABELS[k]: rnd[k]["seat_force"]["nrmse"] for k in ("epls", "epls_variable") if k in rnd})
+        metrics["seed_spread"] = network_seed_spread(
+            refs, nets, c.network_seeds, {LABELS[k]: rnd[k]["seat_force"]["nrmse"] for k in ("epls", "epls_variable") if k in rnd}
+        )
     if "random" in c.evaluated and any(compiled(k, law) for k, law in laws.items()):
         metrics["compiled_cost"] = compiled_cost(spec, laws, sigs["random"])
     if c.chassis_free:
-        metrics["chassis_free"], curves["chassis_free"] = _chassis_free(c, spec, stack, laws, sigs["random"],
-                                                                        friction, metrics, origin, tables)
+        metrics["chassis_free"], curves["chassis_free"] = _chassis_free(c, spec, stack, laws, sigs["random"], friction, metrics, origin, tables)
         curves["chassis_mass"] = spec.chassis.mass
     if "random" in c.evaluated and {"epls", "epls_variable", "linear"} <= set(laws):
         metrics["targets"] = targets(metrics, laws)
@@ -237,24 +249,26 @@ def run(config: Config = Config(), data=None) -> Result:
 def _chassis_free(c, spec, stack, laws, sig, friction, metrics, origin, tables):
     """The chassis free on its own mass (random record): every connector against the leaf stack
     in a dynamic solve."""
-    ref, ref_cost, origin["random_free"], fresh = free_reference(sig, stack, spec.spring.layout, spec.chassis.mass,
-                                                                 c.reference_cache, c.rerun_reference)
+    ref, ref_cost, origin["random_free"], fresh = free_reference(
+        sig, stack, spec.spring.layout, spec.chassis.mass, c.reference_cache, c.rerun_reference
+    )
     if fresh is not None:
         tables["reference_random_free"] = fresh
     metrics["reference"]["cost_s_per_s"]["random_free"] = ref_cost
     frames, free = {"reference": ref}, {}
     for kind, law in laws.items():
-        df, info = simulate_suspension(spec, law, sig.time, sig.displacement, chassis="free", steps_per_sample=5,
-                                       compiled=compiled(kind, law))
+        df, info = simulate_suspension(spec, law, sig.time, sig.displacement, chassis="free", steps_per_sample=5, compiled=compiled(kind, law))
         frames[kind] = df
         free[kind] = free_metrics(ref, df)
         free[kind]["cost_s_per_s"] = info["cost_per_simulated_second"]
     frames[FRICTION_KIND] = with_friction_split(frames["epls_variable"], spec.spring.geometry, friction)
-    free[FRICTION_KIND] = dict(free_metrics(ref, frames[FRICTION_KIND]),
-                               cost_s_per_s=free["epls_variable"]["cost_s_per_s"])
-    free["reference"] = {"static_seat_deflection_mm": float(ref["seat_deflection"].iloc[0] * 1e3),
-                         "chassis_z_range_mm": float(np.ptp(ref["chassis_z"]) * 1e3),
-                         "chassis_acc_rms": float(np.std(ref["chassis_acceleration"])), "cost_s_per_s": ref_cost}
+    free[FRICTION_KIND] = dict(free_metrics(ref, frames[FRICTION_KIND]), cost_s_per_s=free["epls_variable"]["cost_s_per_s"])
+    free["reference"] = {
+        "static_seat_deflection_mm": float(ref["seat_deflection"].iloc[0] * 1e3),
+        "chassis_z_range_mm": float(np.ptp(ref["chassis_z"]) * 1e3),
+        "chassis_acc_rms": float(np.std(ref["chassis_acceleration"])),
+        "cost_s_per_s": ref_cost,
+    }
     return free, frames
 
 
@@ -281,19 +295,26 @@ def compiled_cost(spec, laws, sig) -> dict:
     for kind in [k for k, law in laws.items() if k == "epls" or compiled(k, law)]:
         out[kind] = {"cost_s_per_s": {}}
         for steps in COST_STEPS_PER_SAMPLE:
-            runs = {engine: [simulate_suspension(spec, laws[kind], sig.time, sig.displacement, steps_per_sample=steps,
-                                                 compiled=engine == "compiled") for _ in range(COST_REPEATS)]
-                    for engine in ("python", "compiled")}
-            out[kind]["cost_s_per_s"][str(steps)] = {engine: min(info["cost_per_simulated_second"] for _, info in r)
-                                                     for engine, r in runs.items()}
+            runs = {
+                engine: [
+                    simulate_suspension(spec, laws[kind], sig.time, sig.displacement, steps_per_sample=steps, compiled=engine == "compiled")
+                    for _ in range(COST_REPEATS)
+                ]
+                for engine in ("python", "compiled")
+            }
+            out[kind]["cost_s_per_s"][str(steps)] = {engine: min(info["cost_per_simulated_second"] for _, info in r) for engine, r in runs.items()}
             if steps == 1:
                 F_py, F_c = (runs[e][0][0]["seat_force"].to_numpy() for e in ("python", "compiled"))
                 out[kind]["max_force_difference"] = float(np.max(np.abs(F_c - F_py)) / np.max(np.abs(F_py)))
     if "epls" in out:
         out["network_over_epls_compiled"] = {
-            str(steps): {k: v["cost_s_per_s"][str(steps)]["compiled"]
-                         / out["epls"]["cost_s_per_s"][str(steps)]["compiled"] for k, v in out.items()
-                         if k in NETWORK_RECORDS} for steps in COST_STEPS_PER_SAMPLE}
+            str(steps): {
+                k: v["cost_s_per_s"][str(steps)]["compiled"] / out["epls"]["cost_s_per_s"][str(steps)]["compiled"]
+                for k, v in out.items()
+                if k in NETWORK_RECORDS
+            }
+            for steps in COST_STEPS_PER_SAMPLE
+        }
     out["solver_step_s"] = {str(steps): float(sig.time[1] - sig.time[0]) / steps for steps in COST_STEPS_PER_SAMPLE}
     return out
 
@@ -306,25 +327,33 @@ def targets(metrics, laws) -> dict:
     rnd = records_["random"]
     epls_kinds = [k for k in ("epls", "epls_variable", FRICTION_KIND) if k in rnd]
     worst_epls = {k: max(rnd[k][s]["nrmse"] for s in ("front_vertical", "rear_vertical")) for k in epls_kinds}
-    worst_epls_long = {k: max(rnd[k][s]["nrmse"] for s in ("front_longitudinal", "rear_longitudinal"))
-                       for k in epls_kinds}
+    worst_epls_long = {k: max(rnd[k][s]["nrmse"] for s in ("front_longitudinal", "rear_longitudinal")) for k in epls_kinds}
     loops = [r for r in records_ if r.startswith("outer")]
-    loop_ratio = {k: {r: records_[r]["linear"]["seat_force"]["nrmse"] / records_[r][k]["seat_force"]["nrmse"]
-                      for r in loops} for k in ("epls", "epls_variable")}
-    out = {"epls_vertical_hanger_nrmse_random_max": worst_epls,
-           "epls_longitudinal_hanger_nrmse_random_max": worst_epls_long,
-           "epls_within_5pct_vertical": {k: v <= TARGET_NRMSE for k, v in worst_epls.items()},
-           "epls_within_5pct_all_hanger_forces": {k: max(v, worst_epls_long[k]) <= TARGET_NRMSE
-                                                  for k, v in worst_epls.items()},
-           "linear_over_epls_nrmse_on_outer_loop": loop_ratio,
-           "linear_energy_error_outer": {r: records_[r]["linear"]["seat_force"]["energy_error"] for r in loops}}
-    out["network_beats_epls"] = {net: [f"{rec}/{s}" for rec, per in records_.items() for s in SIGNALS
-                                       if per[net][s]["nrmse"] < min(per["epls"][s]["nrmse"],
-                                                                     per["epls_variable"][s]["nrmse"])]
-                                 for net in ("network", "network2") if net in laws}
+    loop_ratio = {
+        k: {r: records_[r]["linear"]["seat_force"]["nrmse"] / records_[r][k]["seat_force"]["nrmse"] for r in loops} for k in ("epls", "epls_variable")
+    }
+    out = {
+        "epls_vertical_hanger_nrmse_random_max": worst_epls,
+        "epls_longitudinal_hanger_nrmse_random_max": worst_epls_long,
+        "epls_within_5pct_vertical": {k: v <= TARGET_NRMSE for k, v in worst_epls.items()},
+        "epls_within_5pct_all_hanger_forces": {k: max(v, worst_epls_long[k]) <= TARGET_NRMSE for k, v in worst_epls.items()},
+        "linear_over_epls_nrmse_on_outer_loop": loop_ratio,
+        "linear_energy_error_outer": {r: records_[r]["linear"]["seat_force"]["energy_error"] for r in loops},
+    }
+    out["network_beats_epls"] = {
+        net: [
+            f"{rec}/{s}"
+            for rec, per in records_.items()
+            for s in SIGNALS
+            if per[net][s]["nrmse"] < min(per["epls"][s]["nrmse"], per["epls_variable"][s]["nrmse"])
+        ]
+        for net in ("network", "network2")
+        if net in laws
+    }
     if "chassis_free" in metrics:
-        out["chassis_free_seat_within_4pct"] = {k: v["seat_force"]["nrmse"] <= TARGET_FREE_SEAT_NRMSE
-                                                for k, v in metrics["chassis_free"].items() if k != "reference"}
+        out["chassis_free_seat_within_4pct"] = {
+            k: v["seat_force"]["nrmse"] <= TARGET_FREE_SEAT_NRMSE for k, v in metrics["chassis_free"].items() if k != "reference"
+        }
     return out
 
 
@@ -346,8 +375,11 @@ def stage(spec: dict) -> dict:
     for kind, per in outer.items():
         metrics.update({f"{kind}_{s}_nrmse": per[s]["nrmse"] for s in SIGNALS})
     frames = result.curves["frames"]["outer"]
-    trace = decimate(spec.get("trace_points", 0), time=frames["reference"]["time"],
-                     displacement=frames["reference"]["seat_deflection"], force=frames["reference"]["seat_force"],
-                     predicted=frames["epls"]["seat_force"])
-    return stage_result(metrics, cost, row={"connectors": "+".join(outer), "n_samples": len(frames["reference"])},
-                        trace=trace)
+    trace = decimate(
+        spec.get("trace_points", 0),
+        time=frames["reference"]["time"],
+        displacement=frames["reference"]["seat_deflection"],
+        force=frames["reference"]["seat_force"],
+        predicted=frames["epls"]["seat_force"],
+    )
+    return stage_result(metrics, cost, row={"connectors": "+".join(outer), "n_samples": len(frames["reference"])}, trace=trace)

@@ -13,17 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...analysis.metrics import nrmse
 from ...descriptions.suspension import chassis_attachment_forces, connector_law
-from ...fit.reversal import identify_reversal
-from ...fit.linear import fit_linear_spring_damper
-from ...geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from ...fit.identify import identify
+from ...fit.linear import fit_linear_spring_damper
+from ...fit.reversal import identify_reversal
+from ...fit.training import TrainingOptions, seed_spread, train_network
+from ...geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from ...laws.epls_variable import EPLSVariable
 from ...laws.masing import MasingParams
 from ...laws.registry import make_law
-from ...analysis.metrics import nrmse
 from ...params import params_to_json
-from ...fit.training import TrainingOptions, seed_spread, train_network
 from ..seeds import spread_case, spread_metrics
 
 #: EPLS model identified for the EPLS connectors, with curved envelopes and the exponential
@@ -67,22 +67,23 @@ def build_connectors(spec, ref_outer, ref_signal1, kinds):
     t, x, F, _ = _arrays(ref_outer, "outer")
     layout = spec.spring.layout
     laws, notes, fits, params = {}, {}, {}, {}
-    p_fixed, rep = identify(t, x, F, MODEL, layout=layout, **FIT,
-                            source="identified on the leaf-stack outer loop, fixed loaded length (study 05)")
+    p_fixed, rep = identify(t, x, F, MODEL, layout=layout, **FIT, source="identified on the leaf-stack outer loop, fixed loaded length (study 05)")
     if "epls" in kinds:
         laws["epls"], fits["epls"], params["epls"] = connector_law(spec.spring, "epls", p_fixed), rep.nrmse, p_fixed
     if "epls_variable" in kinds:
         xi = EPLSVariable(p_fixed, spec.spring.geometry).xi(x)
-        p_var, rep_v = identify(t, xi, F, MODEL, layout=layout, **FIT,
-                                source="identified on xi = s(x) x of the leaf-stack outer loop (study 05)")
+        p_var, rep_v = identify(t, xi, F, MODEL, layout=layout, **FIT, source="identified on xi = s(x) x of the leaf-stack outer loop (study 05)")
         laws["epls_variable"] = connector_law(spec.spring, "epls_variable", p_var)
         fits["epls_variable"], params["epls_variable"] = rep_v.nrmse, p_var
     refs = {"outer": ref_outer, "signal1": ref_signal1}
     if "masing" in kinds:
         records = [(refs[n]["seat_deflection"].to_numpy(), refs[n]["seat_force"].to_numpy()) for n in MASING_RECORDS]
         params["masing"], _fit = identify_reversal(
-            p_fixed, records, source="band: the fixed-length EPLS of the leaf-stack outer loop; reversal curve "
-                                     "fitted to the leaf stack's outer loop and signal 1 (study 05)")
+            p_fixed,
+            records,
+            source="band: the fixed-length EPLS of the leaf-stack outer loop; reversal curve "
+            "fitted to the leaf stack's outer loop and signal 1 (study 05)",
+        )
         laws["masing"] = make_law(params["masing"])
         fits["masing"] = nrmse(F, laws["masing"].simulate(x, t))
     for kind in ("network", "network2"):
@@ -94,8 +95,7 @@ def build_connectors(spec, ref_outer, ref_signal1, kinds):
         except Exception as e:  # the network part is optional: say why it is missing
             notes[kind] = f"not trained: {e}"
     if "linear" in kinds:
-        params["linear"] = fit_linear_spring_damper(t, x, F, layout, "least squares F = k x + c v on the leaf-stack outer loop "
-                                                       "(study 05)")
+        params["linear"] = fit_linear_spring_damper(t, x, F, layout, "least squares F = k x + c v on the leaf-stack outer loop (study 05)")
         laws["linear"] = connector_law(spec.spring, "linear", params["linear"])
         fits["linear"] = nrmse(F, laws["linear"].simulate(x, t))
     return laws, fits, notes, params
@@ -103,8 +103,7 @@ def build_connectors(spec, ref_outer, ref_signal1, kinds):
 
 def parameter_files(params: dict) -> dict:
     """``{"params_<kind>.json": text}`` of fitted parameters."""
-    return {f"params_{kind}.json": p.to_json() if isinstance(p, MasingParams) else params_to_json(p)
-            for kind, p in params.items()}
+    return {f"params_{kind}.json": p.to_json() if isinstance(p, MasingParams) else params_to_json(p) for kind, p in params.items()}
 
 
 def fit_hanger_friction(geometry, ref, mu: float):
@@ -121,8 +120,11 @@ def fit_hanger_friction(geometry, ref, mu: float):
 
     measured = np.concatenate([ref["front_longitudinal"].to_numpy(), ref["rear_longitudinal"].to_numpy()])
     k_s, err = identify_stick_stiffness([(predict, measured)], mu)
-    fr = HangerFriction(mu, k_s, source="mu from data/springs/multileaf.json; stick stiffness fitted to the "
-                                        "leaf stack's outer-loop longitudinal hanger forces (study 05)")
+    fr = HangerFriction(
+        mu,
+        k_s,
+        source="mu from data/springs/multileaf.json; stick stiffness fitted to the leaf stack's outer-loop longitudinal hanger forces (study 05)",
+    )
     return fr, err
 
 
@@ -152,8 +154,16 @@ def network_seed_spread(refs, kinds, seeds, references, target: str = "network2"
     """
     cases = {}
     for kind in kinds:
-        spread = seed_spread([_arrays(refs[n], n) for n in NETWORK_RECORDS[kind]], _arrays(refs["random"], "random"),
-                             seeds, TrainingOptions(restarts=3), **NETWORK)
-        cases[kind] = spread_case(spread, "leaf stack, study 05 suspension", "{kind} {architecture}".format(**NETWORK),
-                                  NETWORK_RECORDS[kind], "random, seat force", references, kind == target)
+        spread = seed_spread(
+            [_arrays(refs[n], n) for n in NETWORK_RECORDS[kind]], _arrays(refs["random"], "random"), seeds, TrainingOptions(restarts=3), **NETWORK
+        )
+        cases[kind] = spread_case(
+            spread,
+            "leaf stack, study 05 suspension",
+            "{kind} {architecture}".format(**NETWORK),
+            NETWORK_RECORDS[kind],
+            "random, seat force",
+            references,
+            kind == target,
+        )
     return spread_metrics(cases)

@@ -20,8 +20,16 @@ from ...exudyn.suspension_leafstack import leafstack_suspension
 from ...io import read_record
 
 #: Columns of a cached fixed-chassis reference (without ``wall_time_s``).
-FIXED_COLUMNS = ("time", "seat_deflection", "seat_force", "front_vertical", "front_longitudinal",
-                 "rear_vertical", "rear_longitudinal", "loaded_length")
+FIXED_COLUMNS = (
+    "time",
+    "seat_deflection",
+    "seat_force",
+    "front_vertical",
+    "front_longitudinal",
+    "rear_vertical",
+    "rear_longitudinal",
+    "loaded_length",
+)
 #: Hanger force columns (forces of the spring on the chassis at the hangers) [N].
 HANGER_SIGNALS = ("front_vertical", "rear_vertical", "front_longitudinal", "rear_longitudinal")
 #: Columns of the free-chassis reference (without ``wall_time_s``).
@@ -64,8 +72,16 @@ def fixed_reference(name, sig, stack, layout, cache=None, rerun=False):
     fresh : pandas.DataFrame or None
         The frame with ``wall_time_s`` to cache, for a fresh run.
     """
-    df = None if rerun else _cached(cache, f"reference_{name}.csv", FIXED_COLUMNS, lambda d: len(d) == len(sig.time)
-                                    and np.allclose(d["seat_deflection"], sig.displacement, atol=1e-12))
+    df = (
+        None
+        if rerun
+        else _cached(
+            cache,
+            f"reference_{name}.csv",
+            FIXED_COLUMNS,
+            lambda d: len(d) == len(sig.time) and np.allclose(d["seat_deflection"], sig.displacement, atol=1e-12),
+        )
+    )
     if df is not None:
         return df.drop(columns="wall_time_s"), float(df["wall_time_s"].iloc[0]) / sig.time[-1], "cached", None
     t0 = time.perf_counter()
@@ -81,8 +97,7 @@ def free_reference(sig, stack, layout, chassis_mass, cache=None, rerun=False):
     ``FREE_COLUMNS``); ``chassis_mass`` [kg].
     """
     filename = f"reference_{sig.name}_free.csv"
-    df = None if rerun else _cached(cache, filename, FREE_COLUMNS, lambda d: len(d) == len(sig.time)
-                                    and np.allclose(d["time"], sig.time, atol=1e-12))
+    df = None if rerun else _cached(cache, filename, FREE_COLUMNS, lambda d: len(d) == len(sig.time) and np.allclose(d["time"], sig.time, atol=1e-12))
     if df is not None:
         return df.drop(columns="wall_time_s"), float(df["wall_time_s"].iloc[0]) / sig.time[-1], "cached", None
     t0 = time.perf_counter()

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 #: Display names of the connector kinds (and of the reference).
-LABELS = {"reference": "leaf stack (reference)", "epls": "EPLS, fixed length",
-          "epls_variable": "EPLS, continuous length",
-          "masing": "Masing law in the EPLS band (outer loop + signal 1)",
-          "network": "network 3-15-1 (outer loop)",
-          "network2": "network 3-15-1 (outer loop + signal 1)",
-          "linear": "linear spring-damper",
-          "epls_variable+friction": "EPLS, continuous length, hanger friction in the split"}
+LABELS = {
+    "reference": "leaf stack (reference)",
+    "epls": "EPLS, fixed length",
+    "epls_variable": "EPLS, continuous length",
+    "masing": "Masing law in the EPLS band (outer loop + signal 1)",
+    "network": "network 3-15-1 (outer loop)",
+    "network2": "network 3-15-1 (outer loop + signal 1)",
+    "linear": "linear spring-damper",
+    "epls_variable+friction": "EPLS, continuous length, hanger friction in the split",
+}
 
 
 def pct(v) -> str:
@@ -21,8 +24,10 @@ def reversal_curve_text(p: dict) -> str:
     """The Masing law's reversal curve in words, from its parameter file's dictionary."""
     A, lam, B = p["reversal_force"], p["reversal_length"], p["reversal_stiffness"]
     A2, lam2 = p["slow_force"], p["slow_length"]
-    return (f"A = {A:.0f} N, λ = {1e3 * lam:.3f} mm, A₂ = {A2:.0f} N, λ₂ = {1e3 * lam2:.2f} mm, "
-            f"B = {B / 1e6:.3f} MN/m (initial stiffness {(A / lam + A2 / lam2 + B) / 1e6:.2f} MN/m)")
+    return (
+        f"A = {A:.0f} N, λ = {1e3 * lam:.3f} mm, A₂ = {A2:.0f} N, λ₂ = {1e3 * lam2:.2f} mm, "
+        f"B = {B / 1e6:.3f} MN/m (initial stiffness {(A / lam + A2 / lam2 + B) / 1e6:.2f} MN/m)"
+    )
 
 
 def verdicts(m: dict, signals) -> list:
@@ -51,12 +56,13 @@ def verdicts(m: dict, signals) -> list:
         f"{pct(el['epls_variable+friction'])} with hanger friction in the split (μ = {mu:g}, stick "
         f"stiffness {hfm['stick_stiffness']:.3g} N/m fitted to the outer loop; an instant switch at "
         f"reversals gives {pct(instant)}) → "
-        + ", ".join(f"{LABELS[k]}: {'within' if v else 'NOT within'} 5 %"
-                    for k, v in t["epls_within_5pct_all_hanger_forces"].items()) + ".",
+        + ", ".join(f"{LABELS[k]}: {'within' if v else 'NOT within'} 5 %" for k, v in t["epls_within_5pct_all_hanger_forces"].items())
+        + ".",
         "- **Linear spring-damper on the loops** (seat-force NRMSE relative to EPLS fixed / "
         "continuous; dissipated-energy error): "
-        + "; ".join(f"{r}: {ratio['epls'][r]:.1f}× / {ratio['epls_variable'][r]:.1f}×, energy "
-                    f"{pct(t['linear_energy_error_outer'][r])}" for r in ratio["epls"])
+        + "; ".join(
+            f"{r}: {ratio['epls'][r]:.1f}× / {ratio['epls_variable'][r]:.1f}×, energy {pct(t['linear_energy_error_outer'][r])}" for r in ratio["epls"]
+        )
         + ".  Fitted at 0.5 Hz it matches the loop's energy there; the leaf stack's loop does not "
         "change with rate, the damper's does.",
     ]
@@ -69,41 +75,53 @@ def verdicts(m: dict, signals) -> list:
         for w in wins:
             rec, sig = w.split("/")
             by_record.setdefault(rec, []).append(sig)
-        text = "; ".join(f"{rec}: " + ("all signals" if len(v) == len(signals) else ", ".join(v))
-                         for rec, v in by_record.items())
-        out.append(f"- **{LABELS[net]} vs EPLS:** " + (
-            f"beats both EPLS variants on {text} (the outer loops are its training record)." if wins else
-            "does not beat EPLS on any record or signal.") + " Random record: seat-force NRMSE "
-            + pct(m["records"]["random"][net]["seat_force"]["nrmse"]) + ".")
+        text = "; ".join(f"{rec}: " + ("all signals" if len(v) == len(signals) else ", ".join(v)) for rec, v in by_record.items())
+        out.append(
+            f"- **{LABELS[net]} vs EPLS:** "
+            + (
+                f"beats both EPLS variants on {text} (the outer loops are its training record)."
+                if wins
+                else "does not beat EPLS on any record or signal."
+            )
+            + " Random record: seat-force NRMSE "
+            + pct(m["records"]["random"][net]["seat_force"]["nrmse"])
+            + "."
+        )
         if net in m.get("seed_spread", {}).get("cases", {}):
             case, target = m["seed_spread"]["cases"][net], pct(m["seed_spread"]["target_nrmse"])
             seeds = ", ".join(f"seed {k}: {pct(v)}" for k, v in case["nrmse_by_seed"].items())
-            what = ("the same network trained with five seeds, 3 initialisations each; the law on the random "
-                    "record's deflection, seat force")
-            out.append(f"  **Within {target} NRMSE for every seed** ({what}): {seeds} → "
-                       f"{'met' if case['every_seed_within_target'] else 'NOT met'} (`seed_spread.png`)."
-                       if case["target"] else f"  Five seeds ({what}; no target, the training teaches no minor "
-                       f"loops): {seeds}.")
+            what = "the same network trained with five seeds, 3 initialisations each; the law on the random record's deflection, seat force"
+            out.append(
+                f"  **Within {target} NRMSE for every seed** ({what}): {seeds} → "
+                f"{'met' if case['every_seed_within_target'] else 'NOT met'} (`seed_spread.png`)."
+                if case["target"]
+                else f"  Five seeds ({what}; no target, the training teaches no minor loops): {seeds}."
+            )
     if "chassis_free_seat_within_4pct" in t:
         fr, met = m["chassis_free"], t["chassis_free_seat_within_4pct"]
         judged = [k for k in ("masing", "epls", "epls_variable") if k in met]
-        out.append("- **Chassis free: seat force within 4 % NRMSE of the leaf stack**: "
-                   + ", ".join(f"{LABELS[k]} {pct(fr[k]['seat_force']['nrmse'])}" for k in met) + " → "
-                   + ", ".join(f"{LABELS[k]}: {'met' if met[k] else 'NOT met'}" for k in judged)
-                   + " (the networks and the linear baseline carry no target here; why EPLS misses: "
-                   "\"Chassis free on its own mass\" below).")
+        out.append(
+            "- **Chassis free: seat force within 4 % NRMSE of the leaf stack**: "
+            + ", ".join(f"{LABELS[k]} {pct(fr[k]['seat_force']['nrmse'])}" for k in met)
+            + " → "
+            + ", ".join(f"{LABELS[k]}: {'met' if met[k] else 'NOT met'}" for k in judged)
+            + " (the networks and the linear baseline carry no target here; why EPLS misses: "
+            '"Chassis free on its own mass" below).'
+        )
     if "compiled_cost" in m:
         cc = m["compiled_cost"]
         kinds = [k for k in cc if k not in ("network_over_epls_compiled", "solver_step_s")]
         agree = all(cc[k]["max_force_difference"] <= 1e-9 for k in kinds)
-        out.append("- **Compiled network connectors** (random record, chassis fixed): compiled and Python seat "
-                   f"forces of {', '.join(LABELS[k] for k in kinds)} agree within 1e-9 of max|F|: "
-                   f"{'met' if agree else 'NOT met'}. Their costs per simulated second, both ways and against "
-                   "compiled EPLS, are in `timings.json` (`compiled_cost`): the rest of the suspension step "
-                   "(sensors, joints, the hanger split) costs about as much as the connector, and at 50 ms steps "
-                   "a compiled network asks for more Jacobians along its branch, so `exleaf bench` is the measure "
-                   "of the connector alone. The tables' network rows are the compiled runs, the other "
-                   "connectors' Python force functions.")
+        out.append(
+            "- **Compiled network connectors** (random record, chassis fixed): compiled and Python seat "
+            f"forces of {', '.join(LABELS[k] for k in kinds)} agree within 1e-9 of max|F|: "
+            f"{'met' if agree else 'NOT met'}. Their costs per simulated second, both ways and against "
+            "compiled EPLS, are in `timings.json` (`compiled_cost`): the rest of the suspension step "
+            "(sensors, joints, the hanger split) costs about as much as the connector, and at 50 ms steps "
+            "a compiled network asks for more Jacobians along its branch, so `exleaf bench` is the measure "
+            "of the connector alone. The tables' network rows are the compiled runs, the other "
+            "connectors' Python force functions."
+        )
     return out
 
 
@@ -117,5 +135,6 @@ def cost_verdict(m) -> str:
     ref = m["reference"]["cost_s_per_s"]
     ratios = [ref[rec] / per[rec] for per in m["cost_s_per_s"].values() for rec in per]
     ratios += [ref["random_free"] / mm["cost_s_per_s"] for kind, mm in m["chassis_free"].items() if kind != "reference"]
-    return (f"every connector is faster than the leaf stack by more than {SPEED_UP_TARGET:g}x on every record: "
-            + ("met" if min(ratios) > SPEED_UP_TARGET else "**missed**"))
+    return f"every connector is faster than the leaf stack by more than {SPEED_UP_TARGET:g}x on every record: " + (
+        "met" if min(ratios) > SPEED_UP_TARGET else "**missed**"
+    )
