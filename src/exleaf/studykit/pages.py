@@ -239,7 +239,7 @@ def read_notes(path) -> tuple[list[str], dict]:
 
 def with_glance(markdown: str, glance: list[str]) -> str:
     """``markdown`` with an "At a glance" section (``glance``'s bullets, each opening with its
-    word before the colon in bold) right under its ``# `` title."""
+    word before the colon in bold) right under its level-one title."""
     if not glance:
         return markdown
     bullets = [re.sub(r"^([^:]{1,20}):", r"**\1:**", b) for b in glance]
