@@ -336,6 +336,7 @@ def test_shipped_campaigns_are_valid(path, tmp_path):
                 if not target.exists():
                     target.write_text((tmp_path / f"multileaf_{lay}_random.csv").read_text())
     text = path.read_text().replace('records = "../data/rig"', f'records = "{tmp_path}"')
+    text = text.replace('"../data/', f'"{path.parents[1] / "data"}/')  # the shipped model files, from the copy
     copy = tmp_path / path.name
     copy.write_text(text)
     plan = expand(load_campaign(copy))

@@ -57,7 +57,7 @@ def test_ctrl_c_on_a_campaign_is_one_line_and_exit_130(tmp_path):
         f'[campaign]\nname = "stop"\nrecords = "{ROOT / "data" / "rig"}"\n[[runs]]\n'
         'stage = "spring-only"\nsprings = ["multileaf", "parabolic"]\n'
         'layouts = ["normal", "pos1", "pos2", "pos3", "pos4", "pos5", "min"]\nsignals = ["outer"]\n'
-        'models = ["elastic-nonlinear"]\nengine = "exudyn"\n'
+        'models = ["elastic-linear", "elastic-nonlinear"]\nengine = "exudyn"\n'
     )
     p = subprocess.Popen(
         [sys.executable, "-m", "exleaf.cli", "campaign", "run", campaign, "-o", tmp_path / "out", "--workers", "2"],
@@ -67,7 +67,10 @@ def test_ctrl_c_on_a_campaign_is_one_line_and_exit_130(tmp_path):
         start_new_session=True,
         cwd=tmp_path,
     )
-    time.sleep(12)  # within the runs (the pool's start and the first identifications take ~6 s)
+    runs = tmp_path / "out" / "runs"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (runs.is_dir() and any(runs.iterdir())):
+        time.sleep(0.2)  # interrupt within the runs: once the first has finished, dozens are left
     os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
     out, err = p.communicate(timeout=120)
     assert p.returncode == 130, err

@@ -448,7 +448,10 @@ def check_plan_records(plan: Plan, accept_unusual: bool = False) -> int:
         cases = run.paths.get("cases") if run.task == "optimise" else [run.paths]
         paths.update(str(p["record"]) for p in cases or () if isinstance(p, dict) and "record" in p)
     for path in sorted(paths):
-        rec = _record(path, Path(path).stat().st_mtime_ns)
+        try:
+            rec = _record(path, Path(path).stat().st_mtime_ns)
+        except ExleafError:  # an unreadable record fails its own runs (and only those), with its reason
+            continue
         check_record(rec["displacement"], rec["force"], f"record {path}", accept_unusual)
     return len(paths)
 
