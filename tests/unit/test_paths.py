@@ -38,6 +38,8 @@ def test_outside_a_checkout_the_shipped_folders_come_through_importlib_resources
 
 
 def test_an_editable_install_reads_the_checkout_itself(elsewhere):
+    if not Path(paths.__file__).resolve().is_relative_to(ROOT / "src"):
+        pytest.skip("exleaf is installed from a wheel here (CI's wheel step), not editable from this checkout")
     assert paths.repo_root() == ROOT
     assert paths.data_dir() == ROOT / "data"
     assert paths.is_checkout()
