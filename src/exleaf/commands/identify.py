@@ -141,25 +141,8 @@ def _fancher(args) -> int:
     """``--model fancher``: the tables and decay length (:func:`exleaf.fit.fancher.identify_fancher`)."""
     from ..fit.fancher import DEFAULT_KNOTS as FANCHER_KNOTS
     from ..fit.fancher import identify_fancher
-    from ..io import atomic_write_text, write_output
 
-    given = [
-        name
-        for name, on in (
-            ("--envelope", args.envelope != "line"),
-            ("--transition", args.transition != "linear"),
-            ("--layout", bool(args.layout)),
-            ("--layouts", bool(args.layouts)),
-            ("--layout-law", bool(getattr(args, "layout_law", None))),
-        )
-        if on
-    ]
-    if given:
-        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model fancher")
-    if len(args.record) > 1:
-        raise ExleafError("--model fancher identifies one record")
-    path = args.record[0]
-    df = read_checked_record(path, args)
+    path, df = _one_record(args, "fancher", _LAYOUT_OPTIONS)
     params, report = identify_fancher(
         df["time"].to_numpy(),
         df["displacement"].to_numpy(),
@@ -169,39 +152,15 @@ def _fancher(args) -> int:
         refine=not args.no_refine,
         source=f"identified by exleaf from {path}",
     )
-    if args.report:
-        atomic_write_text(args.report, report.report_json())
-    write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
-    if not args.quiet:
-        print(report.summary(), file=sys.stderr)
-    return 0
+    return _write_fit(args, params.to_json(extra={"fit": report.to_dict()}), report.report_json(), report.summary())
 
 
 def _friction(args) -> int:
     """``--model exudyn-friction``: the four parameters of Exudyn's native friction spring
     (:func:`exleaf.fit.friction.identify_friction`)."""
     from ..fit.friction import identify_friction
-    from ..io import atomic_write_text, write_output
 
-    given = [
-        name
-        for name, on in (
-            ("--envelope", args.envelope != "line"),
-            ("--transition", args.transition != "linear"),
-            ("--approach", args.approach is not None),
-            ("--knots", args.knots is not None),
-            ("--layout", bool(args.layout)),
-            ("--layouts", bool(args.layouts)),
-            ("--layout-law", bool(getattr(args, "layout_law", None))),
-        )
-        if on
-    ]
-    if given:
-        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model exudyn-friction")
-    if len(args.record) > 1:
-        raise ExleafError("--model exudyn-friction identifies one record")
-    path = args.record[0]
-    df = read_checked_record(path, args)
+    path, df = _one_record(args, "exudyn-friction", (*_LAYOUT_OPTIONS, "--approach", "--knots"))
     params, report = identify_friction(
         df["time"].to_numpy(),
         df["displacement"].to_numpy(),
@@ -209,45 +168,52 @@ def _friction(args) -> int:
         refine=not args.no_refine,
         source=f"identified by exleaf from {path}",
     )
-    if args.report:
-        atomic_write_text(args.report, report.report_json())
-    write_output(params.to_json(extra={"fit": report.to_dict()}), args.output)
-    if not args.quiet:
-        print(report.summary(), file=sys.stderr)
-    return 0
+    return _write_fit(args, params.to_json(extra={"fit": report.to_dict()}), report.report_json(), report.summary())
 
 
 def _auto(args) -> int:
     """``--model auto``: every law kind, the best on the held-out part (:func:`exleaf.fit.auto.identify_auto`)."""
     from ..fit.auto import identify_auto, params_json, table_text
-    from ..io import atomic_write_text, write_output
 
-    given = [
-        name
-        for name, on in (
-            ("--envelope", args.envelope != "line"),
-            ("--transition", args.transition != "linear"),
-            ("--approach", args.approach is not None),
-            ("--knots", args.knots is not None),
-            ("--layout", bool(args.layout)),
-            ("--layouts", bool(args.layouts)),
-            ("--layout-law", bool(getattr(args, "layout_law", None))),
-            ("--no-refine", args.no_refine),
-        )
-        if on
-    ]
-    if given:
-        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model auto")
-    if len(args.record) > 1:
-        raise ExleafError("--model auto identifies one record")
-    path = args.record[0]
-    df = read_checked_record(path, args)
+    path, df = _one_record(args, "auto", (*_LAYOUT_OPTIONS, "--approach", "--knots", "--no-refine"))
     params, fit = identify_auto(
         df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), source=f"identified by exleaf (auto) from {path}"
     )
+    return _write_fit(args, params_json(params, fit), json.dumps(fit, indent=2) + "\n", table_text(fit))
+
+
+def _one_record(args, model: str, refused: tuple[str, ...]):
+    """The record of a law kind fitted from one record alone: ``(path, frame)``; one-line errors for
+    the options (of ``refused``, names from :data:`_OPTIONS_OF_ONE_RECORD`) that do not apply to it."""
+    given = [name for name in refused if _OPTIONS_OF_ONE_RECORD[name](args)]
+    if given:
+        raise ExleafError(f"{', '.join(given)} do(es) not apply to --model {model}")
+    if len(args.record) > 1:
+        raise ExleafError(f"--model {model} identifies one record")
+    return args.record[0], read_checked_record(args.record[0], args)
+
+
+#: How each option shows that the user gave it (for :func:`_one_record`).
+_OPTIONS_OF_ONE_RECORD = {
+    "--envelope": lambda a: a.envelope != "line",
+    "--transition": lambda a: a.transition != "linear",
+    "--approach": lambda a: a.approach is not None,
+    "--knots": lambda a: a.knots is not None,
+    "--layout": lambda a: bool(a.layout),
+    "--layouts": lambda a: bool(a.layouts),
+    "--layout-law": lambda a: bool(getattr(a, "layout_law", None)),
+    "--no-refine": lambda a: a.no_refine,
+}
+_LAYOUT_OPTIONS = ("--envelope", "--transition", "--layout", "--layouts", "--layout-law")
+
+
+def _write_fit(args, params_text: str, report_text: str, summary: str) -> int:
+    """Write the parameter file (and ``--report``), print the summary unless ``-q``."""
+    from ..io import atomic_write_text, write_output
+
     if args.report:
-        atomic_write_text(args.report, json.dumps(fit, indent=2) + "\n")
-    write_output(params_json(params, fit), args.output)
+        atomic_write_text(args.report, report_text)
+    write_output(params_text, args.output)
     if not args.quiet:
-        print(table_text(fit), file=sys.stderr)
+        print(summary, file=sys.stderr)
     return 0
