@@ -7,6 +7,7 @@ newtons, sampled at the same instants.  Dimensionless results are fractions (0.0
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from ..errors import ExleafError
 
@@ -58,8 +59,14 @@ def turning_indices(x, tol: float = 0.0) -> np.ndarray:
     numpy.ndarray
         Sorted sample indices of the turning points (the first and last samples excluded).
     """
-    x = np.asarray(x, dtype=float)
-    idx = []
+    return _turning(np.ascontiguousarray(x, dtype=float), float(tol)).astype(int)
+
+
+@njit(cache=True)
+def _turning(x, tol):
+    """The zig-zag filter of :func:`turning_indices`, compiled (a long record has 10⁵–10⁶ samples)."""
+    idx = np.empty(x.size, dtype=np.int64)
+    n = 0
     direction, hi, lo, ext = 0, 0, 0, 0
     for i in range(1, x.size):
         if direction == 0:
@@ -73,15 +80,17 @@ def turning_indices(x, tol: float = 0.0) -> np.ndarray:
             if x[i] > x[ext]:
                 ext = i
             elif x[ext] - x[i] > tol:
-                idx.append(ext)
+                idx[n] = ext
+                n += 1
                 direction, ext = -1, i
         else:
             if x[i] < x[ext]:
                 ext = i
             elif x[i] - x[ext] > tol:
-                idx.append(ext)
+                idx[n] = ext
+                n += 1
                 direction, ext = 1, i
-    return np.array(idx, dtype=int)
+    return idx[:n]
 
 
 def peak_error(F_ref, F_pred, x) -> float:

@@ -62,7 +62,7 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..analysis.metrics import nrmse, work
+from ..analysis.metrics import nrmse, turning_indices, work
 from ..analysis.transforms import logit
 from ..errors import ExleafError
 from ..laws.epls import EPLS, make_state
@@ -70,7 +70,7 @@ from ..params import EPLS_MODELS, TABLE_3_4, TRANSITIONS, Layout
 from .blas import single_thread
 from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
-from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std, turning_indices
+from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std
 from .report import UNDETERMINED, FitReport, standard_errors
 
 ENVELOPES = ("line", "curve")
@@ -368,7 +368,7 @@ def band_height(path, F, bounds) -> float:
 def _energy_error(F, F_fit, path, i0) -> float:
     """:func:`exleaf.analysis.metrics.energy_error` of the fit (from sample ``i0`` on) over the record's
     cycles; the record before ``i0`` is kept (as measured) so that the first turning point can
-    bound a cycle.  The same cycles and sums, with the compiled :func:`~exleaf.fit.noise.turning_indices`."""
+    bound a cycle.  The same cycles and sums, with the compiled :func:`~exleaf.analysis.metrics.turning_indices`."""
     path = np.asarray(path, dtype=float)
     F_pred = np.concatenate([F[:i0], F_fit])
     idx = turning_indices(path, tol=0.01 * float(np.ptp(path)))

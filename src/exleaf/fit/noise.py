@@ -33,8 +33,9 @@ from __future__ import annotations
 from math import comb, sqrt
 
 import numpy as np
-from numba import njit
 from scipy.optimize import isotonic_regression
+
+from ..analysis.metrics import turning_indices
 
 #: highest difference order used by :func:`noise_std`
 MAX_ORDER = 96
@@ -48,43 +49,6 @@ LEVEL_OFF = 0.7
 
 #: samples per chunk, and chunks, of :func:`long_noise_std` on a long record
 NOISE_CHUNK, NOISE_CHUNKS = 20_000, 4
-
-
-@njit(cache=True)
-def _turning(x, tol):
-    idx = np.empty(x.size, dtype=np.int64)
-    n = 0
-    direction, hi, lo, ext = 0, 0, 0, 0
-    for i in range(1, x.size):
-        if direction == 0:
-            hi = i if x[i] > x[hi] else hi
-            lo = i if x[i] < x[lo] else lo
-            if x[i] - x[lo] > tol:
-                direction, ext = 1, i
-            elif x[hi] - x[i] > tol:
-                direction, ext = -1, i
-        elif direction > 0:
-            if x[i] > x[ext]:
-                ext = i
-            elif x[ext] - x[i] > tol:
-                idx[n] = ext
-                n += 1
-                direction, ext = -1, i
-        else:
-            if x[i] < x[ext]:
-                ext = i
-            elif x[i] - x[ext] > tol:
-                idx[n] = ext
-                n += 1
-                direction, ext = 1, i
-    return idx[:n]
-
-
-def turning_indices(x, tol: float = 0.0) -> np.ndarray:
-    """:func:`exleaf.analysis.metrics.turning_indices`, compiled: the same zig-zag filter and the
-    same indices, without a Python loop over the samples (a long record has 10⁵–10⁶)."""
-    x = np.ascontiguousarray(x, dtype=float)
-    return _turning(x, float(tol)).astype(int)
 
 
 def long_noise_std(y, chunk: int = NOISE_CHUNK, chunks: int = NOISE_CHUNKS) -> float:
