@@ -47,7 +47,8 @@ def test_dynamic_run_starts_at_rest_and_obeys_newton_for_the_chassis():
     """0.2 s with the axle held, then the axle lowered 4 mm in 0.2 s: the chassis stays put while
     the axle is held (the start is an equilibrium), and at every sample its mass times its
     acceleration is the sum of the hanger vertical forces minus its weight."""
-    from exleaf.exudyn.leafstack_free import COLUMNS, leafstack_suspension_free
+    from exleaf.exudyn.leafstack_free import leafstack_suspension_free
+    from exleaf.exudyn.suspension import COLUMNS
 
     t = np.arange(0.0, 0.4 + 1e-9, 0.02)
     x0 = -0.045

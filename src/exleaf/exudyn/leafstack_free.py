@@ -59,7 +59,7 @@ The leaves carry their own mass (ANCF mass per length); their weight is optional
 on, the seat also carries the leaves' weight, 357 N for the multileaf spring, and the static
 sag grows by 0.16 mm, while the hangers still carry the chassis' weight).
 
-Outputs are those of the simplified suspension's frame (:data:`COLUMNS`, vehicle frame, forces
+Outputs are those of the simplified suspension's frame (:data:`exleaf.exudyn.suspension.COLUMNS`, vehicle frame, forces
 of the spring on the chassis at the hangers; see :mod:`exleaf.exudyn.suspension`), at the
 record's samples.
 """
@@ -93,22 +93,6 @@ from .leafstack_contact import hanger_force, station_force, unclip
 from .leafstack_run import checked_run_input, settle, static_settings
 from .suspension import SEAT_DROP
 
-#: Columns of :func:`leafstack_suspension_free` (those of the simplified suspension's frame).
-COLUMNS = (
-    "time",
-    "excitation",
-    "seat_deflection",
-    "seat_force",
-    "axle_z",
-    "chassis_z",
-    "chassis_acceleration",
-    "front_vertical",
-    "front_longitudinal",
-    "rear_vertical",
-    "rear_longitudinal",
-    "loaded_length",
-    "support_force_z",
-)
 #: Default solver step [s] and spectral radius of generalized-alpha (see the benchmark).
 STEP = 5e-3
 SPECTRAL_RADIUS = 0.3
@@ -425,7 +409,7 @@ def leafstack_suspension_free(
     Returns
     -------
     frame : pandas.DataFrame
-        :data:`COLUMNS` at the record's samples, in the simplified suspension's convention
+        :data:`exleaf.exudyn.suspension.COLUMNS` at the record's samples, in the simplified suspension's convention
         (``seat_deflection`` = axle seat relative to the chassis from the free spring,
         ``seat_force`` = the actuator's force on the spring, ``chassis_z`` and ``axle_z`` as
         positions with the suspension's ``SEAT_DROP``, hanger forces of the spring on the chassis, vertical
