@@ -40,6 +40,7 @@ from ..analysis.metrics import energy_error, nrmse, turning_indices
 from ..errors import ExleafError
 from ..laws.fancher import APPROACHES, Fancher, FancherParams, Table, _simulate, kernel_arrays
 from .covariance import covariance_block, covariance_from_jacobian, delta_method
+from .identify import check_record
 from .noise import bounded_by_residual, monotone_path, noise_std
 from .report import FitReport, standard_errors
 
@@ -67,17 +68,7 @@ def _check(time, displacement, force, approach, knots):
         raise ExleafError(f"unknown approach {approach!r}; known: {', '.join(APPROACHES)}")
     if not (isinstance(knots, int) and 3 <= knots <= 40):
         raise ExleafError(f"knots must be a whole number from 3 to 40, got {knots!r}")
-    x = np.asarray(displacement, dtype=float)
-    F = np.asarray(force, dtype=float)
-    t = np.asarray(time, dtype=float)
-    if not (x.shape == F.shape == t.shape) or x.ndim != 1:
-        raise ExleafError("time, displacement and force must be 1-D and of equal length")
-    if x.size < 20:
-        raise ExleafError(f"record too short for identification ({x.size} samples, need >= 20)")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(F)) and np.all(np.isfinite(t))):
-        raise ExleafError("record contains NaN or infinite values")
-    if np.ptp(x) <= 0:
-        raise ExleafError("record has no loop: the displacement never changes")
+    x, F = check_record(time, displacement, force)
     if np.ptp(F) <= 0:
         raise ExleafError("record has no loop: the force never changes")
     return x, F

@@ -164,7 +164,9 @@ def _check_options(model, envelope, transition, knots):
         raise ExleafError(f"knots must be a whole number from 2 to 20, got {knots!r}")
 
 
-def _check_record(time, displacement, force):
+def check_record(time, displacement, force):
+    """``(displacement, force)`` as float arrays [m], [N] of a record fit for identification, or an
+    :class:`~exleaf.errors.ExleafError` naming what is wrong (shape, length, NaN, no loop)."""
     x = np.asarray(displacement, dtype=float)
     F = np.asarray(force, dtype=float)
     t = np.asarray(time, dtype=float)
@@ -439,7 +441,7 @@ def identify(
 
 def _identify(time, displacement, force, model, layout, refine, source, envelope, transition, knots):
     _check_options(model, envelope, transition, knots)
-    x, F = _check_record(time, displacement, force)
+    x, F = check_record(time, displacement, force)
     layout = layout or TABLE_3_4["normal"]
     notes: list[str] = []
     span = float(np.ptp(x))
