@@ -34,6 +34,36 @@ from .errors import ExleafError
 from .validate import number
 
 
+def check_increasing_points(displacement, force, what: str) -> None:
+    """Refuse point lists that are not a strictly increasing force-displacement curve.
+
+    Parameters
+    ----------
+    displacement, force : tuple of float
+        The points [m] and [N], already numbers.
+    what : str
+        The curve's name in the error (``"loading"``, ``"unloading table"``).
+
+    Raises
+    ------
+    ExleafError
+        Lengths that differ, fewer than two points, or a displacement or force that does not increase
+        strictly from one point to the next.
+    """
+    xs, Fs = displacement, force
+    if len(xs) != len(Fs):
+        raise ExleafError(f"{what}: displacement and force lengths differ ({len(xs)} vs {len(Fs)})")
+    if len(xs) < 2:
+        raise ExleafError(f"{what} needs at least 2 points, got {len(xs)}")
+    for i in range(1, len(xs)):
+        if not xs[i] > xs[i - 1]:
+            raise ExleafError(f"{what} is not monotone: displacement must increase strictly ({xs[i - 1]} then {xs[i]} m)")
+        if not Fs[i] > Fs[i - 1]:
+            raise ExleafError(
+                f"{what} is not monotone: force must increase strictly with displacement ({Fs[i - 1]} then {Fs[i]} N at {xs[i - 1]}, {xs[i]} m)"
+            )
+
+
 @dataclass(frozen=True)
 class Curve:
     """One envelope: compression points, origin implied (see the module docstring).
@@ -59,19 +89,11 @@ class Curve:
             Fs = tuple(number(f"{n} force", v) for v in self.force)
         except TypeError:
             raise ExleafError(f"{n} needs lists 'displacement' and 'force'") from None
-        if len(xs) != len(Fs):
-            raise ExleafError(f"{n}: displacement and force lengths differ ({len(xs)} vs {len(Fs)})")
-        if len(xs) < 2:
-            raise ExleafError(f"{n} needs at least 2 points, got {len(xs)}")
+        check_increasing_points(xs, Fs, n)
         if max(xs) >= 0.0:
             raise ExleafError(f"{n}: displacements must be negative (compression; the origin is implied), got {max(xs)} m")
         if max(Fs) >= 0.0:
             raise ExleafError(f"{n}: forces must be negative (compression), got {max(Fs)} N")
-        for i in range(1, len(xs)):
-            if not xs[i] > xs[i - 1]:
-                raise ExleafError(f"{n} is not monotone: displacement must increase strictly ({xs[i - 1]} then {xs[i]} m)")
-            if not Fs[i] > Fs[i - 1]:
-                raise ExleafError(f"{n} is not monotone: force must increase strictly with displacement ({Fs[i - 1]} then {Fs[i]} N)")
         object.__setattr__(self, "displacement", xs)
         object.__setattr__(self, "force", Fs)
 

@@ -65,6 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from ..envelope import check_increasing_points
 from ..errors import ExleafError
 from .base import ForceLaw, check_history
 
@@ -104,20 +105,9 @@ class Table:
             raise ExleafError(f"{n} table needs lists of numbers 'displacement' and 'force'") from None
         if any(isinstance(v, bool) for v in tuple(self.displacement) + tuple(self.force)):
             raise ExleafError(f"{n} table needs numbers, not true/false")
-        if len(xs) != len(Fs):
-            raise ExleafError(f"{n} table: displacement and force lengths differ ({len(xs)} vs {len(Fs)})")
-        if len(xs) < 2:
-            raise ExleafError(f"{n} table needs at least 2 points, got {len(xs)}")
         if not all(math.isfinite(v) for v in xs + Fs):
             raise ExleafError(f"{n} table holds a non-finite number")
-        for i in range(1, len(xs)):
-            if not xs[i] > xs[i - 1]:
-                raise ExleafError(f"{n} table is not monotone: displacement must increase strictly ({xs[i - 1]} then {xs[i]} m)")
-            if not Fs[i] > Fs[i - 1]:
-                raise ExleafError(
-                    f"{n} table is not monotone: force must increase strictly with displacement "
-                    f"({Fs[i - 1]} then {Fs[i]} N at {xs[i - 1]}, {xs[i]} m)"
-                )
+        check_increasing_points(xs, Fs, f"{n} table")
         object.__setattr__(self, "displacement", xs)
         object.__setattr__(self, "force", Fs)
 
