@@ -12,7 +12,8 @@ meets a refused parameter set:
   the loading one at every knot, and its outermost segment no steeper than the loading one,
   as :class:`~exleaf.envelope.Envelope` requires;
 - elastic-nonlinear: ``logit f_y`` (none when the yield fraction is fixed, ``fixed_yield``); an
-  exponential transition also ``log(transition length)``.
+  exponential transition also ``log(transition length)`` (none when the length is fixed,
+  ``fixed_length``).
 
 The bounds keep the sigmoids away from 0 and 1; a parameter whose coordinate ends within
 :data:`BOUND_MARGIN` of a bound is *at a bound* (the record pushed it to a limit of the model).
@@ -32,6 +33,10 @@ BOUND_MARGIN = 0.05
 _FRACTION = 9.0  # logit bound of a stiffness ratio: 1.2e-4 .. 0.99988
 _SOLID = 7.0  # log bound of k/k_L − 1: k from 1.0009 k_L to 1100 k_L
 _YIELD = 7.0  # logit bound of the yield fraction: 0.0009 .. 0.9991
+
+#: the shortest transition length, as a fraction of the record's displacement span (the lower
+#: bound of its coordinate; the longest is the span)
+SHORTEST_LENGTH = 1e-4
 
 
 def knots_over(x, count: int) -> np.ndarray:
@@ -105,14 +110,17 @@ class Coordinates:
         Knot displacements [m] of the curved envelopes (increasing, negative).
     span : float
         Displacement span of the record [m]: the transition length lies in
-        ``[1e-4, 1]·span``.
+        ``[SHORTEST_LENGTH, 1]·span``.
     fixed_yield : float, optional
         Elastic-nonlinear: a yield fraction in (0, 1] that is held, not fitted.
+    fixed_length : float, optional
+        Exponential transition: a transition length [m] that is held, not fitted.
     """
 
-    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0, fixed_yield=None):
+    def __init__(self, model, envelope="line", transition="linear", knots=None, span=1.0, fixed_yield=None, fixed_length=None):
         self.model, self.envelope, self.transition = model, envelope, transition
         self.fixed_yield = None if fixed_yield is None else float(fixed_yield)
+        self.fixed_length = None if fixed_length is None else float(fixed_length)
         self.knots = None if knots is None else np.asarray(knots, dtype=float)
         self.span = float(span)
         if envelope == "line":
@@ -128,9 +136,9 @@ class Coordinates:
                 names.append("yield_fraction")
                 lo.append(-_YIELD)
                 hi.append(_YIELD)
-            if transition == "exponential":
+            if transition == "exponential" and self.fixed_length is None:
                 names.append("transition_length")
-                lo.append(np.log(1e-4 * self.span))
+                lo.append(np.log(SHORTEST_LENGTH * self.span))
                 hi.append(np.log(self.span))
         self.names = names
         self.lower, self.upper = np.array(lo), np.array(hi)
@@ -158,7 +166,7 @@ class Coordinates:
             else:
                 v["yield_fraction"] = self.fixed_yield
             if self.transition == "exponential":
-                v["transition_length"] = np.exp(th[i])
+                v["transition_length"] = np.exp(th[i]) if self.fixed_length is None else self.fixed_length
         return v
 
     def theta(self, values) -> np.ndarray:
@@ -177,7 +185,7 @@ class Coordinates:
         if self.model == "elastic-nonlinear":
             if self.fixed_yield is None:
                 th.append(logit(min(values["yield_fraction"], 1 - 1e-12)))
-            if self.transition == "exponential":
+            if self.transition == "exponential" and self.fixed_length is None:
                 th.append(np.log(values["transition_length"]))
         th = np.array(th, dtype=float)
         inside = 1e-6 * np.maximum(1.0, np.abs(th))

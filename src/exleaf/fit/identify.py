@@ -72,6 +72,7 @@ from .coordinates import Coordinates, knots_over
 from .features import branches, initial_estimates
 from .noise import bounded_by_residual, long_noise_std, monotone_path, noise_std
 from .report import UNDETERMINED, FitReport, standard_errors
+from .settle import SETTLED_YIELD, settle_transition, settle_yield
 
 ENVELOPES = ("line", "curve")
 
@@ -95,9 +96,6 @@ _TOLERANCES = {"ftol": 1e-12, "xtol": 1e-12, "gtol": 1e-12}
 #: (a factor e on a slope or a gap's odds) costs as much as an RMS force error of this fraction
 #: of the record's force range
 PRIOR = 1e-4
-
-#: the yield fraction a settled fit holds: no elastic branch
-SETTLED_YIELD = 1.0
 
 #: a fit whose dissipated energy per cycle misses the record's by more than this fraction, while
 #: the record's band stands clear of its force noise (:data:`BAND_CLEAR`), is a poor fit: a curved
@@ -294,37 +292,6 @@ def _undetermined(problem, z) -> bool:
     return any(not errors[n] <= UNDETERMINED * abs(v) for n, v in values.items())
 
 
-def _settle_yield(line, problem, z, problem_of, settled):
-    """Step 5 of the module docstring: the ``(coordinates, problem, z)`` to go on with; a
-    settled yield fraction is recorded in ``settled["yield_fraction"]`` with the rule."""
-    values = line.values(z[:-1])
-    fy = float(values["yield_fraction"])
-    se = standard_errors(problem.reported, z, problem.jacobian(z), problem.residual(z))["yield_fraction"]
-    at_upper = "yield_fraction" in line.at_bound(z[:-1]) and fy > 0.5
-    if (se <= UNDETERMINED * fy and not at_upper) or fy <= 0.5:
-        return line, problem, z
-    fixed = Coordinates(line.model, "line", line.transition, span=line.span, fixed_yield=SETTLED_YIELD)
-    fixed_problem = problem_of(fixed)
-    z_fixed = fixed_problem.solve(np.append(fixed.theta(values), z[-1]))
-    cost_free, cost_fixed = problem.cost(z), fixed_problem.cost(z_fixed)
-    s2 = cost_free / max(problem.F.size - z.size, 1)
-    if cost_fixed - cost_free > s2:
-        return line, problem, z
-    n = problem.F.size
-    why = (
-        "at the upper bound of its coordinate"
-        if at_upper
-        else f"not determined by the record (std error {'inf' if math.isinf(se) else f'{se:.2g}'} on {fy:.3g})"
-    )
-    settled["yield_fraction"] = (
-        f"{why}: "
-        f"set to {SETTLED_YIELD:g}, the limit the fit approached (no elastic branch), which fits within one "
-        f"standard error, and the other parameters refitted; rms force error {np.sqrt(cost_free / n):.4g} N "
-        f"free, {np.sqrt(cost_fixed / n):.4g} N settled"
-    )
-    return fixed, fixed_problem, z_fixed
-
-
 def _curve_starts(coords, z_lines, span):
     """Starts of a curved fit: the fitted lines, and the same with each yield fraction and
     transition length of :data:`_START_GRID` that the coordinates fit."""
@@ -486,18 +453,25 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
         if problem.cost(best) < problem.cost(z):
             z, refined = best, True
         if model == "elastic-nonlinear":
-            line, problem, z = _settle_yield(line, problem, z, problem_of, settled)
+            problem, z = settle_yield(problem, z, problem_of, settled)
+            problem, z = settle_transition(problem, z, problem_of, settled)
+            line = problem.coords
         if _undetermined(problem, z):
             problem = problem_of(line, line.theta(features), "its loop feature")
             z = problem.solve(z)
     coords = line
     if envelope == "curve":
-        coords = Coordinates(model, "curve", transition, knots=knots_over(path, knots), span=span, fixed_yield=line.fixed_yield)
-        z = np.append(coords.theta(line.values(z[:-1])), z[-1])
+        coords = Coordinates(model, "curve", transition, knots_over(path, knots), span, line.fixed_yield, line.fixed_length)
+        lines = line.values(z[:-1])
+        z = np.append(coords.theta(lines), z[-1])
         problem = problem_of(coords, z[:-1] if refine else None, "the fitted lines")
         if refine:
             z_lines = z
             z = problem.best_of(_curve_starts(coords, z_lines, span), _SOLVED_CURVE_STARTS)
+            if model == "elastic-nonlinear":  # the lines' prior, in the settled coordinates
+                problem, z = settle_transition(problem, z, lambda c: problem_of(c, c.theta(lines), "the fitted lines"), settled)
+                coords = problem.coords
+                z_lines = np.append(coords.theta(lines), z_lines[-1])
             miss = _energy_error(F, problem.simulate(coords.params(z[:-1], layout), z[-1]), path, i0)
             record_cycles = cycles(path)
             if abs(miss) > ENERGY_MISS and record_cycles.size and band_height(path, F, record_cycles) >= BAND_CLEAR * sigma_F:
@@ -537,6 +511,8 @@ def _identify(time, displacement, force, model, layout, refine, source, envelope
                 )
     if coords.fixed_yield is not None and "yield_fraction" in methods:
         methods["yield_fraction"] += f"; settled at {SETTLED_YIELD:g} (see settled)"
+    if coords.fixed_length is not None:
+        methods["transition_length"] += "; settled at its short end (see settled)"
     softest = min(params.k_UL, params.envelope.unloading.slopes().min()) if params.envelope else params.k_UL
     parameters = {}
     for name, value in coords.reported(theta).items():
