@@ -29,7 +29,7 @@ from scipy.stats import chi2
 
 from ..analysis.metrics import nrmse, turning_indices
 from ..errors import ExleafError
-from .coordinates import Coordinates
+from .coordinates import SHORTEST_LENGTH, Coordinates
 from .features import branches
 from .noise import monotone_path, noise_std
 
@@ -226,7 +226,16 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     transition = params.transition if params.model == "elastic-nonlinear" else "linear"
     # a yield fraction the identification settled at its limit (1: no elastic branch) is held
     settled = params.model == "elastic-nonlinear" and params.yield_fraction >= SETTLED_YIELD
-    coords = Coordinates(params.model, "line", transition, span=span, fixed_yield=params.yield_fraction if settled else None)
+    # ... and so is a transition length settled at its short end
+    short = transition == "exponential" and params.transition_length <= SHORTEST_LENGTH * span * (1 + 1e-9)
+    coords = Coordinates(
+        params.model,
+        "line",
+        transition,
+        span=span,
+        fixed_yield=params.yield_fraction if settled else None,
+        fixed_length=params.transition_length if short else None,
+    )
     values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
     if params.model == "elastic-nonlinear":
         values["yield_fraction"] = params.yield_fraction

@@ -19,19 +19,28 @@ without noise), and then refines them:
    squares on the force residual of the whole record, from the best of the features and a
    small grid of starts (a record logged at a few samples per reversal has features too
    coarse to trust).
-5. Settling (:func:`_settle_yield`): a yield fraction above 0.5 that the record does not
-   determine (its standard error above :data:`~exleaf.fit.report.UNDETERMINED` of its value,
-   or its coordinate at the upper bound) is settled at the limit its fit approached, ``f_y = 1``, the model without an elastic
-   branch, if the record supports that as well (the sum of squared force residuals rises by
-   at most ``s²``, one residual variance: within one standard error); the other parameters
-   are refitted.  Left free, the least squares would stop anywhere in that flat valley,
-   wherever rounding took it.  The report's ``settled`` says what was done.
-   A fit that still leaves a parameter undetermined is refitted with a weak prior
-   (:data:`PRIOR`) on every coordinate towards the loop features (step 3): a band edge the
-   record never reaches then stays at its feature instead of drifting with rounding.
+5. Settling (:mod:`exleaf.fit.settle`); rules a and b each only if the record supports its limit as well
+   as the free fit (the sum of squared force residuals rises by at most ``s²``, one residual
+   variance: within one standard error); the other parameters are then refitted.  Left free,
+   the least squares would stop anywhere in that flat valley, wherever rounding took it.  The
+   report's ``settled`` says what was done.
+
+   a. A yield fraction above 0.5 that the record does not determine (its standard error above
+      :data:`~exleaf.fit.report.UNDETERMINED` of its value, or its coordinate at the upper
+      bound) is settled at the limit its fit approached, ``f_y = 1``, the model without an
+      elastic branch.
+   b. An exponential transition whose length the record does not determine (the same test, or
+      its coordinate at the lower bound) is too short to see: it is settled at its short end,
+      the lower bound of its coordinate
+      (:data:`~exleaf.fit.coordinates.SHORTEST_LENGTH` of the displacement span).
+   c. A fit that still leaves a parameter undetermined is refitted with a weak prior
+      (:data:`PRIOR`) on every coordinate towards the loop features (step 3): a band edge the
+      record never reaches then stays at its feature instead of drifting with rounding.
 6. Curved envelopes (``envelope="curve"``) start from the fitted lines and from a fixed grid
    of yield fractions and transition lengths; every coordinate carries the weak prior towards
    the fitted lines, so a knot force the record does not reach stays where the lines put it.
+   A transition length settled on the lines stays settled; one the curved fit does not
+   determine is settled by rule 5b (the force residual compared, not the prior's rows).
    A curved fit whose dissipated energy per cycle misses the record's by more than
    :data:`ENERGY_MISS` while the record's band stands clear of its force noise
    (:data:`BAND_CLEAR`) is refitted from the same starts with the energy per cycle as one more
