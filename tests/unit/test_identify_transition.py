@@ -6,6 +6,7 @@ import pytest
 
 from exleaf.analysis.signals import outer_loop
 from exleaf.fit.coordinates import SHORTEST_LENGTH
+from exleaf.fit.covariance import epls_covariance
 from exleaf.fit.identify import identify
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams
@@ -36,6 +37,9 @@ def test_a_transition_too_short_to_see_through_the_noise_is_settled_at_its_short
     assert np.sqrt(np.mean(error**2)) < 0.002 * np.ptp(F_true)  # a fifth of the noise
     for name in ("k_L", "k_UL", "yield_fraction"):
         assert getattr(p, name) == pytest.approx(LINES[name], rel=0.01), name
+    # the covariance on the same record holds the settled length, as the fit did
+    cov = epls_covariance(SIG.time, SIG.displacement, F, p)
+    assert cov.coordinates.fixed_length == p.transition_length and "transition_length" not in cov.coordinates.names
 
 
 def test_a_transition_shorter_than_the_shortest_length_fitted_is_settled_at_the_bound():
