@@ -78,13 +78,11 @@ def test_bad_ends_refused():
         run_rig("multileaf", Layout(0.51, 0.478), t, x, ends=SHACKLE, seat_rotation=np.zeros(3))
 
 
-def test_exudyn_connector_with_the_shackle_length():
-    """EPLS with the shackle's loaded length in the Exudyn connector (Python path) gives the
-    law's force; the compiled path needs s(x) over -250..100 mm, past the spring's flat
-    point, and refuses with one error line."""
+@pytest.fixture(scope="module")
+def shackle_law():
+    """EPLS with the shackle's loaded length, identified on the compression rig's outer loop."""
     import pandas as pd
 
-    from exleaf.exudyn.rig import simulate_record
     from exleaf.fit.identify import identify
     from exleaf.geometry.shackle import load_eye_shackle
     from exleaf.laws.epls_variable import EPLSVariable
@@ -94,10 +92,35 @@ def test_exudyn_connector_with_the_shackle_length():
     o = pd.read_csv(data_dir() / "shackle" / "rig_multileaf_compression_outer.csv")
     probe = EPLSVariable(identify(o.time, o.displacement, o.force, "elastic-linear", layout=g.layout)[0], g)
     p, _ = identify(o.time, probe.xi(o.displacement.to_numpy()), o.force, "elastic-linear", layout=g.layout)
-    law = EPLSVariable(p, g)
-    t, x = o.time.to_numpy()[:60], o.displacement.to_numpy()[:60]
+    return EPLSVariable(p, g), o.time.to_numpy(), o.displacement.to_numpy()
+
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+def test_exudyn_connector_with_the_shackle_length(shackle_law, compiled):
+    """EPLS with the shackle's loaded length in the Exudyn connector gives the law's force, in
+    the Python path and in the compiled one (s(x) a polynomial over the geometry's range, up to
+    where the main leaf is flat)."""
+    from exleaf.exudyn.rig import simulate_record
+
+    law, t, x = shackle_law
+    lo, hi = law.fit_range
+    assert -0.14 < lo < -0.12 and 0 < hi <= 0.1  # the spring is flat near -143 mm
     F = law.simulate(x)
-    Fe = simulate_record(law, t, x)
-    assert np.max(np.abs(Fe - F)) < 1e-9 * np.ptp(F)
-    with pytest.raises(ExleafError, match="past straight"):
-        simulate_record(law, t, x, compiled=True)
+    Fe = simulate_record(law, t, x, compiled=compiled)
+    assert np.max(np.abs(Fe - F)) < 1e-9 * np.max(np.abs(F))
+
+
+def test_compiled_shackle_connector_keeps_history_under_rejected_steps(shackle_law):
+    """Repeated Newton iterations and rejected steps leave the compiled shackle spring's force
+    and committed state those of the law on the accepted deflections."""
+    from rejection import law_state_after, solve_disturbed
+
+    from exleaf.analysis.signals import random_signal
+
+    law = shackle_law[0]
+    run = solve_disturbed(law, random_signal(-0.08, -0.01, duration=30.0, fs=5.0, cutoff=0.4, seed=7), compiled=True)
+    assert run.count["repeats"] > 20 and run.count["rejections"] > 5
+    F_core = law.simulate(run.x)
+    scale = np.max(np.abs(F_core))
+    assert np.max(np.abs(run.F - F_core)) <= 1e-9 * scale
+    np.testing.assert_allclose(run.spring.state(run.mbs), law_state_after(law, run.x), rtol=1e-9, atol=1e-9 * scale)

@@ -216,3 +216,17 @@ def test_an_eye_and_shackle_file_is_not_a_hanger_file():
 
     with pytest.raises(ExleafError, match="eye-and-shackle file"):
         load_hangers(data_dir() / "hangers" / "eye_shackle_multileaf.json")
+
+
+def test_flat_deflection_is_where_the_kinematics_ends():
+    """Just above the flat deflection the geometry solves (the arc nearly straight: the seat
+    near the eye-to-eye chord), just below it refuses; the compiled range stops short of it."""
+    g = load_eye_shackle("eye_shackle_multileaf")
+    flat = g.flat_deflection
+    st = g.state(0.995 * flat)
+    chord_z = st.eye_z + (st.shackle_z - st.eye_z) * (st.seat_x - st.eye_x) / (st.shackle_x - st.eye_x)
+    assert 0 < 0.995 * flat - chord_z < 2e-3
+    with pytest.raises(ExleafError):
+        g.angle(1.01 * flat)
+    lo, hi = g.deflection_range
+    assert lo == pytest.approx(0.95 * flat) and hi == pytest.approx(0.25 * min(g.drop))

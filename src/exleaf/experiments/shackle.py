@@ -166,10 +166,16 @@ class Config:
     target: float = 0.05
 
 
+#: Largest seat displacement of one rig load step [m]: the outer loop's sample steps (2.2 mm)
+#: are solved whole, the random signal's (up to 13.5 mm) in sub-steps; one whole 13 mm step put
+#: the tension shackle over centre.
+RIG_MAX_STEP = 2.5e-3
+
+
 def record(spring: str, shackle: Shackle, signal: str, folder=None):
     """The rig record of ``spring`` on ``shackle`` for ``signal``: read from
-    ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (about a minute per
-    record on a free core) and written there."""
+    ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (one to a few minutes per
+    record on a free core; load steps of at most :data:`RIG_MAX_STEP`) and written there."""
     import pandas as pd
 
     from ..exudyn.leafstack_run import run_named
@@ -181,7 +187,7 @@ def record(spring: str, shackle: Shackle, signal: str, folder=None):
         path = Path(folder) / f"rig_{spring}_{shackle.kind}_{signal}.csv"
         if path.is_file():
             return pd.read_csv(path)
-    df = run_named(spring, "normal", signal, ends=shackle)
+    df = run_named(spring, "normal", signal, ends=shackle, max_step=RIG_MAX_STEP)
     if path is not None:
         df.to_csv(path, index=False)
     return df

@@ -284,6 +284,35 @@ class EyeShackleGeometry:
         """Arc-length fraction ``f`` of the seat from the fixed eye."""
         return self._arc[1]
 
+    @property
+    def flat_deflection(self) -> float:
+        """Seat deflection [m] (< 0) at which the main leaf's arc is straight: the shackle angle
+        where the eye-to-eye chord reaches the arc length (bisection), the seat then on that
+        chord.  The kinematics holds above it."""
+        E, lam = self.eye_pin, self.arc_length
+
+        def chord(phi):
+            sx, sz = self._shackle_eye(phi)
+            return math.hypot(float(sx) - E[0], float(sz) - E[1])
+
+        lo, hi = self.shackle.angle, self.shackle.angle
+        while chord(hi) < lam:  # the chord grows as the shackle swings outboard
+            hi += 0.05
+            if hi > math.pi / 2:
+                raise ExleafError("eye-and-shackle geometry: the shackle cannot stretch the spring flat")
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if chord(mid) < lam else (lo, mid)
+        sx, sz = self._shackle_eye(0.5 * (lo + hi))
+        return float(E[1] + self.seat_fraction * (float(sz) - E[1]))
+
+    @property
+    def deflection_range(self) -> tuple:
+        """Deflections [m] over which a compiled connector fits the spans: from 95 % of
+        :attr:`flat_deflection` to an extension of a quarter of the smaller eye drop (up to 100 mm;
+        beyond it the arc curls, the shackle swings far inboard and s(x) needs a high degree)."""
+        return (0.95 * self.flat_deflection, min(0.10, 0.25 * min(self.drop)))
+
     # kinematics ------------------------------------------------------------------------------
     def _shackle_eye(self, phi):
         ux, uz = self.shackle.direction(phi)

@@ -102,6 +102,9 @@ class EPLSVariable(ForceLaw):
         if not isinstance(self.law, LayoutLaw):
             raise ExleafError("law must be a LayoutLaw")
         self._spans = fn
+        # a geometry may say where its spans hold (the compiled connector's polynomial range)
+        self.fit_range = tuple(getattr(spans, "deflection_range", XI_RANGE))
+        self._polynomials = {}
         self._epls = EPLS(params)
         self.name = f"{params.model} (continuous loaded length)"
 
@@ -128,8 +131,12 @@ class EPLSVariable(ForceLaw):
         """The EPLS variable ``ξ = s(x)·x`` [m]."""
         return self.ratio(x) * np.asarray(x, dtype=float)
 
-    def ratio_polynomial(self, x_range=XI_RANGE, tol: float = 1e-10, max_degree: int = 24):
-        """``s(x)`` as a polynomial over ``x_range``, for a compiled expression.
+    def ratio_polynomial(self, x_range=None, tol: float = 1e-10, max_degree: int = 24):
+        """``s(x)`` as a polynomial over ``x_range`` [m], for a compiled expression.
+
+        ``x_range`` defaults to :attr:`fit_range`: the spans' ``deflection_range`` where the
+        geometry has one (an eye and shackle: up to where the main leaf is flat), else
+        :data:`XI_RANGE`.
 
         A Chebyshev fit at Chebyshev points of growing degree, until the power-basis form in
         ``u = (x − centre)/half_width`` reproduces ``s`` on a fine grid to ``tol`` (absolute;
@@ -145,9 +152,15 @@ class EPLSVariable(ForceLaw):
         ExleafError
             ``s`` cannot be fitted to ``tol`` over the range (a geometry with kinks).
         """
+        lo, hi = (float(v) for v in (self.fit_range if x_range is None else x_range))
+        key = (lo, hi, float(tol), int(max_degree))
+        if key not in self._polynomials:  # each compiled connector of the law asks again
+            self._polynomials[key] = self._fit_ratio(lo, hi, tol, max_degree)
+        return self._polynomials[key]
+
+    def _fit_ratio(self, lo, hi, tol, max_degree):
         from numpy.polynomial import chebyshev
 
-        lo, hi = (float(v) for v in x_range)
         centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         check = np.linspace(-1.0, 1.0, 4001)
         s_check = self.ratio(centre + half * check)
