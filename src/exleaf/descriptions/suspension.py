@@ -8,7 +8,8 @@ The Exudyn model built from it is :mod:`exleaf.exudyn.suspension`; the vehicle's
 - :func:`connector_law` gives the force law of one connector kind for a spring mount (through
   :mod:`exleaf.laws.registry`).
 - :func:`static_deflection` finds where a law carries a static load.
-- :func:`chassis_attachment_forces` splits the seat force between the two hangers.
+- :func:`chassis_attachment_forces` splits the seat force between the two hangers, and
+  :func:`eye_shackle_attachment_forces` between the eye and shackle pins of a spring on those ends.
 
 Frames and signs
 ----------------
@@ -35,7 +36,11 @@ Data file (``data/suspension/*.json``), paths relative to the file
                 "beam": {"camber_radius": m, "seat": "clamped", "clamp_half_length": m}
                         | {"stack": "../springs/x.json"},  # geometry from a leaf-stack file
                         # either may add "vertical_share": the front hanger's measured share (clamped seat)
-                "hanger_friction": mu | {"mu": mu, "stick_stiffness": N/m}},  # optional, for the split
+                "hanger_friction": mu | {"mu": mu, "stick_stiffness": N/m},  # optional, for the split
+                "ends": "../hangers/eye_shackle_x.json" | {...}},  # optional: eye-and-shackle ends
+                        # instead of the hangers (exleaf.geometry.shackle); the hangers' block stays
+                        # for what the leaves need (their stresses), the ends set the loaded length
+                        # and where the spring's forces enter the chassis
      "axle": {"mass": kg, "inertia": [Ixx, Iyy, Izz]},
      "chassis": {"mass": kg, "inertia": [Ixx, Iyy, Izz]}}
 """
@@ -51,6 +56,7 @@ from ..errors import ExleafError
 from ..geometry.hanger import HangerGeometry
 from ..geometry.hanger_files import geometry_from_dict, hangers_from_value, stack_from_beam
 from ..geometry.hanger_friction import HangerFriction
+from ..geometry.shackle import EyeShackleGeometry, eye_shackle_from_dict, load_eye_shackle
 from ..laws.base import is_force_law
 from ..laws.fancher import MODEL as FANCHER_MODEL
 from ..laws.fancher import FancherParams
@@ -123,6 +129,11 @@ class SpringMount:
         Exudyn's native friction spring for the connector ``exudyn-friction``
         (``spring.params_friction``: :mod:`exleaf.laws.friction`, identified at the hangers'
         layout); ``None``: no such connector.
+    ends : EyeShackleGeometry or None
+        Eye-and-shackle ends (``spring.ends``) instead of the hangers: then the EPLS laws hold
+        at the ends' layout, ``epls_variable`` follows the shackle's loaded length and the
+        chassis forces are the pins' (:func:`eye_shackle_attachment_forces`); ``None``: the
+        hangers.
     """
 
     params: EPLSParams
@@ -135,13 +146,22 @@ class SpringMount:
     masing: MasingParams | None = None
     fancher: FancherParams | None = None
     friction: FrictionParams | None = None
+    ends: EyeShackleGeometry | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "hanger_friction", HangerFriction.from_value(self.hanger_friction))
+        if self.ends is not None and not isinstance(self.ends, EyeShackleGeometry):
+            raise ExleafError("spring ends must be an EyeShackleGeometry (or None: the hangers)")
 
     @property
     def layout(self):
-        return self.geometry.layout
+        """Unloaded spans [m] of the spring's ends: the eyes' with eye-and-shackle ends, else the hangers'."""
+        return self.geometry.layout if self.ends is None else self.ends.layout
+
+    @property
+    def end_kind(self) -> str:
+        """``"hangers"`` or ``"eye_shackle"``."""
+        return "hangers" if self.ends is None else "eye_shackle"
 
 
 def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
@@ -162,6 +182,7 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
             "hangers",
             "beam",
             "hanger_friction",
+            "ends",
             "note",
         },
         "spring",
@@ -175,13 +196,14 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
     hangers = hangers_from_value(d["hangers"], base)
     geometry = geometry_from_dict(d["beam"], hangers, base)
     stack = stack_from_beam(d["beam"], base)
-    params = params.with_layout(hangers.layout)
+    ends = _ends(d["ends"], base) if "ends" in d else None
+    params = params.with_layout(hangers.layout if ends is None else ends.layout)
     variable = None
     if "params_variable" in d:
         variable = load_params(base / d["params_variable"])
         if not isinstance(variable, EPLSParams):
             raise ExleafError("spring.params_variable must be an EPLS parameter file")
-        variable = variable.with_layout(hangers.layout)
+        variable = variable.with_layout(hangers.layout if ends is None else ends.layout)
     masing = _masing_params(base / d["params_masing"], hangers.layout) if "params_masing" in d else None
     linear = None
     if "linear" in d:
@@ -190,7 +212,16 @@ def spring_mount_from_dict(d: dict, base: Path) -> SpringMount:
     network = base / d["network"] if "network" in d else None
     fancher = _fancher_params(base / d["params_fancher"]) if "params_fancher" in d else None
     friction = _friction_params(base / d["params_friction"]) if "params_friction" in d else None
-    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher, friction)
+    return SpringMount(params, geometry, linear, network, d.get("hanger_friction"), stack, variable, masing, fancher, friction, ends)
+
+
+def _ends(value, base: Path) -> EyeShackleGeometry:
+    """``spring.ends``: an eye-and-shackle file (relative to ``base``) or its inline object."""
+    if isinstance(value, str):
+        return load_eye_shackle(base / value)
+    if isinstance(value, dict):
+        return eye_shackle_from_dict(value, name="ends")
+    raise ExleafError("spring.ends must be an eye-and-shackle file name or object")
 
 
 def _friction_params(path: Path) -> FrictionParams:
@@ -287,7 +318,7 @@ def connector_law(mount: SpringMount, kind: str, params=None):
             raise ExleafError(f"connector {kind!r} needs EPLS parameters")
         # the mount's hangers, not the parameter file's own, set the loaded length
         p = replace(p.with_layout(mount.layout), continuous_length=None)
-        return make_law(p, mount.geometry if kind == "epls_variable" else None)
+        return make_law(p, (mount.geometry if mount.ends is None else mount.ends) if kind == "epls_variable" else None)
     if kind == "linear":
         p = mount.linear if params is None else params
         if not isinstance(p, LinearParams):
@@ -318,11 +349,16 @@ def static_deflection(law, force: float, x_max: float = -0.3) -> float:
 
     The law's loading curve is sampled on one slow monotone ramp from 0 to ``x_max`` (so slow
     that rate-dependent laws, a damper or a velocity network, add nothing), the first crossing
-    is bracketed there and refined by bisection.
+    is bracketed there and refined by bisection.  A law whose geometry holds over a limited
+    range (``valid_range``, an eye and shackle up to where the spring is flat) is ramped to that
+    range's end at most.
     """
     force = float(force)
     if force == 0.0:
         return 0.0
+    valid = getattr(law, "valid_range", None)
+    if valid is not None:
+        x_max = max(float(x_max), float(valid[0]))
 
     def curve(x_end, n):
         ramp = np.linspace(0.0, x_end, n)
@@ -400,3 +436,42 @@ def chassis_attachment_forces(geometry: HangerGeometry, delta, force, friction=N
         "front_angle": np.arctan2(fx, fz) + zero,
         "rear_angle": np.arctan2(-np.asarray(rx), rz) + zero,
     }
+
+
+def eye_shackle_attachment_forces(geometry: EyeShackleGeometry, delta, force) -> dict:
+    """Forces of the spring on the chassis at its eye and shackle pins (vehicle frame, see the
+    module notes), keyed as :func:`chassis_attachment_forces` keys the hangers'.
+
+    The pins' forces balance the seat force exactly with the seat free to slide and to turn
+    (:meth:`~exleaf.geometry.shackle.EyeShackleGeometry.pin_forces`); their reactions on the
+    chassis, mirrored from the geometry's frame (``z`` down towards the chassis) to the
+    vehicle's.  The fixed eye's pin is the ``front_*`` or ``rear_*`` end the shackle is not on.
+
+    Parameters
+    ----------
+    geometry : EyeShackleGeometry
+    delta, force : array_like
+        Seat deflection [m] and connector force [N] (compression negative).
+
+    Returns
+    -------
+    dict of ndarray
+        ``front_vertical``, ``front_longitudinal``, ``rear_vertical``, ``rear_longitudinal``
+        [N] (vertical positive up, longitudinal positive forward), ``seat_longitudinal`` [N]
+        (zero: the seat slides free), ``loaded_length`` [m], ``front_angle``, ``rear_angle``
+        [rad] (inclination of each pin force from the vertical, measured as
+        :func:`chassis_attachment_forces` measures the hangers'), ``shackle_angle`` [rad] (the
+        link's, from the vertical).
+    """
+    d = np.asarray(delta, dtype=float)
+    F = np.broadcast_to(np.asarray(force, dtype=float), d.shape)
+    pins = geometry.pin_forces(d, F)
+    ends = {"eye": "front" if geometry.shackle.end == "rear" else "rear", "shackle": geometry.shackle.end}
+    out = {"seat_longitudinal": 0.0 * d, "loaded_length": np.asarray(geometry.loaded_length(d), dtype=float), "shackle_angle": pins["angle"]}
+    for pin, end in ends.items():
+        fx, fz = pins[f"{pin}_x"], pins[f"{pin}_z"]
+        sign = 1.0 if end == "front" else -1.0
+        out[f"{end}_vertical"] = np.asarray(fz, dtype=float)
+        out[f"{end}_longitudinal"] = -np.asarray(fx, dtype=float)
+        out[f"{end}_angle"] = np.arctan2(sign * fx, fz)
+    return out

@@ -156,6 +156,9 @@ class Config:
         EPLS formulations.
     target : float
         NRMSE bound on the predicted seat force and pin forces.
+    run_rig : bool
+        Run the rig for a record missing from the folder; ``False``: a missing prediction record
+        leaves that shackle with its identification metrics only.
     """
 
     spring: str = "multileaf"
@@ -164,18 +167,13 @@ class Config:
     predict: str = "random"
     models: tuple = ("elastic-nonlinear", "elastic-linear")
     target: float = 0.05
+    run_rig: bool = True
 
 
-#: Largest seat displacement of one rig load step [m]: the outer loop's sample steps (2.2 mm)
-#: are solved whole, the random signal's (up to 13.5 mm) in sub-steps; one whole 13 mm step put
-#: the tension shackle over centre.
-RIG_MAX_STEP = 2.5e-3
-
-
-def record(spring: str, shackle: Shackle, signal: str, folder=None):
+def record(spring: str, shackle: Shackle, signal: str, folder=None, run_missing: bool = True):
     """The rig record of ``spring`` on ``shackle`` for ``signal``: read from
-    ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (one to a few minutes per
-    record on a free core; load steps of at most :data:`RIG_MAX_STEP`) and written there."""
+    ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (about a minute per
+    record on a free core) and written there; ``None`` when missing and not ``run_missing``."""
     import pandas as pd
 
     from ..exudyn.leafstack_run import run_named
@@ -187,21 +185,28 @@ def record(spring: str, shackle: Shackle, signal: str, folder=None):
         path = Path(folder) / f"rig_{spring}_{shackle.kind}_{signal}.csv"
         if path.is_file():
             return pd.read_csv(path)
-    df = run_named(spring, "normal", signal, ends=shackle, max_step=RIG_MAX_STEP)
+    if not run_missing:
+        return None
+    df = run_named(spring, "normal", signal, ends=shackle)
     if path is not None:
         df.to_csv(path, index=False)
     return df
 
 
-def run(config: Config = Config(), folder=None) -> dict:
+def run(config: Config = Config(), folder=None, curves: dict | None = None) -> dict:
     """Metrics ``{kind: {model: {"identified": {length model: {...}}, "predicted": {...}}}}`` and
     the geometry's own check against the rig (``"statics"``: pin forces from the rig's seat
-    force; ``"kinematics"``: largest shackle-angle [deg] and loaded-length [mm] errors)."""
+    force; ``"kinematics"``: largest shackle-angle [deg] and loaded-length [mm] errors).
+
+    Without a prediction record (``config.run_rig`` off) a shackle's ``predicted`` is ``None``.
+    ``curves``, a dict, receives per shackle key the records and the first model's predictions
+    (``{"record": frame, "predicted": {length model: {...}}}``, on the prediction record where
+    there is one, else on the identification record)."""
     out = {}
     for sh in config.shackles:
         g = rig_geometry(config.spring, sh)
         ident = record(config.spring, sh, config.identify_on, folder)
-        pred = record(config.spring, sh, config.predict, folder)
+        pred = record(config.spring, sh, config.predict, folder, run_missing=config.run_rig)
         x = ident["displacement"].to_numpy()
         st = g.state(x)
         pf = g.pin_forces(x, ident["force"].to_numpy())
@@ -215,8 +220,15 @@ def run(config: Config = Config(), folder=None) -> dict:
             "statics": {k: nrmse(ident[c].to_numpy(), pf[k]) for k, c in cols.items()},
         }
         for model in config.models:
-            cmp = compare(ident, pred, g, model=model)
-            case[model] = {"identified": cmp.fit_metrics, "predicted": cmp.metrics, "params": {k: p.to_dict() for k, p in cmp.params.items()}}
+            cmp = compare(ident, ident if pred is None else pred, g, model=model)
+            metrics = None if pred is None else cmp.metrics
+            case[model] = {"identified": cmp.fit_metrics, "predicted": metrics, "params": {k: p.to_dict() for k, p in cmp.params.items()}}
+            if curves is not None and model == config.models[0]:
+                curves[f"{sh.end}_{sh.kind}"] = {
+                    "record": ident if pred is None else pred,
+                    "predicted": cmp.predicted,
+                    "signal": config.identify_on if pred is None else config.predict,
+                }
         out[f"{sh.end}_{sh.kind}"] = case
     return out
 

@@ -44,7 +44,8 @@ COLUMNS = (
     "loaded_length",
 )
 #: Largest shackle angle from the vertical the rig accepts [deg]; beyond it the solver has put
-#: the shackle over centre (seen once with a tension shackle on a 13 mm load step).
+#: the shackle over centre (seen with a tension shackle on the random signal, on whole load steps
+#: of up to 13 mm and on sub-steps of at most 2.5 mm alike).
 MAX_SHACKLE_SWING = 75.0
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
@@ -75,15 +76,12 @@ def static_settings(n_steps: int, duration: float):
 class _Recorder:
     """Post-step function: commits friction states and records the rig's outputs.
 
-    ``t_offset`` is added to the solver's quasi-time to give the signal's time; with
-    ``time_map = (tau, t)`` (knots of a piecewise-linear map, load steps shared unevenly between
-    the signal's samples) the quasi-time is mapped instead.
+    ``t_offset`` is added to the solver's quasi-time to give the signal's time.
     """
 
-    def __init__(self, rig: LeafStackRig, t_offset: float, time_map=None):
+    def __init__(self, rig: LeafStackRig, t_offset: float):
         self.rig = rig
         self.t_offset = t_offset
-        self.time_map = time_map
         self.rows = []
         self.st_idx = [node_index(rig, st.nodes) for st in rig.stations]
         self.hg_idx = {k: node_index(rig, h.nodes) for k, h in rig.hangers.items()}
@@ -126,19 +124,13 @@ class _Recorder:
             out, pin_row = self._pins(q)
         if self.record:
             F = mbs.GetObjectOutput(self.rig.seat_constraint, exu.OutputVariableType.Force)
-            row = (self.signal_time(t), F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2])
+            row = (t + self.t_offset, F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2])
             row += pin_row
             if self.rig.seat_rotation:
                 row += self._seat_rotation_and_torque(t, out)
             self.rows.append(row)
         self.last_t = t
         return True
-
-    def signal_time(self, t: float) -> float:
-        """The signal's time [s] at the solver's quasi-time ``t``."""
-        if self.time_map is None:
-            return t + self.t_offset
-        return float(np.interp(t, *self.time_map))
 
     def _pins(self, q):
         """Eye and shackle ends: ``out`` as the hangers give it (pin forces on the spring in the
@@ -300,7 +292,6 @@ def run_rig(
     return_info: bool = False,
     seat_rotation=None,
     ends=None,
-    max_step: float | None = None,
 ):
     """Drive the seat of the leaf-stack model through a displacement history (quasi-static).
 
@@ -336,10 +327,6 @@ def run_rig(
         follow: the shackle's angle from the vertical [rad] (positive: eye outboard of its
         pin), its tension [N], the seat's horizontal position [m] and the chassis' rotation
         [rad] relative to the seat's clamp.
-    max_step : float, optional
-        Largest seat displacement of one load step [m]: a sample step larger than this is
-        solved in equal sub-steps (the record keeps one row per sample).  Default: one load step
-        per sample.
 
     Returns
     -------
@@ -378,21 +365,12 @@ def run_rig(
     t_all = np.concatenate([t_ramp, t])
     x_all = np.concatenate([x[0] * ramp, x])
     t0 = t_all[0]
-    tau, time_map = t_all - t0, None
-    if max_step is not None:
-        if not (max_step > 0 and math.isfinite(max_step)):
-            raise ExleafError(f"largest load step must be positive [m], got {max_step}")
-        # each sample step gets as many load steps of quasi-time dt as it needs
-        n_sub = np.maximum(np.ceil(np.abs(np.diff(x_all)) / max_step), 1.0)
-        tau = dt * np.concatenate([[0.0], np.cumsum(n_sub)])
-        time_map = (tau, t_all)
-    rig.drive["t"], rig.drive["u"] = tau, x_all
+    rig.drive["t"], rig.drive["u"] = t_all - t0, x_all
     rig.drive["theta"] = np.concatenate([theta[0] * ramp, theta])
-    rec = _Recorder(rig, t0, time_map)
+    rec = _Recorder(rig, t0)
     rec.record = True
     rig.mbs.SetPostStepUserFunction(rec)
-    n_steps = len(t_all) - 1 if time_map is None else int(round(tau[-1] / dt))
-    ss = static_settings(n_steps, tau[-1])
+    ss = static_settings(len(t_all) - 1, t_all[-1] - t0)
     try:
         ok = rig.mbs.SolveStatic(ss)
         msg = ""
@@ -400,7 +378,7 @@ def run_rig(
         ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
     if not ok:
         # the failing load step is the first sample after the last accepted one
-        t_ok = rec.signal_time(rec.last_t) if math.isfinite(rec.last_t) else t0 - dt
+        t_ok = rec.last_t + t0 if math.isfinite(rec.last_t) else t0 - dt
         k_all = min(int(np.searchsorted(t_all, t_ok + 1e-9 * dt, side="right")), len(t_all) - 1)
         k = k_all - n_ramp
         where = "in the ramp to the first sample" if k < 0 else f"at load step {k} of {len(t)}"
@@ -423,7 +401,7 @@ def run_rig(
         df["force"] += rng.normal(0.0, f_std, len(df))
         df["displacement"] += rng.normal(0.0, x_std, len(df))
     if return_info:
-        info = dict(rig.info, load_steps=n_steps, solver_steps=len(rows), wall_time_s=wall)
+        info = dict(rig.info, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
         return df, info
     return df
 
@@ -445,7 +423,6 @@ def run_named(
     seed: int = 0,
     return_info: bool = False,
     ends=None,
-    max_step: float | None = None,
 ):
     """The rig record of a named spring, layout and signal (what ``exleaf rig`` writes).
 
@@ -469,8 +446,6 @@ def run_named(
         Seed of the random signal and of the noise.
     ends : Shackle, optional
         Eye and shackle ends instead of the hangers (:func:`run_rig`).
-    max_step : float, optional
-        Largest seat displacement of one load step [m] (:func:`run_rig`).
     """
     from ..analysis.signals import named_signal
     from ..geometry.rig_layouts import get_layout
@@ -490,5 +465,4 @@ def run_named(
         seed=seed,
         return_info=return_info,
         ends=ends,
-        max_step=max_step,
     )

@@ -1,11 +1,11 @@
 r"""A 3D truck-like vehicle on four leaf springs (validation ladder, stage 4).
 
 A rigid chassis and two solid axles, each axle guided relative to the chassis so that only its
-heave and roll are free, four leaf springs on hangers (one exleaf connector each, between the
-axle seat and the chassis, along the chassis' vertical axis; hanger forces from the hanger
-module), optional viscous shock absorbers beside the springs, and four tyres as vertical
-spring-dampers with lift-off, held horizontally by their linear lateral and longitudinal
-stiffness (with the springs' lateral and roll stiffness:
+heave and roll are free, four leaf springs on hangers or on an eye and a shackle (one exleaf
+connector each, between the axle seat and the chassis, along the chassis' vertical axis; hanger
+forces from the hanger module, pin forces from the eye-and-shackle geometry), optional viscous
+shock absorbers beside the springs, and four tyres as vertical spring-dampers with lift-off,
+held horizontally by their linear lateral and longitudinal stiffness (with the springs' lateral and roll stiffness:
 :mod:`exleaf.descriptions.vehicle_small_angle`).  The vehicle stands still in ``x`` while the road moves under it
 at the driving speed: the front wheels see the profile at ``s = v·t``, the rear wheels at
 ``s = v·t − l`` (``l`` the wheelbase); the left and right wheels run on their own tracks.
@@ -65,11 +65,12 @@ import numpy as np
 import pandas as pd
 from exudyn import itemInterface as ii
 
-from ..descriptions.suspension import static_deflection
+from ..descriptions.suspension import eye_shackle_attachment_forces, static_deflection
 from ..descriptions.vehicle import AXLES, Drive, Tyre, VehicleSpec, static_tyre_deflection, wheel_profiles
 from ..descriptions.vehicle_small_angle import COORDINATES, SIDES, SmallAngleModel, small_angle_model
 from ..errors import ExleafError
 from ..geometry.hanger_friction import HangerFriction
+from ..geometry.shackle import EyeShackleGeometry
 from ..laws.base import is_force_law
 from ..validate import number
 from .connector import add_leaf_spring
@@ -148,6 +149,40 @@ def _add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int
 
 
 # ----------------------------------------------------------------------------- building
+
+
+@dataclass
+class EyeShackleSpring:
+    """A leaf spring between an axle seat and an eye and a shackle on the chassis.
+
+    The connector acts at the seat, as a spring on hangers; its force enters the chassis at the
+    eye's and the shackle's chassis pins, whose forces balance it exactly with the seat free to
+    slide and to turn (:func:`~exleaf.descriptions.suspension.eye_shackle_attachment_forces`):
+    their resultant is the seat force on its line, so the chassis' motion is the same either way
+    and the pin forces are outputs, as the hangers' split is.
+
+    Attributes
+    ----------
+    spring : LeafSpring
+    ends : EyeShackleGeometry
+    seat_on_chassis, seat_on_axle : ndarray
+        The seat point in the chassis frame (free spring) and in the axle frame [m].
+    """
+
+    spring: object
+    ends: EyeShackleGeometry
+    seat_on_chassis: np.ndarray
+    seat_on_axle: np.ndarray
+    name: str = ""
+
+    def attachment_forces(self, delta, force, friction=None) -> dict:
+        """The pins' forces on the chassis (``front_*`` / ``rear_*``, as a hanger spring's)."""
+        return eye_shackle_attachment_forces(self.ends, delta, force)
+
+    def pin_points(self):
+        """``(eye, shackle)``: the chassis pins in the chassis frame [m]."""
+        x0, y0, z0 = self.seat_on_chassis
+        return tuple(np.array([x0 + pin[0], y0, z0 - pin[1]]) for pin in (self.ends.eye_pin, self.ends.shackle_pin))
 
 
 @dataclass
@@ -238,14 +273,18 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
             )
             # the free spring's seat on the chassis (from the centre of gravity) and on the axle
             seat_on_chassis = np.array([x_axle[name], ys, ax.wheel_radius - tyre_c0[name] + delta0[name]]) - model.centre
-            springs[name, side] = HangerSpring(
-                spring,
-                ax.spring.geometry,
-                seat_on_chassis,
-                np.array([0.0, ys, 0.0]),
-                f"leaf_{name}_{side}",
-                HangerFriction.from_value(ax.spring.hanger_friction),
-            )
+            seat_on_axle = np.array([0.0, ys, 0.0])
+            if ax.spring.ends is not None:
+                springs[name, side] = EyeShackleSpring(spring, ax.spring.ends, seat_on_chassis, seat_on_axle, f"leaf_{name}_{side}")
+            else:
+                springs[name, side] = HangerSpring(
+                    spring,
+                    ax.spring.geometry,
+                    seat_on_chassis,
+                    seat_on_axle,
+                    f"leaf_{name}_{side}",
+                    HangerFriction.from_value(ax.spring.hanger_friction),
+                )
             if ax.damper > 0:
                 mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[seat, ground], stiffness=0.0, damping=float(ax.damper)))
             wheel = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=wheels, coordinate=keys.index((name, side))))
@@ -310,7 +349,8 @@ def simulate_vehicle(
         [m/s²], ``chassis_z`` (height of the centre of gravity) [m], ``y`` (its lateral
         displacement) [m], ``roll``, ``pitch``, ``yaw`` [rad]; per spring ``<axle>_<side>_`` + ``deflection`` [m],
         ``force`` [N], ``front_vertical``, ``front_longitudinal``, ``rear_vertical``,
-        ``rear_longitudinal`` [N] (forces on the chassis at its hangers); per tyre
+        ``rear_longitudinal`` [N] (forces on the chassis at its hangers, or at its eye and
+        shackle pins); per tyre
         ``tyre_<axle>_<side>`` [N] (>= 0, 0 when lifted off).
     info : dict
         ``wall_time_s``, ``cpu_time_s`` (this process), ``simulated_time_s``,
@@ -401,4 +441,4 @@ def vehicle_frame(veh: Vehicle, end_time: float, period: float) -> pd.DataFrame:
     return pd.DataFrame(cols)
 
 
-__all__ = ["Vehicle", "build_vehicle", "simulate_vehicle", "simulation_settings", "vehicle_frame"]
+__all__ = ["EyeShackleSpring", "Vehicle", "build_vehicle", "simulate_vehicle", "simulation_settings", "vehicle_frame"]

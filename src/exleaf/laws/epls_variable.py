@@ -102,8 +102,10 @@ class EPLSVariable(ForceLaw):
         if not isinstance(self.law, LayoutLaw):
             raise ExleafError("law must be a LayoutLaw")
         self._spans = fn
-        # a geometry may say where its spans hold (the compiled connector's polynomial range)
-        self.fit_range = tuple(getattr(spans, "deflection_range", XI_RANGE))
+        # a geometry may say where its spans hold (``valid_range`` [m], None: everywhere); the
+        # compiled connector's polynomial is fitted there
+        self.valid_range = getattr(spans, "deflection_range", None)
+        self.fit_range = tuple(XI_RANGE if self.valid_range is None else self.valid_range)
         self._polynomials = {}
         self._epls = EPLS(params)
         self.name = f"{params.model} (continuous loaded length)"

@@ -1,0 +1,140 @@
+"""The truck on eye-and-shackle springs against the truck on hangers.
+
+The two vehicle files differ only in the springs' ends (``data/vehicle/truck_4x2.json``: hangers;
+``truck_4x2_shackle.json``: a fixed eye at the front end and a rear compression shackle, the eyes
+where the hangers touch the unloaded spring, so both loaded lengths start equal).  With the fixed
+loaded length the two trucks carry the same law; with the continuous one (``epls_variable``) each
+spring follows its ends' loaded length: the hangers' contacts roll inwards as the spring is
+compressed (the length falls, the spring stiffens), the shackle swings outboard (the length
+grows, the spring softens).
+
+Checks that could fail (:func:`static_check`): the truck's static deflection against a hand
+calculation from the shackle's loaded length alone, and the pin forces' balance with the seat
+force at rest.  Compared (:func:`compare`): static deflections, the ten undamped modes, and
+``a_w`` and pin or hanger force ranges on the ISO roads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..descriptions.suspension import eye_shackle_attachment_forces, static_deflection
+from ..descriptions.vehicle import AXLES, load_vehicle, static_ride, vehicle_laws
+from ..errors import ExleafError
+from ..geometry.loaded_length import stiffness_ratio
+from ..laws import EPLS
+from ..paths import data_dir
+
+VEHICLES = {"hangers": "vehicle/truck_4x2.json", "eye_shackle": "vehicle/truck_4x2_shackle.json"}
+
+
+@dataclass(frozen=True)
+class Config:
+    """The comparison's case.
+
+    Attributes
+    ----------
+    roads : tuple of str
+        Drives of :func:`exleaf.experiments.vehicle.roads`.
+    connectors : tuple of str
+        Vehicle connector kinds (``epls``: fixed loaded length, ``epls_variable``: continuous).
+    compiled : bool
+        Compiled connectors.
+    """
+
+    roads: tuple = ("ISO-A 20 m/s", "ISO-B 20 m/s", "ISO-C 20 m/s")
+    connectors: tuple = ("epls", "epls_variable")
+    compiled: bool = True
+
+
+def hand_static_deflection(mount, load: float) -> float:
+    """Static deflection [m] of a continuous-length EPLS spring on eye-and-shackle ends under
+    ``load`` [N] (> 0, the spring's share of the chassis), by hand: plain EPLS of the mount's
+    ``params_variable`` carries the load at ``ξ*`` on its loading curve; the deflection is where
+    the shackle's spans give ``s(δ)·δ = ξ*`` (Eq. 3.8 on the geometry's spans, bisection).
+    Independent of :class:`~exleaf.laws.epls_variable.EPLSVariable` and of the connector."""
+    if mount.ends is None:
+        raise ExleafError("hand_static_deflection needs a spring on eye-and-shackle ends")
+    p = mount.params_variable if mount.params_variable is not None else mount.params
+    xi_star = static_deflection(EPLS(p), -float(load))
+    ref = p.layout
+
+    def xi(d):
+        a, b = mount.ends.spans(d)
+        return stiffness_ratio(a, b, ref) * d
+
+    lo, hi = 0.95 * mount.ends.flat_deflection, 0.0
+    if not xi(lo) < xi_star:
+        raise ExleafError("the spring cannot carry the load before it is flat")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if xi(mid) < xi_star else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def static_check(spec, laws) -> dict:
+    """Per axle of a truck on eye-and-shackle springs: its static deflection (the truck's start,
+    :func:`static_ride`) against :func:`hand_static_deflection`, and at that deflection the pins'
+    vertical forces on the chassis, their sum against the spring's load and the longitudinal sum
+    (zero for a seat free to slide)."""
+    static = static_ride(spec, laws)
+    out = {}
+    for axle in AXLES:
+        mount, load = spec.axles[axle].spring, 0.5 * spec.axle_load(axle)
+        d0 = static[axle]["static_deflection"]
+        pins = eye_shackle_attachment_forces(mount.ends, np.array([d0]), np.array([-load]))
+        vertical = {end: float(pins[f"{end}_vertical"][0]) for end in ("front", "rear")}
+        out[axle] = {
+            "static_deflection": d0,
+            "hand_static_deflection": hand_static_deflection(mount, load),
+            "spring_load": load,
+            "pin_vertical": vertical,
+            "pin_vertical_sum_error": sum(vertical.values()) - load,
+            "pin_longitudinal_sum": float(pins["front_longitudinal"][0] + pins["rear_longitudinal"][0]),
+            "shackle_angle_deg": float(np.degrees(pins["shackle_angle"][0])),
+            "loaded_length": float(pins["loaded_length"][0]),
+        }
+    return out
+
+
+def compare(config: Config = Config()) -> dict:
+    """``{end kind: {connector: {"static", "modes", "runs": {road: metrics}}}, "static_check"}``.
+
+    ``static``: :func:`static_ride` per axle; ``modes``: the ten undamped modes
+    (:func:`exleaf.experiments.vehicle.vehicle_modes`); ``runs``: per road ``a_w`` [m/s²], the
+    largest range of the chassis' vertical end loads [N] and the largest spring deflection
+    (most compressed) [m]; a failed run is ``{"failed": message}``.
+    """
+    from ..exudyn.vehicle import simulate_vehicle
+    from .vehicle import roads, run_metrics, vehicle_modes
+
+    drives = roads()
+    bad = [r for r in config.roads if r not in drives]
+    if bad:
+        raise ExleafError(f"unknown road(s) {', '.join(bad)}; known: {', '.join(drives)}")
+    out = {}
+    for ends, path in VEHICLES.items():
+        spec = load_vehicle(data_dir() / path)
+        out[ends] = {}
+        for kind in config.connectors:
+            laws = vehicle_laws(spec, kind)
+            static = static_ride(spec, laws)
+            case = out[ends][kind] = {"static": static, "modes": vehicle_modes(spec, static), "runs": {}}
+            if ends == "eye_shackle" and kind == "epls_variable":
+                out["static_check"] = static_check(spec, laws)
+            for road in config.roads:
+                try:
+                    df, info = simulate_vehicle(spec, laws, drives[road], compiled=config.compiled)
+                except ExleafError as e:
+                    case["runs"][road] = {"failed": str(e)}
+                    continue
+                m = run_metrics(df, info)
+                case["runs"][road] = {
+                    "a_w": m["a_w"],
+                    "end_vertical_range_max": m["hanger_vertical_range_max"],
+                    "deflection_min": float(df.filter(like="_deflection").min().min()),
+                    "wall_time_s": info["wall_time_s"],
+                }
+    return out
