@@ -44,6 +44,8 @@ Method
     4. Metrics against the rig's force (``exleaf.analysis.metrics``), the loaded-length change seen by the
        rig, and the target: where the loaded length changes by more than 2 % over the record,
        ``continuous`` should at least halve the NRMSE of ``fixed``.
+    5. Eye-and-shackle ends (``exleaf.experiments.shackle_truck``): EPLS against the rig on an eye and a shackle
+       (seat and pin forces, ``data/shackle``; target 5 %), the truck on shackles against it on hangers.
 
 Outputs (``results/hanger/``)
     ``loops_<spring>.png`` (rig vs fixed vs continuous loops), ``loaded_length_<spring>.png``
@@ -51,7 +53,7 @@ Outputs (``results/hanger/``)
     ``error_vs_radius_<spring>.png`` (NRMSE and energy error), ``curves_<spring>_R<mm>.csv``,
     ``params_<spring>_<model>.json``,
     ``metrics.json`` shaped ``{spring: {formulation: {"R=<mm>": {metric: value}}}}`` with
-    formulation ``<model>/<length model>``, and ``README.md`` (this text, the table, the verdict).
+    formulation ``<model>/<length model>`` (``eye_shackle``: step 5), ``shackle_pin_forces.png``, ``README.md``.
 """
 
 from dataclasses import replace
@@ -61,12 +63,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from exleaf.experiments import hanger
+from exleaf.experiments import hanger, shackle_truck
+from exleaf.studykit.figures import pin_force_figure
 from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG, LENGTH_MODELS = hanger.Config(), hanger.LENGTH_MODELS
-MODELS, CURVED = CONFIG.models, CONFIG.curved
-TARGET_CHANGE, TARGET_REDUCTION = CONFIG.target_change, CONFIG.target_reduction
+MODELS, CURVED, TARGET_CHANGE, TARGET_REDUCTION = CONFIG.models, CONFIG.curved, CONFIG.target_change, CONFIG.target_reduction
 GEOMETRY_LABELS = {"continuous": ("-", "module, beam as built"), "continuous-layered": ("--", "module, layered EI"),
                    "continuous-design": (":", "module, pinned uniform beam")}
 
@@ -148,7 +150,9 @@ def main(argv=None) -> int:
                                     f"of the fixed-length NRMSE ({100 * m['fixed']['nrmse']:.2f} % -> "
                                     f"{100 * m['continuous']['nrmse']:.2f} %).")
         figures(out, spring, result)
-    out.write_metrics(metrics)
+    section = shackle_truck.study_section()
+    out.write_metrics({**metrics, "eye_shackle": section["metrics"]})
+    pin_force_figure(out, section["curves"])
     if verdicts:
         verdict = "**Target missed** where stated:\n\n" + "\n".join(f"- {v}" for v in verdicts)
     else:
@@ -185,7 +189,7 @@ def main(argv=None) -> int:
                 f"energy error of the identified EPLS is already large on the knife-edge record it was fitted to "
                 f"({knife}), and scaling the whole band by s(x) widens the predicted loop as the spring stiffens.")
     page = ("# Study 03: curved hangers and a continuously changing loaded length\n\n" + doc_markdown(__doc__) +
-            "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n")
+            "\n\n## Results\n\n" + "\n".join(rows) + "\n\n## Verdict\n\n" + verdict + "\n\n" + section["page"] + "\n")
     out.write_page(page, notes=study_notes(__file__))
     print("\n".join(rows))
     print(verdict)

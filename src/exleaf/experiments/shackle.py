@@ -200,8 +200,8 @@ def run(config: Config = Config(), folder=None, curves: dict | None = None) -> d
 
     Without a prediction record (``config.run_rig`` off) a shackle's ``predicted`` is ``None``.
     ``curves``, a dict, receives per shackle key the records and the first model's predictions
-    (``{"record": frame, "predicted": {length model: {...}}}``, on the prediction record where
-    there is one, else on the identification record)."""
+    (``{"record": frame, "columns", "predicted": {length model: {...}}, "signal"}``, on the
+    prediction record where there is one, else on the identification record)."""
     out = {}
     for sh in config.shackles:
         g = rig_geometry(config.spring, sh)
@@ -227,6 +227,7 @@ def run(config: Config = Config(), folder=None, curves: dict | None = None) -> d
                 curves[f"{sh.end}_{sh.kind}"] = {
                     "record": ident if pred is None else pred,
                     "predicted": cmp.predicted,
+                    "columns": {"force": "force", **cols},
                     "signal": config.identify_on if pred is None else config.predict,
                 }
         out[f"{sh.end}_{sh.kind}"] = case

@@ -138,3 +138,100 @@ def compare(config: Config = Config()) -> dict:
                     "wall_time_s": info["wall_time_s"],
                 }
     return out
+
+
+def _cell(m) -> str:
+    return "—" if m is None else f"{100 * m:.2f} %"
+
+
+def rig_rows(rig: dict, model: str = "elastic-nonlinear", target: float = 0.05) -> list:
+    """Markdown table of :func:`exleaf.experiments.shackle.run`'s metrics: NRMSE of the seat force
+    and the four pin forces, leaf-stack rig against EPLS, fixed and continuous loaded length."""
+    rows = [
+        f"| shackle | record | length | seat force | eye x | eye z | shackle x | shackle z | all < {target:.0%} |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for key, case in rig.items():
+        for what, label in (("identified", "outer loop (fit)"), ("predicted", "random (predicted)")):
+            block = case[model][what]
+            if block is None:
+                rows.append(f"| {key.replace('_', ', ')} | {label} | — | not made (the rig goes over centre, see below) | | | | | |")
+                continue
+            for length, m in block.items():
+                met = "met" if max(m.values()) < target else "**missed**"
+                cells = " | ".join(_cell(m[k]) for k in ("force", "eye_x", "eye_z", "shackle_x", "shackle_z"))
+                rows.append(f"| {key.replace('_', ', ')} | {label} | {length} | {cells} | {met} |")
+    return rows
+
+
+def truck_rows(truck: dict, roads) -> list:
+    """Markdown table of :func:`compare`: static deflections, the lowest modes and ``a_w``."""
+    rows = [
+        "| ends | connector | static δ front / rear [mm] | bounce, pitch, 3rd mode [Hz] | " + " | ".join(f"a_w {r} [m/s²]" for r in roads) + " |",
+        "|---|---|---|---|" + "---|" * len(roads),
+    ]
+    for ends in VEHICLES:
+        for kind, case in truck[ends].items():
+            st = case["static"]
+            modes = ", ".join(f"{m['frequency_hz']:.2f}" for m in case["modes"][:3])
+            a_w = " | ".join("failed" if "failed" in case["runs"][r] else f"{case['runs'][r]['a_w']:.3f}" for r in roads)
+            rows.append(
+                f"| {ends} | {kind} | {1e3 * st['front']['static_deflection']:.1f} / {1e3 * st['rear']['static_deflection']:.1f} | {modes} | {a_w} |"
+            )
+    return rows
+
+
+def study_section(folder=None, config: Config = Config()) -> dict:
+    """Study 03's eye-and-shackle section: ``{"metrics", "page", "curves"}``.
+
+    ``metrics``: ``{"rig": shackle metrics (the records of ``folder``, default
+    ``data/shackle``; none is run), "truck": :func:`compare`}``; ``page``: its markdown;
+    ``curves``: the rig records and EPLS predictions per shackle (for the pin-force figure).
+    """
+    from .shackle import Config as RigConfig
+    from .shackle import run as rig_run
+
+    folder = data_dir() / "shackle" if folder is None else folder
+    curves = {}
+    rig = rig_run(RigConfig(run_rig=False), folder=folder, curves=curves)
+    for case in rig.values():
+        for m in case.values():
+            if isinstance(m, dict):
+                m.pop("params", None)
+    truck = compare(config)
+    check = truck["static_check"]
+    worst = max(abs(c["static_deflection"] - c["hand_static_deflection"]) for c in check.values())
+    tension_pred = rig.get("rear_tension", {}).get("elastic-nonlinear", {}).get("predicted", 0)
+    lines = [
+        "## Eye-and-shackle ends",
+        "",
+        "The multi-leaf spring on a fixed eye and a rear shackle (100 mm, 10° from the vertical; `data/shackle`):",
+        "EPLS identified on the rig's outer loop, the pin forces from the predicted seat force by the geometry's",
+        "statics (`exleaf.experiments.shackle`). NRMSE against the leaf-stack rig (elastic-nonlinear EPLS):",
+        "",
+        *rig_rows(rig),
+    ]
+    if tension_pred is None:
+        lines += [
+            "",
+            "The tension shackle's random record is missing: the rig's static solver converges to the shackle over "
+            "centre (90° from the vertical) at load step 176 of the random signal (−37.9 mm, on loading), on whole "
+            "load steps and on sub-steps of at most 2.5 mm alike, and the rig refuses it.",
+        ]
+    lines += [
+        "",
+        "The truck (`data/vehicle/truck_4x2.json`, hangers) against the same truck on a fixed eye and a rear "
+        "compression shackle per spring (`truck_4x2_shackle.json`, the eyes where the hangers touch the unloaded "
+        "spring; `exleaf.experiments.shackle_truck`), compiled connectors; `epls`: fixed loaded length (the same "
+        "law on either ends), `epls_variable`: the ends' own loaded length:",
+        "",
+        *truck_rows(truck, config.roads),
+        "",
+        f"Static check: the shackle truck's static deflections equal the hand calculation from the shackle's spans "
+        f"(Eq. 3.8, bisection) within {1e3 * worst:.1g} mm; at rest the pins' vertical forces sum to the spring's "
+        "load, front / rear "
+        + ", ".join(f"{a}: eye {c['pin_vertical']['front'] / 1e3:.2f} kN, shackle {c['pin_vertical']['rear'] / 1e3:.2f} kN" for a, c in check.items())
+        + ". The shackle's loaded length grows as the spring is compressed (the hangers' falls), so with the "
+        "continuous length the shackle truck sits lower and rides softer.",
+    ]
+    return {"metrics": {"rig": rig, "truck": truck}, "page": "\n".join(lines), "curves": curves}

@@ -1,4 +1,5 @@
-"""Figures more than one study draws: the five-seed spread of the networks (studies 04 and 05)."""
+"""Figures more than one study draws (the five-seed spread of the networks, studies 04 and 05) and
+those of a study's added section (the eye-and-shackle pin forces, study 03)."""
 
 from __future__ import annotations
 
@@ -64,4 +65,35 @@ def seed_spread_figure(out, spread: dict, title: str, filename: str = "seed_spre
     ax.set(ylabel="NRMSE on the unseen record [%]", title=title)
     ax.grid(alpha=0.3, which="both", axis="y")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return out.save_figure(fig, filename)
+
+
+def pin_force_figure(out, curves: dict, filename: str = "shackle_pin_forces.png"):
+    """Seat and pin forces over time, leaf-stack rig against EPLS with a fixed and a continuous
+    loaded length, one row per shackle record.
+
+    Parameters
+    ----------
+    out : exleaf.studykit.pages.StudyOutput
+    curves : dict
+        :func:`exleaf.experiments.shackle.run`'s ``curves``: per shackle ``record`` (the rig's
+        frame), ``columns`` (its column of each force), ``predicted`` (length model ->
+        ``force``, ``eye_x``, ... [N]) and ``signal``.
+    filename : str
+    """
+    from ..experiments.shackle import PIN_KEYS
+
+    panels = (("force", "seat force"),) + tuple((k, k.replace("_", " ") + " pin force") for k in PIN_KEYS)
+    fig, axes = plt.subplots(len(curves), len(panels), figsize=(3.6 * len(panels), 3.0 * len(curves)), squeeze=False)
+    for row, (key, c) in zip(axes, curves.items()):
+        kind, cols = key.split("_")[-1], c["columns"]
+        t = c["record"]["time"].to_numpy()
+        for ax, (k, label) in zip(row, panels):
+            ax.plot(t, c["record"][cols[k]] / 1e3, "k", lw=1.2, label="leaf-stack rig")
+            for (length, pred), style in zip(c["predicted"].items(), ("C0--", "C3-")):
+                ax.plot(t, pred[k] / 1e3, style, lw=0.9, label=f"EPLS, {length} length")
+            ax.set(xlabel="time [s]", ylabel=f"{label} [kN]", title=f"{kind} shackle, {c['signal']}: {label}")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
     return out.save_figure(fig, filename)
