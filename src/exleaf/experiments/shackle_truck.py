@@ -148,7 +148,7 @@ def rig_rows(rig: dict, model: str = "elastic-nonlinear", target: float = 0.05) 
     """Markdown table of :func:`exleaf.experiments.shackle.run`'s metrics: NRMSE of the seat force
     and the four pin forces, leaf-stack rig against EPLS, fixed and continuous loaded length."""
     rows = [
-        f"| shackle | record | length | seat force | eye x | eye z | shackle x | shackle z | all < {target:.0%} |",
+        f"| shackle | record | length | seat force | eye x | eye z | shackle x | shackle z | all < {100 * target:g} % |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for key, case in rig.items():
@@ -165,18 +165,22 @@ def rig_rows(rig: dict, model: str = "elastic-nonlinear", target: float = 0.05) 
 
 
 def truck_rows(truck: dict, roads) -> list:
-    """Markdown table of :func:`compare`: static deflections, the lowest modes and ``a_w``."""
+    """Markdown table of :func:`compare`: static deflections, the vertical modes and ``a_w``."""
     rows = [
-        "| ends | connector | static δ front / rear [mm] | bounce, pitch, 3rd mode [Hz] | " + " | ".join(f"a_w {r} [m/s²]" for r in roads) + " |",
-        "|---|---|---|---|" + "---|" * len(roads),
+        "| ends | connector | static δ front / rear [mm] | pitch and bounce modes [Hz] | axle modes [Hz] | "
+        + " | ".join(f"a_w {r} [m/s²]" for r in roads)
+        + " |",
+        "|---|---|---|---|---|" + "---|" * len(roads),
     ]
     for ends in VEHICLES:
         for kind, case in truck[ends].items():
             st = case["static"]
-            modes = ", ".join(f"{m['frequency_hz']:.2f}" for m in case["modes"][:3])
+            body = ", ".join(f"{m['frequency_hz']:.2f}" for m in case["modes"] if m["name"].split(" + ")[0] in ("z", "pitch"))
+            axle = ", ".join(f"{m['frequency_hz']:.1f}" for m in case["modes"] if m["name"].startswith("s_"))
             a_w = " | ".join("failed" if "failed" in case["runs"][r] else f"{case['runs'][r]['a_w']:.3f}" for r in roads)
             rows.append(
-                f"| {ends} | {kind} | {1e3 * st['front']['static_deflection']:.1f} / {1e3 * st['rear']['static_deflection']:.1f} | {modes} | {a_w} |"
+                f"| {ends} | {kind} | {1e3 * st['front']['static_deflection']:.1f} / {1e3 * st['rear']['static_deflection']:.1f} "
+                f"| {body} | {axle} | {a_w} |"
             )
     return rows
 
@@ -229,9 +233,11 @@ def study_section(folder=None, config: Config = Config()) -> dict:
         "",
         f"Static check: the shackle truck's static deflections equal the hand calculation from the shackle's spans "
         f"(Eq. 3.8, bisection) within {1e3 * worst:.1g} mm; at rest the pins' vertical forces sum to the spring's "
-        "load, front / rear "
-        + ", ".join(f"{a}: eye {c['pin_vertical']['front'] / 1e3:.2f} kN, shackle {c['pin_vertical']['rear'] / 1e3:.2f} kN" for a, c in check.items())
-        + ". The shackle's loaded length grows as the spring is compressed (the hangers' falls), so with the "
+        "load ("
+        + "; ".join(
+            f"{a} axle: eye {c['pin_vertical']['front'] / 1e3:.2f} kN, shackle {c['pin_vertical']['rear'] / 1e3:.2f} kN" for a, c in check.items()
+        )
+        + "). The shackle's loaded length grows as the spring is compressed (the hangers' falls), so with the "
         "continuous length the shackle truck sits lower and rides softer.",
     ]
     return {"metrics": {"rig": rig, "truck": truck}, "page": "\n".join(lines), "curves": curves}
