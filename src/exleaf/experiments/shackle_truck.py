@@ -241,3 +241,11 @@ def study_section(folder=None, config: Config = Config()) -> dict:
         "continuous length the shackle truck sits lower and rides softer.",
     ]
     return {"metrics": {"rig": rig, "truck": truck}, "page": "\n".join(lines), "curves": curves}
+
+
+if __name__ == "__main__":  # python -m exleaf.experiments.shackle_truck [ROAD ...]
+    import json
+    import sys
+
+    result = compare(Config(roads=tuple(sys.argv[1:])) if len(sys.argv) > 1 else Config())
+    print(json.dumps(result, indent=1, default=float))

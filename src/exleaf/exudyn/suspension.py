@@ -243,6 +243,8 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     """
     if chassis not in CHASSIS_MODES:
         raise ExleafError(f"chassis must be one of {', '.join(CHASSIS_MODES)}, got {chassis!r}")
+    if spec.spring.ends is not None:
+        raise ExleafError("the simplified suspension hangs its spring on hangers; eye-and-shackle ends (spring.ends) are for the truck")
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     tau = t - t[0]
