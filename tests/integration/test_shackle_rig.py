@@ -104,7 +104,7 @@ def test_exudyn_connector_with_the_shackle_length(shackle_law, compiled):
 
     law, t, x = shackle_law
     lo, hi = law.fit_range
-    assert -0.14 < lo < -0.12 and 0 < hi <= 0.1  # the spring is flat near -143 mm
+    assert -0.143 < lo < -0.135 and 0 < hi <= 0.1  # the spring is flat near -143 mm
     F = law.simulate(x)
     Fe = simulate_record(law, t, x, compiled=compiled)
     assert np.max(np.abs(Fe - F)) < 1e-9 * np.max(np.abs(F))

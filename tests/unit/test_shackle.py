@@ -229,4 +229,4 @@ def test_flat_deflection_is_where_the_kinematics_ends():
     with pytest.raises(ExleafError):
         g.angle(1.01 * flat)
     lo, hi = g.deflection_range
-    assert lo == pytest.approx(0.95 * flat) and hi == pytest.approx(0.25 * min(g.drop))
+    assert lo == pytest.approx(0.98 * flat) and hi == pytest.approx(0.25 * min(g.drop))

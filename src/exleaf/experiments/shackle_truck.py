@@ -65,7 +65,7 @@ def hand_static_deflection(mount, load: float) -> float:
         a, b = mount.ends.spans(d)
         return stiffness_ratio(a, b, ref) * d
 
-    lo, hi = 0.95 * mount.ends.flat_deflection, 0.0
+    lo, hi = mount.ends.deflection_range[0], 0.0
     if not xi(lo) < xi_star:
         raise ExleafError("the spring cannot carry the load before it is flat")
     for _ in range(60):

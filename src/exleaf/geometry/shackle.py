@@ -308,10 +308,10 @@ class EyeShackleGeometry:
 
     @property
     def deflection_range(self) -> tuple:
-        """Deflections [m] over which a compiled connector fits the spans: from 95 % of
+        """Deflections [m] over which a compiled connector fits the spans: from 98 % of
         :attr:`flat_deflection` to an extension of a quarter of the smaller eye drop (up to 100 mm;
         beyond it the arc curls, the shackle swings far inboard and s(x) needs a high degree)."""
-        return (0.95 * self.flat_deflection, min(0.10, 0.25 * min(self.drop)))
+        return (0.98 * self.flat_deflection, min(0.10, 0.25 * min(self.drop)))
 
     # kinematics ------------------------------------------------------------------------------
     def _shackle_eye(self, phi):

@@ -68,7 +68,7 @@ def seed_spread_figure(out, spread: dict, title: str, filename: str = "seed_spre
     return out.save_figure(fig, filename)
 
 
-def pin_force_figure(out, curves: dict, filename: str = "shackle_pin_forces.png"):
+def pin_force_figure(out, curves: dict, filename: str = "shackle_pin_forces.png", window: float = 30.0):
     """Seat and pin forces over time, leaf-stack rig against EPLS with a fixed and a continuous
     loaded length, one row per shackle record.
 
@@ -80,11 +80,13 @@ def pin_force_figure(out, curves: dict, filename: str = "shackle_pin_forces.png"
         frame), ``columns`` (its column of each force), ``predicted`` (length model ->
         ``force``, ``eye_x``, ... [N]) and ``signal``.
     filename : str
+    window : float
+        Time shown [s], from the record's start.
     """
     from ..experiments.shackle import PIN_KEYS
 
-    panels = (("force", "seat force"),) + tuple((k, k.replace("_", " ") + " pin force") for k in PIN_KEYS)
-    fig, axes = plt.subplots(len(curves), len(panels), figsize=(3.6 * len(panels), 3.0 * len(curves)), squeeze=False)
+    panels = (("force", "seat force"),) + tuple((k, "{} pin force, {}".format(*k.split("_"))) for k in PIN_KEYS)
+    fig, axes = plt.subplots(len(curves), len(panels), figsize=(3.8 * len(panels), 3.2 * len(curves)), squeeze=False)
     for row, (key, c) in zip(axes, curves.items()):
         kind, cols = key.split("_")[-1], c["columns"]
         t = c["record"]["time"].to_numpy()
@@ -92,7 +94,7 @@ def pin_force_figure(out, curves: dict, filename: str = "shackle_pin_forces.png"
             ax.plot(t, c["record"][cols[k]] / 1e3, "k", lw=1.2, label="leaf-stack rig")
             for (length, pred), style in zip(c["predicted"].items(), ("C0--", "C3-")):
                 ax.plot(t, pred[k] / 1e3, style, lw=0.9, label=f"EPLS, {length} length")
-            ax.set(xlabel="time [s]", ylabel=f"{label} [kN]", title=f"{kind} shackle, {c['signal']}: {label}")
+            ax.set(xlabel="time [s]", ylabel=f"{label} [kN]", title=f"{kind} shackle, {c['signal']}", xlim=(t[0], min(t[-1], t[0] + window)))
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
     fig.tight_layout()
