@@ -5,8 +5,8 @@ heave and roll are free, four leaf springs on hangers or on an eye and a shackle
 connector each, between the axle seat and the chassis, along the chassis' vertical axis; hanger
 forces from the hanger module, pin forces from the eye-and-shackle geometry), optional viscous
 shock absorbers beside the springs, and four tyres as vertical spring-dampers with lift-off,
-held horizontally by their linear lateral and longitudinal stiffness (with the springs' lateral and roll stiffness:
-:mod:`exleaf.descriptions.vehicle_small_angle`).  The vehicle stands still in ``x`` while the road moves under it
+held horizontally by their linear lateral and longitudinal stiffness (with the springs' lateral
+and roll stiffness: :mod:`exleaf.descriptions.vehicle_small_angle`).  The vehicle stands still in ``x`` while the road moves under it
 at the driving speed: the front wheels see the profile at ``s = v·t``, the rear wheels at
 ``s = v·t − l`` (``l`` the wheelbase); the left and right wheels run on their own tracks.
 
@@ -178,11 +178,6 @@ class EyeShackleSpring:
     def attachment_forces(self, delta, force, friction=None) -> dict:
         """The pins' forces on the chassis (``front_*`` / ``rear_*``, as a hanger spring's)."""
         return eye_shackle_attachment_forces(self.ends, delta, force)
-
-    def pin_points(self):
-        """``(eye, shackle)``: the chassis pins in the chassis frame [m]."""
-        x0, y0, z0 = self.seat_on_chassis
-        return tuple(np.array([x0 + pin[0], y0, z0 - pin[1]]) for pin in (self.ends.eye_pin, self.ends.shackle_pin))
 
 
 @dataclass
