@@ -238,7 +238,10 @@ def study_section(folder=None, config: Config = Config()) -> dict:
             f"{a} axle: eye {c['pin_vertical']['front'] / 1e3:.2f} kN, shackle {c['pin_vertical']['rear'] / 1e3:.2f} kN" for a, c in check.items()
         )
         + "). The shackle's loaded length grows as the spring is compressed (the hangers' falls), so with the "
-        "continuous length the shackle truck sits lower and rides softer.",
+        "continuous length the shackle truck sits lower and rides softer. Its springs keep the hanger rig's EPLS "
+        "parameters: the differences are the loaded length's alone. The shackle's inclined force also bends the "
+        "spring (on the rig, EPLS of the compression shackle carried to the tension one by its spans misses by "
+        "about 20 %, `data/shackle/README.md`), which a span-only law does not carry.",
     ]
     return {"metrics": {"rig": rig, "truck": truck}, "page": "\n".join(lines), "curves": curves}
 
