@@ -44,7 +44,8 @@ COLUMNS = (
     "loaded_length",
 )
 #: Largest shackle angle from the vertical the rig accepts [deg]; beyond it the solver has put
-#: the shackle over centre (seen once with a tension shackle on a 13 mm load step).
+#: the shackle over centre (seen with a tension shackle on the random signal, on whole load steps
+#: of up to 13 mm and on sub-steps of at most 2.5 mm alike).
 MAX_SHACKLE_SWING = 75.0
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
