@@ -54,7 +54,7 @@ from .compiled_base import KINKED, TURNED, CompiledSpring, next_symbol_id
 from .symbolic_envelopes import symbolic_envelopes
 
 #: Entries of :attr:`CompiledEPLS.hot`.
-_AHEAD_PREV, _D, _AHEAD_KINK = 0, 1, 2
+_AHEAD_PREV, _D, _AHEAD_KINK, _PUBLISHER = 0, 1, 2, 3
 #: The parameters of the current branch, named symbolic Reals (:class:`exleaf.laws.epls.BranchCoefficients` and ``d``).
 _BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "s_y", "g")
 
@@ -88,8 +88,9 @@ class CompiledEPLS(CompiledSpring):
         self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
         self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
         self.set_x_prev = self.x_prev_symbol.SetValue
-        # per-step state, read by the post-step function: d·x_prev, d, d·(next kink)
-        self.hot = [0.0, 1.0, NO_TRANSITION]
+        # per-step state, read by the post-step function: d·x_prev, d, d·(next kink), and the
+        # publisher of x_prev (None while the expression does not read it, see _settle)
+        self.hot = [0.0, 1.0, NO_TRANSITION, self.set_x_prev]
         # what a turning point needs, as Python floats: the expression of an elastic-linear
         # law reads only b and d, so only those are published for it
         self._k = float(self.law.params.k)
@@ -146,7 +147,27 @@ class CompiledEPLS(CompiledSpring):
         x, x_tp, F_tp, d = (float(state[i]) for i in (State.X_PREV, State.X_TP, State.F_TP, State.DIRECTION))
         self.set_branch(x_tp, F_tp, d)
         self.hot[_AHEAD_PREV] = d * x
-        self.set_x_prev(x)
+        self._settle(x)
+
+    def _settle(self, x) -> None:
+        """Publish what the expression needs of the committed deflection ``x`` [m], after a
+        turning point, a kink or a new state.
+
+        Elastic-linear: while ``x`` is on the solid line inside the band (the clip inactive),
+        a reversal at ``x`` would leave along the same line (``b = F(x) − k·x`` is the
+        branch's own ``b``, to round-off), so the force is ``clip(k·x + b)`` whatever the
+        reversal: ``x_prev`` is published far behind (the expression's reversal test never
+        holds) and the fast path stops publishing until the next event.  On the envelope
+        (and for the other laws, whose reversed branch yields elsewhere) ``x_prev`` is
+        published every step.
+        """
+        hot = self.hot
+        if not self._nonlinear and branch_force(x, *self.branch, *self.args) == self.branch[1] + self._k * (x - self.branch[0]):
+            hot[_PUBLISHER] = None
+            self.set_x_prev(-hot[_D] * NO_TRANSITION)
+        else:
+            hot[_PUBLISHER] = self.set_x_prev
+            self.set_x_prev(x)
 
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
@@ -199,13 +220,13 @@ class CompiledEPLS(CompiledSpring):
             x_prev = self.x_prev
             self.set_branch(x_prev, branch_force(x_prev, *self.branch, *self.args), -hot[_D])
             hot[_AHEAD_PREV] = hot[_D] * x
-            self.set_x_prev(x)
+            self._settle(x)
             return TURNED
         hot[_AHEAD_PREV] = ahead
-        self.set_x_prev(x)
         while self._kinks and self._kinks[-1] <= ahead:
             self._kinks.pop()
         hot[_AHEAD_KINK] = self._kinks.pop() if self._kinks else NO_TRANSITION
+        self._settle(x)
         return KINKED
 
 

@@ -121,7 +121,7 @@ class SpringRegistry:
         self._clock = [np.inf]  # time of the last post-step; inf: a solve is about to start
         self._last_event = [-np.inf]  # time of the last leaf-spring event (turning point or kink)
         self._signal_gap = JACOBIAN_SIGNAL_MIN_GAP
-        self._commits = []  # (read, offset, hot, set_x_prev, spring) per compiled spring
+        self._commits = []  # (read, offset, hot, spring) per compiled spring
         self.post_step = self._make_post_step()
 
     def ground_coordinate(self, mbs):
@@ -194,13 +194,15 @@ class SpringRegistry:
                 choose_readers(mbs)
             clock[0] = t
             events = 0
-            for read, offset, hot, set_x_prev, spring in commits:
+            for read, offset, hot, spring in commits:
                 x = read() - offset
-                # hot = [d·x_prev, d, d·next kink] (literal indices: no global look-ups here)
+                # hot = [d·x_prev, d, d·next kink, publisher] (literal indices: no global look-ups)
                 ahead = hot[1] * x  # d·x: the distance along the branch
                 if hot[0] < ahead < hot[2]:
                     hot[0] = ahead
-                    set_x_prev(x)
+                    publish = hot[3]
+                    if publish is not None:  # None while the expression does not read x_prev
+                        publish(x)
                 else:
                     events |= spring.commit_event(x, ahead)
             if events:
@@ -215,7 +217,10 @@ class SpringRegistry:
         self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c) for c in self._compiled_laws]
+        for c in self._compiled_laws:
+            if len(c.hot) == 3:  # a connector that always publishes: the fast path's publisher
+                c.hot.append(c.set_x_prev)
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c) for c in self._compiled_laws]
         for c in self._compiled_laws:
             c.start_solve(self._clock, settings)
 
