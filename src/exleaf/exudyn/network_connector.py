@@ -300,6 +300,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         self._kinked = kinked
         self._step_cell = [1]  # steps to the next Jacobian signal
         self._P_cell = [0.0]  # the sum of the committed differences
+        self._k_cell = [None]  # the published k (published again only when it changes)
         self._jacobian_steps = VELOCITY_JACOBIAN_STEPS
         law = spring.law
         net = law.net
@@ -386,7 +387,8 @@ class CompiledVelocityNetwork(CompiledSpring):
         self._P_cell[0] = P
         x1, t1 = self._xs[0], self._ts[0]
         k = 1.0 / (t_next - t1)
-        self._set_history([x1, t1, P, last_input, t_next])
+        self._set_history((x1, t1, P, last_input, t_next))
+        self._k_cell[0] = k
         self._set_k(k)
         self._set_m(P - k * x1)
 
@@ -408,7 +410,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         clock is replaced."""
         clock, schedule = self._clock, self._schedule
         xs, ts, diffs = self._xs, self._ts, self._diffs
-        P_cell, steps = self._P_cell, self._step_cell
+        P_cell, steps, k_cell = self._P_cell, self._step_cell, self._k_cell
         set_history, set_k, set_m = self._set_history, self._set_k, self._set_m
         kinked, jacobian_steps, shift_diffs = self._kinked, self._jacobian_steps, self.window > 1
         t0, h, inverse = schedule if schedule is not None else (0.0, 0.0, 0.0)
@@ -426,10 +428,16 @@ class CompiledVelocityNetwork(CompiledSpring):
             if shift_diffs:
                 diffs.appendleft(d)
             P_cell[0] = P = sum(diffs)
-            t_next = t0 + (round((t - t0) * inverse) + 1) * h if h else t + dt
-            k = 1.0 / (t_next - t)
-            set_history([x, t, P, last_input, t_next])
-            set_k(k)
+            if h:  # fixed steps: t_next − t is h to round-off, and k = 1/h is published once
+                t_next = t0 + (round((t - t0) * inverse) + 1) * h
+                k = inverse
+            else:
+                t_next = t + dt
+                k = 1.0 / dt
+            set_history((x, t, P, last_input, t_next))
+            if k != k_cell[0]:
+                k_cell[0] = k
+                set_k(k)
             set_m(P - k * x)
             # the stiffness through the velocity input drifts from step to step: a Jacobian every
             # few steps saves Newton iterations (the first one was taken at rest, without it)
