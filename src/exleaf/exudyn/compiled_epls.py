@@ -55,6 +55,9 @@ from .symbolic_envelopes import symbolic_envelopes
 
 #: Entries of :attr:`CompiledEPLS.hot`.
 _AHEAD_PREV, _D, _AHEAD_KINK, _PUBLISHER = 0, 1, 2, 3
+#: Fraction of ``k`` by which the stiffness of a linear transition may fall between two of the
+#: kinks the connector reports inside it (each one may bring a new Jacobian).
+RAMP_STIFFNESS_STEP = 0.02
 #: The parameters of the current branch, named symbolic Reals (:class:`exleaf.laws.epls.BranchCoefficients` and ``d``).
 _BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "s_y", "g")
 
@@ -182,7 +185,10 @@ class CompiledEPLS(CompiledSpring):
         if self._nonlinear and abs(x_y) < NO_TRANSITION / 2:
             candidates.append(x_y)
             if w < np.inf:
-                candidates.append(x_y + d * w)
+                # the ramp's stiffness falls linearly from k to s_y over w: a kink wherever it
+                # has fallen by RAMP_STIFFNESS_STEP·k more (a new Jacobian there, see the notes)
+                n = max(1, int(np.ceil((self._k - s_y) / (RAMP_STIFFNESS_STEP * self._k))))
+                candidates.extend(x_y + d * w * i / n for i in range(1, n + 1))
         ahead_tp = d * x_tp
         self._kinks = sorted((d * x for x in candidates if d * x > ahead_tp), reverse=True)
         self.hot[_D] = d
