@@ -185,23 +185,39 @@ class SpringRegistry:
         commits = self._commits
         choose_readers = self._choose_readers
         events_happened = self._events
+        # the one compiled spring of most models, bound at the start of each solve: its commit
+        # without the loop
+        read1 = offset1 = hot1 = spring1 = None
 
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
-            # compiled path costs; the usual step of a spring is the two lines after ``if``.
+            # compiled path costs; the usual step of a spring is the lines after ``if hot...``.
+            nonlocal read1, offset1, hot1, spring1
             last = clock[0]
             if t <= last:  # a new solve: pick the deflection readers again
                 choose_readers(mbs)
+                read1, offset1, hot1, spring1 = commits[0] if len(commits) == 1 else (None, 0.0, None, None)
             clock[0] = t
+            if read1 is not None:
+                x = read1() - offset1
+                # hot = [d·x_prev, d, d·next kink, publisher] (literal indices: no global look-ups)
+                ahead = hot1[1] * x  # d·x: the distance along the branch
+                if hot1[0] < ahead < hot1[2]:
+                    hot1[0] = ahead
+                    publish = hot1[3]
+                    if publish is not None:  # None while the expression does not read x_prev
+                        publish(x)
+                elif spring1.commit_event(x, ahead):
+                    events_happened(mbs, t, t - last)
+                return True
             events = 0
             for read, offset, hot, spring in commits:
                 x = read() - offset
-                # hot = [d·x_prev, d, d·next kink, publisher] (literal indices: no global look-ups)
-                ahead = hot[1] * x  # d·x: the distance along the branch
+                ahead = hot[1] * x
                 if hot[0] < ahead < hot[2]:
                     hot[0] = ahead
                     publish = hot[3]
-                    if publish is not None:  # None while the expression does not read x_prev
+                    if publish is not None:
                         publish(x)
                 else:
                     events |= spring.commit_event(x, ahead)
