@@ -199,8 +199,9 @@ def test_bad_use_gets_clear_errors():
 # -- the compiled path is the same law -----------------------------------------------------------
 
 
-def bench_vehicle_run(law, compiled, steps=20000, solver=None):
-    """The bench's quarter vehicle: chassis coordinate, leaf deflection and force, solver statistics."""
+def bench_vehicle_run(law, compiled, steps=20000, solver=None, post_step=None):
+    """The bench's quarter vehicle: chassis coordinate, leaf deflection and force, solver statistics
+    (``post_step(mbs, t, spring)``, if given, is the system's post-step function)."""
     from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
 
     SC, mbs = fresh_system()
@@ -215,6 +216,8 @@ def bench_vehicle_run(law, compiled, steps=20000, solver=None):
         mbs.AddSensor(ii.SensorObject(objectNumber=items["spring"].object, storeInternal=True, outputVariableType=v))
         for v in (OV.Displacement, OV.Force)
     ]
+    if post_step is not None:
+        mbs.SetPostStepUserFunction(lambda mbs, t: post_step(mbs, t, items["spring"]))
     mbs.Assemble()
     if solver is None:
         solve_quarter_vehicle(mbs, steps, 1e-4)
@@ -237,6 +240,28 @@ def test_compiled_and_python_paths_agree_in_the_bench_vehicle(model, solver):
     assert np.max(np.abs(z1 - z0)) <= 1e-6 * np.ptp(z0)
     assert np.max(np.abs(F1 - F0)) <= 1e-6 * np.max(np.abs(F0))
     assert np.max(np.abs(F1 - law.simulate(x1))) <= 1e-6 * np.max(np.abs(F0))
+
+
+@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
+def test_compiled_spring_is_the_core_law_whether_or_not_it_publishes_x_prev(model):
+    # An elastic-linear spring inside the band publishes no x_prev (a reversal there leaves along
+    # the same solid line); on the envelope, and for elastic-nonlinear always, it publishes every
+    # step.  Either way the force and the committed state are the core law's on the path.
+    law = EPLS(heavy_spring(model))
+    quiet = []
+
+    def count_quiet(mbs, t, spring):
+        done = connector.post_step(mbs, t)
+        quiet.append(connector.spring_registry(mbs).compiled[0].compiled.hot[3] is None)
+        return done
+
+    _, x, F, it = bench_vehicle_run(law, compiled=True, post_step=count_quiet)
+    assert np.count_nonzero(np.diff(np.sign(np.diff(x)))) >= 5  # turning points, in the band too
+    share = np.mean(quiet)
+    assert (0.2 < share < 0.9) if model == "elastic-linear" else share == 0.0
+    assert np.max(np.abs(F - law.simulate(x))) <= 1e-9 * np.max(np.abs(F))
+    if model == "elastic-nonlinear":  # kinks inside the transition bring new Jacobians
+        assert it.newtonStepsCount <= 1.2 * len(x)
 
 
 def test_compiled_spring_keeps_modified_newton_at_one_iteration_per_step():
