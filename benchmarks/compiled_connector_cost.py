@@ -10,6 +10,10 @@ at a time to a compiled spring whose force is just ``k_L·x`` (wrong physics, a 
 - ``... + read + publish``   and publishing it as ``x_prev`` (one ``SetValue``),
 - ``k_L·x + post-step``      the connector's real post-step function,
 - ``EPLS <model>``           the shipped connector (real post-step and expression),
+- ``EPLS elastic-linear, x_prev every step`` the same, publishing ``x_prev`` after every step
+  (the shipped one skips the publish while the spring is inside the band),
+- ``EPLS elastic-nonlinear, no ramp kinks`` the same, without the kinks inside the transition
+  (fewer Jacobians, more Newton iterations),
 - ``native friction spring``  Exudyn's own stick-slip spring (``exleaf bench``'s
   ``native-friction`` row): what a hysteretic connector costs without a Python call.
 
@@ -77,6 +81,26 @@ def _post_step(kind):
     return make
 
 
+def _always_publish(mbs):
+    spring = spring_registry(mbs)._compiled_laws[0]
+
+    def settle(x):
+        spring.hot[3] = spring.set_x_prev
+        spring.set_x_prev(x)
+
+    spring._settle = settle
+    settle(spring.x_prev)
+
+
+def _no_ramp_kinks(mbs, m_axle, m_chassis, x0):
+    step = compiled_epls.RAMP_STIFFNESS_STEP
+    compiled_epls.RAMP_STIFFNESS_STEP = float("inf")
+    try:
+        return VARIANTS["epls-elastic-nonlinear"](mbs, m_axle, m_chassis, x0)
+    finally:
+        compiled_epls.RAMP_STIFFNESS_STEP = step
+
+
 CASES = {
     "k_L·x, no post-step": (_epls_with_trivial_expression, _post_step("none")),
     "k_L·x + empty post-step": (_epls_with_trivial_expression, _post_step("empty")),
@@ -85,6 +109,8 @@ CASES = {
     "k_L·x + real post-step": (_epls_with_trivial_expression, _post_step("real")),
     "EPLS elastic-linear": (VARIANTS["epls-elastic-linear"], _post_step("real")),
     "EPLS elastic-nonlinear": (VARIANTS["epls-elastic-nonlinear"], _post_step("real")),
+    "EPLS elastic-linear, x_prev every step": (VARIANTS["epls-elastic-linear"], _always_publish),
+    "EPLS elastic-nonlinear, no ramp kinks": (_no_ramp_kinks, _post_step("real")),
 }
 
 
@@ -104,11 +130,11 @@ def main():
     )
     native = best["native linear spring"].cpu
     print(f"{args.steps} steps of 1e-4 s, best of {args.rounds} rounds (CPU time)")
-    print(f"{'variant':34s} {'us/step':>8s} {'extra us':>9s} {'x native':>9s} {'Newton/step':>12s}")
+    print(f"{'variant':40s} {'us/step':>8s} {'extra us':>9s} {'x native':>9s} {'Newton/step':>12s}")
     for name, r in best.items():
         per_step = r.cpu / args.steps * 1e6
         extra = (r.cpu - native) / args.steps * 1e6
-        print(f"{name:34s} {per_step:8.3f} {extra:9.3f} {r.cpu / native:9.2f} {r.newton_per_step:12.3f}")
+        print(f"{name:40s} {per_step:8.3f} {extra:9.3f} {r.cpu / native:9.2f} {r.newton_per_step:12.3f}")
 
 
 if __name__ == "__main__":

@@ -14,9 +14,6 @@ picked by the sign of ``x``.  So the per-step update is one float, and numba run
 turning points.  Curved envelopes (:mod:`exleaf.envelope`) are written into the expression as
 a balanced ``IfThenElse`` tree over their knots (one comparison per level, exact; the knots
 are kinks of the branch, see below); lift-off is one more ``IfThenElse`` on the sign of ``x``.
-In the bench vehicle (two runs of ``exleaf bench`` with curved rows added) an 8-knot curved
-spring measured 2.2–2.3× native (elastic-linear) and 2.65–2.9× (elastic-nonlinear, either
-transition) against 2.06× and 2.35–2.39× for the seed's lines.
 
 How the history is committed (the registry's post-step function, the readers, the Jacobian
 signal) is told in :mod:`exleaf.exudyn.connector_registry`; what every compiled connector
@@ -24,22 +21,27 @@ provides, in :mod:`exleaf.exudyn.compiled_base`.
 
 A compiled spring's data node holds only its initial state
 (:func:`~exleaf.exudyn.connector.sync_leaf_springs` starts from it); the committed history is what
-it published, and :meth:`~exleaf.exudyn.connector.LeafSpring.state` reads it there.  Writing the
-branch into the data node at every turning point cost about a fifth of
-the truck's step on a class B road (the data vector is copied whole, and the four springs
-reverse in half of the steps).  At a turning point the post-step function works out the new
-branch once (its coefficients in numba, the kinks ahead from the envelopes' segments
-precomputed as Python floats) and publishes only the coefficients the expression reads (``b``
-and ``d`` for an elastic-linear law).
+it published, and :meth:`~exleaf.exudyn.connector.LeafSpring.state` reads it there (writing the
+branch into the data node at every turning point copies the whole data vector).  At a turning
+point the post-step function works out the new branch once (its coefficients in numba, the
+kinks ahead from the envelopes' segments precomputed as Python floats) and publishes only the
+coefficients the expression reads (``b`` and ``d`` for an elastic-linear law).
+
+Publishing ``x_prev`` only where the expression needs it: an elastic-linear spring whose
+committed deflection lies on its solid line inside the band would, reversing there, leave along
+the same line (``F(x_prev) − k·x_prev`` is the branch's own ``b`` to round-off), so its force is
+``clip(k·x + b)`` whatever the step does.  Then ``x_prev`` is published once far behind (the
+reversal test never holds) and the fast path stops publishing, until a kink puts the spring on
+the envelope, where every step publishes again.  The elastic-nonlinear law's reversed branch
+yields at a point that depends on ``x_prev``, so it publishes every step.  In a linear
+transition the stiffness changes along the ramp: the connector reports a kink wherever it has
+fallen by :data:`RAMP_STIFFNESS_STEP` of ``k``, which brings modified Newton a new Jacobian
+(under the registry's spacing rule) instead of a second iteration per step.
+
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
-next, so one Python call per step is needed for an exact history.  What that costs, measured
-in the bench vehicle (``python benchmarks/compiled_connector_cost.py``; CPU time, native spring
-0.97 µs per step): the symbolic function call 0.06 µs, Exudyn calling the post-step function
-0.18 µs, reading the argument 0.22 µs, publishing ``x_prev`` 0.22 µs, the rest of the
-post-step 0.17 µs, the EPLS expression and Jacobian updates 0.11 µs (elastic-linear) or, with
-the extra Newton iterations in the transitions, 0.35 µs (elastic-nonlinear): about 2.0× and
-2.3× native in ``exleaf bench``.  The three calls into Exudyn alone are 0.6 µs, so a design
-with a Python call per step cannot reach 1.5×.
+next, so one Python call per step is needed for an exact history; what it costs, piece by
+piece, is measured by ``python benchmarks/compiled_connector_cost.py`` (figures on the adapter
+page, ``docs/exudyn_adapter.md``).
 """
 
 from __future__ import annotations
@@ -98,6 +100,7 @@ class CompiledEPLS(CompiledSpring):
         # law reads only b and d, so only those are published for it
         self._k = float(self.law.params.k)
         self._nonlinear = bool(self.args.nonlinear)
+        self._ramp_step = RAMP_STIFFNESS_STEP
         used = _BRANCH_FIELDS if self._nonlinear else ("b", "d")
         self._publishers = [(i, symbol.SetValue) for i, (name, symbol) in enumerate(zip(_BRANCH_FIELDS, self.branch_symbols)) if name in used]
         self._segments = envelope_segments(self.law)
@@ -187,7 +190,7 @@ class CompiledEPLS(CompiledSpring):
             if w < np.inf:
                 # the ramp's stiffness falls linearly from k to s_y over w: a kink wherever it
                 # has fallen by RAMP_STIFFNESS_STEP·k more (a new Jacobian there, see the notes)
-                n = max(1, int(np.ceil((self._k - s_y) / (RAMP_STIFFNESS_STEP * self._k))))
+                n = max(1, int(np.ceil((self._k - s_y) / (self._ramp_step * self._k))))
                 candidates.extend(x_y + d * w * i / n for i in range(1, n + 1))
         ahead_tp = d * x_tp
         self._kinks = sorted((d * x for x in candidates if d * x > ahead_tp), reverse=True)

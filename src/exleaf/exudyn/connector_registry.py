@@ -20,7 +20,11 @@ spring and step it does three things:
   :func:`exleaf.exudyn.connector.sync_leaf_springs`), from the settings that Exudyn's ``SolveDynamic`` and
   ``SolveStatic`` leave in ``mbs.sys["simulationSettings"]`` (none there: the output).
 - publish it as ``x_prev`` (one ``SetValue``), comparing positions as ``d·x`` against
-  ``d·x_prev`` and the next kink of the branch: usually that is all.
+  ``d·x_prev`` and the next kink of the branch: usually that is all.  A spring whose
+  expression does not read ``x_prev`` at the moment (``hot[3]`` None, see
+  :mod:`exleaf.exudyn.compiled_base`) skips the publish.  One post-step function serves all
+  springs of the model, and the single compiled spring of most models is committed without
+  the loop.
 - at a turning point publish the new branch; at a turning point or a kink (where the solid
   line meets the envelope, the start and end of the transition, a knot of a curved envelope) set
   ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
