@@ -60,6 +60,9 @@ _AHEAD_PREV, _D, _AHEAD_KINK, _PUBLISHER = 0, 1, 2, 3
 #: Fraction of ``k`` by which the stiffness of a linear transition may fall between two of the
 #: kinks the connector reports inside it (each one may bring a new Jacobian).
 RAMP_STIFFNESS_STEP = 0.02
+#: Fewest steps between two kinks inside a ramp: where a step passes more of the ramp, its inner
+#: kinks are dropped (the registry's ``JACOBIAN_SIGNAL_MIN_GAP``: closer events get no Jacobian).
+RAMP_KINK_MIN_STEPS = 10
 #: The parameters of the current branch, named symbolic Reals (:class:`exleaf.laws.epls.BranchCoefficients` and ``d``).
 _BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "s_y", "g")
 
@@ -178,6 +181,7 @@ class CompiledEPLS(CompiledSpring):
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
         self.branch = (x_tp, F_tp, d)
+        self._ramp = None  # (d·x_y, spacing [m], number) of the kinks inside the ramp
         b, x_y, F_y, g, w, s_y = branch_coefficients(float(x_tp), float(F_tp), float(d), *self.args)
         # the order of _BRANCH_FIELDS; an infinite w (exponential transition) is published out
         # of reach (c = 0 then)
@@ -189,9 +193,12 @@ class CompiledEPLS(CompiledSpring):
             candidates.append(x_y)
             if w < np.inf:
                 # the ramp's stiffness falls linearly from k to s_y over w: a kink wherever it
-                # has fallen by RAMP_STIFFNESS_STEP·k more (a new Jacobian there, see the notes)
+                # has fallen by RAMP_STIFFNESS_STEP·k more (a new Jacobian there), each one
+                # scheduled at the kink before it (commit_event)
                 n = max(1, int(np.ceil((self._k - s_y) / (self._ramp_step * self._k))))
-                candidates.extend(x_y + d * w * i / n for i in range(1, n + 1))
+                candidates.append(x_y + d * w)
+                if n > 1:
+                    self._ramp = (d * x_y, w / n, n)
         ahead_tp = d * x_tp
         self._kinks = sorted((d * x for x in candidates if d * x > ahead_tp), reverse=True)
         self.hot[_D] = d
@@ -231,6 +238,16 @@ class CompiledEPLS(CompiledSpring):
             hot[_AHEAD_PREV] = hot[_D] * x
             self._settle(x)
             return TURNED
+        if self._ramp is not None and ahead >= self._ramp[0]:
+            start, spacing, n = self._ramp
+            i = int((ahead - start) / spacing) + 1
+            if spacing < RAMP_KINK_MIN_STEPS * (ahead - hot[_AHEAD_PREV]):
+                # closer than the registry's spacing rule grants Jacobians (large steps): they
+                # would cost Python calls for nothing
+                self._ramp = None
+            elif i < n:
+                self._kinks.append(start + i * spacing)
+                self._kinks.sort(reverse=True)
         hot[_AHEAD_PREV] = ahead
         while self._kinks and self._kinks[-1] <= ahead:
             self._kinks.pop()
