@@ -199,9 +199,10 @@ def test_bad_use_gets_clear_errors():
 # -- the compiled path is the same law -----------------------------------------------------------
 
 
-def bench_vehicle_run(law, compiled, steps=20000, solver=None, post_step=None):
+def bench_vehicle_run(law, compiled, steps=20000, solver=None, post_step=None, post_newton=None):
     """The bench's quarter vehicle: chassis coordinate, leaf deflection and force, solver statistics
-    (``post_step(mbs, t, spring)``, if given, is the system's post-step function)."""
+    (``post_step(mbs, t, spring)`` and ``post_newton(mbs, t, spring)``, if given, are the system's
+    post-step and post-Newton functions)."""
     from exleaf.exudyn.bench_model import QuarterVehicle, build_quarter_vehicle, solve_quarter_vehicle
 
     SC, mbs = fresh_system()
@@ -218,6 +219,8 @@ def bench_vehicle_run(law, compiled, steps=20000, solver=None, post_step=None):
     ]
     if post_step is not None:
         mbs.SetPostStepUserFunction(lambda mbs, t: post_step(mbs, t, items["spring"]))
+    if post_newton is not None:
+        mbs.SetPostNewtonUserFunction(lambda mbs, t: post_newton(mbs, t, items["spring"]))
     mbs.Assemble()
     if solver is None:
         solve_quarter_vehicle(mbs, steps, 1e-4)
@@ -247,21 +250,69 @@ def test_compiled_spring_is_the_core_law_whether_or_not_it_publishes_x_prev(mode
     # An elastic-linear spring inside the band publishes no x_prev (a reversal there leaves along
     # the same solid line); on the envelope, and for elastic-nonlinear always, it publishes every
     # step.  Either way the force and the committed state are the core law's on the path.
+    # The force the solver used in each step is checked at its converged configuration, before
+    # the post-step commits (a force sensor, evaluated after the commit, would not see it).
     law = EPLS(heavy_spring(model))
     quiet = []
+    check, step_error = step_force_check(law)
 
     def count_quiet(mbs, t, spring):
         done = connector.post_step(mbs, t)
         quiet.append(connector.spring_registry(mbs).compiled[0].compiled.hot[3] is None)
         return done
 
-    _, x, F, it = bench_vehicle_run(law, compiled=True, post_step=count_quiet)
+    _, x, F, it = bench_vehicle_run(law, compiled=True, post_step=count_quiet, post_newton=check)
     assert np.count_nonzero(np.diff(np.sign(np.diff(x)))) >= 5  # turning points, in the band too
     share = np.mean(quiet)
     assert (0.2 < share < 0.9) if model == "elastic-linear" else share == 0.0
+    assert step_error[0] <= 1e-9 * np.max(np.abs(F))
     assert np.max(np.abs(F - law.simulate(x))) <= 1e-9 * np.max(np.abs(F))
     if model == "elastic-nonlinear":  # kinks inside the transition bring new Jacobians
         assert it.newtonStepsCount <= 1.2 * len(x)
+
+
+def step_force_check(law):
+    """``(check, error)``: ``check(mbs, t, spring)``, a post-Newton function, records in ``error[0]``
+    the largest difference [N] between the connector's force at a step's converged
+    configuration (before the post-step commits it; a force sensor, evaluated after the commit,
+    would not see it) and the core law's from the committed state."""
+    error = [0.0]
+    OV = exu.OutputVariableType
+
+    def check(mbs, t, spring):
+        x = mbs.GetObjectOutput(spring.object, OV.Displacement)
+        # the committed state (LeafSpring.state would put the current deflection into it)
+        state = connector.spring_registry(mbs).compiled[0].compiled.state
+        F_core = law.force(x, state)[0]
+        error[0] = max(error[0], abs(mbs.GetObjectOutput(spring.object, OV.Force) - F_core))
+        return [0.0, -1.0]
+
+    return check, error
+
+
+@pytest.mark.parametrize("model", ["elastic-linear", "elastic-nonlinear"])
+def test_compiled_spring_bouncing_off_the_envelope_it_starts_on(model):
+    # A mass at rest on the spring's loading envelope, pushed further into loading: the first
+    # steps are on the envelope (x_prev must be published from the first one), then it bounces
+    # back along the solid line and rings inside the band.
+    law = EPLS(heavy_spring(model))
+    mass = 3000.0
+    x0 = -mass * G / law.params.k_L
+    SC, mbs = fresh_system()
+    ground = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    node = mbs.AddNode(ii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[x0], initialVelocities=[-0.05]))
+    mbs.AddObject(ii.ObjectMass1D(nodeNumber=node, mass=mass))
+    markers = [mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n, coordinate=0)) for n in (ground, node)]
+    mbs.AddLoad(ii.LoadCoordinate(markerNumber=markers[1], load=-mass * G))
+    spring = add_leaf_spring(mbs, law, markers=markers, x0=x0, compiled=True)
+    sensor = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True, outputVariableType=exu.OutputVariableType.Coordinates))
+    check, error = step_force_check(law)
+    mbs.SetPostNewtonUserFunction(lambda mbs, t: check(mbs, t, spring))
+    mbs.Assemble()
+    mbs.SolveDynamic(settings(4000, 0.4), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    x = mbs.GetSensorStoredData(sensor)[:, 1]
+    assert np.min(x) < x0 - 1e-3 and np.count_nonzero(np.diff(np.sign(np.diff(x)))) >= 3  # it bounced
+    assert error[0] <= 1e-9 * mass * G
 
 
 def test_compiled_spring_keeps_modified_newton_at_one_iteration_per_step():

@@ -171,12 +171,24 @@ class CompiledEPLS(CompiledSpring):
         published every step.
         """
         hot = self.hot
-        if not self._nonlinear and branch_force(x, *self.branch, *self.args) == self.branch[1] + self._k * (x - self.branch[0]):
+        if not self._nonlinear and self._inside_ahead(x):
             hot[_PUBLISHER] = None
             self.set_x_prev(-hot[_D] * NO_TRANSITION)
         else:
             hot[_PUBLISHER] = self.set_x_prev
             self.set_x_prev(x)
+
+    def _inside_ahead(self, x) -> bool:
+        """Whether the solid line stays inside the band (the clip inactive) from ``x`` [m] to the
+        next kink ahead, all the way the fast path may take it (a kink that ``x`` has reached,
+        such as the turning point on the envelope, is no longer in the list: the point half way
+        to the next one tells)."""
+        d, ahead, kink = self.hot[_D], self.hot[_D] * x, self.hot[_AHEAD_KINK]
+        if ahead >= kink:
+            return False
+        x_tp, F_tp = self.branch[0], self.branch[1]
+        x_mid = d * (0.5 * (ahead + kink)) if kink < NO_TRANSITION / 2 else x + d
+        return all(branch_force(v, *self.branch, *self.args) == F_tp + self._k * (v - x_tp) for v in (x, x_mid))
 
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
