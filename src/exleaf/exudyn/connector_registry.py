@@ -26,11 +26,10 @@ spring and step it does three things:
   springs of the model, and the single compiled spring of most models is committed without
   the loop.
 - at a turning point publish the new branch; at a turning point or a kink (where the solid
-  line meets the envelope, the start and end of the transition, a knot of a curved envelope) set
-  ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
-  Jacobian needs two iterations per step instead of one.  With the signal the bench vehicle
-  needs 1.03 (elastic-linear) and 1.28 (elastic-nonlinear, whose transition stiffness varies)
-  Newton iterations per step.  A new Jacobian costs of the order of one residual per
+  line meets the envelope, the start and end of the transition and points inside it, a knot of
+  a curved envelope) set ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and
+  modified Newton with the old Jacobian needs two iterations per step instead of one (the
+  iterations per step with the signal: ``docs/exudyn_adapter.md``).  A new Jacobian costs of the order of one residual per
   coordinate, so the signal is given only when the last event (of any spring) is at least
   ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps back: in the four-spring truck on a class B
   road, where events come every few steps, signalling every event made the compiled connector
