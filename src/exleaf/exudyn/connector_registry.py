@@ -29,8 +29,8 @@ spring and step it does three things:
   line meets the envelope, the start and end of the transition and points inside it, a knot of
   a curved envelope) set ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and
   modified Newton with the old Jacobian needs two iterations per step instead of one (the
-  iterations per step with the signal: ``docs/exudyn_adapter.md``).  A new Jacobian costs of the order of one residual per
-  coordinate, so the signal is given only when the last event (of any spring) is at least
+  iterations per step with the signal: ``docs/exudyn_adapter.md``).  A new Jacobian costs of
+  the order of one residual per coordinate, so the signal is given only when the last event (of any spring) is at least
   ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps back: in the four-spring truck on a class B
   road, where events come every few steps, signalling every event made the compiled connector
   slower than the Python one (measured on the earlier rigid-body truck: 33–40× real time against

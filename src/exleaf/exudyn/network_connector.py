@@ -44,7 +44,8 @@ Its state (the last ``w`` displacements and times) changes every step, so every 
 publishes it: one named Vector ``[x_1, t_1, P, U, t_next]`` (the last sample, the sum ``P`` of
 the committed differences, the last input ``U`` for an evaluation at ``t_1`` itself, the
 predicted end of the next step) and two named Reals ``k = 1/(t_next − t_1)`` and
-``m = P − k·x_1`` (:class:`CompiledVelocityNetwork`).  At ``t = t_next`` the expression's
+``m = P − k·x_1`` (:class:`CompiledVelocityNetwork`); with fixed steps ``k`` is ``1/h`` to
+round-off and is published once per solve.  At ``t = t_next`` the expression's
 velocity input is the line ``k·x + m``; Exudyn's expression trees share no subexpression (one
 referenced 100 times costs as 100 copies), so writing ``(x − x_1)/(t − t_1) + P`` into every
 neuron cost twice the nodes.  With fixed steps the prediction is exact and every evaluation
