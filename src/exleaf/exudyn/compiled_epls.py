@@ -14,9 +14,6 @@ picked by the sign of ``x``.  So the per-step update is one float, and numba run
 turning points.  Curved envelopes (:mod:`exleaf.envelope`) are written into the expression as
 a balanced ``IfThenElse`` tree over their knots (one comparison per level, exact; the knots
 are kinks of the branch, see below); lift-off is one more ``IfThenElse`` on the sign of ``x``.
-In the bench vehicle (two runs of ``exleaf bench`` with curved rows added) an 8-knot curved
-spring measured 2.2–2.3× native (elastic-linear) and 2.65–2.9× (elastic-nonlinear, either
-transition) against 2.06× and 2.35–2.39× for the seed's lines.
 
 How the history is committed (the registry's post-step function, the readers, the Jacobian
 signal) is told in :mod:`exleaf.exudyn.connector_registry`; what every compiled connector
@@ -24,22 +21,27 @@ provides, in :mod:`exleaf.exudyn.compiled_base`.
 
 A compiled spring's data node holds only its initial state
 (:func:`~exleaf.exudyn.connector.sync_leaf_springs` starts from it); the committed history is what
-it published, and :meth:`~exleaf.exudyn.connector.LeafSpring.state` reads it there.  Writing the
-branch into the data node at every turning point cost about a fifth of
-the truck's step on a class B road (the data vector is copied whole, and the four springs
-reverse in half of the steps).  At a turning point the post-step function works out the new
-branch once (its coefficients in numba, the kinks ahead from the envelopes' segments
-precomputed as Python floats) and publishes only the coefficients the expression reads (``b``
-and ``d`` for an elastic-linear law).
+it published, and :meth:`~exleaf.exudyn.connector.LeafSpring.state` reads it there (writing the
+branch into the data node at every turning point copies the whole data vector).  At a turning
+point the post-step function works out the new branch once (its coefficients in numba, the
+kinks ahead from the envelopes' segments precomputed as Python floats) and publishes only the
+coefficients the expression reads (``b`` and ``d`` for an elastic-linear law).
+
+Publishing ``x_prev`` only where the expression needs it: an elastic-linear spring whose
+committed deflection lies on its solid line inside the band would, reversing there, leave along
+the same line (``F(x_prev) − k·x_prev`` is the branch's own ``b`` to round-off), so its force is
+``clip(k·x + b)`` whatever the step does.  Then ``x_prev`` is published once far behind (the
+reversal test never holds) and the fast path stops publishing, until a kink puts the spring on
+the envelope, where every step publishes again.  The elastic-nonlinear law's reversed branch
+yields at a point that depends on ``x_prev``, so it publishes every step.  In a linear
+transition the stiffness changes along the ramp: the connector reports a kink wherever it has
+fallen by :data:`RAMP_STIFFNESS_STEP` of ``k``, which brings modified Newton a new Jacobian
+(under the registry's spacing rule) instead of a second iteration per step.
+
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
-next, so one Python call per step is needed for an exact history.  What that costs, measured
-in the bench vehicle (``python benchmarks/compiled_connector_cost.py``; CPU time, native spring
-0.97 µs per step): the symbolic function call 0.06 µs, Exudyn calling the post-step function
-0.18 µs, reading the argument 0.22 µs, publishing ``x_prev`` 0.22 µs, the rest of the
-post-step 0.17 µs, the EPLS expression and Jacobian updates 0.11 µs (elastic-linear) or, with
-the extra Newton iterations in the transitions, 0.35 µs (elastic-nonlinear): about 2.0× and
-2.3× native in ``exleaf bench``.  The three calls into Exudyn alone are 0.6 µs, so a design
-with a Python call per step cannot reach 1.5×.
+next, so one Python call per step is needed for an exact history; what it costs, piece by
+piece, is measured by ``python benchmarks/compiled_connector_cost.py`` (figures on the adapter
+page, ``docs/exudyn_adapter.md``).
 """
 
 from __future__ import annotations
@@ -54,7 +56,13 @@ from .compiled_base import KINKED, TURNED, CompiledSpring, next_symbol_id
 from .symbolic_envelopes import symbolic_envelopes
 
 #: Entries of :attr:`CompiledEPLS.hot`.
-_AHEAD_PREV, _D, _AHEAD_KINK = 0, 1, 2
+_AHEAD_PREV, _D, _AHEAD_KINK, _PUBLISHER = 0, 1, 2, 3
+#: Fraction of ``k`` by which the stiffness of a linear transition may fall between two of the
+#: kinks the connector reports inside it (each one may bring a new Jacobian).
+RAMP_STIFFNESS_STEP = 0.02
+#: Fewest steps between two kinks inside a ramp: where a step passes more of the ramp, its inner
+#: kinks are dropped (the registry's ``JACOBIAN_SIGNAL_MIN_GAP``: closer events get no Jacobian).
+RAMP_KINK_MIN_STEPS = 10
 #: The parameters of the current branch, named symbolic Reals (:class:`exleaf.laws.epls.BranchCoefficients` and ``d``).
 _BRANCH_FIELDS = ("b", "d", "x_y", "F_y", "c", "w", "s_y", "g")
 
@@ -88,12 +96,14 @@ class CompiledEPLS(CompiledSpring):
         self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
         self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
         self.set_x_prev = self.x_prev_symbol.SetValue
-        # per-step state, read by the post-step function: d·x_prev, d, d·(next kink)
-        self.hot = [0.0, 1.0, NO_TRANSITION]
+        # per-step state, read by the post-step function: d·x_prev, d, d·(next kink), and the
+        # publisher of x_prev (None while the expression does not read it, see _settle)
+        self.hot = [0.0, 1.0, NO_TRANSITION, self.set_x_prev]
         # what a turning point needs, as Python floats: the expression of an elastic-linear
         # law reads only b and d, so only those are published for it
         self._k = float(self.law.params.k)
         self._nonlinear = bool(self.args.nonlinear)
+        self._ramp_step = RAMP_STIFFNESS_STEP
         used = _BRANCH_FIELDS if self._nonlinear else ("b", "d")
         self._publishers = [(i, symbol.SetValue) for i, (name, symbol) in enumerate(zip(_BRANCH_FIELDS, self.branch_symbols)) if name in used]
         self._segments = envelope_segments(self.law)
@@ -146,11 +156,44 @@ class CompiledEPLS(CompiledSpring):
         x, x_tp, F_tp, d = (float(state[i]) for i in (State.X_PREV, State.X_TP, State.F_TP, State.DIRECTION))
         self.set_branch(x_tp, F_tp, d)
         self.hot[_AHEAD_PREV] = d * x
-        self.set_x_prev(x)
+        self._settle(x)
+
+    def _settle(self, x) -> None:
+        """Publish what the expression needs of the committed deflection ``x`` [m], after a
+        turning point, a kink or a new state.
+
+        Elastic-linear: while ``x`` is on the solid line inside the band (the clip inactive),
+        a reversal at ``x`` would leave along the same line (``b = F(x) − k·x`` is the
+        branch's own ``b``, to round-off), so the force is ``clip(k·x + b)`` whatever the
+        reversal: ``x_prev`` is published far behind (the expression's reversal test never
+        holds) and the fast path stops publishing until the next event.  On the envelope
+        (and for the other laws, whose reversed branch yields elsewhere) ``x_prev`` is
+        published every step.
+        """
+        hot = self.hot
+        if not self._nonlinear and self._inside_ahead(x):
+            hot[_PUBLISHER] = None
+            self.set_x_prev(-hot[_D] * NO_TRANSITION)
+        else:
+            hot[_PUBLISHER] = self.set_x_prev
+            self.set_x_prev(x)
+
+    def _inside_ahead(self, x) -> bool:
+        """Whether the solid line stays inside the band (the clip inactive) from ``x`` [m] to the
+        next kink ahead, all the way the fast path may take it (a kink that ``x`` has reached,
+        such as the turning point on the envelope, is no longer in the list: the point half way
+        to the next one tells)."""
+        d, ahead, kink = self.hot[_D], self.hot[_D] * x, self.hot[_AHEAD_KINK]
+        if ahead >= kink:
+            return False
+        x_tp, F_tp = self.branch[0], self.branch[1]
+        x_mid = d * (0.5 * (ahead + kink)) if kink < NO_TRANSITION / 2 else x + d
+        return all(branch_force(v, *self.branch, *self.args) == F_tp + self._k * (v - x_tp) for v in (x, x_mid))
 
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
         self.branch = (x_tp, F_tp, d)
+        self._ramp = None  # (d·x_y, spacing [m], number) of the kinks inside the ramp
         b, x_y, F_y, g, w, s_y = branch_coefficients(float(x_tp), float(F_tp), float(d), *self.args)
         # the order of _BRANCH_FIELDS; an infinite w (exponential transition) is published out
         # of reach (c = 0 then)
@@ -161,7 +204,13 @@ class CompiledEPLS(CompiledSpring):
         if self._nonlinear and abs(x_y) < NO_TRANSITION / 2:
             candidates.append(x_y)
             if w < np.inf:
+                # the ramp's stiffness falls linearly from k to s_y over w: a kink wherever it
+                # has fallen by RAMP_STIFFNESS_STEP·k more (a new Jacobian there), each one
+                # scheduled at the kink before it (commit_event)
+                n = max(1, int(np.ceil((self._k - s_y) / (self._ramp_step * self._k))))
                 candidates.append(x_y + d * w)
+                if n > 1:
+                    self._ramp = (d * x_y, w / n, n)
         ahead_tp = d * x_tp
         self._kinks = sorted((d * x for x in candidates if d * x > ahead_tp), reverse=True)
         self.hot[_D] = d
@@ -199,13 +248,23 @@ class CompiledEPLS(CompiledSpring):
             x_prev = self.x_prev
             self.set_branch(x_prev, branch_force(x_prev, *self.branch, *self.args), -hot[_D])
             hot[_AHEAD_PREV] = hot[_D] * x
-            self.set_x_prev(x)
+            self._settle(x)
             return TURNED
+        if self._ramp is not None and ahead >= self._ramp[0]:
+            start, spacing, n = self._ramp
+            i = int((ahead - start) / spacing) + 1
+            if spacing < RAMP_KINK_MIN_STEPS * (ahead - hot[_AHEAD_PREV]):
+                # closer than the registry's spacing rule grants Jacobians (large steps): they
+                # would cost Python calls for nothing
+                self._ramp = None
+            elif i < n:
+                self._kinks.append(start + i * spacing)
+                self._kinks.sort(reverse=True)
         hot[_AHEAD_PREV] = ahead
-        self.set_x_prev(x)
         while self._kinks and self._kinks[-1] <= ahead:
             self._kinks.pop()
         hot[_AHEAD_KINK] = self._kinks.pop() if self._kinks else NO_TRANSITION
+        self._settle(x)
         return KINKED
 
 

@@ -20,14 +20,17 @@ spring and step it does three things:
   :func:`exleaf.exudyn.connector.sync_leaf_springs`), from the settings that Exudyn's ``SolveDynamic`` and
   ``SolveStatic`` leave in ``mbs.sys["simulationSettings"]`` (none there: the output).
 - publish it as ``x_prev`` (one ``SetValue``), comparing positions as ``d·x`` against
-  ``d·x_prev`` and the next kink of the branch: usually that is all.
+  ``d·x_prev`` and the next kink of the branch: usually that is all.  A spring whose
+  expression does not read ``x_prev`` at the moment (``hot[3]`` None, see
+  :mod:`exleaf.exudyn.compiled_base`) skips the publish.  One post-step function serves all
+  springs of the model, and the single compiled spring of most models is committed without
+  the loop.
 - at a turning point publish the new branch; at a turning point or a kink (where the solid
-  line meets the envelope, the start and end of the transition, a knot of a curved envelope) set
-  ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and modified Newton with the old
-  Jacobian needs two iterations per step instead of one.  With the signal the bench vehicle
-  needs 1.03 (elastic-linear) and 1.28 (elastic-nonlinear, whose transition stiffness varies)
-  Newton iterations per step.  A new Jacobian costs of the order of one residual per
-  coordinate, so the signal is given only when the last event (of any spring) is at least
+  line meets the envelope, the start and end of the transition and points inside it, a knot of
+  a curved envelope) set ``mbs.solverSignalJacobianUpdate``: the stiffness changed, and
+  modified Newton with the old Jacobian needs two iterations per step instead of one (the
+  iterations per step with the signal: ``docs/exudyn_adapter.md``).  A new Jacobian costs of
+  the order of one residual per coordinate, so the signal is given only when the last event (of any spring) is at least
   ``max(JACOBIAN_SIGNAL_MIN_GAP, ODE2 size)`` steps back: in the four-spring truck on a class B
   road, where events come every few steps, signalling every event made the compiled connector
   slower than the Python one (measured on the earlier rigid-body truck: 33–40× real time against
@@ -121,7 +124,7 @@ class SpringRegistry:
         self._clock = [np.inf]  # time of the last post-step; inf: a solve is about to start
         self._last_event = [-np.inf]  # time of the last leaf-spring event (turning point or kink)
         self._signal_gap = JACOBIAN_SIGNAL_MIN_GAP
-        self._commits = []  # (read, offset, hot, set_x_prev, spring) per compiled spring
+        self._commits = []  # (read, offset, hot, spring) per compiled spring
         self.post_step = self._make_post_step()
 
     def ground_coordinate(self, mbs):
@@ -185,22 +188,40 @@ class SpringRegistry:
         commits = self._commits
         choose_readers = self._choose_readers
         events_happened = self._events
+        # the one compiled spring of most models, bound at the start of each solve: its commit
+        # without the loop
+        read1 = offset1 = hot1 = spring1 = None
 
         def post_step(mbs, t):
             # Lean on purpose: this runs after every accepted step and is most of what the
-            # compiled path costs; the usual step of a spring is the two lines after ``if``.
+            # compiled path costs; the usual step of a spring is the lines after ``if hot...``.
+            nonlocal read1, offset1, hot1, spring1
             last = clock[0]
             if t <= last:  # a new solve: pick the deflection readers again
                 choose_readers(mbs)
+                read1, offset1, hot1, spring1 = commits[0] if len(commits) == 1 else (None, 0.0, None, None)
             clock[0] = t
+            if read1 is not None:
+                x = read1() - offset1
+                # hot = [d·x_prev, d, d·next kink, publisher] (literal indices: no global look-ups)
+                ahead = hot1[1] * x  # d·x: the distance along the branch
+                if hot1[0] < ahead < hot1[2]:
+                    hot1[0] = ahead
+                    publish = hot1[3]
+                    if publish is not None:  # None while the expression does not read x_prev
+                        publish(x)
+                elif spring1.commit_event(x, ahead):
+                    events_happened(mbs, t, t - last)
+                return True
             events = 0
-            for read, offset, hot, set_x_prev, spring in commits:
+            for read, offset, hot, spring in commits:
                 x = read() - offset
-                # hot = [d·x_prev, d, d·next kink] (literal indices: no global look-ups here)
-                ahead = hot[1] * x  # d·x: the distance along the branch
+                ahead = hot[1] * x
                 if hot[0] < ahead < hot[2]:
                     hot[0] = ahead
-                    set_x_prev(x)
+                    publish = hot[3]
+                    if publish is not None:
+                        publish(x)
                 else:
                     events |= spring.commit_event(x, ahead)
             if events:
@@ -215,7 +236,10 @@ class SpringRegistry:
         self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        self._commits[:] = [(*c.reader(from_argument), c.hot, c.set_x_prev, c) for c in self._compiled_laws]
+        for c in self._compiled_laws:
+            if len(c.hot) == 3:  # a connector that always publishes: the fast path's publisher
+                c.hot.append(c.set_x_prev)
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c) for c in self._compiled_laws]
         for c in self._compiled_laws:
             c.start_solve(self._clock, settings)
 
