@@ -72,13 +72,13 @@ def closest_section(result):
     both = all(wins["NRMSE"]) and all(wins["energy"])
     verdict = (f"{'yes' if both else 'no'}: it has the lower NRMSE on {sum(wins['NRMSE'])} of {n} records and the "
                f"smaller energy error on {sum(wins['energy'])} of {n}")
-    auto = [f"- `--model auto` on the {r.spring} outer loop would pick **{r.winner}** (held-out NRMSE "
-            f"{100 * r.nrmse_held_out:.2f} %); the data chain writes {r.vehicle_file} (unchanged)."
-            for r in picks.itertuples()]
+    auto = [f"- {r.spring}: the data chain picked **{r.vehicle_file}** ({r.vehicle_by}: {r.vehicle_rule}, among the six EPLS "
+            f"variants, all carried by the truck's continuous-length law and compiled connector); `--model auto` (every law "
+            f"kind, held-out NRMSE) would pick {r.winner} ({100 * r.nrmse_held_out:.2f} %)." for r in picks.itertuples()]
     return ["## Which law is closest to the leaf stack", "",
             "Each law identified from the rig outer loop (the vehicle's EPLS is its file "
             "`data/params/<spring>_epls.json`; "
-            "the EPLS variant from the outer loop is the one `exleaf.fit.auto.choose` takes on that loop). Cells: "
+            "the EPLS variant from the outer loop is the one `exleaf.fit.auto.best_epls` takes on that loop, the data chain's rule). Cells: "
             "NRMSE / energy error per cycle.", "", *rows, "",
             f"Does the vehicle's EPLS (the data chain's files) beat the native friction spring on NRMSE and energy "
             f"on every record? {verdict}.", "",

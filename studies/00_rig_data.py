@@ -16,8 +16,8 @@ Outputs
     identified from them (``experiments.vehicle_springs.identify_vehicle_springs``) and ``results/leafstack/`` (metrics, page, figures).
 
 Run
-    ``python studies/00_rig_data.py`` (24 min on 2 loaded cores); ``--only-normal`` regenerates
-    only the six normal-layout datasets; ``--readme-only`` rewrites README.md from metrics.json.
+    ``python studies/00_rig_data.py`` (24 min on 2 loaded cores); ``--only-normal``: only the six normal-layout datasets;
+    ``--readme-only``: README.md from metrics.json; ``--springs-only``: the vehicle's files from the shipped records.
 """
 
 import json
@@ -107,17 +107,18 @@ def figures(out, result):
 def main(argv=None) -> int:
     args = study_args(__doc__.splitlines()[0], argv, data_unused="this study generates the records", extra=lambda p: (
         p.add_argument("--only-normal", action="store_true", help="only the six normal-layout datasets"),
-        p.add_argument("--readme-only", action="store_true", help="rewrite README.md from metrics.json")))
+        p.add_argument("--readme-only", action="store_true", help="rewrite README.md from metrics.json"),
+        p.add_argument("--springs-only", action="store_true", help="only the vehicle's files, from data/rig")))
     out = StudyOutput("leafstack", args.out)
-    if args.readme_only:
-        out.write_page(readme(json.loads(out.path("metrics.json").read_text())), notes=study_notes(__file__))
+    if args.springs_only or args.readme_only:  # the vehicle's files from the shipped records (no rig run), or the page
+        print(*vehicle_springs.write_spring_files(), sep="\n") if args.springs_only else out.write_page(
+            readme(json.loads(out.path("metrics.json").read_text())), notes=study_notes(__file__))
         return 0
     result = rig_data.run(replace(CONFIG, only_normal=args.only_normal))
     (data_dir() / "rig").mkdir(parents=True, exist_ok=True)
     for name, df in result.tables.items():
         write_csv(df, data_dir() / "rig" / name)
-    for path, text in vehicle_springs.spring_files().items():  # the vehicle's files
-        atomic_write_text(path, text)
+    vehicle_springs.write_spring_files()  # the vehicle's files
     if args.only_normal:
         return 0
     atomic_write_text(out.path("metrics.json"), json.dumps(result.metrics, indent=2, default=float) + "\n")

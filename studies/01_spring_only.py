@@ -4,9 +4,9 @@ Question
     Identified from the outer loop only, do the EPLS formulations predict the spring's force
     for sine cycles over static loads and amplitudes (signal 1) and for random input
     (signal 3), run as Exudyn connectors on the spring-only rig?  Is the elastic-nonlinear
-    formulation better in the transitions, as the seed found, with the linear stiffness ramp
-    or the exponential transition?  Do curved envelopes give the parabolic spring's loop its
-    dissipated energy?
+    formulation better in the transitions, as the seed found, with the linear stiffness ramp or the exponential
+    transition?  Do curved envelopes give the parabolic spring's loop its dissipated energy?  Does EPLS beat the
+    baselines fitted to the same outer loop, the linear spring and Exudyn's native friction spring?
 
 Source
     Seed §2.4 (multi-leaf spring, Figs 3.13–3.17) and §3.2 (parabolic spring, elastic-linear,
@@ -17,11 +17,10 @@ Data
     leaf-stack rig, standing in for measurements) or from ``--data DIR`` (your records).
 
 Outputs (``results/spring_only/``)
-    Loops and force histories, measured vs predicted (PNG, CSV), the transition error and its
-    compounding over small cycles, the identified parameter files, and ``metrics.json``
-    shaped ``{spring: {fit variant: {signal: {metric: value}}}}``.  Fit variants:
-    elastic-linear, elastic-nonlinear (lines, linear transition), ``-exp`` (exponential
-    transition), ``-curve`` (curved envelopes).
+    Loops and force histories, measured vs predicted (PNG, CSV), the transition error and its compounding over small
+    cycles, the identified parameter files, and ``metrics.json`` shaped ``{spring: {fit variant: {signal: {metric:
+    value}}}}``.  Fit variants: elastic-linear, elastic-nonlinear (lines, linear transition), ``-exp`` (exponential
+    transition), ``-curve`` (curved envelopes); baselines ``linear``, ``exudyn-friction``.
 """
 
 import matplotlib.pyplot as plt
@@ -29,13 +28,14 @@ import numpy as np
 
 from exleaf.analysis.metrics import transition_mask
 from exleaf.experiments import spring_only
+from exleaf.experiments.baselines import BASELINE_LABELS
 from exleaf.studykit.pages import StudyOutput, doc_markdown, legend_outside, loop_axes, run_main, study_args, study_notes
 
 CONFIG = spring_only.Config()
-STYLE = {"elastic-linear": ("C0", "--", "elastic-linear"), "elastic-nonlinear": ("C3", "-", "elastic-nonlinear, linear ramp"),
-         "elastic-nonlinear-exp": ("C1", "-.", "elastic-nonlinear, exponential"),
-         "elastic-linear-curve": ("C2", "-", "elastic-linear, curves"),
-         "elastic-nonlinear-curve-exp": ("C4", ":", "elastic-nonlinear, curves, exp.")}
+STYLE = {"elastic-linear": ("C0", "--", "EPLS elastic-linear"), "elastic-nonlinear": ("C3", "-", "EPLS elastic-nonlinear, linear ramp"),
+         "elastic-nonlinear-exp": ("C1", "-.", "EPLS elastic-nonlinear, exponential"), "linear": ("0.5", "--", BASELINE_LABELS["linear"]),
+         "elastic-linear-curve": ("C2", "-", "EPLS elastic-linear, curves"), "exudyn-friction": ("C5", "-.", BASELINE_LABELS["exudyn-friction"]),
+         "elastic-nonlinear-curve-exp": ("C4", ":", "EPLS elastic-nonlinear, curves, exp.")}
 IDENT, LINES = CONFIG.signals[0], ("elastic-nonlinear", "elastic-nonlinear-exp")  # record; transitions, lines
 ENERGY_WHY = "the seed judges EPLS by force; it under-dissipates in small cycles"
 TARGET_NRMSE, TARGET_ENERGY, TARGET_FIT_NRMSE = {"multileaf": 0.05, "parabolic": 0.03}, 0.10, 0.015
@@ -46,7 +46,7 @@ def figure_loops(out, spring, signal, df, preds):
     ax.plot(df["displacement"] * 1e3, df["force"] / 1e3, "k", lw=1.0, label="rig (reference)")
     for model, F in preds.items():
         c, ls, name = STYLE[model]
-        ax.plot(df["displacement"] * 1e3, F / 1e3, color=c, ls=ls, lw=0.9, label=f"EPLS {name} (Exudyn)")
+        ax.plot(df["displacement"] * 1e3, F / 1e3, color=c, ls=ls, lw=0.9, label=f"{name} (Exudyn)")
     legend_outside(loop_axes(ax, f"{spring}, {signal}: force–displacement"))
     out.save_figure(fig, f"loops_{spring}_{signal}.png")
 
@@ -57,7 +57,7 @@ def figure_time(out, spring, signal, df, preds):
     a1.plot(t, df["force"] / 1e3, "k", lw=1.0, label="rig (reference)")
     for model, F in preds.items():
         c, ls, name = STYLE[model]
-        a1.plot(t, F / 1e3, color=c, ls=ls, lw=0.9, label=f"EPLS {name}")
+        a1.plot(t, F / 1e3, color=c, ls=ls, lw=0.9, label=name)
         a2.plot(t, (F - df["force"]) / 1e3, color=c, ls=ls, lw=0.8)
     a2.fill_between(t, 0, 1, where=mask, color="0.85", transform=a2.get_xaxis_transform(),
                     label="transition samples")
@@ -77,7 +77,7 @@ def figure_transition(out, spring, df, preds):
     ax.plot(x[i:j] * 1e3, F[i:j] / 1e3, "k.-", lw=1.0, ms=3, label="rig (reference)")
     for model, Fp in preds.items():
         c, ls, name = STYLE[model]
-        ax.plot(x[i:j] * 1e3, Fp[i:j] / 1e3, color=c, ls=ls, lw=1.2, label=f"EPLS {name}")
+        ax.plot(x[i:j] * 1e3, Fp[i:j] / 1e3, color=c, ls=ls, lw=1.2, label=name)
     loop_axes(ax, f"{spring}: transition after the turning point (cf. seed Fig. 3.16b)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.tight_layout()
@@ -98,8 +98,8 @@ def figure_compounding(out, spring, df, preds):
     a2.plot(x[sl] * 1e3, F[sl] / 1e3, "k", lw=1.0, label="rig (reference)")
     for model, Fp in preds.items():
         c, ls, name = STYLE[model]
-        a1.plot(t[sl], Fp[sl] / 1e3, color=c, ls=ls, lw=1.0, label=f"EPLS {name}")
-        a2.plot(x[sl] * 1e3, Fp[sl] / 1e3, color=c, ls=ls, lw=1.0, label=f"EPLS {name}")
+        a1.plot(t[sl], Fp[sl] / 1e3, color=c, ls=ls, lw=1.0, label=name)
+        a2.plot(x[sl] * 1e3, Fp[sl] / 1e3, color=c, ls=ls, lw=1.0, label=name)
     a1.set(xlabel="time [s]", ylabel="force [kN]", title=f"{spring}, random: smallest cycles")
     a1.grid(True, alpha=0.3)
     loop_axes(a2, "the same stretch, force–displacement")
@@ -152,7 +152,10 @@ def main(argv=None) -> int:
     args = study_args(__doc__.splitlines()[0], argv)
     out = StudyOutput("spring_only", args.out)
     result = spring_only.run(CONFIG, args.data)
-    metrics, rows, verdicts, warnings = result.metrics, [], [], []
+    metrics, verdicts, warnings = result.metrics, [], []
+    rows = [f"| {spring} | {model if model in models else 'baseline: ' + model} | {sig} | {100 * m['nrmse']:.2f} % | {100 * m['energy_error']:+.1f}"
+            f" % | {100 * m['peak_error']:.2f} % | {100 * m['transition_error']:.2f} % | {100 * m['relative_error']:.2f} % |"
+            for spring, models in CONFIG.cases for model in (*models, *CONFIG.baselines) for sig, m in metrics[spring][model].items()]
     out.write_texts(result.texts)
     fits = result.tables["identification"].set_index(["spring", "model"])
     for spring, models in CONFIG.cases:
@@ -162,11 +165,6 @@ def main(argv=None) -> int:
                 verdicts.append(f"- {spring}, {model}: yield fraction {fit['yield_fraction_initial']:.3f} where the loop "
                                 f"leaves the solid line (seed Table 3.2: 0.869, 0.889), {fit['yield_fraction']:.4f} after "
                                 f"least squares on the whole loop, {at_bound(fit)}.")
-            for sig in CONFIG.signals:
-                m = metrics[spring][model][sig]
-                rows.append(f"| {spring} | {model} | {sig} | {100 * m['nrmse']:.2f} % | {100 * m['energy_error']:+.1f} % | "
-                            f"{100 * m['peak_error']:.2f} % | {100 * m['transition_error']:.2f} % | "
-                            f"{100 * m['relative_error']:.2f} % |")
             worst = max(metrics[spring][model][s]["nrmse"] for s in CONFIG.signals)
             e = sorted(100 * metrics[spring][model][s]["energy_error"] for s in CONFIG.signals)
             verdicts.append(f"- {spring}, {model}: worst NRMSE {100 * worst:.2f} % — target < {100 * TARGET_NRMSE[spring]:.0f}"
@@ -186,10 +184,12 @@ def main(argv=None) -> int:
     out.write_csv(result.tables["curves"].iloc[::2], "curves.csv")  # decimated: results stay small
     source = "your records (--data)" if args.data else "the high-fidelity leaf-stack rig's records (data/rig)"
     page = ["# Study 01: spring only", "", doc_markdown(__doc__), "", f"Reference data: {source}.", "",
-            "Prediction: the EPLS connector on Exudyn's spring-only rig (static solver); "
-            "`exudyn_vs_core_max_diff` in metrics.json is its largest difference to the core law.", "",
+            "Prediction: the EPLS connector on Exudyn's spring-only rig (static solver); baselines fitted to the same outer loop: the "
+            "linear spring (static solver) and Exudyn's native friction spring (its own connector, dynamic solver: the static one never "
+            "lets it slip); `exudyn_vs_core_max_diff` in metrics.json is each connector's largest difference to its core law.", "",
             "| spring | fit variant | signal | NRMSE | energy error | peak error | transition error | relative error |",
             "|---|---|---|---|---|---|---|---|", *rows, "", "## Against the targets", "", *verdicts, "",
+            "## Against the baselines", "", *spring_only.baseline_verdicts(metrics, CONFIG), "",
             "## Fit warnings", "", "What each fit report says it could not determine:", "", *(warnings or ["- none"]), ""]
     out.write_page("\n".join(page), notes=study_notes(__file__))
     print("\n".join(rows + verdicts))

@@ -12,6 +12,7 @@ transition).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import pandas as pd
@@ -19,7 +20,7 @@ import pandas as pd
 from ..analysis.metrics import all_metrics
 from ..analysis.signals import Signal
 from ..errors import ExleafError
-from ..fit.auto import CANDIDATES, choose, fit_kind, identify_auto
+from ..fit.auto import best_epls, fit_kind, identify_auto
 from ..fit.identify import identify
 from ..laws import EPLS
 from ..laws.registry import load_law, make_law
@@ -134,8 +135,9 @@ def closest_law(config: Config = Config()):
     """Every law kind identified from the leaf-stack rig's outer loop, checked on every rig record.
 
     Laws: the vehicle's EPLS (``data/params/<spring>_epls.json``, as the data chain writes it), the
-    EPLS variant that :func:`exleaf.fit.auto.choose` takes on the outer loop among the six of
-    :data:`exleaf.fit.auto.CANDIDATES`, the Masing law in that variant's band, Fancher's law and
+    EPLS variant that :func:`exleaf.fit.auto.best_epls` takes on the outer loop among the six of
+    :data:`exleaf.fit.auto.CANDIDATES` (the data chain's rule, so the two rows agree while the
+    files are current), the Masing law in that variant's band, Fancher's law and
     Exudyn's native friction spring (each fitted on the whole outer loop by
     :func:`exleaf.fit.auto.fit_kind`).
 
@@ -145,7 +147,9 @@ def closest_law(config: Config = Config()):
         One row per spring, record and law: ``spring``, ``record``, ``law``, ``detail`` (the
         variant or file), ``nrmse``, ``energy_error`` (per cycle; NaN without a complete cycle).
     picks : pandas.DataFrame
-        Per spring what ``--model auto`` picks from the outer loop (``winner``, its held-out NRMSE).
+        Per spring what ``--model auto`` picks from the outer loop (``winner``, its held-out NRMSE)
+        and the variant the vehicle file holds (``vehicle_file``; ``vehicle_rule``, ``vehicle_by``:
+        how the data chain chose it, from the file's ``fit.variant``).
     """
     rows, picks = [], []
     for spring in config.rig_springs:
@@ -155,9 +159,7 @@ def closest_law(config: Config = Config()):
         o = recs["outer"]
         t, x, F = o["time"].to_numpy(), o["displacement"].to_numpy(), o["force"].to_numpy()
         src = f"{config.source} from the {spring} rig outer loop"
-        epls = {n: fit_kind(n, t, x, F, src) for n, (kind, _) in CANDIDATES.items() if kind == "epls"}
-        table = [{"law": n, "nrmse_held_out": all_metrics(F, make_law(p).simulate(x), x)["nrmse"], "parameters": k} for n, (p, k) in epls.items()]
-        best = choose(table)
+        best, epls, _ = best_epls(t, x, F, source=src)
         vehicle_file = data_dir() / "params" / f"{spring}_epls.json"
         laws = [
             ("EPLS, vehicle file", vehicle_file.name, load_law(vehicle_file)),
@@ -175,15 +177,18 @@ def closest_law(config: Config = Config()):
                 )
         _, fit = identify_auto(t, x, F, source=src)
         won = {r["law"]: r for r in fit["auto"]["table"]}[fit["auto"]["winner"]]
+        chosen = json.loads(vehicle_file.read_text())["fit"].get("variant", {})
         picks.append(
             {
                 "spring": spring,
                 "winner": fit["auto"]["winner"],
                 "nrmse_held_out": won["nrmse_held_out"],
-                "vehicle_file": load_law(vehicle_file).params.model,
+                "vehicle_file": chosen.get("chosen", load_law(vehicle_file).params.model),
+                "vehicle_rule": chosen.get("rule", "written by hand"),
+                "vehicle_by": chosen.get("by", ""),
             }
         )
     return (
         pd.DataFrame(rows, columns=["spring", "record", "law", "detail", "nrmse", "energy_error"]),
-        pd.DataFrame(picks, columns=["spring", "winner", "nrmse_held_out", "vehicle_file"]),
+        pd.DataFrame(picks, columns=["spring", "winner", "nrmse_held_out", "vehicle_file", "vehicle_rule", "vehicle_by"]),
     )

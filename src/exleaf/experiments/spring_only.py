@@ -4,7 +4,12 @@ Seed §2.4 (multi-leaf spring) and §3.2 (parabolic spring): each EPLS formulati
 from the outer loop at the normal layout, then predicts the rig's records (outer loop, sine
 cycles about static loads, random input) as an Exudyn connector on the spring-only rig.  The
 core law's force on the same record is kept as a check of the connector
-(``exudyn_vs_core_max_diff``).
+(``exudyn_vs_core_max_diff``).  Beside them, the baselines of :mod:`exleaf.experiments.baselines`
+fitted to the same outer loop: the linear spring (on the static rig; its damping does no work
+there) and Exudyn's native friction spring, identified by
+:func:`exleaf.fit.friction.identify_friction` and run as Exudyn's own connector on the same rig
+with the dynamic solver (the static solver never lets the native slider slip:
+:mod:`exleaf.exudyn.friction_connector`).
 
 :func:`run` is study 01; :func:`stage` is the campaign stage ``spring-only``; both predict
 through :func:`simulate`.
@@ -21,9 +26,12 @@ import pandas as pd
 from ..analysis.metrics import all_metrics, dissipated_energy_per_cycle
 from ..errors import ExleafError
 from ..exudyn.rig import simulate_record
+from ..fit.linear import fit_linear_spring_damper
 from ..laws import EPLS
-from ..params import params_to_json
+from ..laws.linear import LinearSpring
+from ..params import TABLE_3_4, params_to_json
 from . import Result, load_record, stage_result
+from .baselines import FRICTION, LINEAR, beats_line, fit_native_friction
 from .identification import identify_variant
 from .run_spec import build_law, decimate, record_arrays
 
@@ -51,6 +59,9 @@ class Config:
         Solver of the Exudyn rig.
     source : str
         Who identified the parameters (the start of their ``source`` field).
+    baselines : tuple of str
+        Baselines fitted to the same record (:data:`exleaf.experiments.baselines.LINEAR`,
+        :data:`~exleaf.experiments.baselines.FRICTION`).
     """
 
     cases: tuple = (
@@ -61,18 +72,20 @@ class Config:
     layout: str = "normal"
     solver: str = "static"
     source: str = "exleaf study 01"
+    baselines: tuple = (LINEAR, FRICTION)
 
 
-def simulate(law, t, x, engine: str = "exudyn", solver: str = "static") -> np.ndarray:
+def simulate(law, t, x, engine: str = "exudyn", solver: str = "static", compiled: bool = False) -> np.ndarray:
     """Force [N] of ``law`` driven by the displacement history ``x`` [m] at times ``t`` [s].
 
     ``engine`` "core" evaluates the law directly (``law.simulate``); "exudyn" runs the
-    spring-only rig (:func:`exleaf.exudyn.rig.simulate_record`) with ``solver``.
+    spring-only rig (:func:`exleaf.exudyn.rig.simulate_record`) with ``solver`` (``compiled``:
+    the law's compiled connector, for the native friction spring Exudyn's own).
     """
     if engine == "core":
         F = law.simulate(x, t)
     elif engine == "exudyn":
-        F = simulate_record(law, t, x, solver=solver)
+        F = simulate_record(law, t, x, solver=solver, compiled=compiled)
     else:
         raise ExleafError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     F = np.asarray(F, dtype=float)
@@ -126,34 +139,53 @@ def run(config: Config = Config(), data=None) -> Result:
                     "warnings": "; ".join(report.warnings()),
                 }
             )
-            result.metrics[spring][model] = {}
-            for sig in config.signals:
-                df = records[spring][sig]
-                t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
-                F_exu = simulate(EPLS(params), t, x, "exudyn", config.solver)
-                F_core = simulate(EPLS(params), t, x, "core")
-                m = all_metrics(F, F_exu, x)
-                m["exudyn_vs_core_max_diff"] = float(np.max(np.abs(F_exu - F_core)) / np.max(np.abs(F_core)))
-                result.metrics[spring][model][sig] = m
-                result.curves[(spring, sig)]["predicted"][model] = F_exu
-                if sig == config.signals[0]:
-                    fits[-1].update(energy_record=dissipated_energy_per_cycle(x, F), energy_predicted=dissipated_energy_per_cycle(x, F_exu))
-                curves.append(
-                    pd.DataFrame(
-                        {
-                            "spring": spring,
-                            "model": model,
-                            "signal": sig,
-                            "time": df["time"],
-                            "displacement": df["displacement"],
-                            "force_ref": df["force"],
-                            "force_pred": F_exu,
-                        }
-                    )
-                )
+            _predict(result, curves, fits[-1], spring, model, EPLS(params), records[spring], config)
+        ident_arrays = [ident[c].to_numpy() for c in ("time", "displacement", "force")]
+        for name in config.baselines:
+            what = f"{config.source}: fitted to {spring}_{config.layout}_{config.signals[0]}"
+            if name == LINEAR:
+                p = fit_linear_spring_damper(*ident_arrays, TABLE_3_4[config.layout], what)
+                law, solver, compiled = LinearSpring(p), config.solver, False
+            elif name == FRICTION:
+                law, p, _ = fit_native_friction(*ident_arrays, source=what)
+                solver, compiled = "dynamic", True
+            else:
+                raise ExleafError(f"unknown baseline {name!r}; known: {LINEAR}, {FRICTION}")
+            result.texts[f"params_{spring}_{name}.json"] = p.to_json() if name == FRICTION else params_to_json(p)
+            _predict(result, curves, None, spring, name, law, records[spring], config, solver, compiled)
     result.tables["curves"] = pd.concat(curves, ignore_index=True)
     result.tables["identification"] = pd.DataFrame(fits)
     return result
+
+
+def _predict(result, curves, fit, spring, name, law, records, config, solver=None, compiled=False):
+    """Run ``law`` on every record through the rig and the core law; fill ``result.metrics``,
+    ``result.curves`` and ``curves`` (and ``fit``'s energies on the identification record)."""
+    result.metrics[spring][name] = {}
+    for sig in config.signals:
+        df = records[sig]
+        t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
+        F_exu = simulate(law, t, x, "exudyn", solver or config.solver, compiled)
+        F_core = simulate(law, t, x, "core")
+        m = all_metrics(F, F_exu, x)
+        m["exudyn_vs_core_max_diff"] = float(np.max(np.abs(F_exu - F_core)) / np.max(np.abs(F_core)))
+        result.metrics[spring][name][sig] = m
+        result.curves[(spring, sig)]["predicted"][name] = F_exu
+        if fit is not None and sig == config.signals[0]:
+            fit.update(energy_record=dissipated_energy_per_cycle(x, F), energy_predicted=dissipated_energy_per_cycle(x, F_exu))
+        frame = {"time": df["time"], "displacement": df["displacement"], "force_ref": df["force"], "force_pred": F_exu}
+        curves.append(pd.DataFrame({"spring": spring, "model": name, "signal": sig, **frame}))
+
+
+def baseline_verdicts(metrics: dict, config: Config = Config()) -> list[str]:
+    """One line per spring, EPLS fit variant and baseline of ``config``: does the variant beat the
+    baseline on NRMSE and energy on every record (:func:`exleaf.experiments.baselines.beats_line`)?"""
+    return [
+        beats_line(f"{spring}, EPLS {model}", metrics[spring][model], metrics[spring][base], base)
+        for spring, models in config.cases
+        for base in config.baselines
+        for model in models
+    ]
 
 
 def stage(spec: dict) -> dict:

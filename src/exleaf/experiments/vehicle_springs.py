@@ -16,12 +16,14 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..fit.auto import CANDIDATES, TIE, TIE_ABSOLUTE, best_epls
 from ..fit.covariance import epls_covariance
 from ..fit.identify import identify
 from ..fit.reversal import identify_reversal
 from ..geometry.hanger_split import fit_vertical_share
 from ..geometry.layout_law import continuous_length_from_dict
 from ..geometry.stack import load_spring
+from ..io import atomic_write_text
 from ..laws.epls_variable import EPLSVariable
 from ..params import TABLE_3_4, params_to_json
 from ..paths import data_dir
@@ -34,11 +36,34 @@ from .suspension.connectors import MASING_RECORDS
 IDENTIFIED_BY = "exleaf.experiments.vehicle.identify_vehicle_springs"
 
 #: The vehicle's springs: ``data/params/<spring>_epls.json`` is identified from the rig record
-#: ``<spring>_normal_outer`` with this EPLS formulation, the one with the lower NRMSE on the
-#: spring's random record in study 00 (identification): elastic-nonlinear for the multi-leaf
-#: spring (2.86 % against 2.96 %), elastic-linear for the parabolic spring (1.84 % against
-#: 1.85 %, and the seed's choice for a parabolic spring).
-VEHICLE_SPRINGS = {"multileaf": "elastic-nonlinear", "parabolic": "elastic-linear"}
+#: ``<spring>_normal_outer`` as the EPLS variant :func:`choose_variant` takes on that record.
+VEHICLE_SPRINGS = ("multileaf", "parabolic")
+
+
+def choose_variant(t, x, F, source: str = ""):
+    """The EPLS variant of a spring's outer loop: :func:`exleaf.fit.auto.best_epls` among every
+    EPLS formulation, envelope (lines, curves) and transition (linear, exponential) — all carried
+    by the continuous-length law (:class:`~exleaf.laws.epls_variable.EPLSVariable`: EPLS in ``ξ``)
+    and by the compiled connector, so the truck can take any of them.
+
+    Returns
+    -------
+    name : str
+        The winner (a key of :data:`exleaf.fit.auto.CANDIDATES`).
+    params, report : EPLSParams, FitReport
+        Its fit on the whole record.
+    choice : dict
+        For the file's ``fit`` block: ``chosen``, ``rule`` and ``table`` (NRMSE and parameter
+        count of every variant on the record).
+    """
+    name, fits, table = best_epls(t, x, F, source=source, layout=TABLE_3_4["normal"])
+    choice = {
+        "chosen": name,
+        "by": "exleaf.fit.auto.best_epls",
+        "rule": f"lowest NRMSE on the whole record; within {100 * TIE:g} % (or {TIE_ABSOLUTE:g} of the force range) the fewer parameters",
+        "table": [{"law": r["law"], "nrmse": round(r["nrmse"], 10), "parameters": r["parameters"]} for r in table],
+    }
+    return name, *fits[name], choice
 
 
 def rig_continuous_length(spring: str) -> dict:
@@ -94,9 +119,9 @@ def masing_file(spring: str, band, outer, data=None) -> str:
 def identify_vehicle_springs(data=None) -> dict:
     """The vehicle's EPLS, Masing and hanger-split files, identified from the springs' rig records.
 
-    Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.fit.identify.identify`) on
-    its outer loop at the seed's normal layout (Table 3.4), the layout of its rig records and
-    of the vehicle's hangers: ``<spring>_epls`` for the fixed loaded length, and
+    Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.fit.identify.identify`, as
+    the EPLS variant :func:`choose_variant` takes on the record) on its outer loop at the seed's
+    normal layout (Table 3.4), the layout of its rig records and of the vehicle's hangers: ``<spring>_epls`` for the fixed loaded length, and
     ``<spring>_epls_variable`` on ``ξ = s(x)·x`` of the same record for the continuous loaded
     length (a continuous-length parameter file: it names the rig's hangers, so ``exleaf simulate``
     follows them too) (as study 05 does: the record already holds the loaded length's change, which the
@@ -116,32 +141,35 @@ def identify_vehicle_springs(data=None) -> dict:
         ``{file stem: JSON text of the parameter file}`` (with the fit report under ``fit``).
     """
     texts = {}
-    for spring, model in VEHICLE_SPRINGS.items():
+    for spring in VEHICLE_SPRINGS:
         name = f"{spring}_normal_outer"
         df = load_record(name, data)
         t, x, F = (df[c].to_numpy() for c in ("time", "displacement", "force"))
         where = record_path(name, data)
         where = f"data/rig/{where.name}" if data is None else str(where)
         what = f"from the leaf-stack rig record {where} (outer loop, {1e3 * x.min():.0f} to {1e3 * x.max():.0f} mm, normal layout)"
-        fixed, report = identify(
-            t, x, F, model, layout=TABLE_3_4["normal"], source=f"identified by {IDENTIFIED_BY} ({model}, fixed loaded length) {what}"
-        )
-        if report.covariance is None:
+        variant, fixed, report, choice = choose_variant(t, x, F)
+        chosen = f"{variant}, the EPLS variant exleaf.fit.auto.best_epls takes on the outer loop"
+        fixed = replace(fixed, source=f"identified by {IDENTIFIED_BY} ({chosen}; fixed loaded length) {what}")
+        if report.covariance is None and fixed.envelope is None:  # (epls_covariance covers the lines only)
             report.covariance = epls_covariance(t, x, F, fixed).block()
-        texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": report.to_dict()})
+        texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": {**report.to_dict(), "variant": choice}})
         xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
         variable, report = identify(
             t,
             xi,
             F,
-            model,
             layout=TABLE_3_4["normal"],
-            source=f"identified by {IDENTIFIED_BY} ({model}, continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
+            source=f"identified by {IDENTIFIED_BY} ({variant}, the fixed-length file's variant; "
+            f"continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
+            **CANDIDATES[variant][1],
         )
-        if report.covariance is None:
+        if report.covariance is None and variable.envelope is None:
             report.covariance = epls_covariance(t, xi, F, variable).block()
         variable = replace(variable, continuous_length=continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params"))
-        texts[f"{spring}_epls_variable"] = params_to_json(variable, {"fit": report.to_dict()})
+        texts[f"{spring}_epls_variable"] = params_to_json(
+            variable, {"fit": {**report.to_dict(), "variant": {"chosen": variant, "by": "the fixed-length file's choice"}}}
+        )
         texts[f"{spring}_masing"] = masing_file(spring, fixed, df, data)
         share, misfit = fit_vertical_share(F, df["front_force_y"].to_numpy(), df["rear_force_y"].to_numpy())
         texts[f"{spring}_hanger_split"] = (
@@ -243,14 +271,32 @@ def spring_files(data=None) -> dict:
     return {vehicle_data_file(stem): text for stem, text in identify_vehicle_springs(data).items()}
 
 
+def write_spring_files() -> list:
+    """Write :func:`spring_files` of the shipped rig records (``data/rig``) where the vehicle file
+    looks for them, from the records alone (no rig run): study 00a does it after the rig, and
+    ``python studies/00_rig_data.py --springs-only`` does only this.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    files = spring_files()
+    for path, text in files.items():
+        atomic_write_text(path, text)
+    return list(files)
+
+
 __all__ = [
     "IDENTIFIED_BY",
     "VEHICLE_SPRINGS",
+    "choose_variant",
     "identify_vehicle_springs",
     "masing_file",
     "parameter_files",
     "rig_continuous_length",
     "rig_geometry",
     "spring_files",
+    "write_spring_files",
     "vehicle_data_file",
 ]

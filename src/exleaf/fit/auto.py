@@ -151,6 +151,53 @@ def fit_kind(name: str, time, displacement, force, source: str = ""):
     return cand.params, cand.n_parameters
 
 
+#: The EPLS candidates of :data:`CANDIDATES` (every formulation, envelope and transition; all of
+#: them carried by the continuous-length law and its compiled connector).
+EPLS_CANDIDATES = tuple(n for n, (kind, _) in CANDIDATES.items() if kind == "epls")
+
+
+def best_epls(time, displacement, force, source: str = "", layout=None, candidates=EPLS_CANDIDATES):
+    """The EPLS variant that fits a whole record best, by the rule of :func:`choose`.
+
+    Every variant of ``candidates`` is identified on the whole record
+    (:func:`exleaf.fit.identify.identify`) and simulated over it; the lowest NRMSE wins, a tie
+    (:data:`TIE`) goes to the fewer parameters.  The rule judges the fits themselves, not a
+    held-out part: the winner's fit is the one a caller keeps (a variant whose refit on the
+    whole record lands far from its fit on 70 % of it cannot win on the other part's promise).
+
+    Parameters
+    ----------
+    time, displacement, force : array_like
+        The record [s], [m], [N] (compression negative).
+    source : str
+        Text for the parameters' ``source`` field.
+    layout : Layout, optional
+        Hanger layout of the record (default: the seed's normal layout).
+    candidates : sequence of str
+        Names of EPLS candidates of :data:`CANDIDATES`.
+
+    Returns
+    -------
+    winner : str
+    fits : dict
+        ``{name: (EPLSParams, FitReport)}`` of every candidate.
+    table : list of dict
+        One row per candidate: ``law``, ``nrmse`` (on the whole record), ``parameters``.
+    """
+    bad = [n for n in candidates if CANDIDATES.get(n, ("",))[0] != "epls"]
+    if bad or not candidates:
+        raise ExleafError(f"not EPLS candidate(s): {', '.join(bad) or '(none)'}; known: {', '.join(EPLS_CANDIDATES)}")
+    t, x, F = (np.asarray(a, dtype=float) for a in (time, displacement, force))
+    fits, table = {}, []
+    for name in candidates:
+        params, report = identify(t, x, F, source=source, layout=layout, **CANDIDATES[name][1])
+        fits[name] = (params, report)
+        error = nrmse(F, make_law(params).simulate(x))
+        table.append({"law": name, "nrmse": error, "nrmse_held_out": error, "parameters": len(report.parameters)})
+    winner = choose(table)
+    return winner, fits, [{k: v for k, v in r.items() if k != "nrmse_held_out"} for r in table]
+
+
 def split_index(x) -> tuple[int, bool]:
     """Where the fit part ends (exclusive) and whether anything is held out (module notes)."""
     n = len(x)
@@ -337,4 +384,17 @@ def table_text(fit: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["CANDIDATES", "COST_PER_STEP", "FIT_SHARE", "TIE", "choose", "fit_kind", "identify_auto", "params_json", "split_index", "table_text"]
+__all__ = [
+    "CANDIDATES",
+    "COST_PER_STEP",
+    "EPLS_CANDIDATES",
+    "best_epls",
+    "FIT_SHARE",
+    "TIE",
+    "choose",
+    "fit_kind",
+    "identify_auto",
+    "params_json",
+    "split_index",
+    "table_text",
+]
