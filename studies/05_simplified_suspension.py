@@ -1,4 +1,4 @@
-"""Study 05: the leaf spring in a simplified suspension; EPLS vs Masing vs network vs linear at the hangers.
+"""Study 05: the leaf spring in a simplified suspension; EPLS vs Masing vs network vs linear vs friction at the hangers.
 
 Question
     Durability needs the forces where the spring meets the chassis: the vertical and longitudinal force at each
@@ -6,8 +6,8 @@ Question
     connector between the axle seat and the hangers, the hanger module sharing the connector's force between the
     hangers by the lever arms and giving their directions), how close do the connector kinds come to the
     high-fidelity leaf-stack model in the same suspension: EPLS with fixed and with continuously changing loaded
-    length, a network (for every training seed?), and a linear spring-damper fitted to the same outer loop as a
-    user would otherwise do?  What does each cost per simulated second?
+    length, a network (for every training seed?), and a linear spring-damper and Exudyn's native friction spring
+    fitted to the same outer loop as a user would otherwise do?  What does each cost per simulated second?
 
 Source
     Seed chapter 3 (EPLS, §2.3 identification, §4 loaded length, §5 networks); the validation
@@ -31,7 +31,7 @@ Method
        network 3-15-1 trained by ``exleaf.fit.training`` on the same loop), ``network2`` (the same
        trained on the outer loop and signal 1; both also with five seeds, judged on the random record), ``linear``
        (F = k·x + c·v, least squares on the outer loop), ``masing`` (``epls``'s band, a Masing reversal curve
-       fitted to the outer loop and signal 1, return-point memory).
+       fitted to the outer loop and signal 1, return-point memory), ``exudyn-friction`` (Exudyn's native friction spring).
     4. Each connector in the Exudyn suspension (networks: compiled connectors) on both records; hanger forces
        from the hanger module; metrics (``exleaf.analysis.metrics``) against the reference; cost per simulated second.
        The front hanger's vertical share from the spring's rig record (the suspension file names it); the
@@ -62,10 +62,10 @@ from exleaf.studykit.pages import SIGN_NOTE, StudyOutput, doc_markdown, legend_o
 
 PAGE = Path(__file__).parent / "pages" / "05_simplified_suspension.md"
 COLORS = {"reference": "k", "epls": "C0", "epls_variable": "C2", "network": "C4", "network2": "C5", "linear": "C3",
-          "epls_variable+friction": "C1", "masing": "C6"}
-#: Line style and marker of each kind, so that the eight series of a panel can be told apart
+          "epls_variable+friction": "C1", "masing": "C6", "exudyn-friction": "C8"}
+#: Line style and marker of each kind, so that the nine series of a panel can be told apart
 STYLES = {k: dict(ls=ls, marker=m, markevery=(0.011 * i, 0.09), ms=5, mfc="none") for i, (k, ls, m) in enumerate(zip(
-    COLORS, ("-", "--", "-.", ":", (0, (5, 1, 1, 1)), "-", "--", "-."), ("", "o", "s", "^", "v", "x", "D", "P")))}
+    COLORS, ("-", "--", "-.", ":", (0, (5, 1, 1, 1)), "-", "--", "-.", ":"), ("", "o", "s", "^", "v", "x", "D", "P", "*")))}
 REF_NOTE = "its reference is the leaf stack in the same suspension, not a record"
 
 
@@ -129,7 +129,7 @@ def split_figure(frames, out):
 def chassis_free_figure(frames, mass, out):
     """Chassis motion, seat force and front vertical hanger force with the chassis free."""
     fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
-    for kind in ("reference", "epls", "masing", "network2", "linear"):
+    for kind in ("reference", "epls", "masing", "network2", "linear", "exudyn-friction"):
         if kind in frames:
             df, lw = frames[kind], 1.6 if kind == "reference" else 0.9
             for ax, sig, scale in zip(axes, ("chassis_acceleration", "seat_force", "front_vertical"), (1, 1e3, 1e3)):
@@ -187,8 +187,8 @@ def page(m, mass, texts):
         mu=m["reference"]["hanger_friction"], mass=mass, origins=", ".join(f"{k}: {v}" for k, v in m["reference"]["origin"].items()),
         sha=m["reference"]["spring_file_sha1_now"][:10], cost_verdict=cost_verdict(m), results_table="\n".join(rows), free_table="\n".join(free_rows),
         fit_rows="\n".join(f"| {LABELS[k]} | {pct(v)} |" for k, v in m["outer_fit_nrmse"].items()),
-        linear=json.loads(texts["params_linear.json"]), verdict="\n".join(verdicts(m, SIGNALS)),
-        seed_spread=spread_table(m["seed_spread"]),
+        linear=json.loads(texts["params_linear.json"]), friction=json.loads(texts["params_exudyn-friction.json"]),
+        verdict="\n".join(verdicts(m, SIGNALS)), seed_spread=spread_table(m["seed_spread"]),
         ranges=", ".join(f"{s} {fr['epls'][s]['reference_range'] / 1e3:.2f} kN" for s in SIGNALS),
         weight_kN=weight / 1e3, ev_free=ev_free, fit_nrmse=pct(m["hanger_friction_model"]["outer_fit_nrmse"]),
         masing=reversal_curve_text(json.loads(texts["params_masing.json"])),

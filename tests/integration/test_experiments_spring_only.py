@@ -44,8 +44,22 @@ def identified(spring, model, layout="normal"):
 
 @pytest.fixture(scope="module")
 def small_run():
-    config = spring_only.Config(cases=(("multileaf", ("elastic-nonlinear",)),), signals=("outer", "signal1"))
+    config = spring_only.Config(cases=(("multileaf", ("elastic-nonlinear",)),), signals=("outer", "signal1"), baselines=("linear", "exudyn-friction"))
     return spring_only.run(config)
+
+
+def test_the_baselines_run_beside_epls_and_the_native_friction_spring_follows_its_law(small_run):
+    """The linear spring and Exudyn's native friction spring, fitted to the same outer loop, run on
+    the rig: the native connector (dynamic solver) within 1 % of the core friction law's largest
+    force, the friction spring closer to the hysteretic loop than the linear one, EPLS closer still."""
+    m = small_run.metrics["multileaf"]
+    for sig in ("outer", "signal1"):
+        assert m["exudyn-friction"][sig]["exudyn_vs_core_max_diff"] < 0.01
+        assert m["linear"][sig]["exudyn_vs_core_max_diff"] < 1e-6
+    assert m["elastic-nonlinear"]["outer"]["nrmse"] < m["exudyn-friction"]["outer"]["nrmse"] < m["linear"]["outer"]["nrmse"]
+    assert {"params_multileaf_linear.json", "params_multileaf_exudyn-friction.json"} <= set(small_run.texts)
+    lines = spring_only.baseline_verdicts(small_run.metrics, spring_only.Config(cases=(("multileaf", ("elastic-nonlinear",)),)))
+    assert len(lines) == 2 and all("of 2 records" in line for line in lines)
 
 
 def test_spring_only_stage_gives_the_study_metrics(small_run):

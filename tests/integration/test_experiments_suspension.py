@@ -1,12 +1,15 @@
 """The suspension rung (exleaf.experiments.suspension): the study's run and the campaign stage."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
 
+from exleaf.analysis.metrics import nrmse
 from exleaf.errors import ExleafError
 from exleaf.experiments.suspension import STAGE_CONFIG, Config, run, stage
+from exleaf.laws.friction import ExudynFriction, FrictionParams
 from exleaf.paths import results_dir
 
 CACHE = results_dir() / "simplified_suspension"
@@ -14,8 +17,9 @@ CACHE = results_dir() / "simplified_suspension"
 
 @pytest.fixture(scope="module")
 def study_path():
-    """The stage's case as the study runs it: the leaf stack read from the study's cache when there."""
-    return run(dataclasses.replace(STAGE_CONFIG, reference_cache=str(CACHE)))
+    """The stage's case as the study runs it, with the native friction spring beside the linear
+    baseline: the leaf stack read from the study's cache when there."""
+    return run(dataclasses.replace(STAGE_CONFIG, connectors=("epls", "linear", "exudyn-friction"), reference_cache=str(CACHE)))
 
 
 @pytest.mark.slow
@@ -34,14 +38,26 @@ def test_stage_with_a_fresh_leaf_stack_agrees_with_the_study_path(study_path):
 
 def test_hanger_vertical_forces_carry_the_seat_force(study_path):
     frames = study_path.curves["frames"]["outer"]
-    for kind in ("epls", "linear"):
+    for kind in ("epls", "linear", "exudyn-friction"):
         df = frames[kind]
         np.testing.assert_allclose(
             df["front_vertical"] + df["rear_vertical"], -df["seat_force"], rtol=1e-6, atol=1e-6 * np.ptp(df["seat_force"]), err_msg=kind
         )
-    assert set(study_path.texts) == {"params_epls.json", "params_linear.json"}
+    assert set(study_path.texts) == {"params_epls.json", "params_linear.json", "params_exudyn-friction.json"}
     # a reference run afresh comes back as a table for the caller to cache; a cached one does not
     assert ("reference_outer" in study_path.tables) != (CACHE / "reference_outer.csv").is_file()
+
+
+def test_the_native_friction_baseline_runs_its_law_and_beats_the_linear_one_on_the_loop(study_path):
+    """Exudyn's own friction connector in the suspension follows the core friction law on the seat
+    deflection it ran (the native re-sticks a step late: module notes of
+    exleaf.exudyn.friction_connector), and on the hysteretic outer loop it is closer to the leaf
+    stack than the linear spring-damper, EPLS closer still."""
+    df = study_path.curves["frames"]["outer"]["exudyn-friction"]
+    law = ExudynFriction(FrictionParams.from_dict(json.loads(study_path.texts["params_exudyn-friction.json"])))
+    assert nrmse(law.simulate(df["seat_deflection"].to_numpy()), df["seat_force"].to_numpy()) < 0.005
+    seat = {k: v["seat_force"]["nrmse"] for k, v in study_path.metrics["records"]["outer"].items()}
+    assert seat["epls"] < seat["exudyn-friction"] < seat["linear"], seat
 
 
 def test_bad_cases_are_clear_errors():

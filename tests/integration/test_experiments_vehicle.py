@@ -11,6 +11,8 @@ from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
 from exleaf.experiments.vehicle import STAGE_CONFIG, Config, run, stage
 from exleaf.experiments.vehicle_springs import SAME_FIT, VEHICLE_SPRINGS, identification_mismatches, identify_vehicle_springs, vehicle_data_file
+from exleaf.fit.friction import identify_friction
+from exleaf.laws.friction import ExudynFriction
 from exleaf.paths import data_dir
 
 
@@ -48,11 +50,19 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
         assert replace(mount.masing.band, source="") == replace(mount.params, source="")
         assert mount.masing.reversal_force == pytest.approx(masing["reversal_force"], rel=SAME_FIT)
         assert all(v < 0.05 for v in masing["fit"]["nrmse"])
-        # on the rig's random record, fitted to neither, the Masing law is closer than EPLS
+        # on the rig's random record, fitted to none of them, the Masing law and the data chain's EPLS
+        # stay within 1 %, and that EPLS beats the native friction spring identified on the same outer loop
         rnd = load_record(f"{spring}_normal_random")
         x, F = rnd["displacement"].to_numpy(), rnd["force"].to_numpy()
         errors = [nrmse(F, vehicle_laws(spec, kind)[axle].simulate(x)) for kind in ("masing", "epls")]
-        assert errors[0] < 0.85 * errors[1], errors
+        assert max(errors) < 0.01, errors
+        outer = load_record(f"{spring}_normal_outer")
+        friction = ExudynFriction(identify_friction(*(outer[c].to_numpy() for c in ("time", "displacement", "force")))[0])
+        assert errors[1] < 0.5 * nrmse(F, friction.simulate(x)), errors
+        # both files are the variant the data chain chose on the outer loop (curved envelopes or lines)
+        chosen = json.loads(texts[f"{spring}_epls"])["fit"]["variant"]["chosen"]
+        assert chosen in mount.params.source and chosen in mount.params_variable.source
+        assert (mount.params.envelope is not None) == (mount.params_variable.envelope is not None) == ("curve" in chosen)
         # the continuous-length law fits the record it was identified on better than the fixed one
         fits = [json.loads(texts[f"{spring}_{k}"])["fit"]["nrmse"] for k in ("epls", "epls_variable")]
         assert fits[1] < fits[0]

@@ -34,6 +34,7 @@ from ...fit.training import FIVE_SEEDS
 from ...geometry.hanger_split import fit_vertical_share
 from ...paths import data_dir
 from .. import Result, stage_result
+from ..baselines import FRICTION
 from ..run_spec import decimate
 from .connectors import NETWORK_RECORDS, build_connectors, fit_hanger_friction, network_seed_spread, parameter_files
 from .references import HANGER_SIGNALS, fixed_reference, free_reference
@@ -43,7 +44,7 @@ from .verdicts import LABELS
 SIGNALS = ("seat_force",) + HANGER_SIGNALS
 #: ... and with the chassis free, its acceleration.
 FREE_SIGNALS = SIGNALS + ("chassis_acceleration",)
-CONNECTORS = ("epls", "epls_variable", "masing", "network", "network2", "linear")
+CONNECTORS = ("epls", "epls_variable", "masing", "network", "network2", "linear", FRICTION)
 #: The outer loop run 5x slower and 4x faster: the leaf stack is quasi-static and rate
 #: independent, so its forces at the same displacements are the outer run's.
 RATE_VARIANTS = {"outer_0.1Hz": 5.0, "outer_2Hz": 0.25}
@@ -236,7 +237,7 @@ def run(config: Config = Config(), data=None) -> Result:
         metrics["seed_spread"] = network_seed_spread(
             refs, nets, c.network_seeds, {LABELS[k]: rnd[k]["seat_force"]["nrmse"] for k in ("epls", "epls_variable") if k in rnd}
         )
-    if "random" in c.evaluated and any(compiled(k, law) for k, law in laws.items()):
+    if "random" in c.evaluated and any(k in NETWORK_RECORDS and compiled(k, law) for k, law in laws.items()):
         metrics["compiled_cost"] = compiled_cost(spec, laws, sigs["random"])
     if c.chassis_free:
         metrics["chassis_free"], curves["chassis_free"] = _chassis_free(c, spec, stack, laws, sigs["random"], friction, metrics, origin, tables)
@@ -274,8 +275,9 @@ def _chassis_free(c, spec, stack, laws, sig, friction, metrics, origin, tables):
 
 def compiled(kind, law) -> bool:
     """Whether the connector ``kind`` runs compiled: the networks that can (EPLS runs as a
-    Python force function, as the rest of the study compares it)."""
-    return kind in NETWORK_RECORDS and can_compile(law)
+    Python force function, as the rest of the study compares it) and the native friction
+    spring (Exudyn's own connector, the baseline as an Exudyn user has it)."""
+    return (kind in NETWORK_RECORDS and can_compile(law)) or kind == FRICTION
 
 
 def compiled_cost(spec, laws, sig) -> dict:
@@ -292,7 +294,7 @@ def compiled_cost(spec, laws, sig) -> dict:
         cost ratio, both compiled); ``solver_step_s`` (steps per sample -> step [s]).
     """
     out = {}
-    for kind in [k for k, law in laws.items() if k == "epls" or compiled(k, law)]:
+    for kind in [k for k, law in laws.items() if k == "epls" or (k in NETWORK_RECORDS and compiled(k, law))]:
         out[kind] = {"cost_s_per_s": {}}
         for steps in COST_STEPS_PER_SAMPLE:
             runs = {

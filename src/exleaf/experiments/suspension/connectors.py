@@ -2,7 +2,8 @@
 
 Every connector kind is fitted to the same outer loop as a user would do it: EPLS identified
 on the deflection (fixed loaded length) and on ``ξ = s(x)·x`` (continuous loaded length), a
-rate-independent turning-point network, and the linear spring-damper baseline; the hanger
+rate-independent turning-point network, and the baselines: the linear spring-damper and Exudyn's
+native friction spring (:func:`exleaf.experiments.baselines.fit_native_friction`); the hanger
 friction's stick stiffness is fitted to the reference's longitudinal hanger forces.  Two kinds
 also see signal 1's minor loops: the second network, and the Masing law
 (:mod:`exleaf.laws.masing`: the fixed-length EPLS band, a reversal curve fitted to the outer
@@ -21,9 +22,11 @@ from ...fit.reversal import identify_reversal
 from ...fit.training import TrainingOptions, seed_spread, train_network
 from ...geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from ...laws.epls_variable import EPLSVariable
+from ...laws.friction import FrictionParams
 from ...laws.masing import MasingParams
 from ...laws.registry import make_law
 from ...params import params_to_json
+from ..baselines import FRICTION, fit_native_friction
 from ..seeds import spread_case, spread_metrics
 
 #: EPLS model identified for the EPLS connectors, with curved envelopes and the exponential
@@ -61,8 +64,8 @@ def build_connectors(spec, ref_outer, ref_signal1, kinds):
     notes : dict
         kind -> why a network is missing.
     params : dict
-        kind -> EPLSParams, MasingParams or LinearParams of ``epls``, ``epls_variable``,
-        ``masing``, ``linear``.
+        kind -> EPLSParams, MasingParams, LinearParams or FrictionParams of ``epls``,
+        ``epls_variable``, ``masing``, ``linear``, ``exudyn-friction``.
     """
     t, x, F, _ = _arrays(ref_outer, "outer")
     layout = spec.spring.layout
@@ -98,12 +101,15 @@ def build_connectors(spec, ref_outer, ref_signal1, kinds):
         params["linear"] = fit_linear_spring_damper(t, x, F, layout, "least squares F = k x + c v on the leaf-stack outer loop (study 05)")
         laws["linear"] = connector_law(spec.spring, "linear", params["linear"])
         fits["linear"] = nrmse(F, laws["linear"].simulate(x, t))
+    if FRICTION in kinds:
+        _, params[FRICTION], fits[FRICTION] = fit_native_friction(t, x, F, "exleaf.fit.friction on the leaf-stack outer loop (study 05)")
+        laws[FRICTION] = connector_law(spec.spring, FRICTION, params[FRICTION])
     return laws, fits, notes, params
 
 
 def parameter_files(params: dict) -> dict:
     """``{"params_<kind>.json": text}`` of fitted parameters."""
-    return {f"params_{kind}.json": p.to_json() if isinstance(p, MasingParams) else params_to_json(p) for kind, p in params.items()}
+    return {f"params_{kind}.json": p.to_json() if isinstance(p, (MasingParams, FrictionParams)) else params_to_json(p) for kind, p in params.items()}
 
 
 def fit_hanger_friction(geometry, ref, mu: float):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..baselines import FRICTION, LINEAR, beats_line
+
 #: Display names of the connector kinds (and of the reference).
 LABELS = {
     "reference": "leaf stack (reference)",
@@ -11,6 +13,7 @@ LABELS = {
     "network": "network 3-15-1 (outer loop)",
     "network2": "network 3-15-1 (outer loop + signal 1)",
     "linear": "linear spring-damper",
+    "exudyn-friction": "native friction spring (Exudyn)",
     "epls_variable+friction": "EPLS, continuous length, hanger friction in the split",
 }
 
@@ -97,6 +100,7 @@ def verdicts(m: dict, signals) -> list:
                 if case["target"]
                 else f"  Five seeds ({what}; no target, the training teaches no minor loops): {seeds}."
             )
+    out += baseline_verdicts(m["records"])
     if "chassis_free_seat_within_4pct" in t:
         fr, met = m["chassis_free"], t["chassis_free_seat_within_4pct"]
         judged = [k for k in ("masing", "epls", "epls_variable") if k in met]
@@ -122,6 +126,22 @@ def verdicts(m: dict, signals) -> list:
             "of the connector alone. The tables' network rows are the compiled runs, the other "
             "connectors' Python force functions."
         )
+    return out
+
+
+def baseline_verdicts(records: dict) -> list:
+    """Per exleaf law (EPLS fixed and continuous, Masing) and baseline (native friction spring,
+    linear spring-damper): does the law's seat force beat the baseline's on NRMSE and energy on
+    every record (:func:`exleaf.experiments.baselines.beats_line`)?"""
+    first = next(iter(records.values()), {})
+    out = []
+    for base in (FRICTION, LINEAR):
+        if base not in first:
+            continue
+        theirs = {r: per[base]["seat_force"] for r, per in records.items()}
+        for k in ("epls", "epls_variable", "masing"):
+            if k in first:
+                out.append(beats_line(f"**{LABELS[k]}** (seat force)", {r: per[k]["seat_force"] for r, per in records.items()}, theirs, base))
     return out
 
 
