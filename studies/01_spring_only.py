@@ -6,7 +6,7 @@ Question
     (signal 3), run as Exudyn connectors on the spring-only rig?  Is the elastic-nonlinear
     formulation better in the transitions, as the seed found, with the linear stiffness ramp or the exponential
     transition?  Do curved envelopes give the parabolic spring's loop its dissipated energy?  Does EPLS beat the
-    baselines fitted to the same outer loop, the linear spring and Exudyn's native friction spring?
+    baselines fitted to the same outer loop, the linear spring-damper and Exudyn's native friction spring?
 
 Source
     Seed §2.4 (multi-leaf spring, Figs 3.13–3.17) and §3.2 (parabolic spring, elastic-linear,
@@ -185,7 +185,7 @@ def main(argv=None) -> int:
     source = "your records (--data)" if args.data else "the high-fidelity leaf-stack rig's records (data/rig)"
     page = ["# Study 01: spring only", "", doc_markdown(__doc__), "", f"Reference data: {source}.", "",
             "Prediction: the EPLS connector on Exudyn's spring-only rig (static solver); baselines fitted to the same outer loop: the "
-            "linear spring (static solver) and Exudyn's native friction spring (its own connector, dynamic solver: the static one never "
+            "linear spring-damper (static solver) and Exudyn's native friction spring (its own connector, dynamic solver: the static one never "
             "lets it slip); `exudyn_vs_core_max_diff` in metrics.json is each connector's largest difference to its core law.", "",
             "| spring | fit variant | signal | NRMSE | energy error | peak error | transition error | relative error |",
             "|---|---|---|---|---|---|---|---|", *rows, "", "## Against the targets", "", *verdicts, "",

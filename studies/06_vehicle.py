@@ -2,8 +2,8 @@
 
 Question
     A 3D truck-like vehicle drives over ISO 8608 roads, a bump and a pothole.  How much do the connector kinds
-    (EPLS, fixed and continuous loaded length, a network, a linear spring-damper, the Masing law of the stack's
-    small cycles) differ in seat acceleration (rms, ISO 2631-1 Wk; Wd laterally and longitudinally, the vibration
+    (EPLS, fixed and continuous loaded length, a network, a linear spring-damper, Exudyn's native friction spring,
+    the Masing law of the stack's small cycles) differ in seat acceleration (rms, ISO 2631-1 Wk; Wd laterally and longitudinally, the vibration
     total value), hanger force ranges, damage-equivalent loads and leaf stress; does it run 20 s of road at >= 200x
     real time with compiled EPLS (50x continuous)?
 
@@ -18,9 +18,10 @@ Method
        lateral and longitudinal stiffness, the springs' lateral and roll stiffness: every mode has a frequency.
     2. Connectors: ``epls`` and ``epls_variable`` (fixed and continuous loaded length; compiled and Python),
        ``network`` (rate-independent 3-15-1, gray-box: trained on the spring's EPLS outer loop and an EPLS random
-       record), ``linear`` (k, c by least squares on it at 1.5 Hz), ``masing`` (compiled and Python: the fixed-length
-       EPLS band, an extended Masing law: one reversal curve with return-point memory fitted to the outer-loop and
-       signal-1 rig records).
+       record), ``linear`` (k, c by least squares on it at 1.5 Hz), ``exudyn-friction`` (Exudyn's native friction
+       spring identified by ``exleaf.fit.friction`` on the same loop, run as Exudyn's own connector), ``masing``
+       (compiled and Python: the fixed-length EPLS band, an extended Masing law: one reversal curve with
+       return-point memory fitted to the outer-loop and signal-1 rig records).
     3. Roads: ISO 8608 classes A-C over the whole band (independent tracks), 20 s at 10 and 20 m/s; a 50 mm x
        0.5 m bump at 10 m/s; a 60 mm x 0.8 m pothole (left) at 15 m/s; tyres enveloping over their contact
        length.  Beside them (compiled EPLS) the old input: random roads cut at 1 m, point-contact tyres.
@@ -49,7 +50,8 @@ from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, stu
 LABELS = {"epls/compiled": "EPLS fixed length (compiled)", "epls/python": "EPLS fixed length (Python)",
           "epls_variable/compiled": "EPLS continuous length (compiled)", "network/python": "network 3-15-1",
           "epls_variable/python": "EPLS continuous length", "linear/python": "linear spring-damper",
-          "masing/compiled": "Masing (compiled)", "masing/python": "Masing (Python)"}
+          "masing/compiled": "Masing (compiled)", "masing/python": "Masing (Python)",
+          "exudyn-friction/compiled": "native friction spring (Exudyn)"}
 BASELINE = "epls_variable/python"
 PAGE = Path(__file__).parent / "pages" / "06_vehicle.md"
 
@@ -178,7 +180,10 @@ def page(m, keys, tables):
                   static_limit=STATIC_LIMIT / 1e6, peak_limit=PEAK_LIMIT / 1e6,
                   redesign_table=markdown_table(tables["redesign"]), limits_table=markdown_table(tables["stress_limits"]),
                   modes=", ".join(f"{md['name']} {md['frequency_hz']:.2f} Hz" for md in m["modes"]),
-                  targets="\n".join(f"- {line}" for line in vehicle_verdicts(m)))
+                  targets="\n".join(f"- {line}" for line in vehicle_verdicts(m)), rig_table=markdown_table(tables["rig_records"]),
+                  friction_fits="; ".join(f"{k[9:]} k = {v['stiffness'] / 1e3:.1f} N/mm, friction force {v['friction_force']:.0f} N, sticking "
+                                          f"stiffness {v['sticking_stiffness'] / 1e3:.1f} N/mm (fit NRMSE {100 * v['fit_nrmse']:.2f} %)"
+                                          for k, v in m["fitted"].items() if k.startswith("friction_")) or "not fitted")
     return PAGE.read_text().format(**values)
 
 

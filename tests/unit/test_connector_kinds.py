@@ -16,6 +16,7 @@ WRITTEN = (
     "masing/compiled",
     "masing/python",
     "linear/python",
+    "exudyn-friction/compiled",
     "network/python",
 )
 

@@ -73,7 +73,8 @@ def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: s
     Returns
     -------
     str
-        ``"- <what> vs <baseline>: lower NRMSE on n of N records, smaller energy error on m of N — yes/**no**."``
+        ``"- <what> vs <baseline>: lower NRMSE on n of N records, smaller energy error on m of N;
+        beats it on both on every record → met"`` (or ``**missed**``: the page's outcome counter reads it).
     """
     records = [r for r in law_metrics if r in baseline_metrics]
     w = [wins(law_metrics[r], baseline_metrics[r]) for r in records]
@@ -81,7 +82,7 @@ def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: s
     ok = bool(records) and n_n == n_e == len(records)
     return (
         f"- {what} vs the {BASELINE_LABELS.get(baseline, baseline)}: lower NRMSE on {n_n} of {len(records)} records, "
-        f"smaller energy error on {n_e} of {len(records)} — beats it on both everywhere: {'yes' if ok else '**no**'}."
+        f"smaller energy error on {n_e} of {len(records)}; beats it on both on every record → {'met' if ok else '**missed**'}"
     )
 
 

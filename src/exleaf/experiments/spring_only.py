@@ -5,8 +5,8 @@ from the outer loop at the normal layout, then predicts the rig's records (outer
 cycles about static loads, random input) as an Exudyn connector on the spring-only rig.  The
 core law's force on the same record is kept as a check of the connector
 (``exudyn_vs_core_max_diff``).  Beside them, the baselines of :mod:`exleaf.experiments.baselines`
-fitted to the same outer loop: the linear spring (on the static rig; its damping does no work
-there) and Exudyn's native friction spring, identified by
+fitted to the same outer loop: the linear spring-damper (its damper sees the record's rate) and
+Exudyn's native friction spring, identified by
 :func:`exleaf.fit.friction.identify_friction` and run as Exudyn's own connector on the same rig
 with the dynamic solver (the static solver never lets the native slider slip:
 :mod:`exleaf.exudyn.friction_connector`).

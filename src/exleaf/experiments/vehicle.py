@@ -38,12 +38,14 @@ from ..descriptions.vehicle_small_angle import linear_stiffness, modes, small_an
 from ..errors import ExleafError
 from ..exudyn.vehicle import simulate_vehicle
 from ..fit.linear import fit_linear_spring_damper
-from ..laws.kinds import VEHICLE_CONNECTORS
+from ..laws.kinds import VEHICLE_CONNECTORS, ConnectorKind
 from ..paths import data_dir
 from ..validate import number
 from . import Result, stage_result
+from .baselines import FRICTION, fit_native_friction
 from .run_spec import decimate
 from .suspension.connectors import train_turning_point_network
+from .vehicle_baselines import rig_record_metrics, rig_record_table_rows
 from .vehicle_springs import parameter_files
 from .vehicle_stress import limits_table, redesign_table, run_stress, spring_stress_points, stress_metrics, stress_profile, stress_table
 from .vehicle_tables import band_table, comparison_table, masing_table, static_table
@@ -51,6 +53,8 @@ from .vehicle_verdicts import COMPARED_METRICS, compiled_vs_python
 
 #: Connector keys ``<kind>/<compiled|python>`` in the order they run.
 CONNECTORS = tuple(kind.value for kind in VEHICLE_CONNECTORS)
+#: ... of Exudyn's native friction spring.
+FRICTION_KEY = ConnectorKind.EXUDYN_FRICTION_COMPILED.value
 #: Wavelength band of the random roads [cycles/m]: the whole ISO 8608 band; the tyres envelop
 #: the short waves (:func:`exleaf.analysis.road.enveloped`).
 BAND = road.ISO_BAND
@@ -141,10 +145,12 @@ def build_laws(spec, connectors=CONNECTORS):
     """``({connector key: {"front": law, "rear": law}}, notes, fitted)``.
 
     EPLS (fixed and continuous loaded length) come from the vehicle file; the linear baseline
-    is fitted on each spring's EPLS outer loop at 1.5 Hz (the body-bounce range); the network
+    is fitted on each spring's EPLS outer loop at 1.5 Hz (the body-bounce range), and on the same
+    loop Exudyn's native friction spring is identified (:func:`exleaf.fit.friction.identify_friction`;
+    it runs as Exudyn's own connector); the network
     is a rate-independent 3-15-1 trained on that loop and an EPLS random record over the same
     range (gray-box, seed §5: no measured loop of these springs exists, and an outer loop alone
-    teaches no minor loops).  ``fitted``: the linear k, c and the network's fit NRMSE per axle.
+    teaches no minor loops).  ``fitted``: the linear k, c, the friction spring's parameters and fit NRMSE and the network's fit NRMSE per axle.
     """
     laws, notes, fitted = {}, {}, {}
     for key in connectors:
@@ -152,7 +158,7 @@ def build_laws(spec, connectors=CONNECTORS):
         if kind in ("epls", "epls_variable", "masing"):
             laws[key] = vehicle_laws(spec, kind)
     epls_laws = laws.get("epls/python") or vehicle_laws(spec, "epls")
-    lin, net = {}, {}
+    lin, net, friction = {}, {}, {}
     for axle in AXLES:
         epls = epls_laws[axle]
         t, x, F = spring_outer_loop(epls, spec, axle, period=1 / 1.5)
@@ -162,6 +168,10 @@ def build_laws(spec, connectors=CONNECTORS):
             )
             lin[axle] = connector_law(spec.axles[axle].spring, "linear", p)
             fitted[f"linear_{axle}"] = {"k": p.k, "c": p.c}
+        if FRICTION_KEY in connectors:
+            _, p, fit = fit_native_friction(t, x, F, "exleaf.fit.friction on the spring's EPLS outer loop at 1.5 Hz (study 06)")
+            friction[axle] = connector_law(spec.axles[axle].spring, FRICTION, p)
+            fitted[f"friction_{axle}"] = {**p.to_dict(), "fit_nrmse": fit}
         if any(key.startswith("network/") for key in connectors):
             try:
                 rnd = random_signal(x.min(), x.max(), duration=60.0, fs=50.0, cutoff=2.0, seed=7)
@@ -174,6 +184,8 @@ def build_laws(spec, connectors=CONNECTORS):
                 notes["network"] = f"not trained: {e}"
     if lin:
         laws["linear/python"] = lin
+    if friction:
+        laws[FRICTION_KEY] = friction
     if len(net) == len(AXLES):
         laws.update({key: net for key in connectors if key.startswith("network/")})
     return laws, notes, fitted
@@ -259,6 +271,7 @@ def run(config: Config = Config(), data=None) -> Result:
         "runs": {},
     }
     metrics["modes"] = vehicle_modes(spec, metrics["static"])
+    metrics["rig_records"] = rig_record_metrics(spec, laws)
     points = spring_stress_points(spec)
     rows, frames = [], {}
     for rname, drive in drives.items():
@@ -307,6 +320,7 @@ def run(config: Config = Config(), data=None) -> Result:
         "static": static_table(spec, metrics),
         "stress": stress_table(metrics),
         "comparison": comparison_table(metrics, list(laws)),
+        "rig_records": pd.DataFrame(rig_record_table_rows(metrics["rig_records"])),
     }
     tables["redesign"] = redesign_table(metrics["stress"])
     tables["stress_limits"] = limits_table(metrics["stress"])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from ..descriptions.vehicle import AXLES
 from ..geometry.leaf_stress import PEAK_LIMIT, STATIC_LIMIT
+from .vehicle_baselines import rig_record_lines
 
 #: Largest relative change of a_w and the rear DEL from the shipped step to half of it.
 STEP_TOLERANCE = 5e-3
@@ -82,6 +83,7 @@ def vehicle_verdicts(m: dict) -> list[str]:
             f"{100 * STEP_TOLERANCE:g} %: a_w {100 * moves['a_w']:.2f} %, rear DEL "
             f"{100 * moves['del_rear_axle_vertical_max']:.2f} % → {_verdict(max(moves.values()) <= STEP_TOLERANCE)}"
         )
+    lines += rig_record_lines(m.get("rig_records", {}))
     for law, label in (("epls", "EPLS"), ("epls_variable", "continuous-length EPLS"), ("masing", "Masing")):
         diff = max((d for d in (compiled_vs_python(per, law) for per in m["runs"].values()) if d is not None), default=0.0)
         lines.append(

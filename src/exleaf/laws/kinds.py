@@ -1,7 +1,7 @@
 """Connector kinds: which force law a leaf-spring connector carries, and how it is evaluated.
 
 A kind is written ``<law>/<engine>``: the law (``epls``, ``epls_variable``, ``masing``,
-``linear``, ``network``) and whether the connector's force is a compiled symbolic expression
+``linear``, ``exudyn-friction``, ``network``) and whether the connector's force is a compiled symbolic expression
 (``compiled``) or a Python force function (``python``).  These strings are the keys of the
 vehicle experiment's runs, of its ``metrics.json`` and of the campaign files, so the values
 never change; :class:`ConnectorKind` names them and parses them.
@@ -27,6 +27,8 @@ class ConnectorKind(str, Enum):
     MASING_COMPILED = "masing/compiled"
     MASING_PYTHON = "masing/python"
     LINEAR_PYTHON = "linear/python"
+    #: Exudyn's native friction spring (its own connector, no Python in a step)
+    EXUDYN_FRICTION_COMPILED = "exudyn-friction/compiled"
     NETWORK_PYTHON = "network/python"
     NETWORK_COMPILED = "network/compiled"
 
