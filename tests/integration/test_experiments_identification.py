@@ -6,6 +6,7 @@ import pytest
 
 from exleaf.errors import ExleafError
 from exleaf.experiments import identification, load_record
+from exleaf.fit.auto import CANDIDATES
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +47,13 @@ def test_closest_law_checks_every_law_kind_on_every_rig_record():
     assert set(table["record"]) == set(identification.CLOSEST_RECORDS)
     assert list(dict.fromkeys(table["law"])) == ["EPLS, vehicle file", "EPLS, from the outer loop", "Masing", "Fancher", "native friction spring"]
     assert len(table) == 15 and np.all(np.isfinite(table["nrmse"]))
-    # every law fitted to the outer loop follows it far closer than the seed's lines of the vehicle file
+    # the vehicle file is the data chain's pick, the variant best_epls takes on the outer loop: the same law as
+    # that row, and it beats the native friction spring on NRMSE and energy on every rig record
+    for _, g in table.groupby("record"):
+        by = g.set_index("law")
+        file, best, friction = (by.loc[k] for k in ("EPLS, vehicle file", "EPLS, from the outer loop", "native friction spring"))
+        assert file.nrmse == pytest.approx(best.nrmse, rel=1e-6) and file.energy_error == pytest.approx(best.energy_error, rel=1e-6, abs=1e-9)
+        assert file.nrmse < friction.nrmse and abs(file.energy_error) < abs(friction.energy_error)
     outer = table[table.record == "outer"].set_index("law")
-    assert outer.nrmse.drop("EPLS, vehicle file").max() < outer.nrmse["EPLS, vehicle file"]
-    assert list(picks["spring"]) == ["parabolic"] and picks["winner"].iloc[0] in identification.CANDIDATES
+    assert list(picks["spring"]) == ["parabolic"] and picks["winner"].iloc[0] in CANDIDATES
+    assert picks["vehicle_file"].iloc[0] == outer.detail["EPLS, from the outer loop"] and "best_epls" in picks["vehicle_by"].iloc[0]

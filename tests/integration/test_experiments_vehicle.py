@@ -74,13 +74,24 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
 
 def test_stage_agrees_with_the_study_path_and_compiled_epls_with_python_epls():
     staged = stage({"spring": "multileaf", "layout": {"name": "normal"}, "trace_points": 25})
-    runs = run(Config(connectors=("epls/compiled", "epls/python"), roads=STAGE_CONFIG.roads, step_check=False)).metrics["runs"]["bump 10 m/s"]
+    connectors = ("epls/compiled", "epls/python", "linear/python", "exudyn-friction/compiled")
+    result = run(Config(connectors=connectors, roads=STAGE_CONFIG.roads, step_check=False))
+    runs = result.metrics["runs"]["bump 10 m/s"]
     compiled, python = runs["epls/compiled"], runs["epls/python"]
     assert staged["metrics"]["epls_compiled_a_w"] == pytest.approx(compiled["a_w"], rel=1e-9)
     for key in ("a_w", "a_rms", "del_rear_axle_vertical_max", "hanger_vertical_range_max"):
         assert python[key] == pytest.approx(compiled[key], rel=1e-6), key
     assert 0.5 < staged["metrics"]["a_w_linear_over_epls"] < 2.0
     assert staged["metrics"]["epls_compiled_del_rear"] > 0 and len(staged["trace"]["time"]) == 25
+    # the native friction spring beside the linear baseline: fitted to the same EPLS loop, it drives the bump
+    # (Exudyn's own connector) and, on the springs' rig records, the vehicle's EPLS is closer to the leaf stack
+    assert 0.5 < runs["exudyn-friction/compiled"]["a_w"] / compiled["a_w"] < 2.0
+    for axle in ("front", "rear"):
+        assert result.metrics["fitted"][f"friction_{axle}"]["fit_nrmse"] < 0.05
+        rig = result.metrics["rig_records"][axle]
+        assert set(rig["exudyn-friction"]) == set(rig["linear"]) == {"outer", "signal1", "random"}
+        for record, m in rig["epls"].items():
+            assert m["nrmse"] < rig["exudyn-friction"][record]["nrmse"] < rig["linear"][record]["nrmse"], (axle, record)
 
 
 def test_masing_connectors_run_in_the_vehicle_compiled_as_in_python():

@@ -9,8 +9,9 @@ import pytest
 from exleaf.analysis.metrics import cycle_bounds, dissipated_energy_per_cycle, loop_area, work
 from exleaf.analysis.signals import random_signal
 from exleaf.cli import main as cli_main
+from exleaf.errors import ExleafError
 from exleaf.experiments import test_springs as springs
-from exleaf.fit.auto import CANDIDATES, TIE, choose, identify_auto, split_index
+from exleaf.fit.auto import CANDIDATES, TIE, best_epls, choose, identify_auto, split_index
 from exleaf.laws import EPLS
 from exleaf.laws.registry import load_law
 from exleaf.params import EPLSParams
@@ -118,3 +119,17 @@ def test_cli_auto_refuses_the_options_of_one_law(tmp_path, capsys):
     pd.DataFrame({"time": t, "displacement": x, "force": F}).to_csv(rec, index=False)
     assert cli_main(["identify", str(rec), "--model", "auto", "--envelope", "curve"]) == 2
     assert "--envelope do(es) not apply to --model auto" in capsys.readouterr().err
+
+
+def test_best_epls_takes_the_variant_that_generated_the_record_and_refuses_other_kinds():
+    t, x, F = epls_record(duration=30.0)
+    winner, fits, table = best_epls(t, x, F, candidates=("elastic-linear", "elastic-nonlinear", "elastic-nonlinear-exp"))
+    rows = {r["law"]: r for r in table}
+    # the record is elastic-nonlinear EPLS with noise: that variant fits it to the noise; the lines of
+    # elastic-linear miss its transition and the exponential transition has another shape, neither ties
+    assert winner == "elastic-nonlinear" and rows[winner]["nrmse"] < 0.001
+    assert all(r["nrmse"] > (1 + TIE) * rows[winner]["nrmse"] for n, r in rows.items() if n != winner)
+    assert [r["parameters"] for r in table] == [3, 4, 5]
+    assert fits[winner][0].model == "elastic-nonlinear"
+    with pytest.raises(ExleafError, match="not EPLS"):
+        best_epls(t, x, F, candidates=("masing",))
