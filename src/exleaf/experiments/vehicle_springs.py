@@ -46,6 +46,13 @@ def choose_variant(t, x, F, source: str = ""):
     by the continuous-length law (:class:`~exleaf.laws.epls_variable.EPLSVariable`: EPLS in ``ξ``)
     and by the compiled connector, so the truck can take any of them.
 
+    Parameters
+    ----------
+    t, x, F : numpy.ndarray
+        The outer loop: time [s], seat displacement [m], force [N] (compression negative).
+    source : str
+        Text for the parameters' ``source`` field.
+
     Returns
     -------
     name : str
@@ -121,8 +128,9 @@ def identify_vehicle_springs(data=None) -> dict:
 
     Each spring of :data:`VEHICLE_SPRINGS` is identified (:func:`exleaf.fit.identify.identify`, as
     the EPLS variant :func:`choose_variant` takes on the record) on its outer loop at the seed's
-    normal layout (Table 3.4), the layout of its rig records and of the vehicle's hangers: ``<spring>_epls`` for the fixed loaded length, and
-    ``<spring>_epls_variable`` on ``ξ = s(x)·x`` of the same record for the continuous loaded
+    normal layout (Table 3.4), the layout of its rig records and of the vehicle's hangers:
+    ``<spring>_epls`` for the fixed loaded length, and ``<spring>_epls_variable`` (the same
+    variant) on ``ξ = s(x)·x`` of the same record for the continuous loaded
     length (a continuous-length parameter file: it names the rig's hangers, so ``exleaf simulate``
     follows them too) (as study 05 does: the record already holds the loaded length's change, which the
     fixed-length parameters would otherwise count twice); ``<spring>_masing``, the Masing law in
