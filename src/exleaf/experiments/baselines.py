@@ -58,7 +58,7 @@ def wins(law: dict, baseline: dict) -> tuple[bool, bool]:
     return law["nrmse"] < baseline["nrmse"], size(law) < size(baseline)
 
 
-def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: str) -> str:
+def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: str, judged: bool = True) -> str:
     """A verdict line: does ``what`` beat ``baseline`` on NRMSE and energy on every record?
 
     Parameters
@@ -69,6 +69,9 @@ def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: s
         ``{record: {"nrmse", "energy_error", ...}}`` of the law and of the baseline, the same records.
     baseline : str
         A key of :data:`BASELINE_LABELS` (or a label).
+    judged : bool
+        A verdict (``→ met`` or ``**missed**``); else the line ends ``(for comparison)`` and
+        counts as no outcome (a law kept on the page beside the judged ones).
 
     Returns
     -------
@@ -82,7 +85,8 @@ def beats_line(what: str, law_metrics: dict, baseline_metrics: dict, baseline: s
     ok = bool(records) and n_n == n_e == len(records)
     return (
         f"- {what} vs the {BASELINE_LABELS.get(baseline, baseline)}: lower NRMSE on {n_n} of {len(records)} records, "
-        f"smaller energy error on {n_e} of {len(records)}; beats it on both on every record → {'met' if ok else '**missed**'}"
+        f"smaller energy error on {n_e} of {len(records)}; beats it on both on every record"
+        + (f" → {'met' if ok else '**missed**'}" if judged else f": {'yes' if ok else 'no'} (for comparison)")
     )
 
 

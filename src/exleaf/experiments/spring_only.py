@@ -179,9 +179,11 @@ def _predict(result, curves, fit, spring, name, law, records, config, solver=Non
 
 def baseline_verdicts(metrics: dict, config: Config = Config()) -> list[str]:
     """One line per spring, EPLS fit variant and baseline of ``config``: does the variant beat the
-    baseline on NRMSE and energy on every record (:func:`exleaf.experiments.baselines.beats_line`)?"""
+    baseline on NRMSE and energy on every record (:func:`exleaf.experiments.baselines.beats_line`)?
+    The curved fits are judged; the seed's lines, which cannot follow a curved loop's width, are
+    shown for comparison (as the study's energy verdicts treat them)."""
     return [
-        beats_line(f"{spring}, EPLS {model}", metrics[spring][model], metrics[spring][base], base)
+        beats_line(f"{spring}, EPLS {model}", metrics[spring][model], metrics[spring][base], base, judged="curve" in model)
         for spring, models in config.cases
         for base in config.baselines
         for model in models
