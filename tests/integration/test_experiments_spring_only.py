@@ -58,6 +58,8 @@ def test_the_baselines_run_beside_epls_and_the_native_friction_spring_follows_it
         assert m["linear"][sig]["exudyn_vs_core_max_diff"] < 1e-6
     assert m["elastic-nonlinear"]["outer"]["nrmse"] < m["exudyn-friction"]["outer"]["nrmse"] < m["linear"]["outer"]["nrmse"]
     assert {"params_multileaf_linear.json", "params_multileaf_exudyn-friction.json"} <= set(small_run.texts)
+    with pytest.raises(ExleafError, match="unknown baseline"):
+        spring_only.Config(baselines=("linear", "magic"))
     lines = spring_only.baseline_verdicts(small_run.metrics, spring_only.Config(cases=(("multileaf", ("elastic-nonlinear",)),)))
     # the seed's lines are shown for comparison, not judged
     assert len(lines) == 2 and all("of 2 records" in line and line.endswith("(for comparison)") for line in lines)

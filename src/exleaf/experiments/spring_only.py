@@ -74,6 +74,11 @@ class Config:
     source: str = "exleaf study 01"
     baselines: tuple = (LINEAR, FRICTION)
 
+    def __post_init__(self):
+        bad = [b for b in self.baselines if b not in (LINEAR, FRICTION)]
+        if bad:
+            raise ExleafError(f"unknown baseline(s) {', '.join(map(str, bad))}; known: {LINEAR}, {FRICTION}")
+
 
 def simulate(law, t, x, engine: str = "exudyn", solver: str = "static", compiled: bool = False) -> np.ndarray:
     """Force [N] of ``law`` driven by the displacement history ``x`` [m] at times ``t`` [s].
@@ -146,11 +151,9 @@ def run(config: Config = Config(), data=None) -> Result:
             if name == LINEAR:
                 p = fit_linear_spring_damper(*ident_arrays, TABLE_3_4[config.layout], what)
                 law, solver, compiled = LinearSpring(p), config.solver, False
-            elif name == FRICTION:
+            else:
                 law, p, _ = fit_native_friction(*ident_arrays, source=what)
                 solver, compiled = "dynamic", True
-            else:
-                raise ExleafError(f"unknown baseline {name!r}; known: {LINEAR}, {FRICTION}")
             result.texts[f"params_{spring}_{name}.json"] = p.to_json() if name == FRICTION else params_to_json(p)
             _predict(result, curves, None, spring, name, law, records[spring], config, solver, compiled)
     result.tables["curves"] = pd.concat(curves, ignore_index=True)
