@@ -20,7 +20,8 @@ Outputs (``results/spring_only/``)
     Loops and force histories, measured vs predicted (PNG, CSV), the transition error and its compounding over small
     cycles, the identified parameter files, and ``metrics.json`` shaped ``{spring: {fit variant: {signal: {metric:
     value}}}}``.  Fit variants: elastic-linear, elastic-nonlinear (lines, linear transition), ``-exp`` (exponential
-    transition), ``-curve`` (curved envelopes); baselines ``linear``, ``exudyn-friction``.
+    transition), ``-curve`` (curved envelopes; multileaf ``elastic-nonlinear-curve``: the vehicle's); baselines ``linear``,
+    ``exudyn-friction``.
 """
 
 import matplotlib.pyplot as plt
@@ -28,14 +29,13 @@ import numpy as np
 
 from exleaf.analysis.metrics import transition_mask
 from exleaf.experiments import spring_only
-from exleaf.experiments.baselines import BASELINE_LABELS
 from exleaf.studykit.pages import StudyOutput, doc_markdown, legend_outside, loop_axes, run_main, study_args, study_notes
 
 CONFIG = spring_only.Config()
 STYLE = {"elastic-linear": ("C0", "--", "EPLS elastic-linear"), "elastic-nonlinear": ("C3", "-", "EPLS elastic-nonlinear, linear ramp"),
-         "elastic-nonlinear-exp": ("C1", "-.", "EPLS elastic-nonlinear, exponential"), "linear": ("0.5", "--", BASELINE_LABELS["linear"]),
-         "elastic-linear-curve": ("C2", "-", "EPLS elastic-linear, curves"), "exudyn-friction": ("C5", "-.", BASELINE_LABELS["exudyn-friction"]),
-         "elastic-nonlinear-curve-exp": ("C4", ":", "EPLS elastic-nonlinear, curves, exp.")}
+         "elastic-nonlinear-exp": ("C1", "-.", "EPLS elastic-nonlinear, exponential"), "exudyn-friction": ("C5", "-.", "native friction spring"),
+         "elastic-linear-curve": ("C2", "-", "EPLS elastic-linear, curves"), "elastic-nonlinear-curve": ("C9", "-", "EPLS elastic-nonlinear, curves"),
+         "elastic-nonlinear-curve-exp": ("C4", ":", "EPLS elastic-nonlinear, curves, exp."), "linear": ("0.5", "--", "linear spring-damper")}
 IDENT, LINES = CONFIG.signals[0], ("elastic-nonlinear", "elastic-nonlinear-exp")  # record; transitions, lines
 ENERGY_WHY = "the seed judges EPLS by force; it under-dissipates in small cycles"
 TARGET_NRMSE, TARGET_ENERGY, TARGET_FIT_NRMSE = {"multileaf": 0.05, "parabolic": 0.03}, 0.10, 0.015

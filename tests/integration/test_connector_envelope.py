@@ -130,7 +130,8 @@ def curved_params_file(folder, base_file, stiffening=0.35, **extra):
         return {"displacement": x.tolist(), "force": (slope * x * (1 + stiffening * np.abs(x) / 0.12)).tolist()}
 
     d = {key: base[key] for key in ("model", "yield_fraction", "layout", "source") if key in base}
-    d.update(k=2.0 * base["k"], envelope={"loading": curve(base["k_L"]), "unloading": curve(base["k_UL"])}, **extra)
+    secant = load_params(base_file)  # the shipped file's stiffnesses (its envelopes' secants if curved)
+    d.update(k=2.0 * base["k"], envelope={"loading": curve(secant.k_L), "unloading": curve(secant.k_UL)}, **extra)
     path = folder / f"curved_{base_file.name}"
     path.write_text(json.dumps(d))
     return path

@@ -20,7 +20,7 @@ import pandas as pd
 from ..analysis.metrics import all_metrics
 from ..analysis.signals import Signal
 from ..errors import ExleafError
-from ..fit.auto import best_epls, fit_kind, identify_auto
+from ..fit.auto import CANDIDATES, EPLS_CANDIDATES, best_epls, fit_kind, identify_auto
 from ..fit.identify import identify
 from ..laws import EPLS
 from ..laws.registry import load_law, make_law
@@ -42,16 +42,17 @@ FIT_VARIANTS = {
 
 def identify_variant(time, displacement, force, variant: str, **options):
     """:func:`exleaf.fit.identify.identify` with the options of fit variant ``variant``
-    (:data:`FIT_VARIANTS`); ``options`` (``layout``, ``source``, ...) are passed on.
+    (:data:`FIT_VARIANTS`, or any EPLS candidate of :data:`exleaf.fit.auto.CANDIDATES`, such as
+    the vehicle's ``elastic-nonlinear-curve``); ``options`` (``layout``, ``source``, ...) are passed on.
 
     Returns
     -------
     params : EPLSParams
     report : FitReport
     """
-    if variant not in FIT_VARIANTS:
-        raise ExleafError(f"unknown fit variant {variant!r}; known: {', '.join(FIT_VARIANTS)}")
-    return identify(time, displacement, force, **FIT_VARIANTS[variant], **options)
+    if variant not in EPLS_CANDIDATES:
+        raise ExleafError(f"unknown fit variant {variant!r}; known: {', '.join(EPLS_CANDIDATES)}")
+    return identify(time, displacement, force, **CANDIDATES[variant][1], **options)
 
 
 #: The records :func:`run` reads from a user's ``data`` folder with the default :class:`Config`, as the

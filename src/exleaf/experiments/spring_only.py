@@ -50,8 +50,9 @@ class Config:
     Attributes
     ----------
     cases : tuple of (spring, tuple of fit variants)
-        Fit variants of :data:`exleaf.experiments.identification.FIT_VARIANTS`: the seed's
-        formulations, elastic-nonlinear with the exponential transition, curved envelopes.
+        Fit variants (:func:`exleaf.experiments.identification.identify_variant`): the seed's
+        formulations, elastic-nonlinear with the exponential transition, curved envelopes (among
+        them each spring's vehicle variant, the one the data chain chose).
     signals : tuple of str
         Records ``<spring>_<layout>_<signal>``; the first is also the identification record.
     layout : str
@@ -65,7 +66,7 @@ class Config:
     """
 
     cases: tuple = (
-        ("multileaf", ("elastic-linear", "elastic-nonlinear", "elastic-nonlinear-exp", "elastic-nonlinear-curve-exp")),
+        ("multileaf", ("elastic-linear", "elastic-nonlinear", "elastic-nonlinear-exp", "elastic-nonlinear-curve", "elastic-nonlinear-curve-exp")),
         ("parabolic", ("elastic-linear", "elastic-linear-curve")),
     )
     signals: tuple = ("outer", "signal1", "random")
