@@ -1,5 +1,7 @@
 """Continuous loaded length as a model kind: parameter files, `exleaf simulate`, the compiled connector, the vehicle."""
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -32,8 +34,8 @@ def test_exleaf_simulate_of_the_trucks_parameter_file_is_the_vehicle_studys_law(
     expected = study_law.simulate(x)
     F = simulate_cli(tmp_path, TRUCK_REAR, record)
     assert np.max(np.abs(F - expected)) <= 1e-9 * np.ptp(expected)
-    # and it is not the fixed-length law: the curved hangers stiffen it
-    fixed = make_law(load_params(data_dir() / "params" / "multileaf_epls.json")).simulate(x)
+    # and it is not its parameters' fixed-length law: the curved hangers' xi = s(x) x stiffens it
+    fixed = make_law(replace(load_params(TRUCK_REAR), continuous_length=None)).simulate(x)
     assert np.max(np.abs(F - fixed)) > 0.01 * np.ptp(expected)
 
 
