@@ -10,9 +10,10 @@ compiled EPLS connectors (>= 50x with continuous loaded length)?  Study 06.
   (:mod:`exleaf.experiments.vehicle_springs`, re-exported here: :func:`identify_vehicle_springs`).
 - :func:`run` builds each connector kind's laws (:func:`build_laws`: EPLS and the Masing law
   (:mod:`exleaf.laws.masing`: an extended Masing law bounded by EPLS's band, the stack's small
-  cycles) from the data files, the linear spring-damper and a gray-box network fitted to each
-  spring's EPLS outer loop), drives every road with each and measures the runs
-  (:func:`run_metrics`; leaf stresses by :mod:`exleaf.experiments.vehicle_stress`); with
+  cycles) from the data files, the linear spring-damper, Exudyn's native friction spring and a
+  gray-box network fitted to each spring's EPLS outer loop), drives every road with each and
+  measures the runs (:func:`run_metrics`; leaf stresses by :mod:`exleaf.experiments.vehicle_stress`;
+  each spring's laws on its rig records: :mod:`exleaf.experiments.vehicle_baselines`); with
   ``band_check`` it also drives the random roads as the first version of the study did (cut at
   1 m, point-contact tyres); :func:`masing_vs_epls` compares the Masing law with the EPLS whose
   band it shares.  The page's tables: :mod:`exleaf.experiments.vehicle_tables` and
