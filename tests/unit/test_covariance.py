@@ -68,18 +68,25 @@ def test_epls_draws_are_valid_springs_that_explain_the_record_and_match_the_repo
     df = load_record(f"{spring}_normal_outer")
     cov = epls_covariance(df["time"].to_numpy(), df["displacement"].to_numpy(), df["force"].to_numpy(), params)
     reported = __import__("json").loads(path.read_text())["fit"]["parameters"]
-    for name, se in cov.std_errors.items():  # the identification's own standard errors
-        assert se == pytest.approx(reported[name]["std_error"], rel=0.02)
+    for name, se in cov.std_errors.items():
+        if params.envelope is None:  # the identification's own standard errors
+            assert se == pytest.approx(reported[name]["std_error"], rel=0.02)
+        else:  # a curved fit carries a weak prior, which only narrows; the covariance is the record's alone
+            assert se >= 0.98 * reported[name]["std_error"]
     draws = draw_epls(cov, 20, seed=11)
     assert draws[0] == draw_epls(cov, 20, seed=11)[0]
     for p in draws:
-        assert p.k > p.k_L > p.k_UL > 0
+        assert p.k > 0
+        if p.envelope is None:
+            assert p.k > p.k_L > p.k_UL > 0
+            values = {"k": p.k, "k_L": p.k_L, "k_UL": p.k_UL}
+        else:  # inside the loading curve at every knot, both flatter than k
+            assert all(u > f for u, f in zip(p.envelope.unloading.force, p.envelope.loading.force))
+            values = {"k": p.k, "loading": np.array(p.envelope.loading.force), "unloading": np.array(p.envelope.unloading.force)}
         if p.model == "elastic-nonlinear":  # the multileaf's: settled at 1 (no elastic branch), held
             assert 0 < p.yield_fraction < 1 or p.yield_fraction == params.yield_fraction == 1.0
-        th = cov.coordinates.theta(
-            {"k": p.k, "k_L": p.k_L, "k_UL": p.k_UL, **({"yield_fraction": p.yield_fraction} if p.model == "elastic-nonlinear" else {})}
-        )
-        assert cov.record_nrmse(th) < 2 * cov.record_nrmse(cov.theta)
+            values["yield_fraction"] = p.yield_fraction
+        assert cov.record_nrmse(cov.coordinates.theta(values)) < 2 * cov.record_nrmse(cov.theta)
     block = cov.block()
     assert block["parameters"] == cov.names and len(block["matrix"]) == len(cov.names)
     np.testing.assert_allclose(np.diag(block["matrix"]), np.array(list(cov.std_errors.values())) ** 2)

@@ -159,7 +159,7 @@ def identify_vehicle_springs(data=None) -> dict:
         variant, fixed, report, choice = choose_variant(t, x, F)
         chosen = f"{variant}, the EPLS variant exleaf.fit.auto.best_epls takes on the outer loop"
         fixed = replace(fixed, source=f"identified by {IDENTIFIED_BY} ({chosen}; fixed loaded length) {what}")
-        if report.covariance is None and fixed.envelope is None:  # (epls_covariance covers the lines only)
+        if report.covariance is None:
             report.covariance = epls_covariance(t, x, F, fixed).block()
         texts[f"{spring}_epls"] = params_to_json(fixed, {"fit": {**report.to_dict(), "variant": choice}})
         xi = EPLSVariable(fixed, rig_geometry(spring)).xi(x)
@@ -172,7 +172,7 @@ def identify_vehicle_springs(data=None) -> dict:
             f"continuous loaded length: on xi = s(x) x of the spring's hangers) {what}",
             **CANDIDATES[variant][1],
         )
-        if report.covariance is None and variable.envelope is None:
+        if report.covariance is None:
             report.covariance = epls_covariance(t, xi, F, variable).block()
         variable = replace(variable, continuous_length=continuous_length_from_dict(rig_continuous_length(spring), data_dir() / "params"))
         texts[f"{spring}_epls_variable"] = params_to_json(

@@ -181,7 +181,7 @@ class ParameterCovariance:
 
 
 def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
-    """Covariance of straight-envelope EPLS parameters on the record they were identified from.
+    """Covariance of EPLS parameters (straight or curved envelopes) on the record they were identified from.
 
     The residual is the identification's (:func:`exleaf.fit.identify.identify`: the law run
     from the record's first turning point, whose measured force is a fitted nuisance), at
@@ -196,7 +196,8 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     time, displacement, force : array_like
         The record: [s], seat displacement [m], force [N], compression negative.
     params : EPLSParams
-        Elastic-linear or elastic-nonlinear parameters with straight envelopes.
+        Elastic-linear or elastic-nonlinear parameters at a fixed loaded length, with the seed's
+        straight envelopes or curved ones whose two curves share their knots.
 
     Returns
     -------
@@ -205,13 +206,16 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     Raises
     ------
     ExleafError
-        Curved envelopes or a variable loaded length (not covered), a record without a loop,
+        A variable loaded length, curves on different knots, a record without a loop,
         or parameters the record does not determine.
     """
     from .identify import SETTLED_YIELD, _Problem  # the identification's own residual
 
-    if params.envelope is not None or params.continuous_length is not None:
-        raise ExleafError("epls_covariance covers straight envelopes at a fixed loaded length")
+    if params.continuous_length is not None:
+        raise ExleafError("epls_covariance covers a fixed loaded length (give the law on xi = s(x) x)")
+    envelope = params.envelope
+    if envelope is not None and envelope.loading.displacement != envelope.unloading.displacement:
+        raise ExleafError("epls_covariance needs the loading and unloading curves on the same knots (as identification makes them)")
     x = np.asarray(displacement, dtype=float)
     F = np.asarray(force, dtype=float)
     if x.shape != F.shape or x.ndim != 1 or np.asarray(time).shape != x.shape:
@@ -230,13 +234,17 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     short = transition == "exponential" and params.transition_length <= SHORTEST_LENGTH * span * (1 + 1e-9)
     coords = Coordinates(
         params.model,
-        "line",
+        "line" if envelope is None else "curve",
         transition,
+        knots=None if envelope is None else envelope.loading.displacement,
         span=span,
         fixed_yield=params.yield_fraction if settled else None,
         fixed_length=params.transition_length if short else None,
     )
-    values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
+    if envelope is None:
+        values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
+    else:
+        values = {"k": params.k, "loading": np.array(envelope.loading.force), "unloading": np.array(envelope.unloading.force)}
     if params.model == "elastic-nonlinear":
         values["yield_fraction"] = params.yield_fraction
         if transition == "exponential":
