@@ -13,7 +13,7 @@ from exleaf.cli import main
 from exleaf.errors import ExleafError
 from exleaf.paths import data_dir, repo_root
 
-LADDER = ("spring-only", "layouts", "hanger", "suspension", "vehicle", "networks", "uncertainty")
+LADDER = ("spring-only", "layouts", "hanger", "suspension", "vehicle", "networks", "uncertainty", "uncertainty-leafstack")
 
 
 def test_campaign_stages_lists_the_ladder_one_name_a_line(capsys):

@@ -309,10 +309,13 @@ def write_report(folder) -> list[Path]:
     tp = _fig_throughput(throughput)
     if tp is not None:
         figures.append(("throughput.png", "Throughput against workers", tp))
-    from .uncertainty_report import uncertainty_outputs
+    from .uncertainty_leafstack_report import leafstack_markdown, leafstack_outputs
+    from .uncertainty_report import uncertainty_markdown, uncertainty_outputs
 
-    extra_files, extra_figures = uncertainty_outputs(folder, table)
-    figures += extra_figures
+    truck_files, truck_figures = uncertainty_outputs(folder, table)
+    stack_files, stack_figures = leafstack_outputs(folder, table)
+    figures += truck_figures + stack_figures
+    extra_files = truck_files + stack_files
     images = [(name, title, _save(fig, figures_dir, name)) for name, title, fig in figures]
 
     counts = table["status"].value_counts().to_dict()
@@ -391,18 +394,8 @@ def write_report(folder) -> list[Path]:
     md += ["## Failures", "", _md_table(fails[fail_cols].head(50))]
     if len(fails) > 50:
         md += [f"... and {len(fails) - 50} more (see runs.csv).", ""]
-    if extra_files:
-        cover = store.read_json("uncertainty_coverage.json") or {}
-        md += [
-            "## Uncertainty",
-            "",
-            f"Bands per road and metric: `uncertainty.csv`; the reference "
-            f"{cover.get('reference')} (left out of the band) inside the total 5–95 % band on "
-            f"{100 * cover.get('total', float('nan')):.0f} % of {cover.get('cases')} roads × metrics "
-            f"(target {100 * cover.get('target', float('nan')):.0f} %), inside the parameter band alone on "
-            f"{100 * cover.get('parameters', float('nan')):.0f} %: `uncertainty_coverage.json`.",
-            "",
-        ]
+    md += uncertainty_markdown(store.read_json("uncertainty_coverage.json") or {} if truck_files else {})
+    md += leafstack_markdown(store.read_json("uncertainty_leafstack_coverage.json") or {} if stack_files else {})
     md += ["Figures: " + ", ".join(f"`figures/{n}`" for n, _, _ in images), ""] if images else []
     atomic_write_text(folder / "summary.md", "\n".join(md))
 

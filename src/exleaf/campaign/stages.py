@@ -92,6 +92,13 @@ def _uncertainty_options(options: dict) -> dict:
     return dict(options, draw=-1) if options["source"] == "law" else dict(options, law="epls")
 
 
+def _corner_options(options: dict) -> dict:
+    # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit
+    if options["source"] == "leafstack":
+        return dict(options, law="epls", draw=-1, seed=0, max_nrmse=0.0)
+    return _uncertainty_options(options)
+
+
 #: roads of the uncertainty stage (the random roads of the vehicle rung)
 _UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
 
@@ -144,6 +151,22 @@ for _stage in (
         description="the truck's ride and damage for one parameter draw of both springs (from their fit "
         "covariance) or one law's nominal parameters, on one road",
         normalise=_uncertainty_options,
+    ),
+    Stage(
+        "uncertainty-leafstack",
+        ImportedStage("exleaf.experiments.uncertainty_leafstack:stage"),
+        options={
+            "source": (("parameters", "law", "leafstack"), "parameters"),
+            "law": (("epls", "epls_variable", "masing", "fancher"), "epls"),
+            "draw": (None, 0),
+            "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
+            "duration": (None, 3.0),
+            "seed": (None, 2027),
+            "max_nrmse": (None, 0.05),
+        },
+        description="one corner of the truck (its rear spring under the corner's sprung mass) on one road: "
+        "a parameter draw, a law's nominal parameters or the leaf stack itself, the truth of the bands",
+        normalise=_corner_options,
     ),
 ):
     register_stage(_stage)

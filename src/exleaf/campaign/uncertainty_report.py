@@ -38,7 +38,7 @@ def metric_scale(name: str) -> tuple[float, str]:
     """``(factor, unit)`` that turns a metric of the stage into the figure's unit."""
     if name.startswith("a_"):
         return 1.0, "m/s²"
-    if name.startswith("del_"):
+    if name.startswith(("del_", "peak_")):
         return 1e-3, "kN"
     if name.startswith("stress"):
         return 1e-6, "MPa"
@@ -159,4 +159,22 @@ def uncertainty_outputs(folder, table: pd.DataFrame, reference: str = REFERENCE)
     return [folder / "uncertainty.csv", folder / "uncertainty_coverage.json"], [("uncertainty.png", title, figure(summary, runs, reference))]
 
 
-__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs", "uncertainty_outputs"]
+def uncertainty_markdown(cover: dict) -> list[str]:
+    """The summary's lines for a coverage dict of :func:`uncertainty_outputs` (empty for none)."""
+    if not cover:
+        return []
+    return [
+        "## Uncertainty",
+        "",
+        f"Bands per road and metric: `uncertainty.csv`; the reference "
+        f"{cover.get('reference')} (left out of the band) inside the total 5–95 % band on "
+        f"{100 * cover.get('total', float('nan')):.0f} % of {cover.get('cases')} roads × metrics "
+        f"(target {100 * cover.get('target', float('nan')):.0f} %), inside the parameter band alone on "
+        f"{100 * cover.get('parameters', float('nan')):.0f} %: `uncertainty_coverage.json`. "
+        "The reference is another fitted law; the check against the leaf stack itself is the stage "
+        "`uncertainty-leafstack` (`campaigns/uncertainty_leafstack.toml`).",
+        "",
+    ]
+
+
+__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs", "uncertainty_markdown", "uncertainty_outputs"]

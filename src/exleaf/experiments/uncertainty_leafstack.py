@@ -1,0 +1,300 @@
+"""Uncertainty rung checked against the leaf stack: one corner of the truck, bands and the truth.
+
+The truck's bands (:mod:`exleaf.experiments.uncertainty`) cannot be checked against the spring
+whose rig records the laws were fitted to: the truck is a 3D model and the leaf stack a planar
+beam model.  What exists is one corner of the truck with the leaf stack in it: the simplified
+suspension with the chassis free in heave (:func:`exleaf.exudyn.suspension.simulate_suspension`)
+and its high-fidelity counterpart, the leaf stack under the same free chassis
+(:func:`exleaf.exudyn.leafstack_free.leafstack_suspension_free`).  The corner here is
+
+* the truck's rear spring (``data/vehicle/truck_4x2.json``: the multileaf spring of
+  ``data/springs/multileaf.json`` on its R = 40 mm arc hangers at the normal layout);
+* the rear corner's sprung mass, half the rear axle's lever-rule share of the chassis
+  (:meth:`~exleaf.descriptions.vehicle.VehicleSpec.axle_load`), heave only;
+* the axle moved by the rear left wheel's road profile, enveloped over the rear tyre's contact
+  length (:func:`~exleaf.descriptions.vehicle.wheel_profiles`), from the road's start.  Neither
+  model has a tyre or a damper: the leaf stack's seat is driven by an actuator, so the axle
+  follows the enveloped road as if the tyre were rigid, and the spring's friction is the only
+  damping.  The corner is harsher than the truck (no tyre filters the road, no damper) and a
+  harder test of the laws (nothing but the spring shapes the response).
+
+The *reference* is the leaf stack in that corner; the *band* is the same corner with connector
+laws: ``draws`` EPLS parameter sets (fixed loaded length) drawn from the covariance of the fit on
+the leaf stack's rig record (the multileaf outer loop; the same draws as the truck's rear
+spring: :func:`exleaf.experiments.uncertainty.draw_seed`), and each law of
+:data:`~exleaf.experiments.uncertainty.LAWS` whose fit NRMSE on the spring's records is at most
+``max_nrmse``.  Metrics per road (:data:`METRICS`): the sprung mass's ISO 2631-1 Wk-weighted
+acceleration a_w [m/s²], the damage-equivalent load range (Wöhler exponent 5, one cycle per
+second) of the seat force and of each hanger's vertical force [N], and the largest seat force
+[N] (the seat's bending moment, hence the main leaf's peak stress, scales with it).
+:func:`summary` gives the bands (:func:`exleaf.analysis.spread.spread_table`, the total band of
+both sources) and the share of roads × metrics with the leaf stack inside.
+
+:func:`stage` is one campaign run (a draw, a law or the leaf stack on one road);
+:func:`run` runs a whole :class:`Config` in this process.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..analysis import ride
+from ..analysis import spread as spread_
+from ..descriptions.suspension import GRAVITY, RigidPart, SuspensionSpec, connector_law
+from ..descriptions.vehicle import wheel_profiles
+from ..errors import ExleafError
+from ..fit.covariance import draw_epls
+from ..paths import data_dir
+from . import Result, stage_result
+from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, draw_seed, law_nrmse, spring_covariance
+
+#: The truck's axle whose corner is modelled, and the leaf-stack file of its spring.
+AXLE = "rear"
+STACK = "springs/multileaf.json"
+#: The reference's name in the runs table (a law of its own, outside the band).
+LEAFSTACK = "leafstack"
+#: Sampling of the road and of the outputs [Hz]: the Wk weighting reaches 80 Hz, the leaf
+#: stack's solver step is 5 ms.
+SAMPLE_RATE = 200.0
+#: Solver steps of the simplified suspension per sample.
+STEPS_PER_SAMPLE = 2
+#: Wöhler exponent of the damage-equivalent loads.
+WOHLER = 5.0
+#: Metrics of a run, in the order of the tables and the figure.
+METRICS = ("a_w", "del_seat_force", "del_front_vertical", "del_rear_vertical", "peak_seat_force")
+SOURCES = ("parameters", "law", LEAFSTACK)
+
+
+@dataclass(frozen=True)
+class Config:
+    """A whole corner case.
+
+    Attributes
+    ----------
+    draws : int
+        Parameter sets drawn.
+    laws : tuple of str
+        Laws of :data:`~exleaf.experiments.uncertainty.LAWS` run at their nominal parameters.
+    roads : tuple of str
+        Drives of :data:`~exleaf.experiments.uncertainty.ROADS`.
+    duration : float
+        Seconds of each road driven [s] (at most 20).
+    seed : int
+        Seed of the draws.
+    max_nrmse : float
+        Largest fit NRMSE on the spring's records for a law to enter the band.
+    """
+
+    draws: int = 12
+    laws: tuple = LAWS
+    roads: tuple = ("ISO-A 20 m/s", "ISO-B 20 m/s", "ISO-C 10 m/s")
+    duration: float = 3.0
+    seed: int = 2027
+    max_nrmse: float = 0.05
+
+    def __post_init__(self):
+        bad = [x for x in self.laws if x not in LAWS] + [r for r in self.roads if r not in ROADS]
+        if bad:
+            raise ExleafError(f"unknown law(s) or road(s) {bad}; laws: {', '.join(LAWS)}; roads: {', '.join(ROADS)}")
+        _check_duration(self.duration)
+
+
+def _check_duration(duration) -> float:
+    if not (isinstance(duration, (int, float)) and 0 < float(duration) <= 20.0):
+        raise ExleafError(f"duration must lie in (0, 20] s, got {duration!r}")
+    return float(duration)
+
+
+@functools.lru_cache(maxsize=None)
+def corner_spec() -> SuspensionSpec:
+    """The corner as a simplified suspension: the truck's rear spring mount and axle, the rear
+    corner's sprung mass (its inertia plays no part: the chassis only heaves)."""
+    v = _vehicle()
+    ax = v.axles[AXLE]
+    mass = 0.5 * v.axle_load(AXLE) / GRAVITY
+    scale = mass / v.chassis.mass
+    chassis = RigidPart(mass, tuple(scale * i for i in v.chassis.inertia))
+    source = f"the {AXLE} corner of {v.name}: its spring mount and axle, half the axle's share of the chassis ({mass:.0f} kg)"
+    return SuspensionSpec(f"{v.name}_{AXLE}_corner", source, ax.spring, ax.body, chassis)
+
+
+def excitation(road: str, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, x)``: sample times [s] at :data:`SAMPLE_RATE` and the axle displacement [m] in the
+    spring's convention (negative: into the spring), the road's rise under the rear left
+    wheel from its first sample (enveloped profile)."""
+    from .vehicle import roads
+
+    if road not in ROADS:
+        raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
+    d = roads()[road]
+    profile = wheel_profiles(_vehicle(), d)[AXLE][0]
+    t = np.arange(int(round(_check_duration(duration) * SAMPLE_RATE)) + 1) / SAMPLE_RATE
+    h = profile.height(d.speed * t)
+    return t, -(h - h[0])
+
+
+def corner_metrics(frame: pd.DataFrame) -> dict:
+    """:data:`METRICS` of a corner's frame (the suspension's columns, evenly sampled; SI)."""
+    t = frame["time"].to_numpy()
+    duration = float(t[-1] - t[0])
+    fs = (t.size - 1) / duration
+    out = {"a_w": ride.weighted_rms(frame["chassis_acceleration"].to_numpy(), fs, "k")}
+    for col in ("seat_force", "front_vertical", "rear_vertical"):
+        out[f"del_{col}"] = ride.damage_equivalent_load(frame[col].to_numpy(), m=WOHLER, duration=duration)
+    out["peak_seat_force"] = float(np.max(np.abs(frame["seat_force"].to_numpy())))
+    out["static_deflection"] = float(frame["seat_deflection"].iloc[0])
+    return out
+
+
+def drawn_law(draw: int, seed: int) -> tuple[object, dict]:
+    """``(law, row)``: the ``draw``-th EPLS parameter set of the corner's spring (the truck's
+    rear spring's draw) and its record NRMSE."""
+    cov = spring_covariance(AXLE)
+    (p,) = draw_epls(cov, 1, draw_seed(seed, AXLE, draw), source=f"draw {draw} of seed {seed}")
+    values = {n: getattr(p, n) for n in cov.names}
+    row = {"nrmse": float(cov.record_nrmse(cov.coordinates.theta(values)))}
+    row.update({f"{AXLE}_{n}": float(v) for n, v in values.items() if n in ("k", "k_L", "k_UL", "yield_fraction")})
+    return connector_law(corner_spec().spring, DRAWN_LAW, p), row
+
+
+def nominal_law(law: str) -> tuple[object, dict]:
+    """``(law, row)``: a law's nominal parameters on the corner's spring and its fit NRMSE."""
+    mount = corner_spec().spring
+    f = connector_law(mount, "fancher", _fancher(AXLE)[0]) if law == "fancher" else connector_law(mount, law)
+    return f, {"nrmse": law_nrmse(law, AXLE)}
+
+
+def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
+    """The corner with a connector law on ``road``: ``(metrics, info)``."""
+    from ..exudyn.suspension import simulate_suspension
+
+    t, x = excitation(road, duration)
+    frame, info = simulate_suspension(corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE)
+    return corner_metrics(frame), info
+
+
+def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
+    """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
+    (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``)."""
+    from ..exudyn.leafstack_free import leafstack_suspension_free
+    from ..geometry.stack import load_spring
+
+    spec = corner_spec()
+    t, x = excitation(road, duration)
+    stack = load_spring(str(data_dir() / STACK))
+    frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
+    return corner_metrics(frame), info
+
+
+def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float) -> tuple[dict, dict]:
+    """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``), a law's
+    nominal parameters (``"law"``) or the leaf stack (``"leafstack"``) on one road.  ``row``:
+    the run's identity, its fit NRMSE and whether it is ``admitted`` (NRMSE at most
+    ``max_nrmse``; the leaf stack always)."""
+    if road not in ROADS:
+        raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
+    duration = _check_duration(duration)
+    if source == "parameters":
+        f, row = drawn_law(int(draw), int(seed))
+        law = DRAWN_LAW
+    elif source == "law":
+        if law not in LAWS:
+            raise ExleafError(f"unknown law {law!r}; known: {', '.join(LAWS)}")
+        f, row = nominal_law(law)
+    elif source == LEAFSTACK:
+        f, row, law = None, {"nrmse": 0.0}, LEAFSTACK
+    else:
+        raise ExleafError(f"unknown source {source!r}; known: {', '.join(SOURCES)}")
+    if f is None:
+        metrics, info = drive_leafstack(road, duration)
+        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]))
+    else:
+        metrics, info = drive_connector(f, road, duration)
+    row.update(
+        source=source,
+        law=law,
+        draw=int(draw) if source == "parameters" else -1,
+        road=road,
+        duration_s=duration,
+        admitted=bool(source == LEAFSTACK or row["nrmse"] <= float(max_nrmse)),
+        solve_wall_time_s=float(info["wall_time_s"]),
+    )
+    metrics["nrmse"] = row.pop("nrmse")
+    return metrics, row
+
+
+def summary(runs: pd.DataFrame, metrics=METRICS) -> tuple[pd.DataFrame, dict]:
+    """Bands per road and metric with the leaf stack as the reference.
+
+    The leaf stack's runs (``source`` :data:`LEAFSTACK`) become the reference law of
+    :func:`exleaf.analysis.spread.spread_table` (left out of the band); the band is the total
+    one of the draws and the admitted laws.
+    """
+    r = runs.copy()
+    stack = r["source"] == LEAFSTACK
+    r.loc[stack, "source"], r.loc[stack, "law"], r.loc[stack, "admitted"] = "law", LEAFSTACK, True
+    return spread_.spread_table(r, DRAWN_LAW, LEAFSTACK, metrics)
+
+
+def run(config: Config = Config(), data=None) -> Result:
+    """Every run of ``config`` in this process (``data`` is not used).
+
+    Returns
+    -------
+    Result
+        ``tables``: ``runs`` (one row per run) and ``summary`` (:func:`summary`);
+        ``metrics``: ``coverage`` (its coverage dict).
+    """
+    c, rows = config, []
+    for road in c.roads:
+        cases = [("parameters", DRAWN_LAW, d) for d in range(c.draws)] + [("law", law, -1) for law in c.laws] + [(LEAFSTACK, LEAFSTACK, -1)]
+        for source, law, draw in cases:
+            m, row = one_run(source, law, draw, road, c.duration, c.seed, c.max_nrmse)
+            rows.append({**row, **m})
+    runs = pd.DataFrame(rows)
+    table, cover = summary(runs)
+    return Result(metrics={"coverage": cover}, tables={"runs": runs, "summary": table})
+
+
+def stage(spec: dict) -> dict:
+    """Campaign stage ``uncertainty-leafstack``: one run of :func:`one_run` from
+    ``spec["options"]`` (``source``, ``law``, ``draw``, ``road``, ``duration``, ``seed``,
+    ``max_nrmse``).
+
+    Metrics: :data:`METRICS`, ``static_deflection`` [m] and ``nrmse`` (the run's fit NRMSE on
+    the spring's records).  Row: the run's identity, ``admitted`` and the solve's wall time
+    (the leaf stack also its static ``sag`` and ``reduced_steps``).  The spring, records and
+    parameter files are the vehicle file's (the campaign's spring, signal and model only key
+    the run).
+    """
+    o = spec["options"]
+    t0 = time.perf_counter()
+    metrics, row = one_run(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
+    row = {k: v for k, v in row.items() if k not in ("source", "law", "draw", "road")}
+    return stage_result(metrics, time.perf_counter() - t0, row=row)
+
+
+__all__ = [
+    "AXLE",
+    "Config",
+    "LEAFSTACK",
+    "METRICS",
+    "SAMPLE_RATE",
+    "SOURCES",
+    "corner_metrics",
+    "corner_spec",
+    "drawn_law",
+    "drive_connector",
+    "drive_leafstack",
+    "excitation",
+    "nominal_law",
+    "one_run",
+    "run",
+    "stage",
+    "summary",
+]
