@@ -56,6 +56,16 @@ def _static(runs: pd.DataFrame) -> dict:
     return {str(r["law"]): float(r["static_deflection"]) for _, r in laws.iterrows()}
 
 
+def _without_each_law(runs: pd.DataFrame, laws, metrics) -> dict:
+    """``{law: coverage of the total band without that law}``: how much the check rests on
+    each law of the band (the drawn law's nominal run stays: it centres the deviations)."""
+    out = {}
+    for law in laws:
+        if law != "epls":
+            out[law] = spread_table(runs[runs["law"] != law], "epls", REFERENCE, metrics)[1]["total"]
+    return out
+
+
 def leafstack_outputs(folder, table: pd.DataFrame) -> tuple[list, list]:
     """Write ``uncertainty_leafstack.csv`` and ``uncertainty_leafstack_coverage.json`` into
     ``folder``.
@@ -81,6 +91,7 @@ def leafstack_outputs(folder, table: pd.DataFrame) -> tuple[list, list]:
         roads=list(dict.fromkeys(runs["road"])),
         by_metric={m: float(summary.loc[summary["metric"] == m, "inside"].mean()) for m in metrics},
         static_deflection=_static(runs),
+        without_law=_without_each_law(runs, cover["laws"], metrics),
     )
     atomic_write_text(folder / "uncertainty_leafstack.csv", frame_to_csv_text(summary))
     atomic_write_text(folder / "uncertainty_leafstack_coverage.json", json.dumps(cover, indent=2, default=float) + "\n")
@@ -110,6 +121,13 @@ def leafstack_markdown(cover: dict) -> list[str]:
         f"bands: `uncertainty_leafstack.csv`, coverage: `uncertainty_leafstack_coverage.json`.",
         "",
     ]
+    if cover.get("without_law"):
+        lines += [
+            "Without one law in the band the share falls to: "
+            + ", ".join(f"{100 * v:.0f} % without {law}" for law, v in cover["without_law"].items())
+            + ".",
+            "",
+        ]
     if worst:
         lines += ["Per metric, the share of roads inside: " + ", ".join(f"{m} {100 * v:.0f} %" for v, m in worst) + ".", ""]
     if static:
