@@ -20,7 +20,10 @@ name = "leaf stack"
 stage = "uncertainty-leafstack"
 source = "leafstack"
 road = "{road}"
-duration = 0.1
+duration = 0.35
+springs = ["multileaf"]
+signals = ["outer"]
+models = ["{params}/{{spring}}_epls.json"]
 
 [[runs]]
 name = "parameter draws"
@@ -28,7 +31,10 @@ stage = "uncertainty-leafstack"
 source = "parameters"
 draw = [0, 1]
 road = "{road}"
-duration = 0.1
+duration = 0.35
+springs = ["multileaf"]
+signals = ["outer"]
+models = ["{params}/{{spring}}_epls.json"]
 
 [[runs]]
 name = "laws"
@@ -36,7 +42,10 @@ stage = "uncertainty-leafstack"
 source = "law"
 law = ["epls", "fancher"]
 road = "{road}"
-duration = 0.1
+duration = 0.35
+springs = ["multileaf"]
+signals = ["outer"]
+models = ["{params}/{{spring}}_epls.json"]
 """
 
 
@@ -80,7 +89,7 @@ def test_the_coverage_counts_the_leaf_stack_inside_the_band_of_draws_and_admitte
 def test_a_tiny_campaign_writes_the_bands_and_the_leaf_stack_sits_where_the_laws_put_the_static_load(tmp_path):
     path = tmp_path / "tiny.toml"
     head = f'[campaign]\nname = "tiny"\nrecords = "{data_dir() / "rig"}"\ntrace_points = 0\n'
-    path.write_text(head + RUNS.format(road=ROAD))
+    path.write_text(head + RUNS.format(road=ROAD, params=data_dir() / "params"))
     out = run_campaign(path, tmp_path / "out", workers=1, progress=False)
     assert out["runs"] == 5 and out["failed"] == 0
     table = pd.read_csv(tmp_path / "out" / "runs.csv")
@@ -99,5 +108,6 @@ def test_a_tiny_campaign_writes_the_bands_and_the_leaf_stack_sits_where_the_laws
     assert summary["laws_in_band"].eq("epls+fancher").all() and summary["n_draws"].eq(2).all()
     cover = json.loads((tmp_path / "out" / "uncertainty_leafstack_coverage.json").read_text())
     assert cover["cases"] == len(ul.METRICS) and cover["total"] == pytest.approx(summary["inside"].mean())
+    assert (summary["nominal"] > 0).all()  # the road has begun after its flat lead-in (0.25 s)
     assert (tmp_path / "out" / "figures" / "uncertainty_leafstack.png").is_file()
     assert "## Uncertainty on the leaf stack" in (tmp_path / "out" / "summary.md").read_text()
