@@ -31,6 +31,8 @@ from .uncertainty_report import TARGET, figure
 STAGE = "uncertainty-leafstack"
 #: the reference's name in the bands (the leaf stack's runs)
 REFERENCE = "leafstack"
+#: the stage's metrics (those of :mod:`exleaf.experiments.uncertainty_leafstack`: the campaign package
+#: imports no experiment; the stage's test checks that the two agree)
 METRICS = ("a_w", "del_seat_force", "del_front_vertical", "del_rear_vertical", "peak_seat_force")
 
 

@@ -90,9 +90,9 @@ class Config:
         Largest fit NRMSE on the spring's records for a law to enter the band.
     """
 
-    draws: int = 12
+    draws: int = 16
     laws: tuple = LAWS
-    roads: tuple = ("ISO-A 20 m/s", "ISO-B 20 m/s", "ISO-C 10 m/s")
+    roads: tuple = ("ISO-A 20 m/s", "ISO-B 10 m/s", "ISO-B 20 m/s", "ISO-C 10 m/s")
     duration: float = 3.0
     seed: int = 2027
     max_nrmse: float = 0.05
