@@ -108,6 +108,7 @@ def test_a_tiny_campaign_writes_the_bands_and_the_leaf_stack_sits_where_the_laws
     assert summary["laws_in_band"].eq("epls+fancher").all() and summary["n_draws"].eq(2).all()
     cover = json.loads((tmp_path / "out" / "uncertainty_leafstack_coverage.json").read_text())
     assert cover["cases"] == len(ul.METRICS) and cover["total"] == pytest.approx(summary["inside"].mean())
+    assert cover["leaf_inertia"][ROAD]["rms"] == pytest.approx(stack["leaf_inertia_rms"]) and stack["leaf_inertia_rms"] > 0
     assert (summary["nominal"] > 0).all()  # the road has begun after its flat lead-in (0.25 s)
     assert (tmp_path / "out" / "figures" / "uncertainty_leafstack.png").is_file()
     assert "## Uncertainty on the leaf stack" in (tmp_path / "out" / "summary.md").read_text()

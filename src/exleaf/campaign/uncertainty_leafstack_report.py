@@ -58,6 +58,19 @@ def _static(runs: pd.DataFrame) -> dict:
     return {str(r["law"]): float(r["static_deflection"]) for _, r in laws.iterrows()}
 
 
+def _leaf_inertia(runs: pd.DataFrame) -> dict:
+    """Per road, the leaf stack's seat force less its hangers' vertical forces (the leaves'
+    inertia, which no connector has): rms [N] and as a share of the seat force's DEL."""
+    if "leaf_inertia_rms" not in runs.columns:
+        return {}
+    stack = runs[runs["law"] == REFERENCE]
+    return {
+        str(r["road"]): {"rms": float(r["leaf_inertia_rms"]), "of_seat_force_del": float(r["leaf_inertia_rms"]) / float(r["del_seat_force"])}
+        for _, r in stack.iterrows()
+        if np.isfinite(float(r["leaf_inertia_rms"]))
+    }
+
+
 def _without_each_law(runs: pd.DataFrame, laws, metrics) -> dict:
     """``{law: coverage of the total band without that law}``: how much the check rests on
     each law of the band (the drawn law's nominal run stays: it centres the deviations)."""
@@ -94,6 +107,7 @@ def leafstack_outputs(folder, table: pd.DataFrame) -> tuple[list, list]:
         by_metric={m: float(summary.loc[summary["metric"] == m, "inside"].mean()) for m in metrics},
         static_deflection=_static(runs),
         without_law=_without_each_law(runs, cover["laws"], metrics),
+        leaf_inertia=_leaf_inertia(runs),
     )
     atomic_write_text(folder / "uncertainty_leafstack.csv", frame_to_csv_text(summary))
     atomic_write_text(folder / "uncertainty_leafstack_coverage.json", json.dumps(cover, indent=2, default=float) + "\n")
@@ -127,6 +141,16 @@ def leafstack_markdown(cover: dict) -> list[str]:
         lines += [
             "Without one law in the band the share falls to: "
             + ", ".join(f"{100 * v:.0f} % without {law}" for law, v in cover["without_law"].items())
+            + ".",
+            "",
+        ]
+    if cover.get("leaf_inertia"):
+        lines += [
+            "The leaf stack's seat force carries the leaves' own inertia, which no connector has (seat force "
+            "less both hangers' vertical forces, rms, per road): "
+            + ", ".join(
+                f"{road} {1e-3 * v['rms']:.2f} kN ({100 * v['of_seat_force_del']:.0f} % of its DEL)" for road, v in cover["leaf_inertia"].items()
+            )
             + ".",
             "",
         ]

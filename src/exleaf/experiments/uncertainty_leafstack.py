@@ -92,7 +92,7 @@ class Config:
 
     draws: int = 16
     laws: tuple = LAWS
-    roads: tuple = ("ISO-A 20 m/s", "ISO-B 10 m/s", "ISO-B 20 m/s", "ISO-C 10 m/s")
+    roads: tuple = ROADS
     duration: float = 3.0
     seed: int = 2027
     max_nrmse: float = 0.05
@@ -180,7 +180,8 @@ def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
 
 def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
-    (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``)."""
+    (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
+    ``leaf_inertia_rms`` [N], the rms of the seat force less both hangers' vertical forces)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 
@@ -188,6 +189,10 @@ def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     t, x = excitation(road, duration)
     stack = load_spring(str(data_dir() / STACK))
     frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
+    # the seat force less the hangers' vertical forces: the leaves' own inertia (a massless
+    # connector has none: its hanger forces are a split of its seat force)
+    inertia = frame["seat_force"] - frame["front_vertical"] - frame["rear_vertical"]
+    info["leaf_inertia_rms"] = float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
     return corner_metrics(frame), info
 
 
@@ -212,7 +217,7 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
         raise ExleafError(f"unknown source {source!r}; known: {', '.join(SOURCES)}")
     if f is None:
         metrics, info = drive_leafstack(road, duration)
-        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]))
+        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]), leaf_inertia_rms=info["leaf_inertia_rms"])
     else:
         metrics, info = drive_connector(f, road, duration)
     row.update(
