@@ -59,8 +59,8 @@ def _static(runs: pd.DataFrame) -> dict:
 
 
 def _leaf_inertia(runs: pd.DataFrame) -> dict:
-    """Per road, the leaf stack's seat force less its hangers' vertical forces (the leaves'
-    inertia, which no connector has): rms [N] and as a share of the seat force's DEL."""
+    """Per road, the leaf stack's seat force out of balance with its hangers' vertical forces
+    (the leaves' inertia, which no connector has): rms [N] and as a share of the seat force's DEL."""
     if "leaf_inertia_rms" not in runs.columns:
         return {}
     stack = runs[runs["law"] == REFERENCE]
@@ -146,8 +146,8 @@ def leafstack_markdown(cover: dict) -> list[str]:
         ]
     if cover.get("leaf_inertia"):
         lines += [
-            "The leaf stack's seat force carries the leaves' own inertia, which no connector has (seat force "
-            "less both hangers' vertical forces, rms, per road): "
+            "The leaf stack's seat force carries the leaves' own inertia, which no connector has (the seat "
+            "force's imbalance with both hangers' vertical forces, rms, per road): "
             + ", ".join(
                 f"{road} {1e-3 * v['rms']:.2f} kN ({100 * v['of_seat_force_del']:.0f} % of its DEL)" for road, v in cover["leaf_inertia"].items()
             )

@@ -181,7 +181,8 @@ def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
 def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
     (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
-    ``leaf_inertia_rms`` [N], the rms of the seat force less both hangers' vertical forces)."""
+    ``leaf_inertia_rms`` [N], the rms of the seat force's imbalance with both hangers' vertical
+    forces: the leaves' inertia)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 
@@ -189,9 +190,10 @@ def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     t, x = excitation(road, duration)
     stack = load_spring(str(data_dir() / STACK))
     frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
-    # the seat force less the hangers' vertical forces: the leaves' own inertia (a massless
-    # connector has none: its hanger forces are a split of its seat force)
-    inertia = frame["seat_force"] - frame["front_vertical"] - frame["rear_vertical"]
+    # the seat force (compression negative) against the hangers' vertical forces on the chassis
+    # (up positive): what does not balance is the leaves' own inertia (a massless connector has
+    # none: its hanger forces are a split of its seat force)
+    inertia = frame["seat_force"] + frame["front_vertical"] + frame["rear_vertical"]
     info["leaf_inertia_rms"] = float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
     return corner_metrics(frame), info
 
