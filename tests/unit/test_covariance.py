@@ -79,14 +79,11 @@ def test_epls_draws_are_valid_springs_that_explain_the_record_and_match_the_repo
         assert p.k > 0
         if p.envelope is None:
             assert p.k > p.k_L > p.k_UL > 0
-            values = {"k": p.k, "k_L": p.k_L, "k_UL": p.k_UL}
-        else:  # inside the loading curve at every knot, both flatter than k
+        else:  # the unloading curve inside the loading one at every knot
             assert all(u > f for u, f in zip(p.envelope.unloading.force, p.envelope.loading.force))
-            values = {"k": p.k, "loading": np.array(p.envelope.loading.force), "unloading": np.array(p.envelope.unloading.force)}
         if p.model == "elastic-nonlinear":  # the multileaf's: settled at 1 (no elastic branch), held
             assert 0 < p.yield_fraction < 1 or p.yield_fraction == params.yield_fraction == 1.0
-            values["yield_fraction"] = p.yield_fraction
-        assert cov.record_nrmse(cov.coordinates.theta(values)) < 2 * cov.record_nrmse(cov.theta)
+        assert cov.record_nrmse(cov.coordinates.theta(cov.coordinates.values_of(p))) < 2 * cov.record_nrmse(cov.theta)
     block = cov.block()
     assert block["parameters"] == cov.names and len(block["matrix"]) == len(cov.names)
     np.testing.assert_allclose(np.diag(block["matrix"]), np.array(list(cov.std_errors.values())) ** 2)

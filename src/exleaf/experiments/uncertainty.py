@@ -151,21 +151,12 @@ def drawn_laws(draw: int, seed: int) -> tuple[dict, dict]:
         cov = spring_covariance(axle)
         (p,) = draw_epls(cov, 1, draw_seed(seed, axle, draw), source=f"draw {draw} of seed {seed}")
         laws[axle] = connector_law(spec.axles[axle].spring, "epls", p)
-        theta = cov.coordinates.theta(_values(p))
+        theta = cov.coordinates.theta(cov.coordinates.values_of(p))
         row[f"nrmse_{axle}"] = float(cov.record_nrmse(theta))
         for name in ("k", "k_L", "k_UL", "yield_fraction"):
-            if getattr(p, name, None) is not None and name in cov.names:
+            if getattr(p, name, None) is not None:
                 row[f"{axle}_{name}"] = float(getattr(p, name))
     return laws, row
-
-
-def _values(p) -> dict:
-    v = {"k": p.k, "k_L": p.k_L, "k_UL": p.k_UL}
-    if p.model == "elastic-nonlinear":
-        v["yield_fraction"] = p.yield_fraction
-        if p.transition == "exponential":
-            v["transition_length"] = p.transition_length
-    return v
 
 
 def nominal_laws(law: str) -> tuple[dict, dict]:

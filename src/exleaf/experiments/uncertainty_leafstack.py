@@ -156,9 +156,8 @@ def drawn_law(draw: int, seed: int) -> tuple[object, dict]:
     rear spring's draw) and its record NRMSE."""
     cov = spring_covariance(AXLE)
     (p,) = draw_epls(cov, 1, draw_seed(seed, AXLE, draw), source=f"draw {draw} of seed {seed}")
-    values = {n: getattr(p, n) for n in cov.names}
-    row = {"nrmse": float(cov.record_nrmse(cov.coordinates.theta(values)))}
-    row.update({f"{AXLE}_{n}": float(v) for n, v in values.items() if n in ("k", "k_L", "k_UL", "yield_fraction")})
+    row = {"nrmse": float(cov.record_nrmse(cov.coordinates.theta(cov.coordinates.values_of(p))))}
+    row.update({f"{AXLE}_{n}": float(getattr(p, n)) for n in ("k", "k_L", "k_UL", "yield_fraction") if getattr(p, n, None) is not None})
     return connector_law(corner_spec().spring, DRAWN_LAW, p), row
 
 

@@ -191,6 +191,20 @@ class Coordinates:
         inside = 1e-6 * np.maximum(1.0, np.abs(th))
         return np.clip(th, self.lower + inside, self.upper - inside)
 
+    def values_of(self, params) -> dict:
+        """The values of the parameter set ``params`` as :meth:`theta` takes them (its envelopes
+        of this problem's kind; the held yield fraction or length as they are)."""
+        if self.envelope == "line":
+            v = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
+        else:
+            e = params.envelope
+            v = {"k": params.k, "loading": np.array(e.loading.force), "unloading": np.array(e.unloading.force)}
+        if self.model == "elastic-nonlinear":
+            v["yield_fraction"] = params.yield_fraction
+            if self.transition == "exponential":
+                v["transition_length"] = params.transition_length
+        return v
+
     def _slopes(self, forces) -> np.ndarray:
         xs = np.append(self.knots, 0.0)
         Fs = np.append(forces, 0.0)

@@ -241,16 +241,8 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
         fixed_yield=params.yield_fraction if settled else None,
         fixed_length=params.transition_length if short else None,
     )
-    if envelope is None:
-        values = {"k": params.k, "k_L": params.k_L, "k_UL": params.k_UL}
-    else:
-        values = {"k": params.k, "loading": np.array(envelope.loading.force), "unloading": np.array(envelope.unloading.force)}
-    if params.model == "elastic-nonlinear":
-        values["yield_fraction"] = params.yield_fraction
-        if transition == "exponential":
-            values["transition_length"] = params.transition_length
     problem = _Problem(coords, path, F, i0, d_before, params.layout)
-    theta = coords.theta(values)
+    theta = coords.theta(coords.values_of(params))
     # the nuisance alone refitted at the given parameters (a file keeps no record of it)
     delta = least_squares(lambda d: problem.residual(np.append(theta, d)), [0.0], method="lm").x[0]
     z = np.append(theta, delta)
