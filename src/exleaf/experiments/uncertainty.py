@@ -256,9 +256,14 @@ def stage(spec: dict) -> dict:
     The springs, records and parameter files are the vehicle file's (the campaign's spring,
     signal and model only key the run).
     """
-    o = spec["options"]
+    return timed_run(one_run, spec["options"])
+
+
+def timed_run(run_one, o: dict) -> dict:
+    """A stage's result of ``run_one(source, law, draw, road, duration, seed, max_nrmse)`` on the
+    options ``o``, with its wall time; the row without the run's identity (the campaign keeps it)."""
     t0 = time.perf_counter()
-    metrics, row = one_run(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
+    metrics, row = run_one(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
     row = {k: v for k, v in row.items() if k not in ("source", "law", "draw", "road")}
     return stage_result(metrics, time.perf_counter() - t0, row=row)
 
@@ -280,4 +285,5 @@ __all__ = [
     "spring_covariance",
     "stage",
     "summary",
+    "timed_run",
 ]

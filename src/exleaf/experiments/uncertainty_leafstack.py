@@ -37,7 +37,6 @@ both sources) and the share of roads × metrics with the leaf stack inside.
 from __future__ import annotations
 
 import functools
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,8 +49,8 @@ from ..descriptions.vehicle import wheel_profiles
 from ..errors import ExleafError
 from ..fit.covariance import draw_epls
 from ..paths import data_dir
-from . import Result, stage_result
-from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, draw_seed, law_nrmse, spring_covariance
+from . import Result
+from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, draw_seed, law_nrmse, spring_covariance, timed_run
 
 #: The truck's axle whose corner is modelled, and the leaf-stack file of its spring.
 AXLE = "rear"
@@ -278,11 +277,7 @@ def stage(spec: dict) -> dict:
     parameter files are the vehicle file's (the campaign's spring, signal and model only key
     the run).
     """
-    o = spec["options"]
-    t0 = time.perf_counter()
-    metrics, row = one_run(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
-    row = {k: v for k, v in row.items() if k not in ("source", "law", "draw", "road")}
-    return stage_result(metrics, time.perf_counter() - t0, row=row)
+    return timed_run(one_run, spec["options"])
 
 
 __all__ = [
