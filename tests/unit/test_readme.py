@@ -39,7 +39,7 @@ def test_readme_keeps_the_two_set_up_commands():
     setup = README[README.index("## Set-up") : README.index("## Using it")]
     assert [b.strip() for b in blocks(setup, "bash")] == [
         "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/exleaf studies",
-        "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/python -m pytest -q -n auto",
+        "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/python -m pytest -q -n auto --dist worksteal",
     ]
 
 
