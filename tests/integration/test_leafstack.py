@@ -186,18 +186,30 @@ def test_parabolic_loop_narrower_than_multileaf(multileaf_outer):
     assert wp / abs(Fp) <= (wm / abs(Fm)) / 3.0
 
 
-@pytest.mark.exudyn
-@pytest.mark.slow
-def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
+@pytest.fixture(scope="module")
+def knife_edge_stiffness():
+    """The multileaf spring's secant stiffness [N/m] on knife edges (hanger radius 0), one outer
+    cycle, by layout name: each layout's rig run once per module (``normal`` serves two tests)."""
     from exleaf.analysis.loop_metrics import secant_stiffness
     from exleaf.exudyn.leafstack_run import run_rig
 
     spec = load_spring("multileaf")
     t, x = _outer(spec, fs=1.0, cycles=1)
-    k = {}
-    for name in ("normal", "pos3", "pos5"):
-        df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
-        k[name] = secant_stiffness(df["displacement"], df["force"])
+    runs = {}
+
+    def stiffness(name: str) -> float:
+        if name not in runs:
+            df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
+            runs[name] = secant_stiffness(df["displacement"], df["force"])
+        return runs[name]
+
+    return stiffness
+
+
+@pytest.mark.exudyn
+@pytest.mark.slow
+def test_layout_stiffness_follows_eq_3_8_on_knife_edges(knife_edge_stiffness):
+    k = {name: knife_edge_stiffness(name) for name in ("normal", "pos3", "pos5")}
     assert k["pos3"] > k["normal"] > k["pos5"]
     for name in ("pos3", "pos5"):
         predicted = scale_stiffness(k["normal"], NORMAL, TABLE_3_4[name])
@@ -206,20 +218,14 @@ def test_layout_stiffness_follows_eq_3_8_on_knife_edges():
 
 @pytest.mark.exudyn
 @pytest.mark.slow
-def test_short_layout_stiffness_lies_between_the_clamped_stack_beams():
+def test_short_layout_stiffness_lies_between_the_clamped_stack_beams(knife_edge_stiffness):
     """At min the multi-leaf spring misses Eq. 3.8 (issue 4, study 00); beam theory of the
     clamped, graduated stack brackets it: layered (leaves sliding) below, solid (stuck) above."""
-    from exleaf.analysis.loop_metrics import secant_stiffness
-    from exleaf.exudyn.leafstack_run import run_rig
     from exleaf.geometry.beam import layered_bending_stiffness, solid_bending_stiffness
     from exleaf.geometry.loaded_length import scale_stiffness_clamped_stack
 
     spec = load_spring("multileaf")
-    t, x = _outer(spec, fs=1.0, cycles=1)
-    k = {}
-    for name in ("normal", "min"):
-        df = run_rig(spec, TABLE_3_4[name], t, x, hanger_radius=0.0)
-        k[name] = secant_stiffness(df["displacement"], df["force"])
+    k = {name: knife_edge_stiffness(name) for name in ("normal", "min")}
     c, E = spec.clamp.half_length, spec.material.E
     layered, solid = (
         scale_stiffness_clamped_stack(k["normal"], NORMAL, TABLE_3_4["min"], EI(spec.leaves, E), c)
