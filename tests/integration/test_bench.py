@@ -3,6 +3,7 @@
 Only the shape and the bookkeeping are tested here; speed is measured by running the bench.
 """
 
+import functools
 import json
 
 import numpy as np
@@ -24,7 +25,9 @@ def test_ratios_order_the_known_costs_and_match_separate_timings():
     and the ratio of two solves timed apart from the report agrees with the report's."""
     steps = 2000
     names = ["epls-elastic-nonlinear", "epls-elastic-nonlinear-python"]
-    report = bench.run_bench(steps=steps, repeats=2, variants=names)
+    # three interleaved rounds here and apart below: a worker beside this one (pytest -n) changes
+    # the CPU time of a solve from one moment to the next, and both timings take the fastest round
+    report = bench.run_bench(steps=steps, repeats=3, variants=names)
     rows = report["results"]
     assert report["steps"] == steps and list(rows) == [bench.NATIVE, *names]
     assert rows[bench.NATIVE]["ratio_to_native"] == 1.0
@@ -34,7 +37,8 @@ def test_ratios_order_the_known_costs_and_match_separate_timings():
     for row in rows.values():
         assert row["steps_per_s"] * row["seconds"] == pytest.approx(steps)
         assert row["wall_seconds"] > 0  # CPU time counts; wall-clock time is shown
-    apart = {name: min(bench.time_variant(name, steps, report["step_size"]).cpu for _ in range(2)) for name in (bench.NATIVE, names[1])}
+    timed = {name: functools.partial(bench.time_variant, name, steps, report["step_size"]) for name in (bench.NATIVE, names[1])}
+    apart = {name: r.cpu for name, r in bench.best_of_rounds(timed, 3).items()}
     assert apart[names[1]] / apart[bench.NATIVE] == pytest.approx(python, rel=0.5)
 
 
