@@ -33,8 +33,9 @@ from ..paths import shown_path
 from .expand import Plan, describe
 from .tasks import METRICS
 
-#: Columns that differ between two executions of the same run (excluded when comparing tables).
-VOLATILE_COLUMNS = ("cost_s", "run_s", "host", "pid")
+#: Columns that differ between two executions of the same run (excluded when comparing tables):
+#: the run's cost and where it ran, and a stage's own timing of its solve.
+VOLATILE_COLUMNS = ("cost_s", "run_s", "host", "pid", "solve_wall_time_s")
 
 _FIRST = (
     "run_id",

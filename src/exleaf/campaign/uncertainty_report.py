@@ -104,7 +104,8 @@ def figure(summary: pd.DataFrame, runs: pd.DataFrame, reference: str = REFERENCE
             v = laws.loc[laws["road"] == road, metric].to_numpy(dtype=float)
             ax.plot(np.full(v.size, i + 0.15), 100.0 * (v / nom[i] - 1.0), "o", color="tab:orange", ms=3, label="laws" if i == 0 else None)
         ax.plot(x, pct(s["reference_value"]), "x", color="k", ms=7, mew=2, label=f"reference ({reference})")
-        top = np.nanmax(np.concatenate([hi, pct(s["reference_value"]), pct(s["laws_max"])]))
+        tops = np.concatenate([hi, pct(s["reference_value"]), pct(s["laws_max"])])
+        top = float(np.nanmax(tops)) if np.isfinite(tops).any() else 0.0  # a metric no run gave: labels at 0
         for i, share in enumerate(s["share_parameters"].to_numpy(dtype=float)):
             ax.text(i, top, f"p {100 * share:.0f} %" if np.isfinite(share) else "", ha="center", va="bottom", fontsize=7, color="tab:blue")
         nominal = ", ".join(f"{f * v:.3g}" for v in nom)
