@@ -268,3 +268,36 @@ def test_small_angle_model_moves_as_the_rigid_body_truck_for_small_motions(spec)
         motion = np.ptp(exact)
         assert motion > 100.0  # the kick moves every spring
         assert np.max(np.abs(small - exact)) < 3e-3 * motion, key
+
+
+@pytest.mark.exudyn
+def test_tyre_force_is_continuous_where_the_wheel_lands(spec):
+    # a wheel landing at 0.8 m/s: the contact force must go to zero with the compression (a
+    # jump of c_t·rate at touchdown lets Newton cycle between the two sides of the contact)
+    import exudyn as exu
+    import exudyn.itemInterface as ii
+
+    tyre = spec.axles["rear"].tyre
+    mbs = exu.SystemContainer().AddSystem()
+    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
+    node = mbs.AddNode(
+        ii.NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0])
+    )
+    mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=np.eye(1)))
+    road_vec = exu.symbolic.Vector("exleafTestTyreRoad", [0.0, 0.0])
+    lift, rate = 0.01, 0.8
+    obj, _ = veh.add_tyre(mbs, ground, mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0)), lift, tyre, road_vec, 0, "tyre")
+    mbs.Assemble()
+
+    def force(compression, compression_rate):
+        mbs.systemData.SetODE2Coordinates([lift - compression], exu.ConfigurationType.Current)
+        mbs.systemData.SetODE2Coordinates_t([-compression_rate], exu.ConfigurationType.Current)
+        return -float(mbs.GetObjectOutput(obj, exu.OutputVariableType.Force))
+
+    assert force(-1e-6, rate) == 0.0  # off the road
+    for c in (1e-6, 1e-5, 1e-4):
+        assert 0.0 < force(c, rate) <= 2.0 * tyre.stiffness * c * (1.0 + 1e-12)
+    # deep in contact the Kelvin-Voigt force is untouched, and the wheel never pulls
+    c = 0.005
+    assert force(c, rate) == pytest.approx(tyre.stiffness * c + tyre.damping * rate, rel=1e-12)
+    assert force(c, -100.0) == 0.0

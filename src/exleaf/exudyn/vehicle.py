@@ -35,8 +35,13 @@ A vertical contact: compression ``c = r(t) + c0 − w`` (``r`` the road height u
 wheel, averaged over the tyre's static contact length unless the drive asks for a point
 contact: :func:`~exleaf.descriptions.vehicle.wheel_profiles`; ``c0`` the static compression,
 ``w`` the wheel centre's height change from rest) gives the force
-``max(0, k_t·c + c_t·(ṙ − ẇ))`` upwards on the axle: the wheel leaves the road when it would
-have to pull.  The force is a compiled (symbolic) Exudyn function; the road height and rate at
+``min(max(0, k_t·c + c_t·(ṙ − ẇ)), 2·k_t·c)`` upwards on the axle (``c > 0``; 0 off the road):
+the wheel leaves the road when it would have to pull, and the damper's share is bounded by the
+spring's both ways, so the force goes to zero with the compression.  Without the upper bound a
+wheel landing at ``ċ > 0`` met a force jump of ``c_t·ċ`` at ``c = 0`` (about 800 N for a rear
+tyre landing at 0.8 m/s), on which Newton's iteration can cycle between the two sides of the
+contact without converging; the bound acts only while ``c < c_t·ċ/k_t`` (below a millimetre
+at landing speeds of metres per second).  The force is a compiled (symbolic) Exudyn function; the road height and rate at
 the end of each step are published to it by one pre-step function for all four wheels.
 
 Start
@@ -125,7 +130,7 @@ class _RoadInput:
         return True
 
 
-def _add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int, name: str):
+def add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int, name: str):
     """Vertical tyre spring-damper with lift-off between the road and a wheel centre.
 
     ``wheel`` is the wheel centre's height coordinate (its change from rest [m]); ``lift`` the
@@ -140,8 +145,9 @@ def _add_tyre(mbs, ground, wheel, lift: float, tyre: Tyre, road_vec, column: int
     def tyre_force(mbs_, t, itemNumber, displacement, velocity, stiffness, damping, offset):
         compression = road_vec[column] + lift - displacement
         push = k * compression + c * (road_vec[column + 1] - velocity)
-        # pushes the wheel up (negative connector force) only while in contact and pressing
-        return -esym.IfThenElse(compression > 0.0, esym.max(push, 0.0), esym.Real(0.0))
+        # pushes the wheel up (negative connector force) only while in contact and pressing; the
+        # damper's share at most the spring's, so the force is continuous where the wheel lands
+        return -esym.IfThenElse(compression > 0.0, esym.min(esym.max(push, 0.0), 2.0 * k * compression), esym.Real(0.0))
 
     uf = CreateSymbolicUserFunction(mbs, tyre_force, "springForceUserFunction", obj)
     mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
@@ -283,7 +289,7 @@ def build_vehicle(mbs, spec: VehicleSpec, laws: dict, drive: Drive, h: float, co
             if ax.damper > 0:
                 mbs.AddObject(ii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[seat, ground], stiffness=0.0, damping=float(ax.damper)))
             wheel = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=wheels, coordinate=keys.index((name, side))))
-            obj, uf = _add_tyre(mbs, ground, wheel, tyre_c0[name], ax.tyre, road.vectors[name], 0 if side == "left" else 2, f"tyre_{name}_{side}")
+            obj, uf = add_tyre(mbs, ground, wheel, tyre_c0[name], ax.tyre, road.vectors[name], 0 if side == "left" else 2, f"tyre_{name}_{side}")
             tyres[name, side] = obj
             keep.append(uf)
     mbs.SetPreStepUserFunction(road.pre_step)
@@ -436,4 +442,4 @@ def vehicle_frame(veh: Vehicle, end_time: float, period: float) -> pd.DataFrame:
     return pd.DataFrame(cols)
 
 
-__all__ = ["EyeShackleSpring", "Vehicle", "build_vehicle", "simulate_vehicle", "simulation_settings", "vehicle_frame"]
+__all__ = ["EyeShackleSpring", "Vehicle", "add_tyre", "build_vehicle", "simulate_vehicle", "simulation_settings", "vehicle_frame"]
