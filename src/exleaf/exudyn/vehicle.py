@@ -38,10 +38,10 @@ contact: :func:`~exleaf.descriptions.vehicle.wheel_profiles`; ``c0`` the static 
 ``min(max(0, k_t·c + c_t·(ṙ − ẇ)), 2·k_t·c)`` upwards on the axle (``c > 0``; 0 off the road):
 the wheel leaves the road when it would have to pull, and the damper's share is bounded by the
 spring's both ways, so the force goes to zero with the compression.  Without the upper bound a
-wheel landing at ``ċ > 0`` met a force jump of ``c_t·ċ`` at ``c = 0`` (about 800 N for a rear
-tyre landing at 0.8 m/s), on which Newton's iteration can cycle between the two sides of the
-contact without converging; the bound acts only while ``c < c_t·ċ/k_t`` (below a millimetre
-at landing speeds of metres per second).  The force is a compiled (symbolic) Exudyn function; the road height and rate at
+wheel landing at ``ċ > 0`` meets a force jump of ``c_t·ċ`` at ``c = 0``, on which Newton's
+iteration can cycle between the two sides of the contact without converging; the bound acts
+only while ``c < c_t·ċ/k_t`` (``c_t/k_t`` is a fraction of a millisecond for the truck's
+tyres).  The force is a compiled (symbolic) Exudyn function; the road height and rate at
 the end of each step are published to it by one pre-step function for all four wheels.
 
 Start
