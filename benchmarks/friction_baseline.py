@@ -36,7 +36,7 @@ SPRINGS = ("multileaf", "parabolic")
 SIGNALS = ("outer", "signal1", "random")
 MODELS = {
     "exudyn-friction": ["--model", "exudyn-friction"],
-    "EPLS elastic-linear, lines": ["--model", "elastic-linear"],
+    "EPLS elastic-linear, lines": ["--model", "elastic-linear", "--accept-poor-fit"],  # the seed's lines miss the loop's energy
     "EPLS curved, exponential transition": ["--model", "elastic-nonlinear", "--envelope", "curve", "--transition", "exponential"],
 }
 
