@@ -165,7 +165,7 @@ def closest_law(config: Config = Config()):
         laws = [
             ("EPLS, vehicle file", vehicle_file.name, load_law(vehicle_file)),
             ("EPLS, from the outer loop", best, make_law(epls[best][0])),
-            ("Masing", "band: best EPLS variant", make_law(fit_kind("masing", t, x, F, src)[0])),
+            ("Masing", "band: best EPLS variant", make_law(fit_kind("masing", t, x, F, src, epls)[0])),
             ("Fancher", "closed form", make_law(fit_kind("fancher", t, x, F, src)[0])),
             ("native friction spring", "exudyn-friction", make_law(fit_kind("exudyn-friction", t, x, F, src)[0])),
         ]

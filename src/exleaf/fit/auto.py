@@ -115,10 +115,15 @@ def _fit(name: str, time, x, F, source: str, epls_fits: dict | None = None) -> _
         path, _ = monotone_path(x, tol=6.0 * noise_std(x))
         params, _ = identify_reversal(band.params, [(path, F)], source=f"{source}; band: {band_name}")
         return _Candidate(params, None, band.n_parameters + 5, [f"band: {u}" for u in band.undetermined])
+    return _reported(params, report)
+
+
+def _reported(params, report) -> _Candidate:
+    """The candidate of a fit with a report: its parameter count and what it left undetermined."""
     return _Candidate(params, report, len(report.parameters), sorted(set(report.undetermined()) | set(report.at_bound)))
 
 
-def fit_kind(name: str, time, displacement, force, source: str = ""):
+def fit_kind(name: str, time, displacement, force, source: str = "", epls_fits: dict | None = None):
     """One candidate of :data:`CANDIDATES` identified on a whole record, as ``--model auto`` fits it.
 
     Parameters
@@ -130,6 +135,10 @@ def fit_kind(name: str, time, displacement, force, source: str = ""):
         The record [s], [m], [N] (compression negative).
     source : str
         Text for the parameters' ``source`` field.
+    epls_fits : dict, optional
+        ``{name: (EPLSParams, FitReport)}`` of EPLS candidates already identified on this whole
+        record with this ``source`` (:func:`best_epls`'s fits): Masing takes them instead of
+        identifying them again.
 
     Returns
     -------
@@ -145,7 +154,7 @@ def fit_kind(name: str, time, displacement, force, source: str = ""):
         path, _ = monotone_path(x, tol=6.0 * noise_std(x))
         for n, (kind, _) in CANDIDATES.items():
             if kind == "epls":
-                c = _fit(n, t, x, F, source)
+                c = _reported(*epls_fits[n]) if epls_fits and n in epls_fits else _fit(n, t, x, F, source)
                 bands[n] = (c, nrmse(F, make_law(c.params).simulate(path)))
     cand = _fit(name, t, x, F, source, bands)
     return cand.params, cand.n_parameters
