@@ -155,7 +155,9 @@ def test_closed_cycle_energy_equals_loop_area_and_is_positive(model, stiff, x1, 
     law = law_of(model, k, k_L, k_UL, fy)
     x2 = x1 * (1 - frac)
     cycle = np.concatenate([np.linspace(x1, x2, 60), np.linspace(x2, x1, 60)[1:]])
-    x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * 30000)
+    # elastic-linear closes its loop on the first reversal; elastic-nonlinear may take thousands
+    cycles = 3 if model == "elastic-linear" else 30000
+    x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * cycles)
     F = law.simulate(x)
     n = len(cycle)
     xc, Fc = x[-n:], F[-n:]
