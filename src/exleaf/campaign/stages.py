@@ -101,6 +101,8 @@ def _corner_options(options: dict) -> dict:
 
 #: roads of the uncertainty stage (the random roads of the vehicle rung)
 _UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
+#: ... and its laws (both uncertainty stages)
+_UNCERTAINTY_LAWS = ("epls", "epls_variable", "masing", "fancher")
 
 for _stage in (
     Stage(
@@ -141,7 +143,7 @@ for _stage in (
         ImportedStage("exleaf.experiments.uncertainty:stage"),
         options={
             "source": (("parameters", "law"), "parameters"),
-            "law": (("epls", "epls_variable", "masing", "fancher"), "epls"),
+            "law": (_UNCERTAINTY_LAWS, "epls"),
             "draw": (None, 0),
             "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
             "duration": (None, 10.0),
@@ -157,7 +159,7 @@ for _stage in (
         ImportedStage("exleaf.experiments.uncertainty_leafstack:stage"),
         options={
             "source": (("parameters", "law", "leafstack"), "parameters"),
-            "law": (("epls", "epls_variable", "masing", "fancher"), "epls"),
+            "law": (_UNCERTAINTY_LAWS, "epls"),
             "draw": (None, 0),
             "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
             "duration": (None, 3.0),
