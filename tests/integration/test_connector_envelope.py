@@ -13,7 +13,7 @@ from exleaf.cli import main
 from exleaf.descriptions import suspension as sdesc
 from exleaf.descriptions import vehicle as vdesc
 from exleaf.envelope import Envelope
-from exleaf.experiments import layouts, load_record, spring_only
+from exleaf.experiments import spring_only
 from exleaf.laws import EPLS
 from exleaf.params import EPLSParams, Layout, load_params
 from exleaf.paths import data_dir
@@ -22,6 +22,7 @@ exu = pytest.importorskip("exudyn")
 
 from portable import absolute_spring_paths
 from rejection import law_state_after, solve_disturbed
+from stage_specs import stage_spec
 
 from exleaf.exudyn import suspension as exs  # noqa: E402
 from exleaf.exudyn import vehicle as veh  # noqa: E402
@@ -139,23 +140,9 @@ def curved_params_file(folder, base_file, stiffening=0.35, **extra):
 
 def test_spring_only_stage_takes_a_curved_parameter_file(tmp_path):
     params = load_params(curved_params_file(tmp_path, data_dir() / "params/multileaf_epls.json", transition="exponential", transition_length=0.004))
-    df = load_record("multileaf_normal_signal1")
-    lay = layouts.load_layouts()["normal"]
     out = {}
     for engine in ("core", "exudyn"):
-        spec = {
-            "stage": "spring-only",
-            "options": {"engine": engine, "solver": "static"},
-            "spring": "multileaf",
-            "signal": "signal1",
-            "layout": {"name": "normal", "a": lay.a, "b": lay.b},
-            "hangers": None,
-            "model": {"name": params.model, "kind": "physics"},
-            "parameters": {},
-            "factors": {},
-            "trace_points": 0,
-            "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")}, "params": params.to_dict()},
-        }
+        spec = stage_spec("spring-only", {"engine": engine, "solver": "static"}, "multileaf", "normal", "signal1", params)
         out[engine] = spring_only.stage(spec)["metrics"]
     assert np.isfinite(out["core"]["nrmse"]) and out["core"]["nrmse"] > 0
     assert out["exudyn"]["nrmse"] == pytest.approx(out["core"]["nrmse"], rel=1e-9)

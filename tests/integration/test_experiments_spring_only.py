@@ -3,6 +3,7 @@ are one calculation, run on the rig's records with the real solvers."""
 
 import numpy as np
 import pytest
+from stage_specs import stage_spec
 
 from exleaf.errors import ExleafError
 from exleaf.experiments import layouts, load_record, spring_only
@@ -13,28 +14,6 @@ from exleaf.laws import EPLS
 from exleaf.params import TABLE_3_4, Layout
 
 pytestmark = pytest.mark.exudyn
-
-
-def stage_spec(stage, options, spring, layout, signal, params, **extra):
-    """A campaign run spec as the runner hands it to a stage (inputs filled in)."""
-    df = load_record(f"{spring}_{layout}_{signal}")
-    lay = layouts.load_layouts()[layout]
-    return dict(
-        {
-            "stage": stage,
-            "options": options,
-            "spring": spring,
-            "signal": signal,
-            "layout": {"name": layout, "a": lay.a, "b": lay.b},
-            "hangers": None,
-            "model": {"name": params.model, "kind": "physics"},
-            "parameters": {},
-            "factors": {},
-            "trace_points": 0,
-            "inputs": {"record": {c: df[c].to_numpy() for c in ("time", "displacement", "force")}, "params": params.to_dict()},
-        },
-        **extra,
-    )
 
 
 def identified(spring, model, layout="normal"):
