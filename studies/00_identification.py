@@ -29,6 +29,7 @@ import matplotlib.pyplot as plt
 from matplotlib.patches import Patch
 
 from exleaf.experiments import identification
+from exleaf.experiments.baselines import wins as beats
 from exleaf.studykit.pages import StudyOutput, doc_markdown, loop_axes, run_main, study_args, study_notes
 
 CONFIG = identification.Config()
@@ -66,8 +67,9 @@ def closest_section(result):
         cells = [f"{100 * by.nrmse[law]:.2f} % / {100 * by.energy_error[law]:+.1f} %" for law in laws]
         rows.append(f"| {spring} | {record} | " + " | ".join(cells) + f" | {by.nrmse.idxmin()} |")
         v, f = by.loc["EPLS, vehicle file"], by.loc["native friction spring"]
-        wins["NRMSE"].append(v.nrmse < f.nrmse)
-        wins["energy"].append(abs(v.energy_error) < abs(f.energy_error))
+        on_nrmse, on_energy = beats(v.to_dict(), f.to_dict())
+        wins["NRMSE"].append(on_nrmse)
+        wins["energy"].append(on_energy)
     n = len(wins["NRMSE"])
     both = all(wins["NRMSE"]) and all(wins["energy"])
     verdict = (f"{'yes' if both else 'no'}: it has the lower NRMSE on {sum(wins['NRMSE'])} of {n} records and the "
