@@ -16,13 +16,12 @@ A subclass of :class:`CompiledSpring`, built as ``Class(mbs, spring, s0, read_ou
 
 - publish ``s0`` and call :meth:`CompiledSpring._install` with its symbolic ``force(x, t)``
   (``x`` the deflection [m], ``t`` the time [s], both symbolic; the result the force [N]);
-- keep :attr:`hot`, a list ``[d·x_prev, d, d·x_next_event]``: the registry's fast path commits
-  a deflection ``x`` by itself (``hot[0] = d·x`` and ``set_x_prev(x)``) when
+- keep :attr:`hot`, a list ``[d·x_prev, d, d·x_next_event, publisher]``: the registry's fast
+  path commits a deflection ``x`` by itself (``hot[0] = d·x`` and ``publisher(x)``) when
   ``hot[0] < d·x < hot[2]``, the usual step that moves on along the branch; a connector whose
-  state changes every step sets ``hot`` so that the test never holds.  An optional fourth
-  entry is the fast path's publisher: ``set_x_prev``, or None while the expression does not
-  read ``x_prev`` (the fast path then only moves ``hot[0]``); the registry appends
-  ``set_x_prev`` to a three-entry ``hot`` at the start of each solve;
+  state changes every step sets ``hot`` so that the test never holds.  The publisher is
+  ``set_x_prev``, or None while the expression does not read ``x_prev`` (the fast path then
+  only moves ``hot[0]``);
 - offer ``set_x_prev(x)``, publishing the last committed deflection [m];
 - implement :meth:`CompiledSpring.commit_event` for every other step and return the
   registry's flags (:data:`TURNED` at a turning point, :data:`KINKED` where the stiffness
@@ -64,7 +63,7 @@ class CompiledSpring:
     :meth:`publish_from_state` and :attr:`state` (module notes).
     """
 
-    #: ``[d·x_prev, d, d·x_next_event]``, read and written by the registry's fast path.
+    #: ``[d·x_prev, d, d·x_next_event, publisher]``, read and written by the registry's fast path.
     hot: list
 
     def _install(self, mbs, spring, read_output, force) -> None:

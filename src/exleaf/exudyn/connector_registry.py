@@ -236,9 +236,6 @@ class SpringRegistry:
         self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        for c in self._compiled_laws:
-            if len(c.hot) == 3:  # a connector that always publishes: the fast path's publisher
-                c.hot.append(c.set_x_prev)
         self._commits[:] = [(*c.reader(from_argument), c.hot, c) for c in self._compiled_laws]
         for c in self._compiled_laws:
             c.start_solve(self._clock, settings)

@@ -143,7 +143,7 @@ class CompiledFancher(CompiledSpring):
         self.x_a_symbol = esym.Real(f"{name}xa", 0.0)
         self.G_symbol = esym.Real(f"{name}G", 0.0)
         self.set_x_prev = self.x_prev_symbol.SetValue
-        self.hot = [0.0, -1.0, _FAR]
+        self.hot = [0.0, -1.0, _FAR, self.set_x_prev]
         self.publish_from_state(s0)
         self._install(mbs, spring, read_output, lambda x, t: self._expression(x))
 

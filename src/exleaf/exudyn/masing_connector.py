@@ -250,7 +250,7 @@ class CompiledMasing(CompiledSpring):
         self._vectors = [esym.Vector(f"{name}v{j}", [0.0] * (b - a)) for j, (a, b) in enumerate(self._chunks)]
         self._set_vectors = [v.SetVector for v in self._vectors]
         self._shown = [None] * len(self._chunks)
-        self.hot = [0.0, 1.0, _FAR]
+        self.hot = [0.0, 1.0, _FAR, self.set_x_prev]
         self.publish_from_state(s0)
         self._install(mbs, spring, read_output, lambda x, t: self._expression(x, band))
 

@@ -148,7 +148,7 @@ class CompiledNetwork(CompiledSpring):
         self._set_window = (tuple(s.SetValue for s in P), m.SetValue, end.SetValue, must_clip.SetValue)
         self._set_B = tuple(s.SetValue for s in self.B_symbols)
         self.set_x_prev = self.x_ext_symbol.SetValue
-        self.hot = [0.0, 1.0, _FAR]
+        self.hot = [0.0, 1.0, _FAR, self.set_x_prev]
         self._rel = STIFFNESS_CHANGE
         self.publish_from_state(s0)
         force = symbolic_force(self.algebra, self.x_ext_symbol, self.d_symbol, self.B_symbols, self.C_symbol, self.window_symbols)
@@ -322,7 +322,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         self._set_k = self.k_symbol.SetValue
         self._set_m = self.m_symbol.SetValue
         self.set_x_prev = None  # never called: the fast path never applies
-        self.hot = [_FAR, 1.0, -_FAR]
+        self.hot = [_FAR, 1.0, -_FAR, None]
         #: the time of the post-step in progress [s] (the registry's clock, :meth:`start_solve`)
         self._clock = [0.0]
         self._schedule = None
