@@ -23,7 +23,9 @@ alternatives ``{a,b}`` that :func:`expand` spells out):
     Columns every record must have (default ``time``, ``displacement``, ``force``).
 
 ``NEEDS = None``, or no experiment with a declaration, is a study that reads no records (it
-builds its own inputs): a ``--data`` folder cannot serve it.  :func:`needs_of` reads the
+builds its own inputs): a ``--data`` folder cannot serve it.  A module-level string
+``NEEDS_WHY`` next to ``NEEDS = None`` says why in the study's own words (default
+:data:`READS_NONE`).  :func:`needs_of` reads the
 declarations with :mod:`ast` (no import, no run: importing the experiments takes seconds and
 Exudyn), :func:`lacking` says what a folder misses for a study, :func:`plan`
 splits the chosen studies into those a folder serves and those it does not.
@@ -63,12 +65,14 @@ class Needs:
     optional: tuple = ()
     columns: tuple = DEFAULT_COLUMNS
     reads: bool = True
+    why: str = READS_NONE  # why a study that reads no records does not run on a --data folder
 
     @classmethod
-    def from_declaration(cls, value, where: str = "NEEDS") -> "Needs":
-        """From the literal a study assigns to ``NEEDS`` (a dict of the module docstring's keys, or None)."""
+    def from_declaration(cls, value, where: str = "NEEDS", why: str | None = None) -> "Needs":
+        """From the literal a study assigns to ``NEEDS`` (a dict of the module docstring's keys, or
+        None; ``why``: its ``NEEDS_WHY``, for None)."""
         if value is None:
-            return cls(reads=False)
+            return cls(reads=False, why=why or READS_NONE)
         if not isinstance(value, dict) or set(value) - {"all", "any", "optional", "columns"}:
             raise ExleafError(f"{where} must be None or a dict with keys all, any, optional, columns")
         for key, v in value.items():
@@ -83,19 +87,25 @@ class Needs:
         )
 
 
-def _declared(path: Path):
-    """``(found, value)`` of a module-level ``NEEDS = <literal>`` in the Python file ``path``."""
+def _declared(path: Path, name: str = "NEEDS"):
+    """``(found, value)`` of a module-level ``<name> = <literal>`` in the Python file ``path``."""
     tree = ast.parse(path.read_text(), filename=str(path))
     for node in tree.body:
         target = (
             node.target if isinstance(node, ast.AnnAssign) else (node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else None)
         )
-        if isinstance(target, ast.Name) and target.id == "NEEDS" and node.value is not None:
+        if isinstance(target, ast.Name) and target.id == name and node.value is not None:
             try:
                 return True, ast.literal_eval(node.value)
             except ValueError:
-                raise ExleafError(f"{path.name}: NEEDS must be a literal (dict or None)") from None
+                raise ExleafError(f"{path.name}: {name} must be a literal" + (" (dict or None)" if name == "NEEDS" else "")) from None
     return False, None
+
+
+def _why(path: Path) -> str | None:
+    """The ``NEEDS_WHY`` string of the Python file ``path``, or None."""
+    found, value = _declared(path, "NEEDS_WHY")
+    return value if found and isinstance(value, str) else None
 
 
 def experiments_of(script) -> list[str]:
@@ -136,7 +146,7 @@ def needs_of(script) -> Needs:
     script = Path(script)
     found, value = _declared(script)
     if found:
-        return Needs.from_declaration(value, f"{script.name}: NEEDS")
+        return Needs.from_declaration(value, f"{script.name}: NEEDS", _why(script))
     declared = []
     for name in experiments_of(script):
         path = experiment_file(name)
@@ -149,7 +159,7 @@ def needs_of(script) -> Needs:
     if not declared:
         return Needs(reads=False)
     name, value = declared[0]
-    return Needs.from_declaration(value, f"exleaf.experiments.{name}: NEEDS")
+    return Needs.from_declaration(value, f"exleaf.experiments.{name}: NEEDS", _why(experiment_file(name)))
 
 
 def _present(folder: Path, name: str) -> bool:
@@ -161,7 +171,7 @@ def lacking(needs: Needs, folder) -> str | None:
     (``"needs a.csv, b.csv and one of c.csv or d.csv"``), or None when it serves the study."""
     folder = Path(folder)
     if not needs.reads:
-        return READS_NONE
+        return needs.why
     parts = []
     missing = [f"{n}.csv" for n in needs.all if not _present(folder, n)]
     if missing:

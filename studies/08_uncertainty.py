@@ -1,0 +1,145 @@
+"""Study 08: uncertainty of the truck's ride and damage, and the bands checked against the leaf stack.
+
+Question
+    How far do the truck's ride (a_w, vibration total value), hanger loads (damage-equivalent loads),
+    peak leaf stress and damage sums spread when its springs' parameters are uncertain and when the
+    force law is chosen among those that fit the springs' records, which share of the spread does
+    each source carry, and does the total 5–95 % band hold the truth, the leaf stack itself, on at
+    least 85 % of roads × metrics?
+
+Source
+    The uncertainty rung (``exleaf.experiments.uncertainty``, campaign ``campaigns/uncertainty.toml``)
+    and its check on one corner of the truck (``exleaf.experiments.uncertainty_leafstack``, campaign
+    ``campaigns/uncertainty_leafstack.toml``); the bands of ``exleaf.analysis.spread``; the numbers of
+    the page from ``exleaf.experiments.uncertainty_study``.
+
+Method
+    1. Parameter draws: both springs' EPLS parameters (fixed loaded length) from their fit covariance
+       on their rig records (``exleaf.fit.covariance``), each draw a run per road.
+    2. Law choice: EPLS at a fixed and a continuous loaded length, Masing and Fancher at their
+       nominal parameters, each admitted when its fit NRMSE on the springs' records is at most 5 %.
+    3. Bands per road and metric: the draws' (parameters), the laws' (law choice) and the total (every
+       law carrying the draws' deviations); each source's share of the summed variance.
+    4. Coverage: the reference inside the total band, counted over roads × metrics against 85 %; for
+       the truck the reference is continuous-length EPLS (left out of the band), for the corner the
+       leaf stack under the corner's sprung mass.
+    5. Both campaigns run through the campaign API on the local pool, resumable, into this folder.
+
+Outputs (``results/uncertainty/``)
+    ``uncertainty_truck.png``, ``uncertainty_leafstack.png`` (the reports' figures), ``truck_widths.csv``,
+    ``leafstack_widths.csv``, ``metrics.json``, ``README.md``; the campaigns' folders ``campaign_truck/`` and
+    ``campaign_leafstack/`` (runs, ``runs.csv``, band and coverage files, HTML report).
+"""
+
+from pathlib import Path
+
+from exleaf.experiments.uncertainty_study import NEEDS_WHY, Config, run
+from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, run_main, study_args, study_notes
+from exleaf.studykit.uncertainty import (band_table, campaign_durations, coverage_matrix, figure, metric_label,
+                                         run_campaigns, verdict, widths_table)
+
+PAGE = Path(__file__).parent / "pages" / "08_uncertainty.md"
+
+
+def options(p):
+    p.add_argument("--workers", type=int, help="worker processes of the campaigns' local pool (default: all cores)")
+    p.add_argument("--rerun", action="store_true", help="run the campaigns from scratch (default: reuse finished runs)")
+
+
+def main(argv=None) -> int:
+    args = study_args(__doc__.splitlines()[0], argv, data_unused=NEEDS_WHY, extra=options)
+    out = StudyOutput("uncertainty", args.out)
+    campaigns = run_campaigns(out.folder, args.workers, args.rerun)
+    result = run(Config(truck=str(campaigns["truck"]["folder"]), leafstack=str(campaigns["leafstack"]["folder"])))
+    m = dict(result.metrics, campaigns={k: {"runs": v["runs"], "wall_time_s": v["wall_time_s"]} for k, v in campaigns.items()})
+    for name in ("truck", "leafstack"):
+        out.write_csv(result.tables[f"{name}_widths"], f"{name}_widths.csv")
+        out.save_figure(figure(name, campaigns[name]["folder"], result.tables[name]), f"uncertainty_{name}.png")
+    out.write_metrics(m)
+    out.write_page(page(m, result.tables), notes=study_notes(__file__))
+    for line in targets(m):
+        print(line)
+    print(f"wrote {out.folder}")
+    return 0
+
+
+def targets(m):
+    return [verdict("Leaf stack (the truck's rear corner):", m["leafstack"]["coverage"]),
+            verdict("Truck, continuous-length EPLS (another fitted law, not the truth):", m["truck"]["coverage"])]
+
+
+def per_road(bands, reference):
+    return "\n\n".join(f"{road}:\n\n{markdown_table(band_table(bands, road, reference))}" for road in dict.fromkeys(bands["road"]))
+
+
+def pct(v, signed=False):
+    return f"{100 * v:+.1f} %" if signed else f"{100 * v:.0f} %"
+
+
+def leafstack_notes(s):
+    lines = []
+    if s["coverage"]["outside"]:
+        lines.append(f"Outside the total band: {', '.join(s['coverage']['outside'])}.")
+    lines.append(f"The leaf stack's deviation from the total band's median: {pct(s['deviation']['median_abs'], True)[1:]} "
+                 f"in the median case (absolute), from {pct(s['deviation']['min'], True)} to {pct(s['deviation']['max'], True)}; "
+                 f"the total band is {100 * s['width_total']['median']:.1f} % of its median wide in the median case "
+                 f"(at most {100 * s['width_total']['max']:.1f} %).")
+    if s["without_law"]:
+        lines.append("How much the check rests on each law: the share inside without it in the band, "
+                     + ", ".join(f"{pct(v)} without {law}" for law, v in s["without_law"].items()) + ".")
+    return "\n\n".join(lines)
+
+
+def generalises(m):
+    t, s = m["truck"], m["leafstack"]
+    dominant = lambda x: "the choice of law" if x["share_parameters"]["median"] < 0.5 else "the parameters"  # noqa: E731
+    return "\n".join([
+        f"- Which source dominates: {dominant(t)} on the truck (the parameters' median share of the variance "
+        f"{pct(t['share_parameters']['median'])}, largest {pct(t['share_parameters']['max'])}) and {dominant(s)} on "
+        f"the leaf-stack corner (median {pct(s['share_parameters']['median'])}). Laws that each fit the records within "
+        f"5 % NRMSE still differ in small cycles around the static load, and that difference reaches ride and loads.",
+        f"- A band from the fit covariance alone is too narrow when the fit's residual is model error, not noise: "
+        f"the parameter band holds the leaf stack on {pct(s['coverage']['share_parameters'])} of the roads × metrics, "
+        f"the total band on {pct(s['coverage']['share'])}. Any law fitted to one spring's records and judged by its "
+        f"covariance alone will claim such precision.",
+        "- The method: two sources in one campaign each, their shares, and a reference left out of the band; the "
+        "campaign files take more draws, roads or laws without code, and run on a Dask cluster (`--scheduler`).",
+    ])
+
+
+def does_not(m, durations):
+    t, s = m["truck"], m["leafstack"]
+    return "\n".join([
+        f"- The numbers belong to this truck (`data/vehicle/truck_4x2.json`), its two springs as fitted to the leaf-stack "
+        f"records, {len(t['roads'])} roads of {durations['truck']} and {t['draws']} draws for the truck, "
+        f"{len(s['roads'])} roads of {durations['leafstack']} and {s['draws']} draws for the corner: 5–95 % quantiles "
+        f"of so few draws and {len(s['laws_in_band'])} laws are coarse.",
+        f"- The truck's coverage ({pct(t['coverage']['share'])}) is against another fitted law: it measures how the laws "
+        f"agree, not whether the band holds the truth (with the other laws as the reference in turn: "
+        + ", ".join(f"{law} {pct(v)}" for law, v in t["by_reference"].items() if law != t["reference"]) + ").",
+        "- The leaf-stack check is one corner in heave, without tyre or damper (the stack's seat is driven), so pitch, "
+        "roll, tyre and damper are not checked; the seat force's DEL there carries the leaves' own inertia, which no "
+        "connector law has.",
+    ])
+
+
+def page(m, tables):
+    t, s = m["truck"], m["leafstack"]
+    durations = campaign_durations()
+    values = dict(
+        doc=doc_markdown(__doc__), targets="\n".join(targets(m)),
+        truck_runs=m["campaigns"]["truck"]["runs"], truck_draws=t["draws"], truck_laws=", ".join(t["laws_in_band"] + [t["reference"]]),
+        truck_roads=", ".join(t["roads"]), truck_duration=durations["truck"], truck_tables=per_road(tables["truck"], f"{t['reference']} (reference)"),
+        truck_widths=markdown_table(widths_table(tables["truck_widths"])), leafstack_widths=markdown_table(widths_table(tables["leafstack_widths"])),
+        leafstack_runs=m["campaigns"]["leafstack"]["runs"], leafstack_draws=s["draws"], leafstack_laws=", ".join(s["laws_in_band"]),
+        leafstack_roads=", ".join(s["roads"]), leafstack_duration=durations["leafstack"],
+        leafstack_matrix=markdown_table(coverage_matrix(tables["leafstack"], tables["leafstack_relative"])),
+        leafstack_notes=leafstack_notes(s), leafstack_tables=per_road(tables["leafstack"], "leaf stack"),
+        generalises=generalises(m), does_not=does_not(m, durations),
+        metrics=", ".join(metric_label(x) for x in dict.fromkeys(tables["leafstack"]["metric"])),
+    )
+    return PAGE.read_text().format(**values)
+
+
+if __name__ == "__main__":
+    run_main(main)
