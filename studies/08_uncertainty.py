@@ -35,8 +35,7 @@ from pathlib import Path
 
 from exleaf.experiments.uncertainty_study import NEEDS_WHY, Config, run
 from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, run_main, study_args, study_notes
-from exleaf.studykit.uncertainty import (band_table, campaign_durations, coverage_matrix, figure, metric_label,
-                                         run_campaigns, verdict, widths_table)
+from exleaf.studykit.uncertainty import band_table, campaign_durations, coverage_matrix, figure, run_campaigns, verdict, widths_table
 
 PAGE = Path(__file__).parent / "pages" / "08_uncertainty.md"
 
@@ -92,16 +91,20 @@ def leafstack_notes(s):
 
 def generalises(m):
     t, s = m["truck"], m["leafstack"]
-    dominant = lambda x: "the choice of law" if x["share_parameters"]["median"] < 0.5 else "the parameters"  # noqa: E731
+    law_first = [x["share_parameters"]["median"] < 0.5 for x in (t, s)]
+    dominant = ["the choice of law" if f else "the parameters" for f in law_first]
+    narrow = s["coverage"]["share_parameters"] < s["coverage"]["target"]
     return "\n".join([
-        f"- Which source dominates: {dominant(t)} on the truck (the parameters' median share of the variance "
-        f"{pct(t['share_parameters']['median'])}, largest {pct(t['share_parameters']['max'])}) and {dominant(s)} on "
-        f"the leaf-stack corner (median {pct(s['share_parameters']['median'])}). Laws that each fit the records within "
-        f"5 % NRMSE still differ in small cycles around the static load, and that difference reaches ride and loads.",
-        f"- A band from the fit covariance alone is too narrow when the fit's residual is model error, not noise: "
-        f"the parameter band holds the leaf stack on {pct(s['coverage']['share_parameters'])} of the roads × metrics, "
-        f"the total band on {pct(s['coverage']['share'])}. Any law fitted to one spring's records and judged by its "
-        f"covariance alone will claim such precision.",
+        f"- Which source dominates: {dominant[0]} on the truck (the parameters' median share of the variance "
+        f"{pct(t['share_parameters']['median'])}, largest {pct(t['share_parameters']['max'])}) and {dominant[1]} on "
+        f"the leaf-stack corner (median {pct(s['share_parameters']['median'])})."
+        + (" Laws that each fit the same records within 5 % NRMSE still differ in the small cycles around the static "
+           "load, and that difference reaches ride and loads: the choice of law is the first uncertainty to state."
+           if all(law_first) else ""),
+        f"- The parameter band alone holds the leaf stack on {pct(s['coverage']['share_parameters'])} of the roads × "
+        f"metrics, the total band on {pct(s['coverage']['share'])}"
+        + (": a band from the fit covariance is too narrow when the fit's residual is model error, not noise, and "
+           "so will any law's that is judged by its fit covariance alone." if narrow else "."),
         "- The method: two sources in one campaign each, their shares, and a reference left out of the band; the "
         "campaign files take more draws, roads or laws without code, and run on a Dask cluster (`--scheduler`).",
     ])
@@ -136,7 +139,6 @@ def page(m, tables):
         leafstack_matrix=markdown_table(coverage_matrix(tables["leafstack"], tables["leafstack_relative"])),
         leafstack_notes=leafstack_notes(s), leafstack_tables=per_road(tables["leafstack"], "leaf stack"),
         generalises=generalises(m), does_not=does_not(m, durations),
-        metrics=", ".join(metric_label(x) for x in dict.fromkeys(tables["leafstack"]["metric"])),
     )
     return PAGE.read_text().format(**values)
 

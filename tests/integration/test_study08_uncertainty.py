@@ -84,7 +84,8 @@ def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, mo
 
     study = load_study()
     folders = {"truck": truck, "leafstack": stack}
-    monkeypatch.setattr(study, "run_campaigns", lambda folder, *a, **k: {n: {"folder": f, "runs": 44, "executed": 0, "wall_time_s": 0.1} for n, f in folders.items()})
+    ran = {n: {"folder": f, "runs": 44, "executed": 0, "wall_time_s": 0.1} for n, f in folders.items()}
+    monkeypatch.setattr(study, "run_campaigns", lambda folder, *a, **k: ran)
     monkeypatch.setattr(study, "figure", labelled_figure)
     results = tmp_path / "results"
     results.mkdir()
@@ -101,8 +102,15 @@ def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, mo
 
 
 def test_coverage_counts_only_rows_with_a_reference_value():
-    bands = pd.DataFrame({"road": ["a", "a", "b"], "metric": ["x", "y", "x"], "reference_value": [1.0, np.nan, 2.0],
-                          "inside": [True, False, False], "inside_parameters": [False, False, False]})
+    bands = pd.DataFrame(
+        {
+            "road": ["a", "a", "b"],
+            "metric": ["x", "y", "x"],
+            "reference_value": [1.0, np.nan, 2.0],
+            "inside": [True, False, False],
+            "inside_parameters": [False, False, False],
+        }
+    )
     c = coverage(bands, 0.5)
     assert (c["cases"], c["inside"], c["share"], c["met"]) == (2, 1, 0.5, True)
     assert c["by_metric"] == {"x": 0.5} and c["outside"] == ["x on b"]

@@ -174,6 +174,7 @@ def figure(name: str, campaign_folder, bands: pd.DataFrame):
     for ax in fig.axes:
         if ax.axison:
             ax.set_xlabel("ISO 8608 road class, speed [m/s]", fontsize=7)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))  # again, with the labels (the report's legend sits below)
     return fig
 
 
@@ -181,10 +182,13 @@ def metric_label(metric: str) -> str:
     """A metric's name on the page, with the unit of :func:`metric_scale`."""
     unit = truck_report.metric_scale(metric)[1]
     unit = "10⁻⁹" if unit == "1e-9" else unit
-    if metric.startswith("del_"):
-        what = metric[4:].replace("_vertical", "").replace("_", " ")
-        parts = what.split()
-        text = f"DEL {parts[0]}-{parts[1]} spring, {parts[2]} hanger" if len(parts) == 3 else f"DEL {what}"
+    parts = metric.split("_")[1:]
+    if metric.startswith("del_") and len(parts) == 3 and parts[1] in ("left", "right"):  # the truck's hangers
+        text = f"DEL {parts[0]}-{parts[1]} spring, {parts[2]} hanger, vertical"
+    elif metric.startswith("del_") and parts[-1] == "vertical":  # the corner's hangers
+        text = f"DEL {' '.join(parts[:-1])} hanger, vertical"
+    elif metric.startswith("del_"):
+        text = f"DEL {' '.join(parts)}"
     else:
         text = {
             "a_w": "a_w (seat, Wk-weighted rms)",
