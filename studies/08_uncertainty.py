@@ -76,13 +76,10 @@ def pct(v, signed=False):
 
 
 def leafstack_notes(s):
-    lines = []
-    if s["coverage"]["outside"]:
-        lines.append(f"Outside the total band: {', '.join(s['coverage']['outside'])}.")
-    lines.append(f"The leaf stack's deviation from the total band's median: {pct(s['deviation']['median_abs'], True)[1:]} "
-                 f"in the median case (absolute), from {pct(s['deviation']['min'], True)} to {pct(s['deviation']['max'], True)}; "
-                 f"the total band is {100 * s['width_total']['median']:.1f} % of its median wide in the median case "
-                 f"(at most {100 * s['width_total']['max']:.1f} %).")
+    lines = [f"The leaf stack's deviation from the total band's median: {pct(s['deviation']['median_abs'], True)[1:]} "
+             f"in the median case (absolute), from {pct(s['deviation']['min'], True)} to {pct(s['deviation']['max'], True)}; "
+             f"the total band is {100 * s['width_total']['median']:.1f} % of its median wide in the median case "
+             f"(at most {100 * s['width_total']['max']:.1f} %)."]
     if s["without_law"]:
         lines.append("How much the check rests on each law: the share inside without it in the band, "
                      + ", ".join(f"{pct(v)} without {law}" for law, v in s["without_law"].items()) + ".")
@@ -112,6 +109,7 @@ def generalises(m):
 
 def does_not(m, durations):
     t, s = m["truck"], m["leafstack"]
+    inertia = max(((v["rms"], v["of_seat_force_del"], road) for road, v in s["leaf_inertia"].items()), default=None)
     return "\n".join([
         f"- The numbers belong to this truck (`data/vehicle/truck_4x2.json`), its two springs as fitted to the leaf-stack "
         f"records, {len(t['roads'])} roads of {durations['truck']} and {t['draws']} draws for the truck, "
@@ -121,8 +119,9 @@ def does_not(m, durations):
         f"agree, not whether the band holds the truth (with the other laws as the reference in turn: "
         + ", ".join(f"{law} {pct(v)}" for law, v in t["by_reference"].items() if law != t["reference"]) + ").",
         "- The leaf-stack check is one corner in heave, without tyre or damper (the stack's seat is driven), so pitch, "
-        "roll, tyre and damper are not checked; the seat force's DEL there carries the leaves' own inertia, which no "
-        "connector law has.",
+        "roll, tyre and damper are not checked; the seat force there carries the leaves' own inertia, which no "
+        "connector law has" + (f" (its imbalance with both hangers' vertical forces, rms: up to {inertia[0] / 1e3:.2f} kN, "
+                               f"{pct(inertia[1])} of the seat force's DEL, on {inertia[2]})" if inertia else "") + ".",
     ])
 
 

@@ -161,6 +161,7 @@ def _summary(bands: pd.DataFrame, cover_file: dict) -> dict:
             "max": float(rel["deviation"].max()),
         },
         "without_law": dict(cover_file.get("without_law", {})),
+        "leaf_inertia": dict(cover_file.get("leaf_inertia", {})),
         "by_reference": {k: v.get("total") for k, v in cover_file.get("by_reference", {}).items()},
     }
 
@@ -182,8 +183,8 @@ def run(config: Config = Config(), data=None) -> Result:
         (:func:`relative_to_median`); ``metrics``: per campaign the reference, the laws in the
         band, the roads, the draws, the coverage (:func:`coverage`), the parameters' variance
         share, the total and parameter band widths and the reference's deviation (fractions),
-        and from the coverage files the coverage without each law and with each law as the
-        reference.
+        and from the coverage files the coverage without each law, with each law as the
+        reference, and the leaf stack's seat force out of balance with its hangers (``leaf_inertia``).
     """
     tables, metrics = {}, {}
     for name, folder in (("truck", config.truck), ("leafstack", config.leafstack)):
