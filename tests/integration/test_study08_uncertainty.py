@@ -15,7 +15,7 @@ from exleaf.campaign.uncertainty_leafstack_report import leafstack_outputs
 from exleaf.campaign.uncertainty_report import uncertainty_outputs
 from exleaf.experiments.uncertainty_study import Config, coverage, run
 from exleaf.studykit.report import build_results_page, summarise_study
-from exleaf.studykit.uncertainty import code_stamp, import_closure
+from exleaf.studykit.uncertainty import STAMP, clear_stale, code_stamp, import_closure
 
 ROOT = Path(__file__).resolve().parents[2]
 ROADS = ["ISO-A 10 m/s", "ISO-A 20 m/s", "ISO-B 10 m/s", "ISO-B 20 m/s"]
@@ -122,6 +122,18 @@ def test_the_stamp_covers_the_stages_import_closure():
         assert module in closure
     assert "exleaf.studykit.uncertainty" not in closure and "exleaf.campaign.runner" not in closure
     assert code_stamp() == code_stamp() and len(code_stamp()) == 64
+
+
+def test_runs_made_by_other_code_are_dropped_and_runs_of_this_code_kept(tmp_path):
+    folder = tmp_path / "campaign_truck"
+    (folder / "runs").mkdir(parents=True)
+    (folder / "runs" / "a.json").write_text("{}")
+    assert clear_stale(folder, "new") and not (folder / "runs").exists()  # no stamp: made by unknown code
+    (folder / "runs").mkdir()
+    (folder / "runs" / "a.json").write_text("{}")
+    assert not clear_stale(folder, "new") and (folder / "runs" / "a.json").is_file()
+    assert clear_stale(folder, "newer") and not (folder / "runs").exists()
+    assert '"newer"' in (folder / STAMP).read_text()
 
 
 def test_studies_list_has_08_and_a_data_folder_gets_one_line(tmp_path):

@@ -130,7 +130,7 @@ def run_campaigns(folder, workers: int | None = None, rerun: bool = False, say=p
     Raises
     ------
     ExleafError
-        A run failed (its ``runs.csv`` says why).
+        A run failed (its ``runs.csv`` says why; the next call runs it again).
     """
     from ..campaign.runner import run_campaign
 
@@ -143,7 +143,7 @@ def run_campaigns(folder, workers: int | None = None, rerun: bool = False, say=p
         if clear_stale(target, stamp):
             say(f"{target.name}: code or data changed since its runs: running them again")
         t0 = time.perf_counter()
-        result = run_campaign(campaigns_dir() / toml, folder=target, workers=workers, progress=False, scaling=[])
+        result = run_campaign(campaigns_dir() / toml, folder=target, workers=workers, progress=False, retry_failed=True, scaling=[])
         wall = time.perf_counter() - t0
         say(f"{target.name}: {result['runs']} runs ({result['session']['runs']} run now), {wall:.1f} s")
         if result["failed"]:
