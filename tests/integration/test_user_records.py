@@ -45,7 +45,8 @@ def test_the_six_readme_records_list_what_runs_and_what_each_skipped_study_needs
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["00_identification", "01_spring_only", "04_neural_network"]
     skipped = [line for line in r.stderr.splitlines() if line.startswith("exleaf: skipped ")]
-    assert len(skipped) == 5 and "Traceback" not in r.stderr
+    assert len(skipped) == 6 and "Traceback" not in r.stderr
+    assert any("08_uncertainty: needs the shipped truck" in s for s in skipped)
     (line02,) = [s for s in skipped if "02_loaded_length" in s]
     assert "multileaf_min_outer.csv" in line02 and "parabolic_min_outer.csv" in line02
 
