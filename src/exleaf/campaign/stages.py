@@ -88,13 +88,18 @@ def _drop_solver_of_core(options: dict) -> dict:
 
 
 def _uncertainty_options(options: dict) -> dict:
-    # a law's nominal run has no draw; a draw's law is the drawn one (EPLS, fixed loaded length)
-    return dict(options, draw=-1) if options["source"] == "law" else dict(options, law="epls")
+    # a law's nominal run has no draw; a draw's law is the drawn one (EPLS, fixed loaded length);
+    # the covariance is a draw's alone, and the white one ("fit") keeps the ids it had before it
+    out = dict(options, draw=-1) if options["source"] == "law" else dict(options, law="epls")
+    if out["source"] != "parameters" or out.get("covariance") == "fit":
+        out.pop("covariance", None)
+    return out
 
 
 def _corner_options(options: dict) -> dict:
-    # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit
+    # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit nor covariance
     if options["source"] == "leafstack":
+        options = {k: v for k, v in options.items() if k != "covariance"}
         return dict(options, law="epls", draw=-1, seed=0, max_nrmse=0.0)
     return _uncertainty_options(options)
 
@@ -103,6 +108,8 @@ def _corner_options(options: dict) -> dict:
 _UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
 #: ... and its laws (both uncertainty stages)
 _UNCERTAINTY_LAWS = ("epls", "epls_variable", "masing", "fancher")
+#: ... and the sources of the draws' covariance (exleaf.fit.covariance.COVARIANCE_KINDS)
+_UNCERTAINTY_COVARIANCES = ("fit", "hac", "records")
 
 for _stage in (
     Stage(
@@ -149,6 +156,7 @@ for _stage in (
             "duration": (None, 10.0),
             "seed": (None, 2027),
             "max_nrmse": (None, 0.05),
+            "covariance": (_UNCERTAINTY_COVARIANCES, "fit"),
         },
         description="the truck's ride and damage for one parameter draw of both springs (from their fit "
         "covariance) or one law's nominal parameters, on one road",
@@ -165,6 +173,7 @@ for _stage in (
             "duration": (None, 3.0),
             "seed": (None, 2027),
             "max_nrmse": (None, 0.05),
+            "covariance": (_UNCERTAINTY_COVARIANCES, "fit"),
         },
         description="one corner of the truck (its rear spring under the corner's sprung mass) on one road: "
         "a parameter draw, a law's nominal parameters or the leaf stack itself, the truth of the bands",

@@ -5,10 +5,12 @@ of the truck, :mod:`exleaf.experiments.uncertainty_leafstack`) it writes
 
 * ``uncertainty_leafstack.csv``: per road and metric the parameter, law and total bands (median,
   5 and 95 %), the variance shares and the leaf stack's value with whether it lies in the total
-  band (``inside``) and in the parameter band alone (``inside_parameters``); SI units;
+  band (``inside``) and in the parameter band alone (``inside_parameters``), the bands' relative
+  widths (:func:`exleaf.campaign.uncertainty_report.band_widths`); SI units;
 * ``uncertainty_leafstack_coverage.json``: the share of roads × metrics with the leaf stack
   inside the total band and inside the parameter band, the target, the laws in the band, the
-  roads, the draws, and the leaf stack's static sag beside each law's static deflection;
+  roads, the draws and the source of their covariance, the bands' median relative widths, and
+  the leaf stack's static sag beside each law's static deflection;
 * the figure ``figures/uncertainty_leafstack.png`` (:func:`exleaf.campaign.uncertainty_report.figure`
   with the leaf stack as the reference cross).
 
@@ -26,7 +28,7 @@ import pandas as pd
 
 from ..analysis.spread import spread_table
 from ..io import atomic_write_text, frame_to_csv_text
-from .uncertainty_report import TARGET, figure
+from .uncertainty_report import TARGET, band_widths, draw_covariance, figure
 
 STAGE = "uncertainty-leafstack"
 #: the reference's name in the bands (the leaf stack's runs)
@@ -97,8 +99,11 @@ def leafstack_outputs(folder, table: pd.DataFrame) -> tuple[list, list]:
     folder = Path(folder)
     metrics = [m for m in METRICS if m in runs.columns]
     summary, cover = spread_table(runs, "epls", REFERENCE, metrics)
+    summary, widths = band_widths(summary)
     cover = dict(
         cover,
+        covariance=draw_covariance(runs),
+        width=widths,
         band="total: every admitted law carrying the parameter deviations of the drawn EPLS (exleaf.analysis.spread)",
         target=TARGET,
         met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
@@ -120,6 +125,16 @@ def leafstack_outputs(folder, table: pd.DataFrame) -> tuple[list, list]:
     return [folder / "uncertainty_leafstack.csv", folder / "uncertainty_leafstack_coverage.json"], [("uncertainty_leafstack.png", title, fig)]
 
 
+def _width_text(cover: dict) -> str:
+    w = cover.get("width") or {}
+    if not w:
+        return ""
+    return (
+        f" Draws from the {'/'.join(cover.get('covariance', ['fit']))} covariance; median band width "
+        f"{100 * w['total']:.1f} % of the median (parameters alone {100 * w['parameters']:.1f} %)."
+    )
+
+
 def leafstack_markdown(cover: dict) -> list[str]:
     """The summary's lines for a coverage dict of :func:`leafstack_outputs` (empty for none)."""
     if not cover:
@@ -134,7 +149,7 @@ def leafstack_markdown(cover: dict) -> list[str]:
         f"The leaf stack inside the total 5–95 % band on {100 * cover['total']:.0f} % of {cover['cases']} "
         f"roads × metrics, inside the parameter band alone on {100 * cover['parameters']:.0f} % "
         f"(target {100 * cover['target']:.0f} %: {'met' if cover.get('met') else '**missed**'}); "
-        f"bands: `uncertainty_leafstack.csv`, coverage: `uncertainty_leafstack_coverage.json`.",
+        f"bands: `uncertainty_leafstack.csv`, coverage: `uncertainty_leafstack_coverage.json`." + _width_text(cover),
         "",
     ]
     if cover.get("without_law"):

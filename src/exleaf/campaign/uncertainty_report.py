@@ -4,10 +4,12 @@ From the runs of the stage (one row per parameter draw or law, per road) it writ
 
 * ``uncertainty.csv``: per road and metric the parameter, law and total bands (median, 5 and
   95 %), the variance shares of the two sources and the reference law's value with whether it
-  lies in the band (:func:`exleaf.analysis.spread.spread_table`; SI units);
+  lies in the band (:func:`exleaf.analysis.spread.spread_table`; SI units), and the bands'
+  widths relative to their medians (:func:`band_widths`);
 * ``uncertainty_coverage.json``: the share of roads × metrics with the reference inside the
   band, for the total band and for the parameter band alone; and the same with each other law
-  that fits the records as the reference in turn (``by_reference``);
+  that fits the records as the reference in turn (``by_reference``); the source of the draws'
+  covariance (``covariance``) and the bands' median relative widths (``width``);
 * the figure ``figures/uncertainty.png`` (one panel per metric, in % of the drawn law's nominal
   run; per road the parameter band and the laws side by side, the total band behind them, the
   reference as a cross, the parameters' variance share above), which
@@ -63,6 +65,38 @@ def metrics_of(runs: pd.DataFrame) -> list[str]:
     dels = [c for c in runs.columns if c.startswith("del_") and c.count("_") == 3]
     tail = [c for c in ("stress_max_front", "stress_max_rear", "damage_front", "damage_rear") if c in runs.columns]
     return head + dels + tail
+
+
+def band_widths(summary: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
+    """The bands' widths relative to their medians [-] and where the reference lies.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        ``summary`` with ``total_width_rel`` and ``parameters_width_rel`` (``(p95 − p5) /
+        |median|`` of each band) and ``reference_offset_rel`` (``reference / total median − 1``).
+    widths : dict
+        ``total``, ``parameters``: the median of each relative width over roads × metrics;
+        ``miss_offset``: the median ``|reference_offset_rel|`` of the cases outside the total band
+        (NaN for none).
+    """
+    t = summary.copy()
+    if t.empty:
+        return t, {}
+    for band in ("total", "parameters"):
+        t[f"{band}_width_rel"] = (t[f"{band}_p95"] - t[f"{band}_p5"]) / t[f"{band}_median"].abs()
+    t["reference_offset_rel"] = t["reference_value"] / t["total_median"] - 1.0
+    missed = t.loc[t["reference_value"].notna() & ~t["inside"].astype(bool), "reference_offset_rel"].abs()
+    widths = {band: float(np.nanmedian(t[f"{band}_width_rel"])) for band in ("total", "parameters")}
+    widths["miss_offset"] = float(missed.median()) if len(missed) else float("nan")
+    return t, widths
+
+
+def draw_covariance(runs: pd.DataFrame) -> list[str]:
+    """The sources of the draws' covariance in ``runs`` (``"fit"`` for a run that names none)."""
+    draws = runs[runs["source"] == "parameters"]
+    kinds = draws["covariance"].fillna("fit") if "covariance" in draws.columns else pd.Series(["fit"] * len(draws), dtype=object)
+    return sorted(set(kinds.astype(str)))
 
 
 def figure(summary: pd.DataFrame, runs: pd.DataFrame, reference: str = REFERENCE):
@@ -138,8 +172,11 @@ def uncertainty_outputs(folder, table: pd.DataFrame, reference: str = REFERENCE)
     folder = Path(folder)
     drawn = runs.loc[runs["source"] == "parameters", "law"]
     summary, cover = spread_table(runs, drawn.iloc[0] if len(drawn) else "epls", reference, metrics_of(runs))
+    summary, widths = band_widths(summary)
     cover = dict(
         cover,
+        covariance=draw_covariance(runs),
+        width=widths,
         target=TARGET,
         met=bool(cover["total"] >= TARGET) if cover["cases"] else None,
         draws=int(runs["source"].eq("parameters").sum() // max(runs["road"].nunique(), 1)),
@@ -178,4 +215,16 @@ def uncertainty_markdown(cover: dict) -> list[str]:
     ]
 
 
-__all__ = ["REFERENCE", "STAGE", "TARGET", "figure", "metric_scale", "metrics_of", "stage_runs", "uncertainty_markdown", "uncertainty_outputs"]
+__all__ = [
+    "REFERENCE",
+    "STAGE",
+    "TARGET",
+    "band_widths",
+    "draw_covariance",
+    "figure",
+    "metric_scale",
+    "metrics_of",
+    "stage_runs",
+    "uncertainty_markdown",
+    "uncertainty_outputs",
+]

@@ -42,7 +42,7 @@ from ..analysis import spread as spread_
 from ..descriptions.suspension import connector_law
 from ..descriptions.vehicle import AXLES, load_vehicle
 from ..errors import ExleafError
-from ..fit.covariance import draw_epls, epls_covariance
+from ..fit.covariance import COVARIANCE_KINDS, draw_epls, epls_covariance
 from ..paths import data_dir
 from . import Result, load_record, stage_result
 
@@ -61,6 +61,9 @@ HANGERS = tuple(f"{axle}_{side}_{hanger}" for axle in AXLES for side in ("left",
 METRICS = ("a_w", "a_v", *(f"del_{h}" for h in HANGERS), "stress_max_front", "stress_max_rear", "damage_front", "damage_rear")
 #: Vehicle file of the rung, relative to ``data/``.
 VEHICLE = "vehicle/truck_4x2.json"
+#: Signals of a spring's other rig records (normal layout) for the ``"records"`` covariance: the
+#: excitations other than the outer loop's (its rate variants repeat its path).
+OTHER_SIGNALS = ("random", "signal1")
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,8 @@ class Config:
         Largest fit NRMSE on a spring's records for a law to enter the band.
     step_size : float
         Solver step [s].
+    covariance : str
+        Source of the draws' covariance (:func:`spring_covariance`).
     """
 
     draws: int = 16
@@ -92,11 +97,13 @@ class Config:
     seed: int = 2027
     max_nrmse: float = 0.05
     step_size: float = 5e-3
+    covariance: str = "fit"
 
     def __post_init__(self):
         bad = [x for x in self.laws if x not in LAWS] + [r for r in self.roads if r not in ROADS]
         if bad:
             raise ExleafError(f"unknown law(s) or road(s) {bad}; laws: {', '.join(LAWS)}; roads: {', '.join(ROADS)}")
+        check_covariance(self.covariance)
         if not (0 < float(self.duration) <= 20.0):
             raise ExleafError(f"duration must lie in (0, 20] s, got {self.duration!r}")
 
@@ -112,11 +119,29 @@ def _record(spring: str):
     return tuple(df[c].to_numpy() for c in ("time", "displacement", "force"))
 
 
+def check_covariance(kind) -> str:
+    """``kind`` if it is one of :data:`~exleaf.fit.covariance.COVARIANCE_KINDS`, else a one-line
+    :class:`ExleafError`."""
+    if kind not in COVARIANCE_KINDS:
+        raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
+    return kind
+
+
 @functools.lru_cache(maxsize=None)
-def spring_covariance(axle: str):
+def spring_covariance(axle: str, kind: str = "fit"):
     """:class:`exleaf.fit.covariance.ParameterCovariance` of the axle's EPLS file (fixed loaded
-    length) on its spring's outer-loop rig record (cached per process)."""
-    return epls_covariance(*_record(AXLE_SPRINGS[axle]), _vehicle().axles[axle].spring.params)
+    length) on its spring's outer-loop rig record (cached per process).
+
+    ``kind`` (:func:`exleaf.fit.covariance.epls_covariance`): ``"fit"`` the white-noise
+    covariance, ``"hac"`` the Newey–West one of the autocorrelated residual, ``"records"`` that
+    plus the spread of the parameters identified from the spring's records of
+    :data:`OTHER_SIGNALS` at the same layout.
+    """
+    spring = AXLE_SPRINGS[axle]
+    others = ()
+    if check_covariance(kind) == "records":
+        others = [tuple(load_record(f"{spring}_normal_{s}")[c].to_numpy() for c in ("displacement", "force")) for s in OTHER_SIGNALS]
+    return epls_covariance(*_record(spring), _vehicle().axles[axle].spring.params, kind=kind, others=others)
 
 
 @functools.lru_cache(maxsize=None)
@@ -142,13 +167,13 @@ def draw_seed(seed: int, axle: str, draw: int) -> list:
     return [int(seed), AXLES.index(axle), int(draw)]
 
 
-def drawn_laws(draw: int, seed: int) -> tuple[dict, dict]:
-    """``({axle: law}, row)``: the ``draw``-th EPLS parameter sets of both springs; ``row`` holds
-    their values and record NRMSE."""
+def drawn_laws(draw: int, seed: int, covariance: str = "fit") -> tuple[dict, dict]:
+    """``({axle: law}, row)``: the ``draw``-th EPLS parameter sets of both springs from their
+    ``covariance`` (:func:`spring_covariance`); ``row`` holds their values and record NRMSE."""
     spec = _vehicle()
     laws, row = {}, {}
     for axle in AXLES:
-        cov = spring_covariance(axle)
+        cov = spring_covariance(axle, covariance)
         (p,) = draw_epls(cov, 1, draw_seed(seed, axle, draw), source=f"draw {draw} of seed {seed}")
         laws[axle] = connector_law(spec.axles[axle].spring, "epls", p)
         theta = cov.coordinates.theta(cov.coordinates.values_of(p))
@@ -189,14 +214,19 @@ def drive(laws: dict, road: str, duration: float, step_size: float = 5e-3) -> di
     return out
 
 
-def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, step_size: float = 5e-3) -> tuple[dict, dict]:
-    """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``) or a law's
-    nominal parameters (``source="law"``) on one road.  ``row``: the run's identity, the
-    laws' fit NRMSE and whether it is ``admitted`` (NRMSE at most ``max_nrmse`` on both springs)."""
+def one_run(
+    source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, step_size: float = 5e-3, covariance: str = "fit"
+) -> tuple[dict, dict]:
+    """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``, from the
+    springs' ``covariance``) or a law's nominal parameters (``source="law"``) on one road.
+    ``row``: the run's identity, the laws' fit NRMSE and whether it is ``admitted`` (NRMSE at
+    most ``max_nrmse`` on both springs); a draw's also its ``covariance``."""
     if road not in ROADS:
         raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
+    check_covariance(covariance)
     if source == "parameters":
-        laws, row = drawn_laws(int(draw), int(seed))
+        laws, row = drawn_laws(int(draw), int(seed), covariance)
+        row["covariance"] = covariance
         law = DRAWN_LAW
     elif source == "law":
         if law not in LAWS:
@@ -232,7 +262,7 @@ def run(config: Config = Config(), data=None) -> Result:
     c = config
     for road in c.roads:
         for draw in range(c.draws):
-            m, row = one_run("parameters", DRAWN_LAW, draw, road, c.duration, c.seed, c.max_nrmse, c.step_size)
+            m, row = one_run("parameters", DRAWN_LAW, draw, road, c.duration, c.seed, c.max_nrmse, c.step_size, c.covariance)
             rows.append({**row, **m})
         for law in c.laws:
             m, row = one_run("law", law, -1, road, c.duration, c.seed, c.max_nrmse, c.step_size)
@@ -249,7 +279,8 @@ def summary(runs: pd.DataFrame, reference: str = REFERENCE_LAW, metrics=METRICS)
 
 def stage(spec: dict) -> dict:
     """Campaign stage ``uncertainty``: one run of :func:`one_run` from ``spec["options"]``
-    (``source``, ``law``, ``draw``, ``road``, ``duration``, ``seed``, ``max_nrmse``).
+    (``source``, ``law``, ``draw``, ``road``, ``duration``, ``seed``, ``max_nrmse`` and, for a
+    draw, ``covariance``: ``"fit"`` when absent).
 
     Metrics: :data:`METRICS`, ``a_rms`` and ``nrmse`` (the largest fit NRMSE of the run's laws on
     the springs' records).  Row: the run's identity and ``admitted``.  Cost: the run's wall time.
@@ -260,10 +291,12 @@ def stage(spec: dict) -> dict:
 
 
 def timed_run(run_one, o: dict) -> dict:
-    """A stage's result of ``run_one(source, law, draw, road, duration, seed, max_nrmse)`` on the
-    options ``o``, with its wall time; the row without the run's identity (the campaign keeps it)."""
+    """A stage's result of ``run_one(source, law, draw, road, duration, seed, max_nrmse,
+    covariance=...)`` on the options ``o`` (``covariance`` ``"fit"`` when absent), with its wall
+    time; the row without the run's identity (the campaign keeps it)."""
     t0 = time.perf_counter()
-    metrics, row = run_one(o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
+    args = (o["source"], o["law"], o["draw"], o["road"], float(o["duration"]), int(o["seed"]), float(o["max_nrmse"]))
+    metrics, row = run_one(*args, covariance=o.get("covariance", "fit"))
     row = {k: v for k, v in row.items() if k not in ("source", "law", "draw", "road")}
     return stage_result(metrics, time.perf_counter() - t0, row=row)
 
@@ -272,8 +305,10 @@ __all__ = [
     "AXLE_SPRINGS",
     "Config",
     "DRAWN_LAW",
+    "check_covariance",
     "LAWS",
     "METRICS",
+    "OTHER_SIGNALS",
     "REFERENCE_LAW",
     "ROADS",
     "drive",

@@ -50,7 +50,7 @@ from ..errors import ExleafError
 from ..fit.covariance import draw_epls
 from ..paths import data_dir
 from . import Result
-from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, draw_seed, law_nrmse, spring_covariance, timed_run
+from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, check_covariance, draw_seed, law_nrmse, spring_covariance, timed_run
 
 #: The truck's axle whose corner is modelled, and the leaf-stack file of its spring.
 AXLE = "rear"
@@ -87,6 +87,8 @@ class Config:
         Seed of the draws.
     max_nrmse : float
         Largest fit NRMSE on the spring's records for a law to enter the band.
+    covariance : str
+        Source of the draws' covariance (:func:`exleaf.experiments.uncertainty.spring_covariance`).
     """
 
     draws: int = 16
@@ -95,11 +97,13 @@ class Config:
     duration: float = 3.0
     seed: int = 2027
     max_nrmse: float = 0.05
+    covariance: str = "fit"
 
     def __post_init__(self):
         bad = [x for x in self.laws if x not in LAWS] + [r for r in self.roads if r not in ROADS]
         if bad:
             raise ExleafError(f"unknown law(s) or road(s) {bad}; laws: {', '.join(LAWS)}; roads: {', '.join(ROADS)}")
+        check_covariance(self.covariance)
         _check_duration(self.duration)
 
 
@@ -150,10 +154,10 @@ def corner_metrics(frame: pd.DataFrame) -> dict:
     return out
 
 
-def drawn_law(draw: int, seed: int) -> tuple[object, dict]:
-    """``(law, row)``: the ``draw``-th EPLS parameter set of the corner's spring (the truck's
-    rear spring's draw) and its record NRMSE."""
-    cov = spring_covariance(AXLE)
+def drawn_law(draw: int, seed: int, covariance: str = "fit") -> tuple[object, dict]:
+    """``(law, row)``: the ``draw``-th EPLS parameter set of the corner's spring from its
+    ``covariance`` (the truck's rear spring's draw) and its record NRMSE."""
+    cov = spring_covariance(AXLE, covariance)
     (p,) = draw_epls(cov, 1, draw_seed(seed, AXLE, draw), source=f"draw {draw} of seed {seed}")
     row = {"nrmse": float(cov.record_nrmse(cov.coordinates.theta(cov.coordinates.values_of(p))))}
     row.update({f"{AXLE}_{n}": float(getattr(p, n)) for n in ("k", "k_L", "k_UL", "yield_fraction") if getattr(p, n, None) is not None})
@@ -196,16 +200,19 @@ def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     return corner_metrics(frame), info
 
 
-def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float) -> tuple[dict, dict]:
-    """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``), a law's
-    nominal parameters (``"law"``) or the leaf stack (``"leafstack"``) on one road.  ``row``:
-    the run's identity, its fit NRMSE and whether it is ``admitted`` (NRMSE at most
-    ``max_nrmse``; the leaf stack always)."""
+def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, covariance: str = "fit") -> tuple[dict, dict]:
+    """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``, from the
+    spring's ``covariance``), a law's nominal parameters (``"law"``) or the leaf stack
+    (``"leafstack"``) on one road.  ``row``: the run's identity, its fit NRMSE and whether it is
+    ``admitted`` (NRMSE at most ``max_nrmse``; the leaf stack always); a draw's also its
+    ``covariance``."""
     if road not in ROADS:
         raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
     duration = _check_duration(duration)
+    check_covariance(covariance)
     if source == "parameters":
-        f, row = drawn_law(int(draw), int(seed))
+        f, row = drawn_law(int(draw), int(seed), covariance)
+        row["covariance"] = covariance
         law = DRAWN_LAW
     elif source == "law":
         if law not in LAWS:
@@ -259,7 +266,7 @@ def run(config: Config = Config(), data=None) -> Result:
     for road in c.roads:
         cases = [("parameters", DRAWN_LAW, d) for d in range(c.draws)] + [("law", law, -1) for law in c.laws] + [(LEAFSTACK, LEAFSTACK, -1)]
         for source, law, draw in cases:
-            m, row = one_run(source, law, draw, road, c.duration, c.seed, c.max_nrmse)
+            m, row = one_run(source, law, draw, road, c.duration, c.seed, c.max_nrmse, c.covariance)
             rows.append({**row, **m})
     runs = pd.DataFrame(rows)
     table, cover = summary(runs)
@@ -269,7 +276,7 @@ def run(config: Config = Config(), data=None) -> Result:
 def stage(spec: dict) -> dict:
     """Campaign stage ``uncertainty-leafstack``: one run of :func:`one_run` from
     ``spec["options"]`` (``source``, ``law``, ``draw``, ``road``, ``duration``, ``seed``,
-    ``max_nrmse``).
+    ``max_nrmse`` and, for a draw, ``covariance``: ``"fit"`` when absent).
 
     Metrics: :data:`METRICS`, ``static_deflection`` [m] and ``nrmse`` (the run's fit NRMSE on
     the spring's records).  Row: the run's identity, ``admitted`` and the solve's wall time

@@ -7,9 +7,17 @@ the covariance ``cov(θ) = s²·(JᵀJ)⁺`` with ``J = ∂r/∂θ`` and ``s² =
 reported parameters ``q(θ)`` get the delta-method covariance ``G·cov(θ)·Gᵀ`` with
 ``G = ∂q/∂θ``.
 
+That covariance takes the residual for white noise.  A law's residual on a rig record is mostly
+its lack of fit, smooth along the record and different from record to record, so
+:func:`epls_covariance` also offers two honest sources (``kind``): the HAC sandwich of
+:mod:`exleaf.fit.hac` (the within-record part, consistent under an autocorrelated residual),
+and that plus the spread of the parameters identified from the spring's records of other
+excitations (:mod:`exleaf.fit.record_spread`, the excitation part).
+
 Parameter sets are drawn in θ: ``θ_i ~ N(θ̂, cov(θ))``, a draw outside the coordinates' bounds
-(or, for :func:`draw_epls`, one that explains the record worse than the 99 % quantile of
-``χ²_p`` allows) is refused and drawn again, and each θ_i is mapped back to a parameter set.  Because every θ
+(or, for :func:`draw_epls`, one that explains the record worse than the 99 % quantile of its
+linearised misfit allows: ``χ²_p`` for the white covariance, :func:`misfit_limit`) is refused
+and drawn again, and each θ_i is mapped back to a parameter set.  Because every θ
 inside the bounds is a valid parameter set (``k > k_L > k_UL > 0``, ``0 < f_y < 1``), every
 draw is a valid spring; the draws are a function of the seed alone.
 
@@ -27,14 +35,13 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.stats import chi2
 
-from ..analysis.metrics import nrmse, turning_indices
+from ..analysis.metrics import nrmse
 from ..errors import ExleafError
 from .coordinates import SHORTEST_LENGTH, Coordinates
-from .features import branches
-from .noise import monotone_path, noise_std
+from .hac import RANK_TOLERANCE, andrews_bandwidth, hac_covariance, normal_inverse, undetermined
 
-#: relative singular value below which a direction of θ counts as not determined by the record
-RANK_TOLERANCE = 1e-10
+#: sources of a parameter covariance (:func:`epls_covariance`)
+COVARIANCE_KINDS = ("fit", "hac", "records")
 #: quantile of χ²_p within which a drawn set must explain the record (:func:`draw_epls`)
 RECORD_LEVEL = 0.99
 #: most redraws of one draw outside the coordinates' bounds before giving up
@@ -62,14 +69,8 @@ def covariance_from_jacobian(jac, residual) -> np.ndarray:
     residual = np.asarray(residual, dtype=float)
     n, p = jac.shape
     s2 = float(np.sum(residual**2)) / max(n - p, 1)
-    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
-    keep = sv > sv.max() * RANK_TOLERANCE if sv.size and sv.max() > 0 else np.zeros(sv.size, bool)
-    v = vt[keep].T
-    cov = s2 * (v / sv[keep] ** 2) @ v.T
-    lost = np.any(np.abs(vt[~keep]) > 1e-9, axis=0) if np.any(~keep) else np.zeros(p, bool)
-    cov[lost, :] = math.inf
-    cov[:, lost] = math.inf
-    return cov
+    bread, lost = normal_inverse(jac)
+    return undetermined(s2 * bread, lost)
 
 
 def delta_method(function, theta, cov_theta, step: float = 1e-6):
@@ -158,6 +159,14 @@ class ParameterCovariance:
         in units of the residual variance (what :func:`draw_epls` checks).
     record_nrmse : callable, optional
         ``θ -> NRMSE`` of the law of θ on the record (:func:`exleaf.analysis.metrics.nrmse`).
+    cov_white : numpy.ndarray, optional
+        The white-noise covariance of θ (``s²·(JᵀJ)⁺``), whatever ``cov_theta``'s source: the
+        scale of ``misfit`` (None: ``cov_theta`` is that one).
+    detail : dict, optional
+        The source of ``cov_theta``: ``kind`` (:data:`COVARIANCE_KINDS`), with the HAC bandwidth
+        [samples] and the number of other records where they apply, and for ``"records"`` the
+        ``misfit_limit`` of :func:`draw_epls` (the largest misfit of the other records'
+        parameter sets on this record, at least the white limit).
     """
 
     coordinates: Coordinates
@@ -169,6 +178,8 @@ class ParameterCovariance:
     layout: object
     misfit: object = None
     record_nrmse: object = None
+    cov_white: np.ndarray | None = None
+    detail: dict | None = None
 
     @property
     def std_errors(self) -> dict:
@@ -180,7 +191,7 @@ class ParameterCovariance:
         return covariance_block(self.names, self.cov, self.coordinates.names, self.theta, self.cov_theta)
 
 
-def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
+def epls_covariance(time, displacement, force, params, kind: str = "fit", others=()) -> ParameterCovariance:
     """Covariance of EPLS parameters (straight or curved envelopes) on the record they were identified from.
 
     The residual is the identification's (:func:`exleaf.fit.identify.identify`: the law run
@@ -191,6 +202,18 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     identification may add for an undetermined coordinate is not part of the residual: the
     covariance is the record's alone.
 
+    ``kind`` names the source of the uncertainty (:data:`COVARIANCE_KINDS`):
+
+    * ``"fit"``: ``s²·(JᵀJ)⁺``, the residual taken as white noise
+      (:func:`covariance_from_jacobian`);
+    * ``"hac"``: the Newey–West sandwich with a Bartlett kernel and Andrews' AR(1) bandwidth
+      (:func:`exleaf.fit.hac.hac_covariance`), consistent when the residual is autocorrelated
+      (a lack of fit that is smooth along the record);
+    * ``"records"``: the HAC covariance plus the record-to-record covariance of the parameters
+      identified from ``others``, the same spring's records of other excitations
+      (:mod:`exleaf.fit.record_spread`): the within-record and the excitation parts, taken as
+      independent.
+
     Parameters
     ----------
     time, displacement, force : array_like
@@ -198,6 +221,10 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     params : EPLSParams
         Elastic-linear or elastic-nonlinear parameters at a fixed loaded length, with the seed's
         straight envelopes or curved ones whose two curves share their knots.
+    kind : str
+        One of :data:`COVARIANCE_KINDS`.
+    others : sequence of (displacement, force)
+        For ``kind="records"``: the other records ([m], [N]), at least one.
 
     Returns
     -------
@@ -207,10 +234,16 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     ------
     ExleafError
         A variable loaded length, curves on different knots, a record without a loop,
-        or parameters the record does not determine.
+        parameters the record does not determine, an unknown ``kind`` or ``"records"`` without
+        other records.
     """
-    from .identify import SETTLED_YIELD, _Problem  # the identification's own residual
+    from .identify import SETTLED_YIELD  # the identification's own settling rule
+    from .record_spread import between_records, loop_start, record_deviations, record_problem
 
+    if kind not in COVARIANCE_KINDS:
+        raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
+    if kind == "records" and not len(others):
+        raise ExleafError("covariance 'records' needs at least one other record of the spring")
     if params.continuous_length is not None:
         raise ExleafError("epls_covariance covers a fixed loaded length (give the law on xi = s(x) x)")
     envelope = params.envelope
@@ -221,12 +254,7 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
     if x.shape != F.shape or x.ndim != 1 or np.asarray(time).shape != x.shape:
         raise ExleafError("time, displacement and force must be 1-D and of equal length")
     span = float(np.ptp(x))
-    path, _ = monotone_path(x, tol=6.0 * noise_std(x))
-    tps = turning_indices(path, tol=max(8.0 * noise_std(x), 0.05 * span))
-    if tps.size < 2:
-        raise ExleafError(f"record has no loop: found {tps.size} turning point(s), need at least 2")
-    found = branches(path, tps)
-    i0, d_before = int(found[1].start), found[0].direction
+    loop_start(x)  # a record without a loop is refused before the coordinates are made
     transition = params.transition if params.model == "elastic-nonlinear" else "linear"
     # a yield fraction the identification settled at its limit (1: no elastic branch) is held
     settled = params.model == "elastic-nonlinear" and params.yield_fraction >= SETTLED_YIELD
@@ -241,28 +269,65 @@ def epls_covariance(time, displacement, force, params) -> ParameterCovariance:
         fixed_yield=params.yield_fraction if settled else None,
         fixed_length=params.transition_length if short else None,
     )
-    problem = _Problem(coords, path, F, i0, d_before, params.layout)
+    problem = record_problem(coords, x, F, params.layout)
     theta = coords.theta(coords.values_of(params))
     # the nuisance alone refitted at the given parameters (a file keeps no record of it)
     delta = least_squares(lambda d: problem.residual(np.append(theta, d)), [0.0], method="lm").x[0]
     z = np.append(theta, delta)
-    cov_z = covariance_from_jacobian(problem.jacobian(z), problem.residual(z))
+    jac, res = problem.jacobian(z), problem.residual(z)
     p = z.size - 1
-    cov_theta = cov_z[:p, :p]
-    if not np.all(np.isfinite(cov_theta)):
-        raise ExleafError("the record does not determine every EPLS coordinate: no covariance to draw from")
-    names, cov = delta_method(coords.reported, theta, cov_theta)
-    reported = coords.reported(theta)
+    white = covariance_from_jacobian(jac, res)[:p, :p]
+    detail = {"kind": kind}
+    if kind == "fit":
+        cov_theta = white
+    else:
+        lags = andrews_bandwidth(res)
+        cov_theta = hac_covariance(jac, res, lags)[:p, :p]
+        detail["bandwidth"] = lags
     cost0 = problem.cost(z)
     s2 = cost0 / max(problem.F.size - z.size, 1)
 
     def misfit(t):
         return (problem.cost(np.append(t, delta)) - cost0) / s2
 
+    if kind == "records":
+        theta_ref, dev = record_deviations(problem, [record_problem(coords, xo, Fo, params.layout) for xo, Fo in others], theta)
+        cov_theta = cov_theta + between_records(dev)
+        inside = np.clip(theta_ref + dev, coords.lower + 1e-9, coords.upper - 1e-9)
+        # the worst the spring's own records' parameter sets explain this record (never below
+        # the white limit): a draw worse than every one of them is refuted by all the records
+        detail.update(records=len(others), misfit_limit=max(float(max(misfit(t) for t in inside)), float(chi2.ppf(RECORD_LEVEL, p))))
+    if not np.all(np.isfinite(cov_theta)):
+        raise ExleafError("the record does not determine every EPLS coordinate: no covariance to draw from")
+    names, cov = delta_method(coords.reported, theta, cov_theta)
+    reported = coords.reported(theta)
+
     def record_nrmse(t):
         return nrmse(problem.F, problem.residual(np.append(t, delta)) + problem.F)
 
-    return ParameterCovariance(coords, theta, cov_theta, names, np.array([reported[n] for n in names]), cov, params.layout, misfit, record_nrmse)
+    values = np.array([reported[n] for n in names])
+    return ParameterCovariance(coords, theta, cov_theta, names, values, cov, params.layout, misfit, record_nrmse, white, detail)
+
+
+def misfit_limit(cov_theta, cov_white, level: float, samples: int = 200_000) -> float:
+    """The ``level`` quantile of the linearised misfit of draws from ``N(θ̂, cov_theta)``.
+
+    To first order the misfit of a draw (:attr:`ParameterCovariance.misfit`) is
+    ``(θ − θ̂)ᵀ cov_white⁻¹ (θ − θ̂)``, which for draws from ``cov_theta`` is ``Σ λ_i z_i²``
+    with ``z_i`` standard normal and ``λ_i`` the generalised eigenvalues of
+    ``(cov_theta, cov_white)``; for ``cov_theta = cov_white`` it is ``χ²_p``, whose quantile is
+    returned exactly.  Otherwise the quantile is estimated from ``samples`` draws of a fixed
+    seed (so it is a function of the covariances alone).
+    """
+    from scipy.linalg import eigh
+
+    a = np.asarray(cov_theta, dtype=float)
+    b = np.asarray(cov_white, dtype=float)
+    if a.shape == b.shape and np.array_equal(a, b):
+        return float(chi2.ppf(level, a.shape[0]))
+    lam = np.clip(eigh(0.5 * (a + a.T), 0.5 * (b + b.T), eigvals_only=True), 0.0, None)
+    z = np.random.default_rng(0).standard_normal((samples, lam.size))
+    return float(np.quantile((z**2) @ lam, level))
 
 
 def draw_theta(theta, cov_theta, n: int, seed: int, lower=None, upper=None, accept=None) -> np.ndarray:
@@ -316,7 +381,10 @@ def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", lev
 
     The draws are :func:`draw_theta` in the fit's coordinates (so every set is valid).  With
     ``level`` and a covariance that knows its record (``cov.misfit``), a draw must also explain
-    the record within the ``level`` quantile of ``χ²_p`` (``p`` coordinates): where the
+    the record within the ``level`` quantile of its linearised misfit (:func:`misfit_limit`:
+    ``χ²_p`` with ``p`` coordinates for the white covariance; wider for a wider one; for the
+    ``"records"`` covariance the misfit of the worst of the other records' own parameter sets,
+    ``cov.detail["misfit_limit"]``, since the excitation part is far from linear): where the
     record's residual is linear in θ this removes ``1 − level`` of the Gaussian's tails; where
     it is not (a direction the record barely determines, such as a yield fraction near 1), it
     removes the draws the record refutes, which the linearised covariance cannot see.
@@ -339,7 +407,9 @@ def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", lev
     c = cov.coordinates
     accept = None
     if level is not None and cov.misfit is not None:
-        limit = float(chi2.ppf(level, cov.theta.size))
+        white = cov.cov_theta if cov.cov_white is None else cov.cov_white
+        given = (cov.detail or {}).get("misfit_limit")
+        limit = misfit_limit(cov.cov_theta, white, level) if given is None else float(given)
 
         def accept(t):
             return cov.misfit(t) <= limit
@@ -349,6 +419,7 @@ def draw_epls(cov: ParameterCovariance, n: int, seed: int, source: str = "", lev
 
 
 __all__ = [
+    "COVARIANCE_KINDS",
     "MAX_REDRAWS",
     "RECORD_LEVEL",
     "ParameterCovariance",
@@ -359,4 +430,5 @@ __all__ = [
     "draw_epls",
     "draw_theta",
     "epls_covariance",
+    "misfit_limit",
 ]
