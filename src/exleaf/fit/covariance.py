@@ -291,9 +291,9 @@ def epls_covariance(time, displacement, force, params, kind: str = "fit", others
         return (problem.cost(np.append(t, delta)) - cost0) / s2
 
     if kind == "records":
-        theta_ref, dev = record_deviations(problem, [record_problem(coords, xo, Fo, params.layout) for xo, Fo in others], theta)
+        dev = record_deviations([record_problem(coords, xo, Fo, params.layout) for xo, Fo in others], theta)
         cov_theta = cov_theta + between_records(dev)
-        inside = np.clip(theta_ref + dev, coords.lower + 1e-9, coords.upper - 1e-9)
+        inside = np.clip(theta + dev, coords.lower + 1e-9, coords.upper - 1e-9)
         # the worst the spring's own records' parameter sets explain this record (never below
         # the white limit): a draw worse than every one of them is refuted by all the records
         detail.update(records=len(others), misfit_limit=max(float(max(misfit(t) for t in inside)), float(chi2.ppf(RECORD_LEVEL, p))))

@@ -8,15 +8,15 @@ records at the same layout with *different excitations* is therefore the part of
 parameter uncertainty that the law's lack of fit causes, which no single record's residual
 shows (:mod:`exleaf.fit.hac` has the within-record part).
 
-For a reference record (the one the parameters were identified from) and ``m`` other records,
-each record's residual (the identification's: :class:`exleaf.fit.identify._Problem`, the law
-run from the record's first turning point with that force a fitted nuisance) is minimised in
-the same coordinates θ (:mod:`exleaf.fit.coordinates`: the same knots, the same held
-coordinates), from the reference record's solution θ_ref.  The deviations ``d_j = θ_j − θ_ref``
-give the between-record covariance ``C_b = Σ d_j d_jᵀ / m``: the mean square about the
-reference's solution (the draws are centred there, not on the records' mean), of rank at most
-``m``.  A coordinate a record does not reach (a knot outside its displacement range) keeps the
-reference's value in that record's fit and so adds no spread.
+For nominal parameters θ̂ (those of a parameter file, identified from one record) and ``m``
+other records, each record's residual (the identification's: :class:`exleaf.fit.identify._Problem`,
+the law run from the record's first turning point with that force a fitted nuisance) is
+minimised in the same coordinates θ (:mod:`exleaf.fit.coordinates`: the same knots, the same
+held coordinates), from θ̂.  The deviations ``d_j = θ_j − θ̂`` give the between-record
+covariance ``C_b = Σ d_j d_jᵀ / m``: the mean square about the nominal parameters (the draws
+and the band are centred there, not on the records' mean), of rank at most ``m``.  A
+coordinate a record does not reach (a knot outside its displacement range) keeps its nominal
+value in that record's fit and so adds no spread.
 
 The records must be of distinct excitations: a record that repeats another's displacement path
 at another rate adds no excitation and, for a rate-independent spring, the same parameters.
@@ -78,12 +78,12 @@ def refit(problem: _Problem, z0) -> np.ndarray:
     return least_squares(problem.residual, z0, bounds=(problem.lower, problem.upper), method="trf", x_scale="jac").x
 
 
-def record_deviations(reference: _Problem, others, theta) -> tuple[np.ndarray, np.ndarray]:
-    """``(θ_ref, D)``: the reference record's solution from ``theta`` and the deviations
-    ``θ_j − θ_ref`` of the other records' solutions (one row per record, ``(m, p)``)."""
-    z_ref = refit(reference, np.append(theta, 0.0))
-    rows = [refit(o, z_ref)[:-1] - z_ref[:-1] for o in others]
-    return z_ref[:-1], np.array(rows).reshape(len(rows), z_ref.size - 1)
+def record_deviations(others, theta) -> np.ndarray:
+    """The deviations ``θ_j − θ̂`` of the other records' solutions from the nominal ``theta``
+    (each fitted from it; one row per record, ``(m, p)``)."""
+    theta = np.asarray(theta, dtype=float)
+    rows = [refit(o, np.append(theta, 0.0))[:-1] - theta for o in others]
+    return np.array(rows).reshape(len(rows), theta.size)
 
 
 def between_records(deviations) -> np.ndarray:
