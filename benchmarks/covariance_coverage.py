@@ -48,7 +48,8 @@ def band_check(cov, held, layout) -> tuple[float, float]:
     """(share of the held-out samples inside the draws' 5–95 % force band, median width / range)."""
     _, x, F = held
     problem = record_problem(cov.coordinates, x, F, layout)
-    forces = np.array([problem.residual(np.append(cov.coordinates.theta(cov.coordinates.values_of(p)), 0.0)) + problem.F for p in draw_epls(cov, DRAWS, SEED)])
+    c = cov.coordinates
+    forces = np.array([problem.residual(np.append(c.theta(c.values_of(p)), 0.0)) + problem.F for p in draw_epls(cov, DRAWS, SEED)])
     lo, hi = np.percentile(forces, [5.0, 95.0], axis=0)
     inside = (problem.F >= lo) & (problem.F <= hi)
     return float(inside.mean()), float(np.median(hi - lo) / np.ptp(problem.F))
