@@ -69,8 +69,8 @@ def covariance_from_jacobian(jac, residual) -> np.ndarray:
     residual = np.asarray(residual, dtype=float)
     n, p = jac.shape
     s2 = float(np.sum(residual**2)) / max(n - p, 1)
-    bread, lost = normal_inverse(jac)
-    return undetermined(s2 * bread, lost)
+    cov, lost = normal_inverse(jac, s2)
+    return undetermined(cov, lost)
 
 
 def delta_method(function, theta, cov_theta, step: float = 1e-6):
@@ -238,7 +238,7 @@ def epls_covariance(time, displacement, force, params, kind: str = "fit", others
         other records.
     """
     from .identify import SETTLED_YIELD  # the identification's own settling rule
-    from .record_spread import between_records, loop_start, record_deviations, record_problem
+    from .record_spread import between_records, record_deviations, record_problem
 
     if kind not in COVARIANCE_KINDS:
         raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
@@ -254,7 +254,6 @@ def epls_covariance(time, displacement, force, params, kind: str = "fit", others
     if x.shape != F.shape or x.ndim != 1 or np.asarray(time).shape != x.shape:
         raise ExleafError("time, displacement and force must be 1-D and of equal length")
     span = float(np.ptp(x))
-    loop_start(x)  # a record without a loop is refused before the coordinates are made
     transition = params.transition if params.model == "elastic-nonlinear" else "linear"
     # a yield fraction the identification settled at its limit (1: no elastic branch) is held
     settled = params.model == "elastic-nonlinear" and params.yield_fraction >= SETTLED_YIELD

@@ -37,8 +37,8 @@ from statsmodels.stats.sandwich_covariance import S_hac_simple, weights_bartlett
 RANK_TOLERANCE = 1e-10
 
 
-def normal_inverse(jac) -> tuple[np.ndarray, np.ndarray]:
-    """``((JᵀJ)⁺, lost)``: the pseudo-inverse of the normal matrix and, per coordinate, whether
+def normal_inverse(jac, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """``(scale·(JᵀJ)⁺, lost)``: the pseudo-inverse of the normal matrix and, per coordinate, whether
     it takes part in a direction the record does not determine (singular value of ``J`` below
     :data:`RANK_TOLERANCE` of the largest).  Shared by the white and the HAC covariance.
 
@@ -46,6 +46,9 @@ def normal_inverse(jac) -> tuple[np.ndarray, np.ndarray]:
     ----------
     jac : numpy.ndarray
         Jacobian of the residual, shape ``(n, p)``.
+    scale : float
+        Factor of the pseudo-inverse (the white covariance's ``s²``), applied before the last
+        product.
     """
     jac = np.asarray(jac, dtype=float)
     p = jac.shape[1]
@@ -53,7 +56,7 @@ def normal_inverse(jac) -> tuple[np.ndarray, np.ndarray]:
     keep = sv > sv.max() * RANK_TOLERANCE if sv.size and sv.max() > 0 else np.zeros(sv.size, bool)
     v = vt[keep].T
     lost = np.any(np.abs(vt[~keep]) > 1e-9, axis=0) if np.any(~keep) else np.zeros(p, bool)
-    return (v / sv[keep] ** 2) @ v.T, lost
+    return scale * (v / sv[keep] ** 2) @ v.T, lost
 
 
 def undetermined(cov: np.ndarray, lost: np.ndarray) -> np.ndarray:
