@@ -8,10 +8,14 @@ at a time to a compiled spring whose force is just ``k_L·x`` (wrong physics, a 
 - ``k_L·x + empty post-step`` Exudyn calling a Python post-step function that does nothing,
 - ``... + read``             that function reading the deflection (the force argument),
 - ``... + read + publish``   and publishing it as ``x_prev`` (one ``SetValue``),
-- ``k_L·x + post-step``      the connector's real post-step function,
-- ``EPLS <model>``           the shipped connector (real post-step and expression),
-- ``EPLS elastic-linear, x_prev every step`` the same, publishing ``x_prev`` after every step
-  (the shipped one skips the publish while the spring is inside the band),
+- ``k_L·x + post-Newton: read`` the same read from a post-Newton function instead (what the
+  shipped connector's commit is called from),
+- ``k_L·x + post-step``      the registry's post-step commit,
+- ``EPLS <model>``           the shipped connector (its post-Newton commit and expression),
+- ``EPLS <model>, post-step commit`` the same committed by the post-step function (publishing
+  ``x_prev`` on the envelopes, elastic-nonlinear always), as with explicit solvers,
+- ``EPLS elastic-linear, x_prev every step`` the post-step commit publishing ``x_prev`` after
+  every step (it otherwise skips the publish while the spring is inside the band),
 - ``EPLS elastic-nonlinear, no ramp kinks`` the same, without the kinks inside the transition
   (fewer Jacobians, more Newton iterations),
 - ``native friction spring``  Exudyn's own stick-slip spring (``exleaf bench``'s
@@ -57,6 +61,8 @@ def _post_step(kind):
         spring = registry._compiled_laws[0]
         read, offset = spring.reader(from_argument=True)
         set_x_prev = spring.set_x_prev
+        if kind not in ("real", "post-step commit"):
+            mbs.SetPostNewtonUserFunction(0)  # no commit but the one measured
         if kind == "none":
             mbs.SetPostStepUserFunction(0)
             return
@@ -74,6 +80,19 @@ def _post_step(kind):
             def post_step(mbs, t):
                 set_x_prev(read() - offset)
                 return True
+        elif kind == "post-Newton read":
+            ok = [0.0, -1.0]
+
+            def post_newton(mbs, t):
+                read() - offset
+                return ok
+
+            mbs.SetPostStepUserFunction(0)
+            mbs.SetPostNewtonUserFunction(post_newton)
+            return
+        elif kind == "post-step commit":
+            mbs.SetPostNewtonUserFunction(0)  # the registry's post-step commits
+            return
         else:
             return
         mbs.SetPostStepUserFunction(post_step)
@@ -82,6 +101,7 @@ def _post_step(kind):
 
 
 def _always_publish(mbs):
+    mbs.SetPostNewtonUserFunction(0)  # the post-step commit
     spring = spring_registry(mbs)._compiled_laws[0]
 
     def settle(x):
@@ -106,9 +126,13 @@ CASES = {
     "k_L·x + empty post-step": (_epls_with_trivial_expression, _post_step("empty")),
     "k_L·x + post-step: read": (_epls_with_trivial_expression, _post_step("read")),
     "k_L·x + post-step: read+publish": (_epls_with_trivial_expression, _post_step("read+publish")),
-    "k_L·x + real post-step": (_epls_with_trivial_expression, _post_step("real")),
+    "k_L·x + post-Newton: read": (_epls_with_trivial_expression, _post_step("post-Newton read")),
+    "k_L·x + post-Newton commit": (_epls_with_trivial_expression, _post_step("real")),
+    "k_L·x + post-step commit": (_epls_with_trivial_expression, _post_step("post-step commit")),
     "EPLS elastic-linear": (VARIANTS["epls-elastic-linear"], _post_step("real")),
     "EPLS elastic-nonlinear": (VARIANTS["epls-elastic-nonlinear"], _post_step("real")),
+    "EPLS elastic-linear, post-step commit": (VARIANTS["epls-elastic-linear"], _post_step("post-step commit")),
+    "EPLS elastic-nonlinear, post-step commit": (VARIANTS["epls-elastic-nonlinear"], _post_step("post-step commit")),
     "EPLS elastic-linear, x_prev every step": (VARIANTS["epls-elastic-linear"], _always_publish),
     "EPLS elastic-nonlinear, no ramp kinks": (_no_ramp_kinks, _post_step("real")),
 }

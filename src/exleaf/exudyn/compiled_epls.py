@@ -87,6 +87,12 @@ class CompiledEPLS(CompiledSpring):
     deflection outside the fitted range stops the solve (Exudyn reports the message).
     """
 
+    #: True while the post-Newton function commits this spring (:mod:`.compiled_epls_newton`):
+    #: ``x_prev`` is published far behind, the reversal test of the expression never holds.
+    quiet = False
+    #: The far ``x_prev`` published while :attr:`quiet` (None: not known to be published).
+    _far = None
+
     def __init__(self, mbs, spring, s0, read_output):
         esym = exu.symbolic
         variable = isinstance(spring.law, EPLSVariable)
@@ -168,10 +174,13 @@ class CompiledEPLS(CompiledSpring):
         reversal: ``x_prev`` is published far behind (the expression's reversal test never
         holds) and the fast path stops publishing until the next event.  On the envelope
         (and for the other laws, whose reversed branch yields elsewhere) ``x_prev`` is
-        published every step.
+        published every step.  While :attr:`quiet`, ``x_prev`` is always published far behind.
         """
         hot = self.hot
-        if not self._nonlinear and self._inside_ahead(x):
+        if self.quiet:
+            hot[_PUBLISHER] = None
+            self._publish_far()
+        elif not self._nonlinear and self._inside_ahead(x):
             hot[_PUBLISHER] = None
             self.set_x_prev(-hot[_D] * NO_TRANSITION)
         else:
@@ -189,6 +198,32 @@ class CompiledEPLS(CompiledSpring):
         x_tp, F_tp = self.branch[0], self.branch[1]
         x_mid = d * (0.5 * (ahead + kink)) if kink < NO_TRANSITION / 2 else x + d
         return all(branch_force(v, *self.branch, *self.args) == F_tp + self._k * (v - x_tp) for v in (x, x_mid))
+
+    def _publish_far(self) -> None:
+        """Publish ``x_prev`` far behind (the reversal test never holds), unless it is already."""
+        far = -self.hot[_D] * NO_TRANSITION
+        if self._far != far:
+            self.set_x_prev(far)
+            self._far = far
+
+    def publish_exact(self) -> None:
+        """Publish the committed ``x_prev`` itself: the expression then is the core law's step from
+        the committed state for any deflection (its reversal test active)."""
+        self.set_x_prev(self.x_prev)
+        self._far = None
+
+    def snapshot(self):
+        """The committed history, for :meth:`restore` (what a step's events change)."""
+        return list(self.hot), self.branch, list(self._kinks), self._ramp
+
+    def restore(self, snapshot) -> None:
+        """Go back to a :meth:`snapshot`: its branch published again, ``x_prev`` far behind."""
+        hot, branch, kinks, ramp = snapshot
+        self.set_branch(*branch)
+        self.hot[:] = hot
+        self._kinks, self._ramp = list(kinks), ramp
+        self._far = None
+        self._publish_far()
 
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""

@@ -226,7 +226,9 @@ def add_leaf_spring(
     if not compiled:
         mbs.SetObjectParameter(obj, "springForceUserFunction", entry.python_force_function(registry))
     registry.add(entry)
-    if registry.needs_post_newton:
+    if registry.newton_commit:
+        mbs.SetPostNewtonUserFunction(registry.post_newton)  # the function itself: no look-ups per step
+    elif registry.needs_post_newton:
         mbs.SetPostNewtonUserFunction(post_newton)
     if registry.compiled:
         # the registry's bound method: no look-up of the registry in every step
@@ -271,7 +273,7 @@ def sync_leaf_springs(mbs) -> None:
     registry = spring_registry(mbs)
     for e in registry.compiled:
         e.compiled.publish_from_state(data[e.ltg(mbs)])
-    registry.restart()
+    registry.restart(mbs)
 
 
 # -- internals ---------------------------------------------------------------------------------

@@ -49,6 +49,7 @@ from ..laws.epls import EPLS, State
 from ..laws.epls_variable import EPLSVariable
 from .compiled_base import KINKED, TURNED, next_symbol_id
 from .compiled_epls import CompiledEPLS, envelope_segments, solid_meets_envelopes
+from .compiled_epls_newton import MIN_DISCONTINUOUS_ITERATIONS, SpringCommit, make_post_newton
 from .fancher_connector import CompiledFancher, can_compile_fancher
 from .friction_connector import is_native_friction
 from .masing_connector import CompiledMasing, can_compile_masing
@@ -126,6 +127,11 @@ class SpringRegistry:
         self._signal_gap = JACOBIAN_SIGNAL_MIN_GAP
         self._commits = []  # (read, offset, hot, spring) per compiled spring
         self.post_step = self._make_post_step()
+        # compiled EPLS springs only: committed by the post-Newton function (.compiled_epls_newton)
+        self._newton_commits = []
+        self._newton_post = make_post_newton(self._newton_commits, self._start_newton_commit, self._events)
+        self.newton_commit = False
+        self._removed_post_step = False
 
     def ground_coordinate(self, mbs):
         if self._ground_marker is None:
@@ -142,10 +148,51 @@ class SpringRegistry:
         self.need_start = bool(self.python) or any(e.recommend_step for e in self.springs)
         self.write_data = bool(self.python)
         self.needs_post_newton = self.need_start
+        self.newton_commit = not self.need_start and bool(self.compiled) and all(isinstance(c, CompiledEPLS) for c in self._compiled_laws)
+        # the function itself while it serves alone (no look-ups per step), else the method below
+        self.post_newton = self._newton_post if self.newton_commit else self._post_newton
 
-    def restart(self):
-        """Forget the solve in progress: the next post-step chooses the deflection readers again."""
+    def restart(self, mbs=None):
+        """Forget the solve in progress: the next post-step chooses the deflection readers again.
+
+        Springs committed by the post-Newton function go back to the post-step commit (whose
+        function it removed; reinstalled here when ``mbs`` is given) until the next Newton solve.
+        """
         self._clock[0] = np.inf
+        self._newton_post.restart()
+        for c in self._newton_commits:
+            c.end()
+        self._newton_commits.clear()
+        if mbs is not None and self._removed_post_step:
+            mbs.SetPostStepUserFunction(self.post_step)
+        self._removed_post_step = False
+
+    def _start_newton_commit(self, mbs) -> bool:
+        """At the first post-Newton call of a solve: commit the compiled EPLS springs there
+        (:mod:`.compiled_epls_newton`) if Exudyn's discontinuous iterations allow, and remove the
+        post-step function this registry installed (a model's own post-step calling
+        :func:`~exleaf.exudyn.connector.post_step` then commits nothing)."""
+        for c in self._newton_commits:
+            c.end()
+        self._newton_commits.clear()
+        settings = mbs.sys.get("simulationSettings")
+        if settings is None or not self.newton_commit:
+            return False
+        iterations = min(settings.timeIntegration.discontinuous.maxIterations, settings.staticSolver.discontinuous.maxIterations)
+        if iterations < MIN_DISCONTINUOUS_ITERATIONS:
+            return False
+        self._last_event[0] = -np.inf
+        self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
+        from_argument = settings.timeIntegration.solverType in _NEWTON_SOLVERS
+        self._newton_commits[:] = [SpringCommit(c, *c.reader(from_argument)) for c in self._compiled_laws]
+        for c in self._newton_commits:
+            c.begin()
+        installed = mbs.GetPostStepUserFunction()
+        if isinstance(installed, dict) and installed.get("function") is self.post_step:
+            mbs.SetPostStepUserFunction(0)
+            self._removed_post_step = True
+        self._clock[0] = np.inf  # the post-step, if a model still calls it, chooses again
+        return True
 
     def start_state(self, mbs, entry: SpringEntry, t):
         # StartOfStep is constant during a step attempt: read it once per attempt.  The
@@ -156,7 +203,7 @@ class SpringRegistry:
             self._cache_t = t
         return self._cache[entry.ltg(mbs)]
 
-    def post_newton(self, mbs, t):
+    def _post_newton(self, mbs, t):
         sd = mbs.systemData
         self._cache = None
         error = 0.0
@@ -236,7 +283,9 @@ class SpringRegistry:
         self._signal_gap = max(JACOBIAN_SIGNAL_MIN_GAP, mbs.systemData.ODE2Size())
         settings = mbs.sys.get("simulationSettings")
         from_argument = settings is not None and settings.timeIntegration.solverType in _NEWTON_SOLVERS
-        self._commits[:] = [(*c.reader(from_argument), c.hot, c) for c in self._compiled_laws]
+        # springs committed by the post-Newton function are not committed here
+        committed_there = {id(c.spring) for c in self._newton_commits}
+        self._commits[:] = [(*c.reader(from_argument), c.hot, c) for c in self._compiled_laws if id(c) not in committed_there]
         for c in self._compiled_laws:
             c.start_solve(self._clock, settings)
 
