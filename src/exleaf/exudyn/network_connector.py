@@ -45,8 +45,9 @@ publishes it: one named Vector ``[x_1, t_1, P, U, t_next]`` (the last sample, th
 the committed differences, the last input ``U`` for an evaluation at ``t_1`` itself, the
 predicted end of the next step) and two named Reals ``k = 1/(t_next − t_1)`` and
 ``m = P − k·x_1`` (:class:`CompiledVelocityNetwork`); with fixed steps ``k`` is ``1/h`` to
-round-off and is published once per solve.  At ``t = t_next`` the expression's
-velocity input is the line ``k·x + m``; Exudyn's expression trees share no subexpression (one
+round-off and is published once per solve, with each neuron's slope ``a_j + c_j·k`` in ``x``
+(so that the neuron's argument is ``A_j·x + c_j·m + e_j``, the fewest nodes).  At ``t = t_next``
+the expression's velocity input is the line ``k·x + m``; Exudyn's expression trees share no subexpression (one
 referenced 100 times costs as 100 copies), so writing ``(x − x_1)/(t − t_1) + P`` into every
 neuron cost twice the nodes.  With fixed steps the prediction is exact and every evaluation
 takes the short form; otherwise the general form is evaluated, with the same result up to
@@ -272,10 +273,11 @@ class CompiledVelocityNetwork(CompiledSpring):
       input ``U`` (for an evaluation at ``t_1`` itself, such as a sensor read after the
       post-step) and the time the next step is predicted to end at (:meth:`start_solve`);
     - two named Reals ``k = 1/(t_next − t_1)`` [1/s] and ``m = P − k·x_1`` [m/s], so that at
-      ``t = t_next`` the input is ``w·u = k·x + m``.
+      ``t = t_next`` the input is ``w·u = k·x + m``; with ``k`` (when it changes) one named
+      Real per neuron, its slope ``A_j = a_j + c_j·k`` [1/m].
 
     The expression evaluates, at ``t = t_next`` (every evaluation of a fixed-step solve),
-    ``g_j·tanh(c_j·((k + a_j/c_j)·x + m + e_j/c_j))`` per neuron: about fifteen expression nodes
+    ``g_j·tanh(A_j·x + c_j·m + e_j)`` per neuron: about a dozen expression nodes
     where the general form, ``(x − x_1)/(t − t_1) + P`` written out in every neuron (Exudyn's
     expression trees share no subexpression), takes about twice as many.  At any other time
     (adaptive steps, explicit stages, a rejected step) it evaluates that general form, at
@@ -318,8 +320,11 @@ class CompiledVelocityNetwork(CompiledSpring):
         self.history_symbol = esym.Vector(f"{name}history", [0.0, 0.0, 0.0, 0.0, -_FAR])
         self.k_symbol = esym.Real(f"{name}k", 0.0)
         self.m_symbol = esym.Real(f"{name}m", 0.0)
+        # per neuron the slope a_j + c_j·k of its argument in x at t = t_next (published with k)
+        self._a, self._c = a, c
+        self.slope_symbols = [esym.Real(f"{name}A{j}", 0.0) for j in range(len(a))]
         self._set_history = self.history_symbol.SetVector
-        self._set_k = self.k_symbol.SetValue
+        self._set_k = self._publish_k
         self._set_m = self.m_symbol.SetValue
         self.set_x_prev = None  # never called: the fast path never applies
         self.hot = [_FAR, 1.0, -_FAR, None]
@@ -327,7 +332,7 @@ class CompiledVelocityNetwork(CompiledSpring):
         self._clock = [0.0]
         self._schedule = None
         self.publish_from_state(s0)
-        V, k, m = self.history_symbol, self.k_symbol, self.m_symbol
+        V, m = self.history_symbol, self.m_symbol
 
         def neurons(argument):
             F = g[0] * esym.tanh(argument(0))
@@ -335,17 +340,25 @@ class CompiledVelocityNetwork(CompiledSpring):
                 F = F + g[j] * esym.tanh(argument(j))
             return F + delta
 
+        A = self.slope_symbols
+
         def force(x, t):
-            def at_next(j):  # k·x + m is w·u at t = t_next
+            def at_next(j):  # k·x + m is w·u at t = t_next: a_j·x + c_j·(k·x + m) + e_j
                 if c[j] == 0.0:
                     return a[j] * x + e[j]
-                return c[j] * ((k + a[j] / c[j]) * x + m + e[j] / c[j])
+                return A[j] * x + c[j] * m + e[j]
 
             general = neurons(lambda j: a[j] * x + c[j] * ((x - V[0]) / (t - V[1]) + V[2]) + e[j])
             at_sample = neurons(lambda j: a[j] * x + c[j] * V[3] + e[j])
             return esym.IfThenElse(t == V[4], neurons(at_next), esym.IfThenElse(t > V[1], general, at_sample))
 
         self._install(mbs, spring, read_output, force)
+
+    def _publish_k(self, k: float) -> None:
+        """Publish ``k`` [1/s] and the neurons' slopes ``a_j + c_j·k`` [1/m] that go with it."""
+        self.k_symbol.SetValue(k)
+        for symbol, a, c in zip(self.slope_symbols, self._a, self._c):
+            symbol.SetValue(a + c * k)
 
     def start_solve(self, clock, settings) -> None:
         """At the first post-step of a solve: read the time of the post-step from ``clock[0]``
