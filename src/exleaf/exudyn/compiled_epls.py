@@ -38,6 +38,15 @@ transition the stiffness changes along the ramp: the connector reports a kink wh
 fallen by :data:`RAMP_STIFFNESS_STEP` of ``k``, which brings modified Newton a new Jacobian
 (under the registry's spacing rule) instead of a second iteration per step.
 
+All of that is the post-step commit (explicit solvers).  With a Newton solver the registry
+commits compiled EPLS springs from its post-Newton function instead
+(:mod:`exleaf.exudyn.compiled_epls_newton`): the spring is :attr:`CompiledEPLS.quiet`,
+``x_prev`` is published far behind on every branch, and a turning point is caught after the
+Newton solve of its step and solved again with ``x_prev`` published
+(:meth:`CompiledEPLS.publish_exact`), the history of the step's start kept aside
+(:meth:`CompiledEPLS.snapshot`, :meth:`CompiledEPLS.restore`) until the next step shows it
+accepted.
+
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
 next, so one Python call per step is needed for an exact history; what it costs, piece by
 piece, is measured by ``python benchmarks/compiled_connector_cost.py`` (figures on the adapter

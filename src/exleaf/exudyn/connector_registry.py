@@ -35,6 +35,15 @@ spring and step it does three things:
   road, where events come every few steps, signalling every event made the compiled connector
   slower than the Python one (measured on the earlier rigid-body truck: 33–40× real time against
   98–99× with this rule).
+
+Where every spring of the model is a compiled EPLS spring (no Python spring, no step
+recommendation), the registry's post-Newton function commits them instead
+(:mod:`exleaf.exudyn.compiled_epls_newton`: no publish on the usual step, a turning point solved
+again with ``x_prev`` published), and at the first post-Newton call of a solve it removes the
+post-step function it installed; :func:`exleaf.exudyn.connector.sync_leaf_springs` puts it back.
+Explicit solvers call no post-Newton function, and with fewer than
+:data:`~exleaf.exudyn.compiled_epls_newton.MIN_DISCONTINUOUS_ITERATIONS` discontinuous iterations
+a step could not be solved again: there the post-step commit serves.
 """
 
 from __future__ import annotations
