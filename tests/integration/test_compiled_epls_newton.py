@@ -116,3 +116,31 @@ def test_explicit_solve_after_a_newton_solve_commits_after_each_step_again():
         assert np.count_nonzero(np.diff(np.sign(np.diff(x)))) >= 1
         assert np.max(np.abs(F - law.simulate(x))) <= 1e-6 * np.max(np.abs(F))
     assert np.max(np.abs(runs[0][1] - runs[1][1])) <= 1e-3 * np.max(np.abs(runs[0][1]))
+
+
+def test_frequent_turning_points_hand_the_springs_back_to_the_post_step_commit():
+    # a record that reverses every few steps on the envelope: a repeated Newton solve per
+    # turning point would cost more than the publishes it saves, so after a few the post-step
+    # commit takes over, and the history stays the core law's throughout
+    law = heavy_spring("elastic-nonlinear")
+    t = np.linspace(0.0, 2.0, 2001)
+    x = -0.04 - 0.01 * t - 0.0005 * np.sin(2 * np.pi * 120.0 * t)  # loading, with small reversals
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    spring, sensor, tau = build_rig(mbs, law, t, x, compiled=True)
+    registry = spring_registry(mbs)
+    inner, committing = registry.post_newton, []
+
+    def watching(mbs, t):
+        result = inner(mbs, t)
+        committing.append(bool(registry._newton_commits))
+        return result
+
+    mbs.SetPostNewtonUserFunction(watching)
+    mbs.Assemble()
+    mbs.SolveDynamic(settings(len(t) - 1, tau[-1]), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    assert committing[0] and not committing[-1]  # committed after Newton at first, then handed back
+    assert mbs.GetPostStepUserFunction()["function"] is registry.post_step
+    F = mbs.GetSensorStoredData(sensor)[:, 1]
+    F_core = law.simulate(x)
+    assert np.max(np.abs(F - F_core)) <= 1e-6 * np.max(np.abs(F_core))

@@ -32,6 +32,8 @@ adapter page, ``docs/exudyn_adapter.md``).
 
 from __future__ import annotations
 
+from collections import deque
+
 import exudyn as exu
 
 _SOS = exu.ConfigurationType.StartOfStep
@@ -42,6 +44,13 @@ REPEAT = 1e10
 #: Fewest discontinuous iterations per step this commit needs: a turning point takes one
 #: repeat, a repeated or rejected step another; with fewer the post-step commit is used.
 MIN_DISCONTINUOUS_ITERATIONS = 3
+#: Fewest steps per repeated Newton solve for this commit to pay: a repeat costs about one
+#: step's Newton solve, a publish saved about a quarter of a native spring's step, so where
+#: turning points on the envelopes come more often (a four-spring truck on a rough road with
+#: large steps: one repeat in about two steps) the springs go back to the post-step commit for
+#: the rest of the solve.  Judged over the last :data:`REPEATS_KEPT` repeats.
+REPEAT_SPACING = 50
+REPEATS_KEPT = 10
 
 
 class SpringCommit:
@@ -126,10 +135,12 @@ class SpringCommit:
         return flags
 
 
-def make_post_newton(commits: list, start, events):
+def make_post_newton(commits: list, start, events, stop):
     """The post-Newton function committing ``commits`` (:class:`SpringCommit` s, filled by
     ``start(mbs)`` at each solve's start, which returns False where this commit must not be used);
-    ``events(mbs, t, step)`` is the registry's Jacobian rule for turning points and kinks.
+    ``events(mbs, t, step)`` is the registry's Jacobian rule for turning points and kinks;
+    ``stop(mbs)`` hands the springs back to the post-step commit (repeats too frequent,
+    :data:`REPEAT_SPACING`), after which this function commits nothing until the next solve.
 
     Lean on purpose: its first lines run after every Newton solve, and they are most of what
     the commit costs.  The single spring of most models is bound to locals at a solve's start
@@ -140,6 +151,18 @@ def make_post_newton(commits: list, start, events):
     before = 0.0
     one = hot1 = read1 = None
     offset1 = 0.0
+    repeats = deque(maxlen=REPEATS_KEPT)  # the times of the last repeats
+
+    def hand_back(mbs):
+        # at a repeat: every spring on the history of the step's start (no event is pending
+        # then), published as the post-step commit publishes it, for the repeated solve
+        nonlocal one, hot1, read1
+        for c in commits:
+            c.hot[0] = c.before
+            c.end()
+        commits.clear()
+        one = hot1 = read1 = None
+        stop(mbs)
 
     def every(mbs, t, new):
         # all springs, each on its fast path or its slow one; events are committed only when no
@@ -159,6 +182,9 @@ def make_post_newton(commits: list, start, events):
         if not slow:
             return ok
         if sum(c.check(new) for c in slow):
+            repeats.append(t)
+            if len(repeats) == REPEATS_KEPT and t - repeats[0] < REPEATS_KEPT * REPEAT_SPACING * (t - t_start):
+                hand_back(mbs)
             return [REPEAT, -1.0]
         flags = 0
         for c in slow:
@@ -174,7 +200,8 @@ def make_post_newton(commits: list, start, events):
             before = hot1[0]
         one.before = before
         result = every(mbs, t, new)
-        before = one.before
+        if one is not None:  # (None: handed back to the post-step commit)
+            before = one.before
         return result
 
     def again(mbs, t):
@@ -187,6 +214,7 @@ def make_post_newton(commits: list, start, events):
             if t0 != t_start or t_last == _INF:
                 t_start = t0
                 one = hot1 = read1 = None
+                repeats.clear()
                 if not start(mbs):
                     commits.clear()
                 elif len(commits) == 1:

@@ -138,7 +138,7 @@ class SpringRegistry:
         self.post_step = self._make_post_step()
         # compiled EPLS springs only: committed by the post-Newton function (.compiled_epls_newton)
         self._newton_commits = []
-        self._newton_post = make_post_newton(self._newton_commits, self._start_newton_commit, self._events)
+        self._newton_post = make_post_newton(self._newton_commits, self._start_newton_commit, self._events, self._stop_newton_commit)
         self.newton_commit = False
         self._removed_post_step = False
 
@@ -175,6 +175,14 @@ class SpringRegistry:
         if mbs is not None and self._removed_post_step:
             mbs.SetPostStepUserFunction(self.post_step)
         self._removed_post_step = False
+
+    def _stop_newton_commit(self, mbs) -> None:
+        """The post-Newton commit handed its springs back (:mod:`.compiled_epls_newton`): the
+        post-step function commits them from the next accepted step on."""
+        if self._removed_post_step:
+            mbs.SetPostStepUserFunction(self.post_step)
+            self._removed_post_step = False
+        self._clock[0] = np.inf  # the post-step chooses its readers (all springs) again
 
     def _start_newton_commit(self, mbs) -> bool:
         """At the first post-Newton call of a solve: commit the compiled EPLS springs there
