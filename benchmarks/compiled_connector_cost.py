@@ -107,6 +107,7 @@ def _always_publish(mbs):
     def settle(x):
         spring.hot[3] = spring.set_x_prev
         spring.set_x_prev(x)
+        spring._set_reversing(1.0)
 
     spring._settle = settle
     settle(spring.x_prev)

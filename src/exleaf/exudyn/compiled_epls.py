@@ -111,6 +111,10 @@ class CompiledEPLS(CompiledSpring):
         self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
         self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
         self.set_x_prev = self.x_prev_symbol.SetValue
+        # 1 while the expression tests for a reversal at x_prev, 0 while x_prev is far behind
+        # (the test could not hold: skipping it saves its nodes in every evaluation)
+        self.reversing_symbol = esym.Real(f"exleafLeafSpring{uid}reversing", 1.0)
+        self._reversing = None
         # per-step state, read by the post-step function: d·x_prev, d, d·(next kink), and the
         # publisher of x_prev (None while the expression does not read it, see _settle)
         self.hot = [0.0, 1.0, NO_TRANSITION, self.set_x_prev]
@@ -125,7 +129,7 @@ class CompiledEPLS(CompiledSpring):
         c = self.args
         self._fixed_kinks = [0.0] + ([float(x) for x in c.xL] + [float(x) for x in c.xU] if self.law.curved else [])
         self.publish_from_state(s0)
-        branch = dict(zip(_BRANCH_FIELDS, self.branch_symbols))
+        branch = dict(zip(_BRANCH_FIELDS, self.branch_symbols), reversing=self.reversing_symbol)
         epls_force = _symbolic_epls(self.law, self.x_prev_symbol, branch)
         self._xi = _xi_map(spring.law) if variable else None
         xi_recorded = []
@@ -192,9 +196,11 @@ class CompiledEPLS(CompiledSpring):
         elif not self._nonlinear and self._inside_ahead(x):
             hot[_PUBLISHER] = None
             self.set_x_prev(-hot[_D] * NO_TRANSITION)
+            self._set_reversing(0.0)
         else:
             hot[_PUBLISHER] = self.set_x_prev
             self.set_x_prev(x)
+            self._set_reversing(1.0)
 
     def _inside_ahead(self, x) -> bool:
         """Whether the solid line stays inside the band (the clip inactive) from ``x`` [m] to the
@@ -214,12 +220,20 @@ class CompiledEPLS(CompiledSpring):
         if self._far != far:
             self.set_x_prev(far)
             self._far = far
+        self._set_reversing(0.0)
+
+    def _set_reversing(self, value: float) -> None:
+        """Publish whether the expression tests for a reversal at ``x_prev`` (1) or not (0)."""
+        if self._reversing != value:
+            self.reversing_symbol.SetValue(value)
+            self._reversing = value
 
     def publish_exact(self) -> None:
         """Publish the committed ``x_prev`` itself: the expression then is the core law's step from
         the committed state for any deflection (its reversal test active)."""
         self.set_x_prev(self.x_prev)
         self._far = None
+        self._set_reversing(1.0)
 
     def snapshot(self):
         """The committed history, for :meth:`restore` (what a step's events change)."""
@@ -454,8 +468,10 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
     def force(x, sign=None):
         sx = x if sign is None else sign
         d = branch["d"]
-        # (x − x_prev)·d < 0: the step reverses the branch direction
-        F = clip(ite((x - x_prev) * d < 0.0, reversed_at(x, x_prev, -d, sx), current(x, sx)), x, sx)
+        # (x − x_prev)·d < 0: the step reverses the branch direction; tested only while x_prev is
+        # published (branch["reversing"] is 1), else it lies far behind and the test cannot hold
+        tested = ite((x - x_prev) * d < 0.0, reversed_at(x, x_prev, -d, sx), current(x, sx))
+        F = clip(ite(branch["reversing"] > 0.5, tested, current(x, sx)), x, sx)
         return ite(sx > 0.0, R(0.0), F) if c.lift_off else F
 
     return force
