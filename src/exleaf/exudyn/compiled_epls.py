@@ -31,7 +31,8 @@ Publishing ``x_prev`` only where the expression needs it: an elastic-linear spri
 committed deflection lies on its solid line inside the band would, reversing there, leave along
 the same line (``F(x_prev) − k·x_prev`` is the branch's own ``b`` to round-off), so its force is
 ``clip(k·x + b)`` whatever the step does.  Then ``x_prev`` is published once far behind (the
-reversal test never holds) and the fast path stops publishing, until a kink puts the spring on
+reversal test never holds; a published flag, ``reversing``, makes the expression skip the test
+and its nodes then) and the fast path stops publishing, until a kink puts the spring on
 the envelope, where every step publishes again.  The elastic-nonlinear law's reversed branch
 yields at a point that depends on ``x_prev``, so it publishes every step.  In a linear
 transition the stiffness changes along the ramp: the connector reports a kink wherever it has
