@@ -215,6 +215,13 @@ class CompiledEPLS(CompiledSpring):
         x_mid = d * (0.5 * (ahead + kink)) if kink < NO_TRANSITION / 2 else x + d
         return all(branch_force(v, *self.branch, *self.args) == F_tp + self._k * (v - x_tp) for v in (x, x_mid))
 
+    def set_quiet(self, quiet: bool) -> None:
+        """Be committed by the post-Newton function (True: ``x_prev`` far behind, :attr:`quiet`)
+        or by the post-step one (False), and publish ``x_prev`` accordingly."""
+        self.quiet = quiet
+        self._far = None
+        self._settle(self.x_prev)
+
     def _publish_far(self) -> None:
         """Publish ``x_prev`` far behind (the reversal test never holds), unless it is already."""
         far = -self.hot[_D] * NO_TRANSITION

@@ -76,9 +76,7 @@ class SpringCommit:
         spring = self.spring
         if self.pending is not None:
             self.hot[2] = self.pending[1]
-        spring.quiet = True
-        spring._far = None
-        spring._settle(spring.x_prev)
+        spring.set_quiet(True)
         self.before = self.hot[0]
         self.pending = self.exact_at = None
 
@@ -87,8 +85,7 @@ class SpringCommit:
         if self.pending is not None:
             self.hot[2] = self.pending[1]
             self.pending = None
-        self.spring.quiet = False
-        self.spring._settle(self.spring.x_prev)
+        self.spring.set_quiet(False)
 
     def check(self, new: bool) -> bool:
         """For a step the fast path did not commit: accept or undo the events of the last step,
