@@ -23,7 +23,9 @@ instead, with Exudyn's discontinuous iteration (the mechanism of contact switchi
   rejected steps go back to the history committed at their start, whatever they published.
 
 So the history is the core law's on the accepted step-end deflections, as with the post-step
-commit, at the cost of one extra Newton solve per turning point on an envelope.  It needs
+commit, at the cost of one extra Newton solve per turning point on an envelope; where those
+come more often than about one in :data:`REPEAT_SPACING` steps, the springs go back to the
+post-step commit for the rest of the solve.  It needs
 Exudyn's discontinuous iterations (at least :data:`MIN_DISCONTINUOUS_ITERATIONS`); with fewer,
 and for explicit solvers (which call no post-Newton function), the post-step commit stays.
 What it costs is measured by ``python benchmarks/compiled_connector_cost.py`` (figures on the
