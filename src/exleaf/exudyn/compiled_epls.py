@@ -31,12 +31,22 @@ Publishing ``x_prev`` only where the expression needs it: an elastic-linear spri
 committed deflection lies on its solid line inside the band would, reversing there, leave along
 the same line (``F(x_prev) − k·x_prev`` is the branch's own ``b`` to round-off), so its force is
 ``clip(k·x + b)`` whatever the step does.  Then ``x_prev`` is published once far behind (the
-reversal test never holds) and the fast path stops publishing, until a kink puts the spring on
+reversal test never holds; a published flag, ``reversing``, makes the expression skip the test
+and its nodes then) and the fast path stops publishing, until a kink puts the spring on
 the envelope, where every step publishes again.  The elastic-nonlinear law's reversed branch
 yields at a point that depends on ``x_prev``, so it publishes every step.  In a linear
 transition the stiffness changes along the ramp: the connector reports a kink wherever it has
 fallen by :data:`RAMP_STIFFNESS_STEP` of ``k``, which brings modified Newton a new Jacobian
 (under the registry's spacing rule) instead of a second iteration per step.
+
+All of that is the post-step commit (explicit solvers).  With a Newton solver the registry
+commits compiled EPLS springs from its post-Newton function instead
+(:mod:`exleaf.exudyn.compiled_epls_newton`): the spring is :attr:`CompiledEPLS.quiet`,
+``x_prev`` is published far behind on every branch, and a turning point is caught after the
+Newton solve of its step and solved again with ``x_prev`` published
+(:meth:`CompiledEPLS.publish_exact`), the history of the step's start kept aside
+(:meth:`CompiledEPLS.snapshot`, :meth:`CompiledEPLS.restore`) until the next step shows it
+accepted.
 
 Exudyn's symbolic functions reach no data node and cannot keep a value from one step to the
 next, so one Python call per step is needed for an exact history; what it costs, piece by
@@ -87,6 +97,12 @@ class CompiledEPLS(CompiledSpring):
     deflection outside the fitted range stops the solve (Exudyn reports the message).
     """
 
+    #: True while the post-Newton function commits this spring (:mod:`.compiled_epls_newton`):
+    #: ``x_prev`` is published far behind, the reversal test of the expression never holds.
+    quiet = False
+    #: The far ``x_prev`` published while :attr:`quiet` (None: not known to be published).
+    _far = None
+
     def __init__(self, mbs, spring, s0, read_output):
         esym = exu.symbolic
         variable = isinstance(spring.law, EPLSVariable)
@@ -96,6 +112,10 @@ class CompiledEPLS(CompiledSpring):
         self.x_prev_symbol = esym.Real(f"exleafLeafSpring{uid}xprev", 0.0)
         self.branch_symbols = tuple(esym.Real(f"exleafLeafSpring{uid}{f}", 0.0) for f in _BRANCH_FIELDS)
         self.set_x_prev = self.x_prev_symbol.SetValue
+        # 1 while the expression tests for a reversal at x_prev, 0 while x_prev is far behind
+        # (the test could not hold: skipping it saves its nodes in every evaluation)
+        self.reversing_symbol = esym.Real(f"exleafLeafSpring{uid}reversing", 1.0)
+        self._reversing = None
         # per-step state, read by the post-step function: d·x_prev, d, d·(next kink), and the
         # publisher of x_prev (None while the expression does not read it, see _settle)
         self.hot = [0.0, 1.0, NO_TRANSITION, self.set_x_prev]
@@ -110,7 +130,7 @@ class CompiledEPLS(CompiledSpring):
         c = self.args
         self._fixed_kinks = [0.0] + ([float(x) for x in c.xL] + [float(x) for x in c.xU] if self.law.curved else [])
         self.publish_from_state(s0)
-        branch = dict(zip(_BRANCH_FIELDS, self.branch_symbols))
+        branch = dict(zip(_BRANCH_FIELDS, self.branch_symbols), reversing=self.reversing_symbol)
         epls_force = _symbolic_epls(self.law, self.x_prev_symbol, branch)
         self._xi = _xi_map(spring.law) if variable else None
         xi_recorded = []
@@ -168,15 +188,20 @@ class CompiledEPLS(CompiledSpring):
         reversal: ``x_prev`` is published far behind (the expression's reversal test never
         holds) and the fast path stops publishing until the next event.  On the envelope
         (and for the other laws, whose reversed branch yields elsewhere) ``x_prev`` is
-        published every step.
+        published every step.  While :attr:`quiet`, ``x_prev`` is always published far behind.
         """
         hot = self.hot
-        if not self._nonlinear and self._inside_ahead(x):
+        if self.quiet:
+            hot[_PUBLISHER] = None
+            self._publish_far()
+        elif not self._nonlinear and self._inside_ahead(x):
             hot[_PUBLISHER] = None
             self.set_x_prev(-hot[_D] * NO_TRANSITION)
+            self._set_reversing(0.0)
         else:
             hot[_PUBLISHER] = self.set_x_prev
             self.set_x_prev(x)
+            self._set_reversing(1.0)
 
     def _inside_ahead(self, x) -> bool:
         """Whether the solid line stays inside the band (the clip inactive) from ``x`` [m] to the
@@ -189,6 +214,47 @@ class CompiledEPLS(CompiledSpring):
         x_tp, F_tp = self.branch[0], self.branch[1]
         x_mid = d * (0.5 * (ahead + kink)) if kink < NO_TRANSITION / 2 else x + d
         return all(branch_force(v, *self.branch, *self.args) == F_tp + self._k * (v - x_tp) for v in (x, x_mid))
+
+    def set_quiet(self, quiet: bool) -> None:
+        """Be committed by the post-Newton function (True: ``x_prev`` far behind, :attr:`quiet`)
+        or by the post-step one (False), and publish ``x_prev`` accordingly."""
+        self.quiet = quiet
+        self._far = None
+        self._settle(self.x_prev)
+
+    def _publish_far(self) -> None:
+        """Publish ``x_prev`` far behind (the reversal test never holds), unless it is already."""
+        far = -self.hot[_D] * NO_TRANSITION
+        if self._far != far:
+            self.set_x_prev(far)
+            self._far = far
+        self._set_reversing(0.0)
+
+    def _set_reversing(self, value: float) -> None:
+        """Publish whether the expression tests for a reversal at ``x_prev`` (1) or not (0)."""
+        if self._reversing != value:
+            self.reversing_symbol.SetValue(value)
+            self._reversing = value
+
+    def publish_exact(self) -> None:
+        """Publish the committed ``x_prev`` itself: the expression then is the core law's step from
+        the committed state for any deflection (its reversal test active)."""
+        self.set_x_prev(self.x_prev)
+        self._far = None
+        self._set_reversing(1.0)
+
+    def snapshot(self):
+        """The committed history, for :meth:`restore` (what a step's events change)."""
+        return list(self.hot), self.branch, list(self._kinks), self._ramp
+
+    def restore(self, snapshot) -> None:
+        """Go back to a :meth:`snapshot`: its branch published again, ``x_prev`` far behind."""
+        hot, branch, kinks, ramp = snapshot
+        self.set_branch(*branch)
+        self.hot[:] = hot
+        self._kinks, self._ramp = list(kinks), ramp
+        self._far = None
+        self._publish_far()
 
     def set_branch(self, x_tp, F_tp, d) -> None:
         """Publish the branch leaving ``(x_tp, F_tp)`` in direction ``d``."""
@@ -410,8 +476,10 @@ def _symbolic_epls(law: EPLS, x_prev, branch: dict):
     def force(x, sign=None):
         sx = x if sign is None else sign
         d = branch["d"]
-        # (x − x_prev)·d < 0: the step reverses the branch direction
-        F = clip(ite((x - x_prev) * d < 0.0, reversed_at(x, x_prev, -d, sx), current(x, sx)), x, sx)
+        # (x − x_prev)·d < 0: the step reverses the branch direction; tested only while x_prev is
+        # published (branch["reversing"] is 1), else it lies far behind and the test cannot hold
+        tested = ite((x - x_prev) * d < 0.0, reversed_at(x, x_prev, -d, sx), current(x, sx))
+        F = clip(ite(branch["reversing"] > 0.5, tested, current(x, sx)), x, sx)
         return ite(sx > 0.0, R(0.0), F) if c.lift_off else F
 
     return force
