@@ -36,6 +36,8 @@ from ..laws.epls_variable import EPLSVariable
 #: Rig columns of the pin forces: (geometry key, rig column) for a shackle at the rear end.
 PIN_KEYS = ("eye_x", "eye_z", "shackle_x", "shackle_z")
 LENGTH_MODELS = ("fixed", "continuous")
+#: Shackle kinds whose rig records are solved sample by sample (see :func:`record`).
+SAMPLE_STEPPED = ("tension",)
 
 
 def rig_geometry(spring, shackle: Shackle, source: str = "") -> EyeShackleGeometry:
@@ -173,7 +175,12 @@ class Config:
 def record(spring: str, shackle: Shackle, signal: str, folder=None, run_missing: bool = True):
     """The rig record of ``spring`` on ``shackle`` for ``signal``: read from
     ``folder/rig_<spring>_<kind>_<signal>.csv`` when there, else run (about a minute per
-    record on a free core) and written there; ``None`` when missing and not ``run_missing``."""
+    record on a free core) and written there; ``None`` when missing and not ``run_missing``.
+
+    A tension shackle's rig is solved sample by sample (``sample_steps`` of
+    :func:`exleaf.exudyn.leafstack_run.run_rig`): its wind-up mode (the chassis turning about
+    the seat) goes soft on loading near −38 mm, where a solve over the whole signal lets
+    Newton's method jump to the shackle over centre."""
     import pandas as pd
 
     from ..exudyn.leafstack_run import run_named
@@ -187,7 +194,7 @@ def record(spring: str, shackle: Shackle, signal: str, folder=None, run_missing:
             return pd.read_csv(path)
     if not run_missing:
         return None
-    df = run_named(spring, "normal", signal, ends=shackle)
+    df = run_named(spring, "normal", signal, ends=shackle, sample_steps=shackle.kind in SAMPLE_STEPPED)
     if path is not None:
         df.to_csv(path, index=False)
     return df

@@ -28,6 +28,16 @@ from ..laws import EPLS
 from ..paths import data_dir
 
 VEHICLES = {"hangers": "vehicle/truck_4x2.json", "eye_shackle": "vehicle/truck_4x2_shackle.json"}
+#: What the page says of the tension shackle's records (how the rig solves them); ``{swing}``:
+#: the largest shackle swing of one sample [deg].
+TENSION_NOTE = (
+    "The tension shackle's records are solved sample by sample (`exleaf.experiments.shackle.record`): on "
+    "loading near −38 mm a stiffness of its rig passes through zero, that of the wind-up mode (the chassis "
+    "turning about the seat, the spring's ends moving up and down oppositely). The rig's path goes through it "
+    "smoothly, but there Newton's method, free in that mode, ran away to a spurious state (the shackle "
+    "horizontal, its link compressed): a sample that fails or whose shackle swings by more than {swing:g}° is "
+    "solved again with the chassis rotation held for a first solve (the numbers: `data/shackle/README.md`)."
+)
 
 
 @dataclass(frozen=True)
@@ -216,12 +226,11 @@ def study_section(folder=None, config: Config = Config()) -> dict:
         *rig_rows(rig),
     ]
     if tension_pred is None:
-        lines += [
-            "",
-            "The tension shackle's random record is missing: the rig's static solver converges to the shackle over "
-            "centre (90° from the vertical) at load step 176 of the random signal (−37.9 mm, on loading), on whole "
-            "load steps and on sub-steps of at most 2.5 mm alike, and the rig refuses it.",
-        ]
+        lines += ["", "The tension shackle's random record is missing from `data/shackle` (its README says why)."]
+    elif "rear_tension" in rig:
+        from ..exudyn.leafstack_run import MAX_SWING_STEP
+
+        lines += ["", TENSION_NOTE.format(swing=MAX_SWING_STEP)]
     lines += [
         "",
         "The truck (`data/vehicle/truck_4x2.json`, hangers) against the same truck on a fixed eye and a rear "

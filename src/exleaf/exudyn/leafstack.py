@@ -138,6 +138,9 @@ class _Pins:
     active: bool = False
     seat_x_node: int = -1
     seat_x_hold: object = None
+    #: Chassis rotation [rad] held by :data:`SETTLE_HOLD` for a solve (``None``: free); the rig
+    #: holds it for one solve when its wind-up mode is nearly singular (``leafstack_run``).
+    theta_hold: float | None = None
 
     def forces(self, qa):
         """Generalised forces on ``[chassis (3), rear node (4), front node (4), seat x (1)]`` and
@@ -186,6 +189,8 @@ class _Pins:
             Q[2] -= ax * fz - az * fx
             Q[11] -= (1.0 - cs) * fx - sn * fz
         Q[0] -= SETTLE_HOLD * X
+        if self.theta_hold is not None:
+            Q[2] -= SETTLE_HOLD * (th - self.theta_hold)
         out["chassis"] = (xs, th)
         return Q, out
 

@@ -3,7 +3,12 @@ running a displacement signal through it and recording the rig's outputs.
 
 The rig is quasi-static: Exudyn's static solver, one load step per sample of the displacement
 signal (adaptive sub-steps where Newton struggles).  A post-step function commits the friction
-states of every contact once per converged load step and records a row.
+states of every contact once per converged load step and records a row.  By default one static
+solve runs over the whole signal; after adaptive sub-steps its load steps may fall between the
+samples.  With ``sample_steps`` each sample is its own solve from the previous sample's converged
+state, and a sample that fails or whose shackle angle jumps (Newton's method running away
+where the rig's wind-up mode is nearly singular) is restored and solved again, first with the
+chassis rotation held (:mod:`exleaf.exudyn.leafstack_steps`).
 
 Frames and signs (the CSV columns of :func:`run_rig`): ``x`` longitudinal from the rear hanger
 towards the front hanger, seat at ``x = 0``; ``y`` up.  ``displacement`` is the seat's vertical
@@ -28,6 +33,7 @@ from ..geometry.stack import SpringStack
 from ..params import Layout
 from .leafstack import LeafStackRig, build_rig, node_index
 from .leafstack_contact import hanger_force, station_force, surface_point, unclip
+from .leafstack_steps import solve_by_sample, solve_span
 
 #: Exudyn static solver verbosity (0 = silent); for debugging a stubborn spring.
 VERBOSE = 0
@@ -44,9 +50,16 @@ COLUMNS = (
     "loaded_length",
 )
 #: Largest shackle angle from the vertical the rig accepts [deg]; beyond it the solver has put
-#: the shackle over centre (seen with a tension shackle on the random signal, on whole load steps
-#: of up to 13 mm and on sub-steps of at most 2.5 mm alike).
+#: the shackle over centre (seen with a tension shackle solved in one go: a spurious converged
+#: state, the shackle horizontal, where the rig's wind-up mode is nearly singular).
 MAX_SHACKLE_SWING = 75.0
+#: Largest change of the shackle angle over one signal sample when the rig is solved sample by
+#: sample [deg] (the kinematics swing the shackle by about 0.3 deg per mm of seat travel, 4 deg
+#: over the random signal's largest step); a larger change is a jump of the solver to another
+#: branch and the sample is solved again (:func:`run_rig`, ``sample_steps``).
+MAX_SWING_STEP = 10.0
+#: Index of the shackle angle in a recorder row (time, force, four pin forces, two end x first).
+_ANGLE = 8
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
 
@@ -94,6 +107,8 @@ class _Recorder:
         self.record = False
         self.last_t = -math.inf
         self.error = ""
+        self.swing_from = None  # shackle angle [rad] a converged step may not leave by MAX_SWING_STEP
+        self.retried = []  # (load step, attempt) of the samples solved again (solving sample by sample)
 
     def __call__(self, mbs, t):
         q = mbs.systemData.GetODE2Coordinates()
@@ -122,7 +137,7 @@ class _Recorder:
         pin_row = ()
         if self.rig.pins is not None:
             out, pin_row = self._pins(q)
-        if self.record:
+        if self.record and not (self.rows and t + self.t_offset <= self.rows[-1][0]):  # a solve's start repeats the last row
             F = mbs.GetObjectOutput(self.rig.seat_constraint, exu.OutputVariableType.Force)
             row = (t + self.t_offset, F, *out["front"][:2], *out["rear"][:2], out["front"][2], out["rear"][2])
             row += pin_row
@@ -146,6 +161,9 @@ class _Recorder:
                 "(a load step too large: the solver found the shackle over centre)"
             )
             raise ExleafError(self.error)
+        if self.swing_from is not None and abs(info["angle"] - self.swing_from) > math.radians(MAX_SWING_STEP):
+            self.error = f"the shackle jumped from {math.degrees(self.swing_from):.1f} to {math.degrees(info['angle']):.1f} deg in one sample"
+            raise ExleafError(self.error)
         X, th = info["chassis"]
         cs, sn = math.cos(th), math.sin(th)
         out = {}
@@ -165,15 +183,7 @@ class _Recorder:
 
 
 def _solve(rig: LeafStackRig, n_steps: int, duration: float, t_start: float = 0.0) -> None:
-    ss = static_settings(n_steps, duration)
-    ss.staticSolver.loadStepStart = t_start
-    try:
-        ok = rig.mbs.SolveStatic(ss)
-    except Exception as e:  # exudyn raises RuntimeError/SolverError on failure
-        ok = False
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-    else:
-        msg = ""
+    ok, msg = solve_span(rig, t_start, duration, n_steps, static_settings)
     if not ok:
         raise ExleafError(f"leaf-stack rig: static solver did not converge while settling the assembled spring (nip preload) {msg}".strip())
 
@@ -292,6 +302,7 @@ def run_rig(
     return_info: bool = False,
     seat_rotation=None,
     ends=None,
+    sample_steps: bool = False,
 ):
     """Drive the seat of the leaf-stack model through a displacement history (quasi-static).
 
@@ -314,7 +325,10 @@ def run_rig(
     seed : int
         Seed of the noise generator.
     return_info : bool
-        Also return a dict with model size, load steps and wall time.
+        Also return a dict with model size, load steps, wall time and, solving sample by
+        sample, ``retried``: ``(sample, attempt)`` of the samples solved again (negative: the
+        ramp to the first sample; attempt: the index in
+        :data:`exleaf.exudyn.leafstack_steps.ATTEMPTS`).
     seat_rotation : array_like, optional
         Rotation of the clamp about the seat point at each sample [rad], counter-clockwise in
         the rig frame (the front end up): the spring wound up by its seat, as an axle's brake
@@ -327,6 +341,11 @@ def run_rig(
         follow: the shackle's angle from the vertical [rad] (positive: eye outboard of its
         pin), its tension [N], the seat's horizontal position [m] and the chassis' rotation
         [rad] relative to the seat's clamp.
+    sample_steps : bool
+        Solve each sample in its own static solve from the previous sample's converged state,
+        solving again a sample that fails or whose shackle angle jumps
+        (:func:`exleaf.exudyn.leafstack_steps.solve_by_sample`); default: one static solve
+        over the whole signal, whose adaptive sub-steps may leave the samples' instants.
 
     Returns
     -------
@@ -370,12 +389,10 @@ def run_rig(
     rec = _Recorder(rig, t0)
     rec.record = True
     rig.mbs.SetPostStepUserFunction(rec)
-    ss = static_settings(len(t_all) - 1, t_all[-1] - t0)
-    try:
-        ok = rig.mbs.SolveStatic(ss)
-        msg = ""
-    except Exception as e:
-        ok, msg = False, (str(e).splitlines() or [type(e).__name__])[0]
+    if sample_steps:
+        ok, msg = solve_by_sample(rig, rec, t_all - t0, static_settings, _ANGLE)
+    else:
+        ok, msg = solve_span(rig, 0.0, t_all[-1] - t0, len(t_all) - 1, static_settings)
     if not ok:
         # the failing load step is the first sample after the last accepted one
         t_ok = rec.last_t + t0 if math.isfinite(rec.last_t) else t0 - dt
@@ -401,7 +418,9 @@ def run_rig(
         df["force"] += rng.normal(0.0, f_std, len(df))
         df["displacement"] += rng.normal(0.0, x_std, len(df))
     if return_info:
-        info = dict(rig.info, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall)
+        info = dict(
+            rig.info, load_steps=len(t_all) - 1, solver_steps=len(rows), wall_time_s=wall, retried=[(k + 1 - n_ramp, a) for k, a in rec.retried]
+        )
         return df, info
     return df
 
@@ -423,6 +442,7 @@ def run_named(
     seed: int = 0,
     return_info: bool = False,
     ends=None,
+    sample_steps: bool = False,
 ):
     """The rig record of a named spring, layout and signal (what ``exleaf rig`` writes).
 
@@ -446,6 +466,8 @@ def run_named(
         Seed of the random signal and of the noise.
     ends : Shackle, optional
         Eye and shackle ends instead of the hangers (:func:`run_rig`).
+    sample_steps : bool
+        One static solve per sample (:func:`run_rig`).
     """
     from ..analysis.signals import named_signal
     from ..geometry.rig_layouts import get_layout
@@ -465,4 +487,5 @@ def run_named(
         seed=seed,
         return_info=return_info,
         ends=ends,
+        sample_steps=sample_steps,
     )
