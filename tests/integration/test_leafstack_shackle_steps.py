@@ -1,5 +1,5 @@
-"""The eye-and-shackle rig solved sample by sample: the record of one solve over the signal, a
-refused sample restored and solved again, a shackle jump refused."""
+"""The eye-and-shackle rig solved sample by sample: a tension shackle's loop that goes over
+centre solved in one go, a refused sample restored and solved again, a shackle jump refused."""
 
 import math
 
@@ -20,7 +20,7 @@ COMPARED = ("force", "front_force_x", "rear_force_y", "shackle_angle", "shackle_
 
 
 def _loop(n=9):
-    """Down from -10 mm to -40 mm and back, 3.75 mm steps [s], [m]."""
+    """Down from -10 mm to -40 mm and back in 8 steps of up to 10.6 mm [s], [m]."""
     t = 0.2 * np.arange(n)
     return t, -0.025 + 0.015 * np.cos(2 * np.pi * t / t[-1])
 
@@ -35,11 +35,20 @@ def _close(a, b, share):
         assert np.max(np.abs(a[c] - b[c])) <= share * np.max(np.abs(b[c])), c
 
 
-def test_sample_by_sample_gives_the_record_of_one_solve(by_sample):
-    whole = run_rig("multileaf", LAYOUT, *_loop(), ends=TENSION)
-    assert len(by_sample) == len(whole) == len(_loop()[0])
-    assert np.all(by_sample["shackle_tension"] > 0)  # a tension shackle pulls
-    _close(by_sample, whole, 2e-3)
+def test_one_solve_goes_over_centre_and_sample_by_sample_goes_on(by_sample):
+    """The short loop solved in one go over the signal ends on the shackle over centre at
+    -40 mm (a converged spurious state the rig refuses); sample by sample it goes on, the
+    shackle pulling and swinging as the geometry says, the pins balancing the seat force."""
+    from exleaf.experiments.shackle import rig_geometry
+
+    with pytest.raises(ExleafError, match="over centre"):
+        run_rig("multileaf", LAYOUT, *_loop(), ends=TENSION)
+    df = by_sample
+    assert len(df) == len(_loop()[0])
+    assert np.all(df["shackle_tension"] > 0)
+    angle = rig_geometry("multileaf", TENSION).state(df["displacement"].to_numpy()).angle
+    assert np.max(np.abs(angle - df["shackle_angle"])) < math.radians(1.0)
+    assert np.allclose(df["front_force_y"] + df["rear_force_y"], -df["force"], rtol=2e-3, atol=5.0)
 
 
 def test_a_refused_sample_is_restored_and_solved_again(by_sample, monkeypatch):
@@ -60,7 +69,7 @@ def test_a_refused_sample_is_restored_and_solved_again(by_sample, monkeypatch):
     monkeypatch.setattr(leafstack_steps, "solve_span", overshooting)
     again, info = run_rig("multileaf", LAYOUT, *_loop(), ends=TENSION, sample_steps=True, return_info=True)
     assert calls[8:11] == [1, 1, 1]  # refused; held; released
-    assert info["retried"] == [(4, 1)]  # after the ramp's five steps, sample 4, attempt 1 (held)
+    assert info["retried"] == [(6, 1)]  # after the ramp's three steps, sample 6 (on the way up), held
     assert len(again) == len(by_sample)
     _close(again, by_sample, 2e-3)
 

@@ -37,12 +37,16 @@ def _friction_state(rig):
     return [st.anchor for st in rig.stations], {k: (list(h.q_prev), h.Ft_prev) for k, h in rig.hangers.items()}
 
 
-def _restore(rig, rec, q, friction, n_rows: int, last_t: float) -> None:
+def _set_friction(rig, friction) -> None:
     anchors, hangers = friction
     for st, a in zip(rig.stations, anchors):
         st.anchor = a
     for k, (q_prev, ft) in hangers.items():
         rig.hangers[k].q_prev, rig.hangers[k].Ft_prev = list(q_prev), ft
+
+
+def _restore(rig, rec, q, friction, n_rows: int, last_t: float) -> None:
+    _set_friction(rig, friction)
     for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
         rig.mbs.systemData.SetODE2Coordinates(q, configuration=config)
     del rec.rows[n_rows:]
@@ -50,9 +54,11 @@ def _restore(rig, rec, q, friction, n_rows: int, last_t: float) -> None:
 
 
 def _solve_held(rig, rec, start: float, duration: float, n_steps: int, settings):
-    """:func:`solve_span` with the chassis rotation held at its present value (friction
-    committed, no row recorded); ``(converged, message)``."""
+    """:func:`solve_span` with the chassis rotation held at its present value: a start for the
+    free solve at the same load, so neither a row nor the friction states it commits are kept;
+    ``(converged, message)``."""
     pins = rig.pins
+    friction = _friction_state(rig)
     i = rig.mbs.GetNodeODE2Index(pins.chassis_node) + 2
     pins.theta_hold = float(rig.mbs.systemData.GetODE2Coordinates()[i] + pins.ref[2])
     rec.record = False
@@ -60,6 +66,7 @@ def _solve_held(rig, rec, start: float, duration: float, n_steps: int, settings)
         ok, msg = solve_span(rig, start, duration, n_steps, settings)
     finally:
         pins.theta_hold, rec.record = None, True
+        _set_friction(rig, friction)
     q = rig.mbs.systemData.GetODE2Coordinates()
     rig.mbs.systemData.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Initial)
     return ok, msg
