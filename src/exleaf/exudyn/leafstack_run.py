@@ -58,8 +58,9 @@ MAX_SHACKLE_SWING = 75.0
 #: over the random signal's largest step); a larger change is a jump of the solver to another
 #: branch and the sample is solved again (:func:`run_rig`, ``sample_steps``).
 MAX_SWING_STEP = 10.0
-#: Index of the shackle angle in a recorder row (time, force, four pin forces, two end x first).
-_ANGLE = 8
+#: Index of the shackle angle and of the chassis rotation in a recorder row (time, force, four
+#: pin forces, two end x first; see :data:`PIN_COLUMNS`).
+_ANGLE, _ROTATION = 8, 11
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
 
@@ -390,7 +391,7 @@ def run_rig(
     rec.record = True
     rig.mbs.SetPostStepUserFunction(rec)
     if sample_steps:
-        ok, msg = solve_by_sample(rig, rec, t_all - t0, static_settings, _ANGLE)
+        ok, msg = solve_by_sample(rig, rec, t_all - t0, static_settings, _ANGLE, _ROTATION)
     else:
         ok, msg = solve_span(rig, 0.0, t_all[-1] - t0, len(t_all) - 1, static_settings)
     if not ok:

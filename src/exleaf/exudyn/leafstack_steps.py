@@ -13,8 +13,8 @@ import exudyn as exu
 import numpy as np
 
 #: Attempts at a sample when solving sample by sample, in turn: (sub-steps, wind-up held first).
-#: Held: the chassis rotation is held at its value for a first solve, then released for a
-#: second at the sample's load (the rig's wind-up mode, the chassis turning about the seat, has
+#: Held: the chassis rotation is held (at its value extrapolated from the last two samples) for
+#: a first solve, then released for a second at the sample's load (the rig's wind-up mode, the chassis turning about the seat, has
 #: a stiffness that passes through zero on loading, near -34 to -38 mm with a tension shackle:
 #: there Newton's method, free in that mode, runs away).
 ATTEMPTS = ((1, False), (1, True), (4, True), (16, True))
@@ -53,14 +53,27 @@ def _restore(rig, rec, q, friction, n_rows: int, last_t: float) -> None:
     rec.last_t, rec.error = last_t, ""
 
 
-def _solve_held(rig, rec, start: float, duration: float, n_steps: int, settings):
-    """:func:`solve_span` with the chassis rotation held at its present value: a start for the
-    free solve at the same load, so neither a row nor the friction states it commits are kept;
-    ``(converged, message)``."""
+def _held_rotation(rig, rec, end: float, rotation_index: int) -> float:
+    """The chassis rotation [rad] to hold for a solve to the quasi-time ``end``: extrapolated
+    along the seat displacement from the last two recorded rows (the last one alone if there is
+    one, or the seat did not move)."""
+    rows, drive = rec.rows, rig.drive
+    th = rows[-1][rotation_index]
+    if len(rows) < 2:
+        return float(th)
+    u0, u1, u2 = (float(np.interp(t - rec.t_offset, drive["t"], drive["u"])) for t in (rows[-2][0], rows[-1][0], end + rec.t_offset))
+    if abs(u1 - u0) < 1e-9:
+        return float(th)
+    return float(th + (th - rows[-2][rotation_index]) * (u2 - u1) / (u1 - u0))
+
+
+def _solve_held(rig, rec, start: float, duration: float, n_steps: int, settings, rotation_index: int):
+    """:func:`solve_span` with the chassis rotation held (at :func:`_held_rotation`): a start
+    for the free solve at the same load, so neither a row nor the friction states it commits
+    are kept; ``(converged, message)``."""
     pins = rig.pins
     friction = _friction_state(rig)
-    i = rig.mbs.GetNodeODE2Index(pins.chassis_node) + 2
-    pins.theta_hold = float(rig.mbs.systemData.GetODE2Coordinates()[i] + pins.ref[2])
+    pins.theta_hold = _held_rotation(rig, rec, start + duration, rotation_index)
     rec.record = False
     try:
         ok, msg = solve_span(rig, start, duration, n_steps, settings)
@@ -72,7 +85,7 @@ def _solve_held(rig, rec, start: float, duration: float, n_steps: int, settings)
     return ok, msg
 
 
-def solve_by_sample(rig, rec, tau, settings, angle_index: int):
+def solve_by_sample(rig, rec, tau, settings, angle_index: int, rotation_index: int):
     """Solve the load steps ``tau`` (quasi-time [s]) one static solve each, every solve starting
     from the previous sample's converged state, so that the load steps stay on the samples.
 
@@ -81,7 +94,7 @@ def solve_by_sample(rig, rec, tau, settings, angle_index: int):
     of the stiff shackle link), is restored (coordinates, friction states, rows) and solved again
     (:data:`ATTEMPTS`: with the chassis rotation held for a first solve, in more sub-steps).
     ``rec`` is the rig's recorder (post-step function, ``exleaf.exudyn.leafstack_run``), its
-    rows' shackle angle at ``angle_index``; the samples solved again are appended to its
+    rows' shackle angle at ``angle_index``, the chassis rotation at ``rotation_index``; the samples solved again are appended to its
     ``retried`` as ``(load step, attempt)``.  ``settings``: as for :func:`solve_span`.  Returns
     ``(converged, message)``.
     """
@@ -97,7 +110,7 @@ def solve_by_sample(rig, rec, tau, settings, angle_index: int):
             if held and rig.pins is None:
                 continue
             start, duration = float(tau[k]), float(tau[k + 1] - tau[k])
-            ok, msg = _solve_held(rig, rec, start, duration, n_sub, settings) if held else (True, "")
+            ok, msg = _solve_held(rig, rec, start, duration, n_sub, settings, rotation_index) if held else (True, "")
             if ok:
                 ok, msg = solve_span(rig, start, duration, 1 if held else n_sub, settings)
             if ok:
