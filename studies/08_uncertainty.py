@@ -14,8 +14,10 @@ Source
     the page from ``exleaf.experiments.uncertainty_study``.
 
 Method
-    1. Parameter draws: both springs' EPLS parameters (fixed loaded length) from their fit covariance
-       on their rig records (``exleaf.fit.covariance``), each draw a run per road.
+    1. Parameter draws: both springs' EPLS parameters (fixed loaded length) from the campaigns'
+       covariance (``covariance = "records"``: the fit's autocorrelation-consistent covariance on the
+       identification record plus the spread of the parameters fitted to the spring's other records,
+       ``exleaf.fit.covariance``, ``exleaf.fit.record_spread``), each draw a run per road.
     2. Law choice: EPLS at a fixed and a continuous loaded length, Masing and Fancher at their
        nominal parameters, each admitted when its fit NRMSE on the springs' records is at most 5 %.
     3. Bands per road and metric: the draws' (parameters), the laws' (law choice) and the total (every
@@ -100,8 +102,9 @@ def generalises(m):
            if all(law_first) else ""),
         f"- The parameter band alone holds the leaf stack on {pct(s['coverage']['share_parameters'])} of the roads × "
         f"metrics, the total band on {pct(s['coverage']['share'])}"
-        + (": a band from the fit covariance is too narrow when the fit's residual is model error, not noise, and "
-           "so will any law's that is judged by its fit covariance alone." if narrow else "."),
+        + (": even with the spread over the spring's other records the parameter band alone is too narrow, because "
+           "the laws' model error is larger than what fits to different records of the same spring disagree on."
+           if narrow else "."),
         "- The method: two sources in one campaign each, their shares, and a reference left out of the band; the "
         "campaign files take more draws, roads or laws without code, and run on a Dask cluster (`--scheduler`).",
     ])
