@@ -275,14 +275,25 @@ def test_rerunning_the_finished_ladder_campaign_changes_no_file(tmp_path):
 
 
 @pytest.mark.slow
-def test_studies_twice_on_a_subset_write_the_same_files_without_machine_paths(tmp_path):
+def test_a_study_run_reproduces_the_committed_results_within_tolerance_without_machine_paths(tmp_path):
+    """Study 00 run here gives the committed results (another run, maybe another machine): the
+    same verdicts, every number of its metrics and fitted parameter files within the tolerance
+    of ``exleaf studies --check``, the same closest-law table, and no path of either machine."""
+    from exleaf.reproduce.compare import Comparison, Tolerance, compare_results, compare_trees
+
     out = tmp_path / "results-subset"
-    for _ in range(2):
-        r = exleaf("studies", "--only", "00_identification", "--out", out, "-q", timeout=600)
-        assert r.returncode == 0, r.stderr
-        assert r.stderr == "" and r.stdout.startswith("results page: ")  # -q: only the result on stdout
-        if _ == 0:
-            first = _hashes(out)
-    assert _hashes(out) == first and "identification/metrics.json" in first
+    r = exleaf("studies", "--only", "00_identification", "--out", out, "-q", timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == "" and r.stdout.startswith("results page: ")  # -q: only the result on stdout
+    committed, new = ROOT / "results" / "identification", out / "identification"
+    check = compare_results(ROOT / "results", out, only={"identification"})
+    assert (check.studies, check.moved, check.verdicts, check.others) == (1, [], [], []) and check.numbers > 100
+    assert sorted(p.name for p in new.iterdir()) == sorted(p.name for p in committed.iterdir())
+    params = Comparison(Tolerance())
+    for path in sorted(committed.glob("params_*.json")):
+        compare_trees(json.loads(path.read_text()), json.loads((new / path.name).read_text()), path.name, params.tolerance, params)
+    assert (params.moved, params.others) == ([], []) and params.numbers > 100
+    a, b = (pd.read_csv(folder / "closest_law.csv") for folder in (committed, new))
+    pd.testing.assert_frame_equal(a, b, rtol=Tolerance().relative)
     texts = [p.read_text() for p in out.rglob("*") if p.suffix in (".md", ".json")]
     assert not any(str(ROOT) in t or str(tmp_path) in t for t in texts)
