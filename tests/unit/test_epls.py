@@ -155,12 +155,15 @@ def test_closed_cycle_energy_equals_loop_area_and_is_positive(model, stiff, x1, 
     law = law_of(model, k, k_L, k_UL, fy)
     x2 = x1 * (1 - frac)
     cycle = np.concatenate([np.linspace(x1, x2, 60), np.linspace(x2, x1, 60)[1:]])
-    # elastic-linear closes its loop on the first reversal; elastic-nonlinear may take thousands
-    cycles = 3 if model == "elastic-linear" else 30000
-    x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * cycles)
-    F = law.simulate(x)
+    # elastic-linear closes its loop on the first reversal; elastic-nonlinear may take thousands:
+    # longer runs only while the last cycle has not closed to round-off (up to 30 000 cycles)
     n = len(cycle)
-    xc, Fc = x[-n:], F[-n:]
+    for cycles in (3,) if model == "elastic-linear" else (30, 300, 3000, 30000):
+        x = np.concatenate([np.linspace(0, x1, 100)] + [cycle[1:]] * cycles)
+        F = law.simulate(x)
+        xc, Fc = x[-n:], F[-n:]
+        if abs(Fc[-1] - Fc[0]) <= 1e-9 * abs(Fc[0]):
+            break
     assert Fc[-1] == pytest.approx(Fc[0], rel=1e-5)  # the cycle has closed
     e = work(xc, Fc)
     assert e >= -1e-9 * abs(Fc).max() * abs(x1)
