@@ -288,7 +288,8 @@ def test_a_study_run_reproduces_the_committed_results_within_tolerance_without_m
     committed, new = ROOT / "results" / "identification", out / "identification"
     check = compare_results(ROOT / "results", out, only={"identification"})
     assert (check.studies, check.moved, check.verdicts, check.others) == (1, [], [], []) and check.numbers > 100
-    assert sorted(p.name for p in new.iterdir()) == sorted(p.name for p in committed.iterdir())
+    files = [sorted(p.name for p in folder.iterdir() if p.name != "timings.json") for folder in (committed, new)]  # timings: git-ignored
+    assert files[0] == files[1]
     params = Comparison(Tolerance())
     for path in sorted(committed.glob("params_*.json")):
         compare_trees(json.loads(path.read_text()), json.loads((new / path.name).read_text()), path.name, params.tolerance, params)
