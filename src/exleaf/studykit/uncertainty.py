@@ -257,7 +257,7 @@ def widths_table(widths: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict(what: str, cover: dict) -> str:
-    """One verdict bullet: ``- <what> inside ... on X % of N roads × metrics → target ≥ 85 % met.``"""
+    """One verdict bullet: what lies inside the total band on how many roads × metrics, and the target met or missed."""
     outcome = "met" if cover["met"] else "**missed**"
     return (
         f"- {what} inside the total 5–95 % band on {cover['inside']} of {cover['cases']} roads × metrics "
