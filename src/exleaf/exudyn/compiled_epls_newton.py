@@ -89,10 +89,11 @@ class SpringCommit:
             self.pending = None
         self.spring.set_quiet(False)
 
-    def check(self, new: bool) -> bool:
-        """For a step the fast path did not commit: accept or undo the events of the last step,
-        and tell whether this Newton solve must be repeated (it used what an undone step
-        published, or moved back behind ``x_prev`` on the branch ahead)."""
+    def check(self, new: bool, x: float) -> bool:
+        """For a step the fast path did not commit, at the converged deflection ``x`` [m] (read
+        once by the post-Newton function): accept or undo the events of the last step, and tell
+        whether this Newton solve must be repeated (it used what an undone step published, or
+        moved back behind ``x_prev`` on the branch ahead)."""
         hot, spring = self.hot, self.spring
         if self.pending is not None:
             snapshot, kink = self.pending
@@ -106,8 +107,8 @@ class SpringCommit:
                 spring.publish_exact()
                 self.exact_at = self.before
                 return True
-        self.x = self.read() - self.offset
-        self.ahead = hot[1] * self.x
+        self.x = x
+        self.ahead = hot[1] * x
         if self.ahead < self.before and self.exact_at != self.before:
             # solved on the branch ahead, but moved back behind x_prev: solve again on the law's
             # step (no Jacobian for it: one near x_prev would mix both branches' slopes; the
@@ -173,20 +174,21 @@ def make_post_newton(commits: list, start, events, stop):
                 c.before = hot[0]
             else:
                 hot[0] = c.before
-            ahead = hot[1] * (c.read() - c.offset)
+            x = c.read() - c.offset
+            ahead = hot[1] * x
             if c.before <= ahead < hot[2]:
                 hot[0] = ahead
             else:
-                slow.append(c)
+                slow.append((c, x))
         if not slow:
             return ok
-        if sum(c.check(new) for c in slow):
+        if sum(c.check(new, x) for c, x in slow):
             repeats.append(t)
             if len(repeats) == REPEATS_KEPT and t - repeats[0] < REPEATS_KEPT * REPEAT_SPACING * (t - t_start):
                 hand_back(mbs)
             return [REPEAT, -1.0]
         flags = 0
-        for c in slow:
+        for c, _ in slow:
             flags |= c.commit()
         if flags:
             events(mbs, t, t - t_start)
