@@ -169,12 +169,16 @@ class SpringRegistry:
         """
         self._clock[0] = np.inf
         self._newton_post.restart()
-        for c in self._newton_commits:
-            c.end()
-        self._newton_commits.clear()
+        self._end_newton_commits()
         if mbs is not None and self._removed_post_step:
             mbs.SetPostStepUserFunction(self.post_step)
         self._removed_post_step = False
+
+    def _end_newton_commits(self) -> None:
+        """Hand every spring the post-Newton function commits back to the post-step commit."""
+        for c in self._newton_commits:
+            c.end()
+        self._newton_commits.clear()
 
     def _stop_newton_commit(self, mbs) -> None:
         """The post-Newton commit handed its springs back (:mod:`.compiled_epls_newton`): the
@@ -189,9 +193,7 @@ class SpringRegistry:
         (:mod:`.compiled_epls_newton`) if Exudyn's discontinuous iterations allow, and remove the
         post-step function this registry installed (a model's own post-step calling
         :func:`~exleaf.exudyn.connector.post_step` then commits nothing)."""
-        for c in self._newton_commits:
-            c.end()
-        self._newton_commits.clear()
+        self._end_newton_commits()
         settings = mbs.sys.get("simulationSettings")
         if settings is None or not self.newton_commit:
             return False
