@@ -58,11 +58,13 @@ MAX_SHACKLE_SWING = 75.0
 #: over the random signal's largest step); a larger change is a jump of the solver to another
 #: branch and the sample is solved again (:func:`run_rig`, ``sample_steps``).
 MAX_SWING_STEP = 10.0
-#: Index of the shackle angle and of the chassis rotation in a recorder row (time, force, four
-#: pin forces, two end x first; see :data:`PIN_COLUMNS`).
-_ANGLE, _ROTATION = 8, 11
 #: Extra columns of a rig on eye and shackle ends (see :func:`run_rig`).
 PIN_COLUMNS = ("shackle_angle", "shackle_tension", "seat_x", "chassis_rotation")
+#: What a recorder row holds after its time, in order (then :data:`PIN_COLUMNS` on eye and
+#: shackle ends, then the seat's rotation and torque when the seat turns).
+_ROW_FIELDS = ("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y", "front_contact_x", "rear_contact_x")
+#: Index of the shackle angle and of the chassis rotation in a recorder row.
+_ANGLE, _ROTATION = (1 + len(_ROW_FIELDS) + PIN_COLUMNS.index(c) for c in ("shackle_angle", "chassis_rotation"))
 
 
 def static_settings(n_steps: int, duration: float):
@@ -405,11 +407,7 @@ def run_rig(
     wall = _time.perf_counter() - wall0
     # one row per signal sample (adaptive sub-steps dropped by interpolation on time)
     cols = {}
-    for j, name in enumerate(
-        ("force", "front_force_x", "front_force_y", "rear_force_x", "rear_force_y", "front_contact_x", "rear_contact_x")
-        + (PIN_COLUMNS if ends is not None else ())
-        + (("seat_rotation", "seat_torque") if rotates else ())
-    ):
+    for j, name in enumerate(_ROW_FIELDS + (PIN_COLUMNS if ends is not None else ()) + (("seat_rotation", "seat_torque") if rotates else ())):
         cols[name] = np.interp(t, rows[:, 0], rows[:, j + 1])
     df = pd.DataFrame({"time": t, "displacement": x, **cols})
     df["loaded_length"] = df["front_contact_x"] - df["rear_contact_x"]
