@@ -120,3 +120,14 @@ def find_data_file(name_or_path: str, subfolder: str, suffix: str = ".json") -> 
     folder = data_dir() / subfolder
     known = sorted(f.stem for f in folder.glob(f"*{suffix}")) if folder.is_dir() else []
     raise ExleafError(f"{name_or_path!r} is neither a file nor a name in {folder} (known: {', '.join(known) or 'none'})")
+
+
+def module_file(name: str) -> Path | None:
+    """The source file of exleaf module ``name`` (``"exleaf.experiments.uncertainty"``, a module
+    or a package's ``__init__.py``), found without importing it; None when there is none."""
+    parts = name.split(".")[1:]
+    base = Path(__file__).resolve().parent.joinpath(*parts)
+    for path in (base.with_suffix(".py") if parts else None, base / "__init__.py"):
+        if path is not None and path.is_file():
+            return path
+    return None

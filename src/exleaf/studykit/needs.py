@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ExleafError
+from ..paths import module_file
 
 #: The columns a record must have unless a study declares others.
 DEFAULT_COLUMNS = ("time", "displacement", "force")
@@ -126,11 +127,7 @@ def experiments_of(script) -> list[str]:
 
 def experiment_file(name: str) -> Path | None:
     """The source file of ``exleaf.experiments.<name>`` (module or package), or None."""
-    folder = Path(__file__).resolve().parents[1] / "experiments"
-    for path in (folder / f"{name}.py", folder / name / "__init__.py"):
-        if path.is_file():
-            return path
-    return None
+    return module_file(f"exleaf.experiments.{name}")
 
 
 def needs_of(script) -> Needs:

@@ -31,23 +31,12 @@ from ..campaign import uncertainty_report as truck_report
 from ..errors import ExleafError
 from ..experiments.uncertainty_study import CAMPAIGNS
 from ..io import atomic_write_text
-from ..paths import campaigns_dir, data_dir
+from ..paths import campaigns_dir, data_dir, module_file
 
 #: Stage modules whose import closure :func:`code_stamp` hashes.
 STAGE_MODULES = ("exleaf.experiments.uncertainty", "exleaf.experiments.uncertainty_leafstack")
 #: File in a campaign folder that holds the stamp of the code that made its runs.
 STAMP = "code_stamp.json"
-_PACKAGE = Path(__file__).resolve().parents[1]
-
-
-def _module_file(name: str) -> Path | None:
-    """The source file of exleaf module ``name`` (module or package), or None."""
-    parts = name.split(".")[1:]
-    base = _PACKAGE.joinpath(*parts)
-    for path in (base.with_suffix(".py") if parts else None, base / "__init__.py"):
-        if path is not None and path.is_file():
-            return path
-    return None
 
 
 def _imports(name: str, path: Path) -> set[str]:
@@ -73,7 +62,7 @@ def import_closure(modules=STAGE_MODULES) -> dict[str, Path]:
         for m in [name, *parents]:
             if m in seen:
                 continue
-            path = _module_file(m)
+            path = module_file(m)
             if path is None:
                 continue
             seen[m] = path
