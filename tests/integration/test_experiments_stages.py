@@ -94,3 +94,15 @@ def test_report_best_model_skips_a_stage_without_nrmse():
             "peak_error": 0.2,
         }
     ]
+
+
+def test_the_uncertainty_stages_offer_the_laws_and_covariances_their_experiments_know():
+    # the stage table keeps its own lists (reading the campaign file imports no experiment);
+    # they must be the experiments' own
+    from exleaf.experiments.uncertainty import LAWS
+    from exleaf.fit.covariance import COVARIANCE_KINDS
+
+    for name in ("uncertainty", "uncertainty-leafstack"):
+        options = STAGES[name].options
+        assert tuple(options["law"][0]) == tuple(LAWS)
+        assert tuple(options["covariance"][0]) == COVARIANCE_KINDS

@@ -42,7 +42,7 @@ from ..analysis import spread as spread_
 from ..descriptions.suspension import connector_law
 from ..descriptions.vehicle import AXLES, load_vehicle
 from ..errors import ExleafError
-from ..fit.covariance import COVARIANCE_KINDS, draw_epls, epls_covariance
+from ..fit.covariance import check_covariance, draw_epls, epls_covariance
 from ..paths import data_dir
 from . import Result, load_record, stage_result
 
@@ -117,14 +117,6 @@ def _vehicle():
 def _record(spring: str):
     df = load_record(f"{spring}_normal_outer")
     return tuple(df[c].to_numpy() for c in ("time", "displacement", "force"))
-
-
-def check_covariance(kind) -> str:
-    """``kind`` if it is one of :data:`~exleaf.fit.covariance.COVARIANCE_KINDS`, else a one-line
-    :class:`ExleafError`."""
-    if kind not in COVARIANCE_KINDS:
-        raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
-    return kind
 
 
 @functools.lru_cache(maxsize=None)
@@ -305,7 +297,6 @@ __all__ = [
     "AXLE_SPRINGS",
     "Config",
     "DRAWN_LAW",
-    "check_covariance",
     "LAWS",
     "METRICS",
     "OTHER_SIGNALS",

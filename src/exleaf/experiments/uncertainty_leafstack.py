@@ -47,10 +47,10 @@ from ..analysis import spread as spread_
 from ..descriptions.suspension import GRAVITY, RigidPart, SuspensionSpec, connector_law
 from ..descriptions.vehicle import wheel_profiles
 from ..errors import ExleafError
-from ..fit.covariance import draw_epls
+from ..fit.covariance import check_covariance, draw_epls
 from ..paths import data_dir
 from . import Result
-from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, check_covariance, draw_seed, law_nrmse, spring_covariance, timed_run
+from .uncertainty import DRAWN_LAW, LAWS, ROADS, _fancher, _vehicle, draw_seed, law_nrmse, spring_covariance, timed_run
 
 #: The truck's axle whose corner is modelled, and the leaf-stack file of its spring.
 AXLE = "rear"

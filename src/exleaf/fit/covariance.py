@@ -191,6 +191,13 @@ class ParameterCovariance:
         return covariance_block(self.names, self.cov, self.coordinates.names, self.theta, self.cov_theta)
 
 
+def check_covariance(kind) -> str:
+    """``kind`` if it is one of :data:`COVARIANCE_KINDS`, else a one-line :class:`ExleafError`."""
+    if kind not in COVARIANCE_KINDS:
+        raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
+    return kind
+
+
 def epls_covariance(time, displacement, force, params, kind: str = "fit", others=()) -> ParameterCovariance:
     """Covariance of EPLS parameters (straight or curved envelopes) on the record they were identified from.
 
@@ -240,8 +247,7 @@ def epls_covariance(time, displacement, force, params, kind: str = "fit", others
     from .identify import SETTLED_YIELD  # the identification's own settling rule
     from .record_spread import between_records, record_deviations, record_problem
 
-    if kind not in COVARIANCE_KINDS:
-        raise ExleafError(f"unknown covariance {kind!r}; known: {', '.join(COVARIANCE_KINDS)}")
+    check_covariance(kind)
     if kind == "records" and not len(others):
         raise ExleafError("covariance 'records' needs at least one other record of the spring")
     if params.continuous_length is not None:
@@ -422,6 +428,7 @@ __all__ = [
     "MAX_REDRAWS",
     "RECORD_LEVEL",
     "ParameterCovariance",
+    "check_covariance",
     "RANK_TOLERANCE",
     "covariance_block",
     "covariance_from_jacobian",
