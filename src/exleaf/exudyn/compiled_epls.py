@@ -191,16 +191,13 @@ class CompiledEPLS(CompiledSpring):
         published every step.  While :attr:`quiet`, ``x_prev`` is always published far behind.
         """
         hot = self.hot
-        if self.quiet:
+        if self.quiet or (not self._nonlinear and self._inside_ahead(x)):
             hot[_PUBLISHER] = None
             self._publish_far()
-        elif not self._nonlinear and self._inside_ahead(x):
-            hot[_PUBLISHER] = None
-            self.set_x_prev(-hot[_D] * NO_TRANSITION)
-            self._set_reversing(0.0)
         else:
             hot[_PUBLISHER] = self.set_x_prev
             self.set_x_prev(x)
+            self._far = None
             self._set_reversing(1.0)
 
     def _inside_ahead(self, x) -> bool:
