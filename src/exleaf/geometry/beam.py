@@ -42,6 +42,23 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
     ((gain_front, gain_rear), (area_front, area_rear))
         ``∂θ/∂δ`` [rad/m] and ``∫ w dx / δ`` [m] of each side.
     """
+    if seat == "clamped":
+        gains, areas = [], []
+        for s, slope, D in _seat_loaded(a, b, seat, clamp_half_length, bending_stiffness, n):
+            gains.append(slope[-1] / D[-1])
+            areas.append(clamp_half_length + np.trapezoid(1.0 - D / D[-1], s))
+        return tuple(gains), tuple(areas)
+    u, slope, v = _seat_loaded(a, b, seat, clamp_half_length, bending_stiffness, n)
+    delta = v[n - 1]
+    front, rear = u <= a, u >= a
+    return ((slope[0] / delta, -slope[-1] / delta), (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
+
+
+def _seat_loaded(a, b, seat, c, bending_stiffness, n):
+    """The integrated seat-loaded beam of :func:`beam_gains`: clamped, per side ``(s, slope,
+    D)`` (``s`` from the clamp's end to the hanger, ``D`` the deflection relative to the root per
+    unit tip force); pinned, ``(u, slope, v)`` (``u`` from the front support, ``v`` the
+    deflection per unit seat load, ``v[n - 1]`` at the seat)."""
     from scipy.integrate import cumulative_trapezoid
 
     def EI_on(s):
@@ -51,26 +68,47 @@ def beam_gains(a: float, b: float, seat: str, clamp_half_length: float, bending_
         return EI
 
     if seat == "clamped":
-        c = clamp_half_length
-        gains, areas = [], []
+        sides = []
         for span in (a, b):
             s = np.linspace(c, span, n)
             m = (span - s) / EI_on(s)  # curvature per unit tip force
             slope = cumulative_trapezoid(m, s, initial=0.0)
-            D = cumulative_trapezoid(slope, s, initial=0.0)  # deflection relative to the root
-            gains.append(slope[-1] / D[-1])
-            areas.append(c + np.trapezoid(1.0 - D / D[-1], s))
-        return tuple(gains), tuple(areas)
+            sides.append((s, slope, cumulative_trapezoid(slope, s, initial=0.0)))
+        return sides
     L = a + b
     u = np.concatenate([np.linspace(0.0, a, n), np.linspace(a, L, n)[1:]])  # from the front support
     kappa = (b / L * u - np.clip(u - a, 0.0, None)) / EI_on(np.abs(a - u))
     slope = cumulative_trapezoid(kappa, u, initial=0.0)
     v = cumulative_trapezoid(slope, u, initial=0.0)
     slope0 = -v[-1] / L
-    v, slope = v + slope0 * u, slope + slope0
+    return u, slope + slope0, v + slope0 * u
+
+
+def seat_load_shapes(a: float, b: float, seat: str, clamp_half_length: float, bending_stiffness, n: int = 4001):
+    """Deflection shape of the seat-loaded beam of :func:`beam_gains`, 1 at the seat, 0 at the hangers.
+
+    Parameters
+    ----------
+    a, b, seat, clamp_half_length, bending_stiffness, n
+        As in :func:`beam_gains`.
+
+    Returns
+    -------
+    tuple of two (s, phi, tail_slope)
+        Front then rear: distances from the seat ``s`` [m] (increasing, 0 to the hanger), the
+        shape ``phi(s)`` [-] and its slope at the hanger ``dphi/ds`` [1/m] (a leaf beyond its
+        hanger carries no load, so it continues straight with that slope).
+    """
+    if seat == "clamped":
+        out = []
+        for s, slope, D in _seat_loaded(a, b, seat, clamp_half_length, bending_stiffness, n):
+            out.append((np.concatenate([[0.0], s]), np.concatenate([[1.0], 1.0 - D / D[-1]]), float(-slope[-1] / D[-1])))
+        return tuple(out)
+    u, slope, v = _seat_loaded(a, b, seat, clamp_half_length, bending_stiffness, n)
     delta = v[n - 1]
-    front, rear = u <= a, u >= a
-    return ((slope[0] / delta, -slope[-1] / delta), (np.trapezoid(v[front], u[front]) / delta, np.trapezoid(v[rear], u[rear]) / delta))
+    front = (a - u[:n][::-1], v[:n][::-1] / delta, float(-slope[0] / delta))
+    rear = (u[n - 1 :] - a, v[n - 1 :] / delta, float(slope[-1] / delta))
+    return front, rear
 
 
 def _leaf_thickness(leaf, s: np.ndarray) -> np.ndarray:
