@@ -62,8 +62,10 @@ from ..descriptions.suspension import GRAVITY, RigidPart, SuspensionSpec, chassi
 from ..errors import ExleafError
 from ..geometry.hanger import HangerGeometry
 from ..geometry.hanger_friction import HangerFriction
+from ..geometry.leaf_mass import LeafMass
 from ..laws.base import is_force_law
 from .connector import LeafSpring, add_leaf_spring
+from .suspension_inertia import add_leaf_inertia, with_leaf_inertia
 
 CHASSIS_MODES = ("fixed", "free")
 
@@ -88,13 +90,16 @@ COLUMNS = (
 # ----------------------------------------------------------------------------- builders
 
 
-def add_rigid_body(mbs, part: RigidPart, position, gravity: bool = True):
-    """A rigid body (Tait–Bryan rotations) at ``position`` [m]; returns ``(body, node)``."""
+def add_rigid_body(mbs, part: RigidPart, position, gravity: bool = True, weight_share: float = 1.0):
+    """A rigid body (Tait–Bryan rotations) at ``position`` [m]; returns ``(body, node)``.
+
+    ``weight_share``: the share of its mass that gravity loads (1: all of it).
+    """
     inertia = RigidBodyInertia(mass=part.mass, inertiaTensor=np.diag(part.inertia))
     body = mbs.CreateRigidBody(
         referencePosition=list(map(float, position)),
         inertia=inertia,
-        gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0],
+        gravity=[0.0, 0.0, -GRAVITY * weight_share] if gravity else [0.0, 0.0, 0.0],
         nodeType=exu.NodeType.RotationRxyz,
         show=False,
     )
@@ -218,13 +223,15 @@ class Suspension:
     ground_joint: object
     sensors: dict = field(default_factory=dict)
     clock: np.ndarray | None = None
+    leaf_mass: LeafMass | None = None
+    seat_acceleration: np.ndarray | None = None
 
 
 #: Height of the axle seat below the chassis reference point [m] (only sets where bodies sit).
 SEAT_DROP = 0.30
 
 
-def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False) -> Suspension:
+def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False, leaf_mass=None) -> Suspension:
     """Add the simplified suspension, driven by the record ``(t, x)``, to ``mbs``.
 
     Parameters
@@ -240,6 +247,9 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
         Chassis held by the ground (rig) or free in heave on its own mass under gravity.
     compiled : bool
         Compiled EPLS connector.
+    leaf_mass : LeafMass, optional
+        The leaves' consistent mass (:func:`exleaf.geometry.leaf_mass.leaf_mass`); ``None``: a
+        massless spring.  See :func:`add_leaf_inertia`.
     """
     if chassis not in CHASSIS_MODES:
         raise ExleafError(f"chassis must be one of {', '.join(CHASSIS_MODES)}, got {chassis!r}")
@@ -255,7 +265,12 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     z_seat_axle = -x_axle0  # axle seat height above its free position
     z_chassis = z_seat_axle + delta0 + SEAT_DROP  # chassis reference point
     ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0], show=False)
-    chassis_body, _ = add_rigid_body(mbs, spec.chassis, [0.0, 0.0, z_chassis])
+    if leaf_mass is None:
+        chassis_body, chassis_node = add_rigid_body(mbs, spec.chassis, [0.0, 0.0, z_chassis])
+    else:  # the leaves' share on the chassis coordinate moves with it but has no weight
+        m = spec.chassis.mass + leaf_mass.chassis
+        part = RigidPart(m, spec.chassis.inertia)
+        chassis_body, chassis_node = add_rigid_body(mbs, part, [0.0, 0.0, z_chassis], weight_share=spec.chassis.mass / m)
     axle_body, axle_node = add_rigid_body(mbs, spec.axle, [0.0, 0.0, z_seat_axle])
     joint_axes = [1, 1, 1, 1, 1, 1] if chassis == "fixed" else [1, 1, 0, 1, 1, 1]
     ground_joint = mbs.CreateGenericJoint(
@@ -309,7 +324,10 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
             ii.SensorObject(objectNumber=ground_joint, storeInternal=True, outputVariableType=exu.OutputVariableType.ForceLocal)
         ),
     }
-    return Suspension(mbs, spec, chassis_body, axle_body, hs, ground_joint, sensors, tau)
+    sus = Suspension(mbs, spec, chassis_body, axle_body, hs, ground_joint, sensors, tau)
+    if leaf_mass is not None:
+        add_leaf_inertia(sus, chassis_node, leaf_mass, lift)
+    return sus
 
 
 def _settings(steps: int, end_time: float, tolerance: float = 1e-10, spectral_radius: float = 0.8):
@@ -344,6 +362,7 @@ def simulate_suspension(
     steps_per_sample: int = 1,
     tolerance: float = 1e-10,
     solver: str = "dynamic",
+    leaf_mass=None,
 ):
     """Drive the suspension's axle through a displacement record.
 
@@ -364,6 +383,11 @@ def simulate_suspension(
     solver : {"dynamic", "static"}
         Generalized-alpha time integration, or quasi-static load steps (one per solver step;
         inertia and the chassis' free heave play no part, so use it with ``chassis="fixed"``).
+    leaf_mass : LeafMass, optional
+        The leaves' consistent mass (:func:`exleaf.geometry.leaf_mass.leaf_mass`, dynamic solver
+        only): the chassis carries ``M_cc``, the coupling ``M_sc`` loads it with the seat's
+        acceleration, and the frame's seat and hanger forces carry the leaves' inertia.
+        ``None`` (default): a massless spring.
 
     Returns
     -------
@@ -388,11 +412,13 @@ def simulate_suspension(
         raise ExleafError("steps_per_sample must be >= 1")
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
-    sus = build_suspension(mbs, spec, law, t, x, chassis=chassis, compiled=compiled)
-    mbs.Assemble()
-    steps = (t.size - 1) * steps_per_sample
     if solver not in ("dynamic", "static"):
         raise ExleafError(f"solver must be 'dynamic' or 'static', got {solver!r}")
+    if leaf_mass is not None and (solver != "dynamic" or not isinstance(leaf_mass, LeafMass)):
+        raise ExleafError("leaf_mass must be a LeafMass (exleaf.geometry.leaf_mass) and needs the dynamic solver")
+    sus = build_suspension(mbs, spec, law, t, x, chassis=chassis, compiled=compiled, leaf_mass=leaf_mass)
+    mbs.Assemble()
+    steps = (t.size - 1) * steps_per_sample
     ss = _settings(steps, float(sus.clock[-1]), tolerance)
     law.force(x[0], law.initial_state(x[0]), t[0])  # compile the law's one-sample kernel outside the timed solve
     wall0 = _time.perf_counter()
@@ -423,18 +449,21 @@ def suspension_frame(sus: Suspension, t, x) -> pd.DataFrame:
     delta = get["seat_deflection"][:, 0] - sus.spring.spring.free_length
     F = get["seat_force"][:, 0]
     hf = sus.spring.attachment_forces(delta, F)
+    seat_force, front, rear = F, hf["front_vertical"], hf["rear_vertical"]
+    if sus.leaf_mass is not None:
+        seat_force, front, rear = with_leaf_inertia(sus.leaf_mass, sus.seat_acceleration, get["chassis_acceleration"][:, 2], F, front, rear)
     return pd.DataFrame(
         {
             "time": np.asarray(t, dtype=float),
             "excitation": np.asarray(x, dtype=float),
             "seat_deflection": delta,
-            "seat_force": F,
+            "seat_force": seat_force,
             "axle_z": get["axle_z"][:, 2],
             "chassis_z": get["chassis_z"][:, 2],
             "chassis_acceleration": get["chassis_acceleration"][:, 2],
-            "front_vertical": hf["front_vertical"],
+            "front_vertical": front,
             "front_longitudinal": hf["front_longitudinal"],
-            "rear_vertical": hf["rear_vertical"],
+            "rear_vertical": rear,
             "rear_longitudinal": hf["rear_longitudinal"],
             "loaded_length": hf["loaded_length"],
             "support_force_z": get["support_force"][:, 2],
