@@ -171,20 +171,42 @@ def nominal_law(law: str) -> tuple[object, dict]:
     return f, {"nrmse": law_nrmse(law, AXLE)}
 
 
+@functools.lru_cache(maxsize=None)
+def corner_leaf_mass():
+    """The leaves' consistent mass on the corner's seat and chassis coordinates
+    (:func:`exleaf.geometry.leaf_mass.leaf_mass`: the leaf-stack file's leaves, the clamped
+    seat's beam shape at the corner's hanger layout)."""
+    from ..geometry.leaf_mass import leaf_mass
+    from ..geometry.stack import load_spring
+
+    layout = corner_spec().spring.layout
+    return leaf_mass(load_spring(str(data_dir() / STACK)), layout.a, layout.b, seat="clamped")
+
+
+def leaf_inertia_rms(frame: pd.DataFrame) -> float:
+    """The rms [N] of the seat force's imbalance with both hangers' vertical forces: the leaves'
+    inertia (the seat force is compression negative, the hanger forces on the chassis up
+    positive; a massless spring's balance exactly)."""
+    inertia = frame["seat_force"] + frame["front_vertical"] + frame["rear_vertical"]
+    return float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
+
+
 def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
-    """The corner with a connector law on ``road``: ``(metrics, info)``."""
+    """The corner with a connector law and the leaves' mass (:func:`corner_leaf_mass`) on
+    ``road``: ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
+    :func:`leaf_inertia_rms`)."""
     from ..exudyn.suspension import simulate_suspension
 
     t, x = excitation(road, duration)
-    frame, info = simulate_suspension(corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE)
+    frame, info = simulate_suspension(corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE, leaf_mass=corner_leaf_mass())
+    info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
 
 def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
     (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
-    ``leaf_inertia_rms`` [N], the rms of the seat force's imbalance with both hangers' vertical
-    forces: the leaves' inertia)."""
+    ``leaf_inertia_rms`` [N], :func:`leaf_inertia_rms`)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 
@@ -192,11 +214,7 @@ def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     t, x = excitation(road, duration)
     stack = load_spring(str(data_dir() / STACK))
     frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
-    # the seat force (compression negative) against the hangers' vertical forces on the chassis
-    # (up positive): what does not balance is the leaves' own inertia (a massless connector has
-    # none: its hanger forces are a split of its seat force)
-    inertia = frame["seat_force"] + frame["front_vertical"] + frame["rear_vertical"]
-    info["leaf_inertia_rms"] = float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
+    info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
 
@@ -224,10 +242,11 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
         raise ExleafError(f"unknown source {source!r}; known: {', '.join(SOURCES)}")
     if f is None:
         metrics, info = drive_leafstack(road, duration)
-        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]), leaf_inertia_rms=info["leaf_inertia_rms"])
+        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]))
     else:
         metrics, info = drive_connector(f, road, duration)
     row.update(
+        leaf_inertia_rms=info["leaf_inertia_rms"],
         source=source,
         law=law,
         draw=int(draw) if source == "parameters" else -1,
@@ -294,12 +313,14 @@ __all__ = [
     "METRICS",
     "SAMPLE_RATE",
     "SOURCES",
+    "corner_leaf_mass",
     "corner_metrics",
     "corner_spec",
     "drawn_law",
     "drive_connector",
     "drive_leafstack",
     "excitation",
+    "leaf_inertia_rms",
     "nominal_law",
     "one_run",
     "run",
