@@ -62,15 +62,22 @@ def _static(runs: pd.DataFrame) -> dict:
 
 def _leaf_inertia(runs: pd.DataFrame) -> dict:
     """Per road, the leaf stack's seat force out of balance with its hangers' vertical forces
-    (the leaves' inertia, which no connector has): rms [N] and as a share of the seat force's DEL."""
+    (the leaves' inertia): rms [N], as a share of the seat force's DEL, and the same rms of the
+    nominal EPLS connector with the leaves' consistent mass (``connector``; absent for runs of a
+    massless connector)."""
     if "leaf_inertia_rms" not in runs.columns:
         return {}
-    stack = runs[runs["law"] == REFERENCE]
-    return {
-        str(r["road"]): {"rms": float(r["leaf_inertia_rms"]), "of_seat_force_del": float(r["leaf_inertia_rms"]) / float(r["del_seat_force"])}
-        for _, r in stack.iterrows()
-        if np.isfinite(float(r["leaf_inertia_rms"]))
-    }
+    rms = pd.to_numeric(runs["leaf_inertia_rms"], errors="coerce")
+    nominal = runs[(runs["source"] == "law") & (runs["law"] == "epls")]
+    connector = {str(r["road"]): float(rms[i]) for i, r in nominal.iterrows() if np.isfinite(rms[i])}
+    out = {}
+    for i, r in runs[runs["law"] == REFERENCE].iterrows():
+        if np.isfinite(rms[i]):
+            road = str(r["road"])
+            out[road] = {"rms": float(rms[i]), "of_seat_force_del": float(rms[i]) / float(r["del_seat_force"])}
+            if road in connector:
+                out[road]["connector"] = connector[road]
+    return out
 
 
 def _without_each_law(runs: pd.DataFrame, laws, metrics) -> dict:
@@ -161,10 +168,12 @@ def leafstack_markdown(cover: dict) -> list[str]:
         ]
     if cover.get("leaf_inertia"):
         lines += [
-            "The leaf stack's seat force carries the leaves' own inertia, which no connector has (the seat "
-            "force's imbalance with both hangers' vertical forces, rms, per road): "
+            "The leaves' own inertia, the seat force's imbalance with both hangers' vertical forces (rms, per road; "
+            "the connectors carry the leaves' consistent mass from beam theory): "
             + ", ".join(
-                f"{road} {1e-3 * v['rms']:.2f} kN ({100 * v['of_seat_force_del']:.0f} % of its DEL)" for road, v in cover["leaf_inertia"].items()
+                f"{road} {1e-3 * v['rms']:.2f} kN in the leaf stack ({100 * v['of_seat_force_del']:.0f} % of its DEL)"
+                + (f", {1e-3 * v['connector']:.2f} kN in EPLS" if "connector" in v else "")
+                for road, v in cover["leaf_inertia"].items()
             )
             + ".",
             "",
