@@ -100,3 +100,58 @@ def test_seat_acceleration_is_the_second_difference():
     acc = seat_acceleration(t, 1.5 * t**2)  # exact for a parabola
     assert np.allclose(acc[1:], 3.0, rtol=1e-9)
     assert acc[0] == pytest.approx(1.5, rel=1e-9)  # from rest: half the first interval's velocity change
+
+
+@pytest.mark.exudyn
+@pytest.mark.parametrize("rho", [0.3, 0.8])
+def test_integrator_acceleration_is_exudyns_on_a_prescribed_coordinate(rho):
+    """A mass on a coordinate prescribed at every step by straight lines between samples: its
+    constraint force over its mass is the filter's acceleration, not the second difference."""
+    import exudyn as exu
+    from exudyn import itemInterface as ii
+
+    from exleaf.exudyn.suspension_inertia import integrator_acceleration, seat_acceleration
+
+    rng = np.random.default_rng(3)
+    tau = np.arange(201) * 5e-3
+    lift = np.concatenate([[0.0], np.cumsum(rng.normal(0.0, 1e-4, 200))])
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    node = mbs.AddNode(
+        ii.NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0], numberOfODE2Coordinates=1)
+    )
+    mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=[[7.0]]))
+    ground = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    markers = [mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=n, coordinate=0)) for n in (ground, node)]
+    c = mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=markers, offsetUserFunction=lambda m_, t, i, o: float(np.interp(t, tau, lift))))
+    rows = []
+
+    def post(mbs_, t):
+        rows.append((t, mbs_.GetObjectOutput(c, exu.OutputVariableType.Force)))
+        return True
+
+    mbs.SetPostStepUserFunction(post)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 1e10
+    ss.timeIntegration.numberOfSteps, ss.timeIntegration.endTime, ss.timeIntegration.verboseMode = 200, float(tau[-1]), 0
+    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
+    mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    r = np.array(rows)
+    times, keep = np.unique(r[:, 0], return_index=True)
+    force = np.interp(tau, times, r[keep, 1])
+    acc = integrator_acceleration(tau, lift, rho)
+    # (a dynamic solve reports the constraint force with the opposite sign)
+    assert np.max(np.abs(-force / 7.0 - acc)) < 1e-6 * np.max(np.abs(acc))
+    # the scheme's acceleration exceeds the path's second difference on a rough path
+    assert np.std(acc[1:]) > 1.2 * np.std(seat_acceleration(tau, lift)[1:])
+
+
+def test_a_seat_acceleration_needs_the_leaf_mass_and_one_value_per_sample(spec):
+    t, x = _record()
+    law = LinearSpring(LinearParams(k=K))
+    with pytest.raises(ExleafError, match="seat_acceleration"):
+        exs.simulate_suspension(spec, law, t, x, chassis="free", seat_acceleration=0.0 * t)
+    with pytest.raises(ExleafError, match="seat_acceleration"):
+        exs.simulate_suspension(spec, law, t, x, chassis="free", leaf_mass=HEAVY, seat_acceleration=t[:-1])

@@ -191,14 +191,33 @@ def leaf_inertia_rms(frame: pd.DataFrame) -> float:
     return float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
 
 
+def stack_seat_acceleration(t, x) -> np.ndarray:
+    """The seat acceleration [m/s², up positive] the leaf stack's solve applies on the record
+    ``(t, x)``: generalized-alpha at its step and spectral radius
+    (:data:`exleaf.exudyn.leafstack_free.STEP`, ``SPECTRAL_RADIUS``) on the seat path prescribed at
+    the samples (:func:`exleaf.exudyn.suspension_inertia.integrator_acceleration`); the record's
+    sample interval must be that step."""
+    from ..exudyn.leafstack_free import SPECTRAL_RADIUS, STEP
+    from ..exudyn.suspension_inertia import integrator_acceleration
+
+    tau = np.asarray(t, dtype=float) - float(t[0])
+    if abs(tau[1] - STEP) > 1e-9 * STEP:
+        raise ExleafError(f"the corner's samples must be the leaf stack's step ({STEP} s) apart, got {tau[1]} s")
+    return integrator_acceleration(tau, -(np.asarray(x, dtype=float) - float(x[0])), SPECTRAL_RADIUS)
+
+
 def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
     """The corner with a connector law and the leaves' mass (:func:`corner_leaf_mass`) on
-    ``road``: ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
+    ``road``, the seat accelerated as the leaf stack's (:func:`stack_seat_acceleration`):
+    ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
     :func:`leaf_inertia_rms`)."""
     from ..exudyn.suspension import simulate_suspension
 
     t, x = excitation(road, duration)
-    frame, info = simulate_suspension(corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE, leaf_mass=corner_leaf_mass())
+    lm, acc = corner_leaf_mass(), stack_seat_acceleration(t, x)
+    frame, info = simulate_suspension(
+        corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE, leaf_mass=lm, seat_acceleration=acc
+    )
     info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
@@ -324,6 +343,7 @@ __all__ = [
     "nominal_law",
     "one_run",
     "run",
+    "stack_seat_acceleration",
     "stage",
     "summary",
 ]

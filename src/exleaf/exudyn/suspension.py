@@ -231,7 +231,9 @@ class Suspension:
 SEAT_DROP = 0.30
 
 
-def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False, leaf_mass=None) -> Suspension:
+def build_suspension(
+    mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed", compiled: bool = False, leaf_mass=None, seat_acceleration=None
+) -> Suspension:
     """Add the simplified suspension, driven by the record ``(t, x)``, to ``mbs``.
 
     Parameters
@@ -250,6 +252,9 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     leaf_mass : LeafMass, optional
         The leaves' consistent mass (:func:`exleaf.geometry.leaf_mass.leaf_mass`); ``None``: a
         massless spring.  See :func:`add_leaf_inertia`.
+    seat_acceleration : ndarray, optional
+        The seat's acceleration at the record's samples [m/s², up positive] for the leaves'
+        inertia; ``None``: the second difference of the actuator's path.
     """
     if chassis not in CHASSIS_MODES:
         raise ExleafError(f"chassis must be one of {', '.join(CHASSIS_MODES)}, got {chassis!r}")
@@ -326,7 +331,7 @@ def build_suspension(mbs, spec: SuspensionSpec, law, t, x, chassis: str = "fixed
     }
     sus = Suspension(mbs, spec, chassis_body, axle_body, hs, ground_joint, sensors, tau)
     if leaf_mass is not None:
-        add_leaf_inertia(sus, chassis_node, leaf_mass, lift)
+        add_leaf_inertia(sus, chassis_node, leaf_mass, lift, seat_acceleration)
     return sus
 
 
@@ -363,6 +368,7 @@ def simulate_suspension(
     tolerance: float = 1e-10,
     solver: str = "dynamic",
     leaf_mass=None,
+    seat_acceleration=None,
 ):
     """Drive the suspension's axle through a displacement record.
 
@@ -388,6 +394,11 @@ def simulate_suspension(
         only): the chassis carries ``M_cc``, the coupling ``M_sc`` loads it with the seat's
         acceleration, and the frame's seat and hanger forces carry the leaves' inertia.
         ``None`` (default): a massless spring.
+    seat_acceleration : array_like, optional
+        With ``leaf_mass``: the seat's acceleration at the record's samples [m/s², up positive]
+        (e.g. :func:`~exleaf.exudyn.suspension_inertia.integrator_acceleration`, the one another
+        model's integrator gives the same path); ``None``: the second difference of the
+        actuator's path (:func:`~exleaf.exudyn.suspension_inertia.seat_acceleration`).
 
     Returns
     -------
@@ -416,7 +427,11 @@ def simulate_suspension(
         raise ExleafError(f"solver must be 'dynamic' or 'static', got {solver!r}")
     if leaf_mass is not None and (solver != "dynamic" or not isinstance(leaf_mass, LeafMass)):
         raise ExleafError("leaf_mass must be a LeafMass (exleaf.geometry.leaf_mass) and needs the dynamic solver")
-    sus = build_suspension(mbs, spec, law, t, x, chassis=chassis, compiled=compiled, leaf_mass=leaf_mass)
+    if seat_acceleration is not None:
+        seat_acceleration = np.asarray(seat_acceleration, dtype=float)
+        if leaf_mass is None or seat_acceleration.shape != t.shape or not np.all(np.isfinite(seat_acceleration)):
+            raise ExleafError("seat_acceleration needs leaf_mass and one finite value per record sample")
+    sus = build_suspension(mbs, spec, law, t, x, chassis=chassis, compiled=compiled, leaf_mass=leaf_mass, seat_acceleration=seat_acceleration)
     mbs.Assemble()
     steps = (t.size - 1) * steps_per_sample
     ss = _settings(steps, float(sus.clock[-1]), tolerance)
