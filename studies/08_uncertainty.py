@@ -24,7 +24,9 @@ Method
        law carrying the draws' deviations); each source's share of the summed variance.
     4. Coverage: the reference inside the total band, counted over roads × metrics against 85 %; for
        the truck the reference is continuous-length EPLS (left out of the band), for the corner the
-       leaf stack under the corner's sprung mass.
+       leaf stack under the corner's sprung mass; the corner's connectors carry the leaves' mass
+       (``exleaf.geometry.leaf_mass``: consistent mass on seat and chassis from the seat-loaded
+       beam's shape), driven by the seat acceleration the leaf stack's solver applies.
     5. Both campaigns run through the campaign API on the local pool, resumable, into this folder.
 
 Outputs (``results/uncertainty/``)
@@ -112,7 +114,7 @@ def generalises(m):
 
 def does_not(m, durations):
     t, s = m["truck"], m["leafstack"]
-    inertia = max(((v["rms"], v["of_seat_force_del"], road) for road, v in s["leaf_inertia"].items()), default=None)
+    inertia = max(((v["rms"], v["of_seat_force_del"], road, v.get("connector", 0.0)) for road, v in s["leaf_inertia"].items()), default=None)
     return "\n".join([
         f"- The numbers belong to this truck (`data/vehicle/truck_4x2.json`), its two springs as fitted to the leaf-stack "
         f"records, {len(t['roads'])} roads of {durations['truck']} and {t['draws']} draws for the truck, "
@@ -122,9 +124,13 @@ def does_not(m, durations):
         f"agree, not whether the band holds the truth (with the other laws as the reference in turn: "
         + ", ".join(f"{law} {pct(v)}" for law, v in t["by_reference"].items() if law != t["reference"]) + ").",
         "- The leaf-stack check is one corner in heave, without tyre or damper (the stack's seat is driven), so pitch, "
-        "roll, tyre and damper are not checked; the seat force there carries the leaves' own inertia, which no "
-        "connector law has" + (f" (its imbalance with both hangers' vertical forces, rms: up to {inertia[0] / 1e3:.2f} kN, "
-                               f"{pct(inertia[1])} of the seat force's DEL, on {inertia[2]})" if inertia else "") + ".",
+        "roll, tyre and damper are not checked; the seat force there carries the leaves' own inertia, which the "
+        "corner's connectors carry as the leaves' mass lumped on seat and chassis (beam theory, no leaf modes)"
+        + (f" (the seat force's imbalance with both hangers' vertical forces, rms: up to {inertia[0] / 1e3:.2f} kN in the "
+           f"leaf stack, {pct(inertia[1])} of its seat force's DEL, on {inertia[2]}"
+           + (f"; {inertia[3] / 1e3:.2f} kN in EPLS" if inertia[3] else "") + ")" if inertia else "")
+        + ", both driven by the seat acceleration the leaf stack's solver applies (above about 20 Hz larger than "
+        "the road's own: a property of the reference's integration).",
     ])
 
 

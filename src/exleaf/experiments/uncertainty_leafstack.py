@@ -16,7 +16,14 @@ and its high-fidelity counterpart, the leaf stack under the same free chassis
   model has a tyre or a damper: the leaf stack's seat is driven by an actuator, so the axle
   follows the enveloped road as if the tyre were rigid, and the spring's friction is the only
   damping.  The corner is harsher than the truck (no tyre filters the road, no damper) and a
-  harder test of the laws (nothing but the spring shapes the response).
+  harder test of the laws (nothing but the spring shapes the response);
+* the leaves' own mass in both: the leaf stack has it in its beams; the connector corner
+  carries its consistent mass on the seat and chassis coordinates from the seat-loaded beam's
+  shape (:func:`corner_leaf_mass`, :mod:`exleaf.geometry.leaf_mass`), driven by the seat
+  acceleration the leaf stack's solver applies to the same path
+  (:func:`stack_seat_acceleration`: generalized-alpha at one step per sample realises more than
+  the path's second difference towards the Nyquist frequency, and the leaf stack's leaves see
+  that), so that both models' seat and hanger forces carry the same inertia.
 
 The *reference* is the leaf stack in that corner; the *band* is the same corner with connector
 laws: ``draws`` EPLS parameter sets (fixed loaded length) drawn from the covariance of the fit on
