@@ -17,6 +17,8 @@ The model (validation ladder, stage 3)
   two cantilevers' stiffnesses for a clamped one).
 - Excitation as on a rig: an actuator under the axle prescribes its vertical motion from a
   displacement record.
+- The connector is massless unless ``leaf_mass`` gives the leaves' consistent mass on the seat
+  and chassis coordinates (:mod:`exleaf.geometry.leaf_mass`, :mod:`exleaf.exudyn.suspension_inertia`).
 
 Why the connector acts at the seat
 ----------------------------------
