@@ -16,7 +16,14 @@ and its high-fidelity counterpart, the leaf stack under the same free chassis
   model has a tyre or a damper: the leaf stack's seat is driven by an actuator, so the axle
   follows the enveloped road as if the tyre were rigid, and the spring's friction is the only
   damping.  The corner is harsher than the truck (no tyre filters the road, no damper) and a
-  harder test of the laws (nothing but the spring shapes the response).
+  harder test of the laws (nothing but the spring shapes the response);
+* the leaves' own mass in both: the leaf stack has it in its beams; the connector corner
+  carries its consistent mass on the seat and chassis coordinates from the seat-loaded beam's
+  shape (:func:`corner_leaf_mass`, :mod:`exleaf.geometry.leaf_mass`), driven by the seat
+  acceleration the leaf stack's solver applies to the same path
+  (:func:`stack_seat_acceleration`: generalized-alpha at one step per sample realises more than
+  the path's second difference towards the Nyquist frequency, and the leaf stack's leaves see
+  that), so that both models' seat and hanger forces carry the same inertia.
 
 The *reference* is the leaf stack in that corner; the *band* is the same corner with connector
 laws: ``draws`` EPLS parameter sets (fixed loaded length) drawn from the covariance of the fit on
@@ -171,20 +178,61 @@ def nominal_law(law: str) -> tuple[object, dict]:
     return f, {"nrmse": law_nrmse(law, AXLE)}
 
 
+@functools.lru_cache(maxsize=None)
+def corner_leaf_mass():
+    """The leaves' consistent mass on the corner's seat and chassis coordinates
+    (:func:`exleaf.geometry.leaf_mass.leaf_mass`: the leaf-stack file's leaves, the clamped
+    seat's beam shape at the corner's hanger layout)."""
+    from ..geometry.leaf_mass import leaf_mass
+    from ..geometry.stack import load_spring
+
+    layout = corner_spec().spring.layout
+    return leaf_mass(load_spring(str(data_dir() / STACK)), layout.a, layout.b, seat="clamped")
+
+
+def leaf_inertia_rms(frame: pd.DataFrame) -> float:
+    """The rms [N] of the seat force's imbalance with both hangers' vertical forces: the leaves'
+    inertia (the seat force is compression negative, the hanger forces on the chassis up
+    positive; a massless spring's balance exactly)."""
+    inertia = frame["seat_force"] + frame["front_vertical"] + frame["rear_vertical"]
+    return float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
+
+
+def stack_seat_acceleration(t, x) -> np.ndarray:
+    """The seat acceleration [m/s², up positive] the leaf stack's solve applies on the record
+    ``(t, x)``: generalized-alpha at its step and spectral radius
+    (:data:`exleaf.exudyn.leafstack_free.STEP`, ``SPECTRAL_RADIUS``) on the seat path prescribed at
+    the samples (:func:`exleaf.exudyn.suspension_inertia.integrator_acceleration`); the record's
+    sample interval must be that step."""
+    from ..exudyn.leafstack_free import SPECTRAL_RADIUS, STEP
+    from ..exudyn.suspension_inertia import integrator_acceleration
+
+    tau = np.asarray(t, dtype=float) - float(t[0])
+    if abs(tau[1] - STEP) > 1e-9 * STEP:
+        raise ExleafError(f"the corner's samples must be the leaf stack's step ({STEP} s) apart, got {tau[1]} s")
+    return integrator_acceleration(tau, -(np.asarray(x, dtype=float) - float(x[0])), SPECTRAL_RADIUS)
+
+
 def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
-    """The corner with a connector law on ``road``: ``(metrics, info)``."""
+    """The corner with a connector law and the leaves' mass (:func:`corner_leaf_mass`) on
+    ``road``, the seat accelerated as the leaf stack's (:func:`stack_seat_acceleration`):
+    ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
+    :func:`leaf_inertia_rms`)."""
     from ..exudyn.suspension import simulate_suspension
 
     t, x = excitation(road, duration)
-    frame, info = simulate_suspension(corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE)
+    lm, acc = corner_leaf_mass(), stack_seat_acceleration(t, x)
+    frame, info = simulate_suspension(
+        corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE, leaf_mass=lm, seat_acceleration=acc
+    )
+    info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
 
 def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
     (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
-    ``leaf_inertia_rms`` [N], the rms of the seat force's imbalance with both hangers' vertical
-    forces: the leaves' inertia)."""
+    ``leaf_inertia_rms`` [N], :func:`leaf_inertia_rms`)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 
@@ -192,11 +240,7 @@ def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
     t, x = excitation(road, duration)
     stack = load_spring(str(data_dir() / STACK))
     frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
-    # the seat force (compression negative) against the hangers' vertical forces on the chassis
-    # (up positive): what does not balance is the leaves' own inertia (a massless connector has
-    # none: its hanger forces are a split of its seat force)
-    inertia = frame["seat_force"] + frame["front_vertical"] + frame["rear_vertical"]
-    info["leaf_inertia_rms"] = float(np.sqrt(np.mean(inertia.to_numpy() ** 2)))
+    info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
 
@@ -224,10 +268,11 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
         raise ExleafError(f"unknown source {source!r}; known: {', '.join(SOURCES)}")
     if f is None:
         metrics, info = drive_leafstack(road, duration)
-        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]), leaf_inertia_rms=info["leaf_inertia_rms"])
+        row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]))
     else:
         metrics, info = drive_connector(f, road, duration)
     row.update(
+        leaf_inertia_rms=info["leaf_inertia_rms"],
         source=source,
         law=law,
         draw=int(draw) if source == "parameters" else -1,
@@ -294,15 +339,18 @@ __all__ = [
     "METRICS",
     "SAMPLE_RATE",
     "SOURCES",
+    "corner_leaf_mass",
     "corner_metrics",
     "corner_spec",
     "drawn_law",
     "drive_connector",
     "drive_leafstack",
     "excitation",
+    "leaf_inertia_rms",
     "nominal_law",
     "one_run",
     "run",
+    "stack_seat_acceleration",
     "stage",
     "summary",
 ]
