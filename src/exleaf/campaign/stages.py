@@ -97,7 +97,10 @@ def _uncertainty_options(options: dict) -> dict:
 
 
 def _corner_options(options: dict) -> dict:
-    # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit nor covariance
+    # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit nor
+    # covariance; the window from the drive's start keeps the ids it had before it had a start
+    if options.get("start") in (0, 0.0):
+        options = {k: v for k, v in options.items() if k != "start"}
     if options["source"] == "leafstack":
         options = {k: v for k, v in options.items() if k != "covariance"}
         return dict(options, law="epls", draw=-1, seed=0, max_nrmse=0.0)
@@ -171,6 +174,7 @@ for _stage in (
             "draw": (None, 0),
             "road": (_UNCERTAINTY_ROADS, "ISO-B 20 m/s"),
             "duration": (None, 3.0),
+            "start": (None, 0.0),
             "seed": (None, 2027),
             "max_nrmse": (None, 0.05),
             "covariance": (_UNCERTAINTY_COVARIANCES, "fit"),

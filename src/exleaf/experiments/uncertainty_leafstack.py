@@ -12,7 +12,8 @@ and its high-fidelity counterpart, the leaf stack under the same free chassis
 * the rear corner's sprung mass, half the rear axle's lever-rule share of the chassis
   (:meth:`~exleaf.descriptions.vehicle.VehicleSpec.axle_load`), heave only;
 * the axle moved by the rear left wheel's road profile, enveloped over the rear tyre's contact
-  length (:func:`~exleaf.descriptions.vehicle.wheel_profiles`), from the road's start.  Neither
+  length (:func:`~exleaf.descriptions.vehicle.wheel_profiles`), over a window of the drive
+  (from its start by default; a later ``start`` gives a held-out window).  Neither
   model has a tyre or a damper: the leaf stack's seat is driven by an actuator, so the axle
   follows the enveloped road as if the tyre were rigid, and the spring's friction is the only
   damping.  The corner is harsher than the truck (no tyre filters the road, no damper) and a
@@ -74,6 +75,8 @@ WOHLER = 5.0
 #: Metrics of a run, in the order of the tables and the figure.
 METRICS = ("a_w", "del_seat_force", "del_front_vertical", "del_rear_vertical", "peak_seat_force")
 SOURCES = ("parameters", "law", LEAFSTACK)
+#: Length of each drive of :data:`~exleaf.experiments.uncertainty.ROADS` [s].
+DRIVE = 20.0
 
 
 @dataclass(frozen=True)
@@ -89,7 +92,9 @@ class Config:
     roads : tuple of str
         Drives of :data:`~exleaf.experiments.uncertainty.ROADS`.
     duration : float
-        Seconds of each road driven [s] (at most 20).
+        Seconds of each road driven [s] (``start + duration`` at most 20).
+    start : float
+        Start of the window within each 20 s drive [s] (0: from the road's start).
     seed : int
         Seed of the draws.
     max_nrmse : float
@@ -105,19 +110,28 @@ class Config:
     seed: int = 2027
     max_nrmse: float = 0.05
     covariance: str = "fit"
+    start: float = 0.0
 
     def __post_init__(self):
         bad = [x for x in self.laws if x not in LAWS] + [r for r in self.roads if r not in ROADS]
         if bad:
             raise ExleafError(f"unknown law(s) or road(s) {bad}; laws: {', '.join(LAWS)}; roads: {', '.join(ROADS)}")
         check_covariance(self.covariance)
-        _check_duration(self.duration)
+        _check_window(self.start, self.duration)
 
 
 def _check_duration(duration) -> float:
     if not (isinstance(duration, (int, float)) and 0 < float(duration) <= 20.0):
         raise ExleafError(f"duration must lie in (0, 20] s, got {duration!r}")
     return float(duration)
+
+
+def _check_window(start, duration) -> tuple[float, float]:
+    """``(start, duration)`` [s] of a window within a drive's 20 s, or a one-line error."""
+    duration = _check_duration(duration)
+    if not (isinstance(start, (int, float)) and not isinstance(start, bool) and 0 <= float(start) and float(start) + duration <= DRIVE):
+        raise ExleafError(f"start must lie in [0, {DRIVE:g} - duration] s, got start {start!r} with duration {duration:g} s")
+    return float(start), duration
 
 
 @functools.lru_cache(maxsize=None)
@@ -133,18 +147,20 @@ def corner_spec() -> SuspensionSpec:
     return SuspensionSpec(f"{v.name}_{AXLE}_corner", source, ax.spring, ax.body, chassis)
 
 
-def excitation(road: str, duration: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, x)``: sample times [s] at :data:`SAMPLE_RATE` and the axle displacement [m] in the
-    spring's convention (negative: into the spring), the road's rise under the rear left
-    wheel from its first sample (enveloped profile)."""
+def excitation(road: str, duration: float, start: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, x)``: sample times [s] at :data:`SAMPLE_RATE` from 0 and the axle displacement [m]
+    in the spring's convention (negative: into the spring), the road's rise under the rear left
+    wheel (enveloped profile) from the window's first sample, the window ``duration`` [s] long
+    from ``start`` [s] into the drive."""
     from .vehicle import roads
 
     if road not in ROADS:
         raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
     d = roads()[road]
     profile = wheel_profiles(_vehicle(), d)[AXLE][0]
-    t = np.arange(int(round(_check_duration(duration) * SAMPLE_RATE)) + 1) / SAMPLE_RATE
-    h = profile.height(d.speed * t)
+    start, duration = _check_window(start, duration)
+    t = np.arange(int(round(duration * SAMPLE_RATE)) + 1) / SAMPLE_RATE
+    h = profile.height(d.speed * (start + t))
     return t, -(h - h[0])
 
 
@@ -213,14 +229,14 @@ def stack_seat_acceleration(t, x) -> np.ndarray:
     return integrator_acceleration(tau, -(np.asarray(x, dtype=float) - float(x[0])), SPECTRAL_RADIUS)
 
 
-def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
+def drive_connector(law, road: str, duration: float, start: float = 0.0) -> tuple[dict, dict]:
     """The corner with a connector law and the leaves' mass (:func:`corner_leaf_mass`) on
-    ``road``, the seat accelerated as the leaf stack's (:func:`stack_seat_acceleration`):
+    ``road`` (the window of :func:`excitation`), the seat accelerated as the leaf stack's (:func:`stack_seat_acceleration`):
     ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
     :func:`leaf_inertia_rms`)."""
     from ..exudyn.suspension import simulate_suspension
 
-    t, x = excitation(road, duration)
+    t, x = excitation(road, duration, start)
     lm, acc = corner_leaf_mass(), stack_seat_acceleration(t, x)
     frame, info = simulate_suspension(
         corner_spec(), law, t, x, chassis="free", steps_per_sample=STEPS_PER_SAMPLE, leaf_mass=lm, seat_acceleration=acc
@@ -229,30 +245,33 @@ def drive_connector(law, road: str, duration: float) -> tuple[dict, dict]:
     return corner_metrics(frame), info
 
 
-def drive_leafstack(road: str, duration: float) -> tuple[dict, dict]:
-    """The corner with the leaf stack under the free chassis on ``road``: ``(metrics, info)``
+def drive_leafstack(road: str, duration: float, start: float = 0.0) -> tuple[dict, dict]:
+    """The corner with the leaf stack under the free chassis on ``road`` (the window of
+    :func:`excitation`): ``(metrics, info)``
     (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
     ``leaf_inertia_rms`` [N], :func:`leaf_inertia_rms`)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 
     spec = corner_spec()
-    t, x = excitation(road, duration)
+    t, x = excitation(road, duration, start)
     stack = load_spring(str(data_dir() / STACK))
     frame, info = leafstack_suspension_free(stack, spec.spring.layout, t, x, spec.chassis.mass)
     info["leaf_inertia_rms"] = leaf_inertia_rms(frame)
     return corner_metrics(frame), info
 
 
-def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, covariance: str = "fit") -> tuple[dict, dict]:
+def one_run(
+    source: str, law: str, draw: int, road: str, duration: float, seed: int, max_nrmse: float, covariance: str = "fit", start: float = 0.0
+) -> tuple[dict, dict]:
     """``(metrics, row)`` of one run: a parameter draw (``source="parameters"``, from the
     spring's ``covariance``), a law's nominal parameters (``"law"``) or the leaf stack
-    (``"leafstack"``) on one road.  ``row``: the run's identity, its fit NRMSE and whether it is
+    (``"leafstack"``) on one road's window (``duration`` [s] from ``start`` [s]).  ``row``: the run's identity, its fit NRMSE and whether it is
     ``admitted`` (NRMSE at most ``max_nrmse``; the leaf stack always); a draw's also its
     ``covariance``."""
     if road not in ROADS:
         raise ExleafError(f"unknown road {road!r}; known: {', '.join(ROADS)}")
-    duration = _check_duration(duration)
+    start, duration = _check_window(start, duration)
     check_covariance(covariance)
     if source == "parameters":
         f, row = drawn_law(int(draw), int(seed), covariance)
@@ -267,10 +286,10 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
     else:
         raise ExleafError(f"unknown source {source!r}; known: {', '.join(SOURCES)}")
     if f is None:
-        metrics, info = drive_leafstack(road, duration)
+        metrics, info = drive_leafstack(road, duration, start)
         row.update(sag=float(info["sag"]), reduced_steps=int(info["reduced_steps"]))
     else:
-        metrics, info = drive_connector(f, road, duration)
+        metrics, info = drive_connector(f, road, duration, start)
     row.update(
         leaf_inertia_rms=info["leaf_inertia_rms"],
         source=source,
@@ -278,6 +297,7 @@ def one_run(source: str, law: str, draw: int, road: str, duration: float, seed: 
         draw=int(draw) if source == "parameters" else -1,
         road=road,
         duration_s=duration,
+        start_s=start,
         admitted=bool(source == LEAFSTACK or row["nrmse"] <= float(max_nrmse)),
         solve_wall_time_s=float(info["wall_time_s"]),
     )
@@ -311,7 +331,7 @@ def run(config: Config = Config(), data=None) -> Result:
     for road in c.roads:
         cases = [("parameters", DRAWN_LAW, d) for d in range(c.draws)] + [("law", law, -1) for law in c.laws] + [(LEAFSTACK, LEAFSTACK, -1)]
         for source, law, draw in cases:
-            m, row = one_run(source, law, draw, road, c.duration, c.seed, c.max_nrmse, c.covariance)
+            m, row = one_run(source, law, draw, road, c.duration, c.seed, c.max_nrmse, c.covariance, c.start)
             rows.append({**row, **m})
     runs = pd.DataFrame(rows)
     table, cover = summary(runs)
@@ -321,7 +341,8 @@ def run(config: Config = Config(), data=None) -> Result:
 def stage(spec: dict) -> dict:
     """Campaign stage ``uncertainty-leafstack``: one run of :func:`one_run` from
     ``spec["options"]`` (``source``, ``law``, ``draw``, ``road``, ``duration``, ``seed``,
-    ``max_nrmse`` and, for a draw, ``covariance``: ``"fit"`` when absent).
+    ``max_nrmse``, ``start`` [s] (0 when absent) and, for a draw, ``covariance``: ``"fit"``
+    when absent).
 
     Metrics: :data:`METRICS`, ``static_deflection`` [m] and ``nrmse`` (the run's fit NRMSE on
     the spring's records).  Row: the run's identity, ``admitted`` and the solve's wall time
@@ -329,12 +350,14 @@ def stage(spec: dict) -> dict:
     parameter files are the vehicle file's (the campaign's spring, signal and model only key
     the run).
     """
-    return timed_run(one_run, spec["options"])
+    o = spec["options"]
+    return timed_run(functools.partial(one_run, start=o.get("start", 0.0)), o)
 
 
 __all__ = [
     "AXLE",
     "Config",
+    "DRIVE",
     "LEAFSTACK",
     "METRICS",
     "SAMPLE_RATE",
