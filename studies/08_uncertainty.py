@@ -27,19 +27,22 @@ Method
        leaf stack under the corner's sprung mass; the corner's connectors carry the leaves' mass
        (``exleaf.geometry.leaf_mass``: consistent mass on seat and chassis from the seat-loaded
        beam's shape), driven by the seat acceleration the leaf stack's solver applies.
-    5. Both campaigns run through the campaign API on the local pool, resumable, into this folder.
+    5. A held-out check (``campaigns/uncertainty_leafstack_heldout.toml``): the corner's campaign on a
+       later window of the same drives (from 10 s), not looked at while the corner was built.
+    6. The campaigns run through the campaign API on the local pool, resumable, into this folder.
 
 Outputs (``results/uncertainty/``)
     ``uncertainty_truck.png``, ``uncertainty_leafstack.png`` (the reports' figures), ``truck_widths.csv``,
-    ``leafstack_widths.csv``, ``metrics.json``, ``README.md``; the campaigns' folders ``campaign_truck/`` and
-    ``campaign_leafstack/`` (runs, ``runs.csv``, band and coverage files, HTML report).
+    ``leafstack_widths.csv``, ``leafstack_heldout_widths.csv``, ``metrics.json``, ``README.md``; the campaigns'
+    folders ``campaign_truck/``, ``campaign_leafstack/`` and ``campaign_leafstack_heldout/`` (runs, ``runs.csv``,
+    band and coverage files, HTML report).
 """
 
 from pathlib import Path
 
 from exleaf.experiments.uncertainty_study import NEEDS_WHY, Config, run
 from exleaf.studykit.pages import StudyOutput, doc_markdown, markdown_table, run_main, study_args, study_notes
-from exleaf.studykit.uncertainty import band_table, campaign_durations, coverage_matrix, figure, run_campaigns, verdict, widths_table
+from exleaf.studykit.uncertainty import band_table, campaign_durations, coverage_matrix, figure, heldout_table, run_campaigns, verdict, widths_table
 
 PAGE = Path(__file__).parent / "pages" / "08_uncertainty.md"
 
@@ -53,8 +56,9 @@ def main(argv=None) -> int:
     args = study_args(__doc__.splitlines()[0], argv, data_unused=NEEDS_WHY, extra=options)
     out = StudyOutput("uncertainty", args.out)
     campaigns = run_campaigns(out.folder, args.workers, args.rerun)
-    result = run(Config(truck=str(campaigns["truck"]["folder"]), leafstack=str(campaigns["leafstack"]["folder"])))
+    result = run(Config(**{name: str(c["folder"]) for name, c in campaigns.items()}))
     m = dict(result.metrics, campaigns={k: {"runs": v["runs"], "wall_time_s": v["wall_time_s"]} for k, v in campaigns.items()})
+    out.write_csv(result.tables["leafstack_heldout_widths"], "leafstack_heldout_widths.csv")
     for name in ("truck", "leafstack"):
         out.write_csv(result.tables[f"{name}_widths"], f"{name}_widths.csv")
         out.save_figure(figure(name, campaigns[name]["folder"], result.tables[name]), f"uncertainty_{name}.png")
@@ -67,7 +71,9 @@ def main(argv=None) -> int:
 
 
 def targets(m):
+    held = f"Leaf stack, held out ({campaign_durations()['leafstack_heldout']} into each drive, a window not looked at while the corner was built):"
     return [verdict("Leaf stack (the truck's rear corner):", m["leafstack"]["coverage"]),
+            verdict(held, m["leafstack_heldout"]["coverage"]),
             verdict("Truck, continuous-length EPLS (another fitted law, not the truth):", m["truck"]["coverage"])]
 
 
@@ -90,8 +96,13 @@ def leafstack_notes(s):
     return "\n\n".join(lines)
 
 
+def side(x):
+    return "at or above" if x["coverage"]["met"] else "below"
+
+
 def generalises(m):
-    t, s = m["truck"], m["leafstack"]
+    t, s, h = m["truck"], m["leafstack"], m["leafstack_heldout"]
+    holds = h["coverage"]["met"] == s["coverage"]["met"]
     law_first = [x["share_parameters"]["median"] < 0.5 for x in (t, s)]
     dominant = ["the choice of law" if f else "the parameters" for f in law_first]
     narrow = s["coverage"]["share_parameters"] < s["coverage"]["target"]
@@ -107,6 +118,14 @@ def generalises(m):
         + (": even with the spread over the spring's other records the parameter band alone is too narrow, because "
            "the laws' model error is larger than what fits to different records of the same spring disagree on."
            if narrow else "."),
+        f"- Held out: on a later window of the same roads, not looked at while the corner was built, the leaf stack lies "
+        f"inside the total band on {pct(h['coverage']['share'])} of the roads × metrics against {pct(s['coverage']['share'])} on "
+        f"the first seconds (median deviation {pct(h['deviation']['median_abs'], True)[1:]} against "
+        f"{pct(s['deviation']['median_abs'], True)[1:]}, median band width {100 * h['width_total']['median']:.1f} % against "
+        f"{100 * s['width_total']['median']:.1f} %): "
+        + f"it lies {'on the same side' if holds else 'on the other side'} of the {pct(h['coverage']['target'])} "
+        + f"mark {'as' if holds else 'than'} on the first seconds ({side(h)} against {side(s)})"
+        + (", so it carries over to road not looked at." if holds else "."),
         "- The method: two sources in one campaign each, their shares, and a reference left out of the band; the "
         "campaign files take more draws, roads or laws without code, and run on a Dask cluster (`--scheduler`).",
     ])
@@ -146,6 +165,9 @@ def page(m, tables):
         leafstack_roads=", ".join(s["roads"]), leafstack_duration=durations["leafstack"],
         leafstack_matrix=markdown_table(coverage_matrix(tables["leafstack"], tables["leafstack_relative"])),
         leafstack_notes=leafstack_notes(s), leafstack_tables=per_road(tables["leafstack"], "leaf stack"),
+        heldout_runs=m["campaigns"]["leafstack_heldout"]["runs"], heldout_window=durations["leafstack_heldout"],
+        heldout_matrix=markdown_table(coverage_matrix(tables["leafstack_heldout"], tables["leafstack_heldout_relative"])),
+        heldout_compare=markdown_table(heldout_table(tables["leafstack"], tables["leafstack_heldout"])),
         generalises=generalises(m), does_not=does_not(m, durations),
     )
     return PAGE.read_text().format(**values)

@@ -41,17 +41,17 @@ def campaign_table(stage, metrics, base, reference, outside):
     return df.assign(stage=stage, status="ok", admitted=True)
 
 
-def campaign_folders(tmp_path, stack_outside):
-    truck, stack = tmp_path / "campaign_truck", tmp_path / "campaign_leafstack"
-    truck.mkdir()
-    stack.mkdir()
+def campaign_folders(tmp_path, stack_outside, heldout_outside=()):
+    truck, stack, held = tmp_path / "campaign_truck", tmp_path / "campaign_leafstack", tmp_path / "campaign_leafstack_heldout"
     for folder, write, table in (
         (truck, uncertainty_outputs, campaign_table("uncertainty", TRUCK_METRICS, BASE, "epls_variable", set())),
         (stack, leafstack_outputs, campaign_table("uncertainty-leafstack", list(STACK_METRICS), STACK_BASE, "leafstack", stack_outside)),
+        (held, leafstack_outputs, campaign_table("uncertainty-leafstack", list(STACK_METRICS), STACK_BASE, "leafstack", set(heldout_outside))),
     ):
+        folder.mkdir()
         for _, _, fig in write(folder, table)[1]:
             plt.close(fig)
-    return truck, stack
+    return truck, stack, held
 
 
 def load_study():
@@ -72,8 +72,9 @@ def labelled_figure(*_):
 @pytest.mark.parametrize(("n_outside", "share", "outcome"), [(3, 0.85, "met"), (4, 0.80, "**missed**")])
 def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, monkeypatch, n_outside, share, outcome):
     cells = [(road, m) for m in STACK_METRICS for road in ROADS][:n_outside]  # 20 roads x metrics in all
-    truck, stack = campaign_folders(tmp_path, set(cells))
-    result = run(Config(truck=str(truck), leafstack=str(stack)))
+    held_cells = [(road, m) for m in STACK_METRICS for road in ROADS][-4:]  # held out: 80 %, missed
+    truck, stack, held = campaign_folders(tmp_path, set(cells), held_cells)
+    result = run(Config(truck=str(truck), leafstack=str(stack), leafstack_heldout=str(held)))
     cover = result.metrics["leafstack"]["coverage"]
     assert (cover["cases"], cover["inside"]) == (20, 20 - n_outside)
     assert cover["share"] == pytest.approx(share) and cover["met"] is (outcome == "met")
@@ -81,9 +82,10 @@ def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, mo
     assert result.metrics["truck"]["coverage"]["share"] == 1.0  # the reference sits at nominal everywhere
     # the parameter band (±1 %) misses every cell the laws (±3 %) do not cover: nominal sits at its median
     assert cover["share_parameters"] == pytest.approx(share)
+    assert result.metrics["leafstack_heldout"]["coverage"]["inside"] == 16
 
     study = load_study()
-    folders = {"truck": truck, "leafstack": stack}
+    folders = {"truck": truck, "leafstack": stack, "leafstack_heldout": held}
     ran = {n: {"folder": f, "runs": 44, "executed": 0, "wall_time_s": 0.1} for n, f in folders.items()}
     monkeypatch.setattr(study, "run_campaigns", lambda folder, *a, **k: ran)
     monkeypatch.setattr(study, "figure", labelled_figure)
@@ -93,9 +95,20 @@ def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, mo
     page = (results / "uncertainty" / "README.md").read_text(encoding="utf-8")
     assert f"on {20 - n_outside} of 20 roads × metrics ({100 * share:.0f} %;" in page
     assert f"→ target ≥ 85 % {outcome}." in page
+    # the held-out window's own verdict line (80 %: missed) and whether the first window's verdict carries over
+    assert (
+        "- Leaf stack, held out (3 s from 10 s into each drive, a window not looked at while the corner was built): inside the total 5–95 % band on 16 of 20 roads × metrics (80 %;"
+        in page
+    )
+    assert (
+        "on the other side of the 85 % mark than on the first seconds (below against at or above)."
+        if outcome == "met"
+        else "on the same side of the 85 % mark as on the first seconds (below against below), so it carries over"
+    ) in page
+    assert "| inside, first | deviation, first [%] |" in page and "| 4 of 4 |" in page and "| 0 of 4 |" in page
     assert "**no caption**" not in page and "](uncertainty_leafstack.png)" in page and "](uncertainty_truck.png)" in page
     summary = summarise_study(results / "uncertainty", ROOT / "studies")
-    assert (summary.met, summary.missed) == ((2, 0) if outcome == "met" else (1, 1))
+    assert (summary.met, summary.missed) == ((2, 1) if outcome == "met" else (1, 2))
     front = "\n".join(build_results_page(results, ROOT / "studies"))
     assert f"| [{summary.title}](uncertainty/README.md) | {summary.met} | {summary.missed} |" in front
     assert summary.title.startswith("Study 08")

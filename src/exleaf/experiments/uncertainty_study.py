@@ -1,11 +1,12 @@
 """Study 08's numbers: the uncertainty campaigns' bands, variance shares, widths and coverage.
 
-Two campaigns compute the runs (:mod:`exleaf.experiments.uncertainty`, the truck on ISO 8608
+Three campaigns compute the runs (:mod:`exleaf.experiments.uncertainty`, the truck on ISO 8608
 roads; :mod:`exleaf.experiments.uncertainty_leafstack`, one corner of the truck with the leaf
-stack itself as the truth); their reports write per road and metric the bands of
+stack itself as the truth, on the first seconds of each drive and, held out, on a later window
+of the same drives that was not looked at while the corner was built); their reports write per road and metric the bands of
 :func:`exleaf.analysis.spread.spread_table` (``uncertainty.csv``,
 ``uncertainty_leafstack.csv``) and the coverage (``uncertainty_coverage.json``,
-``uncertainty_leafstack_coverage.json``).  :func:`run` reads those files from the two
+``uncertainty_leafstack_coverage.json``).  :func:`run` reads those files from the
 campaigns' results folders and computes what the study shows:
 
 * the coverage of each reference by the total 5–95 % band, counted here from the bands' rows
@@ -35,10 +36,11 @@ from . import Result
 NEEDS = None
 #: Why ``exleaf studies --data`` does not run the study (one line).
 NEEDS_WHY = "needs the shipped truck (data/vehicle/truck_4x2.json, its springs fitted to data/rig): run it without --data"
-#: The two campaigns: name -> (campaign file in ``campaigns/``, band file, coverage file).
+#: The campaigns: name -> (campaign file in ``campaigns/``, band file, coverage file).
 CAMPAIGNS = {
     "truck": ("uncertainty.toml", "uncertainty.csv", "uncertainty_coverage.json"),
     "leafstack": ("uncertainty_leafstack.toml", "uncertainty_leafstack.csv", "uncertainty_leafstack_coverage.json"),
+    "leafstack_heldout": ("uncertainty_leafstack_heldout.toml", "uncertainty_leafstack.csv", "uncertainty_leafstack_coverage.json"),
 }
 #: Target share of roads × metrics with the reference inside the total 5–95 % band, when the
 #: coverage file names none.
@@ -49,7 +51,7 @@ BANDS = {"parameters": ("parameters_p5", "parameters_p95"), "laws": ("laws_p5", 
 
 @dataclass(frozen=True)
 class Config:
-    """Where the two campaigns' results are.
+    """Where the campaigns' results are.
 
     Attributes
     ----------
@@ -57,10 +59,13 @@ class Config:
         Results folder of ``campaigns/uncertainty.toml`` (holds ``uncertainty.csv``).
     leafstack : str
         Results folder of ``campaigns/uncertainty_leafstack.toml``.
+    leafstack_heldout : str
+        Results folder of ``campaigns/uncertainty_leafstack_heldout.toml`` (the held-out window).
     """
 
     truck: str = ""
     leafstack: str = ""
+    leafstack_heldout: str = ""
 
 
 def read_bands(folder, name: str) -> tuple[pd.DataFrame, dict]:
@@ -167,7 +172,7 @@ def _summary(bands: pd.DataFrame, cover_file: dict) -> dict:
 
 
 def run(config: Config = Config(), data=None) -> Result:
-    """Read both campaigns' bands and compute the study's tables and metrics.
+    """Read the campaigns' bands and compute the study's tables and metrics.
 
     Parameters
     ----------
@@ -178,23 +183,25 @@ def run(config: Config = Config(), data=None) -> Result:
     Returns
     -------
     Result
-        ``tables``: ``truck`` and ``leafstack`` (the band files as read, SI units),
-        ``truck_widths`` and ``leafstack_widths`` (:func:`widths`), ``leafstack_relative``
-        (:func:`relative_to_median`); ``metrics``: per campaign the reference, the laws in the
+        ``tables``: per campaign (a key of :data:`CAMPAIGNS`) its band file as read (SI units)
+        and ``<name>_widths`` (:func:`widths`); ``leafstack_relative`` and
+        ``leafstack_heldout_relative`` (:func:`relative_to_median`); ``metrics``: per campaign the reference, the laws in the
         band, the roads, the draws, the coverage (:func:`coverage`), the parameters' variance
         share, the total and parameter band widths and the reference's deviation (fractions),
         and from the coverage files the coverage without each law, with each law as the
         reference, and the leaf stack's seat force out of balance with its hangers (``leaf_inertia``).
     """
     tables, metrics = {}, {}
-    for name, folder in (("truck", config.truck), ("leafstack", config.leafstack)):
+    for name in CAMPAIGNS:
+        folder = getattr(config, name)
         if not folder:
             raise ExleafError(f"Config.{name}: no results folder of campaigns/{CAMPAIGNS[name][0]} given")
         bands, cover_file = read_bands(folder, name)
         tables[name] = bands
         tables[f"{name}_widths"] = widths(bands)
         metrics[name] = _summary(bands, cover_file)
-    tables["leafstack_relative"] = relative_to_median(tables["leafstack"])
+    for name in ("leafstack", "leafstack_heldout"):
+        tables[f"{name}_relative"] = relative_to_median(tables[name])
     return Result(metrics=metrics, tables=tables)
 
 

@@ -1,12 +1,14 @@
-"""Study 08's face: the two uncertainty campaigns run into the study's folder, its tables and figures.
+"""Study 08's face: the uncertainty campaigns run into the study's folder, its tables and figures.
 
-The campaigns (``campaigns/uncertainty.toml``, ``campaigns/uncertainty_leafstack.toml``) run
-through :func:`exleaf.campaign.runner.run_campaign` on the local process pool into
-``<study folder>/campaign_truck`` and ``<study folder>/campaign_leafstack``: resumable (a rerun
+The campaigns (``campaigns/uncertainty.toml``, ``campaigns/uncertainty_leafstack.toml`` and its
+held-out window ``campaigns/uncertainty_leafstack_heldout.toml``) run through
+:func:`exleaf.campaign.runner.run_campaign` on the local process pool into
+``<study folder>/campaign_<name>`` (the names of
+:data:`exleaf.experiments.uncertainty_study.CAMPAIGNS`): resumable (a rerun
 skips the finished runs, as the ladder's campaign does under ``exleaf studies``) as long as the
 code and data that compute a run are unchanged.  A run's identity is the hash of its inputs'
 contents, not of the code, so :func:`code_stamp` hashes the source of every exleaf module the
-two stages import (function-level imports included) and every file of ``data/``; a folder
+stages import (function-level imports included) and every file of ``data/``; a folder
 whose stamp differs loses its runs before the campaign runs again.
 
 The page helpers turn the bands (SI units, :mod:`exleaf.experiments.uncertainty_study`) into
@@ -29,7 +31,7 @@ import pandas as pd
 from ..campaign import uncertainty_leafstack_report as leafstack_report
 from ..campaign import uncertainty_report as truck_report
 from ..errors import ExleafError
-from ..experiments.uncertainty_study import CAMPAIGNS
+from ..experiments.uncertainty_study import CAMPAIGNS, relative_to_median
 from ..io import atomic_write_text
 from ..paths import campaigns_dir, data_dir, module_file
 
@@ -98,7 +100,7 @@ def clear_stale(folder: Path, stamp: str) -> bool:
 
 
 def run_campaigns(folder, workers: int | None = None, rerun: bool = False, say=print) -> dict:
-    """Run both campaigns into ``folder/campaign_<name>`` (resumable; ``rerun``: from scratch).
+    """Run the campaigns into ``folder/campaign_<name>`` (resumable; ``rerun``: from scratch).
 
     Parameters
     ----------
@@ -142,13 +144,15 @@ def run_campaigns(folder, workers: int | None = None, rerun: bool = False, say=p
 
 
 def campaign_durations() -> dict:
-    """``{campaign: "10 s"}``: the road durations of each campaign file's run groups [s]."""
+    """``{campaign: "10 s"}``: the road durations of each campaign file's run groups [s], with
+    the window's start into the drive when it is not 0 (``"3 s from 10 s"``)."""
     import tomllib
 
     out = {}
     for name, (toml, _, _) in CAMPAIGNS.items():
         groups = tomllib.loads((campaigns_dir() / toml).read_text(encoding="utf-8")).get("runs", [])
-        out[name] = " / ".join(f"{d:g} s" for d in sorted({float(g["duration"]) for g in groups if "duration" in g})) or "the stage's default"
+        windows = sorted({(float(g["duration"]), float(g.get("start", 0.0))) for g in groups if "duration" in g})
+        out[name] = " / ".join(f"{d:g} s" + (f" from {s:g} s" if s else "") for d, s in windows) or "the stage's default"
     return out
 
 
@@ -228,6 +232,24 @@ def coverage_matrix(bands: pd.DataFrame, relative: pd.DataFrame) -> pd.DataFrame
     return pd.DataFrame(rows)
 
 
+def heldout_table(first: pd.DataFrame, heldout: pd.DataFrame) -> pd.DataFrame:
+    """Per metric: the first window's and the held-out window's roads inside the total band, the
+    reference's median absolute deviation from the band's median and the total band's median
+    width (both in % of that median); each from its band rows."""
+    rel = {"first": relative_to_median(first), "held out": relative_to_median(heldout)}
+    bands = {"first": first, "held out": heldout}
+    rows = []
+    for metric in dict.fromkeys(first["metric"]):
+        row = {"metric": metric_label(metric)}
+        for key in ("first", "held out"):
+            b, r = bands[key][bands[key]["metric"] == metric], rel[key][rel[key]["metric"] == metric]
+            row[f"inside, {key}"] = f"{int(b['inside'].sum())} of {len(b)}"
+            row[f"deviation, {key} [%]"] = f"{100 * r['deviation'].abs().median():.1f}"
+            row[f"width, {key} [%]"] = f"{100 * r['width_total'].median():.1f}"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def widths_table(widths: pd.DataFrame) -> pd.DataFrame:
     """Band widths (of the total band's median) and variance shares per metric, in %: median
     over the roads (and the largest for the total band)."""
@@ -263,6 +285,7 @@ __all__ = [
     "code_stamp",
     "coverage_matrix",
     "figure",
+    "heldout_table",
     "import_closure",
     "metric_label",
     "run_campaigns",
