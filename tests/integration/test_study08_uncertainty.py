@@ -96,10 +96,8 @@ def test_the_page_judges_the_leaf_stack_coverage_against_85_percent(tmp_path, mo
     assert f"on {20 - n_outside} of 20 roads × metrics ({100 * share:.0f} %;" in page
     assert f"→ target ≥ 85 % {outcome}." in page
     # the held-out window's own verdict line (80 %: missed) and whether the first window's verdict carries over
-    assert (
-        "- Leaf stack, held out (3 s from 10 s into each drive, a window not looked at while the corner was built): inside the total 5–95 % band on 16 of 20 roads × metrics (80 %;"
-        in page
-    )
+    held_line = "- Leaf stack, held out (3 s from 10 s into each drive, a window not looked at while the corner was built): "
+    assert held_line + "inside the total 5–95 % band on 16 of 20 roads × metrics (80 %;" in page
     assert (
         "on the other side of the 85 % mark than on the first seconds (below against at or above)."
         if outcome == "met"
