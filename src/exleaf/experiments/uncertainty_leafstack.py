@@ -231,8 +231,8 @@ def stack_seat_acceleration(t, x) -> np.ndarray:
 
 def drive_connector(law, road: str, duration: float, start: float = 0.0) -> tuple[dict, dict]:
     """The corner with a connector law and the leaves' mass (:func:`corner_leaf_mass`) on
-    ``road`` (the window of :func:`excitation`), the seat accelerated as the leaf stack's (:func:`stack_seat_acceleration`):
-    ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
+    ``road`` (the window of :func:`excitation`), the seat accelerated as the leaf stack's
+    (:func:`stack_seat_acceleration`): ``(metrics, info)`` (``info`` the solve's, with ``leaf_inertia_rms`` [N],
     :func:`leaf_inertia_rms`)."""
     from ..exudyn.suspension import simulate_suspension
 
@@ -247,9 +247,8 @@ def drive_connector(law, road: str, duration: float, start: float = 0.0) -> tupl
 
 def drive_leafstack(road: str, duration: float, start: float = 0.0) -> tuple[dict, dict]:
     """The corner with the leaf stack under the free chassis on ``road`` (the window of
-    :func:`excitation`): ``(metrics, info)``
-    (``info``: the solve's, with ``sag``, ``wall_time_s``, ``reduced_steps``, and
-    ``leaf_inertia_rms`` [N], :func:`leaf_inertia_rms`)."""
+    :func:`excitation`): ``(metrics, info)`` (``info``: the solve's, with ``sag``,
+    ``wall_time_s``, ``reduced_steps``, and ``leaf_inertia_rms`` [N], :func:`leaf_inertia_rms`)."""
     from ..exudyn.leafstack_free import leafstack_suspension_free
     from ..geometry.stack import load_spring
 

@@ -3,8 +3,8 @@
 Three campaigns compute the runs (:mod:`exleaf.experiments.uncertainty`, the truck on ISO 8608
 roads; :mod:`exleaf.experiments.uncertainty_leafstack`, one corner of the truck with the leaf
 stack itself as the truth, on the first seconds of each drive and, held out, on a later window
-of the same drives that was not looked at while the corner was built); their reports write per road and metric the bands of
-:func:`exleaf.analysis.spread.spread_table` (``uncertainty.csv``,
+of the same drives that was not looked at while the corner was built); their reports write per
+road and metric the bands of :func:`exleaf.analysis.spread.spread_table` (``uncertainty.csv``,
 ``uncertainty_leafstack.csv``) and the coverage (``uncertainty_coverage.json``,
 ``uncertainty_leafstack_coverage.json``).  :func:`run` reads those files from the
 campaigns' results folders and computes what the study shows:
@@ -185,8 +185,8 @@ def run(config: Config = Config(), data=None) -> Result:
     Result
         ``tables``: per campaign (a key of :data:`CAMPAIGNS`) its band file as read (SI units)
         and ``<name>_widths`` (:func:`widths`); ``leafstack_relative`` and
-        ``leafstack_heldout_relative`` (:func:`relative_to_median`); ``metrics``: per campaign the reference, the laws in the
-        band, the roads, the draws, the coverage (:func:`coverage`), the parameters' variance
+        ``leafstack_heldout_relative`` (:func:`relative_to_median`); ``metrics``: per campaign
+        the reference, the laws in the band, the roads, the draws, the coverage (:func:`coverage`), the parameters' variance
         share, the total and parameter band widths and the reference's deviation (fractions),
         and from the coverage files the coverage without each law, with each law as the
         reference, and the leaf stack's seat force out of balance with its hangers (``leaf_inertia``).
