@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import tomllib
 
-from exleaf.campaign.stages import _corner_options
+from exleaf.campaign.stages import _DRIVE, _corner_options
 from exleaf.errors import ExleafError
 from exleaf.experiments import uncertainty_leafstack as ul
 
@@ -43,6 +43,9 @@ def test_the_first_window_keeps_its_run_ids_and_a_later_one_is_its_own_run():
     assert _corner_options(dict(base, start=10.0))["start"] == 10.0
     stack = _corner_options(dict(base, source="leafstack", start=10.0))
     assert stack["start"] == 10.0 and stack["draw"] == -1
+    with pytest.raises(ExleafError, match="within the 20 s drive"):  # refused when the campaign file is read
+        _corner_options(dict(base, start=17.5))
+    assert _DRIVE == ul.DRIVE
 
 
 def test_the_held_out_campaign_differs_from_the_corners_only_in_its_window():

@@ -99,6 +99,10 @@ def _uncertainty_options(options: dict) -> dict:
 def _corner_options(options: dict) -> dict:
     # as the truck's; the leaf stack's run has neither law nor draw nor seed nor NRMSE limit nor
     # covariance; the window from the drive's start keeps the ids it had before it had a start
+    start, duration = options.get("start", 0.0), options.get("duration")
+    numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (start, duration))
+    if not (numbers and 0 <= start and 0 < duration and start + duration <= _DRIVE):
+        raise ExleafError(f"start and duration must give a window within the {_DRIVE:g} s drive, got start {start!r}, duration {duration!r} s")
     if options.get("start") in (0, 0.0):
         options = {k: v for k, v in options.items() if k != "start"}
     if options["source"] == "leafstack":
@@ -109,6 +113,8 @@ def _corner_options(options: dict) -> dict:
 
 #: roads of the uncertainty stage (the random roads of the vehicle rung)
 _UNCERTAINTY_ROADS = tuple(f"ISO-{c} {v} m/s" for c in "ABC" for v in (10, 20))
+#: ... the length of their drives [s] (exleaf.experiments.uncertainty_leafstack.DRIVE)
+_DRIVE = 20.0
 #: ... and its laws (both uncertainty stages)
 _UNCERTAINTY_LAWS = ("epls", "epls_variable", "masing", "fancher")
 #: ... and the sources of the draws' covariance (exleaf.fit.covariance.COVARIANCE_KINDS)
