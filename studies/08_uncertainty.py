@@ -123,7 +123,7 @@ def generalises(m):
         f"the first seconds (median deviation {pct(h['deviation']['median_abs'], True)[1:]} against "
         f"{pct(s['deviation']['median_abs'], True)[1:]}, median band width {100 * h['width_total']['median']:.1f} % against "
         f"{100 * s['width_total']['median']:.1f} %): "
-        + f"it lies {'on the same side' if holds else 'on the other side'} of the {pct(h['coverage']['target'])} "
+        + f"the coverage lies {'on the same side' if holds else 'on the other side'} of the {pct(h['coverage']['target'])} "
         + f"mark {'as' if holds else 'than'} on the first seconds ({side(h)} against {side(s)})"
         + (", so it carries over to road not looked at." if holds else "."),
         "- The method: two sources in one campaign each, their shares, and a reference left out of the band; the "
