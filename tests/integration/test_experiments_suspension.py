@@ -1,4 +1,5 @@
-"""The suspension rung (exleaf.experiments.suspension): the study's run and the campaign stage."""
+"""The suspension rung (exleaf.experiments.suspension): the study's run.  The campaign stage (its leaf
+stack run afresh) is checked against the study's path on the ladder's run (``test_experiments_stages.py``)."""
 
 import dataclasses
 import json
@@ -8,7 +9,7 @@ import pytest
 
 from exleaf.analysis.metrics import nrmse
 from exleaf.errors import ExleafError
-from exleaf.experiments.suspension import STAGE_CONFIG, Config, run, stage
+from exleaf.experiments.suspension import STAGE_CONFIG, Config, run
 from exleaf.laws.friction import ExudynFriction, FrictionParams
 from exleaf.paths import results_dir
 
@@ -20,20 +21,6 @@ def study_path():
     """The stage's case as the study runs it, with the native friction spring beside the linear
     baseline: the leaf stack read from the study's cache when there."""
     return run(dataclasses.replace(STAGE_CONFIG, connectors=("epls", "linear", "exudyn-friction"), reference_cache=str(CACHE)))
-
-
-@pytest.mark.slow
-def test_stage_with_a_fresh_leaf_stack_agrees_with_the_study_path(study_path):
-    staged = stage({"spring": "multileaf", "layout": {"name": "normal"}, "trace_points": 30})
-    outer = study_path.metrics["records"]["outer"]
-    for kind in ("epls", "linear"):
-        for signal in ("seat_force", "front_vertical", "rear_vertical", "front_longitudinal"):
-            # the fresh and the cached leaf stack agree within 1e-5 of the force range, so an
-            # NRMSE (a fraction of that range) can move by that much, however small it is
-            assert staged["metrics"][f"{kind}_{signal}_nrmse"] == pytest.approx(outer[kind][signal]["nrmse"], rel=1e-5, abs=1e-5)
-    # EPLS is the better connector on the loop it was fitted to
-    assert staged["metrics"]["nrmse"] < staged["metrics"]["linear_seat_force_nrmse"] < 0.1
-    assert len(staged["trace"]["time"]) == 30
 
 
 def test_hanger_vertical_forces_carry_the_seat_force(study_path):

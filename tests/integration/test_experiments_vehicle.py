@@ -1,4 +1,5 @@
-"""The vehicle rung (exleaf.experiments.vehicle): the study's run and the campaign stage."""
+"""The vehicle rung (exleaf.experiments.vehicle): the study's run; the campaign stage against it on the ladder's
+run (``test_experiments_stages.py``)."""
 
 import json
 from dataclasses import replace
@@ -9,7 +10,7 @@ from exleaf.analysis.metrics import nrmse
 from exleaf.descriptions.vehicle import load_vehicle, static_ride, vehicle_laws
 from exleaf.errors import ExleafError
 from exleaf.experiments import load_record
-from exleaf.experiments.vehicle import STAGE_CONFIG, Config, run, stage
+from exleaf.experiments.vehicle import STAGE_CONFIG, Config, run
 from exleaf.experiments.vehicle_springs import SAME_FIT, VEHICLE_SPRINGS, identification_mismatches, identify_vehicle_springs, vehicle_data_file
 from exleaf.fit.friction import identify_friction
 from exleaf.laws.friction import ExudynFriction
@@ -72,17 +73,14 @@ def test_vehicle_parameter_files_are_the_identification_of_the_springs_rig_recor
         assert lo + 0.3 * (hi - lo) < s["static_deflection"] < hi - 0.3 * (hi - lo), axle
 
 
-def test_stage_agrees_with_the_study_path_and_compiled_epls_with_python_epls():
-    staged = stage({"spring": "multileaf", "layout": {"name": "normal"}, "trace_points": 25})
+def test_compiled_epls_agrees_with_python_epls_and_the_native_friction_spring_drives_the_bump():
+    # the stage against the study's path: on the ladder's run (test_experiments_stages.py)
     connectors = ("epls/compiled", "epls/python", "linear/python", "exudyn-friction/compiled")
     result = run(Config(connectors=connectors, roads=STAGE_CONFIG.roads, step_check=False))
     runs = result.metrics["runs"]["bump 10 m/s"]
     compiled, python = runs["epls/compiled"], runs["epls/python"]
-    assert staged["metrics"]["epls_compiled_a_w"] == pytest.approx(compiled["a_w"], rel=1e-9)
     for key in ("a_w", "a_rms", "del_rear_axle_vertical_max", "hanger_vertical_range_max"):
         assert python[key] == pytest.approx(compiled[key], rel=1e-6), key
-    assert 0.5 < staged["metrics"]["a_w_linear_over_epls"] < 2.0
-    assert staged["metrics"]["epls_compiled_del_rear"] > 0 and len(staged["trace"]["time"]) == 25
     # the native friction spring beside the linear baseline: fitted to the same EPLS loop, it drives the bump
     # (Exudyn's own connector) and, on the springs' rig records, the vehicle's EPLS is closer to the leaf stack
     assert 0.5 < runs["exudyn-friction/compiled"]["a_w"] / compiled["a_w"] < 2.0

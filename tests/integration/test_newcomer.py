@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_study_timings import assert_no_timing_where_git_tracks_it
 
 from exleaf.cli import main
 from exleaf.commands.studies import output_folder, records_read
@@ -298,3 +299,4 @@ def test_a_study_run_reproduces_the_committed_results_within_tolerance_without_m
     pd.testing.assert_frame_equal(a, b, rtol=Tolerance().relative)
     texts = [p.read_text() for p in out.rglob("*") if p.suffix in (".md", ".json")]
     assert not any(str(ROOT) in t or str(tmp_path) in t for t in texts)
+    assert_no_timing_where_git_tracks_it(new)

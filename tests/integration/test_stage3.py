@@ -4,7 +4,10 @@ EPLS with continuous loaded length (curved envelopes, exponential transition) is
 the leaf stack's outer loop (seat force),
 the hanger friction's stick stiffness on the same loop's longitudinal hanger forces; both are
 then run on a random record neither has seen, in the Exudyn suspension, and every hanger force
-must be within 5 % NRMSE of the leaf stack's (issue 7's stage-3 target).  ~40 s.
+must be within 5 % NRMSE of the leaf stack's (issue 7's stage-3 target).  The leaf stack's two runs
+are read from the suspension study's cache when it holds the same records (the cache checks the
+seat deflection), else run here; that the cached leaf stack is a fresh one is checked on the ladder's suspension rung
+(``test_experiments_stages.py``).
 """
 
 import numpy as np
@@ -15,7 +18,7 @@ from exleaf.analysis.signals import outer_loop, random_signal
 from exleaf.fit.identify import identify
 from exleaf.geometry.hanger_friction import HangerFriction, identify_stick_stiffness
 from exleaf.laws.epls_variable import EPLSVariable
-from exleaf.paths import data_dir
+from exleaf.paths import data_dir, results_dir
 
 pytestmark = pytest.mark.exudyn
 
@@ -26,8 +29,8 @@ HANGER_SIGNALS = ("front_vertical", "rear_vertical", "front_longitudinal", "rear
 @pytest.mark.slow
 def test_epls_hanger_forces_within_5pct_of_the_leaf_stack_on_a_random_record():
     from exleaf.descriptions.suspension import chassis_attachment_forces, connector_law, load_suspension
+    from exleaf.experiments.suspension.references import fixed_reference
     from exleaf.exudyn.suspension import simulate_suspension
-    from exleaf.exudyn.suspension_leafstack import leafstack_suspension
     from exleaf.geometry.stack import load_spring
 
     spec = load_suspension(data_dir() / "suspension" / "multileaf_rig.json")
@@ -35,8 +38,8 @@ def test_epls_hanger_forces_within_5pct_of_the_leaf_stack_on_a_random_record():
     geo, layout = spec.spring.geometry, spec.spring.layout
     outer = outer_loop(*RANGE, period=2.0, cycles=2, fs=30.0)
     rnd = random_signal(*RANGE, duration=10.0, fs=20.0, cutoff=1.0, seed=1)
-    ref_o, _ = leafstack_suspension(stack, layout, outer.time, outer.displacement)
-    ref_r, _ = leafstack_suspension(stack, layout, rnd.time, rnd.displacement)
+    cache = results_dir() / "simplified_suspension"
+    ref_o, ref_r = (fixed_reference(name, sig, stack, layout, cache)[0] for name, sig in (("outer", outer), ("random", rnd)))
 
     t, x, F = (ref_o[c].to_numpy() for c in ("time", "seat_deflection", "seat_force"))
     # curved envelopes and the exponential transition (issue 12): seat force 0.4 % NRMSE on the

@@ -3,10 +3,8 @@ committed ``metrics.json``, CSV files or pages, so a rerun on the same data leav
 
 import json
 import subprocess
-import sys
 
 import pandas as pd
-import pytest
 
 from exleaf.paths import repo_root
 from exleaf.studykit.pages import TIMING_KEYS, StudyOutput
@@ -34,16 +32,13 @@ def test_study_output_moves_timings_out_of_metrics_and_csv(tmp_path):
     }
 
 
-@pytest.mark.slow
-def test_a_study_run_writes_no_timing_where_git_tracks_it(tmp_path):
-    r = subprocess.run(
-        [sys.executable, str(ROOT / "studies" / "02_loaded_length.py"), "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=300
-    )
-    assert r.returncode == 0, r.stderr
-    assert not _keys(json.loads((tmp_path / "metrics.json").read_text())) & TIMING_KEYS
-    for csv in tmp_path.glob("*.csv"):
+def assert_no_timing_where_git_tracks_it(folder):
+    """A study's output folder holds no timing in ``metrics.json``, its CSV files or its page
+    (study 00's run in ``test_newcomer.py`` is checked with this)."""
+    assert not _keys(json.loads((folder / "metrics.json").read_text())) & TIMING_KEYS
+    for csv in folder.glob("*.csv"):
         assert not set(pd.read_csv(csv, nrows=1).columns) & TIMING_KEYS, csv.name
-    page = (tmp_path / "README.md").read_text()
+    page = (folder / "README.md").read_text()
     assert not any(k in page for k in TIMING_KEYS) and "wall time" not in page.lower()
 
 
