@@ -1,7 +1,10 @@
 """Study 00's experiment: every fit variant identified from an outer loop, checked on a random
 record, with the fit reports' warnings."""
 
+import re
+
 import numpy as np
+import pandas as pd
 import pytest
 
 from exleaf.errors import ExleafError
@@ -42,18 +45,27 @@ def test_identify_variant_takes_the_variants_options_and_refuses_an_unknown_one(
         identification.identify_variant(t, x, F, "elastic-cubic")
 
 
-def test_closest_law_checks_every_law_kind_on_every_rig_record():
-    table, picks = identification.closest_law(identification.Config(rig_springs=("parabolic",)))
+#: A spring's line of study 00's page on what the data chain and ``--model auto`` pick.
+PICK_LINE = re.compile(r"^- (\S+): the data chain picked \*\*(\S+)\*\* \(([^:]+): .*would pick (\S+) \(", re.M)
+
+
+def assert_closest_law_checks_every_law_kind_on_every_rig_record(table: pd.DataFrame, page: str):
+    """Study 00's closest-law table (``closest_law.csv``) and its page's picks, as its run writes
+    them (study 00 is run in ``test_newcomer.py``, which calls this)."""
+    springs = list(dict.fromkeys(table["spring"]))
+    assert springs == list(identification.Config().rig_springs)
     assert set(table["record"]) == set(identification.CLOSEST_RECORDS)
     assert list(dict.fromkeys(table["law"])) == ["EPLS, vehicle file", "EPLS, from the outer loop", "Masing", "Fancher", "native friction spring"]
-    assert len(table) == 15 and np.all(np.isfinite(table["nrmse"]))
+    assert len(table) == 15 * len(springs) and np.all(np.isfinite(table["nrmse"]))
     # the vehicle file is the data chain's pick, the variant best_epls takes on the outer loop: the same law as
     # that row, and it beats the native friction spring on NRMSE and energy on every rig record
-    for _, g in table.groupby("record"):
+    for _, g in table.groupby(["spring", "record"]):
         by = g.set_index("law")
         file, best, friction = (by.loc[k] for k in ("EPLS, vehicle file", "EPLS, from the outer loop", "native friction spring"))
         assert file.nrmse == pytest.approx(best.nrmse, rel=1e-6) and file.energy_error == pytest.approx(best.energy_error, rel=1e-6, abs=1e-9)
         assert file.nrmse < friction.nrmse and abs(file.energy_error) < abs(friction.energy_error)
-    outer = table[table.record == "outer"].set_index("law")
-    assert list(picks["spring"]) == ["parabolic"] and picks["winner"].iloc[0] in CANDIDATES
-    assert picks["vehicle_file"].iloc[0] == outer.detail["EPLS, from the outer loop"] and "best_epls" in picks["vehicle_by"].iloc[0]
+    picks = PICK_LINE.findall(page)
+    assert [p[0] for p in picks] == springs
+    for spring, vehicle_file, by, winner in picks:
+        outer = table[(table.spring == spring) & (table.record == "outer")].set_index("law")
+        assert winner in CANDIDATES and vehicle_file == outer.detail["EPLS, from the outer loop"] and "best_epls" in by

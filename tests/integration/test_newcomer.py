@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_experiments_identification import assert_closest_law_checks_every_law_kind_on_every_rig_record
 from test_study_timings import assert_no_timing_where_git_tracks_it
 
 from exleaf.cli import main
@@ -297,6 +298,7 @@ def test_a_study_run_reproduces_the_committed_results_within_tolerance_without_m
     assert (params.moved, params.others) == ([], []) and params.numbers > 100
     a, b = (pd.read_csv(folder / "closest_law.csv") for folder in (committed, new))
     pd.testing.assert_frame_equal(a, b, rtol=Tolerance().relative)
+    assert_closest_law_checks_every_law_kind_on_every_rig_record(b, (new / "README.md").read_text())
     texts = [p.read_text() for p in out.rglob("*") if p.suffix in (".md", ".json")]
     assert not any(str(ROOT) in t or str(tmp_path) in t for t in texts)
     assert_no_timing_where_git_tracks_it(new)

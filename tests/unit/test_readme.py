@@ -73,13 +73,18 @@ def fresh_folder(tmp_path):
 
 
 @pytest.mark.slow
-def test_readme_commands_and_python_snippet_run_as_written(fresh_folder):
+def test_readme_commands_and_python_snippet_run_as_written(fresh_folder, monkeypatch, capsys):
+    """The commands run in this process (the console script's ``exleaf.cli.main``, in the fresh
+    folder; the console script itself: ``test_cli.py``), the snippet in a new interpreter."""
+    from exleaf.cli import main
+
+    monkeypatch.chdir(fresh_folder)
     ran = []
     for argv in shell_commands(USING):
         if argv[1] not in CHEAP or "--engine" in argv:
             continue
-        r = subprocess.run([sys.executable, "-m", "exleaf.cli", *argv[1:]], cwd=fresh_folder, capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0, f"{shlex.join(argv)}: {r.stderr}"
+        rc = main(argv[1:])
+        assert rc == 0, f"{shlex.join(argv)}: {capsys.readouterr().err}"
         ran.append(argv[1])
     assert ran.count("identify") >= 1 and ran.count("simulate") >= 2
     predicted = pd.read_csv(fresh_folder / "out" / "predicted.csv")
