@@ -148,9 +148,13 @@ class Envelope:
             raise ExleafError("envelope needs a loading and an unloading Curve")
         # the difference of two piecewise-linear curves is linear between the union of knots and
         # zero at the origin: checking the knots and the outermost slopes covers every x
-        for x in sorted(set(self.loading.displacement) | set(self.unloading.displacement)):
-            if not self.loading(x) < self.unloading(x):
-                raise ExleafError(f"envelope: loading curve not beyond unloading at x = {x} m ({self.loading(x):g} N vs {self.unloading(x):g} N)")
+        knots = np.array(sorted(set(self.loading.displacement) | set(self.unloading.displacement)))
+        loading, unloading = self.loading(knots), self.unloading(knots)
+        beyond = loading < unloading
+        if not beyond.all():
+            i = int(np.argmin(beyond))
+            x, F_L, F_U = float(knots[i]), float(loading[i]), float(unloading[i])
+            raise ExleafError(f"envelope: loading curve not beyond unloading at x = {x} m ({F_L:g} N vs {F_U:g} N)")
         if self.loading.slopes()[0] < self.unloading.slopes()[0]:
             raise ExleafError(
                 "envelope: loading curve not beyond unloading beyond the tables (outermost loading segment flatter than the unloading one)"
