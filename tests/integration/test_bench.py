@@ -3,7 +3,6 @@
 Only the shape and the bookkeeping are tested here; speed is measured by running the bench.
 """
 
-import functools
 import json
 
 import numpy as np
@@ -19,27 +18,25 @@ pytestmark = pytest.mark.exudyn
 DEFAULT_ROWS = {"native-linear", "epls-elastic-linear", "epls-elastic-nonlinear"}
 
 
-def test_ratios_order_the_known_costs_and_match_separate_timings():
+def test_ratios_order_the_known_costs_and_are_each_variants_cpu_seconds_over_natives():
     """The ratios carry the costs: the Python force function (a Python call per evaluation)
     costs several times the compiled connector, which costs more than Exudyn's native spring;
-    and the ratio of two solves timed apart from the report agrees with the report's."""
+    each ratio is the variant's CPU seconds over the native spring's of the same report.  (How
+    far a ratio moves between runs on a loaded machine is the bench's to show, not a test's.)"""
     steps = 2000
     names = ["epls-elastic-nonlinear", "epls-elastic-nonlinear-python"]
-    # three interleaved rounds here and apart below: a worker beside this one (pytest -n) changes
-    # the CPU time of a solve from one moment to the next, and both timings take the fastest round
     report = bench.run_bench(steps=steps, repeats=3, variants=names)
     rows = report["results"]
     assert report["steps"] == steps and list(rows) == [bench.NATIVE, *names]
     assert rows[bench.NATIVE]["ratio_to_native"] == 1.0
     compiled, python = (rows[name]["ratio_to_native"] for name in names)
-    # measured on the 2-core CI machine: compiled 2.2-2.5x native, Python 12-15x (5-6x compiled)
+    # margins far beyond the noise of a shared machine (compiled about 2x native, Python 5-15x compiled)
     assert compiled > 1.2 and python > 2.5 * compiled
+    native = rows[bench.NATIVE]["seconds"]
     for row in rows.values():
         assert row["steps_per_s"] * row["seconds"] == pytest.approx(steps)
+        assert row["ratio_to_native"] * native == pytest.approx(row["seconds"], rel=1e-12)
         assert row["wall_seconds"] > 0  # CPU time counts; wall-clock time is shown
-    timed = {name: functools.partial(bench.time_variant, name, steps, report["step_size"]) for name in (bench.NATIVE, names[1])}
-    apart = {name: r.cpu for name, r in bench.best_of_rounds(timed, 3).items()}
-    assert apart[names[1]] / apart[bench.NATIVE] == pytest.approx(python, rel=0.5)
 
 
 def test_registered_variant_gets_its_own_row():
