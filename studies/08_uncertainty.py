@@ -156,6 +156,7 @@ def does_not(m, durations):
 def page(m, tables):
     t, s = m["truck"], m["leafstack"]
     durations = campaign_durations()
+    window = {name: (tables[name], tables[f"{name}_relative"]) for name in ("leafstack", "leafstack_heldout")}
     values = dict(
         doc=doc_markdown(__doc__), targets="\n".join(targets(m)),
         truck_runs=m["campaigns"]["truck"]["runs"], truck_draws=t["draws"], truck_laws=", ".join(t["laws_in_band"] + [t["reference"]]),
@@ -163,11 +164,11 @@ def page(m, tables):
         truck_widths=markdown_table(widths_table(tables["truck_widths"])), leafstack_widths=markdown_table(widths_table(tables["leafstack_widths"])),
         leafstack_runs=m["campaigns"]["leafstack"]["runs"], leafstack_draws=s["draws"], leafstack_laws=", ".join(s["laws_in_band"]),
         leafstack_roads=", ".join(s["roads"]), leafstack_duration=durations["leafstack"],
-        leafstack_matrix=markdown_table(coverage_matrix(tables["leafstack"], tables["leafstack_relative"])),
+        leafstack_matrix=markdown_table(coverage_matrix(*window["leafstack"])),
         leafstack_notes=leafstack_notes(s), leafstack_tables=per_road(tables["leafstack"], "leaf stack"),
         heldout_runs=m["campaigns"]["leafstack_heldout"]["runs"], heldout_window=durations["leafstack_heldout"],
-        heldout_matrix=markdown_table(coverage_matrix(tables["leafstack_heldout"], tables["leafstack_heldout_relative"])),
-        heldout_compare=markdown_table(heldout_table(tables["leafstack"], tables["leafstack_heldout"])),
+        heldout_matrix=markdown_table(coverage_matrix(*window["leafstack_heldout"])),
+        heldout_compare=markdown_table(heldout_table(window["leafstack"], window["leafstack_heldout"])),
         generalises=generalises(m), does_not=does_not(m, durations),
     )
     return PAGE.read_text().format(**values)

@@ -31,7 +31,7 @@ import pandas as pd
 from ..campaign import uncertainty_leafstack_report as leafstack_report
 from ..campaign import uncertainty_report as truck_report
 from ..errors import ExleafError
-from ..experiments.uncertainty_study import CAMPAIGNS, relative_to_median
+from ..experiments.uncertainty_study import CAMPAIGNS
 from ..io import atomic_write_text
 from ..paths import campaigns_dir, data_dir, module_file
 
@@ -232,17 +232,17 @@ def coverage_matrix(bands: pd.DataFrame, relative: pd.DataFrame) -> pd.DataFrame
     return pd.DataFrame(rows)
 
 
-def heldout_table(first: pd.DataFrame, heldout: pd.DataFrame) -> pd.DataFrame:
+def heldout_table(first: tuple, heldout: tuple) -> pd.DataFrame:
     """Per metric: the first window's and the held-out window's roads inside the total band, the
     reference's median absolute deviation from the band's median and the total band's median
-    width (both in % of that median); each from its band rows."""
-    rel = {"first": relative_to_median(first), "held out": relative_to_median(heldout)}
-    bands = {"first": first, "held out": heldout}
+    width (both in % of that median); ``first`` and ``heldout`` each ``(bands, relative)``, its
+    band rows and their :func:`~exleaf.experiments.uncertainty_study.relative_to_median` rows."""
+    windows = {"first": first, "held out": heldout}
     rows = []
-    for metric in dict.fromkeys(first["metric"]):
+    for metric in dict.fromkeys(first[0]["metric"]):
         row = {"metric": metric_label(metric)}
-        for key in ("first", "held out"):
-            b, r = bands[key][bands[key]["metric"] == metric], rel[key][rel[key]["metric"] == metric]
+        for key, (bands, relative) in windows.items():
+            b, r = bands[bands["metric"] == metric], relative[relative["metric"] == metric]
             row[f"inside, {key}"] = f"{int(b['inside'].sum())} of {len(b)}"
             row[f"deviation, {key} [%]"] = f"{100 * r['deviation'].abs().median():.1f}"
             row[f"width, {key} [%]"] = f"{100 * r['width_total'].median():.1f}"
